@@ -1,0 +1,398 @@
+//! Kane's method: generalized active and inertia forces, the mass matrix and
+//! forcing, and constraints with their multipliers.
+//!
+//! Constraints use the augmented form
+//!
+//! ```text
+//! M(q,t) u' = f(q,u,t,r) + Aᵀ λ,     A(q,t) u' = c(q,u,t)
+//! ```
+//!
+//! with every speed kept and one multiplier per constraint row, rather than
+//! Kane's reduction to independent speeds. The reasons: the multipliers are
+//! exactly the constraint forces the knee reports (a row `n · v_P = 0` makes
+//! `λ` the force along `n` at `P`, in newtons), the equations stay small (no
+//! symbolic inverse of the dependent block), and the numeric solve each step
+//! is one dense factorisation of size `n + m`. The reduced equations, where
+//! needed, come from [`crate::linearize`].
+
+use super::body::{Load, Particle, RigidBody};
+use super::system::System;
+use super::vector::Vector;
+use crate::Error;
+use crate::diff::diff;
+use crate::eval::{Env, eval_many};
+use crate::expr::{Expr, Symbol};
+use crate::subs::Substitution;
+use nalgebra::{DMatrix, DVector};
+
+/// Whether a constraint restricts speeds or the configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConstraintKind {
+    /// `e(q, u, t) = 0`, linear in the speeds.
+    Motion,
+    /// `g(q, t) = 0`, enforced through its time derivative.
+    Configuration,
+}
+
+/// A named constraint.
+#[derive(Clone, Debug)]
+pub struct Constraint {
+    /// The multiplier's name (reported as a force or torque).
+    pub multiplier: String,
+    /// Which kind.
+    pub kind: ConstraintKind,
+    /// The constraint expression (`e` or `g`).
+    pub expr: Expr,
+}
+
+/// Everything Kane's method needs: the system, the speeds and coordinates,
+/// the bodies, loads and constraints.
+pub struct KanesMethod<'s> {
+    sys: &'s System,
+    coordinates: Vec<Symbol>,
+    speeds: Vec<Symbol>,
+    bodies: Vec<RigidBody>,
+    particles: Vec<Particle>,
+    loads: Vec<Load>,
+    gravity: Option<Vector>,
+    constraints: Vec<Constraint>,
+}
+
+/// The equations of motion, symbolically.
+#[derive(Clone, Debug)]
+pub struct Equations {
+    /// Generalized coordinates, in order.
+    pub coordinates: Vec<Symbol>,
+    /// Generalized speeds, in order.
+    pub speeds: Vec<Symbol>,
+    /// `q'` for each coordinate, in terms of `q`, `u`, `t`.
+    pub kinematics: Vec<Expr>,
+    /// Generalized active forces `F_r`.
+    pub fr: Vec<Expr>,
+    /// Generalized inertia forces `F_r*` (containing `u'`).
+    pub fr_star: Vec<Expr>,
+    /// The mass matrix `M`, symmetric, row-major.
+    pub mass_matrix: Vec<Vec<Expr>>,
+    /// The forcing `f` (no `u'`).
+    pub forcing: Vec<Expr>,
+    /// Constraint names, kinds and expressions, one per row of `A`.
+    pub constraints: Vec<Constraint>,
+    /// `A` in `A u + b = 0` (velocity level) and `A u' = c`.
+    pub constraint_matrix: Vec<Vec<Expr>>,
+    /// `b` in `A u + b = 0`.
+    pub constraint_bias: Vec<Expr>,
+    /// `c` in `A u' = c`.
+    pub constraint_rhs: Vec<Expr>,
+    /// Kinetic energy.
+    pub kinetic_energy: Expr,
+    /// Gravitational potential energy, zero at the origin.
+    pub potential_energy: Expr,
+}
+
+/// The equations evaluated at one state.
+#[derive(Clone, Debug)]
+pub struct Evaluated {
+    /// `M`.
+    pub mass_matrix: DMatrix<f64>,
+    /// `f`.
+    pub forcing: DVector<f64>,
+    /// `A`.
+    pub constraint_matrix: DMatrix<f64>,
+    /// `c`.
+    pub constraint_rhs: DVector<f64>,
+    /// `u'`.
+    pub udot: DVector<f64>,
+    /// `λ`, one per constraint row.
+    pub multipliers: DVector<f64>,
+}
+
+fn speed_zero(speeds: &[Symbol], rates: bool) -> Substitution {
+    Substitution::new(speeds.iter().map(|&u| {
+        let s = if rates { u.rate().expect("speeds have rates") } else { u };
+        (Expr::sym(s), Expr::zero())
+    }))
+}
+
+impl<'s> KanesMethod<'s> {
+    /// Kane's method on `sys` with the given coordinates and speeds. Every
+    /// coordinate must have a kinematical differential equation in `sys`.
+    pub fn new(sys: &'s System, coordinates: &[Symbol], speeds: &[Symbol]) -> KanesMethod<'s> {
+        KanesMethod {
+            sys,
+            coordinates: coordinates.to_vec(),
+            speeds: speeds.to_vec(),
+            bodies: Vec::new(),
+            particles: Vec::new(),
+            loads: Vec::new(),
+            gravity: None,
+            constraints: Vec::new(),
+        }
+    }
+
+    /// Adds a rigid body.
+    pub fn body(&mut self, b: RigidBody) -> &mut Self {
+        self.bodies.push(b);
+        self
+    }
+
+    /// Adds a particle.
+    pub fn particle(&mut self, p: Particle) -> &mut Self {
+        self.particles.push(p);
+        self
+    }
+
+    /// Adds a load.
+    pub fn load(&mut self, l: Load) -> &mut Self {
+        self.loads.push(l);
+        self
+    }
+
+    /// Uniform gravity: the acceleration vector `g` acts on every mass.
+    pub fn gravity(&mut self, g: Vector) -> &mut Self {
+        self.gravity = Some(g);
+        self
+    }
+
+    /// A motion constraint `e = 0`, `e` linear in the speeds.
+    pub fn motion_constraint(&mut self, multiplier: &str, e: Expr) -> &mut Self {
+        self.constraints.push(Constraint {
+            multiplier: multiplier.to_owned(),
+            kind: ConstraintKind::Motion,
+            expr: e,
+        });
+        self
+    }
+
+    /// A configuration constraint `g(q, t) = 0`.
+    pub fn configuration_constraint(&mut self, multiplier: &str, g: Expr) -> &mut Self {
+        self.constraints.push(Constraint {
+            multiplier: multiplier.to_owned(),
+            kind: ConstraintKind::Configuration,
+            expr: g,
+        });
+        self
+    }
+
+    /// Prescribes `q = h` (a function of time or of other coordinates); the
+    /// multiplier is the generalized force that drives it.
+    pub fn prescribe(&mut self, multiplier: &str, q: Symbol, h: Expr) -> &mut Self {
+        self.configuration_constraint(multiplier, Expr::sym(q) - h)
+    }
+
+    fn masses(&self) -> Result<Vec<(Expr, Vector)>, Error> {
+        let mut out = Vec::new();
+        for b in &self.bodies {
+            out.push((b.mass, self.sys.position(b.mass_center, self.sys.origin())));
+        }
+        for p in &self.particles {
+            out.push((p.mass, self.sys.position(p.point, self.sys.origin())));
+        }
+        Ok(out)
+    }
+
+    /// Forms the equations of motion.
+    pub fn equations(&self) -> Result<Equations, Error> {
+        let sys = self.sys;
+        let n = self.speeds.len();
+        let kinematics = self
+            .coordinates
+            .iter()
+            .map(|&q| {
+                sys.rate(q)
+                    .ok_or_else(|| Error::Model(format!("coordinate `{q}` has no kinematical differential equation")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let partials = |v: &Vector| -> Vec<Vector> { self.speeds.iter().map(|&u| v.map(|e| diff(e, u))).collect() };
+        let mut no_udot = speed_zero(&self.speeds, true);
+
+        let mut fr = vec![Expr::zero(); n];
+        let mut fr_star = vec![Expr::zero(); n];
+        let mut forcing_inertia = vec![Expr::zero(); n];
+        let mut mass = vec![vec![Expr::zero(); n]; n];
+        let mut kinetic = Vec::new();
+
+        // Translational inertia of bodies and particles.
+        let points = self
+            .bodies
+            .iter()
+            .map(|b| (b.mass, b.mass_center))
+            .chain(self.particles.iter().map(|p| (p.mass, p.point)));
+        let mut gravity_loads = Vec::new();
+        for (m, p) in points {
+            let v = sys.velocity(p)?;
+            let a = sys.acceleration(p)?;
+            let a_bias = a.map(|e| no_udot.apply(e));
+            let vr = partials(&v);
+            for r in 0..n {
+                fr_star[r] -= m * sys.dot(&a, &vr[r]);
+                forcing_inertia[r] -= m * sys.dot(&a_bias, &vr[r]);
+                for s in r..n {
+                    mass[r][s] += m * sys.dot(&vr[r], &vr[s]);
+                }
+            }
+            kinetic.push(m * sys.dot(&v, &v) / 2);
+            if let Some(g) = &self.gravity {
+                gravity_loads.push(Load::Force { point: p, force: g * m });
+            }
+        }
+        // Rotational inertia of bodies.
+        for b in &self.bodies {
+            let w = sys.omega(b.frame);
+            let alpha = sys.alpha(b.frame)?;
+            let f = b.inertia.frame;
+            let iw = Vector::new(f, b.inertia.dot_components(&sys.express(&w, f)));
+            let ia = Vector::new(f, b.inertia.dot_components(&sys.express(&alpha, f)));
+            let gyro = sys.cross(&w, &iw);
+            let torque = &ia + &gyro;
+            let torque_bias = &ia.map(|e| no_udot.apply(e)) + &gyro;
+            let wr = partials(&w);
+            let iwr: Vec<Vector> = wr
+                .iter()
+                .map(|x| Vector::new(f, b.inertia.dot_components(&sys.express(x, f))))
+                .collect();
+            for r in 0..n {
+                fr_star[r] -= sys.dot(&torque, &wr[r]);
+                forcing_inertia[r] -= sys.dot(&torque_bias, &wr[r]);
+                for s in r..n {
+                    mass[r][s] += sys.dot(&wr[r], &iwr[s]);
+                }
+            }
+            kinetic.push(sys.dot(&w, &iw) / 2);
+        }
+        for r in 0..n {
+            for s in 0..r {
+                mass[r][s] = mass[s][r];
+            }
+        }
+        // Generalized active forces.
+        for load in self.loads.iter().chain(&gravity_loads) {
+            let (vel, f) = match load {
+                Load::Force { point, force } => (sys.velocity(*point)?, force),
+                Load::Torque { frame, torque } => (sys.omega(*frame), torque),
+            };
+            for (r, vr) in partials(&vel).iter().enumerate() {
+                fr[r] += sys.dot(vr, f);
+            }
+        }
+        let forcing: Vec<Expr> = (0..n).map(|r| fr[r] + forcing_inertia[r]).collect();
+        let potential = match &self.gravity {
+            Some(g) => self.masses()?.iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
+            None => Expr::zero(),
+        };
+        let (constraint_matrix, constraint_bias, constraint_rhs) = self.constraint_terms(&mut no_udot)?;
+        Ok(Equations {
+            coordinates: self.coordinates.clone(),
+            speeds: self.speeds.clone(),
+            kinematics,
+            fr,
+            fr_star,
+            mass_matrix: mass,
+            forcing,
+            constraints: self.constraints.clone(),
+            constraint_matrix,
+            constraint_bias,
+            constraint_rhs,
+            kinetic_energy: kinetic.into_iter().sum(),
+            potential_energy: potential,
+        })
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn constraint_terms(&self, no_udot: &mut Substitution) -> Result<(Vec<Vec<Expr>>, Vec<Expr>, Vec<Expr>), Error> {
+        if self.constraints.len() > self.speeds.len() {
+            return Err(Error::Model(format!(
+                "{} constraints but only {} generalized speeds",
+                self.constraints.len(),
+                self.speeds.len()
+            )));
+        }
+        let mut no_u = speed_zero(&self.speeds, false);
+        let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
+        for con in &self.constraints {
+            let e = match con.kind {
+                ConstraintKind::Motion => con.expr,
+                ConstraintKind::Configuration => {
+                    if self.speeds.iter().any(|&u| !diff(con.expr, u).is_zero()) {
+                        return Err(Error::Model(format!(
+                            "configuration constraint `{}` depends on speeds; declare it as a motion constraint",
+                            con.multiplier
+                        )));
+                    }
+                    self.sys.dt(con.expr)?
+                }
+            };
+            let row: Vec<Expr> = self.speeds.iter().map(|&u| diff(e, u)).collect();
+            if row.iter().any(|&x| self.speeds.iter().any(|&u| !diff(x, u).is_zero())) {
+                return Err(Error::Model(format!(
+                    "constraint `{}` is not linear in the speeds",
+                    con.multiplier
+                )));
+            }
+            let edot = self.sys.dt(e)?;
+            a.push(row);
+            b.push(no_u.apply(e));
+            c.push(-no_udot.apply(edot));
+        }
+        Ok((a, b, c))
+    }
+}
+
+impl Equations {
+    /// Every expression the equations consist of, for evaluation and CSE:
+    /// `M` (row-major), `f`, `A` (row-major), `c`, `q'`.
+    pub fn outputs(&self) -> Vec<Expr> {
+        let mut v: Vec<Expr> = self.mass_matrix.iter().flatten().copied().collect();
+        v.extend(&self.forcing);
+        v.extend(self.constraint_matrix.iter().flatten());
+        v.extend(&self.constraint_rhs);
+        v.extend(&self.kinematics);
+        v
+    }
+
+    /// Evaluates the equations at a state and solves for `u'` and `λ`.
+    pub fn evaluate(&self, env: &dyn Env) -> Result<Evaluated, Error> {
+        let (n, m) = (self.speeds.len(), self.constraints.len());
+        let vals = eval_many(&self.outputs(), env)?;
+        let mut it = vals.into_iter();
+        let mut take = |k: usize| -> Vec<f64> { it.by_ref().take(k).collect() };
+        let mass_matrix = DMatrix::from_row_slice(n, n, &take(n * n));
+        let forcing = DVector::from_vec(take(n));
+        let constraint_matrix = DMatrix::from_row_slice(m, n, &take(m * n));
+        let constraint_rhs = DVector::from_vec(take(m));
+        let (udot, multipliers) = solve_augmented(&mass_matrix, &forcing, &constraint_matrix, &constraint_rhs)?;
+        Ok(Evaluated {
+            mass_matrix,
+            forcing,
+            constraint_matrix,
+            constraint_rhs,
+            udot,
+            multipliers,
+        })
+    }
+}
+
+/// Solves `M u' = f + Aᵀ λ`, `A u' = c` by a dense LU of the augmented
+/// matrix.
+pub fn solve_augmented(
+    m: &DMatrix<f64>,
+    f: &DVector<f64>,
+    a: &DMatrix<f64>,
+    c: &DVector<f64>,
+) -> Result<(DVector<f64>, DVector<f64>), Error> {
+    let (n, k) = (m.nrows(), a.nrows());
+    let mut s = DMatrix::zeros(n + k, n + k);
+    s.view_mut((0, 0), (n, n)).copy_from(m);
+    s.view_mut((0, n), (n, k)).copy_from(&(-a.transpose()));
+    s.view_mut((n, 0), (k, n)).copy_from(a);
+    let mut rhs = DVector::zeros(n + k);
+    rhs.rows_mut(0, n).copy_from(f);
+    rhs.rows_mut(n, k).copy_from(c);
+    let x = s
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| Error::Model("the mass matrix or constraint matrix is singular".into()))?;
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Model("the constrained solve produced a non-finite value".into()));
+    }
+    Ok((x.rows(0, n).into_owned(), x.rows(n, k).into_owned()))
+}

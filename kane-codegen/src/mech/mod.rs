@@ -1,0 +1,13 @@
+//! Mechanics: frames, vectors, points, bodies and Kane's method.
+
+mod body;
+mod kane;
+pub mod linsolve;
+pub mod rotation;
+mod system;
+mod vector;
+
+pub use body::{Load, Particle, RigidBody};
+pub use kane::{Constraint, ConstraintKind, Equations, Evaluated, KanesMethod, solve_augmented};
+pub use system::{FrameId, PointId, System};
+pub use vector::{Components, Dyadic, Vector, add3, cross3, dot3, scale3};

@@ -1,0 +1,411 @@
+//! The kinematic system: frames, their orientations and angular velocities,
+//! points and their velocities, all relative to one Newtonian frame.
+
+use super::rotation::{self, Mat3};
+use super::vector::{Components, Vector, cross3};
+use crate::Error;
+use crate::diff::TimeDerivative;
+use crate::expr::{Expr, Symbol};
+use rustc_hash::FxHashMap;
+use std::cell::RefCell;
+
+/// A reference frame in a [`System`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
+pub struct FrameId(pub(crate) u32);
+
+/// A point in a [`System`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
+pub struct PointId(pub(crate) u32);
+
+struct FrameData {
+    name: String,
+    /// The parent frame and `C` with `v_parent = C v_self`.
+    parent: Option<(FrameId, Mat3)>,
+    /// Angular velocity of this frame in its parent.
+    ang_vel: Vector,
+}
+
+struct PointData {
+    name: String,
+    /// The parent point and the position of this point from it.
+    parent: Option<(PointId, Vector)>,
+    /// A velocity in the Newtonian frame set explicitly.
+    velocity: Option<Vector>,
+}
+
+/// Frames and points, with the kinematical differential equations used to
+/// differentiate them in time.
+pub struct System {
+    frames: Vec<FrameData>,
+    points: Vec<PointData>,
+    td: RefCell<TimeDerivative>,
+    dcm_cache: RefCell<FxHashMap<(FrameId, FrameId), Mat3>>,
+    omega_cache: RefCell<FxHashMap<FrameId, Vector>>,
+}
+
+impl Default for System {
+    fn default() -> Self {
+        Self::new("N", "O")
+    }
+}
+
+impl System {
+    /// A system with a Newtonian frame and an origin point fixed in it.
+    pub fn new(newtonian: &str, origin: &str) -> System {
+        System {
+            frames: vec![FrameData {
+                name: newtonian.to_owned(),
+                parent: None,
+                ang_vel: Vector::zero(),
+            }],
+            points: vec![PointData {
+                name: origin.to_owned(),
+                parent: None,
+                velocity: Some(Vector::zero()),
+            }],
+            td: RefCell::new(TimeDerivative::new()),
+            dcm_cache: RefCell::default(),
+            omega_cache: RefCell::default(),
+        }
+    }
+
+    /// The Newtonian frame.
+    pub fn newtonian(&self) -> FrameId {
+        FrameId(0)
+    }
+
+    /// The origin, fixed in the Newtonian frame.
+    pub fn origin(&self) -> PointId {
+        PointId(0)
+    }
+
+    /// Declares the kinematical differential equation `q' = rate`.
+    pub fn set_rate(&mut self, q: Symbol, rate: Expr) {
+        self.td.get_mut().set_rate(q, rate);
+        self.dcm_cache.get_mut().clear();
+        self.omega_cache.get_mut().clear();
+    }
+
+    /// The declared rate of a symbol, if any.
+    pub fn rate(&self, q: Symbol) -> Option<Expr> {
+        self.td.borrow().rate(q)
+    }
+
+    /// The total time derivative of a scalar.
+    pub fn dt(&self, e: Expr) -> Result<Expr, Error> {
+        self.td.borrow_mut().dt(e)
+    }
+
+    /// A frame's name.
+    pub fn frame_name(&self, f: FrameId) -> &str {
+        &self.frames[f.0 as usize].name
+    }
+
+    /// A point's name.
+    pub fn point_name(&self, p: PointId) -> &str {
+        &self.points[p.0 as usize].name
+    }
+
+    fn add_frame(&mut self, name: &str, parent: FrameId, dcm: Mat3, ang_vel: Vector) -> FrameId {
+        self.frames.push(FrameData {
+            name: name.to_owned(),
+            parent: Some((parent, dcm)),
+            ang_vel,
+        });
+        FrameId(self.frames.len() as u32 - 1)
+    }
+
+    /// A frame rotated from `parent` by `angle` about the unit `axis`
+    /// (components in `parent`). Its angular velocity is `angle' axis`.
+    pub fn frame_simple(
+        &mut self,
+        name: &str,
+        parent: FrameId,
+        axis: [Expr; 3],
+        angle: Expr,
+    ) -> Result<FrameId, Error> {
+        let rate = self.dt(angle)?;
+        let w = Vector::new(parent, axis.map(|a| a * rate));
+        Ok(self.add_frame(name, parent, rotation::axis_angle(axis, angle), w))
+    }
+
+    /// A frame oriented by a body-fixed sequence (`"123"`, `"313"`, ...):
+    /// rotate by `angles[0]` about the first axis, then by `angles[1]` about
+    /// the second axis of the once-rotated frame, and so on.
+    pub fn frame_body_fixed(
+        &mut self,
+        name: &str,
+        parent: FrameId,
+        seq: &str,
+        angles: [Expr; 3],
+    ) -> Result<FrameId, Error> {
+        let axes = rotation::parse_sequence(seq)?;
+        self.frame_sequence(name, parent, axes, angles)
+    }
+
+    /// A frame oriented by a space-fixed sequence: each rotation is about an
+    /// axis of `parent`. Equivalent to the body-fixed sequence reversed.
+    pub fn frame_space_fixed(
+        &mut self,
+        name: &str,
+        parent: FrameId,
+        seq: &str,
+        angles: [Expr; 3],
+    ) -> Result<FrameId, Error> {
+        let [a, b, c] = rotation::parse_sequence(seq)?;
+        let [x, y, z] = angles;
+        self.frame_sequence(name, parent, [c, b, a], [z, y, x])
+    }
+
+    fn frame_sequence(
+        &mut self,
+        name: &str,
+        parent: FrameId,
+        axes: [usize; 3],
+        angles: [Expr; 3],
+    ) -> Result<FrameId, Error> {
+        let rs: Vec<Mat3> = (0..3)
+            .map(|k| rotation::axis_angle(rotation::unit_axis(axes[k]), angles[k]))
+            .collect();
+        let dcm = rotation::matmul(&rotation::matmul(&rs[0], &rs[1]), &rs[2]);
+        // ω in the new frame: each rate about its own axis, carried forward
+        // through the later rotations (w_next = Rᵀ w + rate e).
+        let mut w = [Expr::zero(); 3];
+        for k in 0..3 {
+            w = rotation::matvec(&rotation::transpose(&rs[k]), &w);
+            w[axes[k]] += self.dt(angles[k])?;
+        }
+        let id = self.add_frame(name, parent, dcm, Vector::zero());
+        self.frames[id.0 as usize].ang_vel = Vector::new(id, w);
+        Ok(id)
+    }
+
+    /// A frame given by its direction cosines: `dcm` has `v_parent = C
+    /// v_child`, so its columns are the child's basis in the parent. The
+    /// angular velocity is derived from `Cᵀ C'`.
+    pub fn frame_dcm(&mut self, name: &str, parent: FrameId, dcm: Mat3) -> Result<FrameId, Error> {
+        let mut cdot = dcm;
+        for row in cdot.iter_mut() {
+            for e in row.iter_mut() {
+                *e = self.dt(*e)?;
+            }
+        }
+        let s = rotation::matmul(&rotation::transpose(&dcm), &cdot);
+        let id = self.add_frame(name, parent, dcm, Vector::zero());
+        self.frames[id.0 as usize].ang_vel = Vector::new(id, [s[2][1], s[0][2], s[1][0]]);
+        Ok(id)
+    }
+
+    /// Replaces a frame's angular velocity in its parent by a simpler but
+    /// equal form (AUTOLEV's `W_B_A> = ...`). The caller vouches for it.
+    pub fn set_angular_velocity(&mut self, f: FrameId, w: Vector) {
+        self.frames[f.0 as usize].ang_vel = w;
+        self.omega_cache.get_mut().clear();
+    }
+
+    fn ancestry(&self, f: FrameId) -> Vec<FrameId> {
+        let mut chain = vec![f];
+        while let Some((p, _)) = self.frames[chain.last().expect("nonempty").0 as usize].parent {
+            chain.push(p);
+        }
+        chain
+    }
+
+    /// `C` with `v_a = C v_b`: through the lowest common ancestor, so
+    /// neighbouring frames multiply only the matrices between them.
+    pub fn dcm(&self, a: FrameId, b: FrameId) -> Mat3 {
+        if a == b {
+            return rotation::identity();
+        }
+        if let Some(m) = self.dcm_cache.borrow().get(&(a, b)) {
+            return *m;
+        }
+        let (pa, pb) = (self.ancestry(a), self.ancestry(b));
+        let lca = *pa
+            .iter()
+            .find(|f| pb.contains(f))
+            .expect("all frames descend from the Newtonian frame");
+        let down = |path: &[FrameId]| {
+            let mut m = rotation::identity();
+            for f in path.iter().take_while(|&&f| f != lca) {
+                let (_, c) = self.frames[f.0 as usize].parent.as_ref().expect("below the ancestor");
+                m = rotation::matmul(c, &m);
+            }
+            m
+        };
+        let m = rotation::matmul(&rotation::transpose(&down(&pa)), &down(&pb));
+        self.dcm_cache.borrow_mut().insert((a, b), m);
+        m
+    }
+
+    /// The components of `v` in frame `f`.
+    pub fn express(&self, v: &Vector, f: FrameId) -> Components {
+        let mut out = [Expr::zero(); 3];
+        for (g, c) in v.terms() {
+            let c = if *g == f {
+                *c
+            } else {
+                rotation::matvec(&self.dcm(f, *g), c)
+            };
+            out = super::vector::add3(&out, &c);
+        }
+        out
+    }
+
+    /// `a · b`.
+    pub fn dot(&self, a: &Vector, b: &Vector) -> Expr {
+        let mut terms = Vec::new();
+        for (fa, ca) in a.terms() {
+            for (fb, cb) in b.terms() {
+                let cb = if fa == fb {
+                    *cb
+                } else {
+                    rotation::matvec(&self.dcm(*fa, *fb), cb)
+                };
+                terms.push(super::vector::dot3(ca, &cb));
+            }
+        }
+        terms.into_iter().sum()
+    }
+
+    /// `a × b`, with each term written in the frame of `a`'s component.
+    pub fn cross(&self, a: &Vector, b: &Vector) -> Vector {
+        let mut out = Vector::zero();
+        for (fa, ca) in a.terms() {
+            let cb = self.express(b, *fa);
+            out = out + Vector::new(*fa, cross3(ca, &cb));
+        }
+        out
+    }
+
+    /// `|v|`.
+    pub fn magnitude(&self, v: &Vector) -> Expr {
+        self.dot(v, v).sqrt()
+    }
+
+    /// `v / |v|`.
+    pub fn unit(&self, v: &Vector) -> Vector {
+        v * self.magnitude(v).recip()
+    }
+
+    /// The angular velocity of frame `f` in the Newtonian frame.
+    pub fn omega(&self, f: FrameId) -> Vector {
+        if let Some(w) = self.omega_cache.borrow().get(&f) {
+            return w.clone();
+        }
+        let data = &self.frames[f.0 as usize];
+        let w = match data.parent {
+            None => Vector::zero(),
+            Some((p, _)) => &self.omega(p) + &data.ang_vel,
+        };
+        self.omega_cache.borrow_mut().insert(f, w.clone());
+        w
+    }
+
+    /// The angular velocity of `b` in `a`.
+    pub fn omega_in(&self, b: FrameId, a: FrameId) -> Vector {
+        &self.omega(b) - &self.omega(a)
+    }
+
+    /// The angular acceleration of `f` in the Newtonian frame.
+    pub fn alpha(&self, f: FrameId) -> Result<Vector, Error> {
+        self.dt_vector(&self.omega(f), self.newtonian())
+    }
+
+    /// The time derivative of `v` in frame `a`, by the transport theorem on
+    /// each frame's components: `d/dt|_a v = Σ_F (c_F' + ω_{F/a} × c_F)`.
+    pub fn dt_vector(&self, v: &Vector, a: FrameId) -> Result<Vector, Error> {
+        let mut out = Vector::zero();
+        for (f, c) in v.terms() {
+            let rates = [self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?];
+            out = out + Vector::new(*f, rates);
+            if *f != a {
+                let w = self.omega_in(*f, a);
+                out = out + self.cross(&w, &Vector::new(*f, *c));
+            }
+        }
+        Ok(out)
+    }
+
+    /// A point at `position` from `from`.
+    pub fn point(&mut self, name: &str, from: PointId, position: Vector) -> PointId {
+        self.points.push(PointData {
+            name: name.to_owned(),
+            parent: Some((from, position)),
+            velocity: None,
+        });
+        PointId(self.points.len() as u32 - 1)
+    }
+
+    /// Sets a point's Newtonian velocity explicitly (a simpler form of the
+    /// derived one, or a point whose position is not tracked).
+    pub fn set_velocity(&mut self, p: PointId, v: Vector) {
+        self.points[p.0 as usize].velocity = Some(v);
+    }
+
+    fn point_ancestry(&self, p: PointId) -> Vec<PointId> {
+        let mut chain = vec![p];
+        while let Some((q, _)) = &self.points[chain.last().expect("nonempty").0 as usize].parent {
+            chain.push(*q);
+        }
+        chain
+    }
+
+    /// The position of `p` from `from`.
+    pub fn position(&self, p: PointId, from: PointId) -> Vector {
+        let (pa, pb) = (self.point_ancestry(p), self.point_ancestry(from));
+        let lca = *pa
+            .iter()
+            .find(|q| pb.contains(q))
+            .expect("all points descend from the origin");
+        let up = |path: &[PointId]| -> Vector {
+            path.iter()
+                .take_while(|&&q| q != lca)
+                .map(|q| {
+                    self.points[q.0 as usize]
+                        .parent
+                        .as_ref()
+                        .expect("below the ancestor")
+                        .1
+                        .clone()
+                })
+                .sum()
+        };
+        &up(&pa) - &up(&pb)
+    }
+
+    /// The velocity of `p` in the Newtonian frame: the explicit one if set,
+    /// else the parent's velocity plus the derivative of the position from it
+    /// (for a position fixed in a body that derivative is `ω × r`, the
+    /// two-point theorem).
+    pub fn velocity(&self, p: PointId) -> Result<Vector, Error> {
+        let data = &self.points[p.0 as usize];
+        if let Some(v) = &data.velocity {
+            return Ok(v.clone());
+        }
+        let (q, r) = data
+            .parent
+            .as_ref()
+            .expect("only the origin has no parent, and its velocity is set");
+        Ok(&self.velocity(*q)? + &self.dt_vector(r, self.newtonian())?)
+    }
+
+    /// The acceleration of `p` in the Newtonian frame.
+    pub fn acceleration(&self, p: PointId) -> Result<Vector, Error> {
+        self.dt_vector(&self.velocity(p)?, self.newtonian())
+    }
+
+    /// AUTOLEV's `V2PTS`: the velocity of `p` from that of `o`, both fixed
+    /// in frame `b`: `v_o + ω_b × r_op`.
+    pub fn v2pts(&self, b: FrameId, o: PointId, p: PointId) -> Result<Vector, Error> {
+        Ok(&self.velocity(o)? + &self.cross(&self.omega(b), &self.position(p, o)))
+    }
+
+    /// AUTOLEV's `A2PTS`: `a_o + α_b × r + ω_b × (ω_b × r)` for `o`, `p`
+    /// fixed in `b`.
+    pub fn a2pts(&self, b: FrameId, o: PointId, p: PointId) -> Result<Vector, Error> {
+        let r = self.position(p, o);
+        let w = self.omega(b);
+        Ok(&(&self.acceleration(o)? + &self.cross(&self.alpha(b)?, &r)) + &self.cross(&w, &self.cross(&w, &r)))
+    }
+}

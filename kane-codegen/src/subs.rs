@@ -1,0 +1,56 @@
+//! Substitution of subexpressions.
+
+use crate::expr::build::{add, atan2, ext, func, mul, pow};
+use crate::expr::{Expr, Node};
+use rustc_hash::FxHashMap;
+
+/// Rebuilds `node` with new children through the simplifying constructors.
+pub fn rebuild(node: &Node, children: &[Expr]) -> Expr {
+    match node {
+        Node::Num(_) | Node::Sym(_) => Expr::intern(node.clone()),
+        Node::Add(_) => add(children.iter().copied()),
+        Node::Mul(_) => mul(children.iter().copied()),
+        Node::Pow(_) => pow(children[0], children[1]),
+        Node::Func(f, _) => func(*f, children[0]),
+        Node::Atan2(_) => atan2(children[0], children[1]),
+        Node::Ext { f, partials, .. } => ext(*f, partials, children).expect("arity is unchanged by substitution"),
+    }
+}
+
+/// A reusable substitution: replaces each key by its value wherever it
+/// occurs, re-simplifying on the way up. Memoised across calls.
+pub struct Substitution {
+    map: FxHashMap<Expr, Expr>,
+    memo: FxHashMap<Expr, Expr>,
+}
+
+impl Substitution {
+    /// A substitution of `pairs` (from, to).
+    pub fn new(pairs: impl IntoIterator<Item = (Expr, Expr)>) -> Substitution {
+        Substitution {
+            map: pairs.into_iter().collect(),
+            memo: FxHashMap::default(),
+        }
+    }
+
+    /// `e` with the substitution applied.
+    pub fn apply(&mut self, e: Expr) -> Expr {
+        if let Some(&r) = self.map.get(&e).or_else(|| self.memo.get(&e)) {
+            return r;
+        }
+        let node = e.node();
+        let kids: Vec<Expr> = node.children().iter().map(|&c| self.apply(c)).collect();
+        let r = if kids.as_slice() == node.children() {
+            e
+        } else {
+            rebuild(node, &kids)
+        };
+        self.memo.insert(e, r);
+        r
+    }
+}
+
+/// `e` with each `from` replaced by its `to`.
+pub fn subs(e: Expr, pairs: &[(Expr, Expr)]) -> Expr {
+    Substitution::new(pairs.iter().copied()).apply(e)
+}
