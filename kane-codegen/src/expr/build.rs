@@ -38,6 +38,9 @@ pub fn scale(c: Number, e: Expr) -> Expr {
         return rest;
     }
     match rest.node() {
+        // Numbers distribute over sums, as in SymPy, so that `a - (a - b)`
+        // cancels.
+        Node::Add(ts) => add(ts.iter().map(|&t| scale(c, t))),
         Node::Mul(xs) => {
             let mut v = Vec::with_capacity(xs.len() + 1);
             v.push(Expr::num(c));
@@ -227,6 +230,9 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
     }
     if coeff.is_one() && out.len() == 1 {
         return out[0];
+    }
+    if out.len() == 1 {
+        return scale(coeff, out[0]);
     }
     if !coeff.is_one() {
         out.insert(0, Expr::num(coeff));

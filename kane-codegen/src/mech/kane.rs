@@ -237,7 +237,7 @@ impl<'s> KanesMethod<'s> {
         }
         // Rotational inertia of bodies.
         for b in &self.bodies {
-            let w = sys.omega(b.frame);
+            let w = sys.omega(b.frame)?;
             let alpha = sys.alpha(b.frame)?;
             let f = b.inertia.frame;
             let iw = Vector::new(f, b.inertia.dot_components(&sys.express(&w, f)));
@@ -268,7 +268,7 @@ impl<'s> KanesMethod<'s> {
         for load in self.loads.iter().chain(&gravity_loads) {
             let (vel, f) = match load {
                 Load::Force { point, force } => (sys.velocity(*point)?, force),
-                Load::Torque { frame, torque } => (sys.omega(*frame), torque),
+                Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
             };
             for (r, vr) in partials(&vel).iter().enumerate() {
                 fr[r] += sys.dot(vr, f);

@@ -17,12 +17,32 @@ pub struct FrameId(pub(crate) u32);
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
 pub struct PointId(pub(crate) u32);
 
+/// How a frame's angular velocity in its parent follows from its
+/// orientation. Kept symbolic until asked for, so kinematical differential
+/// equations may be declared after the frames.
+enum Orientation {
+    Root,
+    /// `angle` about `axis` (components in the parent).
+    Simple {
+        axis: [Expr; 3],
+        angle: Expr,
+    },
+    /// Body-fixed rotations about coordinate axes.
+    Sequence {
+        axes: [usize; 3],
+        angles: [Expr; 3],
+    },
+    /// Direction cosines only.
+    Dcm,
+    /// Set explicitly by the user.
+    Explicit(Vector),
+}
+
 struct FrameData {
     name: String,
     /// The parent frame and `C` with `v_parent = C v_self`.
     parent: Option<(FrameId, Mat3)>,
-    /// Angular velocity of this frame in its parent.
-    ang_vel: Vector,
+    orientation: Orientation,
 }
 
 struct PointData {
@@ -56,7 +76,7 @@ impl System {
             frames: vec![FrameData {
                 name: newtonian.to_owned(),
                 parent: None,
-                ang_vel: Vector::zero(),
+                orientation: Orientation::Root,
             }],
             points: vec![PointData {
                 name: origin.to_owned(),
@@ -86,6 +106,54 @@ impl System {
         self.omega_cache.get_mut().clear();
     }
 
+    /// Declares general generalized speeds: `speeds[i] = defs[i]`, where
+    /// each definition is linear in the coordinate rates `q'` (symbols of
+    /// kind [`crate::SymKind::CoordinateRate`]), `u = W(q) q' + b(q, t)`.
+    /// Solves for `q'` symbolically and declares the resulting kinematical
+    /// differential equations.
+    pub fn speeds_from_rates(&mut self, coordinates: &[Symbol], speeds: &[Symbol], defs: &[Expr]) -> Result<(), Error> {
+        if coordinates.len() != speeds.len() || speeds.len() != defs.len() {
+            return Err(Error::Model(format!(
+                "{} coordinates, {} speeds and {} definitions: they must match",
+                coordinates.len(),
+                speeds.len(),
+                defs.len()
+            )));
+        }
+        let rates: Vec<Symbol> = coordinates
+            .iter()
+            .map(|q| {
+                q.rate()
+                    .ok_or_else(|| Error::Model(format!("`{q}` is not a coordinate")))
+            })
+            .collect::<Result<_, _>>()?;
+        let mut zero = crate::subs::Substitution::new(rates.iter().map(|&r| (Expr::sym(r), Expr::zero())));
+        let w: Vec<Vec<Expr>> = defs
+            .iter()
+            .map(|&d| rates.iter().map(|&r| crate::diff::diff(d, r)).collect())
+            .collect();
+        let rhs: Vec<Expr> = speeds
+            .iter()
+            .zip(defs)
+            .map(|(&u, &d)| Expr::sym(u) - zero.apply(d))
+            .collect();
+        for (row, d) in w.iter().zip(defs) {
+            if row
+                .iter()
+                .any(|&x| rates.iter().any(|&r| !crate::diff::diff(x, r).is_zero()))
+            {
+                return Err(Error::Model(format!(
+                    "speed definition `{d}` is not linear in the coordinate rates"
+                )));
+            }
+        }
+        let qdot = super::linsolve::solve(w, rhs)?;
+        for (&q, r) in coordinates.iter().zip(qdot) {
+            self.set_rate(q, r);
+        }
+        Ok(())
+    }
+
     /// The declared rate of a symbol, if any.
     pub fn rate(&self, q: Symbol) -> Option<Expr> {
         self.td.borrow().rate(q)
@@ -106,27 +174,24 @@ impl System {
         &self.points[p.0 as usize].name
     }
 
-    fn add_frame(&mut self, name: &str, parent: FrameId, dcm: Mat3, ang_vel: Vector) -> FrameId {
+    fn add_frame(&mut self, name: &str, parent: FrameId, dcm: Mat3, orientation: Orientation) -> FrameId {
         self.frames.push(FrameData {
             name: name.to_owned(),
             parent: Some((parent, dcm)),
-            ang_vel,
+            orientation,
         });
         FrameId(self.frames.len() as u32 - 1)
     }
 
     /// A frame rotated from `parent` by `angle` about the unit `axis`
     /// (components in `parent`). Its angular velocity is `angle' axis`.
-    pub fn frame_simple(
-        &mut self,
-        name: &str,
-        parent: FrameId,
-        axis: [Expr; 3],
-        angle: Expr,
-    ) -> Result<FrameId, Error> {
-        let rate = self.dt(angle)?;
-        let w = Vector::new(parent, axis.map(|a| a * rate));
-        Ok(self.add_frame(name, parent, rotation::axis_angle(axis, angle), w))
+    pub fn frame_simple(&mut self, name: &str, parent: FrameId, axis: [Expr; 3], angle: Expr) -> FrameId {
+        self.add_frame(
+            name,
+            parent,
+            rotation::axis_angle(axis, angle),
+            Orientation::Simple { axis, angle },
+        )
     }
 
     /// A frame oriented by a body-fixed sequence (`"123"`, `"313"`, ...):
@@ -140,7 +205,7 @@ impl System {
         angles: [Expr; 3],
     ) -> Result<FrameId, Error> {
         let axes = rotation::parse_sequence(seq)?;
-        self.frame_sequence(name, parent, axes, angles)
+        Ok(self.frame_sequence(name, parent, axes, angles))
     }
 
     /// A frame oriented by a space-fixed sequence: each rotation is about an
@@ -154,53 +219,63 @@ impl System {
     ) -> Result<FrameId, Error> {
         let [a, b, c] = rotation::parse_sequence(seq)?;
         let [x, y, z] = angles;
-        self.frame_sequence(name, parent, [c, b, a], [z, y, x])
+        Ok(self.frame_sequence(name, parent, [c, b, a], [z, y, x]))
     }
 
-    fn frame_sequence(
-        &mut self,
-        name: &str,
-        parent: FrameId,
-        axes: [usize; 3],
-        angles: [Expr; 3],
-    ) -> Result<FrameId, Error> {
-        let rs: Vec<Mat3> = (0..3)
-            .map(|k| rotation::axis_angle(rotation::unit_axis(axes[k]), angles[k]))
-            .collect();
-        let dcm = rotation::matmul(&rotation::matmul(&rs[0], &rs[1]), &rs[2]);
-        // ω in the new frame: each rate about its own axis, carried forward
-        // through the later rotations (w_next = Rᵀ w + rate e).
-        let mut w = [Expr::zero(); 3];
-        for k in 0..3 {
-            w = rotation::matvec(&rotation::transpose(&rs[k]), &w);
-            w[axes[k]] += self.dt(angles[k])?;
-        }
-        let id = self.add_frame(name, parent, dcm, Vector::zero());
-        self.frames[id.0 as usize].ang_vel = Vector::new(id, w);
-        Ok(id)
+    fn frame_sequence(&mut self, name: &str, parent: FrameId, axes: [usize; 3], angles: [Expr; 3]) -> FrameId {
+        let r = |k: usize| rotation::axis_angle(rotation::unit_axis(axes[k]), angles[k]);
+        let dcm = rotation::matmul(&rotation::matmul(&r(0), &r(1)), &r(2));
+        self.add_frame(name, parent, dcm, Orientation::Sequence { axes, angles })
     }
 
     /// A frame given by its direction cosines: `dcm` has `v_parent = C
     /// v_child`, so its columns are the child's basis in the parent. The
     /// angular velocity is derived from `Cᵀ C'`.
-    pub fn frame_dcm(&mut self, name: &str, parent: FrameId, dcm: Mat3) -> Result<FrameId, Error> {
-        let mut cdot = dcm;
-        for row in cdot.iter_mut() {
-            for e in row.iter_mut() {
-                *e = self.dt(*e)?;
-            }
-        }
-        let s = rotation::matmul(&rotation::transpose(&dcm), &cdot);
-        let id = self.add_frame(name, parent, dcm, Vector::zero());
-        self.frames[id.0 as usize].ang_vel = Vector::new(id, [s[2][1], s[0][2], s[1][0]]);
-        Ok(id)
+    pub fn frame_dcm(&mut self, name: &str, parent: FrameId, dcm: Mat3) -> FrameId {
+        self.add_frame(name, parent, dcm, Orientation::Dcm)
     }
 
     /// Replaces a frame's angular velocity in its parent by a simpler but
     /// equal form (AUTOLEV's `W_B_A> = ...`). The caller vouches for it.
     pub fn set_angular_velocity(&mut self, f: FrameId, w: Vector) {
-        self.frames[f.0 as usize].ang_vel = w;
+        self.frames[f.0 as usize].orientation = Orientation::Explicit(w);
         self.omega_cache.get_mut().clear();
+    }
+
+    /// The angular velocity of `f` in its parent, from its orientation and
+    /// the current kinematical differential equations.
+    fn relative_omega(&self, f: FrameId) -> Result<Vector, Error> {
+        let data = &self.frames[f.0 as usize];
+        let Some((parent, dcm)) = &data.parent else {
+            return Ok(Vector::zero());
+        };
+        Ok(match &data.orientation {
+            Orientation::Root => Vector::zero(),
+            Orientation::Explicit(w) => w.clone(),
+            Orientation::Simple { axis, angle } => {
+                let rate = self.dt(*angle)?;
+                Vector::new(*parent, axis.map(|a| a * rate))
+            }
+            Orientation::Sequence { axes, angles } => {
+                // Each rate about its own axis, carried forward through the
+                // later rotations: w <- R_k^T w + rate_k e_k.
+                let mut w = [Expr::zero(); 3];
+                for k in 0..3 {
+                    let r = rotation::axis_angle(rotation::unit_axis(axes[k]), angles[k]);
+                    w = rotation::matvec(&rotation::transpose(&r), &w);
+                    w[axes[k]] += self.dt(angles[k])?;
+                }
+                Vector::new(f, w)
+            }
+            Orientation::Dcm => {
+                let mut cdot = *dcm;
+                for e in cdot.iter_mut().flatten() {
+                    *e = self.dt(*e)?;
+                }
+                let s = rotation::matmul(&rotation::transpose(dcm), &cdot);
+                Vector::new(f, [s[2][1], s[0][2], s[1][0]])
+            }
+        })
     }
 
     fn ancestry(&self, f: FrameId) -> Vec<FrameId> {
@@ -289,27 +364,26 @@ impl System {
     }
 
     /// The angular velocity of frame `f` in the Newtonian frame.
-    pub fn omega(&self, f: FrameId) -> Vector {
+    pub fn omega(&self, f: FrameId) -> Result<Vector, Error> {
         if let Some(w) = self.omega_cache.borrow().get(&f) {
-            return w.clone();
+            return Ok(w.clone());
         }
-        let data = &self.frames[f.0 as usize];
-        let w = match data.parent {
+        let w = match self.frames[f.0 as usize].parent {
             None => Vector::zero(),
-            Some((p, _)) => &self.omega(p) + &data.ang_vel,
+            Some((p, _)) => &self.omega(p)? + &self.relative_omega(f)?,
         };
         self.omega_cache.borrow_mut().insert(f, w.clone());
-        w
+        Ok(w)
     }
 
     /// The angular velocity of `b` in `a`.
-    pub fn omega_in(&self, b: FrameId, a: FrameId) -> Vector {
-        &self.omega(b) - &self.omega(a)
+    pub fn omega_in(&self, b: FrameId, a: FrameId) -> Result<Vector, Error> {
+        Ok(&self.omega(b)? - &self.omega(a)?)
     }
 
     /// The angular acceleration of `f` in the Newtonian frame.
     pub fn alpha(&self, f: FrameId) -> Result<Vector, Error> {
-        self.dt_vector(&self.omega(f), self.newtonian())
+        self.dt_vector(&self.omega(f)?, self.newtonian())
     }
 
     /// The time derivative of `v` in frame `a`, by the transport theorem on
@@ -320,7 +394,7 @@ impl System {
             let rates = [self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?];
             out = out + Vector::new(*f, rates);
             if *f != a {
-                let w = self.omega_in(*f, a);
+                let w = self.omega_in(*f, a)?;
                 out = out + self.cross(&w, &Vector::new(*f, *c));
             }
         }
@@ -398,14 +472,14 @@ impl System {
     /// AUTOLEV's `V2PTS`: the velocity of `p` from that of `o`, both fixed
     /// in frame `b`: `v_o + ω_b × r_op`.
     pub fn v2pts(&self, b: FrameId, o: PointId, p: PointId) -> Result<Vector, Error> {
-        Ok(&self.velocity(o)? + &self.cross(&self.omega(b), &self.position(p, o)))
+        Ok(&self.velocity(o)? + &self.cross(&self.omega(b)?, &self.position(p, o)))
     }
 
     /// AUTOLEV's `A2PTS`: `a_o + α_b × r + ω_b × (ω_b × r)` for `o`, `p`
     /// fixed in `b`.
     pub fn a2pts(&self, b: FrameId, o: PointId, p: PointId) -> Result<Vector, Error> {
         let r = self.position(p, o);
-        let w = self.omega(b);
+        let w = self.omega(b)?;
         Ok(&(&self.acceleration(o)? + &self.cross(&self.alpha(b)?, &r)) + &self.cross(&w, &self.cross(&w, &r)))
     }
 }

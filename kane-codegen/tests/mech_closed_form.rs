@@ -1,0 +1,392 @@
+//! Kane's method against closed-form mechanics: double pendulum, rotation
+//! sequences, Euler's equations, rolling disk, cart-pole.
+
+mod common;
+
+use common::{Rng, axis, close, constant, coordinate, speed};
+use kane_codegen::eval::{Values, eval, eval_many};
+use kane_codegen::mech::{Dyadic, KanesMethod, Load, Particle, RigidBody, System, Vector};
+use kane_codegen::{Expr, SymKind, Symbol};
+use nalgebra::{Matrix2, Rotation3, Unit, Vector2, Vector3};
+
+#[test]
+fn double_pendulum_matches_textbook_mass_matrix_and_forcing() {
+    let (m1s, m1) = constant("m1");
+    let (m2s, m2) = constant("m2");
+    let (l1s, l1) = constant("l1");
+    let (l2s, l2) = constant("l2");
+    let (gs, g) = constant("g");
+    let (q1, q1e) = coordinate("q1");
+    let (q2, q2e) = coordinate("q2");
+    let (u1, u1e) = speed("u1");
+    let (u2, u2e) = speed("u2");
+    let mut sys = System::default();
+    sys.set_rate(q1, u1e);
+    sys.set_rate(q2, u2e);
+    let n = sys.newtonian();
+    // Absolute angles from the downward vertical.
+    let a = sys.frame_simple("A", n, axis(2), q1e);
+    let b = sys.frame_simple("B", n, axis(2), q2e);
+    let p1 = sys.point("P1", sys.origin(), Vector::basis(a, 1, -l1));
+    let p2 = sys.point("P2", p1, Vector::basis(b, 1, -l2));
+    let mut km = KanesMethod::new(&sys, &[q1, q2], &[u1, u2]);
+    km.particle(Particle {
+        name: "P1".into(),
+        point: p1,
+        mass: m1,
+    });
+    km.particle(Particle {
+        name: "P2".into(),
+        point: p2,
+        mass: m2,
+    });
+    km.gravity(Vector::basis(n, 1, -g));
+    let eq = km.equations().unwrap();
+
+    let mut rng = Rng(7);
+    for _ in 0..20 {
+        let (vm1, vm2, vl1, vl2, vg) = (
+            1.0 + rng.next().abs(),
+            1.0 + rng.next().abs(),
+            0.5 + rng.next().abs(),
+            0.5 + rng.next().abs(),
+            9.81,
+        );
+        let (t1, t2, w1, w2) = (3.0 * rng.next(), 3.0 * rng.next(), 2.0 * rng.next(), 2.0 * rng.next());
+        let vals = Values::new()
+            .with(m1s, vm1)
+            .with(m2s, vm2)
+            .with(l1s, vl1)
+            .with(l2s, vl2)
+            .with(gs, vg)
+            .with(q1, t1)
+            .with(q2, t2)
+            .with(u1, w1)
+            .with(u2, w2);
+        let ev = eq.evaluate(&vals).unwrap();
+        let c = (t1 - t2).cos();
+        let s = (t1 - t2).sin();
+        let m_ref = Matrix2::new(
+            (vm1 + vm2) * vl1 * vl1,
+            vm2 * vl1 * vl2 * c,
+            vm2 * vl1 * vl2 * c,
+            vm2 * vl2 * vl2,
+        );
+        let f_ref = Vector2::new(
+            -vm2 * vl1 * vl2 * s * w2 * w2 - (vm1 + vm2) * vg * vl1 * t1.sin(),
+            vm2 * vl1 * vl2 * s * w1 * w1 - vm2 * vg * vl2 * t2.sin(),
+        );
+        for i in 0..2 {
+            close(ev.forcing[i], f_ref[i], 1e-12, "forcing");
+            for j in 0..2 {
+                close(ev.mass_matrix[(i, j)], m_ref[(i, j)], 1e-12, "mass matrix");
+            }
+        }
+    }
+}
+
+fn nalgebra_axis(i: usize) -> Unit<Vector3<f64>> {
+    Vector3::ith_axis(i)
+}
+
+#[test]
+fn all_twelve_sequences_match_nalgebra_rotations_and_dcm_angular_velocity() {
+    let seqs = [
+        "123", "132", "213", "231", "312", "321", "121", "131", "212", "232", "313", "323",
+    ];
+    let qs: Vec<(Symbol, Expr)> = (1..=3).map(|i| coordinate(&format!("s{i}"))).collect();
+    let us: Vec<(Symbol, Expr)> = (1..=3).map(|i| speed(&format!("w{i}"))).collect();
+    let mut rng = Rng(11);
+    for seq in seqs {
+        let mut sys = System::default();
+        for k in 0..3 {
+            sys.set_rate(qs[k].0, us[k].1);
+        }
+        let n = sys.newtonian();
+        let angles = [qs[0].1, qs[1].1, qs[2].1];
+        let body = sys.frame_body_fixed("B", n, seq, angles).unwrap();
+        let space = sys.frame_space_fixed("S", n, seq, angles).unwrap();
+        let c_body = sys.dcm(n, body);
+        let from_dcm = sys.frame_dcm("D", n, c_body);
+        let axes: Vec<usize> = seq.bytes().map(|b| (b - b'1') as usize).collect();
+        for _ in 0..5 {
+            let th: Vec<f64> = (0..3).map(|_| 3.0 * rng.next()).collect();
+            let om: Vec<f64> = (0..3).map(|_| rng.next()).collect();
+            let mut vals = Values::new();
+            for k in 0..3 {
+                vals.set(qs[k].0, th[k]);
+                vals.set(us[k].0, om[k]);
+            }
+            let rot = |k: usize| Rotation3::from_axis_angle(&nalgebra_axis(axes[k]), th[k]);
+            let body_ref = (rot(0) * rot(1) * rot(2)).into_inner();
+            let space_ref = (rot(2) * rot(1) * rot(0)).into_inner();
+            let c_space = sys.dcm(n, space);
+            for i in 0..3 {
+                for j in 0..3 {
+                    close(eval(c_body[i][j], &vals).unwrap(), body_ref[(i, j)], 1e-13, seq);
+                    close(eval(c_space[i][j], &vals).unwrap(), space_ref[(i, j)], 1e-13, seq);
+                }
+            }
+            // The sequence's angular velocity equals the one derived from
+            // the direction cosines, and both equal the nalgebra one:
+            // body-fixed rates about the rotated axes.
+            let w_seq = sys.express(&sys.omega(body).unwrap(), body);
+            let w_dcm = sys.express(&sys.omega(from_dcm).unwrap(), from_dcm);
+            let partial = |k: usize| {
+                let mut r = Rotation3::identity();
+                for j in (k + 1)..3 {
+                    r = r * rot(j);
+                }
+                r.inverse() * nalgebra_axis(axes[k]).into_inner()
+            };
+            let w_ref: Vector3<f64> = (0..3).map(|k| partial(k) * om[k]).sum();
+            for i in 0..3 {
+                close(eval(w_seq[i], &vals).unwrap(), w_ref[i], 1e-12, seq);
+                close(eval(w_dcm[i], &vals).unwrap(), w_ref[i], 1e-12, seq);
+            }
+        }
+    }
+}
+
+#[test]
+fn free_rigid_body_reproduces_eulers_equations() {
+    let i: Vec<(Symbol, Expr)> = (1..=3).map(|k| constant(&format!("I{k}"))).collect();
+    let (ms, m) = constant("m");
+    let qs: Vec<(Symbol, Expr)> = (1..=3).map(|k| coordinate(&format!("e{k}"))).collect();
+    let us: Vec<(Symbol, Expr)> = (1..=3).map(|k| speed(&format!("om{k}"))).collect();
+    let ts: Vec<(Symbol, Expr)> = (1..=3).map(|k| constant(&format!("T{k}"))).collect();
+    let mut sys = System::default();
+    let n = sys.newtonian();
+    for (q, _) in &qs {
+        sys.set_rate(*q, Expr::sym(q.rate().unwrap()));
+    }
+    let b = sys
+        .frame_body_fixed("B", n, "123", [qs[0].1, qs[1].1, qs[2].1])
+        .unwrap();
+    // u = ω·b_i: general generalized speeds, solved for q'.
+    let w = sys.express(&sys.omega(b).unwrap(), b);
+    let (q_syms, u_syms): (Vec<Symbol>, Vec<Symbol>) =
+        (qs.iter().map(|x| x.0).collect(), us.iter().map(|x| x.0).collect());
+    sys.speeds_from_rates(&q_syms, &u_syms, &w).unwrap();
+    sys.set_angular_velocity(b, Vector::new(b, [us[0].1, us[1].1, us[2].1]));
+    let g = sys.point("G", sys.origin(), Vector::zero());
+    let mut km = KanesMethod::new(&sys, &q_syms, &u_syms);
+    km.body(RigidBody {
+        name: "B".into(),
+        frame: b,
+        mass_center: g,
+        mass: m,
+        inertia: Dyadic::inertia(b, [i[0].1, i[1].1, i[2].1], [Expr::zero(); 3]),
+    });
+    km.load(Load::Torque {
+        frame: b,
+        torque: Vector::new(b, [ts[0].1, ts[1].1, ts[2].1]),
+    });
+    let eq = km.equations().unwrap();
+    let [w1, w2, w3] = [us[0].1, us[1].1, us[2].1];
+    let [i1, i2, i3] = [i[0].1, i[1].1, i[2].1];
+    // Exact symbolic agreement: M = diag(I), f = T + (I_j - I_k) w_j w_k.
+    assert_eq!(eq.mass_matrix[0], vec![i1, Expr::zero(), Expr::zero()]);
+    assert_eq!(eq.mass_matrix[1], vec![Expr::zero(), i2, Expr::zero()]);
+    let euler = [
+        ts[0].1 + (i2 - i3) * w2 * w3,
+        ts[1].1 + (i3 - i1) * w3 * w1,
+        ts[2].1 + (i1 - i2) * w1 * w2,
+    ];
+    let mut rng = Rng(13);
+    for _ in 0..10 {
+        let mut vals = Values::new();
+        for k in 0..3 {
+            vals.set(i[k].0, 1.0 + rng.next().abs());
+            vals.set(us[k].0, rng.next());
+            vals.set(ts[k].0, rng.next());
+            vals.set(qs[k].0, rng.next());
+        }
+        for k in 0..3 {
+            close(
+                eval(eq.forcing[k], &vals).unwrap(),
+                eval(euler[k], &vals).unwrap(),
+                1e-13,
+                "Euler's equations",
+            );
+        }
+    }
+    // The solved kinematics invert the sequence's angular velocity.
+    let mut rng = Rng(3);
+    for _ in 0..10 {
+        let mut vals = Values::new().with(ms, 1.0);
+        for k in 0..3 {
+            vals.set(qs[k].0, rng.next());
+            vals.set(us[k].0, rng.next());
+        }
+        let qdot = eval_many(&eq.kinematics, &vals).unwrap();
+        let mut with_rates = vals.clone();
+        for k in 0..3 {
+            with_rates.set(qs[k].0.rate().unwrap(), qdot[k]);
+        }
+        for k in 0..3 {
+            close(
+                eval(w[k], &with_rates).unwrap(),
+                with_rates.0[&us[k].0],
+                1e-12,
+                "kinematics",
+            );
+        }
+    }
+}
+
+/// The rolling disk with six speeds (body-frame spin rates and the centre's
+/// velocity) and the three rolling constraints whose multipliers are the
+/// contact force components in N.
+#[test]
+fn rolling_disk_contact_force_matches_closed_form() {
+    let (ms, m) = constant("m");
+    let (rs, r) = constant("r");
+    let (gs, g) = constant("g");
+    let q: Vec<(Symbol, Expr)> = ["yaw", "lean", "spin", "x", "y", "z"]
+        .iter()
+        .map(|s| coordinate(s))
+        .collect();
+    let u: Vec<(Symbol, Expr)> = (1..=6).map(|k| speed(&format!("u{k}"))).collect();
+    let mut sys = System::default();
+    let n = sys.newtonian();
+    for k in 0..6 {
+        sys.set_rate(q[k].0, Expr::sym(q[k].0.rate().unwrap()));
+    }
+    let yf = sys.frame_simple("Y", n, axis(2), q[0].1);
+    let l = sys.frame_simple("L", yf, axis(0), q[1].1);
+    let d = sys.frame_simple("D", l, axis(1), q[2].1);
+    let w = sys.express(&sys.omega(d).unwrap(), l);
+    let defs = [
+        w[0],
+        w[1],
+        w[2],
+        Expr::sym(q[3].0.rate().unwrap()),
+        Expr::sym(q[4].0.rate().unwrap()),
+        Expr::sym(q[5].0.rate().unwrap()),
+    ];
+    let (qs, us): (Vec<Symbol>, Vec<Symbol>) = (q.iter().map(|x| x.0).collect(), u.iter().map(|x| x.0).collect());
+    sys.speeds_from_rates(&qs, &us, &defs).unwrap();
+    let center = sys.point("Dmc", sys.origin(), Vector::new(n, [q[3].1, q[4].1, q[5].1]));
+    let contact = sys.point("C", center, Vector::basis(l, 2, -r));
+    sys.set_velocity(center, Vector::new(n, [u[3].1, u[4].1, u[5].1]));
+    let mut km = KanesMethod::new(&sys, &qs, &us);
+    let (i_axial, i_diam) = (m * r.powi(2) / 2, m * r.powi(2) / 4);
+    km.body(RigidBody {
+        name: "D".into(),
+        frame: d,
+        mass_center: center,
+        mass: m,
+        inertia: Dyadic::inertia(d, [i_diam, i_axial, i_diam], [Expr::zero(); 3]),
+    });
+    km.gravity(Vector::basis(n, 2, -g));
+    let vc = sys.velocity(contact).unwrap();
+    for (k, name) in ["Fx", "Fy", "Fz"].iter().enumerate() {
+        km.motion_constraint(name, sys.dot(&vc, &Vector::basis(n, k, Expr::one())));
+    }
+    let eq = km.equations().unwrap();
+    assert_eq!(eq.constraint_matrix.len(), 3);
+
+    let mut rng = Rng(5);
+    for _ in 0..20 {
+        let (vm, vr, vg) = (2.0, 0.3, 9.81);
+        let mut vals = Values::new().with(ms, vm).with(rs, vr).with(gs, vg);
+        let lean = 0.6 * rng.next();
+        let angles = [3.0 * rng.next(), lean, 3.0 * rng.next()];
+        for k in 0..3 {
+            vals.set(qs[k], angles[k]);
+            vals.set(qs[k + 3], rng.next());
+            vals.set(us[k], 2.0 * rng.next());
+        }
+        // Centre velocity that satisfies rolling: v = ω × (r l3).
+        let vcenter = sys.express(&sys.cross(&sys.omega(d).unwrap(), &Vector::basis(l, 2, r)), n);
+        for k in 0..3 {
+            vals.set(us[k + 3], 0.0);
+            let v = eval(vcenter[k], &vals).unwrap();
+            vals.set(us[k + 3], v);
+        }
+        let ev = eq.evaluate(&vals).unwrap();
+        let (u1, u1dot) = (vals.0[&us[0]], ev.udot[0]);
+        let normal = vm * (vg - vr * u1 * u1 * lean.cos() - vr * lean.sin() * u1dot);
+        close(ev.multipliers[2], normal, 1e-10, "normal force");
+        // Newton: the contact force accelerates the centre against gravity.
+        close(ev.multipliers[0], vm * ev.udot[3], 1e-10, "Fx");
+        close(ev.multipliers[1], vm * ev.udot[4], 1e-10, "Fy");
+        close(ev.multipliers[2], vm * (ev.udot[5] + vg), 1e-10, "Fz");
+    }
+}
+
+#[test]
+fn cart_pole_rail_reaction_is_a_named_multiplier() {
+    let (mcs, mc) = constant("M");
+    let (mps, mp) = constant("mp");
+    let (ls, l) = constant("L");
+    let (gs, g) = constant("g");
+    let fsym = Symbol::new("F", SymKind::Input);
+    let f = Expr::sym(fsym);
+    let (x, xe) = coordinate("x");
+    let (y, ye) = coordinate("y");
+    let (th, the) = coordinate("theta");
+    let (ux, uxe) = speed("ux");
+    let (uy, uye) = speed("uy");
+    let (ut, ute) = speed("ut");
+    let mut sys = System::default();
+    sys.set_rate(x, uxe);
+    sys.set_rate(y, uye);
+    sys.set_rate(th, ute);
+    let n = sys.newtonian();
+    let cart = sys.point(
+        "cart",
+        sys.origin(),
+        &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye),
+    );
+    // Pole angle from the upward vertical, positive toward -x... measured so
+    // the bob is at (x + L sin θ, L cos θ).
+    let p = sys.frame_simple("P", n, axis(2), -the);
+    let bob = sys.point("bob", cart, Vector::basis(p, 1, l));
+    let mut km = KanesMethod::new(&sys, &[x, y, th], &[ux, uy, ut]);
+    km.particle(Particle {
+        name: "cart".into(),
+        point: cart,
+        mass: mc,
+    });
+    km.particle(Particle {
+        name: "bob".into(),
+        point: bob,
+        mass: mp,
+    });
+    km.gravity(Vector::basis(n, 1, -g));
+    km.load(Load::Force {
+        point: cart,
+        force: Vector::basis(n, 0, f),
+    });
+    km.configuration_constraint("rail", ye);
+    let eq = km.equations().unwrap();
+    let mut rng = Rng(9);
+    for _ in 0..20 {
+        let (vmc, vmp, vl, vg, vf) = (1.5, 0.4, 0.8, 9.81, 3.0 * rng.next());
+        let (t, w, vx) = (3.0 * rng.next(), 2.0 * rng.next(), rng.next());
+        let vals = Values::new()
+            .with(mcs, vmc)
+            .with(mps, vmp)
+            .with(ls, vl)
+            .with(gs, vg)
+            .with(fsym, vf)
+            .with(x, 0.2)
+            .with(y, 0.0)
+            .with(th, t)
+            .with(ux, vx)
+            .with(uy, 0.0)
+            .with(ut, w);
+        let ev = eq.evaluate(&vals).unwrap();
+        // Lagrange's equations of the cart-pole, solved independently.
+        let mm = Matrix2::new(vmc + vmp, vmp * vl * t.cos(), vmp * vl * t.cos(), vmp * vl * vl);
+        let rhs = Vector2::new(vf + vmp * vl * t.sin() * w * w, vmp * vg * vl * t.sin());
+        let acc = mm.lu().solve(&rhs).unwrap();
+        close(ev.udot[0], acc[0], 1e-11, "cart acceleration");
+        close(ev.udot[2], acc[1], 1e-11, "pole acceleration");
+        close(ev.udot[1], 0.0, 1e-11, "no vertical acceleration");
+        let reaction = (vmc + vmp) * vg - vmp * vl * (t.sin() * acc[1] + t.cos() * w * w);
+        close(ev.multipliers[0], reaction, 1e-11, "rail reaction");
+    }
+}
