@@ -114,6 +114,9 @@ fn indices(all: &[Symbol], chosen: &[Symbol], what: &str) -> Result<Vec<usize>, 
 /// rows for `dep`.
 fn null_basis(j: &DMatrix<f64>, ind: &[usize], dep: &[usize]) -> Result<DMatrix<f64>, Error> {
     let n = ind.len() + dep.len();
+    if dep.is_empty() {
+        return Ok(DMatrix::identity(n, n));
+    }
     let jd = DMatrix::from_fn(dep.len(), dep.len(), |r, c| j[(r, dep[c])]);
     let ji = DMatrix::from_fn(dep.len(), ind.len(), |r, c| j[(r, ind[c])]);
     let sol = jd
@@ -243,13 +246,15 @@ pub fn linearize(eq: &Equations, env: &dyn Env, inputs: &[Symbol], part: &Partit
     // ∂(A u + b)/∂q, then R = -[0; A_d⁻¹ N].
     let nmat = DMatrix::from_fn(m, nq, |r, c| (dp[c].a.row(r) * &u0)[0] + dp[c].b[r]);
     let ad = DMatrix::from_fn(m, m, |r, c| p0.a[(r, dep_u[c])]);
-    let sol = ad
-        .lu()
-        .solve(&nmat)
-        .ok_or_else(|| Error::Model("the dependent speeds' block is singular".into()))?;
     let mut rmat = DMatrix::zeros(nu, nq);
-    for (k, &d) in dep_u.iter().enumerate() {
-        rmat.row_mut(d).copy_from(&(-sol.row(k)));
+    if m > 0 {
+        let sol = ad
+            .lu()
+            .solve(&nmat)
+            .ok_or_else(|| Error::Model("the dependent speeds' block is singular".into()))?;
+        for (k, &d) in dep_u.iter().enumerate() {
+            rmat.row_mut(d).copy_from(&(-sol.row(k)));
+        }
     }
 
     let cols = |mat: &DMatrix<f64>, start: usize, len: usize| mat.columns(start, len).into_owned();

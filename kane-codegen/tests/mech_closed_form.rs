@@ -280,7 +280,9 @@ fn rolling_disk_contact_force_matches_closed_form() {
         inertia: Dyadic::inertia(d, [i_diam, i_axial, i_diam], [Expr::zero(); 3]),
     });
     km.gravity(Vector::basis(n, 2, -g));
-    let vc = sys.velocity(contact).unwrap();
+    // The material point of the disk at the contact (fixed in D, not the
+    // geometric contact point that travels round the rim).
+    let vc = sys.v2pts(d, center, contact).unwrap();
     for (k, name) in ["Fx", "Fy", "Fz"].iter().enumerate() {
         km.motion_constraint(name, sys.dot(&vc, &Vector::basis(n, k, Expr::one())));
     }

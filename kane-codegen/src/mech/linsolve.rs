@@ -1,27 +1,62 @@
 //! Symbolic solution of small linear systems (kinematical differential
-//! equations in general form, dependent quantities).
+//! equations in general form).
 
 use crate::Error;
-use crate::expr::Expr;
+use crate::eval::{Env, eval};
+use crate::expr::{Expr, SymKind, Symbol};
 
-/// Solves `a x = b` by Gaussian elimination, pivoting on the first entry
-/// that is not structurally zero (numeric pivots preferred, since they keep
-/// expressions small). Fails if the matrix is structurally singular.
+/// The configuration pivots are judged at: every coordinate zero, every
+/// other symbol one. A symbolic pivot that vanishes there (such as `sin q`
+/// where `cos q` would do) would make the solution singular at the
+/// reference pose, so such pivots are avoided.
+struct Reference;
+
+impl Env for Reference {
+    fn symbol(&self, s: Symbol) -> Option<f64> {
+        Some(if s.kind() == SymKind::Coordinate { 0.0 } else { 1.0 })
+    }
+}
+
+fn pivot_score(e: Expr) -> (u8, f64) {
+    if e.is_zero() {
+        return (0, 0.0);
+    }
+    if let Some(n) = e.as_number() {
+        return (3, n.to_f64().abs());
+    }
+    match eval(e, &Reference) {
+        Ok(v) if v.is_finite() && v.abs() > 1e-9 => (2, v.abs()),
+        _ => (1, 0.0),
+    }
+}
+
+/// Solves `a x = b` by Gauss-Jordan elimination. Pivots are chosen among the
+/// entries that are not structurally zero: numbers first (they keep
+/// expressions small), then expressions largest in magnitude at the
+/// reference pose (all coordinates zero), then any. Fails if the matrix is
+/// structurally singular.
 pub fn solve(mut a: Vec<Vec<Expr>>, mut b: Vec<Expr>) -> Result<Vec<Expr>, Error> {
     let n = b.len();
     if a.len() != n || a.iter().any(|r| r.len() != n) {
         return Err(Error::Model(format!(
-            "a linear system needs a square matrix; got {} equations",
-            n
+            "a linear system needs a square matrix; got {n} equations"
         )));
     }
     for col in 0..n {
-        let candidates = col..n;
-        let pivot = candidates
-            .clone()
-            .find(|&r| a[r][col].as_number().is_some_and(|x| !x.is_zero()))
-            .or_else(|| candidates.clone().find(|&r| !a[r][col].is_zero()))
-            .ok_or_else(|| Error::Model(format!("the linear system is singular in unknown {}", col + 1)))?;
+        let (pivot, score) = (col..n)
+            .map(|r| (r, pivot_score(a[r][col])))
+            .max_by(|x, y| {
+                x.1.partial_cmp(&y.1)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(y.0.cmp(&x.0))
+            })
+            .expect("non-empty range");
+        if score.0 == 0 {
+            return Err(Error::Model(format!(
+                "the linear system is singular in unknown {}",
+                col + 1
+            )));
+        }
         a.swap(col, pivot);
         b.swap(col, pivot);
         let inv = a[col][col].recip();
@@ -30,8 +65,9 @@ pub fn solve(mut a: Vec<Vec<Expr>>, mut b: Vec<Expr>) -> Result<Vec<Expr>, Error
                 continue;
             }
             let factor = a[r][col] * inv;
-            for k in col..n {
-                a[r][k] = a[r][k] - factor * a[col][k];
+            let pivot_row = a[col].clone();
+            for (x, p) in a[r].iter_mut().zip(pivot_row).skip(col) {
+                *x = *x - factor * p;
             }
             b[r] = b[r] - factor * b[col];
         }
