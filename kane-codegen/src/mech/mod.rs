@@ -3,6 +3,7 @@
 mod body;
 mod kane;
 pub mod linsolve;
+mod listing;
 pub mod rotation;
 mod system;
 mod vector;

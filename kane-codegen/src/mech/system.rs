@@ -254,7 +254,9 @@ impl System {
             Orientation::Explicit(w) => w.clone(),
             Orientation::Simple { axis, angle } => {
                 let rate = self.dt(*angle)?;
-                Vector::new(*parent, axis.map(|a| a * rate))
+                // The axis has the same components in the child, where they
+                // combine better with vectors fixed in the child.
+                Vector::new(f, axis.map(|a| a * rate))
             }
             Orientation::Sequence { axes, angles } => {
                 // Each rate about its own axis, carried forward through the
