@@ -104,10 +104,10 @@ impl Terms {
         }
         for &rest in &self.order {
             let c = self.coeffs[&rest];
-            if let Some((x, other)) = squared_trig_factor(rest, Func::Cos) {
-                if let Some(sin_term) = sines.remove(&(x, other, c)) {
-                    pairs.push((sin_term, rest, c, other));
-                }
+            if let Some((x, other)) = squared_trig_factor(rest, Func::Cos)
+                && let Some(sin_term) = sines.remove(&(x, other, c))
+            {
+                pairs.push((sin_term, rest, c, other));
             }
         }
         for &(s, k, c, other) in &pairs {
@@ -321,10 +321,10 @@ pub fn func(f: Func, a: Expr) -> Expr {
 
 /// `atan2(y, x)`, simplified.
 pub fn atan2(y: Expr, x: Expr) -> Expr {
-    if let (Some(a), Some(b)) = (y.as_number(), x.as_number()) {
-        if matches!(a, Number::Real(_)) || matches!(b, Number::Real(_)) {
-            return Expr::real(a.to_f64().atan2(b.to_f64()));
-        }
+    if let (Some(a), Some(b)) = (y.as_number(), x.as_number())
+        && (matches!(a, Number::Real(_)) || matches!(b, Number::Real(_)))
+    {
+        return Expr::real(a.to_f64().atan2(b.to_f64()));
     }
     if y.is_zero() && x.as_number().is_some_and(|n| !n.is_negative() && !n.is_zero()) {
         return Expr::zero();

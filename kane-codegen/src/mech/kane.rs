@@ -259,11 +259,7 @@ impl<'s> KanesMethod<'s> {
             }
             kinetic.push(sys.dot(&w, &iw) / 2);
         }
-        for r in 0..n {
-            for s in 0..r {
-                mass[r][s] = mass[s][r];
-            }
-        }
+        let mass: Vec<Vec<Expr>> = (0..n).map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect()).collect();
         // Generalized active forces.
         for load in self.loads.iter().chain(&gravity_loads) {
             let (vel, f) = match load {

@@ -67,9 +67,10 @@ pub fn solve(mut a: Vec<Vec<Expr>>, mut b: Vec<Expr>) -> Result<Vec<Expr>, Error
             let factor = a[r][col] * inv;
             let pivot_row = a[col].clone();
             for (x, p) in a[r].iter_mut().zip(pivot_row).skip(col) {
-                *x = *x - factor * p;
+                *x -= factor * p;
             }
-            b[r] = b[r] - factor * b[col];
+            let sub = factor * b[col];
+            b[r] -= sub;
         }
     }
     Ok((0..n).map(|i| b[i] / a[i][i]).collect())

@@ -246,7 +246,7 @@ impl System {
     /// the current kinematical differential equations.
     fn relative_omega(&self, f: FrameId) -> Result<Vector, Error> {
         let data = &self.frames[f.0 as usize];
-        let Some((parent, dcm)) = &data.parent else {
+        let Some((_, dcm)) = &data.parent else {
             return Ok(Vector::zero());
         };
         Ok(match &data.orientation {
