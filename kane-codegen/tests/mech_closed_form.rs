@@ -392,3 +392,129 @@ fn cart_pole_rail_reaction_is_a_named_multiplier() {
         close(ev.multipliers[0], reaction, 1e-11, "rail reaction");
     }
 }
+
+#[test]
+fn spherical_pendulum_through_a_body_fixed_sequence() {
+    let (ms, m) = constant("m");
+    let (ls, l) = constant("l");
+    let (gs, g) = constant("g");
+    let (phi, phie) = coordinate("phi");
+    let (th, the) = coordinate("theta");
+    let (uphi, uphie) = speed("uphi");
+    let (uth, uthe) = speed("utheta");
+    let mut sys = System::default();
+    sys.set_rate(phi, uphie);
+    sys.set_rate(th, uthe);
+    let n = sys.newtonian();
+    let b = sys.frame_body_fixed("B", n, "321", [phie, the, Expr::zero()]).unwrap();
+    let p = sys.point("P", sys.origin(), Vector::basis(b, 2, -l));
+    let mut km = KanesMethod::new(&sys, &[phi, th], &[uphi, uth]);
+    km.particle(Particle {
+        name: "bob".into(),
+        point: p,
+        mass: m,
+    });
+    km.gravity(Vector::basis(n, 2, -g));
+    let eq = km.equations().unwrap();
+    let mut rng = Rng(17);
+    for _ in 0..20 {
+        let (vm, vl, vg) = (1.1, 0.6, 9.81);
+        let (vphi, vth, wphi, wth) = (3.0 * rng.next(), 0.2 + 1.2 * rng.next().abs(), rng.next(), rng.next());
+        let vals = Values::new()
+            .with(ms, vm)
+            .with(ls, vl)
+            .with(gs, vg)
+            .with(phi, vphi)
+            .with(th, vth)
+            .with(uphi, wphi)
+            .with(uth, wth);
+        let ev = eq.evaluate(&vals).unwrap();
+        let (s, c) = (vth.sin(), vth.cos());
+        // Lagrange's equations of the spherical pendulum.
+        close(ev.mass_matrix[(0, 0)], vm * vl * vl * s * s, 1e-12, "M phi");
+        close(ev.mass_matrix[(1, 1)], vm * vl * vl, 1e-12, "M theta");
+        close(ev.mass_matrix[(0, 1)], 0.0, 1e-12, "M coupling");
+        close(ev.forcing[0], -2.0 * vm * vl * vl * s * c * wth * wphi, 1e-12, "f phi");
+        close(
+            ev.forcing[1],
+            vm * vl * vl * s * c * wphi * wphi - vm * vg * vl * s,
+            1e-12,
+            "f theta",
+        );
+    }
+}
+
+/// An asymmetric rigid body swinging about a fixed point conserves energy
+/// and the vertical component of its angular momentum about that point.
+#[test]
+fn swinging_rigid_body_conserves_energy_and_vertical_momentum() {
+    let (ms, m) = constant("m");
+    let (gs, g) = constant("g");
+    let q: Vec<(Symbol, Expr)> = (1..=3).map(|k| coordinate(&format!("a{k}"))).collect();
+    let u: Vec<(Symbol, Expr)> = (1..=3).map(|k| speed(&format!("w{k}"))).collect();
+    let mut sys = System::default();
+    for k in 0..3 {
+        sys.set_rate(q[k].0, u[k].1);
+    }
+    let n = sys.newtonian();
+    let b = sys.frame_body_fixed("B", n, "312", [q[0].1, q[1].1, q[2].1]).unwrap();
+    let gpt = sys.point(
+        "G",
+        sys.origin(),
+        Vector::new(
+            b,
+            [Expr::rational(1, 10), Expr::rational(-1, 20), Expr::rational(-1, 2)],
+        ),
+    );
+    let inertia = Dyadic::inertia(
+        b,
+        [Expr::rational(3, 10), Expr::rational(2, 10), Expr::rational(1, 10)],
+        [Expr::rational(1, 100), Expr::zero(), Expr::rational(-1, 50)],
+    );
+    let (qs, us): (Vec<Symbol>, Vec<Symbol>) = (q.iter().map(|x| x.0).collect(), u.iter().map(|x| x.0).collect());
+    let mut km = KanesMethod::new(&sys, &qs, &us);
+    km.body(RigidBody {
+        name: "B".into(),
+        frame: b,
+        mass_center: gpt,
+        mass: m,
+        inertia: inertia.clone(),
+    });
+    km.gravity(Vector::basis(n, 2, -g));
+    let eq = km.equations().unwrap();
+    // H_O · n3 = (I·ω + r × m v) · n3.
+    let w = sys.omega(b).unwrap();
+    let r = sys.position(gpt, sys.origin());
+    let iw = Vector::new(b, inertia.dot_components(&sys.express(&w, b)));
+    let h = &iw + &sys.cross(&r, &(&sys.velocity(gpt).unwrap() * m));
+    let hz = sys.dot(&h, &Vector::basis(n, 2, Expr::one()));
+    let energy = eq.kinetic_energy + eq.potential_energy;
+    let watch = kane_codegen::cse::Program::new(&[energy, hz]);
+    let mut x = [0.3, 0.4, -0.2, 1.0, -0.5, 0.8];
+    let values = |x: &[f64; 6]| {
+        let mut v = Values::new().with(ms, 2.0).with(gs, 9.81);
+        for k in 0..3 {
+            v.set(qs[k], x[k]);
+            v.set(us[k], x[k + 3]);
+        }
+        v
+    };
+    let rhs = |x: &[f64; 6]| -> [f64; 6] {
+        let v = values(x);
+        let ev = eq.evaluate(&v).unwrap();
+        let qd = kane_codegen::eval::eval_many(&eq.kinematics, &v).unwrap();
+        [qd[0], qd[1], qd[2], ev.udot[0], ev.udot[1], ev.udot[2]]
+    };
+    let start = watch.eval(&values(&x)).unwrap();
+    let dt = 1e-3;
+    for _ in 0..1000 {
+        let k1 = rhs(&x);
+        let k2 = rhs(&std::array::from_fn(|i| x[i] + 0.5 * dt * k1[i]));
+        let k3 = rhs(&std::array::from_fn(|i| x[i] + 0.5 * dt * k2[i]));
+        let k4 = rhs(&std::array::from_fn(|i| x[i] + dt * k3[i]));
+        x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    let end = watch.eval(&values(&x)).unwrap();
+    close(end[0], start[0], 1e-9, "energy");
+    close(end[1], start[1], 1e-9, "vertical angular momentum");
+}
