@@ -1,6 +1,8 @@
 //! Linearization against closed forms: pendulums (with and without dependent
 //! coordinates), the cart-pole's A and B, and the critical speed of an
 //! upright rolling disk (a moving operating point with dependent speeds).
+// Index loops over parallel arrays of symbols and values read best here.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

@@ -1,5 +1,7 @@
 //! Kane's method against closed-form mechanics: double pendulum, rotation
 //! sequences, Euler's equations, rolling disk, cart-pole.
+// Index loops over parallel arrays of symbols and values read best here.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -135,7 +137,7 @@ fn all_twelve_sequences_match_nalgebra_rotations_and_dcm_angular_velocity() {
             let partial = |k: usize| {
                 let mut r = Rotation3::identity();
                 for j in (k + 1)..3 {
-                    r = r * rot(j);
+                    r *= rot(j);
                 }
                 r.inverse() * nalgebra_axis(axes[k]).into_inner()
             };

@@ -1,5 +1,7 @@
 //! Constraints through external functions: a bead on a wire whose shape the
 //! host supplies, and a pendulum whose angle is prescribed in time.
+// Index loops over parallel arrays of symbols and values read best here.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

@@ -22,7 +22,7 @@ fn like_terms_and_powers_collect() {
     assert_eq!(x.powi(2) / x, x);
     assert_eq!((2 * x) * (3 * y) / 6, x * y);
     assert_eq!(x - x + 1, Expr::one());
-    assert_eq!(x * 0, Expr::zero());
+    assert_eq!(x * Expr::zero(), Expr::zero());
     assert_eq!((x * y).powi(2), x.powi(2) * y.powi(2));
 }
 

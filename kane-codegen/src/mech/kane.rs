@@ -17,7 +17,7 @@
 
 use super::body::{Load, Particle, RigidBody};
 use super::system::System;
-use super::vector::Vector;
+use super::vector::{Components, Vector, add3, cross3, dot3};
 use crate::Error;
 use crate::diff::diff;
 use crate::eval::{Env, eval_many};
@@ -179,15 +179,13 @@ impl<'s> KanesMethod<'s> {
         self.configuration_constraint(multiplier, Expr::sym(q) - h)
     }
 
-    fn masses(&self) -> Result<Vec<(Expr, Vector)>, Error> {
-        let mut out = Vec::new();
-        for b in &self.bodies {
-            out.push((b.mass, self.sys.position(b.mass_center, self.sys.origin())));
-        }
-        for p in &self.particles {
-            out.push((p.mass, self.sys.position(p.point, self.sys.origin())));
-        }
-        Ok(out)
+    /// Each mass with its position from the origin.
+    fn masses(&self) -> Vec<(Expr, Vector)> {
+        let at = |p| self.sys.position(p, self.sys.origin());
+        let bodies = self.bodies.iter().map(|b| (b.mass, at(b.mass_center)));
+        bodies
+            .chain(self.particles.iter().map(|p| (p.mass, at(p.point))))
+            .collect()
     }
 
     /// Forms the equations of motion.
@@ -202,77 +200,91 @@ impl<'s> KanesMethod<'s> {
                     .ok_or_else(|| Error::Model(format!("coordinate `{q}` has no kinematical differential equation")))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let partials = |v: &Vector| -> Vec<Vector> { self.speeds.iter().map(|&u| v.map(|e| diff(e, u))).collect() };
         let mut no_udot = speed_zero(&self.speeds, true);
+        let newtonian = sys.newtonian();
+        // Each vector is written in one frame before any dot product: the
+        // body's own frame for bodies, so that every product involves one
+        // relative rotation instead of pairs of chains (O(n³) not O(n⁵)
+        // for a chain of n links).
+        let partials =
+            |c: &Components| -> Vec<Components> { self.speeds.iter().map(|&u| c.map(|e| diff(e, u))).collect() };
+        // d/dt in N of a vector given by its components in `f`.
+        let rate_in = |c: &Components, f| -> Result<Components, Error> {
+            let w = sys.express(&sys.omega(f)?, f);
+            Ok(add3(&[sys.dt(c[0])?, sys.dt(c[1])?, sys.dt(c[2])?], &cross3(&w, c)))
+        };
 
         let mut fr = vec![Expr::zero(); n];
         let mut fr_star = vec![Expr::zero(); n];
         let mut forcing_inertia = vec![Expr::zero(); n];
         let mut mass = vec![vec![Expr::zero(); n]; n];
         let mut kinetic = Vec::new();
+        let mut gravity_loads = Vec::new();
 
         // Translational inertia of bodies and particles.
-        let points = self
+        let masses = self
             .bodies
             .iter()
-            .map(|b| (b.mass, b.mass_center))
-            .chain(self.particles.iter().map(|p| (p.mass, p.point)));
-        let mut gravity_loads = Vec::new();
-        for (m, p) in points {
-            let v = sys.velocity(p)?;
-            let a = sys.acceleration(p)?;
+            .map(|b| (b.mass, b.mass_center, Some(b.frame)))
+            .chain(self.particles.iter().map(|p| (p.mass, p.point, None)));
+        for (m, p, frame) in masses {
+            let vel = sys.velocity(p)?;
+            let f = frame.or_else(|| vel.terms().last().map(|t| t.0)).unwrap_or(newtonian);
+            let v = sys.express(&vel, f);
+            let a = rate_in(&v, f)?;
             let a_bias = a.map(|e| no_udot.apply(e));
             let vr = partials(&v);
             for r in 0..n {
-                fr_star[r] -= m * sys.dot(&a, &vr[r]);
-                forcing_inertia[r] -= m * sys.dot(&a_bias, &vr[r]);
+                fr_star[r] -= m * dot3(&a, &vr[r]);
+                forcing_inertia[r] -= m * dot3(&a_bias, &vr[r]);
                 for s in r..n {
-                    mass[r][s] += m * sys.dot(&vr[r], &vr[s]);
+                    mass[r][s] += m * dot3(&vr[r], &vr[s]);
                 }
             }
-            kinetic.push(m * sys.dot(&v, &v) / 2);
+            kinetic.push(m * dot3(&v, &v) / 2);
             if let Some(g) = &self.gravity {
                 gravity_loads.push(Load::Force { point: p, force: g * m });
             }
         }
-        // Rotational inertia of bodies.
+        // Rotational inertia of bodies, in the frame their inertia is given in.
         for b in &self.bodies {
-            let w = sys.omega(b.frame)?;
-            let alpha = sys.alpha(b.frame)?;
             let f = b.inertia.frame;
-            let iw = Vector::new(f, b.inertia.dot_components(&sys.express(&w, f)));
-            let ia = Vector::new(f, b.inertia.dot_components(&sys.express(&alpha, f)));
-            let gyro = sys.cross(&w, &iw);
-            let torque = &ia + &gyro;
-            let torque_bias = &ia.map(|e| no_udot.apply(e)) + &gyro;
+            let w = sys.express(&sys.omega(b.frame)?, f);
+            let alpha = rate_in(&w, f)?;
+            let iw = b.inertia.dot_components(&w);
+            let ia = b.inertia.dot_components(&alpha);
+            let gyro = cross3(&w, &iw);
+            let torque = add3(&ia, &gyro);
+            let torque_bias = add3(&ia.map(|e| no_udot.apply(e)), &gyro);
             let wr = partials(&w);
-            let iwr: Vec<Vector> = wr
-                .iter()
-                .map(|x| Vector::new(f, b.inertia.dot_components(&sys.express(x, f))))
-                .collect();
+            let iwr: Vec<Components> = wr.iter().map(|x| b.inertia.dot_components(x)).collect();
             for r in 0..n {
-                fr_star[r] -= sys.dot(&torque, &wr[r]);
-                forcing_inertia[r] -= sys.dot(&torque_bias, &wr[r]);
+                fr_star[r] -= dot3(&torque, &wr[r]);
+                forcing_inertia[r] -= dot3(&torque_bias, &wr[r]);
                 for s in r..n {
-                    mass[r][s] += sys.dot(&wr[r], &iwr[s]);
+                    mass[r][s] += dot3(&wr[r], &iwr[s]);
                 }
             }
-            kinetic.push(sys.dot(&w, &iw) / 2);
+            kinetic.push(dot3(&w, &iw) / 2);
         }
-        let mass: Vec<Vec<Expr>> = (0..n).map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect()).collect();
-        // Generalized active forces.
+        let mass: Vec<Vec<Expr>> = (0..n)
+            .map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect())
+            .collect();
+        // Generalized active forces, each load in the frame of its last term.
         for load in self.loads.iter().chain(&gravity_loads) {
-            let (vel, f) = match load {
+            let (vel, load) = match load {
                 Load::Force { point, force } => (sys.velocity(*point)?, force),
                 Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
             };
-            for (r, vr) in partials(&vel).iter().enumerate() {
-                fr[r] += sys.dot(vr, f);
+            let f = load.terms().last().map_or(newtonian, |t| t.0);
+            let lf = sys.express(load, f);
+            for (r, vr) in partials(&sys.express(&vel, f)).iter().enumerate() {
+                fr[r] += dot3(vr, &lf);
             }
         }
         let forcing: Vec<Expr> = (0..n).map(|r| fr[r] + forcing_inertia[r]).collect();
         let potential = match &self.gravity {
-            Some(g) => self.masses()?.iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
+            Some(g) => self.masses().iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
             None => Expr::zero(),
         };
         let (constraint_matrix, constraint_bias, constraint_rhs) = self.constraint_terms(&mut no_udot)?;

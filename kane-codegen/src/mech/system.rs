@@ -2,7 +2,7 @@
 //! points and their velocities, all relative to one Newtonian frame.
 
 use super::rotation::{self, Mat3};
-use super::vector::{Components, Vector, cross3};
+use super::vector::{Components, Vector, add3, cross3};
 use crate::Error;
 use crate::diff::TimeDerivative;
 use crate::expr::{Expr, Symbol};
@@ -61,6 +61,7 @@ pub struct System {
     td: RefCell<TimeDerivative>,
     dcm_cache: RefCell<FxHashMap<(FrameId, FrameId), Mat3>>,
     omega_cache: RefCell<FxHashMap<FrameId, Vector>>,
+    velocity_cache: RefCell<FxHashMap<PointId, Vector>>,
 }
 
 impl Default for System {
@@ -86,6 +87,7 @@ impl System {
             td: RefCell::new(TimeDerivative::new()),
             dcm_cache: RefCell::default(),
             omega_cache: RefCell::default(),
+            velocity_cache: RefCell::default(),
         }
     }
 
@@ -102,8 +104,12 @@ impl System {
     /// Declares the kinematical differential equation `q' = rate`.
     pub fn set_rate(&mut self, q: Symbol, rate: Expr) {
         self.td.get_mut().set_rate(q, rate);
-        self.dcm_cache.get_mut().clear();
+        self.clear_caches();
+    }
+
+    fn clear_caches(&mut self) {
         self.omega_cache.get_mut().clear();
+        self.velocity_cache.get_mut().clear();
     }
 
     /// Declares general generalized speeds: `speeds[i] = defs[i]`, where
@@ -239,7 +245,7 @@ impl System {
     /// equal form (AUTOLEV's `W_B_A> = ...`). The caller vouches for it.
     pub fn set_angular_velocity(&mut self, f: FrameId, w: Vector) {
         self.frames[f.0 as usize].orientation = Orientation::Explicit(w);
-        self.omega_cache.get_mut().clear();
+        self.clear_caches();
     }
 
     /// The angular velocity of `f` in its parent, from its orientation and
@@ -350,7 +356,7 @@ impl System {
         let mut out = Vector::zero();
         for (fa, ca) in a.terms() {
             let cb = self.express(b, *fa);
-            out = out + Vector::new(*fa, cross3(ca, &cb));
+            out += Vector::new(*fa, cross3(ca, &cb));
         }
         out
     }
@@ -365,14 +371,23 @@ impl System {
         v * self.magnitude(v).recip()
     }
 
-    /// The angular velocity of frame `f` in the Newtonian frame.
+    /// The angular velocity of frame `f` in the Newtonian frame, written
+    /// in `f`. It is built recursively, `ω_f = C_f←p ω_p + ω_f/p`, so each
+    /// frame's expression is one rotation of its parent's and a chain of `n`
+    /// frames costs O(n), not O(n²).
     pub fn omega(&self, f: FrameId) -> Result<Vector, Error> {
         if let Some(w) = self.omega_cache.borrow().get(&f) {
             return Ok(w.clone());
         }
         let w = match self.frames[f.0 as usize].parent {
             None => Vector::zero(),
-            Some((p, _)) => &self.omega(p)? + &self.relative_omega(f)?,
+            Some((p, _)) => {
+                let sum = add3(
+                    &self.express(&self.omega(p)?, f),
+                    &self.express(&self.relative_omega(f)?, f),
+                );
+                Vector::new(f, sum)
+            }
         };
         self.omega_cache.borrow_mut().insert(f, w.clone());
         Ok(w)
@@ -393,12 +408,12 @@ impl System {
     pub fn dt_vector(&self, v: &Vector, a: FrameId) -> Result<Vector, Error> {
         let mut out = Vector::zero();
         for (f, c) in v.terms() {
-            let rates = [self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?];
-            out = out + Vector::new(*f, rates);
+            let mut rates = [self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?];
             if *f != a {
-                let w = self.omega_in(*f, a)?;
-                out = out + self.cross(&w, &Vector::new(*f, *c));
+                let w = self.express(&self.omega_in(*f, a)?, *f);
+                rates = add3(&rates, &cross3(&w, c));
             }
+            out += Vector::new(*f, rates);
         }
         Ok(out)
     }
@@ -417,6 +432,7 @@ impl System {
     /// derived one, or a point whose position is not tracked).
     pub fn set_velocity(&mut self, p: PointId, v: Vector) {
         self.points[p.0 as usize].velocity = Some(v);
+        self.velocity_cache.get_mut().clear();
     }
 
     fn point_ancestry(&self, p: PointId) -> Vec<PointId> {
@@ -453,17 +469,29 @@ impl System {
     /// The velocity of `p` in the Newtonian frame: the explicit one if set,
     /// else the parent's velocity plus the derivative of the position from it
     /// (for a position fixed in a body that derivative is `ω × r`, the
-    /// two-point theorem).
+    /// two-point theorem). Written in the frame of the position's last term,
+    /// and built recursively from the parent's, so that a chain's velocities
+    /// share structure instead of re-expressing every link.
     pub fn velocity(&self, p: PointId) -> Result<Vector, Error> {
-        let data = &self.points[p.0 as usize];
-        if let Some(v) = &data.velocity {
+        if let Some(v) = self.velocity_cache.borrow().get(&p) {
             return Ok(v.clone());
         }
-        let (q, r) = data
-            .parent
-            .as_ref()
-            .expect("only the origin has no parent, and its velocity is set");
-        Ok(&self.velocity(*q)? + &self.dt_vector(r, self.newtonian())?)
+        let data = &self.points[p.0 as usize];
+        let v = match (&data.velocity, &data.parent) {
+            (Some(v), _) => v.clone(),
+            (None, Some((q, r))) => {
+                let vq = self.velocity(*q)?;
+                let rate = self.dt_vector(r, self.newtonian())?;
+                let last = |v: &Vector| v.terms().last().map(|t| t.0);
+                match last(r).or_else(|| last(&vq)) {
+                    Some(f) => Vector::new(f, add3(&self.express(&vq, f), &self.express(&rate, f))),
+                    None => Vector::zero(),
+                }
+            }
+            (None, None) => Vector::zero(),
+        };
+        self.velocity_cache.borrow_mut().insert(p, v.clone());
+        Ok(v)
     }
 
     /// The acceleration of `p` in the Newtonian frame.

@@ -122,6 +122,14 @@ impl ops::Add<&Vector> for &Vector {
     }
 }
 
+impl ops::AddAssign for Vector {
+    fn add_assign(&mut self, rhs: Vector) {
+        for (f, c) in rhs.terms {
+            self.push(f, c);
+        }
+    }
+}
+
 impl ops::Add for Vector {
     type Output = Vector;
     fn add(self, rhs: Vector) -> Vector {
