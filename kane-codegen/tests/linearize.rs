@@ -6,11 +6,11 @@
 
 mod common;
 
-use common::{axis, close, constant, coordinate, speed};
+use common::models::{CartPole, Pendulum, RollingDisk};
+use common::{close, constant, coordinate, speed};
 use kane_codegen::eval::Values;
 use kane_codegen::linearize::{Partition, linearize};
-use kane_codegen::mech::{Dyadic, KanesMethod, Load, Particle, RigidBody, System, Vector};
-use kane_codegen::{Expr, SymKind, Symbol};
+use kane_codegen::mech::{KanesMethod, Particle, System, Vector};
 use nalgebra::{Matrix2, Vector2};
 
 fn max_real(eigs: &[nalgebra::Complex<f64>]) -> f64 {
@@ -19,24 +19,9 @@ fn max_real(eigs: &[nalgebra::Complex<f64>]) -> f64 {
 
 #[test]
 fn pendulum_frequencies_hanging_and_inverted() {
-    let (ms, m) = constant("m");
-    let (ls, l) = constant("l");
-    let (gs, g) = constant("g");
-    let (q, qe) = coordinate("q");
-    let (u, ue) = speed("u");
-    let mut sys = System::default();
-    sys.set_rate(q, ue);
-    let n = sys.newtonian();
-    let a = sys.frame_simple("A", n, axis(2), qe);
-    let p = sys.point("P", sys.origin(), Vector::basis(a, 1, -l));
-    let mut km = KanesMethod::new(&sys, &[q], &[u]);
-    km.particle(Particle {
-        name: "P".into(),
-        point: p,
-        mass: m,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
-    let eq = km.equations().unwrap();
+    let pendulum = Pendulum::new();
+    let (ms, ls, gs, q, u) = (pendulum.m, pendulum.l, pendulum.g, pendulum.q, pendulum.u);
+    let eq = pendulum.kane().equations().unwrap();
     for (q0, stable) in [(0.0, true), (std::f64::consts::PI, false)] {
         let vals = Values::new()
             .with(ms, 1.3)
@@ -118,47 +103,16 @@ fn cartesian_pendulum_with_a_dependent_coordinate() {
 
 #[test]
 fn cart_pole_a_and_b_match_textbook_linearization() {
-    let (mcs, mc) = constant("M");
-    let (mps, mp) = constant("mp");
-    let (ls, l) = constant("L");
-    let (gs, g) = constant("g");
-    let fsym = Symbol::new("F", SymKind::Input);
-    let (x, xe) = coordinate("x");
-    let (y, ye) = coordinate("y");
-    let (th, the) = coordinate("theta");
-    let (ux, uxe) = speed("ux");
-    let (uy, uye) = speed("uy");
-    let (ut, ute) = speed("ut");
-    let mut sys = System::default();
-    sys.set_rate(x, uxe);
-    sys.set_rate(y, uye);
-    sys.set_rate(th, ute);
-    let n = sys.newtonian();
-    let cart = sys.point(
-        "cart",
-        sys.origin(),
-        &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye),
-    );
-    let p = sys.frame_simple("P", n, axis(2), -the);
-    let bob = sys.point("bob", cart, Vector::basis(p, 1, l));
-    let mut km = KanesMethod::new(&sys, &[x, y, th], &[ux, uy, ut]);
-    km.particle(Particle {
-        name: "cart".into(),
-        point: cart,
-        mass: mc,
-    });
-    km.particle(Particle {
-        name: "bob".into(),
-        point: bob,
-        mass: mp,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
-    km.load(Load::Force {
-        point: cart,
-        force: Vector::basis(n, 0, Expr::sym(fsym)),
-    });
-    km.configuration_constraint("rail", ye);
-    let eq = km.equations().unwrap();
+    let CartPole {
+        eq,
+        mc: mcs,
+        mp: mps,
+        l: ls,
+        g: gs,
+        f: fsym,
+        q: [x, y, th],
+        u: [ux, uy, ut],
+    } = CartPole::new();
     let (vmc, vmp, vl, vg) = (1.5, 0.4, 0.8, 9.81);
     let mut vals = Values::new()
         .with(mcs, vmc)
@@ -190,47 +144,15 @@ fn cart_pole_a_and_b_match_textbook_linearization() {
 /// A uniform disk rolling upright is stable above `v = sqrt(g r / 3)`.
 #[test]
 fn rolling_disk_critical_speed() {
-    let (ms, m) = constant("m");
-    let (rs, r) = constant("r");
-    let (gs, g) = constant("g");
-    let q: Vec<(Symbol, Expr)> = ["yaw", "lean", "spin", "x", "y", "z"]
-        .iter()
-        .map(|s| coordinate(s))
-        .collect();
-    let u: Vec<(Symbol, Expr)> = (1..=6).map(|k| speed(&format!("u{k}"))).collect();
-    let mut sys = System::default();
-    let n = sys.newtonian();
-    for (qk, _) in &q {
-        sys.set_rate(*qk, Expr::sym(qk.rate().unwrap()));
-    }
-    let yf = sys.frame_simple("Y", n, axis(2), q[0].1);
-    let l = sys.frame_simple("L", yf, axis(0), q[1].1);
-    let d = sys.frame_simple("D", l, axis(1), q[2].1);
-    let w = sys.express(&sys.omega(d).unwrap(), l);
-    let rate = |k: usize| Expr::sym(q[k].0.rate().unwrap());
-    let (qs, us): (Vec<Symbol>, Vec<Symbol>) = (q.iter().map(|x| x.0).collect(), u.iter().map(|x| x.0).collect());
-    sys.speeds_from_rates(&qs, &us, &[w[0], w[1], w[2], rate(3), rate(4), rate(5)])
-        .unwrap();
-    let center = sys.point("Dmc", sys.origin(), Vector::new(n, [q[3].1, q[4].1, q[5].1]));
-    let contact = sys.point("C", center, Vector::basis(l, 2, -r));
-    sys.set_velocity(center, Vector::new(n, [u[3].1, u[4].1, u[5].1]));
-    let mut km = KanesMethod::new(&sys, &qs, &us);
-    let (ia, id) = (m * r.powi(2) / 2, m * r.powi(2) / 4);
-    km.body(RigidBody {
-        name: "D".into(),
-        frame: d,
-        mass_center: center,
-        mass: m,
-        inertia: Dyadic::inertia(d, [id, ia, id], [Expr::zero(); 3]),
-    });
-    km.gravity(Vector::basis(n, 2, -g));
-    // The material point of the disk at the contact (fixed in D, not the
-    // geometric contact point that travels round the rim).
-    let vc = sys.v2pts(d, center, contact).unwrap();
-    for (k, name) in ["Fx", "Fy", "Fz"].iter().enumerate() {
-        km.motion_constraint(name, sys.dot(&vc, &Vector::basis(n, k, Expr::one())));
-    }
-    let eq = km.equations().unwrap();
+    let RollingDisk {
+        eq,
+        m: ms,
+        r: rs,
+        g: gs,
+        q: qs,
+        u: us,
+        ..
+    } = RollingDisk::new();
     let (vr, vg) = (0.3, 9.81);
     let part = Partition {
         dependent_coordinates: vec![],

@@ -5,10 +5,11 @@
 
 mod common;
 
+use common::models::{CartPole, RollingDisk};
 use common::{Rng, axis, close, constant, coordinate, speed};
 use kane_codegen::eval::{Values, eval, eval_many};
 use kane_codegen::mech::{Dyadic, KanesMethod, Load, Particle, RigidBody, System, Vector};
-use kane_codegen::{Expr, SymKind, Symbol};
+use kane_codegen::{Expr, Symbol};
 use nalgebra::{Matrix2, Rotation3, Unit, Vector2, Vector3};
 
 #[test]
@@ -242,53 +243,19 @@ fn free_rigid_body_reproduces_eulers_equations() {
 /// contact force components in N.
 #[test]
 fn rolling_disk_contact_force_matches_closed_form() {
-    let (ms, m) = constant("m");
-    let (rs, r) = constant("r");
-    let (gs, g) = constant("g");
-    let q: Vec<(Symbol, Expr)> = ["yaw", "lean", "spin", "x", "y", "z"]
-        .iter()
-        .map(|s| coordinate(s))
-        .collect();
-    let u: Vec<(Symbol, Expr)> = (1..=6).map(|k| speed(&format!("u{k}"))).collect();
-    let mut sys = System::default();
+    let RollingDisk {
+        sys,
+        eq,
+        disk: d,
+        lean_frame: l,
+        m: ms,
+        r: rs,
+        g: gs,
+        q: qs,
+        u: us,
+    } = RollingDisk::new();
     let n = sys.newtonian();
-    for k in 0..6 {
-        sys.set_rate(q[k].0, Expr::sym(q[k].0.rate().unwrap()));
-    }
-    let yf = sys.frame_simple("Y", n, axis(2), q[0].1);
-    let l = sys.frame_simple("L", yf, axis(0), q[1].1);
-    let d = sys.frame_simple("D", l, axis(1), q[2].1);
-    let w = sys.express(&sys.omega(d).unwrap(), l);
-    let defs = [
-        w[0],
-        w[1],
-        w[2],
-        Expr::sym(q[3].0.rate().unwrap()),
-        Expr::sym(q[4].0.rate().unwrap()),
-        Expr::sym(q[5].0.rate().unwrap()),
-    ];
-    let (qs, us): (Vec<Symbol>, Vec<Symbol>) = (q.iter().map(|x| x.0).collect(), u.iter().map(|x| x.0).collect());
-    sys.speeds_from_rates(&qs, &us, &defs).unwrap();
-    let center = sys.point("Dmc", sys.origin(), Vector::new(n, [q[3].1, q[4].1, q[5].1]));
-    let contact = sys.point("C", center, Vector::basis(l, 2, -r));
-    sys.set_velocity(center, Vector::new(n, [u[3].1, u[4].1, u[5].1]));
-    let mut km = KanesMethod::new(&sys, &qs, &us);
-    let (i_axial, i_diam) = (m * r.powi(2) / 2, m * r.powi(2) / 4);
-    km.body(RigidBody {
-        name: "D".into(),
-        frame: d,
-        mass_center: center,
-        mass: m,
-        inertia: Dyadic::inertia(d, [i_diam, i_axial, i_diam], [Expr::zero(); 3]),
-    });
-    km.gravity(Vector::basis(n, 2, -g));
-    // The material point of the disk at the contact (fixed in D, not the
-    // geometric contact point that travels round the rim).
-    let vc = sys.v2pts(d, center, contact).unwrap();
-    for (k, name) in ["Fx", "Fy", "Fz"].iter().enumerate() {
-        km.motion_constraint(name, sys.dot(&vc, &Vector::basis(n, k, Expr::one())));
-    }
-    let eq = km.equations().unwrap();
+    let r = Expr::sym(rs);
     assert_eq!(eq.constraint_matrix.len(), 3);
 
     let mut rng = Rng(5);
@@ -322,50 +289,16 @@ fn rolling_disk_contact_force_matches_closed_form() {
 
 #[test]
 fn cart_pole_rail_reaction_is_a_named_multiplier() {
-    let (mcs, mc) = constant("M");
-    let (mps, mp) = constant("mp");
-    let (ls, l) = constant("L");
-    let (gs, g) = constant("g");
-    let fsym = Symbol::new("F", SymKind::Input);
-    let f = Expr::sym(fsym);
-    let (x, xe) = coordinate("x");
-    let (y, ye) = coordinate("y");
-    let (th, the) = coordinate("theta");
-    let (ux, uxe) = speed("ux");
-    let (uy, uye) = speed("uy");
-    let (ut, ute) = speed("ut");
-    let mut sys = System::default();
-    sys.set_rate(x, uxe);
-    sys.set_rate(y, uye);
-    sys.set_rate(th, ute);
-    let n = sys.newtonian();
-    let cart = sys.point(
-        "cart",
-        sys.origin(),
-        &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye),
-    );
-    // Pole angle from the upward vertical, positive toward -x... measured so
-    // the bob is at (x + L sin θ, L cos θ).
-    let p = sys.frame_simple("P", n, axis(2), -the);
-    let bob = sys.point("bob", cart, Vector::basis(p, 1, l));
-    let mut km = KanesMethod::new(&sys, &[x, y, th], &[ux, uy, ut]);
-    km.particle(Particle {
-        name: "cart".into(),
-        point: cart,
-        mass: mc,
-    });
-    km.particle(Particle {
-        name: "bob".into(),
-        point: bob,
-        mass: mp,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
-    km.load(Load::Force {
-        point: cart,
-        force: Vector::basis(n, 0, f),
-    });
-    km.configuration_constraint("rail", ye);
-    let eq = km.equations().unwrap();
+    let CartPole {
+        eq,
+        mc: mcs,
+        mp: mps,
+        l: ls,
+        g: gs,
+        f: fsym,
+        q: [x, y, th],
+        u: [ux, uy, ut],
+    } = CartPole::new();
     let mut rng = Rng(9);
     for _ in 0..20 {
         let (vmc, vmp, vl, vg, vf) = (1.5, 0.4, 0.8, 9.81, 3.0 * rng.next());

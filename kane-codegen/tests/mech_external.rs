@@ -5,7 +5,8 @@
 
 mod common;
 
-use common::{Rng, axis, close, constant, coordinate, speed};
+use common::models::Pendulum;
+use common::{Rng, close, constant, coordinate, speed};
 use kane_codegen::eval::{Env, Values};
 use kane_codegen::expr::build::ext;
 use kane_codegen::mech::{KanesMethod, Particle, System, Vector};
@@ -83,25 +84,11 @@ fn bead_on_a_host_supplied_wire() {
 
 #[test]
 fn prescribed_angle_multiplier_is_the_driving_torque() {
-    let (ms, m) = constant("m");
-    let (ls, l) = constant("l");
-    let (gs, g) = constant("g");
-    let (q, qe) = coordinate("q");
-    let (u, ue) = speed("u");
+    let pendulum = Pendulum::new();
+    let (ms, ls, gs, q, u) = (pendulum.m, pendulum.l, pendulum.g, pendulum.q, pendulum.u);
     let t = Symbol::new("t", SymKind::Time);
     let motion = ExtFn::new("motion", 1).unwrap();
-    let mut sys = System::default();
-    sys.set_rate(q, ue);
-    let n = sys.newtonian();
-    let a = sys.frame_simple("A", n, axis(2), qe);
-    let p = sys.point("P", sys.origin(), Vector::basis(a, 1, -l));
-    let mut km = KanesMethod::new(&sys, &[q], &[u]);
-    km.particle(Particle {
-        name: "P".into(),
-        point: p,
-        mass: m,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
+    let mut km = pendulum.kane();
     km.prescribe("drive", q, ext(motion, &[], &[Expr::sym(t)]).unwrap());
     let eq = km.equations().unwrap();
     let (amp, w) = (0.4, 3.0);

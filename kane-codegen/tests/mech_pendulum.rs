@@ -1,7 +1,11 @@
-//! Simple and double pendulum against their textbook equations.
+//! Simple and compound pendulum against their textbook equations.
+
+mod common;
+
+use common::models::Pendulum;
 
 use kane_codegen::eval::{Values, eval};
-use kane_codegen::mech::{Dyadic, KanesMethod, Particle, RigidBody, System, Vector};
+use kane_codegen::mech::{Dyadic, KanesMethod, RigidBody, System, Vector};
 use kane_codegen::{Expr, SymKind, Symbol};
 
 fn sym(name: &str, kind: SymKind) -> (Symbol, Expr) {
@@ -11,27 +15,17 @@ fn sym(name: &str, kind: SymKind) -> (Symbol, Expr) {
 
 #[test]
 fn simple_pendulum_matches_ml2_theta_ddot() {
-    let (_, m) = sym("m", SymKind::Constant);
-    let (_, l) = sym("l", SymKind::Constant);
-    let (_, g) = sym("g", SymKind::Constant);
-    let (q, qe) = sym("q", SymKind::Coordinate);
-    let (u, ue) = sym("u", SymKind::Speed);
-    let mut sys = System::default();
-    sys.set_rate(q, ue);
-    let n = sys.newtonian();
-    let a = sys.frame_simple("A", n, [Expr::zero(), Expr::zero(), Expr::one()], qe);
-    let p = sys.point("P", sys.origin(), Vector::basis(a, 1, -l));
-    let mut km = KanesMethod::new(&sys, &[q], &[u]);
-    km.particle(Particle {
-        name: "P".into(),
-        point: p,
-        mass: m,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
-    let eq = km.equations().unwrap();
+    let pendulum = Pendulum::new();
+    let (q, u) = (pendulum.q, pendulum.u);
+    let (m, l, g, qe) = (
+        Expr::sym(pendulum.m),
+        Expr::sym(pendulum.l),
+        Expr::sym(pendulum.g),
+        Expr::sym(q),
+    );
+    let eq = pendulum.kane().equations().unwrap();
     assert_eq!(eq.mass_matrix[0][0], m * l.powi(2));
     assert_eq!(eq.forcing[0], -(g * l * m * qe.sin()));
-    let _ = a;
     let vals = Values::new()
         .with(Symbol::new("m", SymKind::Constant), 2.0)
         .with(Symbol::new("l", SymKind::Constant), 0.5)

@@ -48,3 +48,5 @@ pub fn close(a: f64, b: f64, tol: f64, what: &str) {
         (a - b).abs()
     );
 }
+
+pub mod models;
