@@ -81,13 +81,13 @@ impl Lowering {
         if let Some(&o) = self.memo.get(&e) {
             return o;
         }
-        let o = match e.node() {
+        let o = match &*e.node() {
             Node::Num(n) => Operand::Num(*n),
             Node::Sym(s) => Operand::Sym(*s),
             Node::Add(xs) => self.lower_sum(xs),
             Node::Mul(_) => {
                 let (c, rest) = split_coeff(e);
-                let factors: Vec<Expr> = match rest.node() {
+                let factors: Vec<Expr> = match &*rest.node() {
                     Node::Mul(fs) => fs.to_vec(),
                     _ => vec![rest],
                 };
@@ -151,7 +151,7 @@ impl Lowering {
             }
         }
         for &f in factors {
-            match f.node() {
+            match &*f.node() {
                 Node::Pow([b, p]) if p.as_number().is_some_and(Number::is_negative) => den.push(self.lower(b.pow(-*p))),
                 _ => num.push(self.lower(f)),
             }

@@ -30,7 +30,7 @@ fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
     if let Some(d) = rule.cached(e) {
         return Ok(d);
     }
-    let d = match e.node() {
+    let d = match &*e.node() {
         Node::Num(_) => Expr::zero(),
         Node::Sym(s) => rule.leaf(*s)?,
         Node::Add(xs) => add(xs.iter().map(|&x| derive(x, rule)).collect::<Result<Vec<_>, _>>()?),

@@ -78,7 +78,7 @@ pub fn eval_many(es: &[Expr], env: &dyn Env) -> Result<Vec<f64>, Error> {
             if ready {
                 buf.clear();
                 buf.extend(node.children().iter().map(|c| memo[c]));
-                let v = apply(node, &buf, env)?;
+                let v = apply(&node, &buf, env)?;
                 memo.insert(e, v);
             } else {
                 stack.push((e, true));

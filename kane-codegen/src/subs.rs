@@ -43,7 +43,7 @@ impl Substitution {
         let r = if kids.as_slice() == node.children() {
             e
         } else {
-            rebuild(node, &kids)
+            rebuild(&node, &kids)
         };
         self.memo.insert(e, r);
         r

@@ -5,6 +5,7 @@ use rustc_hash::{FxHashMap, FxHasher};
 use std::cell::RefCell;
 use std::hash::{Hash, Hasher};
 use std::marker::PhantomData;
+use std::rc::Rc;
 
 /// A handle to an interned expression. Copy, O(1) equality and hashing.
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
@@ -27,10 +28,10 @@ pub struct SortKey {
 }
 
 pub(crate) struct Arena {
-    nodes: Vec<&'static Node>,
+    nodes: Vec<Rc<Node>>,
     keys: Vec<SortKey>,
     masks: Vec<u64>,
-    map: FxHashMap<&'static Node, u32>,
+    map: FxHashMap<Rc<Node>, u32>,
     symbols: Vec<(String, SymKind)>,
     symbol_map: FxHashMap<(String, SymKind), Symbol>,
     ext_fns: Vec<(String, usize)>,
@@ -120,9 +121,9 @@ impl Arena {
             Node::Sym(s) => 1u64 << (s.0 % 64),
             other => other.children().iter().fold(0, |m, c| m | self.masks[c.id as usize]),
         };
-        let node: &'static Node = Box::leak(Box::new(node));
+        let node = Rc::new(node);
         let id = u32::try_from(self.nodes.len()).expect("more than 4 billion expression nodes");
-        self.nodes.push(node);
+        self.nodes.push(node.clone());
         self.keys.push(key);
         self.masks.push(mask);
         self.map.insert(node, id);
@@ -186,9 +187,11 @@ impl Expr {
         with_arena(|a| a.intern(node))
     }
 
-    /// The node this handle names.
-    pub fn node(self) -> &'static Node {
-        with_arena(|a| a.nodes[self.id as usize])
+    /// The node this handle names. A shared pointer rather than a
+    /// reference, so that a thread's arena, and every node in it, is freed
+    /// when the thread ends.
+    pub fn node(self) -> Rc<Node> {
+        with_arena(|a| a.nodes[self.id as usize].clone())
     }
 
     /// A dense index, unique within the thread, for side tables.
@@ -244,7 +247,7 @@ impl Expr {
 
     /// The numeric value, if this is a number.
     pub fn as_number(self) -> Option<Number> {
-        match self.node() {
+        match &*self.node() {
             Node::Num(n) => Some(*n),
             _ => None,
         }
@@ -252,7 +255,7 @@ impl Expr {
 
     /// The symbol, if this is a bare symbol.
     pub fn as_symbol(self) -> Option<Symbol> {
-        match self.node() {
+        match &*self.node() {
             Node::Sym(s) => Some(*s),
             _ => None,
         }

@@ -13,7 +13,7 @@ use rustc_hash::FxHashMap;
 /// Splits `e` into its numeric coefficient and the rest: `3·x·y` gives
 /// `(3, x·y)`, a number `n` gives `(n, 1)`.
 pub fn split_coeff(e: Expr) -> (Number, Expr) {
-    match e.node() {
+    match &*e.node() {
         Node::Num(n) => (*n, Expr::one()),
         Node::Mul(xs) => match xs[0].as_number() {
             Some(c) if xs.len() == 2 => (c, xs[1]),
@@ -37,7 +37,7 @@ pub fn scale(c: Number, e: Expr) -> Expr {
     if c.is_one() {
         return rest;
     }
-    match rest.node() {
+    match &*rest.node() {
         // Numbers distribute over sums, as in SymPy, so that `a - (a - b)`
         // cancels.
         Node::Add(ts) => add(ts.iter().map(|&t| scale(c, t))),
@@ -65,7 +65,7 @@ struct Terms {
 
 impl Terms {
     fn push(&mut self, e: Expr) {
-        match e.node() {
+        match &*e.node() {
             Node::Add(xs) => xs.iter().for_each(|&x| self.push(x)),
             Node::Num(n) => self.constant = Some(self.constant.map_or(*n, |c| c + *n)),
             _ => {
@@ -151,14 +151,14 @@ impl Terms {
 /// If `e` (a term without coefficient) has the factor `f(x)²`, returns `x`
 /// and the product of the other factors.
 fn squared_trig_factor(e: Expr, f: Func) -> Option<(Expr, Expr)> {
-    let is_sq = |g: Expr| match g.node() {
-        Node::Pow([b, p]) if p.as_number() == Some(Number::int(2)) => match b.node() {
+    let is_sq = |g: Expr| match &*g.node() {
+        Node::Pow([b, p]) if p.as_number() == Some(Number::int(2)) => match &*b.node() {
             Node::Func(h, [x]) if *h == f => Some(*x),
             _ => None,
         },
         _ => None,
     };
-    match e.node() {
+    match &*e.node() {
         Node::Mul(xs) => xs.iter().enumerate().find_map(|(i, &g)| {
             let x = is_sq(g)?;
             let others: Vec<Expr> = xs
@@ -188,11 +188,11 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
     let mut stack: Vec<Expr> = factors.into_iter().collect();
     stack.reverse();
     while let Some(f) = stack.pop() {
-        match f.node() {
+        match &*f.node() {
             Node::Mul(xs) => stack.extend(xs.iter().rev()),
             Node::Num(n) => coeff = coeff * *n,
             _ => {
-                let (b, e) = match f.node() {
+                let (b, e) = match &*f.node() {
                     Node::Pow([b, e]) => (*b, *e),
                     _ => (f, Expr::one()),
                 };
@@ -213,7 +213,7 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
     for b in order {
         let e = add(exps.remove(&b).expect("base collected"));
         let p = pow(b, e);
-        match p.node() {
+        match &*p.node() {
             Node::Num(n) => coeff = coeff * *n,
             Node::Mul(_) => redo.push(p),
             _ => out.push(p),
@@ -249,7 +249,7 @@ pub fn pow(base: Expr, exp: Expr) -> Expr {
         return base;
     }
     let int_exp = exp.as_number().and_then(Number::as_integer);
-    match (base.node(), exp.as_number()) {
+    match (&*base.node(), exp.as_number()) {
         (Node::Num(b), Some(e)) => {
             if let Some(n) = int_exp {
                 if !(b.is_zero() && n < 0) {
@@ -311,7 +311,7 @@ pub fn func(f: Func, a: Expr) -> Expr {
         let inner = func(f, scale(Number::MINUS_ONE, a));
         return if odd { scale(Number::MINUS_ONE, inner) } else { inner };
     }
-    match (f, a.node()) {
+    match (f, &*a.node()) {
         (Func::Exp, Node::Func(Func::Ln, [x])) | (Func::Ln, Node::Func(Func::Exp, [x])) => return *x,
         (Func::Abs, Node::Func(Func::Abs, _)) | (Func::Sign, Node::Func(Func::Sign, _)) => return a,
         _ => {}

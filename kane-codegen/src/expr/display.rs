@@ -14,7 +14,7 @@ enum Prec {
 }
 
 fn prec(e: Expr) -> Prec {
-    match e.node() {
+    match &*e.node() {
         Node::Add(_) => Prec::Sum,
         Node::Mul(_) => Prec::Product,
         Node::Num(Number::Rational(_, d)) if *d != 1 => Prec::Product,
@@ -37,7 +37,7 @@ fn write_at(f: &mut fmt::Formatter<'_>, e: Expr, min: Prec) -> fmt::Result {
 fn write_product(f: &mut fmt::Formatter<'_>, coeff: Number, factors: &[Expr]) -> fmt::Result {
     let (mut num, mut den) = (Vec::new(), Vec::new());
     for &x in factors {
-        match x.node() {
+        match &*x.node() {
             Node::Pow([b, p]) if p.as_number().is_some_and(Number::is_negative) => den.push(b.pow(-*p)),
             _ => num.push(x),
         }
@@ -84,7 +84,7 @@ fn write_product(f: &mut fmt::Formatter<'_>, coeff: Number, factors: &[Expr]) ->
 
 impl fmt::Display for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.node() {
+        match &*self.node() {
             Node::Num(n) => write!(f, "{n}"),
             Node::Sym(s) => write!(f, "{s}"),
             Node::Add(xs) => {
@@ -102,7 +102,8 @@ impl fmt::Display for Expr {
                     f.write_str("-")?;
                 }
                 let c = if c.is_negative() { -c } else { c };
-                let factors: &[Expr] = match rest.node() {
+                let rest_node = rest.node();
+                let factors: &[Expr] = match &*rest_node {
                     Node::Mul(xs) => xs,
                     _ => std::slice::from_ref(&rest),
                 };
