@@ -453,3 +453,56 @@ fn swinging_rigid_body_conserves_energy_and_vertical_momentum() {
     close(end[0], start[0], 1e-9, "energy");
     close(end[1], start[1], 1e-9, "vertical angular momentum");
 }
+
+/// A point sliding along a rotating rod: its velocity and acceleration in
+/// the rod's frame are the relative ones, and in N they obey the
+/// Coriolis theorem `a_N = a_B + 2 ω × v_B + α × r + ω × (ω × r)`.
+#[test]
+fn relative_kinematics_obey_the_coriolis_theorem() {
+    let (q, qe) = coordinate("rod_angle");
+    let (s, se) = coordinate("slide");
+    let (u, ue) = speed("rod_rate");
+    let (v, ve) = speed("slide_rate");
+    let mut sys = System::default();
+    sys.set_rate(q, ue);
+    sys.set_rate(s, ve);
+    let n = sys.newtonian();
+    let b = sys.frame_simple("B", n, axis(2), qe);
+    let p = sys.point("P", sys.origin(), Vector::basis(b, 0, se));
+    let o = sys.origin();
+    let rel_v = sys.velocity_in(p, b, o).unwrap();
+    let rel_a = sys.acceleration_in(p, b, o).unwrap();
+    assert_eq!(sys.express(&rel_v, b), [ve, Expr::zero(), Expr::zero()]);
+    assert_eq!(
+        sys.express(&rel_a, b),
+        [Expr::sym(v.rate().unwrap()), Expr::zero(), Expr::zero()]
+    );
+    let w = sys.omega(b).unwrap();
+    let r = sys.position(p, o);
+    let coriolis = &(&(&rel_a + &(&sys.cross(&w, &rel_v) * Expr::int(2))) + &sys.cross(&sys.alpha(b).unwrap(), &r))
+        + &sys.cross(&w, &sys.cross(&w, &r));
+    let a_n = sys.acceleration(p).unwrap();
+    let mut rng = Rng(29);
+    for _ in 0..10 {
+        let mut vals = Values::new();
+        for sym in [q, s, u, v, u.rate().unwrap(), v.rate().unwrap()] {
+            vals.set(sym, rng.next());
+        }
+        let (lhs, rhs) = (sys.express(&a_n, n), sys.express(&coriolis, n));
+        for k in 0..3 {
+            close(
+                eval(lhs[k], &vals).unwrap(),
+                eval(rhs[k], &vals).unwrap(),
+                1e-13,
+                "Coriolis",
+            );
+        }
+        let alpha_rel = sys.express(&sys.alpha_in(b, n).unwrap(), n);
+        close(
+            eval(alpha_rel[2], &vals).unwrap(),
+            vals.0[&u.rate().unwrap()],
+            1e-14,
+            "alpha",
+        );
+    }
+}

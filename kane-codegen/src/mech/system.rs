@@ -398,6 +398,11 @@ impl System {
         Ok(&self.omega(b)? - &self.omega(a)?)
     }
 
+    /// The angular acceleration of `b` in `a`: `d/dt|_a ω_b/a`.
+    pub fn alpha_in(&self, b: FrameId, a: FrameId) -> Result<Vector, Error> {
+        self.dt_vector(&self.omega_in(b, a)?, a)
+    }
+
     /// The angular acceleration of `f` in the Newtonian frame.
     pub fn alpha(&self, f: FrameId) -> Result<Vector, Error> {
         self.dt_vector(&self.omega(f)?, self.newtonian())
@@ -492,6 +497,17 @@ impl System {
         };
         self.velocity_cache.borrow_mut().insert(p, v.clone());
         Ok(v)
+    }
+
+    /// The velocity of `p` in frame `a`, where `o` is any point fixed in
+    /// `a`: `d/dt|_a r_op`.
+    pub fn velocity_in(&self, p: PointId, a: FrameId, o: PointId) -> Result<Vector, Error> {
+        self.dt_vector(&self.position(p, o), a)
+    }
+
+    /// The acceleration of `p` in frame `a`, `o` fixed in `a`.
+    pub fn acceleration_in(&self, p: PointId, a: FrameId, o: PointId) -> Result<Vector, Error> {
+        self.dt_vector(&self.velocity_in(p, a, o)?, a)
     }
 
     /// The acceleration of `p` in the Newtonian frame.
