@@ -113,27 +113,24 @@ impl Terms {
         for &(s, k, c, other) in &pairs {
             *self.coeffs.get_mut(&s).expect("collected term") = Number::ZERO;
             *self.coeffs.get_mut(&k).expect("collected term") = Number::ZERO;
-            if other.is_one() {
-                self.constant = Some(self.constant.map_or(c, |k| k + c));
-            } else {
-                let (c2, r) = split_coeff(other);
-                self.push_scaled(c * c2, r);
-            }
+            // `other` may be a sum; pushing its scaled form keeps sums flat.
+            self.push(scale(c, other));
         }
         !pairs.is_empty()
     }
 
     fn finish(mut self) -> Expr {
         while self.pythagorean() {}
-        let mut terms: Vec<Expr> = self
+        // Ordered by the terms without their coefficients, so that scaling a
+        // sum never reorders it (which `primitive` relies on).
+        let mut rests: Vec<Expr> = self
             .order
             .iter()
-            .filter_map(|&r| {
-                let c = self.coeffs[&r];
-                (!c.is_zero()).then(|| scale(c, r))
-            })
+            .copied()
+            .filter(|r| !self.coeffs[r].is_zero())
             .collect();
-        terms.sort_by_key(|t| t.sort_key());
+        rests.sort_by_key(|r| r.sort_key());
+        let mut terms: Vec<Expr> = rests.iter().map(|&r| scale(self.coeffs[&r], r)).collect();
         if let Some(c) = self.constant.filter(|c| !c.is_zero()) {
             terms.insert(0, Expr::num(c));
         }
@@ -180,6 +177,51 @@ pub fn add(terms: impl IntoIterator<Item = Expr>) -> Expr {
     t.finish()
 }
 
+fn gcd_i64(a: i64, b: i64) -> Option<i64> {
+    let (mut a, mut b) = (a.checked_abs()?, b.checked_abs()?);
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    Some(a)
+}
+
+/// Splits a sum into its rational content and a primitive sum: one whose
+/// first term (in canonical order) has a positive coefficient and whose
+/// coefficients share no common factor. Products hold only primitive sums,
+/// so `x·(2 + 2y)`, `2x·(1 + y)` and `-x·(-1 - y)` are one expression and
+/// multiplication is associative. Sums with real coefficients are left
+/// whole, since dividing them would round.
+pub fn primitive(e: Expr) -> (Number, Expr) {
+    let node = e.node();
+    let Node::Add(terms) = &*node else {
+        return (Number::ONE, e);
+    };
+    let mut num = 0i64;
+    let mut den = 1i64;
+    for &t in terms.iter() {
+        let Number::Rational(n, d) = split_coeff(t).0 else {
+            return (Number::ONE, e);
+        };
+        let (Some(g), Some(dg)) = (gcd_i64(num, n), gcd_i64(den, d)) else {
+            return (Number::ONE, e);
+        };
+        num = g;
+        match (den / dg).checked_mul(d) {
+            Some(l) => den = l,
+            None => return (Number::ONE, e),
+        }
+    }
+    let mut content = Number::rational(num, den);
+    if split_coeff(terms[0]).0.is_negative() {
+        content = -content;
+    }
+    if content.is_one() || content.is_zero() {
+        return (Number::ONE, e);
+    }
+    let inv = content.recip();
+    (content, add(terms.iter().map(|&t| scale(inv, t))))
+}
+
 /// The canonical product of `factors`.
 pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
     let mut coeff = Number::ONE;
@@ -194,6 +236,11 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
             _ => {
                 let (b, e) = match &*f.node() {
                     Node::Pow([b, e]) => (*b, *e),
+                    Node::Add(_) => {
+                        let (c, p) = primitive(f);
+                        coeff = coeff * c;
+                        (p, Expr::one())
+                    }
                     _ => (f, Expr::one()),
                 };
                 exps.entry(b)
@@ -216,6 +263,10 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
         match &*p.node() {
             Node::Num(n) => coeff = coeff * *n,
             Node::Mul(_) => redo.push(p),
+            // A power that simplified onto another base (`(x²)^(1/2)·(x²)^(1/2)`
+            // is `x²`) must meet that base's other powers.
+            Node::Pow([pb, _]) if *pb != b => redo.push(p),
+            _ if !matches!(&*p.node(), Node::Pow(_)) && p != b => redo.push(p),
             _ => out.push(p),
         }
     }
@@ -269,6 +320,12 @@ pub fn pow(base: Expr, exp: Expr) -> Expr {
         (Node::Num(b), None) if b.is_zero() => {}
         (Node::Pow([b, f]), _) if int_exp.is_some() => return pow(*b, mul([*f, exp])),
         (Node::Mul(xs), _) if int_exp.is_some() => return mul(xs.iter().map(|&x| pow(x, exp))),
+        (Node::Add(_), _) if int_exp.is_some() => {
+            let (c, p) = primitive(base);
+            if !c.is_one() {
+                return mul([Expr::num(c).pow(exp), p.pow(exp)]);
+            }
+        }
         _ => {}
     }
     Expr::intern(Node::Pow([base, exp]))
