@@ -1360,8 +1360,8 @@ proptest! {
         prop_assert_eq!(a - b, a + (-b));
     }
 
-    /// Fails: see `bug_product_with_sum_is_not_associative` and
-    /// `bug_collected_power_of_power_is_not_merged`.
+    /// Found the bugs behind the regressions below, the last of which
+    /// (`bug_collected_sum_is_not_primitive`) still fails.
     #[test]
     fn products_are_associative(a in ast(3, true), b in ast(3, true), c in ast(3, true)) {
         let (a, b, c) = (build_xyz(&a), build_xyz(&b), build_xyz(&c));
@@ -1411,4 +1411,19 @@ fn regression_pythagorean_rule_keeps_sums_flat() {
     let (s2, c2) = (x.sin().powi(2), x.cos().powi(2));
     assert_eq!((s2 * (1 + y) + z) + c2 * (1 + y), 1 + y + z);
     assert_eq!((s2 * (1 + y) - y) + c2 * (1 + y), Expr::one());
+}
+
+/// Found after the primitive-sum change: a sum that comes back from
+/// collected powers (`sqrt(s)·sqrt(s)` is `s`, exponent one, so `pow` returns
+/// the base untouched) is put in the product as is, not made primitive. With
+/// `s = 1 + x²/4`, `(sqrt(s)·y)·sqrt(s)` is `y·(1 + x²/4)` while `y·s` is
+/// `y·(4 + x²)/4`; likewise `a·a` differs from `a²` for `a = sin(x)·sqrt(s)`.
+#[test]
+fn regression_collected_sum_is_primitive() {
+    let (x, y) = (free("x"), free("y"));
+    let s = 1 + x.powi(2) / 4;
+    let r = s.sqrt();
+    assert_eq!((r * y) * r, y * s);
+    let a = x.sin() * r;
+    assert_eq!(a * a, a.powi(2));
 }

@@ -266,6 +266,9 @@ pub fn mul(factors: impl IntoIterator<Item = Expr>) -> Expr {
             // A power that simplified onto another base (`(x²)^(1/2)·(x²)^(1/2)`
             // is `x²`) must meet that base's other powers.
             Node::Pow([pb, _]) if *pb != b => redo.push(p),
+            // A sum that came back from a power (`sqrt(s)·sqrt(s)` is `s`)
+            // must be primitive like every other sum in a product.
+            Node::Add(_) if !primitive(p).0.is_one() => redo.push(p),
             _ if !matches!(&*p.node(), Node::Pow(_)) && p != b => redo.push(p),
             _ => out.push(p),
         }
