@@ -6,11 +6,11 @@
 
 mod common;
 
-use common::models::{CartPole, Pendulum, RollingDisk};
-use common::{close, constant, coordinate, speed};
+use common::models::{CartPole, Pendulum, PlanarPoint, RollingDisk};
+use common::{close, constant};
+use kane_codegen::Expr;
 use kane_codegen::eval::Values;
 use kane_codegen::linearize::{Partition, linearize};
-use kane_codegen::mech::{KanesMethod, Particle, System, Vector};
 use nalgebra::{Matrix2, Vector2};
 
 fn max_real(eigs: &[nalgebra::Complex<f64>]) -> f64 {
@@ -45,25 +45,11 @@ fn pendulum_frequencies_hanging_and_inverted() {
 
 #[test]
 fn cartesian_pendulum_with_a_dependent_coordinate() {
-    let (ms, m) = constant("m");
+    let point = PlanarPoint::new();
+    let (ms, gs, [x, y], [ux, uy]) = (point.m, point.g, point.q, point.u);
     let (ls, l) = constant("l");
-    let (gs, g) = constant("g");
-    let (x, xe) = coordinate("x");
-    let (y, ye) = coordinate("y");
-    let (ux, uxe) = speed("ux");
-    let (uy, uye) = speed("uy");
-    let mut sys = System::default();
-    sys.set_rate(x, uxe);
-    sys.set_rate(y, uye);
-    let n = sys.newtonian();
-    let p = sys.point("P", sys.origin(), &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye));
-    let mut km = KanesMethod::new(&sys, &[x, y], &[ux, uy]);
-    km.particle(Particle {
-        name: "P".into(),
-        point: p,
-        mass: m,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
+    let (xe, ye) = (Expr::sym(x), Expr::sym(y));
+    let mut km = point.kane();
     km.configuration_constraint("tension", (xe.powi(2) + ye.powi(2) - l.powi(2)) / (2 * l));
     let eq = km.equations().unwrap();
     let vals = Values::new()

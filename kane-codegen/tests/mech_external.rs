@@ -5,11 +5,10 @@
 
 mod common;
 
-use common::models::Pendulum;
-use common::{Rng, close, constant, coordinate, speed};
+use common::models::{Pendulum, PlanarPoint};
+use common::{Rng, close};
 use kane_codegen::eval::{Env, Values};
 use kane_codegen::expr::build::ext;
-use kane_codegen::mech::{KanesMethod, Particle, System, Vector};
 use kane_codegen::{Expr, ExtFn, SymKind, Symbol};
 
 /// Symbol values plus one host function `f` of one argument, given with its
@@ -31,25 +30,11 @@ impl Env for Host<'_> {
 
 #[test]
 fn bead_on_a_host_supplied_wire() {
-    let (ms, m) = constant("m");
-    let (gs, g) = constant("g");
-    let (x, xe) = coordinate("x");
-    let (y, ye) = coordinate("y");
-    let (ux, uxe) = speed("ux");
-    let (uy, uye) = speed("uy");
+    let point = PlanarPoint::new();
+    let (ms, gs, [x, y], [ux, uy]) = (point.m, point.g, point.q, point.u);
+    let (xe, ye) = (Expr::sym(x), Expr::sym(y));
     let wire = ExtFn::new("wire", 1).unwrap();
-    let mut sys = System::default();
-    sys.set_rate(x, uxe);
-    sys.set_rate(y, uye);
-    let n = sys.newtonian();
-    let p = sys.point("P", sys.origin(), &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye));
-    let mut km = KanesMethod::new(&sys, &[x, y], &[ux, uy]);
-    km.particle(Particle {
-        name: "bead".into(),
-        point: p,
-        mass: m,
-    });
-    km.gravity(Vector::basis(n, 1, -g));
+    let mut km = point.kane();
     km.configuration_constraint("wire_force", ye - ext(wire, &[], &[xe]).unwrap());
     let eq = km.equations().unwrap();
     let a = 0.7;

@@ -204,3 +204,51 @@ impl RollingDisk {
         }
     }
 }
+
+/// A point mass `m` free in the vertical plane: coordinates `x`, `y` in N,
+/// speeds `ux`, `uy`, gravity `-g` along y. Tests add the constraint that
+/// makes it a pendulum or a bead on a wire.
+pub struct PlanarPoint {
+    pub sys: System,
+    pub point: PointId,
+    pub m: Symbol,
+    pub g: Symbol,
+    pub q: [Symbol; 2],
+    pub u: [Symbol; 2],
+}
+
+impl PlanarPoint {
+    pub fn new() -> PlanarPoint {
+        let (m, _) = constant("m");
+        let (g, _) = constant("g");
+        let (x, xe) = coordinate("x");
+        let (y, ye) = coordinate("y");
+        let (ux, uxe) = speed("ux");
+        let (uy, uye) = speed("uy");
+        let mut sys = System::default();
+        sys.set_rate(x, uxe);
+        sys.set_rate(y, uye);
+        let n = sys.newtonian();
+        let point = sys.point("P", sys.origin(), &Vector::basis(n, 0, xe) + &Vector::basis(n, 1, ye));
+        PlanarPoint {
+            sys,
+            point,
+            m,
+            g,
+            q: [x, y],
+            u: [ux, uy],
+        }
+    }
+
+    /// Kane's method with the mass and gravity.
+    pub fn kane(&self) -> KanesMethod<'_> {
+        let mut km = KanesMethod::new(&self.sys, &self.q, &self.u);
+        km.particle(Particle {
+            name: "P".into(),
+            point: self.point,
+            mass: Expr::sym(self.m),
+        });
+        km.gravity(Vector::basis(self.sys.newtonian(), 1, -Expr::sym(self.g)));
+        km
+    }
+}
