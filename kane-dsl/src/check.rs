@@ -1,0 +1,338 @@
+//! Name resolution, loop unrolling and type checks: from statements to a
+//! [`Model`].
+
+use crate::ast::{self, BinOp, Clause, Index, Name};
+use crate::diag::Diagnostic;
+use crate::model::*;
+use crate::source::{FileId, Span};
+use crate::suggest::closest;
+use std::collections::HashMap;
+
+mod expr;
+mod finish;
+mod stmt;
+
+/// What a name denotes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Entity {
+    Constant(usize),
+    Coordinate(usize),
+    Speed(usize),
+    Input(usize),
+    External(usize),
+    Frame(usize),
+    Point(usize),
+    Body(usize),
+    /// A constraint's multiplier or an output: reported, not referenced.
+    Reported,
+}
+
+impl Entity {
+    fn describe(self) -> &'static str {
+        match self {
+            Entity::Constant(_) => "constant",
+            Entity::Coordinate(_) => "coordinate",
+            Entity::Speed(_) => "speed",
+            Entity::Input(_) => "input",
+            Entity::External(_) => "external function",
+            Entity::Frame(_) => "frame",
+            Entity::Point(_) => "point",
+            Entity::Body(_) => "body",
+            Entity::Reported => "multiplier or output",
+        }
+    }
+}
+
+/// Names the language gives meaning to; they cannot be redefined.
+const RESERVED: &[&str] = &[
+    "pi", "t", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "ln", "sqrt", "abs", "sign", "dot", "cross",
+    "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
+];
+
+/// Largest family or loop, to keep a typo like `q{1:100000000}` from
+/// exhausting memory.
+const MAX_FAMILY: i64 = 10_000;
+
+struct Def {
+    entity: Entity,
+    span: Span,
+    used: bool,
+}
+
+pub(crate) struct Checker {
+    root: FileId,
+    model: Model,
+    names: HashMap<String, Def>,
+    order: Vec<String>,
+    loop_vars: Vec<(String, i64)>,
+    /// Whether `q'` may appear (kinematics only).
+    allow_rates: bool,
+    diags: Vec<Diagnostic>,
+    model_name: Option<(String, Span)>,
+}
+
+/// Checks the statements of a model (includes already spliced in).
+pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, Vec<Diagnostic>) {
+    let mut c = Checker {
+        root,
+        model: Model::default(),
+        names: HashMap::new(),
+        order: Vec::new(),
+        loop_vars: Vec::new(),
+        allow_rates: false,
+        diags: Vec::new(),
+        model_name: None,
+    };
+    for s in stmts {
+        c.statement(s);
+    }
+    c.finish(default_name);
+    (c.model, c.diags)
+}
+
+impl Checker {
+    fn error(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    /// Registers a definition, reporting a duplicate against the first.
+    fn define(&mut self, name: &str, span: Span, entity: Entity) -> bool {
+        if RESERVED.contains(&name) {
+            self.error(
+                Diagnostic::error("reserved-name", span, format!("`{name}` is a built-in name"))
+                    .label("cannot be redefined")
+                    .help("choose another name"),
+            );
+            return false;
+        }
+        if let Some(prev) = self.names.get(name) {
+            let what = prev.entity.describe();
+            let prev_span = prev.span;
+            self.error(
+                Diagnostic::error("duplicate", span, format!("`{name}` is defined twice"))
+                    .label("defined again here")
+                    .also(prev_span, format!("first defined here, as a {what}")),
+            );
+            return false;
+        }
+        self.names.insert(
+            name.to_owned(),
+            Def {
+                entity,
+                span,
+                used: false,
+            },
+        );
+        self.order.push(name.to_owned());
+        true
+    }
+
+    /// Evaluates an integer expression (indices and loop bounds).
+    fn integer(&mut self, e: &ast::Expr) -> Option<i64> {
+        use ast::ExprKind as K;
+        let v = match &e.kind {
+            K::Num(s) => match s.parse::<i64>() {
+                Ok(v) => Some(v),
+                Err(_) => None,
+            },
+            K::Name(n) if n.index.is_none() => self
+                .loop_vars
+                .iter()
+                .rev()
+                .find(|(v, _)| *v == n.base.text)
+                .map(|(_, x)| *x),
+            K::Neg(a) => self.integer(a).map(|a| -a),
+            K::Bin(op, a, b) => {
+                let (a, b) = (self.integer(a)?, self.integer(b)?);
+                match op {
+                    BinOp::Add => a.checked_add(b),
+                    BinOp::Sub => a.checked_sub(b),
+                    BinOp::Mul => a.checked_mul(b),
+                    BinOp::Div => (b != 0 && a % b == 0).then(|| a / b),
+                    BinOp::Pow => u32::try_from(b).ok().and_then(|b| a.checked_pow(b)),
+                }
+            }
+            _ => None,
+        };
+        if v.is_none() && !self.diags.iter().any(|d| d.primary.0 == e.span) {
+            self.error(
+                Diagnostic::error("not-integer", e.span, "expected a whole number")
+                    .label("indices and loop bounds are whole numbers")
+                    .help("use integer literals, loop variables and + - * (and exact /)"),
+            );
+        }
+        v
+    }
+
+    /// The concrete name of a reference: `A{i-1}` with `i = 3` is `A2`.
+    fn concrete(&mut self, n: &Name) -> Option<String> {
+        match &n.index {
+            None => Some(n.base.text.clone()),
+            Some(Index::One(e)) => {
+                let i = self.integer(e)?;
+                Some(format!("{}{i}", n.base.text))
+            }
+            Some(Index::Range(..)) => {
+                self.error(
+                    Diagnostic::error("range-in-reference", n.span, "a range names a family, not one item")
+                        .label("a range is only allowed where items are declared")
+                        .help(format!("refer to one item, such as `{}{{1}}`", n.base.text)),
+                );
+                None
+            }
+        }
+    }
+
+    /// The names a declaration introduces: one, or a whole family.
+    fn declared(&mut self, n: &Name) -> Vec<(String, Span)> {
+        match &n.index {
+            Some(Index::Range(a, b)) => {
+                let (Some(a), Some(b)) = (self.integer(a), self.integer(b)) else {
+                    return Vec::new();
+                };
+                self.family(n, a, b)
+            }
+            // `q{8}` in a declaration is AUTOLEV's `Q{8}`: q1..q8.
+            Some(Index::One(e)) if self.loop_vars.is_empty() => match self.integer(e) {
+                Some(k) => self.family(n, 1, k),
+                None => Vec::new(),
+            },
+            _ => self.concrete(n).map(|s| (s, n.span)).into_iter().collect(),
+        }
+    }
+
+    fn family(&mut self, n: &Name, a: i64, b: i64) -> Vec<(String, Span)> {
+        if b < a || b - a >= MAX_FAMILY {
+            self.error(
+                Diagnostic::error("bad-range", n.span, format!("the range {a}:{b} is empty or too long"))
+                    .label("here")
+                    .help(format!("a family has 1 to {MAX_FAMILY} members, first:last with first <= last")),
+            );
+            return Vec::new();
+        }
+        (a..=b).map(|i| (format!("{}{i}", n.base.text), n.span)).collect()
+    }
+
+    /// Looks a name up, marking it used; reports unknown names.
+    fn lookup(&mut self, name: &str, span: Span) -> Option<Entity> {
+        if let Some(d) = self.names.get_mut(name) {
+            d.used = true;
+            return Some(d.entity);
+        }
+        let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
+        let known = self.order.iter().map(String::as_str).chain(RESERVED.iter().copied());
+        if let Some(s) = closest(name, known) {
+            d = d.help(format!("did you mean `{s}`?"));
+        } else {
+            d = d.help("names must be declared before they are used");
+        }
+        self.error(d);
+        None
+    }
+
+    fn mismatch(&mut self, span: Span, expected: &str, name: &str, found: Entity) {
+        let def_span = self.names.get(name).map(|d| d.span);
+        let mut d = Diagnostic::error(
+            "wrong-kind",
+            span,
+            format!("expected {expected}, found {} `{name}`", found.describe()),
+        )
+        .label(format!("this is a {}", found.describe()));
+        if let Some(s) = def_span {
+            d = d.also(s, format!("`{name}` is defined here"));
+        }
+        if let (Entity::Point(_), "a frame") = (found, expected) {
+            d = d.help("frames orient things; points locate them");
+        }
+        self.error(d);
+    }
+
+    fn frame_ref(&mut self, n: &Name) -> Option<FrameRef> {
+        let name = self.concrete(n)?;
+        match self.lookup(&name, n.span)? {
+            Entity::Frame(f) => Some(f),
+            Entity::Body(b) => Some(self.model.bodies[b].frame),
+            other => {
+                self.mismatch(n.span, "a frame", &name, other);
+                None
+            }
+        }
+    }
+
+    fn point_ref(&mut self, n: &Name) -> Option<PointRef> {
+        let name = self.concrete(n)?;
+        match self.lookup(&name, n.span)? {
+            Entity::Point(p) => Some(p),
+            other => {
+                self.mismatch(n.span, "a point", &name, other);
+                None
+            }
+        }
+    }
+
+    fn state_ref(&mut self, n: &Name) -> Option<State> {
+        let name = self.concrete(n)?;
+        match self.lookup(&name, n.span)? {
+            Entity::Coordinate(i) => Some(State::Coordinate(i)),
+            Entity::Speed(i) => Some(State::Speed(i)),
+            other => {
+                self.mismatch(n.span, "a coordinate or speed", &name, other);
+                None
+            }
+        }
+    }
+
+    /// Splits `key value` clauses into the expected keys; reports unknown,
+    /// repeated and missing ones.
+    fn clauses<'c>(
+        &mut self,
+        what: &str,
+        at: Span,
+        clauses: &'c [Clause],
+        required: &[&str],
+        optional: &[&str],
+    ) -> Option<HashMap<&'c str, &'c ast::Expr>> {
+        let mut out = HashMap::new();
+        let mut ok = true;
+        let mut firsts: HashMap<&str, Span> = HashMap::new();
+        for c in clauses {
+            let key = c.key.text.as_str();
+            if !required.contains(&key) && !optional.contains(&key) {
+                let all = required.iter().chain(optional).copied();
+                let mut d = Diagnostic::error("unknown-clause", c.key.span, format!("a {what} has no `{key}`"))
+                    .label("unknown clause");
+                d = match closest(key, all) {
+                    Some(s) => d.help(format!("did you mean `{s}`?")),
+                    None => d.help(format!(
+                        "a {what} takes {}",
+                        required.iter().chain(optional).copied().collect::<Vec<_>>().join(", ")
+                    )),
+                };
+                self.error(d);
+                ok = false;
+            } else if let Some(first) = firsts.get(key) {
+                let first = *first;
+                self.error(
+                    Diagnostic::error("duplicate", c.key.span, format!("`{key}` is given twice"))
+                        .label("again here")
+                        .also(first, "first here"),
+                );
+                ok = false;
+            } else {
+                firsts.insert(key, c.key.span);
+                out.insert(key, &c.value);
+            }
+        }
+        for r in required {
+            if !out.contains_key(r) && ok {
+                self.error(
+                    Diagnostic::error("missing-clause", at, format!("this {what} has no `{r}`"))
+                        .label(format!("needs `{r} ...`"))
+                        .help(format!("a {what} takes {}", required.join(", "))),
+                );
+                ok = false;
+            }
+        }
+        ok.then_some(out)
+    }
+}

@@ -1,0 +1,421 @@
+//! Typing expressions.
+
+use super::{Checker, Entity};
+use crate::ast::{self, BinOp};
+use crate::diag::Diagnostic;
+use crate::model::*;
+use crate::source::Span;
+use crate::suggest::closest;
+
+const SCALAR_FUNCTIONS: &[(&str, Builtin, usize)] = &[
+    ("sin", Builtin::Sin, 1),
+    ("cos", Builtin::Cos, 1),
+    ("tan", Builtin::Tan, 1),
+    ("asin", Builtin::Asin, 1),
+    ("acos", Builtin::Acos, 1),
+    ("atan", Builtin::Atan, 1),
+    ("atan2", Builtin::Atan2, 2),
+    ("exp", Builtin::Exp, 1),
+    ("ln", Builtin::Ln, 1),
+    ("sqrt", Builtin::Sqrt, 1),
+    ("abs", Builtin::Abs, 1),
+    ("sign", Builtin::Sign, 1),
+];
+
+/// The vector built-ins with their argument counts, for arity messages.
+const VECTOR_FUNCTIONS: &[(&str, &str)] = &[
+    ("dot", "dot(a, b)"),
+    ("cross", "cross(a, b)"),
+    ("mag", "mag(v)"),
+    ("unit", "unit(v)"),
+    ("pos", "pos(P, Q)"),
+    ("vel", "vel(P) or vel(P, A)"),
+    ("acc", "acc(P) or acc(P, A)"),
+    ("omega", "omega(A) or omega(A, B)"),
+    ("alpha", "alpha(A) or alpha(A, B)"),
+    ("dt", "dt(s) or dt(v, A)"),
+];
+
+fn mk(kind: ExprKind, ty: Ty, span: Span) -> Expr {
+    Expr { kind, ty, span }
+}
+
+impl Checker {
+    /// Types an expression; `None` if it had errors (already reported).
+    pub(super) fn expr(&mut self, e: &ast::Expr) -> Option<Expr> {
+        use ast::ExprKind as K;
+        let span = e.span;
+        match &e.kind {
+            K::Error => None,
+            K::Num(s) => Some(mk(ExprKind::Num(s.clone()), Ty::Scalar, span)),
+            K::Name(n) => self.name_expr(n),
+            K::Rate(n) => self.rate(n, span),
+            K::Neg(a) => {
+                let a = self.expr(a)?;
+                let ty = a.ty;
+                Some(mk(ExprKind::Neg(Box::new(a)), ty, span))
+            }
+            K::Bin(op, a, b) => {
+                let (a, b) = (self.expr(a), self.expr(b));
+                self.binary(*op, a?, b?, span)
+            }
+            K::Call(n, args) => self.call(n, args, span),
+            K::Field(base, field) => self.field(base, field, span),
+            K::Tuple(_) => {
+                self.error(
+                    Diagnostic::error("tuple", span, "a parenthesised list is not a value here")
+                        .label("a list of values")
+                        .help("lists appear only as a body's `inertia (ixx, iyy, izz)`; write vectors as `a*N.x + b*N.y`"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Types an expression that must be a scalar.
+    pub(super) fn scalar(&mut self, e: &ast::Expr) -> Option<Expr> {
+        let x = self.expr(e)?;
+        if x.ty == Ty::Vector {
+            self.error(
+                Diagnostic::error("vector-as-scalar", e.span, "expected a scalar, found a vector")
+                    .label("this is a vector")
+                    .help("take a component with `dot(v, N.x)` or the length with `mag(v)`"),
+            );
+            return None;
+        }
+        Some(x)
+    }
+
+    /// Types an expression that must be a vector.
+    pub(super) fn vector(&mut self, e: &ast::Expr) -> Option<Expr> {
+        let x = self.expr(e)?;
+        if x.ty == Ty::Scalar {
+            self.error(
+                Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
+                    .label("this is a scalar")
+                    .help("build vectors from basis vectors, such as `f*N.x`"),
+            );
+            return None;
+        }
+        Some(x)
+    }
+
+    fn name_expr(&mut self, n: &ast::Name) -> Option<Expr> {
+        if n.index.is_none() {
+            let text = n.base.text.as_str();
+            if let Some((_, v)) = self.loop_vars.iter().rev().find(|(v, _)| v == text) {
+                return Some(mk(ExprKind::Num(v.to_string()), Ty::Scalar, n.span));
+            }
+            match text {
+                "pi" => return Some(mk(ExprKind::Pi, Ty::Scalar, n.span)),
+                "t" => return Some(mk(ExprKind::Time, Ty::Scalar, n.span)),
+                _ => {}
+            }
+        }
+        let name = self.concrete(n)?;
+        let q = match self.lookup(&name, n.span)? {
+            Entity::Constant(i) => Quantity::Constant(i),
+            Entity::Coordinate(i) => Quantity::Coordinate(i),
+            Entity::Speed(i) => Quantity::Speed(i),
+            Entity::Input(i) => Quantity::Input(i),
+            other => {
+                let help = match other {
+                    Entity::Frame(_) | Entity::Body(_) => format!("its basis vectors are `{name}.x`, `{name}.y`, `{name}.z`"),
+                    Entity::Point(_) => format!("a point's position is `pos({name}, O)` from another point `O`"),
+                    Entity::External(_) => format!("call it: `{name}(...)`"),
+                    _ => "multipliers and outputs are results, not inputs to the model".to_owned(),
+                };
+                let def = self.names.get(&name).map(|d| d.span);
+                let mut d = Diagnostic::error(
+                    "wrong-kind",
+                    n.span,
+                    format!("expected a value, found {} `{name}`", other.describe()),
+                )
+                .label(format!("this is a {}", other.describe()))
+                .help(help);
+                if let Some(s) = def {
+                    d = d.also(s, "defined here");
+                }
+                self.error(d);
+                return None;
+            }
+        };
+        Some(mk(ExprKind::Quantity(q), Ty::Scalar, n.span))
+    }
+
+    fn rate(&mut self, n: &ast::Name, span: Span) -> Option<Expr> {
+        let name = self.concrete(n)?;
+        let entity = self.lookup(&name, n.span)?;
+        let Entity::Coordinate(i) = entity else {
+            self.mismatch(n.span, "a coordinate before `'`", &name, entity);
+            return None;
+        };
+        if !self.allow_rates {
+            self.error(
+                Diagnostic::error("rate-outside-kinematics", span, format!("`{name}'` can only appear in `kinematics`"))
+                    .label("a coordinate rate")
+                    .help("elsewhere, use the speeds; `dt(...)` gives the time derivative of an expression"),
+            );
+            return None;
+        }
+        Some(mk(ExprKind::Rate(i), Ty::Scalar, span))
+    }
+
+    fn binary(&mut self, op: BinOp, a: Expr, b: Expr, span: Span) -> Option<Expr> {
+        use Ty::{Scalar as S, Vector as V};
+        let (arith, ty) = match (op, a.ty, b.ty) {
+            (BinOp::Add, x, y) if x == y => (Arith::Add, x),
+            (BinOp::Sub, x, y) if x == y => (Arith::Sub, x),
+            (BinOp::Mul, S, S) => (Arith::Mul, S),
+            (BinOp::Mul, S, V) | (BinOp::Mul, V, S) => (Arith::Mul, V),
+            (BinOp::Div, x, S) => (Arith::Div, x),
+            (BinOp::Pow, S, S) => (Arith::Pow, S),
+            (op, x, y) => {
+                let (msg, help) = match (op, x, y) {
+                    (BinOp::Add | BinOp::Sub, _, _) => (
+                        "cannot add a scalar and a vector",
+                        "both sides of `+` or `-` must be scalars, or both vectors",
+                    ),
+                    (BinOp::Mul, _, _) => ("cannot multiply two vectors with `*`", "use `dot(a, b)` or `cross(a, b)`"),
+                    (BinOp::Div, _, _) => ("cannot divide by a vector", "divide by a scalar, such as `mag(v)`"),
+                    _ => ("a power needs scalars", "use `dot(v, v)` for a vector's squared length"),
+                };
+                self.error(
+                    Diagnostic::error("vector-as-scalar", span, msg)
+                        .label(format!("{} on the left, {} on the right", ty_name(x), ty_name(y)))
+                        .help(help),
+                );
+                return None;
+            }
+        };
+        Some(mk(ExprKind::Bin(arith, Box::new(a), Box::new(b)), ty, span))
+    }
+
+    fn field(&mut self, base: &ast::Expr, field: &ast::Ident, span: Span) -> Option<Expr> {
+        let axis = match field.text.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            other => {
+                self.error(
+                    Diagnostic::error("bad-axis", field.span, format!("a frame has no axis `{other}`"))
+                        .label("expected `x`, `y` or `z`"),
+                );
+                return None;
+            }
+        };
+        let ast::ExprKind::Name(n) = &base.kind else {
+            self.error(
+                Diagnostic::error("bad-axis", base.span, "`.x`, `.y`, `.z` follow a frame's name")
+                    .label("not a frame")
+                    .help("for a vector's component, write `dot(v, N.x)`"),
+            );
+            return None;
+        };
+        let f = self.frame_ref(n)?;
+        Some(mk(ExprKind::Basis(f, axis), Ty::Vector, span))
+    }
+
+    fn arity(&mut self, span: Span, name: &str, usage: &str, got: usize) {
+        self.error(
+            Diagnostic::error("arity", span, format!("`{name}` called with {got} argument{}", plural(got)))
+                .label("wrong number of arguments")
+                .help(format!("it is used as `{usage}`")),
+        );
+    }
+
+    fn call(&mut self, n: &ast::Name, args: &[ast::Expr], span: Span) -> Option<Expr> {
+        let fname = n.base.text.as_str();
+        if n.index.is_none()
+            && let Some(&(_, b, k)) = SCALAR_FUNCTIONS.iter().find(|(s, _, _)| *s == fname)
+        {
+            if args.len() != k {
+                let usage = if k == 1 { format!("{fname}(x)") } else { format!("{fname}(y, x)") };
+                self.arity(span, fname, &usage, args.len());
+                return None;
+            }
+            let xs: Vec<Option<Expr>> = args.iter().map(|a| self.scalar(a)).collect();
+            let xs: Vec<Expr> = xs.into_iter().collect::<Option<_>>()?;
+            return Some(mk(ExprKind::Builtin(b, xs), Ty::Scalar, span));
+        }
+        if n.index.is_none()
+            && let Some(&(_, usage)) = VECTOR_FUNCTIONS.iter().find(|(s, _)| *s == fname)
+        {
+            return self.vector_call(fname, usage, args, span);
+        }
+        let name = self.concrete(n)?;
+        let Some(Entity::External(i)) = self.names.get(&name).map(|d| d.entity) else {
+            if self.names.contains_key(&name) {
+                let ent = self.lookup(&name, n.span)?;
+                self.mismatch(n.span, "a function", &name, ent);
+                return None;
+            }
+            let known: Vec<String> = SCALAR_FUNCTIONS
+                .iter()
+                .map(|f| f.0.to_owned())
+                .chain(VECTOR_FUNCTIONS.iter().map(|f| f.0.to_owned()))
+                .chain(self.externals_names())
+                .collect();
+            let mut d =
+                Diagnostic::error("unknown-name", n.span, format!("unknown function `{name}`")).label("not defined");
+            d = match closest(&name, known.iter().map(String::as_str)) {
+                Some(s) => d.help(format!("did you mean `{s}`?")),
+                None => d.help("declare host-evaluated functions with `external name(args)`"),
+            };
+            self.error(d);
+            return None;
+        };
+        self.lookup(&name, n.span);
+        let ext = &self.model.externals[i];
+        if args.len() != ext.params.len() {
+            let usage = format!("{}({})", ext.name, ext.params.join(", "));
+            let decl = ext.span;
+            self.arity(span, &name, &usage, args.len());
+            if let Some(d) = self.diags.last_mut() {
+                d.secondary.push((decl, "declared here".to_owned()));
+            }
+            return None;
+        }
+        let ty = if ext.vector_in.is_some() { Ty::Vector } else { Ty::Scalar };
+        let xs: Vec<Option<Expr>> = args.iter().map(|a| self.scalar(a)).collect();
+        let xs: Vec<Expr> = xs.into_iter().collect::<Option<_>>()?;
+        Some(mk(ExprKind::External(i, xs), ty, span))
+    }
+
+    fn externals_names(&self) -> impl Iterator<Item = String> + '_ {
+        self.model.externals.iter().map(|e| e.name.clone())
+    }
+
+    fn name_arg<'a>(&mut self, a: &'a ast::Expr, what: &str) -> Option<&'a ast::Name> {
+        match &a.kind {
+            ast::ExprKind::Name(n) => Some(n),
+            _ => {
+                self.error(
+                    Diagnostic::error("wrong-kind", a.span, format!("expected the name of {what}"))
+                        .label("not a name"),
+                );
+                None
+            }
+        }
+    }
+
+    fn vector_call(&mut self, fname: &str, usage: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
+        let two_optional = matches!(fname, "vel" | "acc" | "omega" | "alpha" | "dt");
+        let ok = match fname {
+            "mag" | "unit" => args.len() == 1,
+            "dot" | "cross" | "pos" => args.len() == 2,
+            _ => two_optional && (args.len() == 1 || args.len() == 2),
+        };
+        if !ok {
+            self.arity(span, fname, usage, args.len());
+            return None;
+        }
+        let b = Box::new;
+        match fname {
+            "dot" | "cross" => {
+                let (x, y) = (self.vector(&args[0]), self.vector(&args[1]));
+                let (x, y) = (x?, y?);
+                Some(if fname == "dot" {
+                    mk(ExprKind::Dot(b(x), b(y)), Ty::Scalar, span)
+                } else {
+                    mk(ExprKind::Cross(b(x), b(y)), Ty::Vector, span)
+                })
+            }
+            "mag" => Some(mk(ExprKind::Mag(b(self.vector(&args[0])?)), Ty::Scalar, span)),
+            "unit" => Some(mk(ExprKind::Unit(b(self.vector(&args[0])?)), Ty::Vector, span)),
+            "pos" => {
+                let p = self.name_arg(&args[0], "a point").and_then(|n| self.point_ref(n));
+                let q = self.name_arg(&args[1], "a point").and_then(|n| self.point_ref(n));
+                Some(mk(ExprKind::Pos(p?, q?), Ty::Vector, span))
+            }
+            "dt" => {
+                let x = self.expr(&args[0])?;
+                let frame = match args.get(1) {
+                    Some(a) => Some(self.name_arg(a, "a frame").and_then(|n| self.frame_ref(n))?),
+                    None => None,
+                };
+                if x.ty == Ty::Vector && frame.is_none() {
+                    self.error(
+                        Diagnostic::error("arity", span, "the derivative of a vector depends on the frame")
+                            .label("which frame?")
+                            .help("write `dt(v, N)` for the derivative in N"),
+                    );
+                    return None;
+                }
+                let ty = x.ty;
+                Some(mk(ExprKind::Dt(b(x), frame), ty, span))
+            }
+            _ => {
+                let in_frame = match args.get(1) {
+                    Some(a) => Some(self.name_arg(a, "a frame").and_then(|n| self.frame_ref(n))?),
+                    None => None,
+                };
+                let first = self.name_arg(&args[0], if fname == "vel" || fname == "acc" { "a point" } else { "a frame" })?;
+                let kind = match fname {
+                    "vel" => ExprKind::Vel(self.point_ref(first)?, in_frame),
+                    "acc" => ExprKind::Acc(self.point_ref(first)?, in_frame),
+                    "omega" => ExprKind::Omega(self.frame_ref(first)?, in_frame),
+                    _ => ExprKind::Alpha(self.frame_ref(first)?, in_frame),
+                };
+                Some(mk(kind, Ty::Vector, span))
+            }
+        }
+    }
+}
+
+fn ty_name(t: Ty) -> &'static str {
+    match t {
+        Ty::Scalar => "a scalar",
+        Ty::Vector => "a vector",
+    }
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+/// Whether an expression involves speeds or velocities (a motion
+/// constraint) rather than only the configuration.
+pub(super) fn involves_motion(e: &Expr) -> bool {
+    match &e.kind {
+        ExprKind::Quantity(Quantity::Speed(_))
+        | ExprKind::Rate(_)
+        | ExprKind::Vel(..)
+        | ExprKind::Acc(..)
+        | ExprKind::Omega(..)
+        | ExprKind::Alpha(..)
+        | ExprKind::Dt(..) => true,
+        ExprKind::Num(_) | ExprKind::Pi | ExprKind::Time | ExprKind::Quantity(_) | ExprKind::Basis(..) | ExprKind::Pos(..) => {
+            false
+        }
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_motion(a),
+        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_motion(a) || involves_motion(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_motion),
+    }
+}
+
+/// Whether an expression involves accelerations.
+pub(super) fn involves_acceleration(e: &Expr) -> bool {
+    match &e.kind {
+        ExprKind::Acc(..) | ExprKind::Alpha(..) => true,
+        ExprKind::Dt(a, _) => involves_motion(a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_acceleration(a),
+        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
+            involves_acceleration(a) || involves_acceleration(b)
+        }
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_acceleration),
+        _ => false,
+    }
+}
+
+/// Whether an expression mentions any state, input or time (an initial
+/// value must not).
+pub(super) fn constant_only(e: &Expr) -> bool {
+    match &e.kind {
+        ExprKind::Num(_) | ExprKind::Pi | ExprKind::Quantity(Quantity::Constant(_)) => true,
+        ExprKind::Neg(a) => constant_only(a),
+        ExprKind::Bin(_, a, b) => constant_only(a) && constant_only(b),
+        ExprKind::Builtin(_, xs) => xs.iter().all(constant_only),
+        _ => false,
+    }
+}

@@ -1,0 +1,187 @@
+//! Whole-model checks once every statement is read: kinematics for every
+//! coordinate, constraint counts, dependent states, unused names.
+
+use super::{Checker, Entity};
+use crate::diag::Diagnostic;
+use crate::model::*;
+use crate::source::Span;
+
+impl Checker {
+    pub(super) fn finish(&mut self, default_name: &str) {
+        self.model.name = match self.model_name.take() {
+            Some((n, _)) => n,
+            None => default_name.to_owned(),
+        };
+        if self.model.frames.is_empty() {
+            let at = Span::new(self.root, 0..0);
+            self.error(
+                Diagnostic::error("no-newtonian", at, "the model has no Newtonian frame")
+                    .label("expected `newtonian N` in this file")
+                    .help("every model needs an inertial frame: `newtonian N`"),
+            );
+        }
+        self.check_kinematics();
+        self.check_counts();
+        self.check_dependent();
+        self.warn_unused();
+    }
+
+    fn check_kinematics(&mut self) {
+        let nq = self.model.coordinates.len();
+        let nu = self.model.speeds.len();
+        let kin = std::mem::take(&mut self.model.kinematics);
+        if kin.is_empty() {
+            if nq != nu {
+                let (what, extra, span) = if nq > nu {
+                    ("coordinate", &self.model.coordinates[nu], self.model.coordinates[nu].span)
+                } else {
+                    ("speed", &self.model.speeds[nq], self.model.speeds[nq].span)
+                };
+                let name = extra.name.clone();
+                let msg = if what == "coordinate" {
+                    format!("coordinate `{name}` has no kinematical equation")
+                } else {
+                    format!("speed `{name}` is paired with no coordinate")
+                };
+                self.error(
+                    Diagnostic::error("no-kinematics", span, msg)
+                        .label(format!("{nq} coordinates but {nu} speeds"))
+                        .help("the default `q' = u` pairs coordinates and speeds in order; declare as many of each, or write `kinematics` equations"),
+                );
+            }
+            return;
+        }
+        let rates = kin.iter().filter(|(k, _)| matches!(k, Kinematic::Rate(..))).count();
+        if rates != 0 && rates != kin.len() {
+            let span = kin
+                .iter()
+                .find(|(k, _)| matches!(k, Kinematic::Speed(..)))
+                .map(|(_, s)| *s)
+                .expect("a speed definition exists");
+            self.error(
+                Diagnostic::error("bad-kinematics", span, "kinematics mix `q' = ...` and `u = ...` forms")
+                    .label("a speed definition")
+                    .help("use one form for the whole model"),
+            );
+            self.model.kinematics = kin;
+            return;
+        }
+        let mut seen: Vec<Option<Span>> = vec![None; if rates > 0 { nq } else { nu }];
+        for (k, span) in &kin {
+            let (i, what, name) = match k {
+                Kinematic::Rate(i, _) => (*i, "coordinate", &self.model.coordinates[*i].name),
+                Kinematic::Speed(i, _) => (*i, "speed", &self.model.speeds[*i].name),
+            };
+            if let Some(first) = seen[i] {
+                let d = Diagnostic::error("duplicate", *span, format!("{what} `{name}` has two kinematical equations"))
+                    .label("again here")
+                    .also(first, "first here");
+                self.error(d);
+            } else {
+                seen[i] = Some(*span);
+            }
+        }
+        if rates > 0 {
+            for (i, s) in seen.iter().enumerate() {
+                if s.is_none() {
+                    let c = &self.model.coordinates[i];
+                    let d = Diagnostic::error("no-kinematics", c.span, format!("coordinate `{}` has no kinematical equation", c.name))
+                        .label("declared here")
+                        .help(format!("add `kinematics {}' = ...`", c.name));
+                    self.error(d);
+                }
+            }
+        } else {
+            if nq != nu {
+                let span = kin[0].1;
+                self.error(
+                    Diagnostic::error("no-kinematics", span, format!("{nu} speeds are defined for {nq} coordinates"))
+                        .label("speed definitions")
+                        .help("defining speeds from rates needs as many speeds as coordinates"),
+                );
+            }
+            for (i, s) in seen.iter().enumerate() {
+                if s.is_none() {
+                    let u = &self.model.speeds[i];
+                    let d = Diagnostic::error("no-kinematics", u.span, format!("speed `{}` has no definition", u.name))
+                        .label("declared here")
+                        .help(format!("add `kinematics {} = ...` in terms of coordinate rates", u.name));
+                    self.error(d);
+                }
+            }
+        }
+        self.model.kinematics = kin;
+    }
+
+    fn check_counts(&mut self) {
+        let nu = self.model.speeds.len();
+        let rows: Vec<(String, Span)> = self
+            .model
+            .constraints
+            .iter()
+            .map(|c| (c.name.clone(), c.span))
+            .chain(self.model.prescribed.iter().map(|p| (p.name.clone(), p.span)))
+            .collect();
+        if rows.len() > nu {
+            let (name, span) = &rows[nu];
+            self.error(
+                Diagnostic::error("too-many-constraints", *span, format!("{} constraints but only {nu} speeds", rows.len()))
+                    .label(format!("`{name}` is one too many"))
+                    .help("each constraint removes a degree of freedom; there must be fewer constraints than speeds"),
+            );
+        }
+    }
+
+    fn check_dependent(&mut self) {
+        if self.model.dependent.is_empty() {
+            return;
+        }
+        let n_config = self
+            .model
+            .constraints
+            .iter()
+            .filter(|c| c.kind == ConstraintKind::Configuration)
+            .count()
+            + self.model.prescribed.len();
+        let n_rows = self.model.constraints.len() + self.model.prescribed.len();
+        let dq = self.model.dependent.iter().filter(|s| matches!(s, State::Coordinate(_))).count();
+        let du = self.model.dependent.len() - dq;
+        let span = self.model.constraints.first().map(|c| c.span).unwrap_or(Span::new(self.root, 0..0));
+        if dq != n_config || du != n_rows {
+            self.error(
+                Diagnostic::error("dependent-count", span, format!(
+                    "{dq} dependent coordinates and {du} dependent speeds, for {n_config} configuration constraints and {n_rows} constraints in all"
+                ))
+                .label("the constraints")
+                .help("declare one dependent coordinate per configuration constraint and one dependent speed per constraint (a configuration constraint also fixes a speed)"),
+            );
+        }
+    }
+
+    fn warn_unused(&mut self) {
+        let mut unused: Vec<(Span, String, &'static str)> = self
+            .names
+            .iter()
+            .filter(|(_, d)| !d.used)
+            .filter_map(|(name, d)| {
+                let what = match d.entity {
+                    Entity::Constant(_) => "constant",
+                    Entity::Input(_) => "input",
+                    Entity::External(_) => "external function",
+                    Entity::Frame(_) => "frame",
+                    Entity::Point(_) => "point",
+                    _ => return None,
+                };
+                Some((d.span, name.clone(), what))
+            })
+            .collect();
+        unused.sort_by_key(|(s, n, _)| (s.file, s.start, n.clone()));
+        for (span, name, what) in unused {
+            self.diags.push(
+                Diagnostic::warning("unused", span, format!("{what} `{name}` is never used"))
+                    .label("declared here")
+                    .help("remove it, or use it"),
+            );
+        }
+    }
+}

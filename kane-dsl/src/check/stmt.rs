@@ -1,0 +1,800 @@
+//! Statements: declarations, definitions, loads, constraints.
+
+use super::expr::{constant_only, involves_acceleration, involves_motion};
+use super::{Checker, Entity, MAX_FAMILY};
+use crate::ast::{self, BinOp, InputKind, StmtKind, Target};
+use crate::diag::Diagnostic;
+use crate::model::*;
+use crate::source::Span;
+
+const SEQUENCES: &[&str] = &[
+    "xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
+];
+
+impl Checker {
+    pub(super) fn statement(&mut self, s: &ast::Stmt) {
+        match &s.kind {
+            StmtKind::Model(id) => {
+                if id.span.file == self.root {
+                    if let Some((_, first)) = &self.model_name {
+                        let first = *first;
+                        self.error(
+                            Diagnostic::error("duplicate", id.span, "the model is named twice")
+                                .label("again here")
+                                .also(first, "first here"),
+                        );
+                    } else {
+                        self.model_name = Some((id.text.clone(), id.span));
+                    }
+                }
+            }
+            // Includes are spliced in by the loader.
+            StmtKind::Include(..) => {}
+            StmtKind::Constant(decls) => {
+                for d in decls {
+                    self.constant(d);
+                }
+            }
+            StmtKind::Coordinate(names) => {
+                for n in names {
+                    for (name, span) in self.declared(n) {
+                        let i = self.model.coordinates.len();
+                        if self.define(&name, span, Entity::Coordinate(i)) {
+                            self.model.coordinates.push(Named { name, unit: None, span });
+                        }
+                    }
+                }
+            }
+            StmtKind::Speed(names) => {
+                for n in names {
+                    for (name, span) in self.declared(n) {
+                        let i = self.model.speeds.len();
+                        if self.define(&name, span, Entity::Speed(i)) {
+                            self.model.speeds.push(Named { name, unit: None, span });
+                        }
+                    }
+                }
+            }
+            StmtKind::Kinematics(lhs, rhs) => self.kinematics(lhs, rhs, s.span),
+            StmtKind::Input { name, kind, unit } => self.input(name, kind, unit, s.span),
+            StmtKind::External { name, params, vector_in } => {
+                let frame = match vector_in {
+                    Some(f) => match self.frame_ref(f) {
+                        Some(f) => Some(f),
+                        None => return,
+                    },
+                    None => None,
+                };
+                let i = self.model.externals.len();
+                if self.define(&name.text, name.span, Entity::External(i)) {
+                    self.model.externals.push(External {
+                        name: name.text.clone(),
+                        params: params.iter().map(|p| p.text.clone()).collect(),
+                        vector_in: frame,
+                        span: name.span,
+                    });
+                }
+            }
+            StmtKind::Newtonian(n, origin) => self.newtonian(n, origin.as_ref()),
+            StmtKind::Frame(n, def) => self.frame(n, def),
+            StmtKind::AngularVelocity(n, value) => {
+                let (Some(f), Some(w)) = (self.frame_ref(n), self.vector(value)) else {
+                    return;
+                };
+                if self.model.frames[f].angular_velocity.replace(w).is_some() {
+                    self.error(
+                        Diagnostic::error("duplicate", n.span, "this frame's angular velocity is set twice")
+                            .label("again here"),
+                    );
+                }
+            }
+            StmtKind::Point(n, def) => self.point(n, def),
+            StmtKind::Velocity(n, value) => {
+                let (Some(p), Some(v)) = (self.point_ref(n), self.vector(value)) else {
+                    return;
+                };
+                if self.model.points[p].velocity.replace(v).is_some() {
+                    self.error(
+                        Diagnostic::error("duplicate", n.span, "this point's velocity is set twice").label("again here"),
+                    );
+                }
+            }
+            StmtKind::Body(n, clauses) => self.body(n, clauses, s.span),
+            StmtKind::Particle(n, clauses) => {
+                let point = self.point_ref(n);
+                let Some(c) = self.clauses("particle", s.span, clauses, &["mass"], &[]) else {
+                    return;
+                };
+                let mass = self.scalar(c["mass"]);
+                if let (Some(point), Some(mass)) = (point, mass) {
+                    self.model.particles.push(Particle {
+                        point,
+                        mass,
+                        span: n.span,
+                    });
+                }
+            }
+            StmtKind::Force(target, value) => {
+                let value = self.vector(value);
+                let (on, reaction) = match target {
+                    Target::On(p) => (self.point_ref(p), None),
+                    Target::Between(a, b) => (self.point_ref(b), self.point_ref(a).map(Some)),
+                };
+                let reaction = if matches!(target, Target::Between(..)) {
+                    match reaction {
+                        Some(r) => r,
+                        None => return,
+                    }
+                } else {
+                    None
+                };
+                if let (Some(on), Some(value)) = (on, value) {
+                    self.model.loads.push(Load::Force { on, reaction, value });
+                }
+            }
+            StmtKind::Torque(target, value) => {
+                let value = self.vector(value);
+                let (on, reaction) = match target {
+                    Target::On(f) => (self.frame_ref(f), None),
+                    Target::Between(a, b) => (self.frame_ref(b), self.frame_ref(a).map(Some)),
+                };
+                let reaction = if matches!(target, Target::Between(..)) {
+                    match reaction {
+                        Some(r) => r,
+                        None => return,
+                    }
+                } else {
+                    None
+                };
+                if let (Some(on), Some(value)) = (on, value) {
+                    self.model.loads.push(Load::Torque { on, reaction, value });
+                }
+            }
+            StmtKind::Gravity(value) => {
+                let Some(g) = self.vector(value) else { return };
+                if self.model.gravity.replace(g).is_some() {
+                    self.error(Diagnostic::error("duplicate", s.span, "gravity is set twice").label("again here"));
+                }
+            }
+            StmtKind::Spring(a, b, clauses) => {
+                let (pa, pb) = (self.point_ref(a), self.point_ref(b));
+                let Some(c) = self.clauses("spring", s.span, clauses, &["stiffness"], &["length"]) else {
+                    return;
+                };
+                let k = self.scalar(c["stiffness"]);
+                let l0 = match c.get("length") {
+                    Some(e) => self.scalar(e),
+                    None => Some(Expr {
+                        kind: ExprKind::Num("0".into()),
+                        ty: Ty::Scalar,
+                        span: s.span,
+                    }),
+                };
+                if let (Some(a), Some(b), Some(stiffness), Some(length)) = (pa, pb, k, l0) {
+                    self.model.loads.push(Load::Spring {
+                        a,
+                        b,
+                        stiffness,
+                        length,
+                    });
+                }
+            }
+            StmtKind::Damper(a, b, clauses) => {
+                let (pa, pb) = (self.point_ref(a), self.point_ref(b));
+                let Some(c) = self.clauses("damper", s.span, clauses, &["coefficient"], &[]) else {
+                    return;
+                };
+                if let (Some(a), Some(b), Some(coefficient)) = (pa, pb, self.scalar(c["coefficient"])) {
+                    self.model.loads.push(Load::Damper { a, b, coefficient });
+                }
+            }
+            StmtKind::Constraint(n, lhs, rhs) => self.constraint(n, lhs, rhs),
+            StmtKind::Prescribe(n, q, value) => {
+                let Some(name) = self.concrete(n) else { return };
+                let state = self.state_ref(q);
+                let value = self.scalar(value);
+                let (Some(state), Some(value)) = (state, value) else { return };
+                let State::Coordinate(coordinate) = state else {
+                    self.error(
+                        Diagnostic::error("wrong-kind", q.span, "only a coordinate can be prescribed")
+                            .label("this is a speed")
+                            .help("prescribe the coordinate; its speed follows"),
+                    );
+                    return;
+                };
+                if involves_motion(&value) {
+                    self.error(
+                        Diagnostic::error("prescribed-motion", value.span, "a prescribed value depends on time and coordinates only")
+                            .label("involves speeds"),
+                    );
+                    return;
+                }
+                if self.define(&name, n.span, Entity::Reported) {
+                    self.model.prescribed.push(Prescribed {
+                        name,
+                        coordinate,
+                        value,
+                        span: n.span,
+                    });
+                }
+            }
+            StmtKind::Dependent(names) => {
+                for n in names {
+                    if let Some(st) = self.state_ref(n) {
+                        if self.model.dependent.contains(&st) {
+                            self.error(
+                                Diagnostic::error("duplicate", n.span, "declared dependent twice").label("again here"),
+                            );
+                        } else {
+                            self.model.dependent.push(st);
+                        }
+                    }
+                }
+            }
+            StmtKind::Output(n, value, frame) => self.output(n, value, frame.as_ref()),
+            StmtKind::Initial(n, value) => {
+                let (Some(st), Some(v)) = (self.state_ref(n), self.scalar(value)) else {
+                    return;
+                };
+                if !constant_only(&v) {
+                    self.error(
+                        Diagnostic::error("initial-not-constant", value.span, "an initial value is computed from constants only")
+                            .label("depends on a state, an input or time"),
+                    );
+                    return;
+                }
+                if self.model.initial.iter().any(|(s, _)| *s == st) {
+                    self.error(Diagnostic::error("duplicate", n.span, "this initial value is set twice").label("again here"));
+                    return;
+                }
+                self.model.initial.push((st, v));
+            }
+            StmtKind::For { var, from, to, body } => {
+                let (Some(a), Some(b)) = (self.integer(from), self.integer(to)) else {
+                    return;
+                };
+                if b - a >= MAX_FAMILY {
+                    self.error(
+                        Diagnostic::error("bad-range", from.span.to(to.span), "this loop is too long")
+                            .label(format!("{} iterations", b - a + 1))
+                            .help(format!("loops run at most {MAX_FAMILY} times")),
+                    );
+                    return;
+                }
+                for i in a..=b {
+                    self.loop_vars.push((var.text.clone(), i));
+                    for s in body {
+                        self.statement(s);
+                    }
+                    self.loop_vars.pop();
+                }
+            }
+        }
+    }
+
+    fn constant(&mut self, d: &ast::ConstDecl) {
+        let default = match &d.value {
+            Some(v) => match self.scalar(v) {
+                Some(e) if constant_only(&e) => Some(e),
+                Some(e) => {
+                    self.error(
+                        Diagnostic::error("initial-not-constant", e.span, "a constant's default is computed from constants only")
+                            .label("depends on a state, an input or time"),
+                    );
+                    None
+                }
+                None => None,
+            },
+            None => None,
+        };
+        for (name, span) in self.declared(&d.name) {
+            let i = self.model.constants.len();
+            if self.define(&name, span, Entity::Constant(i)) {
+                self.model.constants.push(Constant {
+                    name,
+                    default: default.clone(),
+                    unit: d.unit.as_ref().map(|u| u.0.clone()),
+                    span,
+                });
+            }
+        }
+    }
+
+    fn kinematics(&mut self, lhs: &ast::Expr, rhs: &ast::Expr, span: Span) {
+        self.allow_rates = true;
+        let left = match &lhs.kind {
+            ast::ExprKind::Rate(n) => self.concrete(n).and_then(|name| match self.lookup(&name, n.span)? {
+                Entity::Coordinate(i) => Some(State::Coordinate(i)),
+                other => {
+                    self.mismatch(n.span, "a coordinate", &name, other);
+                    None
+                }
+            }),
+            ast::ExprKind::Name(n) => self.concrete(n).and_then(|name| match self.lookup(&name, n.span)? {
+                Entity::Speed(i) => Some(State::Speed(i)),
+                other => {
+                    self.mismatch(n.span, "a speed", &name, other);
+                    None
+                }
+            }),
+            _ => {
+                self.error(
+                    Diagnostic::error("bad-kinematics", lhs.span, "expected `q' = ...` or `u = ...`")
+                        .label("the left side is a coordinate's rate or a speed")
+                        .help("write `kinematics q' = u`, or define a speed: `kinematics u = q1' + q2'`"),
+                );
+                None
+            }
+        };
+        let right = self.scalar(rhs);
+        self.allow_rates = false;
+        let (Some(left), Some(right)) = (left, right) else { return };
+        let k = match left {
+            State::Coordinate(i) => {
+                if involves_rates(&right) {
+                    self.error(
+                        Diagnostic::error("bad-kinematics", rhs.span, "`q' = ...` is given in terms of speeds, not rates")
+                            .label("contains a coordinate rate"),
+                    );
+                    return;
+                }
+                Kinematic::Rate(i, right)
+            }
+            State::Speed(i) => Kinematic::Speed(i, right),
+        };
+        self.model.kinematics.push((k, span));
+    }
+
+    fn input(&mut self, name: &ast::Name, kind: &InputKind, unit: &Option<(String, Span)>, span: Span) {
+        let unit = unit.as_ref().map(|u| u.0.clone());
+        match kind {
+            InputKind::Scalar => {
+                for (n, s) in self.declared(name) {
+                    let i = self.model.inputs.len();
+                    if self.define(&n, s, Entity::Input(i)) {
+                        self.model.inputs.push(Named {
+                            name: n,
+                            unit: unit.clone(),
+                            span: s,
+                        });
+                    }
+                }
+            }
+            InputKind::Force { at, frame } | InputKind::Torque { on: at, frame } => {
+                let Some(base) = self.concrete(name) else { return };
+                let f = self.frame_ref(frame);
+                let is_force = matches!(kind, InputKind::Force { .. });
+                let target = if is_force {
+                    self.point_ref(at).map(Ok)
+                } else {
+                    self.frame_ref(at).map(Err)
+                };
+                let (Some(f), Some(target)) = (f, target) else { return };
+                let mut value: Option<Expr> = None;
+                for (axis, suffix) in ["x", "y", "z"].iter().enumerate() {
+                    let n = format!("{base}_{suffix}");
+                    let i = self.model.inputs.len();
+                    if !self.define(&n, name.span, Entity::Input(i)) {
+                        return;
+                    }
+                    // The components are always "used": the load uses them.
+                    self.names.get_mut(&n).expect("just defined").used = true;
+                    self.model.inputs.push(Named {
+                        name: n,
+                        unit: unit.clone(),
+                        span: name.span,
+                    });
+                    let term = Expr {
+                        kind: ExprKind::Bin(
+                            Arith::Mul,
+                            Box::new(Expr {
+                                kind: ExprKind::Quantity(Quantity::Input(i)),
+                                ty: Ty::Scalar,
+                                span,
+                            }),
+                            Box::new(Expr {
+                                kind: ExprKind::Basis(f, axis),
+                                ty: Ty::Vector,
+                                span,
+                            }),
+                        ),
+                        ty: Ty::Vector,
+                        span,
+                    };
+                    value = Some(match value {
+                        None => term,
+                        Some(v) => Expr {
+                            kind: ExprKind::Bin(Arith::Add, Box::new(v), Box::new(term)),
+                            ty: Ty::Vector,
+                            span,
+                        },
+                    });
+                }
+                let value = value.expect("three components");
+                self.model.loads.push(match target {
+                    Ok(on) => Load::Force {
+                        on,
+                        reaction: None,
+                        value,
+                    },
+                    Err(on) => Load::Torque {
+                        on,
+                        reaction: None,
+                        value,
+                    },
+                });
+            }
+        }
+    }
+
+    fn newtonian(&mut self, n: &ast::Name, origin: Option<&ast::Name>) {
+        let Some(name) = self.concrete(n) else { return };
+        if let Some(first) = self.model.frames.first() {
+            let first = first.span;
+            self.error(
+                Diagnostic::error("duplicate", n.span, "a model has one Newtonian frame")
+                    .label("a second one")
+                    .also(first, "the Newtonian frame is declared here"),
+            );
+            return;
+        }
+        let (oname, ospan) = match origin {
+            Some(o) => match self.concrete(o) {
+                Some(s) => (s, o.span),
+                None => return,
+            },
+            None => (format!("{name}o"), n.span),
+        };
+        if !self.define(&name, n.span, Entity::Frame(0)) || !self.define(&oname, ospan, Entity::Point(0)) {
+            return;
+        }
+        // The Newtonian frame and origin are used by definition.
+        for k in [&name, &oname] {
+            self.names.get_mut(k).expect("just defined").used = true;
+        }
+        self.model.frames.push(Frame {
+            name,
+            orientation: Orientation::Newtonian,
+            angular_velocity: None,
+            span: n.span,
+        });
+        self.model.points.push(Point {
+            name: oname,
+            from: None,
+            velocity: None,
+            span: ospan,
+        });
+    }
+
+    fn need_newtonian(&mut self, span: Span) -> bool {
+        if self.model.frames.is_empty() {
+            self.error(
+                Diagnostic::error("no-newtonian", span, "no Newtonian frame yet")
+                    .label("frames and points are built from the Newtonian frame")
+                    .help("start the model with `newtonian N`"),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn frame(&mut self, n: &ast::Name, def: &ast::Expr) {
+        if !self.need_newtonian(n.span) {
+            return;
+        }
+        let Some(name) = self.concrete(n) else { return };
+        let Some(orientation) = self.orientation(def) else { return };
+        let i = self.model.frames.len();
+        if self.define(&name, n.span, Entity::Frame(i)) {
+            self.model.frames.push(Frame {
+                name,
+                orientation,
+                angular_velocity: None,
+                span: n.span,
+            });
+        }
+    }
+
+    fn orientation(&mut self, def: &ast::Expr) -> Option<Orientation> {
+        let help = "a frame is `rotate(P, axis, angle)`, `body_xyz(P, a, b, c)`, `space_zxz(P, a, b, c)` \
+                    (any of the 12 sequences) or `dcm(P, c11, c12, ..., c33)`, for a parent frame P";
+        let ast::ExprKind::Call(f, args) = &def.kind else {
+            self.error(
+                Diagnostic::error("bad-frame", def.span, "expected a rotation from a parent frame")
+                    .label("not a rotation")
+                    .help(help),
+            );
+            return None;
+        };
+        let fname = f.base.text.as_str();
+        let bad_arity = |c: &mut Checker, usage: &str| {
+            c.error(
+                Diagnostic::error("arity", def.span, format!("`{fname}` called with {} arguments", args.len()))
+                    .label("wrong number of arguments")
+                    .help(format!("it is used as `{usage}`")),
+            );
+        };
+        let parent = |c: &mut Checker| -> Option<FrameRef> {
+            match &args.first()?.kind {
+                ast::ExprKind::Name(n) => c.frame_ref(n),
+                _ => {
+                    c.error(
+                        Diagnostic::error("wrong-kind", args[0].span, "expected the parent frame's name").label("not a name"),
+                    );
+                    None
+                }
+            }
+        };
+        if fname == "rotate" {
+            if args.len() != 3 {
+                bad_arity(self, "rotate(parent, axis, angle)");
+                return None;
+            }
+            let p = parent(self)?;
+            let axis = match &args[1].kind {
+                ast::ExprKind::Name(a) if a.index.is_none() && matches!(a.base.text.as_str(), "x" | "y" | "z") => {
+                    let k = ["x", "y", "z"].iter().position(|s| *s == a.base.text).expect("matched");
+                    Some(Expr {
+                        kind: ExprKind::Basis(p, k),
+                        ty: Ty::Vector,
+                        span: args[1].span,
+                    })
+                }
+                _ => self.vector(&args[1]),
+            };
+            let angle = self.scalar(&args[2]);
+            return Some(Orientation::Simple {
+                parent: p,
+                axis: axis?,
+                angle: angle?,
+            });
+        }
+        if fname == "dcm" {
+            if args.len() != 10 {
+                bad_arity(self, "dcm(parent, c11, c12, c13, c21, c22, c23, c31, c32, c33)");
+                return None;
+            }
+            let p = parent(self)?;
+            let xs: Vec<Option<Expr>> = args[1..].iter().map(|a| self.scalar(a)).collect();
+            return Some(Orientation::Dcm {
+                parent: p,
+                dcm: xs.into_iter().collect::<Option<_>>()?,
+            });
+        }
+        let seq = fname.strip_prefix("body_").map(|s| (true, s)).or_else(|| fname.strip_prefix("space_").map(|s| (false, s)));
+        match seq {
+            Some((body_fixed, axes)) if SEQUENCES.contains(&axes) => {
+                if args.len() != 4 {
+                    bad_arity(self, &format!("{fname}(parent, a, b, c)"));
+                    return None;
+                }
+                let p = parent(self)?;
+                let (a, b, c) = (self.scalar(&args[1]), self.scalar(&args[2]), self.scalar(&args[3]));
+                Some(Orientation::Sequence {
+                    parent: p,
+                    body_fixed,
+                    axes: axes.to_owned(),
+                    angles: [a?, b?, c?],
+                })
+            }
+            _ => {
+                let mut candidates = vec!["rotate".to_owned(), "dcm".to_owned()];
+                for s in SEQUENCES {
+                    candidates.push(format!("body_{s}"));
+                    candidates.push(format!("space_{s}"));
+                }
+                let mut d = Diagnostic::error("bad-frame", f.span, format!("`{fname}` is not a rotation"))
+                    .label("unknown rotation");
+                d = match crate::suggest::closest(fname, candidates.iter().map(String::as_str)) {
+                    Some(s) => d.help(format!("did you mean `{s}`? ({help})")),
+                    None => d.help(help),
+                };
+                self.error(d);
+                None
+            }
+        }
+    }
+
+    fn point(&mut self, n: &ast::Name, def: &ast::Expr) {
+        if !self.need_newtonian(n.span) {
+            return;
+        }
+        let Some(name) = self.concrete(n) else { return };
+        let Some((base, offset)) = self.position(def) else { return };
+        let i = self.model.points.len();
+        if self.define(&name, n.span, Entity::Point(i)) {
+            self.model.points.push(Point {
+                name,
+                from: Some((base, offset)),
+                velocity: None,
+                span: n.span,
+            });
+        }
+    }
+
+    /// `Q`, `Q + r`, `Q - r + s`: the base point and the offset vector.
+    fn position(&mut self, e: &ast::Expr) -> Option<(PointRef, Option<Expr>)> {
+        match &e.kind {
+            ast::ExprKind::Name(n) => Some((self.point_ref(n)?, None)),
+            ast::ExprKind::Bin(op @ (BinOp::Add | BinOp::Sub), a, b) => {
+                let (base, off) = self.position(a)?;
+                let r = self.vector(b)?;
+                let r = if *op == BinOp::Sub {
+                    Expr {
+                        span: r.span,
+                        ty: Ty::Vector,
+                        kind: ExprKind::Neg(Box::new(r)),
+                    }
+                } else {
+                    r
+                };
+                let sum = match off {
+                    None => r,
+                    Some(o) => Expr {
+                        span: o.span.to(r.span),
+                        ty: Ty::Vector,
+                        kind: ExprKind::Bin(Arith::Add, Box::new(o), Box::new(r)),
+                    },
+                };
+                Some((base, Some(sum)))
+            }
+            _ => {
+                self.error(
+                    Diagnostic::error("bad-point", e.span, "expected a point plus or minus vectors")
+                        .label("a position starts from a known point")
+                        .help("write `point P = O + l*A.x`, where `O` is a point"),
+                );
+                None
+            }
+        }
+    }
+
+    fn body(&mut self, n: &ast::Name, clauses: &[ast::Clause], span: Span) {
+        let Some(name) = self.concrete(n) else { return };
+        let Some(c) = self.clauses("body", span, clauses, &["frame", "center", "mass", "inertia"], &[]) else {
+            return;
+        };
+        let frame = self.name_clause(c["frame"], "a frame").and_then(|f| self.frame_ref(f));
+        let center = self.name_clause(c["center"], "a point").and_then(|p| self.point_ref(p));
+        let mass = self.scalar(c["mass"]);
+        let inertia = self.inertia(c["inertia"]);
+        let (Some(frame), Some(center), Some(mass), Some(inertia)) = (frame, center, mass, inertia) else {
+            return;
+        };
+        let i = self.model.bodies.len();
+        if self.define(&name, n.span, Entity::Body(i)) {
+            self.names.get_mut(&name).expect("just defined").used = true;
+            self.model.bodies.push(Body {
+                name,
+                frame,
+                center,
+                mass,
+                inertia,
+                span: n.span,
+            });
+        }
+    }
+
+    fn name_clause<'a>(&mut self, e: &'a ast::Expr, what: &str) -> Option<&'a ast::Name> {
+        match &e.kind {
+            ast::ExprKind::Name(n) => Some(n),
+            _ => {
+                self.error(Diagnostic::error("wrong-kind", e.span, format!("expected {what}'s name")).label("not a name"));
+                None
+            }
+        }
+    }
+
+    fn inertia(&mut self, e: &ast::Expr) -> Option<[Expr; 6]> {
+        let ast::ExprKind::Tuple(items) = &e.kind else {
+            self.error(
+                Diagnostic::error("bad-inertia", e.span, "expected `(ixx, iyy, izz)` or `(ixx, iyy, izz, ixy, iyz, izx)`")
+                    .label("central inertia in the body's frame"),
+            );
+            return None;
+        };
+        if items.len() != 3 && items.len() != 6 {
+            self.error(
+                Diagnostic::error("bad-inertia", e.span, format!("an inertia has 3 or 6 entries, not {}", items.len()))
+                    .label("(ixx, iyy, izz) or (ixx, iyy, izz, ixy, iyz, izx)"),
+            );
+            return None;
+        }
+        let xs: Vec<Option<Expr>> = items.iter().map(|x| self.scalar(x)).collect();
+        let mut xs: Vec<Expr> = xs.into_iter().collect::<Option<_>>()?;
+        while xs.len() < 6 {
+            xs.push(Expr {
+                kind: ExprKind::Num("0".into()),
+                ty: Ty::Scalar,
+                span: e.span,
+            });
+        }
+        xs.try_into().ok()
+    }
+
+    fn constraint(&mut self, n: &ast::Name, lhs: &ast::Expr, rhs: &ast::Expr) {
+        let Some(name) = self.concrete(n) else { return };
+        let (l, r) = (self.scalar(lhs), self.scalar(rhs));
+        let (Some(l), Some(r)) = (l, r) else { return };
+        let expr = if matches!(&r.kind, ExprKind::Num(s) if s.parse::<f64>() == Ok(0.0)) {
+            l
+        } else {
+            Expr {
+                span: l.span.to(r.span),
+                ty: Ty::Scalar,
+                kind: ExprKind::Bin(Arith::Sub, Box::new(l), Box::new(r)),
+            }
+        };
+        if involves_acceleration(&expr) {
+            self.error(
+                Diagnostic::error("acceleration-constraint", expr.span, "constraints are on positions or velocities")
+                    .label("involves accelerations")
+                    .help("write the constraint on positions (holonomic) or on velocities (nonholonomic)"),
+            );
+            return;
+        }
+        let kind = if involves_motion(&expr) {
+            ConstraintKind::Motion
+        } else {
+            ConstraintKind::Configuration
+        };
+        if self.define(&name, n.span, Entity::Reported) {
+            self.model.constraints.push(Constraint {
+                name,
+                kind,
+                expr,
+                span: n.span,
+            });
+        }
+    }
+
+    fn output(&mut self, n: &ast::Name, value: &ast::Expr, frame: Option<&ast::Name>) {
+        let Some(name) = self.concrete(n) else { return };
+        let v = self.expr(value);
+        let f = match frame {
+            Some(f) => match self.frame_ref(f) {
+                Some(f) => Some(f),
+                None => return,
+            },
+            None => None,
+        };
+        let Some(v) = v else { return };
+        match (v.ty, f) {
+            (Ty::Vector, None) => {
+                self.error(
+                    Diagnostic::error("output-frame", value.span, "a vector output needs a frame for its components")
+                        .label("a vector")
+                        .help(format!("add the frame: `output {name} = ... in N`")),
+                );
+                return;
+            }
+            (Ty::Scalar, Some(_)) => {
+                self.error(
+                    Diagnostic::error("output-frame", value.span, "a scalar output has no frame")
+                        .label("a scalar")
+                        .help("remove `in ...`"),
+                );
+                return;
+            }
+            _ => {}
+        }
+        if self.define(&name, n.span, Entity::Reported) {
+            self.model.outputs.push(Output {
+                name,
+                value: v,
+                frame: f,
+                span: n.span,
+            });
+        }
+    }
+}
+
+fn involves_rates(e: &Expr) -> bool {
+    match &e.kind {
+        ExprKind::Rate(_) => true,
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => involves_rates(a),
+        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_rates(a) || involves_rates(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_rates),
+        _ => false,
+    }
+}

@@ -1,0 +1,95 @@
+//! The `.kane` model language: lexing, parsing with error recovery, name
+//! resolution, type and consistency checks, and diagnostics that name
+//! `FILE:LINE:COL`, show the line with a caret and hint at the fix.
+//!
+//! The result is a [`model::Model`]: every name resolved, every expression
+//! typed as scalar or vector, loops unrolled and includes spliced in. The
+//! crate knows no calculus; `kane-codegen` turns the model into equations.
+//!
+//! ```
+//! let checked = kane_dsl::check_text("pendulum.kane", "
+//! model pendulum
+//! constant m = 1 [kg], l = 1 [m], g = 9.81 [m/s^2]
+//! coordinate q
+//! speed u
+//! newtonian N
+//! frame A = rotate(N, z, q)
+//! point P = No - l*A.y
+//! particle P mass m
+//! gravity = -g*N.y
+//! ");
+//! assert!(checked.errors().next().is_none());
+//! assert_eq!(checked.model.unwrap().coordinates[0].name, "q");
+//! ```
+
+pub mod ast;
+mod check;
+pub mod diag;
+pub mod lexer;
+mod load;
+pub mod model;
+pub mod parser;
+pub mod source;
+mod suggest;
+
+pub use diag::{Diagnostic, Severity, render_all};
+pub use load::{Loaded, load_file, load_text};
+pub use source::{FileId, SourceMap, Span};
+
+use std::path::Path;
+
+/// A model after checking: the model if there were no errors, and every
+/// diagnostic (errors and warnings) found.
+pub struct Checked {
+    /// The files read.
+    pub sources: SourceMap,
+    /// The model, when there are no errors.
+    pub model: Option<model::Model>,
+    /// Errors and warnings, errors first.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Checked {
+    /// The errors.
+    pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.diagnostics.iter().filter(|d| d.is_error())
+    }
+
+    /// Every diagnostic rendered.
+    pub fn render(&self) -> String {
+        render_all(&self.diagnostics, &self.sources)
+    }
+}
+
+/// Reads, parses and checks a model file and the files it includes.
+pub fn check_file(path: &Path) -> Result<Checked, std::io::Error> {
+    Ok(finish(load_file(path)?, path))
+}
+
+/// Parses and checks a model given as text; `name` is shown in
+/// diagnostics and locates relative includes.
+pub fn check_text(name: &str, text: &str) -> Checked {
+    finish(load_text(name, Path::new(name), text.to_owned()), Path::new(name))
+}
+
+fn finish(loaded: Loaded, path: &Path) -> Checked {
+    let stem = path.file_stem().map_or("model".into(), |s| s.to_string_lossy().into_owned());
+    let Loaded {
+        sources,
+        stmts,
+        mut diagnostics,
+    } = loaded;
+    let syntax_ok = !diagnostics.iter().any(Diagnostic::is_error);
+    let (model, more) = check::check(FileId(0), &stem, &stmts);
+    // After a syntax error, name errors are often its echo (a definition
+    // that failed to parse is then "unknown"), so only real checks of what
+    // parsed are kept, and warnings about unused names are dropped.
+    diagnostics.extend(more.into_iter().filter(|d| syntax_ok || d.is_error()));
+    diagnostics.sort_by_key(|d| (!d.is_error(), d.primary.0.file, d.primary.0.start));
+    let model = (!diagnostics.iter().any(Diagnostic::is_error)).then_some(model);
+    Checked {
+        sources,
+        model,
+        diagnostics,
+    }
+}

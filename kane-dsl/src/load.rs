@@ -1,0 +1,110 @@
+//! Reading a model's files: the root file and, recursively, the files it
+//! includes, spliced in place.
+
+use crate::ast::{Stmt, StmtKind};
+use crate::diag::Diagnostic;
+use crate::parser::parse;
+use crate::source::{FileId, SourceMap, Span};
+use std::path::{Path, PathBuf};
+
+/// The statements of a model and the files they came from.
+pub struct Loaded {
+    /// Every file read.
+    pub sources: SourceMap,
+    /// The root file's statements with includes spliced in.
+    pub stmts: Vec<Stmt>,
+    /// Syntax and include errors.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Loads `path` and everything it includes.
+pub fn load_file(path: &Path) -> Result<Loaded, std::io::Error> {
+    let text = std::fs::read_to_string(path)?;
+    Ok(load_text(&path.display().to_string(), path, text))
+}
+
+/// Loads a model from text; `path` locates relative includes.
+pub fn load_text(name: &str, path: &Path, text: String) -> Loaded {
+    let mut sources = SourceMap::new();
+    let root = sources.add(name, &canonical(path), text);
+    let mut loader = Loader {
+        sources,
+        diagnostics: Vec::new(),
+        stack: Vec::new(),
+    };
+    let stmts = loader.file(root);
+    Loaded {
+        sources: loader.sources,
+        stmts,
+        diagnostics: loader.diagnostics,
+    }
+}
+
+fn canonical(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned())
+}
+
+struct Loader {
+    sources: SourceMap,
+    diagnostics: Vec<Diagnostic>,
+    /// The chain of includes being read, for cycle detection.
+    stack: Vec<(FileId, Span)>,
+}
+
+impl Loader {
+    fn file(&mut self, id: FileId) -> Vec<Stmt> {
+        let (stmts, diags) = parse(id, &self.sources.file(id).text);
+        self.diagnostics.extend(diags);
+        let mut out = Vec::new();
+        for s in stmts {
+            match &s.kind {
+                StmtKind::Include(rel, span) => out.extend(self.include(id, rel, *span)),
+                _ => out.push(s),
+            }
+        }
+        out
+    }
+
+    fn include(&mut self, from: FileId, rel: &str, span: Span) -> Vec<Stmt> {
+        let dir = self.sources.file(from).path.parent().map(Path::to_owned).unwrap_or_default();
+        let path = canonical(&dir.join(rel));
+        if let Some(existing) = self.sources.find(&path) {
+            let on_stack = existing == FileId(0) || self.stack.iter().any(|(f, _)| *f == existing);
+            if on_stack {
+                let chain: Vec<String> = std::iter::once(FileId(0))
+                    .chain(self.stack.iter().map(|(f, _)| *f))
+                    .chain([existing])
+                    .map(|f| self.sources.file(f).name.clone())
+                    .collect();
+                let mut d = Diagnostic::error("include-cycle", span, format!("`{rel}` includes itself"))
+                    .label("this include closes a cycle")
+                    .help(format!("the chain is {}", chain.join(" -> ")));
+                for (_, s) in &self.stack {
+                    d = d.also(*s, "included from here");
+                }
+                self.diagnostics.push(d);
+            }
+            // A file already read (a diamond) contributes its statements once.
+            return Vec::new();
+        }
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) => {
+                self.diagnostics.push(
+                    Diagnostic::error("include-missing", span, format!("cannot read `{rel}`: {e}"))
+                        .label("included here")
+                        .help(format!("paths are relative to this file's folder, here {}", dir.display())),
+                );
+                return Vec::new();
+            }
+        };
+        let shown = Path::new(&self.sources.file(from).name)
+            .parent()
+            .map_or_else(|| PathBuf::from(rel), |p| p.join(rel));
+        let id = self.sources.add(&shown.display().to_string(), &path, text);
+        self.stack.push((id, span));
+        let stmts = self.file(id);
+        self.stack.pop();
+        stmts
+    }
+}
