@@ -1,6 +1,11 @@
-//! `kane`: multibody equations of motion from text.
+//! `kane`: Kane's-method multibody models from text.
 //!
-//! The engine lives in [`kane_codegen`]; this package will hold the `kane`
-//! command and the example gallery.
+//! * [`dsl`] (`kane-dsl`): the `.kane` language, its parser and checks.
+//! * [`codegen`] (`kane-codegen`): the symbolic engine, Kane's method and
+//!   linearization.
+//! * [`cli`]: the `kane` command (`check`, `eom`, `eval`, `lin`).
+
+pub mod cli;
 
 pub use kane_codegen as codegen;
+pub use kane_dsl as dsl;

@@ -15,6 +15,7 @@ pub mod eval;
 pub mod expr;
 pub mod linearize;
 pub mod mech;
+pub mod model;
 pub mod subs;
 
 pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol};

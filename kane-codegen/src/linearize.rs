@@ -72,7 +72,7 @@ impl Linearization {
 /// Columns of `m` (rows × cols) to treat as dependent: `count` of them by
 /// greedy pivoting on the largest remaining entry, skipping `avoid` where it
 /// can.
-fn pick_dependent(m: &DMatrix<f64>, count: usize) -> Result<Vec<usize>, Error> {
+pub(crate) fn pick_dependent(m: &DMatrix<f64>, count: usize) -> Result<Vec<usize>, Error> {
     let mut work = m.clone();
     let mut chosen = Vec::new();
     for row in 0..count {

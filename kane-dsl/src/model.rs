@@ -121,10 +121,10 @@ pub enum ExprKind {
     Unit(Box<Expr>),
     /// `pos(P, Q)`: the position of P from Q.
     Pos(PointRef, PointRef),
-    /// `vel(P)` in N or `vel(P, A)` in A.
-    Vel(PointRef, Option<FrameRef>),
-    /// `acc(P)` in N or `acc(P, A)` in A.
-    Acc(PointRef, Option<FrameRef>),
+    /// `vel(P)`: the velocity of P in N.
+    Vel(PointRef),
+    /// `acc(P)`: the acceleration of P in N.
+    Acc(PointRef),
     /// `omega(A)` in N or `omega(A, B)` in B.
     Omega(FrameRef, Option<FrameRef>),
     /// `alpha(A)` in N or `alpha(A, B)` in B.

@@ -29,8 +29,8 @@ const VECTOR_FUNCTIONS: &[(&str, &str)] = &[
     ("mag", "mag(v)"),
     ("unit", "unit(v)"),
     ("pos", "pos(P, Q)"),
-    ("vel", "vel(P) or vel(P, A)"),
-    ("acc", "acc(P) or acc(P, A)"),
+    ("vel", "vel(P)"),
+    ("acc", "acc(P)"),
     ("omega", "omega(A) or omega(A, B)"),
     ("alpha", "alpha(A) or alpha(A, B)"),
     ("dt", "dt(s) or dt(v, A)"),
@@ -300,9 +300,9 @@ impl Checker {
     }
 
     fn vector_call(&mut self, fname: &str, usage: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
-        let two_optional = matches!(fname, "vel" | "acc" | "omega" | "alpha" | "dt");
+        let two_optional = matches!(fname, "omega" | "alpha" | "dt");
         let ok = match fname {
-            "mag" | "unit" => args.len() == 1,
+            "mag" | "unit" | "vel" | "acc" => args.len() == 1,
             "dot" | "cross" | "pos" => args.len() == 2,
             _ => two_optional && (args.len() == 1 || args.len() == 2),
         };
@@ -345,17 +345,21 @@ impl Checker {
                 let ty = x.ty;
                 Some(mk(ExprKind::Dt(b(x), frame), ty, span))
             }
+            "vel" | "acc" => {
+                let p = self.name_arg(&args[0], "a point").and_then(|n| self.point_ref(n))?;
+                let kind = if fname == "vel" { ExprKind::Vel(p) } else { ExprKind::Acc(p) };
+                Some(mk(kind, Ty::Vector, span))
+            }
             _ => {
                 let in_frame = match args.get(1) {
                     Some(a) => Some(self.name_arg(a, "a frame").and_then(|n| self.frame_ref(n))?),
                     None => None,
                 };
-                let first = self.name_arg(&args[0], if fname == "vel" || fname == "acc" { "a point" } else { "a frame" })?;
-                let kind = match fname {
-                    "vel" => ExprKind::Vel(self.point_ref(first)?, in_frame),
-                    "acc" => ExprKind::Acc(self.point_ref(first)?, in_frame),
-                    "omega" => ExprKind::Omega(self.frame_ref(first)?, in_frame),
-                    _ => ExprKind::Alpha(self.frame_ref(first)?, in_frame),
+                let f = self.name_arg(&args[0], "a frame").and_then(|n| self.frame_ref(n))?;
+                let kind = if fname == "omega" {
+                    ExprKind::Omega(f, in_frame)
+                } else {
+                    ExprKind::Alpha(f, in_frame)
                 };
                 Some(mk(kind, Ty::Vector, span))
             }

@@ -1,0 +1,380 @@
+//! From a checked `.kane` model to equations of motion.
+//!
+//! [`build`] declares the model's symbols, frames, points, bodies, loads
+//! and constraints in a [`System`] and forms Kane's equations. The result,
+//! [`Built`], can be evaluated at a state or linearized without compiling
+//! anything; [`crate::model::operating`] finds consistent states.
+
+mod lower;
+pub mod operating;
+
+use crate::expr::{Expr, ExtFn, SymKind, Symbol};
+use crate::linearize::Partition;
+use crate::mech::{Dyadic, Equations, FrameId, KanesMethod, Load, Particle, PointId, RigidBody, System, Vector};
+use kane_dsl::Diagnostic;
+use kane_dsl::model::{self as m, Kinematic, Orientation, State};
+
+/// A named output, lowered: one expression for a scalar, three components
+/// for a vector.
+#[derive(Clone, Debug)]
+pub struct OutputExpr {
+    /// The name.
+    pub name: String,
+    /// The value or components.
+    pub values: Vec<Expr>,
+    /// For a vector, the name of the frame of its components.
+    pub frame: Option<String>,
+}
+
+/// A model's equations with everything needed to evaluate them.
+pub struct Built {
+    /// The model's name.
+    pub name: String,
+    /// The frames and points.
+    pub system: System,
+    /// Constants, in declaration order.
+    pub constants: Vec<Symbol>,
+    /// Each constant's default, an expression of earlier constants.
+    pub defaults: Vec<Option<Expr>>,
+    /// Scalar inputs.
+    pub inputs: Vec<Symbol>,
+    /// Time.
+    pub time: Symbol,
+    /// External functions: one per scalar function, three (x, y, z
+    /// components) per vector function.
+    pub externals: Vec<Vec<ExtFn>>,
+    /// Kane's equations.
+    pub equations: Equations,
+    /// Outputs.
+    pub outputs: Vec<OutputExpr>,
+    /// The states declared dependent.
+    pub partition: Partition,
+    /// Initial values (operating point) of states, expressions of constants.
+    pub initial: Vec<(Symbol, Expr)>,
+}
+
+struct Builder {
+    system: System,
+    constants: Vec<Symbol>,
+    coordinates: Vec<Symbol>,
+    speeds: Vec<Symbol>,
+    inputs: Vec<Symbol>,
+    time: Symbol,
+    externals: Vec<Vec<ExtFn>>,
+    external_frames: Vec<Option<FrameId>>,
+    frames: Vec<FrameId>,
+    points: Vec<PointId>,
+}
+
+fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
+    named.iter().map(|n| Symbol::new(&n.name, kind)).collect()
+}
+
+/// Forms the equations of motion of a checked model.
+pub fn build(model: &m::Model) -> Result<Built, Diagnostic> {
+    let newtonian = model
+        .frames
+        .first()
+        .ok_or_else(|| Diagnostic::error("model", model_span(model), "the model has no Newtonian frame"))?;
+    let mut b = Builder {
+        system: System::new(&newtonian.name, &model.points[0].name),
+        constants: model.constants.iter().map(|c| Symbol::new(&c.name, SymKind::Constant)).collect(),
+        coordinates: symbols(&model.coordinates, SymKind::Coordinate),
+        speeds: symbols(&model.speeds, SymKind::Speed),
+        inputs: symbols(&model.inputs, SymKind::Input),
+        time: Symbol::new("t", SymKind::Time),
+        externals: Vec::new(),
+        external_frames: Vec::new(),
+        frames: Vec::new(),
+        points: Vec::new(),
+    };
+    b.kinematics(model)?;
+    b.frames.push(b.system.newtonian());
+    b.points.push(b.system.origin());
+    for ext in &model.externals {
+        b.external(ext)?;
+    }
+    for f in &model.frames[1..] {
+        b.add_frame(f)?;
+    }
+    for (f, id) in model.frames.iter().zip(b.frames.clone()) {
+        if let Some(w) = &f.angular_velocity {
+            let w = b.vector(w)?;
+            b.system.set_angular_velocity(id, w);
+        }
+    }
+    for p in &model.points[1..] {
+        let (from, offset) = p.from.as_ref().expect("only the origin has no base point");
+        let r = match offset {
+            Some(e) => b.vector(e)?,
+            None => Vector::zero(),
+        };
+        let id = b.system.point(&p.name, b.points[*from], r);
+        b.points.push(id);
+    }
+    for (p, id) in model.points.iter().zip(b.points.clone()) {
+        if let Some(v) = &p.velocity {
+            let v = b.vector(v)?;
+            b.system.set_velocity(id, v);
+        }
+    }
+    let equations = b.equations(model)?;
+    let outputs = model
+        .outputs
+        .iter()
+        .map(|o| b.output(o))
+        .collect::<Result<Vec<_>, _>>()?;
+    let state = |s: &State| match *s {
+        State::Coordinate(i) => b.coordinates[i],
+        State::Speed(i) => b.speeds[i],
+    };
+    let partition = Partition {
+        dependent_coordinates: model
+            .dependent
+            .iter()
+            .filter(|s| matches!(s, State::Coordinate(_)))
+            .map(state)
+            .collect(),
+        dependent_speeds: model
+            .dependent
+            .iter()
+            .filter(|s| matches!(s, State::Speed(_)))
+            .map(state)
+            .collect(),
+    };
+    let initial = model
+        .initial
+        .iter()
+        .map(|(s, e)| Ok((state(s), b.scalar(e)?)))
+        .collect::<Result<Vec<_>, Diagnostic>>()?;
+    let defaults = model
+        .constants
+        .iter()
+        .map(|c| c.default.as_ref().map(|d| b.scalar(d)).transpose())
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Built {
+        name: model.name.clone(),
+        system: b.system,
+        constants: b.constants,
+        defaults,
+        inputs: b.inputs,
+        time: b.time,
+        externals: b.externals,
+        equations,
+        outputs,
+        partition,
+        initial,
+    })
+}
+
+fn model_span(model: &m::Model) -> kane_dsl::Span {
+    model
+        .constants
+        .first()
+        .map(|c| c.span)
+        .unwrap_or(kane_dsl::Span::new(kane_dsl::FileId(0), 0..0))
+}
+
+impl Builder {
+    fn kinematics(&mut self, model: &m::Model) -> Result<(), Diagnostic> {
+        if model.kinematics.is_empty() {
+            for (&q, &u) in self.coordinates.clone().iter().zip(&self.speeds.clone()) {
+                self.system.set_rate(q, Expr::sym(u));
+            }
+            return Ok(());
+        }
+        let mut defs = vec![None; self.speeds.len()];
+        for (k, span) in &model.kinematics {
+            match k {
+                Kinematic::Rate(i, e) => {
+                    let rhs = self.scalar(e)?;
+                    self.system.set_rate(self.coordinates[*i], rhs);
+                }
+                Kinematic::Speed(i, e) => defs[*i] = Some((self.scalar(e)?, *span)),
+            }
+        }
+        if defs.iter().any(Option::is_some) {
+            let span = defs.iter().flatten().next().expect("some").1;
+            let exprs: Vec<Expr> = defs.into_iter().map(|d| d.map_or(Expr::zero(), |d| d.0)).collect();
+            let (qs, us) = (self.coordinates.clone(), self.speeds.clone());
+            self.system
+                .speeds_from_rates(&qs, &us, &exprs)
+                .map_err(|e| Diagnostic::error("model", span, e.to_string()).label("in these speed definitions"))?;
+        }
+        Ok(())
+    }
+
+    fn external(&mut self, ext: &m::External) -> Result<(), Diagnostic> {
+        let err = |e: crate::Error| Diagnostic::error("model", ext.span, e.to_string());
+        let n = ext.params.len();
+        let (fns, frame) = match ext.vector_in {
+            None => (vec![ExtFn::new(&ext.name, n).map_err(err)?], None),
+            Some(f) => (
+                ["x", "y", "z"]
+                    .iter()
+                    .map(|c| ExtFn::new(&format!("{}_{c}", ext.name), n).map_err(err))
+                    .collect::<Result<_, _>>()?,
+                Some(self.frames[f]),
+            ),
+        };
+        self.externals.push(fns);
+        self.external_frames.push(frame);
+        Ok(())
+    }
+
+    fn add_frame(&mut self, f: &m::Frame) -> Result<(), Diagnostic> {
+        let err = |e: crate::Error| Diagnostic::error("model", f.span, e.to_string());
+        let id = match &f.orientation {
+            Orientation::Newtonian => return Err(Diagnostic::error("model", f.span, "a second Newtonian frame")),
+            Orientation::Simple { parent, axis, angle } => {
+                let p = self.frames[*parent];
+                let mut a = self.vector(axis)?;
+                if !self.system.magnitude(&a).is_one() {
+                    a = self.system.unit(&a);
+                }
+                let comps = self.system.express(&a, p);
+                let angle = self.scalar(angle)?;
+                self.system.frame_simple(&f.name, p, comps, angle)
+            }
+            Orientation::Sequence {
+                parent,
+                body_fixed,
+                axes,
+                angles,
+            } => {
+                let p = self.frames[*parent];
+                let ang = [self.scalar(&angles[0])?, self.scalar(&angles[1])?, self.scalar(&angles[2])?];
+                if *body_fixed {
+                    self.system.frame_body_fixed(&f.name, p, axes, ang).map_err(err)?
+                } else {
+                    self.system.frame_space_fixed(&f.name, p, axes, ang).map_err(err)?
+                }
+            }
+            Orientation::Dcm { parent, dcm } => {
+                let p = self.frames[*parent];
+                let mut c = [[Expr::zero(); 3]; 3];
+                for (k, e) in dcm.iter().enumerate() {
+                    c[k / 3][k % 3] = self.scalar(e)?;
+                }
+                self.system.frame_dcm(&f.name, p, c)
+            }
+        };
+        self.frames.push(id);
+        Ok(())
+    }
+
+    fn equations(&self, model: &m::Model) -> Result<Equations, Diagnostic> {
+        let mut km = KanesMethod::new(&self.system, &self.coordinates, &self.speeds);
+        for body in &model.bodies {
+            let i: Vec<Expr> = body.inertia.iter().map(|e| self.scalar(e)).collect::<Result<_, _>>()?;
+            let frame = self.frames[body.frame];
+            km.body(RigidBody {
+                name: body.name.clone(),
+                frame,
+                mass_center: self.points[body.center],
+                mass: self.scalar(&body.mass)?,
+                inertia: Dyadic::inertia(frame, [i[0], i[1], i[2]], [i[3], i[4], i[5]]),
+            });
+        }
+        for p in &model.particles {
+            let point = self.points[p.point];
+            km.particle(Particle {
+                name: self.system.point_name(point).to_owned(),
+                point,
+                mass: self.scalar(&p.mass)?,
+            });
+        }
+        for load in &model.loads {
+            for l in self.load(load)? {
+                km.load(l);
+            }
+        }
+        if let Some(g) = &model.gravity {
+            km.gravity(self.vector(g)?);
+        }
+        for c in &model.constraints {
+            let e = self.scalar(&c.expr)?;
+            match c.kind {
+                m::ConstraintKind::Motion => km.motion_constraint(&c.name, e),
+                m::ConstraintKind::Configuration => km.configuration_constraint(&c.name, e),
+            };
+        }
+        for p in &model.prescribed {
+            let h = self.scalar(&p.value)?;
+            km.prescribe(&p.name, self.coordinates[p.coordinate], h);
+        }
+        let span = model_span(model);
+        km.equations().map_err(|e| {
+            Diagnostic::error("model", span, e.to_string())
+                .label("while forming the equations of motion")
+                .help("check the kinematical equations and the constraints")
+        })
+    }
+
+    fn load(&self, load: &m::Load) -> Result<Vec<Load>, Diagnostic> {
+        Ok(match load {
+            m::Load::Force { on, reaction, value } => {
+                let f = self.vector(value)?;
+                match reaction {
+                    None => vec![Load::Force {
+                        point: self.points[*on],
+                        force: f,
+                    }],
+                    Some(r) => Load::force_pair(self.points[*on], self.points[*r], f).to_vec(),
+                }
+            }
+            m::Load::Torque { on, reaction, value } => {
+                let t = self.vector(value)?;
+                match reaction {
+                    None => vec![Load::Torque {
+                        frame: self.frames[*on],
+                        torque: t,
+                    }],
+                    Some(r) => Load::torque_pair(self.frames[*on], self.frames[*r], t).to_vec(),
+                }
+            }
+            m::Load::Spring {
+                a,
+                b,
+                stiffness,
+                length,
+            } => {
+                let (pa, pb) = (self.points[*a], self.points[*b]);
+                let r = self.system.position(pb, pa);
+                let len = self.system.magnitude(&r);
+                let tension = self.scalar(stiffness)? * (len - self.scalar(length)?);
+                // Tension pulls b towards a.
+                Load::force_pair(pb, pa, &r * (-tension / len)).to_vec()
+            }
+            m::Load::Damper { a, b, coefficient } => {
+                let (pa, pb) = (self.points[*a], self.points[*b]);
+                let r = self.system.position(pb, pa);
+                let len = self.system.magnitude(&r);
+                let va = self.system.velocity(pa).map_err(|e| self.fail(coefficient, e))?;
+                let vb = self.system.velocity(pb).map_err(|e| self.fail(coefficient, e))?;
+                let rate = self.system.dot(&(vb - va), &r) / len;
+                let force = self.scalar(coefficient)? * rate;
+                Load::force_pair(pb, pa, &r * (-force / len)).to_vec()
+            }
+        })
+    }
+
+    fn output(&self, o: &m::Output) -> Result<OutputExpr, Diagnostic> {
+        Ok(match o.frame {
+            None => OutputExpr {
+                name: o.name.clone(),
+                values: vec![self.scalar(&o.value)?],
+                frame: None,
+            },
+            Some(f) => {
+                let v = self.vector(&o.value)?;
+                let id = self.frames[f];
+                OutputExpr {
+                    name: o.name.clone(),
+                    values: self.system.express(&v, id).to_vec(),
+                    frame: Some(self.system.frame_name(id).to_owned()),
+                }
+            }
+        })
+    }
+}

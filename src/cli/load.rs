@@ -1,0 +1,29 @@
+//! Reading, checking and building a model, with diagnostics on stderr.
+
+use super::Failure;
+use kane_codegen::model::{Built, build};
+use kane_dsl::{Checked, check_file, render_all};
+use std::io::Write;
+use std::path::Path;
+
+/// Parses and checks `file`, printing every diagnostic.
+pub fn checked(file: &Path, err: &mut dyn Write) -> Result<Checked, Failure> {
+    let checked = check_file(file).map_err(|e| Failure::Usage(format!("cannot read {}: {e}", file.display())))?;
+    let _ = write!(err, "{}", checked.render());
+    let n = checked.errors().count();
+    if n > 0 {
+        let s = if n == 1 { "" } else { "s" };
+        return Err(Failure::Model(format!("{}: {n} error{s}", file.display())));
+    }
+    Ok(checked)
+}
+
+/// Checks `file` and forms its equations.
+pub fn built(file: &Path, err: &mut dyn Write) -> Result<Built, Failure> {
+    let checked = checked(file, err)?;
+    let model = checked.model.as_ref().expect("a model without errors");
+    build(model).map_err(|d| {
+        let _ = write!(err, "{}", render_all(&[d], &checked.sources));
+        Failure::Model(String::new())
+    })
+}

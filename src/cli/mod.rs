@@ -1,0 +1,76 @@
+//! The `kane` command line: `check`, `eom`, `eval` and `lin`.
+//!
+//! [`run`] takes the arguments and two writers and returns the exit code,
+//! so tests drive it in-process: 0 on success, 1 for a model or evaluation
+//! error, 2 for a usage error.
+
+mod args;
+mod load;
+mod params;
+mod report;
+
+use args::{Cli, Command};
+use clap::Parser;
+use std::ffi::OsString;
+use std::io::Write;
+
+/// Exit code: success.
+pub const OK: i32 = 0;
+/// Exit code: the model is wrong or cannot be evaluated.
+pub const MODEL_ERROR: i32 = 1;
+/// Exit code: the command line is wrong.
+pub const USAGE_ERROR: i32 = 2;
+
+/// Why a command failed.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad arguments (exit 2).
+    Usage(String),
+    /// A model or evaluation error (exit 1); diagnostics already printed
+    /// are not repeated.
+    Model(String),
+}
+
+impl From<kane_codegen::Error> for Failure {
+    fn from(e: kane_codegen::Error) -> Failure {
+        Failure::Model(e.to_string())
+    }
+}
+
+/// Runs the command line `args` (program name first).
+pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { USAGE_ERROR } else { OK };
+            let text = e.render().to_string();
+            if e.use_stderr() {
+                let _ = write!(err, "{text}");
+            } else {
+                let _ = write!(out, "{text}");
+            }
+            return code;
+        }
+    };
+    let result = match &cli.command {
+        Command::Check { file } => load::checked(file, err).map(|_| ()),
+        Command::Eom { file } => load::built(file, err).and_then(|b| report::eom(&b, out)),
+        Command::Eval { file, point } => load::built(file, err).and_then(|b| report::eval(&b, point, out)),
+        Command::Lin { file, point, states } => {
+            load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out))
+        }
+    };
+    match result {
+        Ok(()) => OK,
+        Err(Failure::Usage(m)) => {
+            let _ = writeln!(err, "error: {m}");
+            USAGE_ERROR
+        }
+        Err(Failure::Model(m)) => {
+            if !m.is_empty() {
+                let _ = writeln!(err, "error: {m}");
+            }
+            MODEL_ERROR
+        }
+    }
+}
