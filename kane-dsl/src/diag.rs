@@ -1,9 +1,8 @@
 //! Diagnostics: errors and warnings with labelled spans, rendered with
 //! `FILE:LINE:COL`, the source line and a caret under the offending span.
 
-use crate::source::{SourceMap, Span};
-use ariadne::{Config, IndexType, Label, Report, ReportKind};
-use std::fmt::Write as _;
+use crate::source::{FileId, SourceMap, Span};
+use annotate_snippets::{Level, Renderer, Snippet};
 
 /// How bad.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,45 +74,42 @@ impl Diagnostic {
         self.severity == Severity::Error
     }
 
-    /// Renders without colour: a `FILE:LINE:COL: error[code]: message`
-    /// headline (what editors and `grep` look for), then the annotated
-    /// source.
+    /// Renders without colour, in the style of rustc: the headline, then
+    /// `--> FILE:LINE:COL`, the source line and a caret under the span,
+    /// secondary spans (in the same or other files), and the hint.
     pub fn render(&self, sources: &SourceMap) -> String {
-        let (kind, word) = match self.severity {
-            Severity::Error => (ReportKind::Error, "error"),
-            Severity::Warning => (ReportKind::Warning, "warning"),
+        let level = match self.severity {
+            Severity::Error => Level::Error,
+            Severity::Warning => Level::Warning,
         };
-        let mut out = format!(
-            "{}: {word}[{}]: {}\n",
-            sources.locate(self.primary.0),
-            self.code,
-            self.message
-        );
-        let name = |s: Span| sources.file(s.file).name.clone();
-        let id = |s: Span| (name(s), s.range());
-        let mut report = Report::build(kind, id(self.primary.0))
-            .with_config(
-                Config::default()
-                    .with_color(false)
-                    .with_index_type(IndexType::Byte),
-            )
-            .with_code(self.code)
-            .with_message(&self.message)
-            .with_label(Label::new(id(self.primary.0)).with_message(&self.primary.1));
-        for (s, text) in &self.secondary {
-            report = report.with_label(Label::new(id(*s)).with_message(text));
+        let mut spans: Vec<(Span, &str, bool)> = vec![(self.primary.0, self.primary.1.as_str(), true)];
+        spans.extend(self.secondary.iter().map(|(s, t)| (*s, t.as_str(), false)));
+        // One snippet per file, the primary's first.
+        let mut files: Vec<FileId> = Vec::new();
+        for (s, _, _) in &spans {
+            if !files.contains(&s.file) {
+                files.push(s.file);
+            }
         }
+        let snippets = files.iter().map(|&f| {
+            let file = sources.file(f);
+            let len = file.text.len();
+            let mut snippet = Snippet::source(&file.text).line_start(1).origin(&file.name).fold(true);
+            for (s, text, primary) in spans.iter().filter(|x| x.0.file == f) {
+                // A span at the very end (a missing token at end of file)
+                // is drawn on the last character so that it stays visible.
+                let start = (s.start as usize).min(len.saturating_sub(1));
+                let end = (s.end as usize).clamp(start + 1, len.max(start + 1)).min(len.max(1));
+                let ann_level = if *primary { level } else { Level::Info };
+                snippet = snippet.annotation(ann_level.span(start..end).label(text));
+            }
+            snippet
+        });
+        let mut message = level.title(&self.message).id(self.code).snippets(snippets);
         if let Some(h) = &self.help {
-            report = report.with_help(h);
+            message = message.footer(Level::Help.title(h));
         }
-        let cache = ariadne::sources(sources.files().map(|(_, f)| (f.name.clone(), f.text.clone())));
-        let mut buf = Vec::new();
-        if report.finish().write(cache, &mut buf).is_err() {
-            // The headline alone still names the place.
-            return out;
-        }
-        let _ = write!(out, "{}", String::from_utf8_lossy(&buf));
-        out
+        format!("{}\n\n", Renderer::plain().render(message))
     }
 }
 

@@ -2,7 +2,84 @@
 
 use super::build::split_coeff;
 use super::{Expr, Node, Number};
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::cell::RefCell;
 use std::fmt;
+
+thread_local! {
+    /// While a shared listing is printed: the names of shared terms, and the
+    /// term being defined (printed in full rather than by its name).
+    static SHARED: RefCell<Option<(FxHashMap<Expr, String>, Option<Expr>)>> = const { RefCell::new(None) };
+}
+
+fn shared_name(e: Expr) -> Option<String> {
+    SHARED.with_borrow(|s| {
+        let (names, defining) = s.as_ref()?;
+        if *defining == Some(e) {
+            return None;
+        }
+        names.get(&e).cloned()
+    })
+}
+
+/// Expressions printed with their shared subterms named once, so that the
+/// text grows with the DAG and not with the expanded tree.
+#[derive(Clone, Debug, Default)]
+pub struct SharedListing {
+    /// `(name, definition)` in dependency order.
+    pub terms: Vec<(String, String)>,
+    /// The expressions, in terms of the names.
+    pub roots: Vec<String>,
+}
+
+/// Prints `roots`, naming `{prefix}1, {prefix}2, ...` every compound
+/// subterm used more than once (sums, products and powers that contain
+/// more than symbols and numbers; `sin(q)` stays inline).
+pub fn shared_listing(roots: &[Expr], prefix: &str) -> SharedListing {
+    let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
+    let mut order = Vec::new();
+    let mut seen = FxHashSet::default();
+    // Iterative post-order, so that deep expressions cannot overflow the stack.
+    let mut stack: Vec<(Expr, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();
+    while let Some((e, done)) = stack.pop() {
+        if done {
+            order.push(e);
+            continue;
+        }
+        if !seen.insert(e) {
+            continue;
+        }
+        stack.push((e, true));
+        let node = e.node();
+        for &c in node.children().iter().rev() {
+            *uses.entry(c).or_default() += 1;
+            stack.push((c, false));
+        }
+    }
+    let worth_naming = |e: Expr| {
+        let node = e.node();
+        matches!(&*node, Node::Add(_) | Node::Mul(_) | Node::Pow(_))
+            && node.children().iter().any(|c| !matches!(&*c.node(), Node::Num(_) | Node::Sym(_)))
+    };
+    let mut names = FxHashMap::default();
+    let mut named = Vec::new();
+    for &e in &order {
+        if uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e) {
+            names.insert(e, format!("{prefix}{}", named.len() + 1));
+            named.push(e);
+        }
+    }
+    SHARED.with_borrow_mut(|s| *s = Some((names.clone(), None)));
+    let mut terms = Vec::with_capacity(named.len());
+    for &e in &named {
+        SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").1 = Some(e));
+        terms.push((names[&e].clone(), e.to_string()));
+    }
+    SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").1 = None);
+    let printed = roots.iter().map(|r| r.to_string()).collect();
+    SHARED.with_borrow_mut(|s| *s = None);
+    SharedListing { terms, roots: printed }
+}
 
 /// Binding strength, for deciding where parentheses are needed.
 #[derive(PartialEq, PartialOrd, Clone, Copy)]
@@ -14,6 +91,9 @@ enum Prec {
 }
 
 fn prec(e: Expr) -> Prec {
+    if shared_name(e).is_some() {
+        return Prec::Atom;
+    }
     match &*e.node() {
         Node::Add(_) => Prec::Sum,
         Node::Mul(_) => Prec::Product,
@@ -84,6 +164,9 @@ fn write_product(f: &mut fmt::Formatter<'_>, coeff: Number, factors: &[Expr]) ->
 
 impl fmt::Display for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(name) = shared_name(*self) {
+            return f.write_str(&name);
+        }
         match &*self.node() {
             Node::Num(n) => write!(f, "{n}"),
             Node::Sym(s) => write!(f, "{s}"),

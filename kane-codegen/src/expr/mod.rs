@@ -12,6 +12,7 @@
 mod arena;
 pub mod build;
 mod display;
+pub use display::{SharedListing, shared_listing};
 mod func;
 mod number;
 mod ops;

@@ -1,32 +1,64 @@
 //! The readable equations listing (`kane eom`).
+//!
+//! Subterms used more than once are printed once, as `x1 = ...`, and by
+//! name afterwards: printed as trees, the equations of a 16-link chain run
+//! to gigabytes, while the DAG they share is small.
 
 use super::kane::{ConstraintKind, Equations};
+use crate::expr::{Expr, shared_listing};
 use std::fmt;
 
 impl fmt::Display for Equations {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.speeds.len();
+        let mut roots: Vec<Expr> = self.kinematics.clone();
+        roots.extend(&self.fr);
+        roots.extend(&self.fr_star);
+        for (r, row) in self.mass_matrix.iter().enumerate() {
+            roots.extend(&row[r..]);
+        }
+        roots.extend(&self.forcing);
+        for k in 0..self.constraints.len() {
+            roots.push(self.constraints[k].expr);
+            roots.extend(&self.constraint_matrix[k]);
+            roots.push(self.constraint_bias[k]);
+            roots.push(self.constraint_rhs[k]);
+        }
+        let listing = shared_listing(&roots, "x");
+        let mut text = listing.roots.iter();
+        let mut next = || text.next().expect("one string per root").as_str();
+
         let names = |xs: &[crate::Symbol]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
         writeln!(f, "coordinates: {}", names(&self.coordinates))?;
         writeln!(f, "speeds: {}", names(&self.speeds))?;
+        if !listing.terms.is_empty() {
+            writeln!(f, "\nshared terms:")?;
+            for (name, def) in &listing.terms {
+                writeln!(f, "  {name} = {def}")?;
+            }
+        }
         writeln!(f, "\nkinematical differential equations:")?;
-        for (q, k) in self.coordinates.iter().zip(&self.kinematics) {
-            writeln!(f, "  {q}' = {k}")?;
+        for q in &self.coordinates {
+            writeln!(f, "  {q}' = {}", next())?;
         }
         writeln!(f, "\nKane's equations, F_r + F_r* = 0:")?;
-        for (r, (a, b)) in self.fr.iter().zip(&self.fr_star).enumerate() {
-            writeln!(f, "  F{0} = {a}\n  F{0}* = {b}", r + 1)?;
+        let fr: Vec<&str> = (0..n).map(|_| next()).collect();
+        let fr_star: Vec<&str> = (0..n).map(|_| next()).collect();
+        for r in 0..n {
+            writeln!(f, "  F{0} = {1}\n  F{0}* = {2}", r + 1, fr[r], fr_star[r])?;
         }
         writeln!(f, "\nmass matrix M (M u' = f + A^T lambda), upper triangle:")?;
         for (r, row) in self.mass_matrix.iter().enumerate() {
             for (s, e) in row.iter().enumerate().skip(r) {
+                let t = next();
                 if !e.is_zero() {
-                    writeln!(f, "  M[{},{}] = {e}", r + 1, s + 1)?;
+                    writeln!(f, "  M[{},{}] = {t}", r + 1, s + 1)?;
                 }
             }
         }
         writeln!(f, "\nforcing f:")?;
-        for (r, e) in self.forcing.iter().enumerate() {
-            writeln!(f, "  f[{}] = {e}", r + 1)?;
+        for r in 0..n {
+            writeln!(f, "  f[{}] = {}", r + 1, next())?;
         }
         if !self.constraints.is_empty() {
             writeln!(f, "\nconstraints (A u + b = 0, A u' = c), multiplier per row:")?;
@@ -35,14 +67,15 @@ impl fmt::Display for Equations {
                     ConstraintKind::Motion => "motion",
                     ConstraintKind::Configuration => "configuration",
                 };
-                writeln!(f, "  {} ({kind}): {} = 0", c.multiplier, c.expr)?;
+                writeln!(f, "  {} ({kind}): {} = 0", c.multiplier, next())?;
                 for (s, e) in self.constraint_matrix[k].iter().enumerate() {
+                    let t = next();
                     if !e.is_zero() {
-                        writeln!(f, "    A[{},{}] = {e}", k + 1, s + 1)?;
+                        writeln!(f, "    A[{},{}] = {t}", k + 1, s + 1)?;
                     }
                 }
-                writeln!(f, "    b[{}] = {}", k + 1, self.constraint_bias[k])?;
-                writeln!(f, "    c[{}] = {}", k + 1, self.constraint_rhs[k])?;
+                writeln!(f, "    b[{}] = {}", k + 1, next())?;
+                writeln!(f, "    c[{}] = {}", k + 1, next())?;
             }
         }
         Ok(())

@@ -1,0 +1,137 @@
+//! Every diagnostic class, rendered: a snapshot of the text users see, and
+//! a check that the class is the one reported.
+
+use kane_dsl::{Checked, check_file, check_text};
+use std::path::Path;
+
+/// A valid preamble the cases build on.
+const BASE: &str = "model m
+constant k = 2 [N/m], l = 1 [m], g = 9.81
+coordinate q
+speed u
+newtonian N
+frame A = rotate(N, z, q)
+point P = No - l*A.y
+particle P mass 1
+gravity = -g*N.y
+";
+
+fn render(c: &Checked) -> String {
+    c.render()
+}
+
+/// Checks `BASE + extra` and asserts that `code` is among the diagnostics.
+fn case(code: &str, extra: &str) -> String {
+    let text = format!("{BASE}{extra}");
+    let c = check_text("case.kane", &text);
+    assert!(
+        c.diagnostics.iter().any(|d| d.code == code),
+        "expected a `{code}` diagnostic, got:\n{}",
+        render(&c)
+    );
+    render(&c)
+}
+
+macro_rules! snap {
+    ($name:ident, $code:expr, $extra:expr) => {
+        #[test]
+        fn $name() {
+            insta::assert_snapshot!(case($code, $extra));
+        }
+    };
+}
+
+snap!(syntax_missing_operand, "syntax", "output bad = 1 +\n");
+snap!(syntax_unknown_statement, "syntax", "bodyy B frame A center P mass 1 inertia (1, 1, 1)\n");
+snap!(unexpected_character, "unexpected-character", "output x = 2 $ 3\n");
+snap!(unterminated_string, "unterminated-string", "include \"leg.kane\n");
+snap!(unknown_name_did_you_mean, "unknown-name", "output e = kk*q\n");
+snap!(point_used_as_frame, "wrong-kind", "frame B = rotate(P, z, q)\n");
+snap!(frame_used_as_point, "wrong-kind", "force on A = k*N.x\n");
+snap!(duplicate_definition, "duplicate", "point P = No + l*N.x\n");
+snap!(vector_as_scalar, "vector-as-scalar", "output e = sin(A.x)\n");
+snap!(vector_plus_scalar, "vector-as-scalar", "force on P = k*N.x + 1\n");
+snap!(scalar_as_vector, "scalar-as-vector", "force on P = k*q\n");
+snap!(no_kinematics, "no-kinematics", "coordinate q2\n");
+snap!(too_many_constraints, "too-many-constraints", "constraint a: q = 0\nconstraint b: u = 1\n");
+snap!(external_arity, "arity", "external h(x, y)\noutput e = h(q)\n");
+snap!(builtin_arity, "arity", "output e = atan2(q)\n");
+snap!(unused_warning, "unused", "constant unused_c = 3\n");
+snap!(reserved_name, "reserved-name", "constant pi = 3\n");
+snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
+snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");
+snap!(unknown_clause, "unknown-clause", "body B frame A center P mas 1 inertia (1, 1, 1)\n");
+snap!(output_needs_frame, "output-frame", "output r = pos(P, No)\n");
+snap!(bad_rotation, "bad-frame", "frame B = body_xyy(A, q, 0, 0)\n");
+snap!(range_in_reference, "range-in-reference", "constant a{1:3} = 1\noutput e = a{1:2}\n");
+snap!(rate_outside_kinematics, "rate-outside-kinematics", "output e = q'\n");
+snap!(acceleration_constraint, "acceleration-constraint", "coordinate q2\nspeed u2\nconstraint c: dot(acc(P), N.x) = 0\n");
+snap!(dependent_count, "dependent-count", "coordinate q2\nspeed u2\nconstraint c: q2 = q\ndependent u2\n");
+snap!(initial_not_constant, "initial-not-constant", "initial u = q\n");
+snap!(bad_inertia, "bad-inertia", "body B frame A center P mass 1 inertia (1, 1)\n");
+snap!(bad_point, "bad-point", "point Q = l*A.x\n");
+snap!(bad_axis, "bad-axis", "output e = dot(A.w, N.x)\n");
+snap!(not_integer, "not-integer", "constant a{1:2.5} = 1\n");
+snap!(tuple_as_value, "tuple", "output e = (1, 2)\n");
+snap!(bad_kinematics, "bad-kinematics", "kinematics q + 1 = u\n");
+snap!(prescribed_motion, "prescribed-motion", "prescribe drive: q = u\n");
+snap!(loop_not_closed, "syntax", "for i in 1:3\n  constant c{i} = i\n");
+
+#[test]
+fn no_newtonian() {
+    let c = check_text("case.kane", "model m\nconstant a = 1\npoint P = No\n");
+    assert!(c.diagnostics.iter().any(|d| d.code == "no-newtonian"));
+    insta::assert_snapshot!(render(&c));
+}
+
+#[test]
+fn include_cycle() {
+    let c = check_file(Path::new("tests/fixtures/cycle_a.kane")).expect("fixture exists");
+    assert!(c.diagnostics.iter().any(|d| d.code == "include-cycle"));
+    insta::assert_snapshot!(render(&c));
+}
+
+#[test]
+fn include_missing() {
+    let c = check_file(Path::new("tests/fixtures/missing_include.kane")).expect("fixture exists");
+    assert!(c.diagnostics.iter().any(|d| d.code == "include-missing"));
+    insta::assert_snapshot!(render(&c));
+}
+
+#[test]
+fn every_error_is_reported_in_one_run() {
+    let text = format!("{BASE}output a = 1 +\noutput b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\noutput c = (\n");
+    let c = check_text("case.kane", &text);
+    let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
+    assert_eq!(codes.len(), 2, "syntax errors: {codes:?}\n{}", render(&c));
+    // After the syntax errors are fixed the name errors appear, all at once.
+    let text = format!("{BASE}output b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\n");
+    let c = check_text("case.kane", &text);
+    let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
+    assert_eq!(codes, ["unknown-name", "wrong-kind", "wrong-kind"], "{}", render(&c));
+}
+
+#[test]
+fn include_composes_models() {
+    let c = check_file(Path::new("tests/fixtures/foot.kane")).expect("fixture exists");
+    assert_eq!(c.errors().count(), 0, "{}", render(&c));
+    let m = c.model.expect("a model");
+    assert_eq!(m.name, "leg_with_foot");
+    let names: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["q", "qf"]);
+    assert_eq!(m.particles.len(), 2);
+}
+
+#[test]
+fn families_and_loops_unroll() {
+    let c = check_text(
+        "chain.kane",
+        "newtonian N\ncoordinate q{3}\nspeed u{1:3}\nframe A0 = rotate(N, z, 0)\nfor i in 1:3\n  frame A{i} = rotate(A{i-1}, z, q{i})\n  point P{i} = No + i*A{i}.x\n  particle P{i} mass 1\nend\n",
+    );
+    assert_eq!(c.errors().count(), 0, "{}", render(&c));
+    let m = c.model.expect("a model");
+    let frames: Vec<&str> = m.frames.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(frames, ["N", "A0", "A1", "A2", "A3"]);
+    assert_eq!(m.coordinates.len(), 3);
+    assert_eq!(m.points.len(), 4);
+}
