@@ -3,7 +3,7 @@
 use super::Failure;
 use super::args::Point;
 use super::params::overrides;
-use kane_codegen::eval::{Values, eval_many};
+use kane_codegen::eval::Values;
 use kane_codegen::linearize::linearize;
 use kane_codegen::model::Built;
 use kane_codegen::Symbol;
@@ -35,10 +35,7 @@ fn state(b: &Built, point: &Point) -> Result<(Values, kane_codegen::linearize::P
             return Err(Failure::Usage(msg));
         }
     }
-    let mut values = b.bind(&set)?;
-    let part = b.partition(&values)?;
-    b.make_consistent(&mut values, &part)?;
-    Ok((values, part))
+    Ok(b.state(&set)?)
 }
 
 fn names(xs: &[Symbol]) -> Value {
@@ -53,7 +50,7 @@ fn matrix(m: &DMatrix<f64>) -> Value {
 
 /// `kane eval`: M, f, u', multipliers and outputs at one state.
 pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure> {
-    let (mut values, part) = state(b, point)?;
+    let (values, part) = state(b, point)?;
     let eq = &b.equations;
     let ev = eq.evaluate(&values)?;
     let constrained = !eq.constraints.is_empty();
@@ -66,12 +63,8 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
         .iter()
         .map(|u| ev.udot[eq.speeds.iter().position(|x| x == u).expect("a speed")])
         .collect();
-    for (k, &u) in eq.speeds.iter().enumerate() {
-        values.set(u.rate().expect("speeds have rates"), ev.udot[k]);
-    }
     let mut outputs = Map::new();
-    for o in &b.outputs {
-        let v = eval_many(&o.values, &values)?;
+    for (o, v) in b.outputs.iter().zip(b.evaluate_outputs(&values, ev.udot.as_slice())?) {
         outputs.insert(o.name.clone(), if o.frame.is_some() { json!(v) } else { json!(v[0]) });
     }
     let mut multipliers = Map::new();

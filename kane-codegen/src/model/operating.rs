@@ -67,6 +67,26 @@ impl Built {
         Ok(v)
     }
 
+    /// A consistent state: [`Built::bind`] the overrides, choose the
+    /// dependent states, and [`Built::make_consistent`].
+    pub fn state(&self, overrides: &[(String, f64)]) -> Result<(Values, Partition), Error> {
+        let mut values = self.bind(overrides)?;
+        let part = self.partition(&values)?;
+        self.make_consistent(&mut values, &part)?;
+        Ok((values, part))
+    }
+
+    /// The outputs at `values`, with the speeds' derivatives `udot` (for
+    /// outputs that involve accelerations): one value per scalar output,
+    /// three components per vector output.
+    pub fn evaluate_outputs(&self, values: &Values, udot: &[f64]) -> Result<Vec<Vec<f64>>, Error> {
+        let mut env = values.clone();
+        for (&u, &a) in self.equations.speeds.iter().zip(udot) {
+            env.set(u.rate().expect("speeds have rates"), a);
+        }
+        self.outputs.iter().map(|o| eval_many(&o.values, &env)).collect()
+    }
+
     /// The dependent coordinates and speeds: as declared, or chosen by
     /// pivoting on the constraint Jacobians at `values`.
     pub fn partition(&self, values: &Values) -> Result<Partition, Error> {

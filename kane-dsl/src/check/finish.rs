@@ -133,7 +133,8 @@ impl Checker {
     }
 
     fn check_dependent(&mut self) {
-        if self.model.dependent.is_empty() {
+        // Constraints that failed to check would make the counts misleading.
+        if self.model.dependent.is_empty() || self.diags.iter().any(Diagnostic::is_error) {
             return;
         }
         let n_config = self

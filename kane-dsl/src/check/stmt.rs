@@ -58,13 +58,9 @@ impl Checker {
             StmtKind::Kinematics(lhs, rhs) => self.kinematics(lhs, rhs, s.span),
             StmtKind::Input { name, kind, unit } => self.input(name, kind, unit, s.span),
             StmtKind::External { name, params, vector_in } => {
-                let frame = match vector_in {
-                    Some(f) => match self.frame_ref(f) {
-                        Some(f) => Some(f),
-                        None => return,
-                    },
-                    None => None,
-                };
+                // With an unknown frame the function is still declared (as
+                // a vector in N), so its uses are not reported again.
+                let frame = vector_in.as_ref().map(|f| self.frame_ref(f).unwrap_or(0));
                 let i = self.model.externals.len();
                 if self.define(&name.text, name.span, Entity::External(i)) {
                     self.model.externals.push(External {

@@ -1,0 +1,62 @@
+//! Loading the example models for the integration tests.
+
+#![allow(dead_code)]
+
+use kane::codegen::eval::Values;
+use kane::codegen::linearize::{Linearization, Partition, linearize};
+use kane::codegen::mech::Evaluated;
+use kane::codegen::model::{Built, build};
+use std::path::Path;
+
+/// Checks and builds `models/NAME.kane`, failing on any diagnostic (warnings
+/// included: the gallery is kept clean).
+pub fn model(name: &str) -> Built {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("{name}.kane"));
+    let checked = kane::dsl::check_file(&path).expect("the model file exists");
+    assert!(checked.diagnostics.is_empty(), "{}", checked.render());
+    build(checked.model.as_ref().expect("no errors")).expect("the model builds")
+}
+
+/// `(name, value)` pairs from string slices.
+pub fn set(pairs: &[(&str, f64)]) -> Vec<(String, f64)> {
+    pairs.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect()
+}
+
+/// A consistent state and the equations evaluated there.
+pub fn eval(b: &Built, pairs: &[(&str, f64)]) -> (Values, Partition, Evaluated) {
+    let (values, part) = b.state(&set(pairs)).expect("a consistent state");
+    let ev = b.equations.evaluate(&values).expect("the equations evaluate");
+    (values, part, ev)
+}
+
+/// The value of a named symbol.
+pub fn value(v: &Values, name: &str) -> f64 {
+    *v.0.iter().find(|(s, _)| s.name() == name).unwrap_or_else(|| panic!("no `{name}`")).1
+}
+
+/// The multiplier named `name`.
+pub fn multiplier(b: &Built, ev: &Evaluated, name: &str) -> f64 {
+    let k = b.equations.constraints.iter().position(|c| c.multiplier == name).expect("a multiplier");
+    ev.multipliers[k]
+}
+
+/// The linearization at a state, reduced to the named states if given.
+pub fn lin(b: &Built, pairs: &[(&str, f64)], keep: Option<&[&str]>) -> Linearization {
+    let (values, part) = b.state(&set(pairs)).expect("a consistent state");
+    let l = linearize(&b.equations, &values, &b.inputs, &part).expect("linearizes");
+    match keep {
+        None => l,
+        Some(names) => {
+            let syms: Vec<_> = names
+                .iter()
+                .map(|n| *l.states.iter().find(|s| s.name() == *n).expect("a state"))
+                .collect();
+            l.keep(&syms).expect("keeps")
+        }
+    }
+}
+
+/// `|a - b| <= tol`, with a message.
+pub fn close(a: f64, b: f64, tol: f64, what: &str) {
+    assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (diff {:e})", (a - b).abs());
+}
