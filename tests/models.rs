@@ -104,7 +104,7 @@ fn rolling_disk_contact_forces_are_named_multipliers() {
     // Leaning at rest: Newton's second law for the whole disk links the
     // multipliers to the mass centre's acceleration.
     let (values, _, ev) = eval(&b, &[("lean", 0.3), ("lean_rate", 0.5)]);
-    let outputs = b.evaluate_outputs(&values, ev.udot.as_slice()).expect("outputs");
+    let outputs = b.evaluate_outputs(&values, ev.udot.as_slice(), &values).expect("outputs");
     let k = b.outputs.iter().position(|o| o.name == "centre_acceleration").expect("an output");
     let a = &outputs[k];
     close(multiplier(&b, &ev, "friction_x"), a[0], 1e-10, "x: F = m a");

@@ -44,6 +44,26 @@ impl Env for Values {
     }
 }
 
+/// Symbol values from a table and external functions from a host: how a
+/// program with hand-written geometry evaluates a model that declares
+/// external functions.
+pub struct WithHost<'a> {
+    /// The symbols' values.
+    pub values: &'a Values,
+    /// Supplies the external functions (its symbols are not consulted).
+    pub host: &'a dyn Env,
+}
+
+impl Env for WithHost<'_> {
+    fn symbol(&self, s: Symbol) -> Option<f64> {
+        self.values.symbol(s)
+    }
+
+    fn external(&self, f: ExtFn, partials: &[u8], args: &[f64]) -> Option<f64> {
+        self.host.external(f, partials, args)
+    }
+}
+
 /// Applies one node's operation to its children's values.
 pub(crate) fn apply(node: &Node, child: &[f64], env: &dyn Env) -> Result<f64, Error> {
     Ok(match node {

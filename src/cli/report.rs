@@ -35,7 +35,7 @@ fn state(b: &Built, point: &Point) -> Result<(Values, kane_codegen::linearize::P
             return Err(Failure::Usage(msg));
         }
     }
-    Ok(b.state(&set)?)
+    Ok(b.state(&set, &Values::new())?)
 }
 
 fn names(xs: &[Symbol]) -> Value {
@@ -64,7 +64,7 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
         .map(|u| ev.udot[eq.speeds.iter().position(|x| x == u).expect("a speed")])
         .collect();
     let mut outputs = Map::new();
-    for (o, v) in b.outputs.iter().zip(b.evaluate_outputs(&values, ev.udot.as_slice())?) {
+    for (o, v) in b.outputs.iter().zip(b.evaluate_outputs(&values, ev.udot.as_slice(), &Values::new())?) {
         outputs.insert(o.name.clone(), if o.frame.is_some() { json!(v) } else { json!(v[0]) });
     }
     let mut multipliers = Map::new();

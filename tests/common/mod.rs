@@ -24,7 +24,7 @@ pub fn set(pairs: &[(&str, f64)]) -> Vec<(String, f64)> {
 
 /// A consistent state and the equations evaluated there.
 pub fn eval(b: &Built, pairs: &[(&str, f64)]) -> (Values, Partition, Evaluated) {
-    let (values, part) = b.state(&set(pairs)).expect("a consistent state");
+    let (values, part) = b.state(&set(pairs), &Values::new()).expect("a consistent state");
     let ev = b.equations.evaluate(&values).expect("the equations evaluate");
     (values, part, ev)
 }
@@ -42,7 +42,7 @@ pub fn multiplier(b: &Built, ev: &Evaluated, name: &str) -> f64 {
 
 /// The linearization at a state, reduced to the named states if given.
 pub fn lin(b: &Built, pairs: &[(&str, f64)], keep: Option<&[&str]>) -> Linearization {
-    let (values, part) = b.state(&set(pairs)).expect("a consistent state");
+    let (values, part) = b.state(&set(pairs), &Values::new()).expect("a consistent state");
     let l = linearize(&b.equations, &values, &b.inputs, &part).expect("linearizes");
     match keep {
         None => l,

@@ -6,7 +6,7 @@
 use super::Built;
 use crate::Error;
 use crate::diff::diff;
-use crate::eval::{Values, eval, eval_many};
+use crate::eval::{Env, Values, WithHost, eval, eval_many};
 use crate::expr::{Expr, Symbol};
 use crate::linearize::{Partition, pick_dependent};
 use crate::mech::ConstraintKind;
@@ -68,28 +68,34 @@ impl Built {
     }
 
     /// A consistent state: [`Built::bind`] the overrides, choose the
-    /// dependent states, and [`Built::make_consistent`].
-    pub fn state(&self, overrides: &[(String, f64)]) -> Result<(Values, Partition), Error> {
+    /// dependent states, and [`Built::make_consistent`]. `host` supplies
+    /// the external functions (any [`Values`] table if there are none).
+    pub fn state(&self, overrides: &[(String, f64)], host: &dyn Env) -> Result<(Values, Partition), Error> {
         let mut values = self.bind(overrides)?;
-        let part = self.partition(&values)?;
-        self.make_consistent(&mut values, &part)?;
+        let part = self.partition(&values, host)?;
+        self.make_consistent(&mut values, &part, host)?;
         Ok((values, part))
     }
 
     /// The outputs at `values`, with the speeds' derivatives `udot` (for
     /// outputs that involve accelerations): one value per scalar output,
     /// three components per vector output.
-    pub fn evaluate_outputs(&self, values: &Values, udot: &[f64]) -> Result<Vec<Vec<f64>>, Error> {
-        let mut env = values.clone();
+    pub fn evaluate_outputs(&self, values: &Values, udot: &[f64], host: &dyn Env) -> Result<Vec<Vec<f64>>, Error> {
+        let mut with_rates = values.clone();
         for (&u, &a) in self.equations.speeds.iter().zip(udot) {
-            env.set(u.rate().expect("speeds have rates"), a);
+            with_rates.set(u.rate().expect("speeds have rates"), a);
         }
+        let env = WithHost {
+            values: &with_rates,
+            host,
+        };
         self.outputs.iter().map(|o| eval_many(&o.values, &env)).collect()
     }
 
     /// The dependent coordinates and speeds: as declared, or chosen by
     /// pivoting on the constraint Jacobians at `values`.
-    pub fn partition(&self, values: &Values) -> Result<Partition, Error> {
+    pub fn partition(&self, values: &Values, host: &dyn Env) -> Result<Partition, Error> {
+        let values = &WithHost { values, host };
         let eq = &self.equations;
         let holo = self.configuration_constraints();
         let mut part = self.partition.clone();
@@ -129,12 +135,12 @@ impl Built {
             .collect()
     }
 
-    fn jacobian(&self, fs: &[Expr], xs: &[Symbol], values: &Values) -> Result<DMatrix<f64>, Error> {
+    fn jacobian(&self, fs: &[Expr], xs: &[Symbol], values: &dyn Env) -> Result<DMatrix<f64>, Error> {
         let d: Vec<Expr> = fs.iter().flat_map(|&f| xs.iter().map(move |&x| diff(f, x))).collect();
         Ok(DMatrix::from_row_slice(fs.len(), xs.len(), &eval_many(&d, values)?))
     }
 
-    fn constraint_matrix(&self, values: &Values) -> Result<DMatrix<f64>, Error> {
+    fn constraint_matrix(&self, values: &dyn Env) -> Result<DMatrix<f64>, Error> {
         let eq = &self.equations;
         let a: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
         Ok(DMatrix::from_row_slice(eq.constraints.len(), eq.speeds.len(), &eval_many(&a, values)?))
@@ -144,7 +150,7 @@ impl Built {
     /// constraints for the dependent coordinates by Newton's method from
     /// their current values, then the velocity constraints `A u + b = 0`
     /// for the dependent speeds.
-    pub fn make_consistent(&self, values: &mut Values, part: &Partition) -> Result<(), Error> {
+    pub fn make_consistent(&self, values: &mut Values, part: &Partition, host: &dyn Env) -> Result<(), Error> {
         let eq = &self.equations;
         let holo = self.configuration_constraints();
         let dq = &part.dependent_coordinates;
@@ -152,13 +158,13 @@ impl Built {
             let mut converged = false;
             let mut residual = f64::INFINITY;
             for _ in 0..MAX_NEWTON {
-                let g = DVector::from_vec(eval_many(&holo, values)?);
+                let g = DVector::from_vec(eval_many(&holo, &WithHost { values, host })?);
                 residual = g.amax();
                 if residual < 1e-14 {
                     converged = true;
                     break;
                 }
-                let j = self.jacobian(&holo, dq, values)?;
+                let j = self.jacobian(&holo, dq, &WithHost { values, host })?;
                 let step = j.lu().solve(&(-g)).ok_or_else(|| {
                     Error::Model("the configuration constraints are singular in the dependent coordinates".into())
                 })?;
@@ -181,8 +187,9 @@ impl Built {
         if m == 0 {
             return Ok(());
         }
-        let a = self.constraint_matrix(values)?;
-        let b = DVector::from_vec(eval_many(&eq.constraint_bias, values)?);
+        let env = WithHost { values, host };
+        let a = self.constraint_matrix(&env)?;
+        let b = DVector::from_vec(eval_many(&eq.constraint_bias, &env)?);
         let dep: Vec<usize> = part
             .dependent_speeds
             .iter()
