@@ -58,16 +58,23 @@ struct Parser<'a> {
 
 /// Parses one file into statements, with every syntax error found.
 pub fn parse(file: FileId, text: &str) -> (Vec<Stmt>, Vec<Diagnostic>) {
-    let (toks, diags) = lex(file, text);
+    let (toks, lex_diags) = lex(file, text);
     let mut p = Parser {
         text,
         toks,
         pos: 0,
         depth: 0,
-        diags,
+        diags: Vec::new(),
     };
     let stmts = p.block(false);
-    (stmts, p.diags)
+    // A bad character or string usually makes the rest of its line
+    // unparsable; the syntax error that follows it says nothing new.
+    let line = |d: &Diagnostic| text[..(d.primary.0.start as usize).min(text.len())].matches('\n').count();
+    let bad_lines: Vec<(usize, u32)> = lex_diags.iter().map(|d| (line(d), d.primary.0.start)).collect();
+    let echo = |d: &Diagnostic| bad_lines.iter().any(|&(l, at)| l == line(d) && d.primary.0.start >= at);
+    let mut diags = lex_diags;
+    diags.extend(p.diags.into_iter().filter(|d| !echo(d)));
+    (stmts, diags)
 }
 
 impl<'a> Parser<'a> {

@@ -14,6 +14,7 @@ frame A = rotate(N, z, q)
 point P = No - l*A.y
 particle P mass 1
 gravity = -g*N.y
+force on P = -k*q*N.x
 ";
 
 fn render(c: &Checked) -> String {
@@ -100,15 +101,12 @@ fn include_missing() {
 
 #[test]
 fn every_error_is_reported_in_one_run() {
+    // Two syntax errors and three name errors in other statements: one run
+    // reports all five, in source order.
     let text = format!("{BASE}output a = 1 +\noutput b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\noutput c = (\n");
     let c = check_text("case.kane", &text);
     let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
-    assert_eq!(codes.len(), 2, "syntax errors: {codes:?}\n{}", render(&c));
-    // After the syntax errors are fixed the name errors appear, all at once.
-    let text = format!("{BASE}output b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\n");
-    let c = check_text("case.kane", &text);
-    let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
-    assert_eq!(codes, ["unknown-name", "wrong-kind", "wrong-kind"], "{}", render(&c));
+    assert_eq!(codes, ["syntax", "unknown-name", "wrong-kind", "wrong-kind", "syntax"], "{}", render(&c));
 }
 
 #[test]

@@ -45,7 +45,7 @@ impl Checker {
                 };
                 self.error(
                     Diagnostic::error("no-kinematics", span, msg)
-                        .label(format!("{nq} coordinates but {nu} speeds"))
+                        .label(format!("{} but {}", count(nq, "coordinate"), count(nu, "speed")))
                         .help("the default `q' = u` pairs coordinates and speeds in order; declare as many of each, or write `kinematics` equations"),
                 );
             }
@@ -95,7 +95,7 @@ impl Checker {
             if nq != nu {
                 let span = kin[0].1;
                 self.error(
-                    Diagnostic::error("no-kinematics", span, format!("{nu} speeds are defined for {nq} coordinates"))
+                    Diagnostic::error("no-kinematics", span, format!("{} defined for {}", count(nu, "speed"), count(nq, "coordinate")))
                         .label("speed definitions")
                         .help("defining speeds from rates needs as many speeds as coordinates"),
                 );
@@ -125,9 +125,13 @@ impl Checker {
         if rows.len() > nu {
             let (name, span) = &rows[nu];
             self.error(
-                Diagnostic::error("too-many-constraints", *span, format!("{} constraints but only {nu} speeds", rows.len()))
-                    .label(format!("`{name}` is one too many"))
-                    .help("each constraint removes a degree of freedom; there must be fewer constraints than speeds"),
+                Diagnostic::error(
+                    "too-many-constraints",
+                    *span,
+                    format!("{} but only {}", count(rows.len(), "constraint"), count(nu, "speed")),
+                )
+                .label(format!("`{name}` is one too many"))
+                .help("each constraint removes a degree of freedom; there can be no more constraints than speeds"),
             );
         }
     }
@@ -185,4 +189,9 @@ impl Checker {
             );
         }
     }
+}
+
+/// `1 speed`, `2 speeds`.
+fn count(n: usize, word: &str) -> String {
+    if n == 1 { format!("1 {word}") } else { format!("{n} {word}s") }
 }
