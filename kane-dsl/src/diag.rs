@@ -93,15 +93,12 @@ impl Diagnostic {
         }
         let snippets = files.iter().map(|&f| {
             let file = sources.file(f);
-            let len = file.text.len();
-            let mut snippet = Snippet::source(&file.text).line_start(1).origin(&file.name).fold(true);
-            for (s, text, primary) in spans.iter().filter(|x| x.0.file == f) {
-                // A span at the very end (a missing token at end of file)
-                // is drawn on the last character so that it stays visible.
-                let start = (s.start as usize).min(len.saturating_sub(1));
-                let end = (s.end as usize).clamp(start + 1, len.max(start + 1)).min(len.max(1));
+            // An empty file still shows where: on a blank first line.
+            let text = if file.text.is_empty() { " " } else { file.text.as_str() };
+            let mut snippet = Snippet::source(text).line_start(1).origin(&file.name).fold(true);
+            for (s, label, primary) in spans.iter().filter(|x| x.0.file == f) {
                 let ann_level = if *primary { level } else { Level::Info };
-                snippet = snippet.annotation(ann_level.span(start..end).label(text));
+                snippet = snippet.annotation(ann_level.span(visible(text, *s)).label(label));
             }
             snippet
         });
@@ -111,6 +108,32 @@ impl Diagnostic {
         }
         format!("{}\n\n", Renderer::plain().render(message))
     }
+}
+
+/// A span's byte range made drawable: inside the text, on character
+/// boundaries, and at least one character wide (a missing token at the end
+/// of the file is drawn under the last character).
+fn visible(text: &str, s: Span) -> std::ops::Range<usize> {
+    let len = text.len();
+    let mut start = (s.start as usize).min(len);
+    let mut end = (s.end as usize).clamp(start, len);
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    if start == end {
+        if end < len {
+            end += 1;
+        } else if start > 0 {
+            start -= 1;
+        }
+    }
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    while !text.is_char_boundary(end) {
+        end += 1;
+    }
+    start..end
 }
 
 /// Renders a list of diagnostics, errors first in source order.

@@ -1,0 +1,190 @@
+//! The `kane` command: exit codes, JSON reports, usage errors.
+
+mod common;
+
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// Runs the command in-process: (exit code, stdout, stderr).
+fn kane(args: &[&str]) -> (i32, String, String) {
+    let argv: Vec<std::ffi::OsString> = std::iter::once("kane").chain(args.iter().copied()).map(Into::into).collect();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = kane::cli::run(&argv, &mut out, &mut err);
+    (code, String::from_utf8(out).expect("utf-8"), String::from_utf8(err).expect("utf-8"))
+}
+
+fn model(name: &str) -> String {
+    format!("{}/models/{name}.kane", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, out, err) = kane(args);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).expect("one JSON object")
+}
+
+/// A scratch file with `text`, unique to the test.
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("kane-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write");
+    p
+}
+
+#[test]
+fn check_is_quiet_on_a_clean_model() {
+    let (code, out, err) = kane(&["check", &model("pendulum")]);
+    assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""));
+}
+
+#[test]
+fn check_reports_file_line_col_and_exits_1() {
+    let p = scratch("bad.kane", "newtonian N\ncoordinate q\nspeed u\nframe A = rotate(N, z, qq)\n");
+    let (code, _, err) = kane(&["check", p.to_str().expect("utf-8")]);
+    assert_eq!(code, 1);
+    assert!(err.contains("bad.kane:4:24"), "{err}");
+    assert!(err.contains("did you mean `q`?"), "{err}");
+}
+
+#[test]
+fn check_allows_warnings() {
+    let p = scratch("warn.kane", "newtonian N\nconstant unused = 1\n");
+    let (code, _, err) = kane(&["check", p.to_str().expect("utf-8")]);
+    assert_eq!(code, 0);
+    assert!(err.contains("warning[unused]"), "{err}");
+}
+
+#[test]
+fn eval_json_has_the_documented_keys() {
+    let v = json(&["eval", &model("pendulum"), "--set", "q=0.5", "--set", "l=2", "--json"]);
+    for key in ["coordinates", "speeds", "mass_matrix", "forcing", "udot", "multipliers", "outputs"] {
+        assert!(v.get(key).is_some(), "missing `{key}` in {v}");
+    }
+    assert_eq!(v["coordinates"], serde_json::json!(["q"]));
+    common::close(v["udot"][0].as_f64().expect("a number"), -9.81 / 2.0 * 0.5f64.sin(), 1e-12, "u'");
+    assert_eq!(v["outputs"]["velocity"].as_array().expect("a vector").len(), 3);
+}
+
+#[test]
+fn eval_reports_independent_speeds_and_named_multipliers() {
+    let v = json(&["eval", &model("whipple_bicycle"), "--set", "v=4", "--json"]);
+    assert_eq!(
+        v["independent_speeds"],
+        serde_json::json!(["lean_rate", "rear_wheel_rate", "steer_rate"])
+    );
+    assert_eq!(v["udot"].as_array().expect("udot").len(), 3);
+    let m = v["multipliers"].as_object().expect("multipliers");
+    for name in ["front_normal", "rear_friction_x", "rear_friction_y", "front_friction_x", "front_friction_y"] {
+        assert!(m.contains_key(name), "{name}");
+    }
+    // Upright at constant speed: the front wheel carries part of the weight
+    // (z is down, so the ground's push is negative), and nothing accelerates.
+    assert!(m["front_normal"].as_f64().expect("a number") < 0.0);
+    for a in v["udot"].as_array().expect("udot") {
+        assert!(a.as_f64().expect("a number").abs() < 1e-10);
+    }
+}
+
+#[test]
+fn lin_gives_the_benchmark_eigenvalues() {
+    let v = json(&[
+        "lin",
+        &model("whipple_bicycle"),
+        "--set",
+        "v=5",
+        "--states",
+        "lean,steer,lean_rate,steer_rate",
+        "--json",
+    ]);
+    assert_eq!(v["states"], serde_json::json!(["lean", "steer", "lean_rate", "steer_rate"]));
+    let eig: Vec<(f64, f64)> = v["eigenvalues"]
+        .as_array()
+        .expect("eigenvalues")
+        .iter()
+        .map(|p| (p[0].as_f64().expect("re"), p[1].as_f64().expect("im")))
+        .collect();
+    let expected = [
+        (-14.07838969279822, 0.0),
+        (-0.77534188219585, -4.46486771378823),
+        (-0.77534188219585, 4.46486771378823),
+        (-0.32286642900409, 0.0),
+    ];
+    for (g, e) in eig.iter().zip(expected) {
+        common::close(g.0, e.0, 1e-11, "re");
+        common::close(g.1, e.1, 1e-11, "im");
+    }
+}
+
+#[test]
+fn lin_of_a_pendulum_with_an_input_has_b() {
+    let p = scratch(
+        "driven.kane",
+        "constant g = 9.81, l = 2\ncoordinate q\nspeed u\ninput T\nnewtonian N\nframe A = rotate(N, z, q)\npoint P = No - l*A.y\nparticle P mass 1\ngravity = -g*N.y\ntorque on A = T*N.z\n",
+    );
+    let v = json(&["lin", p.to_str().expect("utf-8"), "--json"]);
+    let w = (9.81f64 / 2.0).sqrt();
+    common::close(v["eigenvalues"][1][1].as_f64().expect("im"), w, 1e-12, "frequency");
+    common::close(v["B"][1][0].as_f64().expect("B"), 1.0 / 4.0, 1e-12, "1/(m l^2)");
+}
+
+#[test]
+fn params_file_sets_constants_and_names_bad_keys() {
+    let good = scratch("good.toml", "l = 2.0\nm = 3\n");
+    let v = json(&["eval", &model("pendulum"), "--params", good.to_str().expect("utf-8"), "--set", "q=1", "--json"]);
+    common::close(v["mass_matrix"][0][0].as_f64().expect("M"), 12.0, 1e-12, "m l^2");
+    let bad = scratch("bad.toml", "l = \"long\"\n");
+    let (code, _, err) = kane(&["eval", &model("pendulum"), "--params", bad.to_str().expect("utf-8")]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`l`"), "{err}");
+    let unknown = scratch("unknown.toml", "length = 2.0\n");
+    let (code, _, err) = kane(&["eval", &model("pendulum"), "--params", unknown.to_str().expect("utf-8")]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`length`"), "{err}");
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    for args in [
+        vec!["eval", &model("pendulum"), "--set", "nope=1"],
+        vec!["eval", &model("pendulum"), "--set", "q=abc"],
+        vec!["eval", &model("pendulum"), "--set", "q"],
+        vec!["lin", &model("pendulum"), "--states", "lean"],
+        vec!["frobnicate"],
+        vec!["check", "/no/such/file.kane"],
+    ] {
+        let (code, _, err) = kane(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(!err.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn models_with_host_functions_say_so() {
+    let (code, _, err) = kane(&["eval", &model("planar_knee")]);
+    assert_eq!(code, 1);
+    assert!(err.contains("no value for external function"), "{err}");
+}
+
+#[test]
+fn eom_listing() {
+    let (code, out, _) = kane(&["eom", &model("double_pendulum")]);
+    assert_eq!(code, 0);
+    insta::assert_snapshot!(out);
+}
+
+#[test]
+fn the_binary_exits_with_the_codes() {
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_kane"))
+            .args(args)
+            .output()
+            .expect("runs")
+            .status
+            .code()
+    };
+    assert_eq!(run(&["check", &model("rolling_disk")]), Some(0));
+    assert_eq!(run(&["check", "/no/such/file.kane"]), Some(2));
+    let p = scratch("broken.kane", "newtonian\n");
+    assert_eq!(run(&["check", p.to_str().expect("utf-8")]), Some(1));
+}
