@@ -7,10 +7,17 @@ use std::path::PathBuf;
 
 /// Runs the command in-process: (exit code, stdout, stderr).
 fn kane(args: &[&str]) -> (i32, String, String) {
-    let argv: Vec<std::ffi::OsString> = std::iter::once("kane").chain(args.iter().copied()).map(Into::into).collect();
+    let argv: Vec<std::ffi::OsString> = std::iter::once("kane")
+        .chain(args.iter().copied())
+        .map(Into::into)
+        .collect();
     let (mut out, mut err) = (Vec::new(), Vec::new());
     let code = kane::cli::run(&argv, &mut out, &mut err);
-    (code, String::from_utf8(out).expect("utf-8"), String::from_utf8(err).expect("utf-8"))
+    (
+        code,
+        String::from_utf8(out).expect("utf-8"),
+        String::from_utf8(err).expect("utf-8"),
+    )
 }
 
 fn model(name: &str) -> String {
@@ -40,7 +47,10 @@ fn check_is_quiet_on_a_clean_model() {
 
 #[test]
 fn check_reports_file_line_col_and_exits_1() {
-    let p = scratch("bad.kane", "newtonian N\ncoordinate q\nspeed u\nframe A = rotate(N, z, qq)\n");
+    let p = scratch(
+        "bad.kane",
+        "newtonian N\ncoordinate q\nspeed u\nframe A = rotate(N, z, qq)\n",
+    );
     let (code, _, err) = kane(&["check", p.to_str().expect("utf-8")]);
     assert_eq!(code, 1);
     assert!(err.contains("bad.kane:4:24"), "{err}");
@@ -58,11 +68,24 @@ fn check_allows_warnings() {
 #[test]
 fn eval_json_has_the_documented_keys() {
     let v = json(&["eval", &model("pendulum"), "--set", "q=0.5", "--set", "l=2", "--json"]);
-    for key in ["coordinates", "speeds", "mass_matrix", "forcing", "udot", "multipliers", "outputs"] {
+    for key in [
+        "coordinates",
+        "speeds",
+        "mass_matrix",
+        "forcing",
+        "udot",
+        "multipliers",
+        "outputs",
+    ] {
         assert!(v.get(key).is_some(), "missing `{key}` in {v}");
     }
     assert_eq!(v["coordinates"], serde_json::json!(["q"]));
-    common::close(v["udot"][0].as_f64().expect("a number"), -9.81 / 2.0 * 0.5f64.sin(), 1e-12, "u'");
+    common::close(
+        v["udot"][0].as_f64().expect("a number"),
+        -9.81 / 2.0 * 0.5f64.sin(),
+        1e-12,
+        "u'",
+    );
     assert_eq!(v["outputs"]["velocity"].as_array().expect("a vector").len(), 3);
 }
 
@@ -75,7 +98,13 @@ fn eval_reports_independent_speeds_and_named_multipliers() {
     );
     assert_eq!(v["udot"].as_array().expect("udot").len(), 3);
     let m = v["multipliers"].as_object().expect("multipliers");
-    for name in ["front_normal", "rear_friction_x", "rear_friction_y", "front_friction_x", "front_friction_y"] {
+    for name in [
+        "front_normal",
+        "rear_friction_x",
+        "rear_friction_y",
+        "front_friction_x",
+        "front_friction_y",
+    ] {
         assert!(m.contains_key(name), "{name}");
     }
     // Upright at constant speed: the front wheel carries part of the weight
@@ -97,7 +126,10 @@ fn lin_gives_the_benchmark_eigenvalues() {
         "lean,steer,lean_rate,steer_rate",
         "--json",
     ]);
-    assert_eq!(v["states"], serde_json::json!(["lean", "steer", "lean_rate", "steer_rate"]));
+    assert_eq!(
+        v["states"],
+        serde_json::json!(["lean", "steer", "lean_rate", "steer_rate"])
+    );
     let eig: Vec<(f64, f64)> = v["eigenvalues"]
         .as_array()
         .expect("eigenvalues")
@@ -131,7 +163,15 @@ fn lin_of_a_pendulum_with_an_input_has_b() {
 #[test]
 fn params_file_sets_constants_and_names_bad_keys() {
     let good = scratch("good.toml", "l = 2.0\nm = 3\n");
-    let v = json(&["eval", &model("pendulum"), "--params", good.to_str().expect("utf-8"), "--set", "q=1", "--json"]);
+    let v = json(&[
+        "eval",
+        &model("pendulum"),
+        "--params",
+        good.to_str().expect("utf-8"),
+        "--set",
+        "q=1",
+        "--json",
+    ]);
     common::close(v["mass_matrix"][0][0].as_f64().expect("M"), 12.0, 1e-12, "m l^2");
     let bad = scratch("bad.toml", "l = \"long\"\n");
     let (code, _, err) = kane(&["eval", &model("pendulum"), "--params", bad.to_str().expect("utf-8")]);

@@ -44,8 +44,34 @@ fn corpus() -> Vec<(String, String)> {
 }
 
 const SNIPPETS: &[&str] = &[
-    "(", ")", "{", "}", "'", ",", ":", "=", "*", "^", "-", ".", "\n", "for i in 1:3\n", "end\n", "q{", "N.x", "pos(",
-    "vel(P)", "constraint c: ", "1e308", "0", "/0", "dependent ", "include \"x.kane\"\n", "\"", "#", "\u{e9}",
+    "(",
+    ")",
+    "{",
+    "}",
+    "'",
+    ",",
+    ":",
+    "=",
+    "*",
+    "^",
+    "-",
+    ".",
+    "\n",
+    "for i in 1:3\n",
+    "end\n",
+    "q{",
+    "N.x",
+    "pos(",
+    "vel(P)",
+    "constraint c: ",
+    "1e308",
+    "0",
+    "/0",
+    "dependent ",
+    "include \"x.kane\"\n",
+    "\"",
+    "#",
+    "\u{e9}",
 ];
 
 fn mutate(rng: &mut Rng, text: &str) -> String {
@@ -105,7 +131,9 @@ fn exercise(text: &str) {
     let Some(model) = &checked.model else { return };
     let Ok(built) = build(model) else { return };
     let _ = built.equations.to_string();
-    let Ok((values, part)) = built.state(&[], &Values::new()) else { return };
+    let Ok((values, part)) = built.state(&[], &Values::new()) else {
+        return;
+    };
     if let Ok(ev) = built.equations.evaluate(&values) {
         let _ = built.evaluate_outputs(&values, ev.udot.as_slice(), &values);
     }
@@ -114,7 +142,11 @@ fn exercise(text: &str) {
 
 fn cli(path: &std::path::Path) {
     let p = path.to_str().expect("utf-8");
-    for args in [vec!["kane", "check", p], vec!["kane", "eval", p, "--json"], vec!["kane", "lin", p, "--json"]] {
+    for args in [
+        vec!["kane", "check", p],
+        vec!["kane", "eval", p, "--json"],
+        vec!["kane", "lin", p, "--json"],
+    ] {
         let argv: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
         let code = kane::cli::run(&argv, &mut Vec::new(), &mut Vec::new());
         assert!((0..=2).contains(&code), "exit code {code}");
@@ -123,7 +155,10 @@ fn cli(path: &std::path::Path) {
 
 #[test]
 fn mutated_models_never_panic() {
-    let cases: usize = std::env::var("KANE_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(3000);
+    let cases: usize = std::env::var("KANE_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
     let corpus = corpus();
     let dir = std::env::temp_dir().join(format!("kane-fuzz-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");

@@ -6,8 +6,8 @@ mod common;
 
 use common::{close, model, set};
 use kane::codegen::eval::{Env, Values, WithHost};
-use kane::codegen::{ExtFn, Symbol};
 use kane::codegen::model::Built;
+use kane::codegen::{ExtFn, Symbol};
 
 /// One femoral condyle: a circle of radius `r` about `centre`, touched at
 /// the angle `rate * flexion` (the lateral condyle rolls back at its own
@@ -83,7 +83,10 @@ fn contact_forces_balance_gravity_and_the_muscle_in_a_static_pose() {
     let (x0, y0, phi): (f64, f64, f64) = (0.004, -0.031, 0.3);
     // Condyles placed so that both tibial contact points touch at this pose.
     let defaults = b.bind(&[]).expect("defaults");
-    let (am, al) = (constant(&b, &defaults, "a_medial"), constant(&b, &defaults, "a_lateral"));
+    let (am, al) = (
+        constant(&b, &defaults, "a_medial"),
+        constant(&b, &defaults, "a_lateral"),
+    );
     let (c, s) = (phi.cos(), phi.sin());
     let m_pt = [x0 + am * c, y0 + am * s];
     let l_pt = [x0 - al * c, y0 - al * s];
@@ -102,7 +105,13 @@ fn contact_forces_balance_gravity_and_the_muscle_in_a_static_pose() {
     let at = |force: f64| {
         let pairs = set(&[("x", x0), ("y", y0), ("flexion", phi), ("F_quad", force)]);
         let (values, _) = b.state(&pairs, &host).expect("a consistent pose");
-        let ev = b.equations.evaluate(&WithHost { values: &values, host: &host }).expect("evaluates");
+        let ev = b
+            .equations
+            .evaluate(&WithHost {
+                values: &values,
+                host: &host,
+            })
+            .expect("evaluates");
         (values, ev)
     };
     // The state solver keeps the pose: the constraints hold there already.
@@ -110,7 +119,12 @@ fn contact_forces_balance_gravity_and_the_muscle_in_a_static_pose() {
     close(common::value(&v0, "x"), x0, 1e-14, "x");
     close(common::value(&v0, "y"), y0, 1e-14, "y");
     // The quadriceps force that holds the pose: flexion_rate' is linear in it.
-    let k = b.equations.speeds.iter().position(|u| u.name() == "flexion_rate").expect("a speed");
+    let k = b
+        .equations
+        .speeds
+        .iter()
+        .position(|u| u.name() == "flexion_rate")
+        .expect("a speed");
     let (_, ev1) = at(100.0);
     let hold = -100.0 * ev0.udot[k] / (ev1.udot[k] - ev0.udot[k]);
     assert!(hold > 0.0, "the quadriceps pulls: {hold}");
@@ -118,7 +132,12 @@ fn contact_forces_balance_gravity_and_the_muscle_in_a_static_pose() {
     assert!(ev.udot.amax() < 1e-9, "static: {:?}", ev.udot);
 
     let lambda = |name: &str| {
-        let i = b.equations.constraints.iter().position(|c| c.multiplier == name).expect("a multiplier");
+        let i = b
+            .equations
+            .constraints
+            .iter()
+            .position(|c| c.multiplier == name)
+            .expect("a multiplier");
         ev.multipliers[i]
     };
     let (lm, ll) = (lambda("medial_contact"), lambda("lateral_contact"));

@@ -45,8 +45,8 @@ impl Entity {
 
 /// Names the language gives meaning to; they cannot be redefined.
 const RESERVED: &[&str] = &[
-    "pi", "t", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "ln", "sqrt", "abs", "sign", "dot", "cross",
-    "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
+    "pi", "t", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "ln", "sqrt", "abs", "sign", "dot",
+    "cross", "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
 ];
 
 /// Largest family or loop, to keep a typo like `q{1:100000000}` from
@@ -131,10 +131,7 @@ impl Checker {
     fn integer(&mut self, e: &ast::Expr) -> Option<i64> {
         use ast::ExprKind as K;
         let v = match &e.kind {
-            K::Num(s) => match s.parse::<i64>() {
-                Ok(v) => Some(v),
-                Err(_) => None,
-            },
+            K::Num(s) => s.parse::<i64>().ok(),
             K::Name(n) if n.index.is_none() => self
                 .loop_vars
                 .iter()
@@ -206,7 +203,9 @@ impl Checker {
             self.error(
                 Diagnostic::error("bad-range", n.span, format!("the range {a}:{b} is empty or too long"))
                     .label("here")
-                    .help(format!("a family has 1 to {MAX_FAMILY} members, first:last with first <= last")),
+                    .help(format!(
+                        "a family has 1 to {MAX_FAMILY} members, first:last with first <= last"
+                    )),
             );
             return Vec::new();
         }

@@ -123,8 +123,8 @@ fn visible(text: &str, s: Span) -> std::ops::Range<usize> {
     if start == end {
         if end < len {
             end += 1;
-        } else if start > 0 {
-            start -= 1;
+        } else {
+            start = start.saturating_sub(1);
         }
     }
     while !text.is_char_boundary(start) {

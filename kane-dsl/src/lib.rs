@@ -73,7 +73,9 @@ pub fn check_text(name: &str, text: &str) -> Checked {
 }
 
 fn finish(loaded: Loaded, path: &Path) -> Checked {
-    let stem = path.file_stem().map_or("model".into(), |s| s.to_string_lossy().into_owned());
+    let stem = path
+        .file_stem()
+        .map_or("model".into(), |s| s.to_string_lossy().into_owned());
     let Loaded {
         sources,
         stmts,

@@ -66,7 +66,13 @@ impl Loader {
     }
 
     fn include(&mut self, from: FileId, rel: &str, span: Span) -> Vec<Stmt> {
-        let dir = self.sources.file(from).path.parent().map(Path::to_owned).unwrap_or_default();
+        let dir = self
+            .sources
+            .file(from)
+            .path
+            .parent()
+            .map(Path::to_owned)
+            .unwrap_or_default();
         let path = canonical(&dir.join(rel));
         if let Some(existing) = self.sources.find(&path) {
             let on_stack = existing == FileId(0) || self.stack.iter().any(|(f, _)| *f == existing);
@@ -93,7 +99,10 @@ impl Loader {
                 self.diagnostics.push(
                     Diagnostic::error("include-missing", span, format!("cannot read `{rel}`: {e}"))
                         .label("included here")
-                        .help(format!("paths are relative to this file's folder, here {}", dir.display())),
+                        .help(format!(
+                            "paths are relative to this file's folder, here {}",
+                            dir.display()
+                        )),
                 );
                 return Vec::new();
             }

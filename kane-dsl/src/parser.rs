@@ -69,7 +69,11 @@ pub fn parse(file: FileId, text: &str) -> (Vec<Stmt>, Vec<Diagnostic>) {
     let stmts = p.block(false);
     // A bad character or string usually makes the rest of its line
     // unparsable; the syntax error that follows it says nothing new.
-    let line = |d: &Diagnostic| text[..(d.primary.0.start as usize).min(text.len())].matches('\n').count();
+    let line = |d: &Diagnostic| {
+        text[..(d.primary.0.start as usize).min(text.len())]
+            .matches('\n')
+            .count()
+    };
     let bad_lines: Vec<(usize, u32)> = lex_diags.iter().map(|d| (line(d), d.primary.0.start)).collect();
     let echo = |d: &Diagnostic| bad_lines.iter().any(|&(l, at)| l == line(d) && d.primary.0.start >= at);
     let mut diags = lex_diags;
@@ -424,12 +428,18 @@ impl<'a> Parser<'a> {
             self.expect_word("on")?;
             let at = self.name()?;
             self.expect_word("in")?;
-            InputKind::Force { at, frame: self.name()? }
+            InputKind::Force {
+                at,
+                frame: self.name()?,
+            }
         } else {
             self.expect_word("on")?;
             let on = self.name()?;
             self.expect_word("in")?;
-            InputKind::Torque { on, frame: self.name()? }
+            InputKind::Torque {
+                on,
+                frame: self.name()?,
+            }
         };
         let unit = self.unit()?;
         Ok(StmtKind::Input { name, kind, unit })

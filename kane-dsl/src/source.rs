@@ -96,10 +96,7 @@ impl SourceMap {
 
     /// The file id already given to `path`, if any.
     pub fn find(&self, path: &Path) -> Option<FileId> {
-        self.files
-            .iter()
-            .position(|f| f.path == path)
-            .map(|i| FileId(i as u32))
+        self.files.iter().position(|f| f.path == path).map(|i| FileId(i as u32))
     }
 
     /// 1-based line and column (in characters) of a span's start.

@@ -43,7 +43,11 @@ macro_rules! snap {
 }
 
 snap!(syntax_missing_operand, "syntax", "output bad = 1 +\n");
-snap!(syntax_unknown_statement, "syntax", "bodyy B frame A center P mass 1 inertia (1, 1, 1)\n");
+snap!(
+    syntax_unknown_statement,
+    "syntax",
+    "bodyy B frame A center P mass 1 inertia (1, 1, 1)\n"
+);
 snap!(unexpected_character, "unexpected-character", "output x = 2 $ 3\n");
 snap!(unterminated_string, "unterminated-string", "include \"leg.kane\n");
 snap!(unknown_name_did_you_mean, "unknown-name", "output e = kk*q\n");
@@ -54,22 +58,46 @@ snap!(vector_as_scalar, "vector-as-scalar", "output e = sin(A.x)\n");
 snap!(vector_plus_scalar, "vector-as-scalar", "force on P = k*N.x + 1\n");
 snap!(scalar_as_vector, "scalar-as-vector", "force on P = k*q\n");
 snap!(no_kinematics, "no-kinematics", "coordinate q2\n");
-snap!(too_many_constraints, "too-many-constraints", "constraint a: q = 0\nconstraint b: u = 1\n");
+snap!(
+    too_many_constraints,
+    "too-many-constraints",
+    "constraint a: q = 0\nconstraint b: u = 1\n"
+);
 snap!(external_arity, "arity", "external h(x, y)\noutput e = h(q)\n");
 snap!(builtin_arity, "arity", "output e = atan2(q)\n");
 snap!(unused_warning, "unused", "constant unused_c = 3\n");
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");
-snap!(unknown_clause, "unknown-clause", "body B frame A center P mas 1 inertia (1, 1, 1)\n");
+snap!(
+    unknown_clause,
+    "unknown-clause",
+    "body B frame A center P mas 1 inertia (1, 1, 1)\n"
+);
 snap!(output_needs_frame, "output-frame", "output r = pos(P, No)\n");
 snap!(bad_rotation, "bad-frame", "frame B = body_xyy(A, q, 0, 0)\n");
-snap!(range_in_reference, "range-in-reference", "constant a{1:3} = 1\noutput e = a{1:2}\n");
+snap!(
+    range_in_reference,
+    "range-in-reference",
+    "constant a{1:3} = 1\noutput e = a{1:2}\n"
+);
 snap!(rate_outside_kinematics, "rate-outside-kinematics", "output e = q'\n");
-snap!(acceleration_constraint, "acceleration-constraint", "coordinate q2\nspeed u2\nconstraint c: dot(acc(P), N.x) = 0\n");
-snap!(dependent_count, "dependent-count", "coordinate q2\nspeed u2\nconstraint c: q2 = q\ndependent u2\n");
+snap!(
+    acceleration_constraint,
+    "acceleration-constraint",
+    "coordinate q2\nspeed u2\nconstraint c: dot(acc(P), N.x) = 0\n"
+);
+snap!(
+    dependent_count,
+    "dependent-count",
+    "coordinate q2\nspeed u2\nconstraint c: q2 = q\ndependent u2\n"
+);
 snap!(initial_not_constant, "initial-not-constant", "initial u = q\n");
-snap!(bad_inertia, "bad-inertia", "body B frame A center P mass 1 inertia (1, 1)\n");
+snap!(
+    bad_inertia,
+    "bad-inertia",
+    "body B frame A center P mass 1 inertia (1, 1)\n"
+);
 snap!(bad_point, "bad-point", "point Q = l*A.x\n");
 snap!(bad_axis, "bad-axis", "output e = dot(A.w, N.x)\n");
 snap!(not_integer, "not-integer", "constant a{1:2.5} = 1\n");
@@ -103,10 +131,16 @@ fn include_missing() {
 fn every_error_is_reported_in_one_run() {
     // Two syntax errors and three name errors in other statements: one run
     // reports all five, in source order.
-    let text = format!("{BASE}output a = 1 +\noutput b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\noutput c = (\n");
+    let text =
+        format!("{BASE}output a = 1 +\noutput b = kk\nforce on A = N.x\nframe C = rotate(P, z, q)\noutput c = (\n");
     let c = check_text("case.kane", &text);
     let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
-    assert_eq!(codes, ["syntax", "unknown-name", "wrong-kind", "wrong-kind", "syntax"], "{}", render(&c));
+    assert_eq!(
+        codes,
+        ["syntax", "unknown-name", "wrong-kind", "wrong-kind", "syntax"],
+        "{}",
+        render(&c)
+    );
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub fn built(file: &Path, err: &mut dyn Write) -> Result<Built, Failure> {
     let checked = checked(file, err)?;
     let model = checked.model.as_ref().expect("a model without errors");
     build(model).map_err(|d| {
-        let _ = write!(err, "{}", render_all(&[d], &checked.sources));
+        let _ = write!(err, "{}", render_all(&[*d], &checked.sources));
         Failure::Model(String::new())
     })
 }

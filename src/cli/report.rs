@@ -3,10 +3,10 @@
 use super::Failure;
 use super::args::Point;
 use super::params::overrides;
+use kane_codegen::Symbol;
 use kane_codegen::eval::Values;
 use kane_codegen::linearize::linearize;
 use kane_codegen::model::Built;
-use kane_codegen::Symbol;
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 use std::io::Write;
@@ -64,7 +64,11 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
         .map(|u| ev.udot[eq.speeds.iter().position(|x| x == u).expect("a speed")])
         .collect();
     let mut outputs = Map::new();
-    for (o, v) in b.outputs.iter().zip(b.evaluate_outputs(&values, ev.udot.as_slice(), &Values::new())?) {
+    for (o, v) in b
+        .outputs
+        .iter()
+        .zip(b.evaluate_outputs(&values, ev.udot.as_slice(), &Values::new())?)
+    {
         outputs.insert(o.name.clone(), if o.frame.is_some() { json!(v) } else { json!(v[0]) });
     }
     let mut multipliers = Map::new();
@@ -123,7 +127,10 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
 }
 
 fn indent(s: &str) -> String {
-    s.lines().filter(|l| !l.trim().is_empty()).map(|l| format!("  {l}\n")).collect()
+    s.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| format!("  {l}\n"))
+        .collect()
 }
 
 /// `kane lin`: A, B and the eigenvalues about an operating point.

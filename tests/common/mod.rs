@@ -11,7 +11,9 @@ use std::path::Path;
 /// Checks and builds `models/NAME.kane`, failing on any diagnostic (warnings
 /// included: the gallery is kept clean).
 pub fn model(name: &str) -> Built {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("{name}.kane"));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(format!("{name}.kane"));
     let checked = kane::dsl::check_file(&path).expect("the model file exists");
     assert!(checked.diagnostics.is_empty(), "{}", checked.render());
     build(checked.model.as_ref().expect("no errors")).expect("the model builds")
@@ -31,12 +33,20 @@ pub fn eval(b: &Built, pairs: &[(&str, f64)]) -> (Values, Partition, Evaluated) 
 
 /// The value of a named symbol.
 pub fn value(v: &Values, name: &str) -> f64 {
-    *v.0.iter().find(|(s, _)| s.name() == name).unwrap_or_else(|| panic!("no `{name}`")).1
+    *v.0.iter()
+        .find(|(s, _)| s.name() == name)
+        .unwrap_or_else(|| panic!("no `{name}`"))
+        .1
 }
 
 /// The multiplier named `name`.
 pub fn multiplier(b: &Built, ev: &Evaluated, name: &str) -> f64 {
-    let k = b.equations.constraints.iter().position(|c| c.multiplier == name).expect("a multiplier");
+    let k = b
+        .equations
+        .constraints
+        .iter()
+        .position(|c| c.multiplier == name)
+        .expect("a multiplier");
     ev.multipliers[k]
 }
 

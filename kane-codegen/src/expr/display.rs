@@ -6,10 +6,13 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::cell::RefCell;
 use std::fmt;
 
+/// The names of shared terms, and the term being defined (printed in full
+/// rather than by its name).
+type SharedNames = (FxHashMap<Expr, String>, Option<Expr>);
+
 thread_local! {
-    /// While a shared listing is printed: the names of shared terms, and the
-    /// term being defined (printed in full rather than by its name).
-    static SHARED: RefCell<Option<(FxHashMap<Expr, String>, Option<Expr>)>> = const { RefCell::new(None) };
+    /// Set while a shared listing is printed.
+    static SHARED: RefCell<Option<SharedNames>> = const { RefCell::new(None) };
 }
 
 fn shared_name(e: Expr) -> Option<String> {
@@ -59,7 +62,10 @@ pub fn shared_listing(roots: &[Expr], prefix: &str) -> SharedListing {
     let worth_naming = |e: Expr| {
         let node = e.node();
         matches!(&*node, Node::Add(_) | Node::Mul(_) | Node::Pow(_))
-            && node.children().iter().any(|c| !matches!(&*c.node(), Node::Num(_) | Node::Sym(_)))
+            && node
+                .children()
+                .iter()
+                .any(|c| !matches!(&*c.node(), Node::Num(_) | Node::Sym(_)))
     };
     let mut names = FxHashMap::default();
     let mut named = Vec::new();

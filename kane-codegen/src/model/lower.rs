@@ -15,12 +15,12 @@ pub(super) enum Value {
 }
 
 impl Builder {
-    pub(super) fn fail(&self, e: &m::Expr, err: impl std::fmt::Display) -> Diagnostic {
-        Diagnostic::error("model", e.span, err.to_string()).label("while forming this")
+    pub(super) fn fail(&self, e: &m::Expr, err: impl std::fmt::Display) -> Box<Diagnostic> {
+        Box::new(Diagnostic::error("model", e.span, err.to_string()).label("while forming this"))
     }
 
     /// A scalar expression (the checker guarantees the type).
-    pub(super) fn scalar(&self, e: &m::Expr) -> Result<Expr, Diagnostic> {
+    pub(super) fn scalar(&self, e: &m::Expr) -> Result<Expr, Box<Diagnostic>> {
         match self.value(e)? {
             Value::Scalar(x) => Ok(x),
             Value::Vector(_) => Err(self.fail(e, "expected a scalar")),
@@ -28,7 +28,7 @@ impl Builder {
     }
 
     /// A vector expression.
-    pub(super) fn vector(&self, e: &m::Expr) -> Result<Vector, Diagnostic> {
+    pub(super) fn vector(&self, e: &m::Expr) -> Result<Vector, Box<Diagnostic>> {
         match self.value(e)? {
             Value::Vector(v) => Ok(v),
             Value::Scalar(x) if x.is_zero() => Ok(Vector::zero()),
@@ -36,21 +36,21 @@ impl Builder {
         }
     }
 
-    fn frame_id(&self, e: &m::Expr, f: m::FrameRef) -> Result<crate::mech::FrameId, Diagnostic> {
+    fn frame_id(&self, e: &m::Expr, f: m::FrameRef) -> Result<crate::mech::FrameId, Box<Diagnostic>> {
         self.frames
             .get(f)
             .copied()
             .ok_or_else(|| self.fail(e, "a frame is used before it is defined"))
     }
 
-    fn point_id(&self, e: &m::Expr, p: m::PointRef) -> Result<crate::mech::PointId, Diagnostic> {
+    fn point_id(&self, e: &m::Expr, p: m::PointRef) -> Result<crate::mech::PointId, Box<Diagnostic>> {
         self.points
             .get(p)
             .copied()
             .ok_or_else(|| self.fail(e, "a point is used before it is defined"))
     }
 
-    pub(super) fn value(&self, e: &m::Expr) -> Result<Value, Diagnostic> {
+    pub(super) fn value(&self, e: &m::Expr) -> Result<Value, Box<Diagnostic>> {
         use Value::{Scalar as S, Vector as V};
         let sys = &self.system;
         let err = |x: crate::Error| self.fail(e, x);
@@ -136,9 +136,13 @@ impl Builder {
             ExprKind::Vel(p) => V(sys.velocity(self.point_id(e, *p)?).map_err(err)?),
             ExprKind::Acc(p) => V(sys.acceleration(self.point_id(e, *p)?).map_err(err)?),
             ExprKind::Omega(f, None) => V(sys.omega(self.frame_id(e, *f)?).map_err(err)?),
-            ExprKind::Omega(f, Some(b)) => V(sys.omega_in(self.frame_id(e, *f)?, self.frame_id(e, *b)?).map_err(err)?),
+            ExprKind::Omega(f, Some(b)) => V(sys
+                .omega_in(self.frame_id(e, *f)?, self.frame_id(e, *b)?)
+                .map_err(err)?),
             ExprKind::Alpha(f, None) => V(sys.alpha(self.frame_id(e, *f)?).map_err(err)?),
-            ExprKind::Alpha(f, Some(b)) => V(sys.alpha_in(self.frame_id(e, *f)?, self.frame_id(e, *b)?).map_err(err)?),
+            ExprKind::Alpha(f, Some(b)) => V(sys
+                .alpha_in(self.frame_id(e, *f)?, self.frame_id(e, *b)?)
+                .map_err(err)?),
             ExprKind::Dt(a, None) => S(sys.dt(self.scalar(a)?).map_err(err)?),
             ExprKind::Dt(a, Some(f)) => V(sys.dt_vector(&self.vector(a)?, self.frame_id(e, *f)?).map_err(err)?),
         })

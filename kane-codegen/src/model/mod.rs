@@ -71,14 +71,18 @@ fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
 }
 
 /// Forms the equations of motion of a checked model.
-pub fn build(model: &m::Model) -> Result<Built, Diagnostic> {
+pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
     let newtonian = model
         .frames
         .first()
         .ok_or_else(|| Diagnostic::error("model", model_span(model), "the model has no Newtonian frame"))?;
     let mut b = Builder {
         system: System::new(&newtonian.name, &model.points[0].name),
-        constants: model.constants.iter().map(|c| Symbol::new(&c.name, SymKind::Constant)).collect(),
+        constants: model
+            .constants
+            .iter()
+            .map(|c| Symbol::new(&c.name, SymKind::Constant))
+            .collect(),
         coordinates: symbols(&model.coordinates, SymKind::Coordinate),
         speeds: symbols(&model.speeds, SymKind::Speed),
         inputs: symbols(&model.inputs, SymKind::Input),
@@ -146,7 +150,7 @@ pub fn build(model: &m::Model) -> Result<Built, Diagnostic> {
         .initial
         .iter()
         .map(|(s, e)| Ok((state(s), b.scalar(e)?)))
-        .collect::<Result<Vec<_>, Diagnostic>>()?;
+        .collect::<Result<Vec<_>, Box<Diagnostic>>>()?;
     let defaults = model
         .constants
         .iter()
@@ -176,7 +180,7 @@ fn model_span(model: &m::Model) -> kane_dsl::Span {
 }
 
 impl Builder {
-    fn kinematics(&mut self, model: &m::Model) -> Result<(), Diagnostic> {
+    fn kinematics(&mut self, model: &m::Model) -> Result<(), Box<Diagnostic>> {
         if model.kinematics.is_empty() {
             for (&q, &u) in self.coordinates.clone().iter().zip(&self.speeds.clone()) {
                 self.system.set_rate(q, Expr::sym(u));
@@ -204,8 +208,8 @@ impl Builder {
         Ok(())
     }
 
-    fn external(&mut self, ext: &m::External) -> Result<(), Diagnostic> {
-        let err = |e: crate::Error| Diagnostic::error("model", ext.span, e.to_string());
+    fn external(&mut self, ext: &m::External) -> Result<(), Box<Diagnostic>> {
+        let err = |e: crate::Error| Box::new(Diagnostic::error("model", ext.span, e.to_string()));
         let n = ext.params.len();
         let (fns, frame) = match ext.vector_in {
             None => (vec![ExtFn::new(&ext.name, n).map_err(err)?], None),
@@ -222,10 +226,12 @@ impl Builder {
         Ok(())
     }
 
-    fn add_frame(&mut self, f: &m::Frame) -> Result<(), Diagnostic> {
-        let err = |e: crate::Error| Diagnostic::error("model", f.span, e.to_string());
+    fn add_frame(&mut self, f: &m::Frame) -> Result<(), Box<Diagnostic>> {
+        let err = |e: crate::Error| Box::new(Diagnostic::error("model", f.span, e.to_string()));
         let id = match &f.orientation {
-            Orientation::Newtonian => return Err(Diagnostic::error("model", f.span, "a second Newtonian frame")),
+            Orientation::Newtonian => {
+                return Err(Box::new(Diagnostic::error("model", f.span, "a second Newtonian frame")));
+            }
             Orientation::Simple { parent, axis, angle } => {
                 let p = self.frames[*parent];
                 let mut a = self.vector(axis)?;
@@ -243,7 +249,11 @@ impl Builder {
                 angles,
             } => {
                 let p = self.frames[*parent];
-                let ang = [self.scalar(&angles[0])?, self.scalar(&angles[1])?, self.scalar(&angles[2])?];
+                let ang = [
+                    self.scalar(&angles[0])?,
+                    self.scalar(&angles[1])?,
+                    self.scalar(&angles[2])?,
+                ];
                 if *body_fixed {
                     self.system.frame_body_fixed(&f.name, p, axes, ang).map_err(err)?
                 } else {
@@ -263,7 +273,7 @@ impl Builder {
         Ok(())
     }
 
-    fn equations(&self, model: &m::Model) -> Result<Equations, Diagnostic> {
+    fn equations(&self, model: &m::Model) -> Result<Equations, Box<Diagnostic>> {
         let mut km = KanesMethod::new(&self.system, &self.coordinates, &self.speeds);
         for body in &model.bodies {
             let i: Vec<Expr> = body.inertia.iter().map(|e| self.scalar(e)).collect::<Result<_, _>>()?;
@@ -305,13 +315,15 @@ impl Builder {
         }
         let span = model_span(model);
         km.equations().map_err(|e| {
-            Diagnostic::error("model", span, e.to_string())
-                .label("while forming the equations of motion")
-                .help("check the kinematical equations and the constraints")
+            Box::new(
+                Diagnostic::error("model", span, e.to_string())
+                    .label("while forming the equations of motion")
+                    .help("check the kinematical equations and the constraints"),
+            )
         })
     }
 
-    fn load(&self, load: &m::Load) -> Result<Vec<Load>, Diagnostic> {
+    fn load(&self, load: &m::Load) -> Result<Vec<Load>, Box<Diagnostic>> {
         Ok(match load {
             m::Load::Force { on, reaction, value } => {
                 let f = self.vector(value)?;
@@ -359,7 +371,7 @@ impl Builder {
         })
     }
 
-    fn output(&self, o: &m::Output) -> Result<OutputExpr, Diagnostic> {
+    fn output(&self, o: &m::Output) -> Result<OutputExpr, Box<Diagnostic>> {
         Ok(match o.frame {
             None => OutputExpr {
                 name: o.name.clone(),

@@ -143,7 +143,11 @@ impl Built {
     fn constraint_matrix(&self, values: &dyn Env) -> Result<DMatrix<f64>, Error> {
         let eq = &self.equations;
         let a: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-        Ok(DMatrix::from_row_slice(eq.constraints.len(), eq.speeds.len(), &eval_many(&a, values)?))
+        Ok(DMatrix::from_row_slice(
+            eq.constraints.len(),
+            eq.speeds.len(),
+            &eval_many(&a, values)?,
+        ))
     }
 
     /// Makes `values` satisfy the constraints: solves the configuration
@@ -193,7 +197,12 @@ impl Built {
         let dep: Vec<usize> = part
             .dependent_speeds
             .iter()
-            .map(|u| eq.speeds.iter().position(|x| x == u).expect("dependent speeds are speeds"))
+            .map(|u| {
+                eq.speeds
+                    .iter()
+                    .position(|x| x == u)
+                    .expect("dependent speeds are speeds")
+            })
             .collect();
         let mut rhs = -b;
         for (j, &u) in eq.speeds.iter().enumerate() {

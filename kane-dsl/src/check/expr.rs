@@ -65,7 +65,9 @@ impl Checker {
                 self.error(
                     Diagnostic::error("tuple", span, "a parenthesised list is not a value here")
                         .label("a list of values")
-                        .help("lists appear only as a body's `inertia (ixx, iyy, izz)`; write vectors as `a*N.x + b*N.y`"),
+                        .help(
+                            "lists appear only as a body's `inertia (ixx, iyy, izz)`; write vectors as `a*N.x + b*N.y`",
+                        ),
                 );
                 None
             }
@@ -120,7 +122,9 @@ impl Checker {
             Entity::Input(i) => Quantity::Input(i),
             other => {
                 let help = match other {
-                    Entity::Frame(_) | Entity::Body(_) => format!("its basis vectors are `{name}.x`, `{name}.y`, `{name}.z`"),
+                    Entity::Frame(_) | Entity::Body(_) => {
+                        format!("its basis vectors are `{name}.x`, `{name}.y`, `{name}.z`")
+                    }
                     Entity::Point(_) => format!("a point's position is `pos({name}, O)` from another point `O`"),
                     Entity::External(_) => format!("call it: `{name}(...)`"),
                     _ => "multipliers and outputs are results, not inputs to the model".to_owned(),
@@ -152,9 +156,13 @@ impl Checker {
         };
         if !self.allow_rates {
             self.error(
-                Diagnostic::error("rate-outside-kinematics", span, format!("`{name}'` can only appear in `kinematics`"))
-                    .label("a coordinate rate")
-                    .help("elsewhere, use the speeds; `dt(...)` gives the time derivative of an expression"),
+                Diagnostic::error(
+                    "rate-outside-kinematics",
+                    span,
+                    format!("`{name}'` can only appear in `kinematics`"),
+                )
+                .label("a coordinate rate")
+                .help("elsewhere, use the speeds; `dt(...)` gives the time derivative of an expression"),
             );
             return None;
         }
@@ -176,7 +184,10 @@ impl Checker {
                         "cannot add a scalar and a vector",
                         "both sides of `+` or `-` must be scalars, or both vectors",
                     ),
-                    (BinOp::Mul, _, _) => ("cannot multiply two vectors with `*`", "use `dot(a, b)` or `cross(a, b)`"),
+                    (BinOp::Mul, _, _) => (
+                        "cannot multiply two vectors with `*`",
+                        "use `dot(a, b)` or `cross(a, b)`",
+                    ),
                     (BinOp::Div, _, _) => ("cannot divide by a vector", "divide by a scalar, such as `mag(v)`"),
                     _ => ("a power needs scalars", "use `dot(v, v)` for a vector's squared length"),
                 };
@@ -218,9 +229,13 @@ impl Checker {
 
     fn arity(&mut self, span: Span, name: &str, usage: &str, got: usize) {
         self.error(
-            Diagnostic::error("arity", span, format!("`{name}` called with {got} argument{}", plural(got)))
-                .label("wrong number of arguments")
-                .help(format!("it is used as `{usage}`")),
+            Diagnostic::error(
+                "arity",
+                span,
+                format!("`{name}` called with {got} argument{}", plural(got)),
+            )
+            .label("wrong number of arguments")
+            .help(format!("it is used as `{usage}`")),
         );
     }
 
@@ -230,7 +245,11 @@ impl Checker {
             && let Some(&(_, b, k)) = SCALAR_FUNCTIONS.iter().find(|(s, _, _)| *s == fname)
         {
             if args.len() != k {
-                let usage = if k == 1 { format!("{fname}(x)") } else { format!("{fname}(y, x)") };
+                let usage = if k == 1 {
+                    format!("{fname}(x)")
+                } else {
+                    format!("{fname}(y, x)")
+                };
                 self.arity(span, fname, &usage, args.len());
                 return None;
             }
@@ -276,7 +295,11 @@ impl Checker {
             }
             return None;
         }
-        let ty = if ext.vector_in.is_some() { Ty::Vector } else { Ty::Scalar };
+        let ty = if ext.vector_in.is_some() {
+            Ty::Vector
+        } else {
+            Ty::Scalar
+        };
         let xs: Vec<Option<Expr>> = args.iter().map(|a| self.scalar(a)).collect();
         let xs: Vec<Expr> = xs.into_iter().collect::<Option<_>>()?;
         Some(mk(ExprKind::External(i, xs), ty, span))
@@ -291,8 +314,7 @@ impl Checker {
             ast::ExprKind::Name(n) => Some(n),
             _ => {
                 self.error(
-                    Diagnostic::error("wrong-kind", a.span, format!("expected the name of {what}"))
-                        .label("not a name"),
+                    Diagnostic::error("wrong-kind", a.span, format!("expected the name of {what}")).label("not a name"),
                 );
                 None
             }
@@ -347,7 +369,11 @@ impl Checker {
             }
             "vel" | "acc" => {
                 let p = self.name_arg(&args[0], "a point").and_then(|n| self.point_ref(n))?;
-                let kind = if fname == "vel" { ExprKind::Vel(p) } else { ExprKind::Acc(p) };
+                let kind = if fname == "vel" {
+                    ExprKind::Vel(p)
+                } else {
+                    ExprKind::Acc(p)
+                };
                 Some(mk(kind, Ty::Vector, span))
             }
             _ => {
@@ -389,11 +415,16 @@ pub(super) fn involves_motion(e: &Expr) -> bool {
         | ExprKind::Omega(..)
         | ExprKind::Alpha(..)
         | ExprKind::Dt(..) => true,
-        ExprKind::Num(_) | ExprKind::Pi | ExprKind::Time | ExprKind::Quantity(_) | ExprKind::Basis(..) | ExprKind::Pos(..) => {
-            false
-        }
+        ExprKind::Num(_)
+        | ExprKind::Pi
+        | ExprKind::Time
+        | ExprKind::Quantity(_)
+        | ExprKind::Basis(..)
+        | ExprKind::Pos(..) => false,
         ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_motion(a),
-        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_motion(a) || involves_motion(b),
+        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
+            involves_motion(a) || involves_motion(b)
+        }
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_motion),
     }
 }

@@ -33,7 +33,11 @@ impl Checker {
         if kin.is_empty() {
             if nq != nu {
                 let (what, extra, span) = if nq > nu {
-                    ("coordinate", &self.model.coordinates[nu], self.model.coordinates[nu].span)
+                    (
+                        "coordinate",
+                        &self.model.coordinates[nu],
+                        self.model.coordinates[nu].span,
+                    )
                 } else {
                     ("speed", &self.model.speeds[nq], self.model.speeds[nq].span)
                 };
@@ -73,9 +77,13 @@ impl Checker {
                 Kinematic::Speed(i, _) => (*i, "speed", &self.model.speeds[*i].name),
             };
             if let Some(first) = seen[i] {
-                let d = Diagnostic::error("duplicate", *span, format!("{what} `{name}` has two kinematical equations"))
-                    .label("again here")
-                    .also(first, "first here");
+                let d = Diagnostic::error(
+                    "duplicate",
+                    *span,
+                    format!("{what} `{name}` has two kinematical equations"),
+                )
+                .label("again here")
+                .also(first, "first here");
                 self.error(d);
             } else {
                 seen[i] = Some(*span);
@@ -85,9 +93,13 @@ impl Checker {
             for (i, s) in seen.iter().enumerate() {
                 if s.is_none() {
                     let c = &self.model.coordinates[i];
-                    let d = Diagnostic::error("no-kinematics", c.span, format!("coordinate `{}` has no kinematical equation", c.name))
-                        .label("declared here")
-                        .help(format!("add `kinematics {}' = ...`", c.name));
+                    let d = Diagnostic::error(
+                        "no-kinematics",
+                        c.span,
+                        format!("coordinate `{}` has no kinematical equation", c.name),
+                    )
+                    .label("declared here")
+                    .help(format!("add `kinematics {}' = ...`", c.name));
                     self.error(d);
                 }
             }
@@ -95,9 +107,13 @@ impl Checker {
             if nq != nu {
                 let span = kin[0].1;
                 self.error(
-                    Diagnostic::error("no-kinematics", span, format!("{} defined for {}", count(nu, "speed"), count(nq, "coordinate")))
-                        .label("speed definitions")
-                        .help("defining speeds from rates needs as many speeds as coordinates"),
+                    Diagnostic::error(
+                        "no-kinematics",
+                        span,
+                        format!("{} defined for {}", count(nu, "speed"), count(nq, "coordinate")),
+                    )
+                    .label("speed definitions")
+                    .help("defining speeds from rates needs as many speeds as coordinates"),
                 );
             }
             for (i, s) in seen.iter().enumerate() {
@@ -105,7 +121,10 @@ impl Checker {
                     let u = &self.model.speeds[i];
                     let d = Diagnostic::error("no-kinematics", u.span, format!("speed `{}` has no definition", u.name))
                         .label("declared here")
-                        .help(format!("add `kinematics {} = ...` in terms of coordinate rates", u.name));
+                        .help(format!(
+                            "add `kinematics {} = ...` in terms of coordinate rates",
+                            u.name
+                        ));
                     self.error(d);
                 }
             }
@@ -149,9 +168,19 @@ impl Checker {
             .count()
             + self.model.prescribed.len();
         let n_rows = self.model.constraints.len() + self.model.prescribed.len();
-        let dq = self.model.dependent.iter().filter(|s| matches!(s, State::Coordinate(_))).count();
+        let dq = self
+            .model
+            .dependent
+            .iter()
+            .filter(|s| matches!(s, State::Coordinate(_)))
+            .count();
         let du = self.model.dependent.len() - dq;
-        let span = self.model.constraints.first().map(|c| c.span).unwrap_or(Span::new(self.root, 0..0));
+        let span = self
+            .model
+            .constraints
+            .first()
+            .map(|c| c.span)
+            .unwrap_or(Span::new(self.root, 0..0));
         if dq != n_config || du != n_rows {
             self.error(
                 Diagnostic::error("dependent-count", span, format!(
@@ -193,5 +222,9 @@ impl Checker {
 
 /// `1 speed`, `2 speeds`.
 fn count(n: usize, word: &str) -> String {
-    if n == 1 { format!("1 {word}") } else { format!("{n} {word}s") }
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
 }

@@ -57,7 +57,11 @@ impl Checker {
             }
             StmtKind::Kinematics(lhs, rhs) => self.kinematics(lhs, rhs, s.span),
             StmtKind::Input { name, kind, unit } => self.input(name, kind, unit, s.span),
-            StmtKind::External { name, params, vector_in } => {
+            StmtKind::External {
+                name,
+                params,
+                vector_in,
+            } => {
                 // With an unknown frame the function is still declared (as
                 // a vector in N), so its uses are not reported again.
                 let frame = vector_in.as_ref().map(|f| self.frame_ref(f).unwrap_or(0));
@@ -91,7 +95,8 @@ impl Checker {
                 };
                 if self.model.points[p].velocity.replace(v).is_some() {
                     self.error(
-                        Diagnostic::error("duplicate", n.span, "this point's velocity is set twice").label("again here"),
+                        Diagnostic::error("duplicate", n.span, "this point's velocity is set twice")
+                            .label("again here"),
                     );
                 }
             }
@@ -189,7 +194,9 @@ impl Checker {
                 let Some(name) = self.concrete(n) else { return };
                 let state = self.state_ref(q);
                 let value = self.scalar(value);
-                let (Some(state), Some(value)) = (state, value) else { return };
+                let (Some(state), Some(value)) = (state, value) else {
+                    return;
+                };
                 let State::Coordinate(coordinate) = state else {
                     self.error(
                         Diagnostic::error("wrong-kind", q.span, "only a coordinate can be prescribed")
@@ -200,8 +207,12 @@ impl Checker {
                 };
                 if involves_motion(&value) {
                     self.error(
-                        Diagnostic::error("prescribed-motion", value.span, "a prescribed value depends on time and coordinates only")
-                            .label("involves speeds"),
+                        Diagnostic::error(
+                            "prescribed-motion",
+                            value.span,
+                            "a prescribed value depends on time and coordinates only",
+                        )
+                        .label("involves speeds"),
                     );
                     return;
                 }
@@ -234,13 +245,19 @@ impl Checker {
                 };
                 if !constant_only(&v) {
                     self.error(
-                        Diagnostic::error("initial-not-constant", value.span, "an initial value is computed from constants only")
-                            .label("depends on a state, an input or time"),
+                        Diagnostic::error(
+                            "initial-not-constant",
+                            value.span,
+                            "an initial value is computed from constants only",
+                        )
+                        .label("depends on a state, an input or time"),
                     );
                     return;
                 }
                 if self.model.initial.iter().any(|(s, _)| *s == st) {
-                    self.error(Diagnostic::error("duplicate", n.span, "this initial value is set twice").label("again here"));
+                    self.error(
+                        Diagnostic::error("duplicate", n.span, "this initial value is set twice").label("again here"),
+                    );
                     return;
                 }
                 self.model.initial.push((st, v));
@@ -274,8 +291,12 @@ impl Checker {
                 Some(e) if constant_only(&e) => Some(e),
                 Some(e) => {
                     self.error(
-                        Diagnostic::error("initial-not-constant", e.span, "a constant's default is computed from constants only")
-                            .label("depends on a state, an input or time"),
+                        Diagnostic::error(
+                            "initial-not-constant",
+                            e.span,
+                            "a constant's default is computed from constants only",
+                        )
+                        .label("depends on a state, an input or time"),
                     );
                     None
                 }
@@ -324,13 +345,19 @@ impl Checker {
         };
         let right = self.scalar(rhs);
         self.allow_rates = false;
-        let (Some(left), Some(right)) = (left, right) else { return };
+        let (Some(left), Some(right)) = (left, right) else {
+            return;
+        };
         let k = match left {
             State::Coordinate(i) => {
                 if involves_rates(&right) {
                     self.error(
-                        Diagnostic::error("bad-kinematics", rhs.span, "`q' = ...` is given in terms of speeds, not rates")
-                            .label("contains a coordinate rate"),
+                        Diagnostic::error(
+                            "bad-kinematics",
+                            rhs.span,
+                            "`q' = ...` is given in terms of speeds, not rates",
+                        )
+                        .label("contains a coordinate rate"),
                     );
                     return;
                 }
@@ -479,7 +506,9 @@ impl Checker {
             return;
         }
         let Some(name) = self.concrete(n) else { return };
-        let Some(orientation) = self.orientation(def) else { return };
+        let Some(orientation) = self.orientation(def) else {
+            return;
+        };
         let i = self.model.frames.len();
         if self.define(&name, n.span, Entity::Frame(i)) {
             self.model.frames.push(Frame {
@@ -505,9 +534,13 @@ impl Checker {
         let fname = f.base.text.as_str();
         let bad_arity = |c: &mut Checker, usage: &str| {
             c.error(
-                Diagnostic::error("arity", def.span, format!("`{fname}` called with {} arguments", args.len()))
-                    .label("wrong number of arguments")
-                    .help(format!("it is used as `{usage}`")),
+                Diagnostic::error(
+                    "arity",
+                    def.span,
+                    format!("`{fname}` called with {} arguments", args.len()),
+                )
+                .label("wrong number of arguments")
+                .help(format!("it is used as `{usage}`")),
             );
         };
         let parent = |c: &mut Checker| -> Option<FrameRef> {
@@ -515,7 +548,8 @@ impl Checker {
                 ast::ExprKind::Name(n) => c.frame_ref(n),
                 _ => {
                     c.error(
-                        Diagnostic::error("wrong-kind", args[0].span, "expected the parent frame's name").label("not a name"),
+                        Diagnostic::error("wrong-kind", args[0].span, "expected the parent frame's name")
+                            .label("not a name"),
                     );
                     None
                 }
@@ -557,7 +591,10 @@ impl Checker {
                 dcm: xs.into_iter().collect::<Option<_>>()?,
             });
         }
-        let seq = fname.strip_prefix("body_").map(|s| (true, s)).or_else(|| fname.strip_prefix("space_").map(|s| (false, s)));
+        let seq = fname
+            .strip_prefix("body_")
+            .map(|s| (true, s))
+            .or_else(|| fname.strip_prefix("space_").map(|s| (false, s)));
         match seq {
             Some((body_fixed, axes)) if SEQUENCES.contains(&axes) => {
                 if args.len() != 4 {
@@ -596,7 +633,9 @@ impl Checker {
             return;
         }
         let Some(name) = self.concrete(n) else { return };
-        let Some((base, offset)) = self.position(def) else { return };
+        let Some((base, offset)) = self.position(def) else {
+            return;
+        };
         let i = self.model.points.len();
         if self.define(&name, n.span, Entity::Point(i)) {
             self.model.points.push(Point {
@@ -675,7 +714,9 @@ impl Checker {
         match &e.kind {
             ast::ExprKind::Name(n) => Some(n),
             _ => {
-                self.error(Diagnostic::error("wrong-kind", e.span, format!("expected {what}'s name")).label("not a name"));
+                self.error(
+                    Diagnostic::error("wrong-kind", e.span, format!("expected {what}'s name")).label("not a name"),
+                );
                 None
             }
         }
@@ -684,15 +725,23 @@ impl Checker {
     fn inertia(&mut self, e: &ast::Expr) -> Option<[Expr; 6]> {
         let ast::ExprKind::Tuple(items) = &e.kind else {
             self.error(
-                Diagnostic::error("bad-inertia", e.span, "expected `(ixx, iyy, izz)` or `(ixx, iyy, izz, ixy, iyz, izx)`")
-                    .label("central inertia in the body's frame"),
+                Diagnostic::error(
+                    "bad-inertia",
+                    e.span,
+                    "expected `(ixx, iyy, izz)` or `(ixx, iyy, izz, ixy, iyz, izx)`",
+                )
+                .label("central inertia in the body's frame"),
             );
             return None;
         };
         if items.len() != 3 && items.len() != 6 {
             self.error(
-                Diagnostic::error("bad-inertia", e.span, format!("an inertia has 3 or 6 entries, not {}", items.len()))
-                    .label("(ixx, iyy, izz) or (ixx, iyy, izz, ixy, iyz, izx)"),
+                Diagnostic::error(
+                    "bad-inertia",
+                    e.span,
+                    format!("an inertia has 3 or 6 entries, not {}", items.len()),
+                )
+                .label("(ixx, iyy, izz) or (ixx, iyy, izz, ixy, iyz, izx)"),
             );
             return None;
         }
@@ -723,9 +772,13 @@ impl Checker {
         };
         if involves_acceleration(&expr) {
             self.error(
-                Diagnostic::error("acceleration-constraint", expr.span, "constraints are on positions or velocities")
-                    .label("involves accelerations")
-                    .help("write the constraint on positions (holonomic) or on velocities (nonholonomic)"),
+                Diagnostic::error(
+                    "acceleration-constraint",
+                    expr.span,
+                    "constraints are on positions or velocities",
+                )
+                .label("involves accelerations")
+                .help("write the constraint on positions (holonomic) or on velocities (nonholonomic)"),
             );
             return;
         }
@@ -758,9 +811,13 @@ impl Checker {
         match (v.ty, f) {
             (Ty::Vector, None) => {
                 self.error(
-                    Diagnostic::error("output-frame", value.span, "a vector output needs a frame for its components")
-                        .label("a vector")
-                        .help(format!("add the frame: `output {name} = ... in N`")),
+                    Diagnostic::error(
+                        "output-frame",
+                        value.span,
+                        "a vector output needs a frame for its components",
+                    )
+                    .label("a vector")
+                    .help(format!("add the frame: `output {name} = ... in N`")),
                 );
                 return;
             }
