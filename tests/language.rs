@@ -143,3 +143,16 @@ fn include_adds_a_body_without_copying() {
     // The foot hangs on the leg: the mass matrix couples the two.
     assert!(ev.mass_matrix[(0, 1)].abs() > 1e-3);
 }
+
+#[test]
+fn a_moving_rotation_axis_is_an_error() {
+    // Rotating about N.x from a frame that itself turns about N.z would need
+    // the axis's own motion in the angular velocity; the model says so.
+    let checked = kane::dsl::check_text(
+        "inline.kane",
+        "coordinate a, b\nspeed ua, ub\nnewtonian N\nframe A = rotate(N, z, a)\nframe B = rotate(A, N.x, b)\npoint P = No + B.y\nparticle P mass 1\n",
+    );
+    let model = checked.model.as_ref().expect("the language accepts it");
+    let err = build(model).err().expect("the lowering refuses it");
+    assert!(err.message.contains("axis moves"), "{}", err.message);
+}

@@ -25,6 +25,8 @@ enum Entity {
     Body(usize),
     /// A constraint's multiplier or an output: reported, not referenced.
     Reported,
+    /// A definition that had errors: uses of it are not reported again.
+    Poisoned,
 }
 
 impl Entity {
@@ -39,6 +41,7 @@ impl Entity {
             Entity::Point(_) => "point",
             Entity::Body(_) => "body",
             Entity::Reported => "multiplier or output",
+            Entity::Poisoned => "broken definition",
         }
     }
 }
@@ -93,6 +96,13 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
 impl Checker {
     fn error(&mut self, d: Diagnostic) {
         self.diags.push(d);
+    }
+
+    /// Marks a name whose definition failed, so that its uses are quiet.
+    fn poison(&mut self, name: &str, span: Span) {
+        if !self.names.contains_key(name) && !RESERVED.contains(&name) {
+            self.define(name, span, Entity::Poisoned);
+        }
     }
 
     /// Registers a definition, reporting a duplicate against the first.
@@ -167,6 +177,14 @@ impl Checker {
             None => Some(n.base.text.clone()),
             Some(Index::One(e)) => {
                 let i = self.integer(e)?;
+                if i < 0 {
+                    self.error(
+                        Diagnostic::error("bad-range", n.span, format!("the index {i} is negative"))
+                            .label("indices are 0 or more")
+                            .help("start the loop or family at 0 or 1"),
+                    );
+                    return None;
+                }
                 Some(format!("{}{i}", n.base.text))
             }
             Some(Index::Range(..)) => {
@@ -189,17 +207,12 @@ impl Checker {
                 };
                 self.family(n, a, b)
             }
-            // `q{8}` in a declaration is AUTOLEV's `Q{8}`: q1..q8.
-            Some(Index::One(e)) if self.loop_vars.is_empty() => match self.integer(e) {
-                Some(k) => self.family(n, 1, k),
-                None => Vec::new(),
-            },
             _ => self.concrete(n).map(|s| (s, n.span)).into_iter().collect(),
         }
     }
 
     fn family(&mut self, n: &Name, a: i64, b: i64) -> Vec<(String, Span)> {
-        if b < a || b - a >= MAX_FAMILY {
+        if a < 0 || b < a || b - a >= MAX_FAMILY {
             self.error(
                 Diagnostic::error("bad-range", n.span, format!("the range {a}:{b} is empty or too long"))
                     .label("here")
@@ -216,7 +229,7 @@ impl Checker {
     fn lookup(&mut self, name: &str, span: Span) -> Option<Entity> {
         if let Some(d) = self.names.get_mut(name) {
             d.used = true;
-            return Some(d.entity);
+            return (d.entity != Entity::Poisoned).then_some(d.entity);
         }
         let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
         let known = self.order.iter().map(String::as_str).chain(RESERVED.iter().copied());

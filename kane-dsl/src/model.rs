@@ -212,7 +212,8 @@ pub struct Frame {
     pub name: String,
     /// Its orientation.
     pub orientation: Orientation,
-    /// An angular velocity in N given instead of the derived one.
+    /// An angular velocity in the parent frame given instead of the
+    /// derived one.
     pub angular_velocity: Option<Expr>,
     /// Where declared.
     pub span: Span,

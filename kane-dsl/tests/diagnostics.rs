@@ -55,7 +55,7 @@ snap!(point_used_as_frame, "wrong-kind", "frame B = rotate(P, z, q)\n");
 snap!(frame_used_as_point, "wrong-kind", "force on A = k*N.x\n");
 snap!(duplicate_definition, "duplicate", "point P = No + l*N.x\n");
 snap!(vector_as_scalar, "vector-as-scalar", "output e = sin(A.x)\n");
-snap!(vector_plus_scalar, "vector-as-scalar", "force on P = k*N.x + 1\n");
+snap!(vector_plus_scalar, "type-mismatch", "force on P = k*N.x + 1\n");
 snap!(scalar_as_vector, "scalar-as-vector", "force on P = k*q\n");
 snap!(no_kinematics, "no-kinematics", "coordinate q2\n");
 snap!(
@@ -104,6 +104,22 @@ snap!(not_integer, "not-integer", "constant a{1:2.5} = 1\n");
 snap!(tuple_as_value, "tuple", "output e = (1, 2)\n");
 snap!(bad_kinematics, "bad-kinematics", "kinematics q + 1 = u\n");
 snap!(prescribed_motion, "prescribed-motion", "prescribe drive: q = u\n");
+snap!(
+    include_in_loop,
+    "include-in-loop",
+    "for i in 1:2\n  include \"leg.kane\"\nend\n"
+);
+snap!(
+    vector_derivative_needs_frame,
+    "missing-frame",
+    "output e = dot(dt(A.x), N.x)\n"
+);
+snap!(newtonian_does_not_rotate, "wrong-kind", "angular_velocity N = q*N.z\n");
+snap!(
+    negative_index,
+    "bad-range",
+    "for i in 0:1\n  constant c{i-1} = 1\nend\n"
+);
 snap!(loop_not_closed, "syntax", "for i in 1:3\n  constant c{i} = i\n");
 
 #[test]
@@ -144,6 +160,22 @@ fn every_error_is_reported_in_one_run() {
 }
 
 #[test]
+fn a_broken_definition_is_reported_once() {
+    // The frame's definition fails; its later uses do not add errors.
+    let text = format!("{BASE}frame B = rotate(N, z, qq)\npoint Q = P + l*B.x\nparticle Q mass 1\n");
+    let c = check_text("case.kane", &text);
+    let codes: Vec<&str> = c.errors().map(|d| d.code).collect();
+    assert_eq!(codes, ["unknown-name"], "{}", render(&c));
+}
+
+#[test]
+fn autolev_style_body_named_like_its_frame_and_a_zero_force() {
+    let text = format!("{BASE}body A frame A center P mass 1 inertia (1, 1, 1)\ntorque on A = 0\n");
+    let c = check_text("case.kane", &text);
+    assert_eq!(c.errors().count(), 0, "{}", render(&c));
+}
+
+#[test]
 fn include_composes_models() {
     let c = check_file(Path::new("tests/fixtures/foot.kane")).expect("fixture exists");
     assert_eq!(c.errors().count(), 0, "{}", render(&c));
@@ -158,7 +190,7 @@ fn include_composes_models() {
 fn families_and_loops_unroll() {
     let c = check_text(
         "chain.kane",
-        "newtonian N\ncoordinate q{3}\nspeed u{1:3}\nframe A0 = rotate(N, z, 0)\nfor i in 1:3\n  frame A{i} = rotate(A{i-1}, z, q{i})\n  point P{i} = No + i*A{i}.x\n  particle P{i} mass 1\nend\n",
+        "newtonian N\ncoordinate q{1:3}\nspeed u{1:3}\nframe A0 = rotate(N, z, 0)\nfor i in 1:3\n  frame A{i} = rotate(A{i-1}, z, q{i})\n  point P{i} = No + i*A{i}.x\n  particle P{i} mass 1\nend\n",
     );
     assert_eq!(c.errors().count(), 0, "{}", render(&c));
     let m = c.model.expect("a model");

@@ -6,22 +6,30 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::cell::RefCell;
 use std::fmt;
 
-/// The names of shared terms, and the term being defined (printed in full
-/// rather than by its name).
-type SharedNames = (FxHashMap<Expr, String>, Option<Expr>);
+/// The state of a shared listing being printed.
+struct Shared {
+    /// The name of each shared term.
+    names: FxHashMap<Expr, String>,
+    /// The term being defined (printed in full rather than by its name).
+    defining: Option<Expr>,
+    /// The shared terms the current text refers to.
+    used: FxHashSet<Expr>,
+}
 
 thread_local! {
     /// Set while a shared listing is printed.
-    static SHARED: RefCell<Option<SharedNames>> = const { RefCell::new(None) };
+    static SHARED: RefCell<Option<Shared>> = const { RefCell::new(None) };
 }
 
 fn shared_name(e: Expr) -> Option<String> {
-    SHARED.with_borrow(|s| {
-        let (names, defining) = s.as_ref()?;
-        if *defining == Some(e) {
+    SHARED.with_borrow_mut(|s| {
+        let s = s.as_mut()?;
+        if s.defining == Some(e) {
             return None;
         }
-        names.get(&e).cloned()
+        let name = s.names.get(&e).cloned()?;
+        s.used.insert(e);
+        Some(name)
     })
 }
 
@@ -35,10 +43,10 @@ pub struct SharedListing {
     pub roots: Vec<String>,
 }
 
-/// Prints `roots`, naming `{prefix}1, {prefix}2, ...` every compound
-/// subterm used more than once (sums, products and powers that contain
-/// more than symbols and numbers; `sin(q)` stays inline).
-pub fn shared_listing(roots: &[Expr], prefix: &str) -> SharedListing {
+/// Prints `roots`, naming `$1, $2, ...` (names no model can use) every
+/// compound subterm used more than once: sums, products and powers that
+/// contain more than symbols and numbers (`sin(q)` stays inline).
+pub fn shared_listing(roots: &[Expr]) -> SharedListing {
     let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
     let mut order = Vec::new();
     let mut seen = FxHashSet::default();
@@ -67,24 +75,55 @@ pub fn shared_listing(roots: &[Expr], prefix: &str) -> SharedListing {
                 .iter()
                 .any(|c| !matches!(&*c.node(), Node::Num(_) | Node::Sym(_)))
     };
-    let mut names = FxHashMap::default();
-    let mut named = Vec::new();
-    for &e in &order {
-        if uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e) {
-            names.insert(e, format!("{prefix}{}", named.len() + 1));
-            named.push(e);
+    let candidates: Vec<Expr> = order
+        .into_iter()
+        .filter(|&e| uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e))
+        .collect();
+    // The printer rewrites some nodes (negations, reciprocals) as it goes,
+    // so a term used twice in the DAG may never be printed by name. A first
+    // pass finds the terms the text really refers to; the second names only
+    // those.
+    let (_, refs) = print_shared(roots, &candidates);
+    let mut keep: FxHashSet<Expr> = FxHashSet::default();
+    let mut todo: Vec<Expr> = refs.last().map(|r| r.iter().copied().collect()).unwrap_or_default();
+    while let Some(e) = todo.pop() {
+        if keep.insert(e) {
+            let k = candidates.iter().position(|&c| c == e).expect("a candidate");
+            todo.extend(refs[k].iter().copied());
         }
     }
-    SHARED.with_borrow_mut(|s| *s = Some((names.clone(), None)));
+    let named: Vec<Expr> = candidates.into_iter().filter(|e| keep.contains(e)).collect();
+    print_shared(roots, &named).0
+}
+
+/// Prints the terms `named` and then `roots`; also returns, per term and
+/// last for the roots together, the terms each text refers to.
+fn print_shared(roots: &[Expr], named: &[Expr]) -> (SharedListing, Vec<FxHashSet<Expr>>) {
+    let names: FxHashMap<Expr, String> = named
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| (e, format!("${}", i + 1)))
+        .collect();
+    SHARED.with_borrow_mut(|s| {
+        *s = Some(Shared {
+            names,
+            defining: None,
+            used: FxHashSet::default(),
+        })
+    });
+    let take_used = || SHARED.with_borrow_mut(|s| std::mem::take(&mut s.as_mut().expect("set above").used));
+    let mut refs = Vec::with_capacity(named.len() + 1);
     let mut terms = Vec::with_capacity(named.len());
-    for &e in &named {
-        SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").1 = Some(e));
-        terms.push((names[&e].clone(), e.to_string()));
+    for (i, &e) in named.iter().enumerate() {
+        SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").defining = Some(e));
+        terms.push((format!("${}", i + 1), e.to_string()));
+        refs.push(take_used());
     }
-    SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").1 = None);
+    SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").defining = None);
     let printed = roots.iter().map(|r| r.to_string()).collect();
+    refs.push(take_used());
     SHARED.with_borrow_mut(|s| *s = None);
-    SharedListing { terms, roots: printed }
+    (SharedListing { terms, roots: printed }, refs)
 }
 
 /// Binding strength, for deciding where parentheses are needed.

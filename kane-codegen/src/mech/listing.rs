@@ -1,6 +1,6 @@
 //! The readable equations listing (`kane eom`).
 //!
-//! Subterms used more than once are printed once, as `x1 = ...`, and by
+//! Subterms used more than once are printed once, as `$1 = ...`, and by
 //! name afterwards: printed as trees, the equations of a 16-link chain run
 //! to gigabytes, while the DAG they share is small.
 
@@ -24,7 +24,7 @@ impl fmt::Display for Equations {
             roots.push(self.constraint_bias[k]);
             roots.push(self.constraint_rhs[k]);
         }
-        let listing = shared_listing(&roots, "x");
+        let listing = shared_listing(&roots);
         let mut text = listing.roots.iter();
         let mut next = || text.next().expect("one string per root").as_str();
 

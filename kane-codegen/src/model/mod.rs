@@ -72,10 +72,13 @@ fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
 
 /// Forms the equations of motion of a checked model.
 pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
-    let newtonian = model
-        .frames
-        .first()
-        .ok_or_else(|| Diagnostic::error("model", model_span(model), "the model has no Newtonian frame"))?;
+    let newtonian = model.frames.first().ok_or_else(|| {
+        Diagnostic::error(
+            "model",
+            kane_dsl::Span::new(kane_dsl::FileId(0), 0..0),
+            "the model has no Newtonian frame",
+        )
+    })?;
     let mut b = Builder {
         system: System::new(&newtonian.name, &model.points[0].name),
         constants: model
@@ -171,12 +174,15 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
     })
 }
 
-fn model_span(model: &m::Model) -> kane_dsl::Span {
-    model
-        .constants
-        .first()
-        .map(|c| c.span)
-        .unwrap_or(kane_dsl::Span::new(kane_dsl::FileId(0), 0..0))
+/// Whether an expression changes with time: it mentions a coordinate, a
+/// speed or time.
+fn moves(e: Expr) -> bool {
+    use crate::expr::Node;
+    let node = e.node();
+    match &*node {
+        Node::Sym(s) => matches!(s.kind(), SymKind::Coordinate | SymKind::Speed | SymKind::Time),
+        _ => node.children().iter().any(|&c| moves(c)),
+    }
 }
 
 impl Builder {
@@ -239,6 +245,15 @@ impl Builder {
                     a = self.system.unit(&a);
                 }
                 let comps = self.system.express(&a, p);
+                // The rotation's angular velocity is `angle' axis` only for an
+                // axis fixed in the parent.
+                if comps.iter().any(|&c| moves(c)) {
+                    return Err(Box::new(
+                        Diagnostic::error("model", axis.span, "the rotation axis moves in the parent frame")
+                            .label("its components in the parent depend on the state or on time")
+                            .help("give the axis in the parent frame's basis, or rotate an intermediate frame first"),
+                    ));
+                }
                 let angle = self.scalar(angle)?;
                 self.system.frame_simple(&f.name, p, comps, angle)
             }
@@ -313,7 +328,8 @@ impl Builder {
             let h = self.scalar(&p.value)?;
             km.prescribe(&p.name, self.coordinates[p.coordinate], h);
         }
-        let span = model_span(model);
+        // The Newtonian frame's declaration stands for the whole model.
+        let span = model.frames[0].span;
         km.equations().map_err(|e| {
             Box::new(
                 Diagnostic::error("model", span, e.to_string())

@@ -91,6 +91,10 @@ impl Checker {
     /// Types an expression that must be a vector.
     pub(super) fn vector(&mut self, e: &ast::Expr) -> Option<Expr> {
         let x = self.expr(e)?;
+        // A literal zero is also the zero vector (`force on P = 0`).
+        if matches!(&x.kind, ExprKind::Num(s) if s.parse::<f64>() == Ok(0.0)) {
+            return Some(Expr { ty: Ty::Vector, ..x });
+        }
         if x.ty == Ty::Scalar {
             self.error(
                 Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
@@ -192,7 +196,7 @@ impl Checker {
                     _ => ("a power needs scalars", "use `dot(v, v)` for a vector's squared length"),
                 };
                 self.error(
-                    Diagnostic::error("vector-as-scalar", span, msg)
+                    Diagnostic::error("type-mismatch", span, msg)
                         .label(format!("{} on the left, {} on the right", ty_name(x), ty_name(y)))
                         .help(help),
                 );
@@ -358,7 +362,7 @@ impl Checker {
                 };
                 if x.ty == Ty::Vector && frame.is_none() {
                     self.error(
-                        Diagnostic::error("arity", span, "the derivative of a vector depends on the frame")
+                        Diagnostic::error("missing-frame", span, "the derivative of a vector depends on the frame")
                             .label("which frame?")
                             .help("write `dt(v, N)` for the derivative in N"),
                     );

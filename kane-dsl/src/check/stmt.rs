@@ -28,8 +28,13 @@ impl Checker {
                     }
                 }
             }
-            // Includes are spliced in by the loader.
-            StmtKind::Include(..) => {}
+            // Top-level includes are spliced in by the loader; one that is
+            // still here sits inside a loop.
+            StmtKind::Include(_, span) => self.error(
+                Diagnostic::error("include-in-loop", *span, "`include` inside a `for` loop")
+                    .label("not read")
+                    .help("include files at the top level of a file"),
+            ),
             StmtKind::Constant(decls) => {
                 for d in decls {
                     self.constant(d);
@@ -81,6 +86,14 @@ impl Checker {
                 let (Some(f), Some(w)) = (self.frame_ref(n), self.vector(value)) else {
                     return;
                 };
+                if f == 0 {
+                    self.error(
+                        Diagnostic::error("wrong-kind", n.span, "the Newtonian frame does not rotate")
+                            .label("the Newtonian frame")
+                            .help("`angular_velocity A = ...` sets a frame's angular velocity in its parent"),
+                    );
+                    return;
+                }
                 if self.model.frames[f].angular_velocity.replace(w).is_some() {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this frame's angular velocity is set twice")
@@ -117,37 +130,13 @@ impl Checker {
             }
             StmtKind::Force(target, value) => {
                 let value = self.vector(value);
-                let (on, reaction) = match target {
-                    Target::On(p) => (self.point_ref(p), None),
-                    Target::Between(a, b) => (self.point_ref(b), self.point_ref(a).map(Some)),
-                };
-                let reaction = if matches!(target, Target::Between(..)) {
-                    match reaction {
-                        Some(r) => r,
-                        None => return,
-                    }
-                } else {
-                    None
-                };
-                if let (Some(on), Some(value)) = (on, value) {
+                if let (Some((on, reaction)), Some(value)) = (self.target(target, Self::point_ref), value) {
                     self.model.loads.push(Load::Force { on, reaction, value });
                 }
             }
             StmtKind::Torque(target, value) => {
                 let value = self.vector(value);
-                let (on, reaction) = match target {
-                    Target::On(f) => (self.frame_ref(f), None),
-                    Target::Between(a, b) => (self.frame_ref(b), self.frame_ref(a).map(Some)),
-                };
-                let reaction = if matches!(target, Target::Between(..)) {
-                    match reaction {
-                        Some(r) => r,
-                        None => return,
-                    }
-                } else {
-                    None
-                };
-                if let (Some(on), Some(value)) = (on, value) {
+                if let (Some((on, reaction)), Some(value)) = (self.target(target, Self::frame_ref), value) {
                     self.model.loads.push(Load::Torque { on, reaction, value });
                 }
             }
@@ -281,6 +270,22 @@ impl Checker {
                     }
                     self.loop_vars.pop();
                 }
+            }
+        }
+    }
+
+    /// What a load acts on, and its reaction for `between A and B` (the
+    /// load acts on B, its negative on A).
+    fn target(
+        &mut self,
+        t: &Target,
+        resolve: impl Fn(&mut Self, &ast::Name) -> Option<usize>,
+    ) -> Option<(usize, Option<usize>)> {
+        match t {
+            Target::On(x) => Some((resolve(self, x)?, None)),
+            Target::Between(a, b) => {
+                let (ra, rb) = (resolve(self, a), resolve(self, b));
+                Some((rb?, Some(ra?)))
             }
         }
     }
@@ -507,7 +512,7 @@ impl Checker {
         }
         let Some(name) = self.concrete(n) else { return };
         let Some(orientation) = self.orientation(def) else {
-            return;
+            return self.poison(&name, n.span);
         };
         let i = self.model.frames.len();
         if self.define(&name, n.span, Entity::Frame(i)) {
@@ -634,7 +639,7 @@ impl Checker {
         }
         let Some(name) = self.concrete(n) else { return };
         let Some((base, offset)) = self.position(def) else {
-            return;
+            return self.poison(&name, n.span);
         };
         let i = self.model.points.len();
         if self.define(&name, n.span, Entity::Point(i)) {
@@ -687,18 +692,23 @@ impl Checker {
     fn body(&mut self, n: &ast::Name, clauses: &[ast::Clause], span: Span) {
         let Some(name) = self.concrete(n) else { return };
         let Some(c) = self.clauses("body", span, clauses, &["frame", "center", "mass", "inertia"], &[]) else {
-            return;
+            return self.poison(&name, n.span);
         };
         let frame = self.name_clause(c["frame"], "a frame").and_then(|f| self.frame_ref(f));
         let center = self.name_clause(c["center"], "a point").and_then(|p| self.point_ref(p));
         let mass = self.scalar(c["mass"]);
         let inertia = self.inertia(c["inertia"]);
         let (Some(frame), Some(center), Some(mass), Some(inertia)) = (frame, center, mass, inertia) else {
-            return;
+            return self.poison(&name, n.span);
         };
         let i = self.model.bodies.len();
-        if self.define(&name, n.span, Entity::Body(i)) {
-            self.names.get_mut(&name).expect("just defined").used = true;
+        // AUTOLEV names a body and its frame alike (`BODIES A`); allow
+        // `body A frame A`, where the name already means the frame.
+        let same_as_frame = self.model.frames[frame].name == name;
+        if same_as_frame || self.define(&name, n.span, Entity::Body(i)) {
+            if let Some(d) = self.names.get_mut(&name) {
+                d.used = true;
+            }
             self.model.bodies.push(Body {
                 name,
                 frame,
