@@ -88,6 +88,9 @@ fn finish(loaded: Loaded, path: &Path) -> Checked {
     // parsed are kept, and warnings about unused names are dropped.
     diagnostics.extend(more.into_iter().filter(|d| syntax_ok || d.is_error()));
     diagnostics.sort_by_key(|d| (!d.is_error(), d.primary.0.file, d.primary.0.start));
+    // A loop repeats its body's errors once per iteration; say each once.
+    let mut seen = std::collections::HashSet::new();
+    diagnostics.retain(|d| seen.insert((d.code, d.primary.0, d.message.clone())));
     let model = (!diagnostics.iter().any(Diagnostic::is_error)).then_some(model);
     Checked {
         sources,
