@@ -213,8 +213,15 @@ impl Checker {
 
     fn family(&mut self, n: &Name, a: i64, b: i64) -> Vec<(String, Span)> {
         if a < 0 || b < a || b - a >= MAX_FAMILY {
+            let why = if a < 0 {
+                "starts below 0"
+            } else if b < a {
+                "is empty"
+            } else {
+                "is too long"
+            };
             self.error(
-                Diagnostic::error("bad-range", n.span, format!("the range {a}:{b} is empty or too long"))
+                Diagnostic::error("bad-range", n.span, format!("the range {a}:{b} {why}"))
                     .label("here")
                     .help(format!(
                         "a family has 1 to {MAX_FAMILY} members, first:last with first <= last"

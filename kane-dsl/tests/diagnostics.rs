@@ -66,6 +66,7 @@ snap!(
 snap!(external_arity, "arity", "external h(x, y)\noutput e = h(q)\n");
 snap!(builtin_arity, "arity", "output e = atan2(q)\n");
 snap!(unused_warning, "unused", "constant unused_c = 3\n");
+snap!(unused_family, "unused", "constant c{1:50} = 1\n");
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");

@@ -48,13 +48,18 @@ impl fmt::Display for Equations {
             writeln!(f, "  F{0} = {1}\n  F{0}* = {2}", r + 1, fr[r], fr_star[r])?;
         }
         writeln!(f, "\nmass matrix M (M u' = f + A^T lambda), upper triangle:")?;
+        let mut any = false;
         for (r, row) in self.mass_matrix.iter().enumerate() {
             for (s, e) in row.iter().enumerate().skip(r) {
                 let t = next();
                 if !e.is_zero() {
                     writeln!(f, "  M[{},{}] = {t}", r + 1, s + 1)?;
+                    any = true;
                 }
             }
+        }
+        if !any {
+            writeln!(f, "  (every entry is zero: the model has no mass that moves)")?;
         }
         writeln!(f, "\nforcing f:")?;
         for r in 0..n {

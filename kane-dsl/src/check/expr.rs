@@ -360,6 +360,14 @@ impl Checker {
                     Some(a) => Some(self.name_arg(a, "a frame").and_then(|n| self.frame_ref(n))?),
                     None => None,
                 };
+                if x.ty == Ty::Scalar && frame.is_some() {
+                    self.error(
+                        Diagnostic::error("wrong-kind", span, "a scalar's time derivative takes no frame")
+                            .label("a scalar")
+                            .help("write `dt(s)`; only vectors are differentiated in a frame"),
+                    );
+                    return None;
+                }
                 if x.ty == Ty::Vector && frame.is_none() {
                     self.error(
                         Diagnostic::error("missing-frame", span, "the derivative of a vector depends on the frame")

@@ -23,7 +23,11 @@ impl Checker {
         self.check_kinematics();
         self.check_counts();
         self.check_dependent();
-        self.warn_unused();
+        // With errors, an unused name is more likely an echo of one of them
+        // (a skipped line's uses) than a real leftover.
+        if !self.diags.iter().any(Diagnostic::is_error) {
+            self.warn_unused();
+        }
     }
 
     fn check_kinematics(&mut self) {
@@ -209,13 +213,26 @@ impl Checker {
                 Some((d.span, name.clone(), what))
             })
             .collect();
-        unused.sort_by_key(|(s, n, _)| (s.file, s.start, n.clone()));
-        for (span, name, what) in unused {
+        unused.sort_by_key(|(s, n, _)| (s.file, s.start, n.len(), n.clone()));
+        // Members of one family share their declaration: one warning each.
+        let mut k = 0;
+        while k < unused.len() {
+            let (span, ref name, what) = unused[k];
+            let same = unused[k..].iter().take_while(|u| u.0 == span).count();
+            let message = if same == 1 {
+                format!("{what} `{name}` is never used")
+            } else {
+                format!(
+                    "{same} {what}s, `{name}` to `{}`, are never used",
+                    unused[k + same - 1].1
+                )
+            };
             self.diags.push(
-                Diagnostic::warning("unused", span, format!("{what} `{name}` is never used"))
+                Diagnostic::warning("unused", span, message)
                     .label("declared here")
                     .help("remove it, or use it"),
             );
+            k += same;
         }
     }
 }

@@ -507,10 +507,10 @@ impl Checker {
     }
 
     fn frame(&mut self, n: &ast::Name, def: &ast::Expr) {
-        if !self.need_newtonian(n.span) {
-            return;
-        }
         let Some(name) = self.concrete(n) else { return };
+        if !self.need_newtonian(n.span) {
+            return self.poison(&name, n.span);
+        }
         let Some(orientation) = self.orientation(def) else {
             return self.poison(&name, n.span);
         };
@@ -634,10 +634,10 @@ impl Checker {
     }
 
     fn point(&mut self, n: &ast::Name, def: &ast::Expr) {
-        if !self.need_newtonian(n.span) {
-            return;
-        }
         let Some(name) = self.concrete(n) else { return };
+        if !self.need_newtonian(n.span) {
+            return self.poison(&name, n.span);
+        }
         let Some((base, offset)) = self.position(def) else {
             return self.poison(&name, n.span);
         };
