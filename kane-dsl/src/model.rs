@@ -62,20 +62,7 @@ pub enum Quantity {
     Input(usize),
 }
 
-/// Binary arithmetic.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Arith {
-    /// `+` (scalars or vectors)
-    Add,
-    /// `-` (scalars or vectors)
-    Sub,
-    /// `*` (scalar times scalar or vector)
-    Mul,
-    /// `/` (by a scalar)
-    Div,
-    /// `^` (scalars)
-    Pow,
-}
+pub use crate::ast::BinOp;
 
 /// A typed expression.
 #[derive(Clone, Debug, PartialEq)]
@@ -104,7 +91,7 @@ pub enum ExprKind {
     /// `-e`
     Neg(Box<Expr>),
     /// `a op b`
-    Bin(Arith, Box<Expr>, Box<Expr>),
+    Bin(BinOp, Box<Expr>, Box<Expr>),
     /// `sin(x)` and friends.
     Builtin(Builtin, Vec<Expr>),
     /// An external function: scalar, or a vector in its frame.

@@ -4,7 +4,7 @@ use super::Builder;
 use crate::expr::{Expr, Number, build};
 use crate::mech::Vector;
 use kane_dsl::Diagnostic;
-use kane_dsl::model::{self as m, Arith, Builtin, ExprKind, Quantity};
+use kane_dsl::model::{self as m, BinOp, Builtin, ExprKind, Quantity};
 
 /// A lowered value.
 pub(super) enum Value {
@@ -72,27 +72,27 @@ impl Builder {
                 V(v) => V(-v),
             },
             ExprKind::Bin(op, a, b) => match (op, self.value(a)?, self.value(b)?) {
-                (Arith::Add, S(x), S(y)) => S(x + y),
-                (Arith::Sub, S(x), S(y)) => S(x - y),
-                (Arith::Mul, S(x), S(y)) => S(x * y),
-                (Arith::Div, S(x), S(y)) => {
+                (BinOp::Add, S(x), S(y)) => S(x + y),
+                (BinOp::Sub, S(x), S(y)) => S(x - y),
+                (BinOp::Mul, S(x), S(y)) => S(x * y),
+                (BinOp::Div, S(x), S(y)) => {
                     if y.is_zero() {
                         return Err(self.fail(e, "division by zero"));
                     }
                     S(x / y)
                 }
-                (Arith::Pow, S(x), S(y)) => S(x.pow(y)),
-                (Arith::Add, V(x), V(y)) => V(x + y),
-                (Arith::Sub, V(x), V(y)) => V(x - y),
-                (Arith::Mul, S(x), V(v)) | (Arith::Mul, V(v), S(x)) => V(v * x),
-                (Arith::Div, V(v), S(x)) => {
+                (BinOp::Pow, S(x), S(y)) => S(x.pow(y)),
+                (BinOp::Add, V(x), V(y)) => V(x + y),
+                (BinOp::Sub, V(x), V(y)) => V(x - y),
+                (BinOp::Mul, S(x), V(v)) | (BinOp::Mul, V(v), S(x)) => V(v * x),
+                (BinOp::Div, V(v), S(x)) => {
                     if x.is_zero() {
                         return Err(self.fail(e, "division by zero"));
                     }
                     V(v * x.recip())
                 }
                 // A zero scalar is also the zero vector (`0` in `F = 0`).
-                (Arith::Add | Arith::Sub, V(v), S(x)) | (Arith::Add, S(x), V(v)) if x.is_zero() => V(v),
+                (BinOp::Add | BinOp::Sub, V(v), S(x)) | (BinOp::Add, S(x), V(v)) if x.is_zero() => V(v),
                 _ => return Err(self.fail(e, "operand types do not match")),
             },
             ExprKind::Builtin(f, args) => {

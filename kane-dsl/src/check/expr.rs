@@ -176,12 +176,12 @@ impl Checker {
     fn binary(&mut self, op: BinOp, a: Expr, b: Expr, span: Span) -> Option<Expr> {
         use Ty::{Scalar as S, Vector as V};
         let (arith, ty) = match (op, a.ty, b.ty) {
-            (BinOp::Add, x, y) if x == y => (Arith::Add, x),
-            (BinOp::Sub, x, y) if x == y => (Arith::Sub, x),
-            (BinOp::Mul, S, S) => (Arith::Mul, S),
-            (BinOp::Mul, S, V) | (BinOp::Mul, V, S) => (Arith::Mul, V),
-            (BinOp::Div, x, S) => (Arith::Div, x),
-            (BinOp::Pow, S, S) => (Arith::Pow, S),
+            (BinOp::Add, x, y) if x == y => (BinOp::Add, x),
+            (BinOp::Sub, x, y) if x == y => (BinOp::Sub, x),
+            (BinOp::Mul, S, S) => (BinOp::Mul, S),
+            (BinOp::Mul, S, V) | (BinOp::Mul, V, S) => (BinOp::Mul, V),
+            (BinOp::Div, x, S) => (BinOp::Div, x),
+            (BinOp::Pow, S, S) => (BinOp::Pow, S),
             (op, x, y) => {
                 let (msg, help) = match (op, x, y) {
                     (BinOp::Add | BinOp::Sub, _, _) => (

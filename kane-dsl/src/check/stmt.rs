@@ -40,26 +40,8 @@ impl Checker {
                     self.constant(d);
                 }
             }
-            StmtKind::Coordinate(names) => {
-                for n in names {
-                    for (name, span) in self.declared(n) {
-                        let i = self.model.coordinates.len();
-                        if self.define(&name, span, Entity::Coordinate(i)) {
-                            self.model.coordinates.push(Named { name, unit: None, span });
-                        }
-                    }
-                }
-            }
-            StmtKind::Speed(names) => {
-                for n in names {
-                    for (name, span) in self.declared(n) {
-                        let i = self.model.speeds.len();
-                        if self.define(&name, span, Entity::Speed(i)) {
-                            self.model.speeds.push(Named { name, unit: None, span });
-                        }
-                    }
-                }
-            }
+            StmtKind::Coordinate(names) => self.states(names, true),
+            StmtKind::Speed(names) => self.states(names, false),
             StmtKind::Kinematics(lhs, rhs) => self.kinematics(lhs, rhs, s.span),
             StmtKind::Input { name, kind, unit } => self.input(name, kind, unit, s.span),
             StmtKind::External {
@@ -274,6 +256,27 @@ impl Checker {
         }
     }
 
+    /// Declares coordinates or speeds (families included).
+    fn states(&mut self, names: &[ast::Name], coordinates: bool) {
+        for n in names {
+            for (name, span) in self.declared(n) {
+                let entity = if coordinates {
+                    Entity::Coordinate(self.model.coordinates.len())
+                } else {
+                    Entity::Speed(self.model.speeds.len())
+                };
+                if self.define(&name, span, entity) {
+                    let named = Named { name, unit: None, span };
+                    if coordinates {
+                        self.model.coordinates.push(named);
+                    } else {
+                        self.model.speeds.push(named);
+                    }
+                }
+            }
+        }
+    }
+
     /// What a load acts on, and its reaction for `between A and B` (the
     /// load acts on B, its negative on A).
     fn target(
@@ -414,7 +417,7 @@ impl Checker {
                     });
                     let term = Expr {
                         kind: ExprKind::Bin(
-                            Arith::Mul,
+                            BinOp::Mul,
                             Box::new(Expr {
                                 kind: ExprKind::Quantity(Quantity::Input(i)),
                                 ty: Ty::Scalar,
@@ -432,7 +435,7 @@ impl Checker {
                     value = Some(match value {
                         None => term,
                         Some(v) => Expr {
-                            kind: ExprKind::Bin(Arith::Add, Box::new(v), Box::new(term)),
+                            kind: ExprKind::Bin(BinOp::Add, Box::new(v), Box::new(term)),
                             ty: Ty::Vector,
                             span,
                         },
@@ -673,7 +676,7 @@ impl Checker {
                     Some(o) => Expr {
                         span: o.span.to(r.span),
                         ty: Ty::Vector,
-                        kind: ExprKind::Bin(Arith::Add, Box::new(o), Box::new(r)),
+                        kind: ExprKind::Bin(BinOp::Add, Box::new(o), Box::new(r)),
                     },
                 };
                 Some((base, Some(sum)))
@@ -777,7 +780,7 @@ impl Checker {
             Expr {
                 span: l.span.to(r.span),
                 ty: Ty::Scalar,
-                kind: ExprKind::Bin(Arith::Sub, Box::new(l), Box::new(r)),
+                kind: ExprKind::Bin(BinOp::Sub, Box::new(l), Box::new(r)),
             }
         };
         if involves_acceleration(&expr) {
