@@ -228,3 +228,21 @@ fn the_binary_exits_with_the_codes() {
     let p = scratch("broken.kane", "newtonian\n");
     assert_eq!(run(&["check", p.to_str().expect("utf-8")]), Some(1));
 }
+
+#[test]
+fn gen_emits_a_module_or_says_what_it_cannot_emit() {
+    let (code, out, err) = kane(&["gen", &model("pendulum")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("pub fn mass_forcing("), "{out}");
+    let path = scratch("pendulum_gen.rs", "");
+    let (code, _, _) = kane(&["gen", &model("pendulum"), "-o", path.to_str().expect("utf-8")]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("written"),
+        out,
+        "the same bytes each time"
+    );
+    let (code, _, err) = kane(&["gen", &model("planar_knee")]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot be emitted yet"), "{err}");
+}

@@ -9,8 +9,10 @@
 //! * [`linearize`]: Jacobians of the constrained equations about an
 //!   operating point.
 
+pub mod compile;
 pub mod cse;
 pub mod diff;
+pub mod emit;
 pub mod eval;
 pub mod expr;
 pub mod linearize;

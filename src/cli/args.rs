@@ -25,6 +25,14 @@ pub enum Command {
         /// The `.kane` file.
         file: PathBuf,
     },
+    /// Emit the model as a Rust module (for `include!`), to OUT.rs or stdout.
+    Gen {
+        /// The `.kane` file.
+        file: PathBuf,
+        /// Where to write the module.
+        #[arg(short, long, value_name = "OUT.rs")]
+        out: Option<PathBuf>,
+    },
     /// Evaluate the equations at one state, without compiling anything.
     Eval {
         /// The `.kane` file.

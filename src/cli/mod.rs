@@ -1,4 +1,4 @@
-//! The `kane` command line: `check`, `eom`, `eval` and `lin`.
+//! The `kane` command line: `check`, `eom`, `gen`, `eval` and `lin`.
 //!
 //! [`run`] takes the arguments and two writers and returns the exit code,
 //! so tests drive it in-process: 0 on success, 1 for a model or evaluation
@@ -55,6 +55,9 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     let result = match &cli.command {
         Command::Check { file } => load::checked(file, err).map(|_| ()),
         Command::Eom { file } => load::built(file, err).and_then(|b| report::eom(&b, out)),
+        Command::Gen { file, out: path } => {
+            load::built(file, err).and_then(|b| report::generate(&b, file, path.as_deref(), out))
+        }
         Command::Eval { file, point } => load::built(file, err).and_then(|b| report::eval(&b, point, out)),
         Command::Lin { file, point, states } => {
             load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out))

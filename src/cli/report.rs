@@ -10,6 +10,7 @@ use kane_codegen::model::Built;
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 use std::io::Write;
+use std::path::Path;
 
 fn emit(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
     out.write_all(text.as_bytes())
@@ -19,6 +20,15 @@ fn emit(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
 /// `kane eom`: the equations, readably.
 pub fn eom(b: &Built, out: &mut dyn Write) -> Result<(), Failure> {
     emit(out, &format!("model {}\n\n{}", b.name, b.equations))
+}
+
+/// `kane gen`: the Rust module, to a file or `out`.
+pub fn generate(b: &Built, file: &Path, path: Option<&Path>, out: &mut dyn Write) -> Result<(), Failure> {
+    let code = kane_codegen::emit::emit(b, &file.display().to_string())?;
+    match path {
+        Some(p) => std::fs::write(p, code).map_err(|e| Failure::Model(format!("cannot write {}: {e}", p.display()))),
+        None => emit(out, &code),
+    }
 }
 
 /// The values at the requested point, made consistent with the

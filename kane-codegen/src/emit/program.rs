@@ -1,0 +1,109 @@
+//! A CSE'd [`Program`] as Rust statements: one `let` per temporary.
+
+use crate::Error;
+use crate::cse::{Op, Operand, Program};
+use crate::expr::{Func, Symbol};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+use rustc_hash::FxHashMap;
+
+/// How generated code reads each symbol (`p.m`, `q[0]`, `t`, ...).
+pub(super) type Access = FxHashMap<Symbol, TokenStream>;
+
+fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
+    Ok(match o {
+        Operand::Num(n) => {
+            let x = n.to_f64();
+            if !x.is_finite() {
+                return Err(Error::Model(format!("the number {x} cannot be emitted")));
+            }
+            let lit = Literal::f64_unsuffixed(x.abs());
+            if x < 0.0 { quote!(-#lit) } else { quote!(#lit) }
+        }
+        Operand::Sym(s) => access
+            .get(s)
+            .cloned()
+            .ok_or_else(|| Error::Model(format!("`{s}` has no place in the generated code")))?,
+        Operand::Tmp(i) => {
+            let id = format_ident!("x{}", *i);
+            quote!(#id)
+        }
+    })
+}
+
+fn func(f: Func, a: TokenStream) -> TokenStream {
+    match f {
+        Func::Sin => quote!(f64::sin(#a)),
+        Func::Cos => quote!(f64::cos(#a)),
+        Func::Tan => quote!(f64::tan(#a)),
+        Func::Asin => quote!(f64::asin(#a)),
+        Func::Acos => quote!(f64::acos(#a)),
+        Func::Atan => quote!(f64::atan(#a)),
+        Func::Exp => quote!(f64::exp(#a)),
+        Func::Ln => quote!(f64::ln(#a)),
+        Func::Abs => quote!(f64::abs(#a)),
+        Func::Sign => quote!(::kane_runtime::sign(#a)),
+    }
+}
+
+/// The statements computing a program's temporaries, and one expression
+/// per output.
+pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>, Vec<TokenStream>), Error> {
+    let mut stmts = Vec::with_capacity(prog.instrs.len());
+    for (i, op) in prog.instrs.iter().enumerate() {
+        let o = |x: &Operand| operand(x, access);
+        let value = match op {
+            Op::Add(a, b) => {
+                let (a, b) = (o(a)?, o(b)?);
+                quote!(#a + #b)
+            }
+            Op::Sub(a, b) => {
+                let (a, b) = (o(a)?, o(b)?);
+                quote!(#a - #b)
+            }
+            Op::Mul(a, b) => {
+                let (a, b) = (o(a)?, o(b)?);
+                quote!(#a * #b)
+            }
+            Op::Div(a, b) => {
+                let (a, b) = (o(a)?, o(b)?);
+                quote!(#a / #b)
+            }
+            Op::Neg(a) => {
+                let a = o(a)?;
+                quote!(-#a)
+            }
+            Op::Powi(a, n) => {
+                let a = o(a)?;
+                quote!(f64::powi(#a, #n))
+            }
+            Op::Powf(a, b) => {
+                let (a, b) = (o(a)?, o(b)?);
+                quote!(f64::powf(#a, #b))
+            }
+            Op::Sqrt(a) => {
+                let a = o(a)?;
+                quote!(f64::sqrt(#a))
+            }
+            Op::Func(f, a) => func(*f, o(a)?),
+            Op::Atan2(y, x) => {
+                let (y, x) = (o(y)?, o(x)?);
+                quote!(f64::atan2(#y, #x))
+            }
+            Op::Ext { f, .. } => {
+                return Err(Error::Model(format!(
+                    "external function `{}` cannot be emitted yet: generated code for host functions is not written",
+                    f.name()
+                )));
+            }
+        };
+        let id = format_ident!("x{}", i);
+        stmts.push(quote!(let #id: f64 = #value;));
+    }
+    let outs = prog
+        .outputs
+        .iter()
+        .map(|x| operand(x, access))
+        .collect::<Result<_, _>>()?;
+    Ok((stmts, outs))
+}
