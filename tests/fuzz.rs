@@ -6,26 +6,12 @@
 //! `KANE_FUZZ_CASES` sets the number of cases (default 3,000; the issue's
 //! 100,000 run is `KANE_FUZZ_CASES=100000 cargo test --release --test fuzz`).
 
+mod common;
+
+use common::Rng;
 use kane::codegen::eval::Values;
 use kane::codegen::model::build;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-
-/// SplitMix64: small, seedable, good enough to pick mutations.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 /// The seed corpus: every example small enough to build quickly.
 fn corpus() -> Vec<(String, String)> {
@@ -82,7 +68,7 @@ fn mutate(rng: &mut Rng, text: &str) -> String {
             0 => {
                 let i = rng.below(n);
                 if let Some(b) = bytes.get_mut(i) {
-                    *b = (rng.next() & 0xff) as u8;
+                    *b = (rng.next_u64() & 0xff) as u8;
                 }
             }
             1 => {

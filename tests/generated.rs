@@ -26,20 +26,6 @@ generated!(
     whipple_bicycle
 );
 
-/// SplitMix64 in [-1, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 fn agree(what: &str, generated: &[f64], interpreted: &[f64]) {
     assert_eq!(generated.len(), interpreted.len(), "{what}: sizes");
     for (k, (g, i)) in generated.iter().zip(interpreted).enumerate() {
@@ -101,13 +87,13 @@ macro_rules! check_model {
                     b.inputs.len()
                 )
             );
-            let mut rng = Rng(7);
+            let mut rng = common::Rng(7);
             for _ in 0..20 {
-                let t = rng.next();
-                let q: [f64; g::NQ] = std::array::from_fn(|_| rng.next());
-                let u: [f64; g::NU] = std::array::from_fn(|_| rng.next());
-                let udot: [f64; g::NU] = std::array::from_fn(|_| rng.next());
-                let r: [f64; g::NR] = std::array::from_fn(|_| rng.next());
+                let t = rng.uniform();
+                let q: [f64; g::NQ] = std::array::from_fn(|_| rng.uniform());
+                let u: [f64; g::NU] = std::array::from_fn(|_| rng.uniform());
+                let udot: [f64; g::NU] = std::array::from_fn(|_| rng.uniform());
+                let r: [f64; g::NR] = std::array::from_fn(|_| rng.uniform());
                 let v = values(&b, &json, t, &q, &u, &udot, &r);
                 agree(
                     "q'",
