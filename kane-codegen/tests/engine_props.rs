@@ -148,9 +148,15 @@ fn config(n: u32) -> ProptestConfig {
         .ok()
         .and_then(|s| s.parse::<u32>().ok());
     let cases = n * scale.unwrap_or(1).max(1);
+    // A fixed seed keeps CI reproducible; `ENGINE_PROPS_SEED` explores others.
+    let seed = std::env::var("ENGINE_PROPS_SEED")
+        .ok()
+        .and_then(|s| s.parse::<u64>().ok())
+        .unwrap_or(0x6b61_6e65);
     ProptestConfig {
         cases,
         max_global_rejects: cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
         ..ProptestConfig::default()
     }
 }
@@ -1338,6 +1344,15 @@ proptest! {
 // ---------------------------------------------------------------------------
 // 7. Canonical form.
 
+/// Whether every number in `e` is finite.
+fn numbers_finite(e: Expr) -> bool {
+    let node = e.node();
+    match &*node {
+        Node::Num(n) => n.to_f64().is_finite(),
+        _ => node.children().iter().all(|&c| numbers_finite(c)),
+    }
+}
+
 proptest! {
     #![proptest_config(config(512))]
 
@@ -1351,6 +1366,9 @@ proptest! {
     #[test]
     fn sums_and_products_are_canonical(a in ast(3, true), b in ast(3, true), c in ast(3, true)) {
         let (a, b, c) = (build_xyz(&a), build_xyz(&b), build_xyz(&c));
+        // A power of zero with a negative exponent folds to NaN, for which
+        // `a - a = 0` does not hold; such trees are not what this tests.
+        prop_assume!([a, b, c].iter().all(|&e| numbers_finite(e)));
         prop_assert_eq!(a + b, b + a);
         prop_assert_eq!(a * b, b * a);
         prop_assert_eq!((a + b) + c, a + (b + c));

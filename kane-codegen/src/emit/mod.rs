@@ -194,6 +194,30 @@ fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
         true,
         |o| quote!([#(#o),*]),
     )?;
+    let nx_lit = size(eq.coordinates.len() + nu);
+    let na_lit = size(nu + nc);
+    let rhs = quote! {
+        /// The state's derivative `x' = (q', u')`, for `x = (q, u)`, and the
+        /// multipliers `λ` (the constraint forces), from the constrained
+        /// solve `M u' = f + Aᵀ λ`, `A u' = c`.
+        pub fn rhs(
+            p: &Params,
+            t: f64,
+            x: &[f64; NX],
+            r: &[f64; NR],
+        ) -> Result<([f64; NX], [f64; NC]), ::kane_runtime::SolveError> {
+            let q: [f64; NQ] = ::core::array::from_fn(|i| x[i]);
+            let u: [f64; NU] = ::core::array::from_fn(|i| x[NQ + i]);
+            let qd = kinematics(p, t, &q, &u, r);
+            let (m, f) = mass_forcing(p, t, &q, &u, r);
+            let (a, _, c) = constraints(p, t, &q, &u, r);
+            let (ud, lambda) = ::kane_runtime::solve::<NU, NC, #na_lit>(&m, &f, &a, &c)?;
+            let mut dx = [0.0; NX];
+            dx[..NQ].copy_from_slice(&qd);
+            dx[NQ..].copy_from_slice(ud.as_slice());
+            Ok((dx, ::core::array::from_fn(|k| lambda[k])))
+        }
+    };
     let output_names = names(b.outputs.iter().flat_map(|o| {
         match &o.frame {
             None => vec![o.name.clone()],
@@ -234,6 +258,8 @@ fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
         pub const NQ: usize = #nq_lit;
         /// Number of generalized speeds.
         pub const NU: usize = #nu_lit;
+        /// Size of the state `x = (q, u)`.
+        pub const NX: usize = #nx_lit;
         /// Number of constraint rows (and multipliers).
         pub const NC: usize = #nc_lit;
         /// Number of scalar inputs.
@@ -255,5 +281,6 @@ fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
         #mass_forcing
         #constraints
         #outputs
+        #rhs
     })
 }
