@@ -96,12 +96,17 @@ impl Loader {
         let text = match std::fs::read_to_string(&path) {
             Ok(t) => t,
             Err(e) => {
+                // The folder as the user named it, not its absolute path.
+                let shown_dir = Path::new(&self.sources.file(from).name)
+                    .parent()
+                    .map(|p| p.display().to_string())
+                    .filter(|p| !p.is_empty())
+                    .unwrap_or_else(|| ".".into());
                 self.diagnostics.push(
                     Diagnostic::error("include-missing", span, format!("cannot read `{rel}`: {e}"))
                         .label("included here")
                         .help(format!(
-                            "paths are relative to this file's folder, here {}",
-                            dir.display()
+                            "paths are relative to the including file's folder, here `{shown_dir}`"
                         )),
                 );
                 return Vec::new();
