@@ -160,3 +160,20 @@ fn generated_code_snapshots() {
         insta::assert_snapshot!(format!("{name}_rs"), code);
     }
 }
+
+#[test]
+fn equation_listings_are_snapshots() {
+    let out = env!("OUT_DIR");
+    for name in [
+        "pendulum",
+        "double_pendulum",
+        "spherical_pendulum",
+        "rolling_disk",
+        "n_link_pendulum_4",
+        "n_link_pendulum_8",
+        "whipple_bicycle",
+    ] {
+        let listing = std::fs::read_to_string(format!("{out}/{name}.eom.txt")).expect("written by build.rs");
+        insta::assert_snapshot!(format!("{name}_eom"), listing);
+    }
+}
