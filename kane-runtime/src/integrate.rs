@@ -54,8 +54,23 @@ fn axpy<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
     std::array::from_fn(|i| x[i] + h * terms.iter().map(|(c, k)| c * k[i]).sum::<f64>())
 }
 
-fn finite<const N: usize>(x: &[f64; N]) -> bool {
-    x.iter().all(|v| v.is_finite())
+/// `f(t, y)`, with a failure or a non-finite derivative turned into a
+/// [`StepError`] that records where it happened.
+fn checked<const N: usize, E>(
+    f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+    t: f64,
+    y: &[f64; N],
+) -> Result<[f64; N], StepError<E>> {
+    let k = f(t, y).map_err(|error| StepError::Rhs {
+        t,
+        state: y.to_vec(),
+        error,
+    })?;
+    if k.iter().all(|v| v.is_finite()) {
+        Ok(k)
+    } else {
+        Err(StepError::NonFinite { t, state: y.to_vec() })
+    }
 }
 
 /// `steps` classical Runge-Kutta steps of size `h` from `(t0, x0)`;
@@ -69,18 +84,7 @@ pub fn rk4<const N: usize, E>(
     mut observe: impl FnMut(f64, &[f64; N]),
 ) -> Result<[f64; N], StepError<E>> {
     let mut x = x0;
-    let mut call = |t: f64, y: &[f64; N]| {
-        let k = f(t, y).map_err(|error| StepError::Rhs {
-            t,
-            state: y.to_vec(),
-            error,
-        })?;
-        if finite(&k) {
-            Ok(k)
-        } else {
-            Err(StepError::NonFinite { t, state: y.to_vec() })
-        }
-    };
+    let mut call = |t: f64, y: &[f64; N]| checked(&mut f, t, y);
     observe(t0, &x);
     for n in 0..steps {
         let t = t0 + n as f64 * h;
@@ -148,18 +152,7 @@ pub fn dopri5<const N: usize, E2>(
     tol: Tolerance,
     mut observe: impl FnMut(f64, &[f64; N]),
 ) -> Result<[f64; N], StepError<E2>> {
-    let mut call = |t: f64, y: &[f64; N]| {
-        let k = f(t, y).map_err(|error| StepError::Rhs {
-            t,
-            state: y.to_vec(),
-            error,
-        })?;
-        if finite(&k) {
-            Ok(k)
-        } else {
-            Err(StepError::NonFinite { t, state: y.to_vec() })
-        }
-    };
+    let mut call = |t: f64, y: &[f64; N]| checked(&mut f, t, y);
     let (mut t, mut x) = (t0, x0);
     observe(t, &x);
     let mut h = ((t_end - t0) / 100.0).min(1e-3).max(tol.min_step);
