@@ -1,7 +1,7 @@
 //! Compiles the example gallery to Rust, so that the end-to-end tests run
-//! the generated code against the interpreter. (The 16- and 32-link chains
-//! are left out to keep the build short; `kane gen` emits them. The planar
-//! knee waits for generated host-function traits.)
+//! the generated code against the interpreter and the benchmarks time it.
+//! (The 32-link chain is left out to keep the build short; `kane gen`
+//! emits it.)
 
 fn main() {
     kane_codegen::compile::models(&[
@@ -9,8 +9,11 @@ fn main() {
         "models/double_pendulum.kane",
         "models/spherical_pendulum.kane",
         "models/rolling_disk.kane",
+        "models/n_link_pendulum_2.kane",
         "models/n_link_pendulum_4.kane",
         "models/n_link_pendulum_8.kane",
+        "models/n_link_pendulum_16.kane",
         "models/whipple_bicycle.kane",
+        "models/planar_knee.kane",
     ]);
 }

@@ -230,7 +230,7 @@ fn the_binary_exits_with_the_codes() {
 }
 
 #[test]
-fn gen_emits_a_module_or_says_what_it_cannot_emit() {
+fn gen_emits_a_module_with_host_functions() {
     let (code, out, err) = kane(&["gen", &model("pendulum")]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("pub fn mass_forcing("), "{out}");
@@ -242,7 +242,12 @@ fn gen_emits_a_module_or_says_what_it_cannot_emit() {
         out,
         "the same bytes each time"
     );
-    let (code, _, err) = kane(&["gen", &model("planar_knee")]);
-    assert_eq!(code, 1);
-    assert!(err.contains("cannot be emitted yet"), "{err}");
+    // External functions become methods of a `Host` trait.
+    let (code, out, err) = kane(&["gen", &model("planar_knee")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("pub trait Host {"), "{out}");
+    assert!(
+        out.contains("fn medial_point(&self, partials: &[u8], phi: f64) -> [f64; 3];"),
+        "{out}"
+    );
 }

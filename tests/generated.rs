@@ -1,10 +1,15 @@
 //! The generated Rust (from `build.rs`) against the interpreter: the same
-//! kinematics, mass matrix, forcing, constraint matrices and outputs at 20
-//! random states of every compiled gallery model, to 1e-12 relative.
+//! kinematics, mass matrix, forcing, constraint matrices, accelerations,
+//! multipliers, energies and outputs at 20 random states of every compiled
+//! gallery model, to 1e-12 relative; the position constraints' Jacobian
+//! against finite differences.
 
 mod common;
 
-use kane::codegen::eval::{Values, eval_many};
+#[path = "support/condyles.rs"]
+mod condyles;
+
+use kane::codegen::eval::{Env, Values, WithHost, eval_many};
 use kane::codegen::model::Built;
 
 macro_rules! generated {
@@ -21,10 +26,47 @@ generated!(
     double_pendulum,
     spherical_pendulum,
     rolling_disk,
+    n_link_pendulum_2,
     n_link_pendulum_4,
     n_link_pendulum_8,
-    whipple_bicycle
+    n_link_pendulum_16,
+    whipple_bicycle,
+    planar_knee
 );
+
+/// The condyles as the generated planar knee's host.
+impl planar_knee::Host for condyles::Host {
+    fn medial_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
+        self.vector("medial_point", partials.len(), phi)
+    }
+    fn medial_normal(&self, partials: &[u8], phi: f64) -> [f64; 3] {
+        self.vector("medial_normal", partials.len(), phi)
+    }
+    fn lateral_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
+        self.vector("lateral_point", partials.len(), phi)
+    }
+    fn lateral_normal(&self, partials: &[u8], phi: f64) -> [f64; 3] {
+        self.vector("lateral_normal", partials.len(), phi)
+    }
+}
+
+/// Condyles of the planar knee's size (any smooth geometry will do here).
+fn condyles() -> condyles::Host {
+    let c = |centre: [f64; 2], r: f64, rate: f64| condyles::Condyle { centre, r, rate };
+    condyles::Host {
+        medial: c([0.02, 0.03], 0.022, 1.0),
+        lateral: c([-0.02, 0.035], 0.030, 0.7),
+    }
+}
+
+/// The interpreter's host for a model with no external functions.
+struct NoHost;
+
+impl Env for NoHost {
+    fn symbol(&self, _: kane::codegen::Symbol) -> Option<f64> {
+        None
+    }
+}
 
 fn agree(what: &str, generated: &[f64], interpreted: &[f64]) {
     assert_eq!(generated.len(), interpreted.len(), "{what}: sizes");
@@ -61,9 +103,13 @@ fn values(b: &Built, params: &serde_json::Value, t: f64, q: &[f64], u: &[f64], u
 
 macro_rules! check_model {
     ($test:ident, $m:ident) => {
+        check_model!($test, $m, NoHost);
+    };
+    ($test:ident, $m:ident, $host:expr) => {
         #[test]
         fn $test() {
             use $m as g;
+            let host = $host;
             let b = common::model(stringify!($m));
             let params = g::Params::default();
             let json = serde_json::to_value(&params).expect("Params serialize");
@@ -94,55 +140,87 @@ macro_rules! check_model {
                 let u: [f64; g::NU] = std::array::from_fn(|_| rng.uniform());
                 let udot: [f64; g::NU] = std::array::from_fn(|_| rng.uniform());
                 let r: [f64; g::NR] = std::array::from_fn(|_| rng.uniform());
-                let v = values(&b, &json, t, &q, &u, &udot, &r);
+                let values = values(&b, &json, t, &q, &u, &udot, &r);
+                let v = WithHost {
+                    values: &values,
+                    host: &host,
+                };
+                let interpret = |es: &[kane::codegen::Expr]| eval_many(es, &v).expect("evaluates");
                 agree(
                     "q'",
-                    &g::kinematics(&params, t, &q, &u, &r),
-                    &eval_many(&eq.kinematics, &v).expect("evaluates"),
+                    &g::kinematics(&params, &host, t, &q, &u, &r),
+                    &interpret(&eq.kinematics),
                 );
-                let (m, f) = g::mass_forcing(&params, t, &q, &u, &r);
-                let m_rows: Vec<f64> = (0..g::NU)
-                    .flat_map(|i| (0..g::NU).map(move |j| (i, j)))
-                    .map(|(i, j)| m[(i, j)])
-                    .collect();
+                let (m, f) = g::mass_forcing(&params, &host, t, &q, &u, &r);
                 let m_ref: Vec<_> = eq.mass_matrix.iter().flatten().copied().collect();
-                agree("M", &m_rows, &eval_many(&m_ref, &v).expect("evaluates"));
-                agree("f", f.as_slice(), &eval_many(&eq.forcing, &v).expect("evaluates"));
-                let (a, bias, rhs) = g::constraints(&params, t, &q, &u, &r);
-                let a_rows: Vec<f64> = (0..g::NC)
-                    .flat_map(|i| (0..g::NU).map(move |j| (i, j)))
-                    .map(|(i, j)| a[(i, j)])
-                    .collect();
+                agree("M", &rows(&m), &interpret(&m_ref));
+                agree("f", f.as_slice(), &interpret(&eq.forcing));
+                let (a, bias, rhs) = g::constraints(&params, &host, t, &q, &u, &r);
                 let a_ref: Vec<_> = eq.constraint_matrix.iter().flatten().copied().collect();
-                agree("A", &a_rows, &eval_many(&a_ref, &v).expect("evaluates"));
-                agree(
-                    "b",
-                    bias.as_slice(),
-                    &eval_many(&eq.constraint_bias, &v).expect("evaluates"),
-                );
-                agree(
-                    "c",
-                    rhs.as_slice(),
-                    &eval_many(&eq.constraint_rhs, &v).expect("evaluates"),
-                );
+                agree("A", &rows(&a), &interpret(&a_ref));
+                agree("b", bias.as_slice(), &interpret(&eq.constraint_bias));
+                agree("c", rhs.as_slice(), &interpret(&eq.constraint_rhs));
                 let outs: Vec<_> = b.outputs.iter().flat_map(|o| o.values.iter().copied()).collect();
                 agree(
                     "outputs",
-                    &g::outputs(&params, t, &q, &u, &udot, &r),
-                    &eval_many(&outs, &v).expect("evaluates"),
+                    &g::outputs(&params, &host, t, &q, &u, &udot, &r),
+                    &interpret(&outs),
                 );
+                let (kinetic, potential) = g::energy(&params, &host, t, &q, &u, &r);
+                agree(
+                    "energy",
+                    &[kinetic, potential],
+                    &interpret(&[eq.kinetic_energy, b.potential_energy]),
+                );
+
+                // The constrained solve: accelerations and multipliers.
+                let x: [f64; g::NX] = std::array::from_fn(|i| if i < g::NQ { q[i] } else { u[i - g::NQ] });
+                let (dx, lambda) = g::rhs(&params, &host, t, &x, &r).expect("solves");
+                let ev = eq.evaluate(&v).expect("the interpreter solves");
+                agree("u'", &dx[g::NQ..], ev.udot.as_slice());
+                agree("λ", &lambda, ev.multipliers.as_slice());
+                let state = g::State::from_array(&x);
+                assert_eq!(state.to_array(), x, "the named state round-trips");
+
+                // The position constraints' Jacobian against central differences.
+                let (_, jac) = g::position_constraints(&params, &host, t, &q);
+                for j in 0..g::NQ {
+                    let step = 1e-6;
+                    let at = |d: f64| {
+                        let mut qd = q;
+                        qd[j] += d;
+                        g::position_constraints(&params, &host, t, &qd).0
+                    };
+                    let (hi, lo) = (at(step), at(-step));
+                    for i in 0..g::NH {
+                        let fd = (hi[i] - lo[i]) / (2.0 * step);
+                        assert!(
+                            (jac[(i, j)] - fd).abs() < 1e-7,
+                            "∂g{i}/∂q{j}: {} vs {fd}",
+                            jac[(i, j)]
+                        );
+                    }
+                }
             }
         }
     };
+}
+
+/// Row-major entries of a matrix.
+fn rows<const R: usize, const C: usize>(m: &kane_runtime::nalgebra::SMatrix<f64, R, C>) -> Vec<f64> {
+    (0..R).flat_map(|i| (0..C).map(move |j| m[(i, j)])).collect()
 }
 
 check_model!(pendulum_agrees, pendulum);
 check_model!(double_pendulum_agrees, double_pendulum);
 check_model!(spherical_pendulum_agrees, spherical_pendulum);
 check_model!(rolling_disk_agrees, rolling_disk);
+check_model!(two_links_agree, n_link_pendulum_2);
 check_model!(four_links_agree, n_link_pendulum_4);
 check_model!(eight_links_agree, n_link_pendulum_8);
+check_model!(sixteen_links_agree, n_link_pendulum_16);
 check_model!(bicycle_agrees, whipple_bicycle);
+check_model!(planar_knee_agrees, planar_knee, condyles());
 
 #[test]
 fn params_load_from_toml_with_defaults_for_missing_keys() {
@@ -169,9 +247,12 @@ fn equation_listings_are_snapshots() {
         "double_pendulum",
         "spherical_pendulum",
         "rolling_disk",
+        "n_link_pendulum_2",
         "n_link_pendulum_4",
         "n_link_pendulum_8",
+        "n_link_pendulum_16",
         "whipple_bicycle",
+        "planar_knee",
     ] {
         let listing = std::fs::read_to_string(format!("{out}/{name}.eom.txt")).expect("written by build.rs");
         insta::assert_snapshot!(format!("{name}_eom"), listing);

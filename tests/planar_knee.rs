@@ -4,73 +4,15 @@
 
 mod common;
 
+// The generated-code half of the condyles is used by tests/generated.rs.
+#[allow(dead_code)]
+#[path = "support/condyles.rs"]
+mod condyles;
+
 use common::{close, model, set};
-use kane::codegen::eval::{Env, Values, WithHost};
+use condyles::{Condyle, Host};
+use kane::codegen::eval::{Values, WithHost};
 use kane::codegen::model::Built;
-use kane::codegen::{ExtFn, Symbol};
-
-/// One femoral condyle: a circle of radius `r` about `centre`, touched at
-/// the angle `rate * flexion` (the lateral condyle rolls back at its own
-/// rate). Its contact point is `centre + r n` with normal
-/// `n = (sin(k φ), -cos(k φ), 0)`, so `n · dc/dφ = 0`.
-#[derive(Clone, Copy)]
-struct Condyle {
-    centre: [f64; 2],
-    r: f64,
-    rate: f64,
-}
-
-impl Condyle {
-    /// The `d`-th derivative in φ of the normal's component `axis`.
-    fn normal(&self, axis: usize, d: usize, phi: f64) -> f64 {
-        let k = self.rate;
-        let a = k * phi;
-        // Derivatives of sin cycle through cos, -sin, -cos; of -cos through sin, cos, -sin.
-        let (s, c) = (a.sin(), a.cos());
-        let kd = k.powi(d as i32);
-        match (axis, d % 4) {
-            (0, 0) => s,
-            (0, 1) => kd * c,
-            (0, 2) => -kd * s,
-            (0, _) => -kd * c,
-            (1, 0) => -c,
-            (1, 1) => kd * s,
-            (1, 2) => kd * c,
-            (1, _) => -kd * s,
-            _ => 0.0,
-        }
-    }
-
-    fn point(&self, axis: usize, d: usize, phi: f64) -> f64 {
-        let base = if d == 0 && axis < 2 { self.centre[axis] } else { 0.0 };
-        base + self.r * self.normal(axis, d, phi)
-    }
-}
-
-struct Host {
-    medial: Condyle,
-    lateral: Condyle,
-}
-
-impl Env for Host {
-    fn symbol(&self, _: Symbol) -> Option<f64> {
-        None
-    }
-
-    fn external(&self, f: ExtFn, partials: &[u8], args: &[f64]) -> Option<f64> {
-        let name = f.name();
-        let (fun, axis) = name.rsplit_once('_')?;
-        let axis = ["x", "y", "z"].iter().position(|a| *a == axis)?;
-        let d = partials.len();
-        Some(match fun {
-            "medial_point" => self.medial.point(axis, d, args[0]),
-            "medial_normal" => self.medial.normal(axis, d, args[0]),
-            "lateral_point" => self.lateral.point(axis, d, args[0]),
-            "lateral_normal" => self.lateral.normal(axis, d, args[0]),
-            _ => return None,
-        })
-    }
-}
 
 fn constant(b: &Built, v: &Values, name: &str) -> f64 {
     let s = b.constants.iter().find(|c| c.name() == name).expect("a constant");

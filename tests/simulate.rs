@@ -22,7 +22,7 @@ fn double_pendulum_conserves_energy_over_10_s() {
             .iter()
             .position(|n| *n == "energy")
             .expect("an energy output");
-        g::outputs(&p, 0.0, &q, &u, &[0.0; g::NU], &[])[k]
+        g::outputs(&p, &(), 0.0, &q, &u, &[0.0; g::NU], &[])[k]
     };
     let x0 = [1.2, -0.5, 0.0, 0.8];
     let e0 = energy(&x0);
@@ -33,7 +33,7 @@ fn double_pendulum_conserves_energy_over_10_s() {
         min_step: 1e-10,
     };
     dopri5(
-        |t, x| g::rhs(&p, t, x, &[]).map(|r| r.0),
+        |t, x| g::rhs(&p, &(), t, x, &[]).map(|r| r.0),
         0.0,
         x0,
         10.0,
@@ -62,13 +62,13 @@ fn rolling_disk_carries_its_weight_in_steady_rolling() {
     let lean = g::COORDINATES.iter().position(|s| *s == "lean").expect("lean");
     let mut worst = 0.0f64;
     let end = rk4(
-        |t, x| g::rhs(&p, t, x, &[]).map(|r| r.0),
+        |t, x| g::rhs(&p, &(), t, x, &[]).map(|r| r.0),
         0.0,
         x0,
         1e-3,
         1000,
         |t, x| {
-            let (_, lambda) = g::rhs(&p, t, x, &[]).expect("solves");
+            let (_, lambda) = g::rhs(&p, &(), t, x, &[]).expect("solves");
             worst = worst.max((lambda[normal] - p.m * p.g).abs()).max(x[lean].abs());
         },
     )

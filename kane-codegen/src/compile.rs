@@ -25,7 +25,7 @@ pub fn model(path: &Path) -> Result<(String, String, Vec<PathBuf>), String> {
     }
     let m = checked.model.as_ref().expect("no errors");
     let built = build(m).map_err(|d| kane_dsl::render_all(&[*d], &checked.sources))?;
-    let code = emit(&built, &path.display().to_string()).map_err(|e| format!("{}: {e}", path.display()))?;
+    let code = emit(&built, &checked.sources).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((code, format!("model {}\n\n{}", built.name, built.equations), files))
 }
 

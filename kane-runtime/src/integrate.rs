@@ -1,5 +1,5 @@
-//! Integrators: fixed-step RK4 and adaptive Dormand-Prince 5(4) with error
-//! control, on fixed-size states.
+//! Integrators behind one trait: fixed-step RK4 and adaptive
+//! Dormand-Prince 5(4) with error control, on fixed-size states.
 
 use std::fmt;
 
@@ -73,29 +73,78 @@ fn checked<const N: usize, E>(
     }
 }
 
-/// `steps` classical Runge-Kutta steps of size `h` from `(t0, x0)`;
-/// `observe` sees every state, the first included. Returns the last state.
-pub fn rk4<const N: usize, E>(
-    mut f: impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-    t0: f64,
-    x0: [f64; N],
-    h: f64,
-    steps: usize,
-    mut observe: impl FnMut(f64, &[f64; N]),
-) -> Result<[f64; N], StepError<E>> {
-    let mut x = x0;
-    let mut call = |t: f64, y: &[f64; N]| checked(&mut f, t, y);
-    observe(t0, &x);
-    for n in 0..steps {
-        let t = t0 + n as f64 * h;
-        let k1 = call(t, &x)?;
-        let k2 = call(t + h / 2.0, &axpy(&x, h / 2.0, &[(1.0, &k1)]))?;
-        let k3 = call(t + h / 2.0, &axpy(&x, h / 2.0, &[(1.0, &k2)]))?;
-        let k4 = call(t + h, &axpy(&x, h, &[(1.0, &k3)]))?;
-        x = axpy(&x, h / 6.0, &[(1.0, &k1), (2.0, &k2), (2.0, &k3), (1.0, &k4)]);
-        observe(t + h, &x);
+/// One step of a one-step method. The caller supplies `dx = f(t, x)`,
+/// which it has anyway (it reports the multipliers there), so the first
+/// stage is never computed twice.
+pub trait Integrator<const N: usize> {
+    /// Advances from `(t, x)` by one step that ends at or before `t_max`,
+    /// returning the new time (exactly `t_max` when the step was cut to
+    /// reach it) and state.
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E>>;
+
+    /// One step of exactly `h` with no error control, for finding where an
+    /// event happened inside a step already accepted.
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E>>;
+
+    /// Steps rejected by error control so far.
+    fn rejected(&self) -> usize {
+        0
     }
-    Ok(x)
+}
+
+/// The classical fourth-order Runge-Kutta method with a fixed step (cut
+/// short only to land on `t_max`).
+#[derive(Clone, Copy, Debug)]
+pub struct Rk4 {
+    /// The step.
+    pub h: f64,
+}
+
+impl<const N: usize> Integrator<N> for Rk4 {
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E>> {
+        if self.h >= t_max - t {
+            let x = self.step_exact(f, t, x, dx, t_max - t)?;
+            Ok((t_max, x))
+        } else {
+            let x = self.step_exact(f, t, x, dx, self.h)?;
+            Ok((t + self.h, x))
+        }
+    }
+
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E>> {
+        let k2 = checked(f, t + h / 2.0, &axpy(x, h / 2.0, &[(1.0, k1)]))?;
+        let k3 = checked(f, t + h / 2.0, &axpy(x, h / 2.0, &[(1.0, &k2)]))?;
+        let k4 = checked(f, t + h, &axpy(x, h, &[(1.0, &k3)]))?;
+        Ok(axpy(x, h / 6.0, &[(1.0, k1), (2.0, &k2), (2.0, &k3), (1.0, &k4)]))
+    }
 }
 
 /// Tolerances of the adaptive integrator.
@@ -141,76 +190,136 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
-/// Integrates from `(t0, x0)` to `t_end` with Dormand-Prince 5(4) and step
-/// control; `observe` sees every accepted step (the first state included).
-/// Returns the state at `t_end`.
-pub fn dopri5<const N: usize, E2>(
-    mut f: impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
-    t0: f64,
-    x0: [f64; N],
-    t_end: f64,
-    tol: Tolerance,
-    mut observe: impl FnMut(f64, &[f64; N]),
-) -> Result<[f64; N], StepError<E2>> {
-    let mut call = |t: f64, y: &[f64; N]| checked(&mut f, t, y);
-    let (mut t, mut x) = (t0, x0);
-    observe(t, &x);
-    let mut h = ((t_end - t0) / 100.0).min(1e-3).max(tol.min_step);
-    let mut k1 = call(t, &x)?;
-    while t < t_end {
-        h = h.min(t_end - t);
-        let k2 = call(t + C[1] * h, &axpy(&x, h, &[(A2[0], &k1)]))?;
-        let k3 = call(t + C[2] * h, &axpy(&x, h, &[(A3[0], &k1), (A3[1], &k2)]))?;
-        let k4 = call(t + C[3] * h, &axpy(&x, h, &[(A4[0], &k1), (A4[1], &k2), (A4[2], &k3)]))?;
-        let k5 = call(
+/// The adaptive Dormand-Prince 5(4) method (fifth-order solution, fourth-
+/// order error estimate, the method of MATLAB's `ode45`), with the usual
+/// step-size control on the root-mean-square scaled error. Written here
+/// rather than wrapped: the well-kept crates integrate dynamic vectors or
+/// own the time loop, and the driver needs to cut steps at control and
+/// sampling instants and re-take part of a step to locate events.
+#[derive(Clone, Debug)]
+pub struct Dopri5 {
+    /// The tolerances.
+    pub tol: Tolerance,
+    /// The next step to try (chosen from the first derivative if `None`).
+    pub h: Option<f64>,
+    rejected: usize,
+}
+
+impl Dopri5 {
+    /// The method with tolerances `tol`.
+    pub fn new(tol: Tolerance) -> Dopri5 {
+        Dopri5 {
+            tol,
+            h: None,
+            rejected: 0,
+        }
+    }
+
+    /// A first step from the sizes of the state and its derivative (Hairer,
+    /// Nørsett & Wanner, Solving ODEs I, II.4).
+    fn first_step<const N: usize>(&self, x: &[f64; N], dx: &[f64; N]) -> f64 {
+        let norm = |v: &[f64; N]| {
+            let s: f64 = (0..N)
+                .map(|i| (v[i] / (self.tol.atol + self.tol.rtol * x[i].abs())).powi(2))
+                .sum();
+            (s / N.max(1) as f64).sqrt()
+        };
+        let (d0, d1) = (norm(x), norm(dx));
+        if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }
+    }
+
+    /// The fifth-order solution after `h` and the scaled error estimate.
+    fn attempt<const N: usize, E2>(
+        &self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        t: f64,
+        x: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+    ) -> Result<([f64; N], f64), StepError<E2>> {
+        let k2 = checked(f, t + C[1] * h, &axpy(x, h, &[(A2[0], k1)]))?;
+        let k3 = checked(f, t + C[2] * h, &axpy(x, h, &[(A3[0], k1), (A3[1], &k2)]))?;
+        let k4 = checked(f, t + C[3] * h, &axpy(x, h, &[(A4[0], k1), (A4[1], &k2), (A4[2], &k3)]))?;
+        let k5 = checked(
+            f,
             t + C[4] * h,
-            &axpy(&x, h, &[(A5[0], &k1), (A5[1], &k2), (A5[2], &k3), (A5[3], &k4)]),
+            &axpy(x, h, &[(A5[0], k1), (A5[1], &k2), (A5[2], &k3), (A5[3], &k4)]),
         )?;
-        let k6 = call(
+        let k6 = checked(
+            f,
             t + C[5] * h,
             &axpy(
-                &x,
+                x,
                 h,
-                &[(A6[0], &k1), (A6[1], &k2), (A6[2], &k3), (A6[3], &k4), (A6[4], &k5)],
+                &[(A6[0], k1), (A6[1], &k2), (A6[2], &k3), (A6[3], &k4), (A6[4], &k5)],
             ),
         )?;
-        let next = axpy(
-            &x,
-            h,
-            &[(B[0], &k1), (B[2], &k3), (B[3], &k4), (B[4], &k5), (B[5], &k6)],
-        );
-        let k7 = call(t + h, &next)?;
-        let ks = [&k1, &k2, &k3, &k4, &k5, &k6, &k7];
-        let err = (0..N)
+        let next = axpy(x, h, &[(B[0], k1), (B[2], &k3), (B[3], &k4), (B[4], &k5), (B[5], &k6)]);
+        let k7 = checked(f, t + h, &next)?;
+        let ks = [k1, &k2, &k3, &k4, &k5, &k6, &k7];
+        let sum = (0..N)
             .map(|i| {
                 let e = h * (0..7).map(|s| E[s] * ks[s][i]).sum::<f64>();
-                let scale = tol.atol + tol.rtol * x[i].abs().max(next[i].abs());
+                let scale = self.tol.atol + self.tol.rtol * x[i].abs().max(next[i].abs());
                 (e / scale).powi(2)
             })
             .sum::<f64>();
-        // The root-mean-square error, scaled by the tolerances.
-        let err = if N == 0 { 0.0 } else { (err / N as f64).sqrt() };
-        if err <= 1.0 {
-            t += h;
-            x = next;
-            k1 = k7;
-            observe(t, &x);
-        }
-        let factor = if err == 0.0 {
-            5.0
-        } else {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-        };
-        h *= factor;
-        if h < tol.min_step && t < t_end {
-            return Err(StepError::StepUnderflow {
-                t,
-                state: x.to_vec(),
-                h,
-            });
+        Ok((next, (sum / N.max(1) as f64).sqrt()))
+    }
+}
+
+impl<const N: usize> Integrator<N> for Dopri5 {
+    fn step<E2>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E2>> {
+        let mut proposal = self.h.unwrap_or_else(|| self.first_step(x, dx));
+        loop {
+            let cut = proposal >= t_max - t;
+            let h = if cut { t_max - t } else { proposal };
+            let (next, err) = self.attempt(f, t, x, dx, h)?;
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                // A step cut short to land on t_max says little about the
+                // step the solution allows: keep the larger proposal.
+                let grown = h * factor;
+                self.h = Some(if cut { grown.max(proposal) } else { grown });
+                return Ok((if cut { t_max } else { t + h }, next));
+            }
+            self.rejected += 1;
+            proposal = h * factor;
+            if proposal < self.tol.min_step {
+                return Err(StepError::StepUnderflow {
+                    t,
+                    state: x.to_vec(),
+                    h: proposal,
+                });
+            }
         }
     }
-    Ok(x)
+
+    fn step_exact<E2>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E2>> {
+        Ok(self.attempt(f, t, x, dx, h)?.0)
+    }
+
+    fn rejected(&self) -> usize {
+        self.rejected
+    }
 }
 
 #[cfg(test)]
@@ -221,38 +330,107 @@ mod tests {
         Ok([x[1], -x[0]])
     }
 
+    /// Integrates the oscillator from (1, 0) to `t_end` with `method`.
+    fn run(method: &mut impl Integrator<2>, t_end: f64) -> Result<[f64; 2], StepError<()>> {
+        let (mut t, mut x) = (0.0, [1.0, 0.0]);
+        while t < t_end {
+            let dx = oscillator(t, &x).expect("finite");
+            (t, x) = method.step(&mut oscillator, t, &x, &dx, t_end)?;
+        }
+        Ok(x)
+    }
+
     #[test]
     fn rk4_has_fourth_order_error() {
-        let run = |h: f64| {
-            let x = rk4(oscillator, 0.0, [1.0, 0.0], h, (1.0 / h).round() as usize, |_, _| {}).expect("runs");
-            (x[0] - 1f64.cos()).abs()
-        };
-        let ratio = run(0.01) / run(0.005);
+        let err = |h: f64| (run(&mut Rk4 { h }, 1.0).expect("runs")[0] - 1f64.cos()).abs();
+        let ratio = err(0.01) / err(0.005);
         assert!((ratio - 16.0).abs() < 0.5, "error ratio {ratio}");
     }
 
     #[test]
-    fn dopri5_meets_its_tolerance() {
+    fn steps_land_on_t_max() {
+        let x = [1.0, 0.0];
+        let dx = oscillator(0.0, &x).expect("finite");
+        let (t, _) = Rk4 { h: 0.3 }.step(&mut oscillator, 0.0, &x, &dx, 0.1).expect("steps");
+        assert_eq!(t, 0.1);
+        let mut method = Dopri5::new(Tolerance {
+            rtol: 1e-6,
+            atol: 1e-9,
+            min_step: 1e-12,
+        });
+        let (mut t, mut y) = (0.0, x);
+        while t < 1e-2 {
+            let dy = oscillator(t, &y).expect("finite");
+            (t, y) = method.step(&mut oscillator, t, &y, &dy, 1e-2).expect("steps");
+        }
+        assert_eq!(t, 1e-2);
+    }
+
+    #[test]
+    fn dopri5_meets_its_tolerance_and_has_fifth_order_steps() {
         let tol = Tolerance {
             rtol: 1e-10,
             atol: 1e-12,
             min_step: 1e-12,
         };
-        let x = dopri5(oscillator, 0.0, [1.0, 0.0], 10.0, tol, |_, _| {}).expect("runs");
+        let x = run(&mut Dopri5::new(tol), 10.0).expect("runs");
         assert!((x[0] - 10f64.cos()).abs() < 1e-8 && (x[1] + 10f64.sin()).abs() < 1e-8);
+        let one = |h: f64| {
+            let x = [1.0, 0.0];
+            let dx = oscillator(0.0, &x).expect("finite");
+            let y = Dopri5::new(tol)
+                .step_exact(&mut oscillator, 0.0, &x, &dx, h)
+                .expect("steps");
+            (y[0] - h.cos()).abs()
+        };
+        // Local error O(h⁶).
+        let ratio = one(0.2) / one(0.1);
+        assert!((ratio - 64.0).abs() < 8.0, "local error ratio {ratio}");
     }
 
     #[test]
     fn failures_say_when() {
-        let blow_up = |t: f64, x: &[f64; 1]| if t > 0.5 { Err("boom") } else { Ok([x[0]]) };
-        match rk4(blow_up, 0.0, [1.0], 0.1, 10, |_, _| {}) {
-            Err(StepError::Rhs { t, error, .. }) => assert!(t > 0.5 && error == "boom"),
+        let mut blow_up = |t: f64, x: &[f64; 1]| if t > 0.5 { Err("boom") } else { Ok([x[0]]) };
+        let (mut t, mut x) = (0.0, [1.0]);
+        let err = loop {
+            match (Rk4 { h: 0.1 }).step(&mut blow_up, t, &x, &x.clone(), 1.0) {
+                Ok(next) => (t, x) = next,
+                Err(e) => break e,
+            }
+        };
+        match err {
+            StepError::Rhs { t, error, .. } => assert!(t > 0.5 && error == "boom"),
             other => panic!("{other:?}"),
         }
-        let nan = |_: f64, _: &[f64; 1]| Ok::<_, ()>([f64::NAN]);
+        let mut nan = |_: f64, _: &[f64; 1]| Ok::<_, ()>([f64::NAN]);
         assert!(matches!(
-            rk4(nan, 0.0, [1.0], 0.1, 3, |_, _| {}),
+            Rk4 { h: 0.1 }.step(&mut nan, 0.0, &[1.0], &[1.0], 1.0),
             Err(StepError::NonFinite { .. })
         ));
+    }
+
+    #[test]
+    fn a_stiff_blow_up_underflows_the_step() {
+        let mut f = |_: f64, x: &[f64; 1]| Ok::<_, ()>([x[0] * x[0]]);
+        let mut method = Dopri5::new(Tolerance {
+            rtol: 1e-8,
+            atol: 1e-8,
+            min_step: 1e-9,
+        });
+        // x' = x² from 1 blows up at t = 1.
+        let (mut t, mut x) = (0.0, [1.0]);
+        let err = loop {
+            let dx = [x[0] * x[0]];
+            match method.step(&mut f, t, &x, &dx, 2.0) {
+                Ok(next) => (t, x) = next,
+                Err(e) => break e,
+            }
+        };
+        match err {
+            StepError::StepUnderflow { t, .. } | StepError::NonFinite { t, .. } => {
+                assert!((t - 1.0).abs() < 1e-2, "failed at {t}")
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

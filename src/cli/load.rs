@@ -2,7 +2,7 @@
 
 use super::Failure;
 use kane_codegen::model::{Built, build};
-use kane_dsl::{Checked, check_file, render_all};
+use kane_dsl::{Checked, SourceMap, check_file, render_all};
 use std::io::Write;
 use std::path::Path;
 
@@ -20,10 +20,16 @@ pub fn checked(file: &Path, err: &mut dyn Write) -> Result<Checked, Failure> {
 
 /// Checks `file` and forms its equations.
 pub fn built(file: &Path, err: &mut dyn Write) -> Result<Built, Failure> {
+    built_with_sources(file, err).map(|(b, _)| b)
+}
+
+/// [`built`], with the files read (for citing source lines).
+pub fn built_with_sources(file: &Path, err: &mut dyn Write) -> Result<(Built, SourceMap), Failure> {
     let checked = checked(file, err)?;
     let model = checked.model.as_ref().expect("a model without errors");
-    build(model).map_err(|d| {
+    let built = build(model).map_err(|d| {
         let _ = write!(err, "{}", render_all(&[*d], &checked.sources));
         Failure::Model(String::new())
-    })
+    })?;
+    Ok((built, checked.sources))
 }

@@ -55,9 +55,8 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     let result = match &cli.command {
         Command::Check { file } => load::checked(file, err).map(|_| ()),
         Command::Eom { file } => load::built(file, err).and_then(|b| report::eom(&b, out)),
-        Command::Gen { file, out: path } => {
-            load::built(file, err).and_then(|b| report::generate(&b, file, path.as_deref(), out))
-        }
+        Command::Gen { file, out: path } => load::built_with_sources(file, err)
+            .and_then(|(b, sources)| report::generate(&b, &sources, path.as_deref(), out)),
         Command::Eval { file, point } => load::built(file, err).and_then(|b| report::eval(&b, point, out)),
         Command::Lin { file, point, states } => {
             load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out))

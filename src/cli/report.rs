@@ -7,6 +7,7 @@ use kane_codegen::Symbol;
 use kane_codegen::eval::Values;
 use kane_codegen::linearize::linearize;
 use kane_codegen::model::Built;
+use kane_dsl::SourceMap;
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 use std::io::Write;
@@ -23,8 +24,8 @@ pub fn eom(b: &Built, out: &mut dyn Write) -> Result<(), Failure> {
 }
 
 /// `kane gen`: the Rust module, to a file or `out`.
-pub fn generate(b: &Built, file: &Path, path: Option<&Path>, out: &mut dyn Write) -> Result<(), Failure> {
-    let code = kane_codegen::emit::emit(b, &file.display().to_string())?;
+pub fn generate(b: &Built, sources: &SourceMap, path: Option<&Path>, out: &mut dyn Write) -> Result<(), Failure> {
+    let code = kane_codegen::emit::emit(b, sources)?;
     match path {
         Some(p) => std::fs::write(p, code).map_err(|e| Failure::Model(format!("cannot write {}: {e}", p.display()))),
         None => emit(out, &code),

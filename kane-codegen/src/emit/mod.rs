@@ -9,12 +9,19 @@
 //! parsing them with `syn` and formatted with `prettyplease`, so the same
 //! model always gives the same bytes.
 
+mod cite;
+mod dynamics;
+mod host;
 mod program;
 
 use crate::Error;
 use crate::cse::Program;
+use crate::diff::diff;
 use crate::expr::{Expr, Symbol};
+use crate::mech::ConstraintKind;
 use crate::model::Built;
+use kane_dsl::SourceMap;
+use kane_dsl::model as m;
 use proc_macro2::{Ident, Span, TokenStream};
 use program::{Access, lower};
 use quote::{format_ident, quote};
@@ -28,19 +35,20 @@ fn ident(name: &str) -> Result<Ident, Error> {
         .map_err(|_| Error::Model(format!("`{name}` cannot be a Rust field name; rename it")))
 }
 
-/// Where each symbol lives in a generated function's arguments.
+/// Where each symbol lives in a generated function's arguments, and each
+/// external function's `Host` method.
 fn access(b: &Built) -> Result<Access, Error> {
     let mut a = Access::default();
     for &c in &b.constants {
         let id = ident(&c.name())?;
-        a.insert(c, quote!(p.#id));
+        a.symbols.insert(c, quote!(p.#id));
     }
     let eq = &b.equations;
     let indexed = |a: &mut Access, syms: &[Symbol], arr: &str| {
         let arr = format_ident!("{}", arr);
         for (i, &s) in syms.iter().enumerate() {
             let i = proc_macro2::Literal::usize_unsuffixed(i);
-            a.insert(s, quote!(#arr[#i]));
+            a.symbols.insert(s, quote!(#arr[#i]));
         }
     };
     indexed(&mut a, &eq.coordinates, "q");
@@ -48,59 +56,97 @@ fn access(b: &Built) -> Result<Access, Error> {
     indexed(&mut a, &b.inputs, "r");
     let rates: Vec<Symbol> = eq.speeds.iter().map(|u| u.rate().expect("speeds have rates")).collect();
     indexed(&mut a, &rates, "udot");
-    a.insert(b.time, quote!(t));
+    a.symbols.insert(b.time, quote!(t));
+    a.externals.extend(host::methods(b)?);
     Ok(a)
 }
 
-/// One generated function: the arguments, a CSE'd body, and `wrap` turning
-/// the output expressions into the return value.
-fn function(
-    name: &str,
-    doc: &str,
-    ret: TokenStream,
-    exprs: &[Expr],
-    access: &Access,
-    with_udot: bool,
-    wrap: impl FnOnce(Vec<TokenStream>) -> TokenStream,
-) -> Result<TokenStream, Error> {
-    let prog = Program::new(exprs);
-    let (stmts, outs) = lower(&prog, access)?;
-    let name = format_ident!("{}", name);
-    let body = wrap(outs);
-    let udot = if with_udot { quote!(udot: &[f64; NU],) } else { quote!() };
-    let ops = prog.op_count();
-    let doc = format!("{doc} ({ops} operations after common-subexpression elimination.)");
-    Ok(quote! {
-        #[doc = #doc]
-        #[allow(unused_variables, non_snake_case, clippy::all)]
-        pub fn #name(p: &Params, t: f64, q: &[f64; NQ], u: &[f64; NU], #udot r: &[f64; NR]) -> #ret {
-            #(#stmts)*
-            #body
-        }
-    })
+/// Which arguments a generated function takes after `p`, `h` and `t`.
+#[derive(Clone, Copy)]
+enum Args {
+    /// `q`.
+    Coordinates,
+    /// `q`, `u`, `r`.
+    State,
+    /// `q`, `u`, `udot`, `r`.
+    StateAndRates,
+}
+
+/// Builds the generated functions, recording which derivatives of the
+/// external functions they call.
+struct Functions<'a> {
+    access: Access,
+    used: host::Used,
+    map: &'a SourceMap,
+}
+
+impl Functions<'_> {
+    /// One function: a CSE'd body, and `wrap` turning the output
+    /// expressions into the return value. `spans` are the declarations it
+    /// comes from, cited in its documentation.
+    #[allow(clippy::too_many_arguments)]
+    fn function(
+        &mut self,
+        name: &str,
+        doc: &str,
+        spans: impl IntoIterator<Item = kane_dsl::Span>,
+        args: Args,
+        ret: TokenStream,
+        exprs: &[Expr],
+        wrap: impl FnOnce(Vec<TokenStream>) -> TokenStream,
+    ) -> Result<TokenStream, Error> {
+        let prog = Program::new(exprs);
+        self.used.record(&prog);
+        let (stmts, outs) = lower(&prog, &self.access)?;
+        let name = format_ident!("{}", name);
+        let body = wrap(outs);
+        let args = match args {
+            Args::Coordinates => quote!(q: &[f64; NQ]),
+            Args::State => quote!(q: &[f64; NQ], u: &[f64; NU], r: &[f64; NR]),
+            Args::StateAndRates => quote!(q: &[f64; NQ], u: &[f64; NU], udot: &[f64; NU], r: &[f64; NR]),
+        };
+        let doc = format!(
+            "{doc}{} ({} operations after common-subexpression elimination.)",
+            cite::from(self.map, spans),
+            prog.op_count()
+        );
+        Ok(quote! {
+            #[doc = #doc]
+            #[allow(unused_variables, non_snake_case, clippy::all)]
+            pub fn #name(p: &Params, h: &(impl Host + ?Sized), t: f64, #args) -> #ret {
+                #(#stmts)*
+                #body
+            }
+        })
+    }
 }
 
 fn names(syms: impl IntoIterator<Item = String>) -> Vec<TokenStream> {
     syms.into_iter().map(|s| quote!(#s)).collect()
 }
 
-/// The generated module for `b` as formatted Rust source. `source` names
-/// the `.kane` file in the module's documentation.
-pub fn emit(b: &Built, source: &str) -> Result<String, Error> {
-    let tokens = module(b, source)?;
+/// `SMatrix::<f64, R, C>::from_row_slice(&[...])` of row-major entries.
+fn matrix(rows: TokenStream, cols: TokenStream, entries: &[TokenStream]) -> TokenStream {
+    quote!(::kane_runtime::nalgebra::SMatrix::<f64, #rows, #cols>::from_row_slice(&[#(#entries),*]))
+}
+
+/// `SVector::<f64, N>::from_column_slice(&[...])`.
+fn vector(n: TokenStream, entries: &[TokenStream]) -> TokenStream {
+    quote!(::kane_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#entries),*]))
+}
+
+/// The generated module for `b` as formatted Rust source; `sources` (the
+/// files the model was read from) give the documentation's citations.
+pub fn emit(b: &Built, sources: &SourceMap) -> Result<String, Error> {
+    let tokens = module(b, sources)?;
     let file: syn::File =
         syn::parse2(tokens).map_err(|e| Error::Model(format!("internal: the generated code does not parse: {e}")))?;
     Ok(prettyplease::unparse(&file))
 }
 
-fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
-    let eq = &b.equations;
-    let (nu, nc) = (eq.speeds.len(), eq.constraints.len());
-    let size = proc_macro2::Literal::usize_unsuffixed;
-    let (nq_lit, nu_lit, nc_lit, nr_lit) = (size(eq.coordinates.len()), size(nu), size(nc), size(b.inputs.len()));
-    let access = access(b)?;
-
-    // Params, with defaults computed in declaration order.
+/// The `Params` struct and its `Default`, with defaults computed in
+/// declaration order.
+fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error> {
     let fields: Vec<Ident> = b.constants.iter().map(|c| ident(&c.name())).collect::<Result<_, _>>()?;
     let mut defaults = Vec::new();
     let mut local = Access::default();
@@ -118,127 +164,30 @@ fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
             None => quote!(f64::NAN),
         };
         defaults.push(quote!(let #f: f64 = #value;));
-        local.insert(c, quote!(#f));
+        local.symbols.insert(c, quote!(#f));
     }
     let field_docs: Vec<String> = b
         .constants
         .iter()
         .zip(&b.defaults)
-        .map(|(c, d)| match d {
-            Some(e) => format!("`{c}`, by default `{e}`."),
-            None => format!("`{c}` (no default: it must be set)."),
+        .zip(&b.declared.constants)
+        .map(|((c, d), decl)| {
+            let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" [{u}]"));
+            let at = cite::from(map, [decl.span]);
+            match d {
+                Some(e) => format!("`{c}`{unit}, by default `{e}`.{at}"),
+                None => format!("`{c}`{unit} (no default: it must be set).{at}"),
+            }
         })
         .collect();
-
-    let kinematics = function(
-        "kinematics",
-        "The kinematical differential equations: `q'` from `q`, `u` and `t`.",
-        quote!([f64; NQ]),
-        &eq.kinematics,
-        &access,
-        false,
-        |o| quote!([#(#o),*]),
-    )?;
-    let mut mf: Vec<Expr> = eq.mass_matrix.iter().flatten().copied().collect();
-    mf.extend(&eq.forcing);
-    let mass_forcing = function(
-        "mass_forcing",
-        "The mass matrix `M` and forcing `f` of `M u' = f + Aᵀ λ`.",
-        quote!((
-            ::kane_runtime::nalgebra::SMatrix<f64, NU, NU>,
-            ::kane_runtime::nalgebra::SVector<f64, NU>
-        )),
-        &mf,
-        &access,
-        false,
-        |o| {
-            let (m, f) = o.split_at(nu * nu);
-            quote!((
-                ::kane_runtime::nalgebra::SMatrix::<f64, NU, NU>::from_row_slice(&[#(#m),*]),
-                ::kane_runtime::nalgebra::SVector::<f64, NU>::from_column_slice(&[#(#f),*]),
-            ))
-        },
-    )?;
-    let mut cons: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-    cons.extend(&eq.constraint_bias);
-    cons.extend(&eq.constraint_rhs);
-    let constraints = function(
-        "constraints",
-        "The constraints: `A` and `b` of `A u + b = 0`, and `c` of `A u' = c`.",
-        quote!((
-            ::kane_runtime::nalgebra::SMatrix<f64, NC, NU>,
-            ::kane_runtime::nalgebra::SVector<f64, NC>,
-            ::kane_runtime::nalgebra::SVector<f64, NC>
-        )),
-        &cons,
-        &access,
-        false,
-        |o| {
-            let (a, rest) = o.split_at(nc * nu);
-            let (bias, rhs) = rest.split_at(nc);
-            quote!((
-                ::kane_runtime::nalgebra::SMatrix::<f64, NC, NU>::from_row_slice(&[#(#a),*]),
-                ::kane_runtime::nalgebra::SVector::<f64, NC>::from_column_slice(&[#(#bias),*]),
-                ::kane_runtime::nalgebra::SVector::<f64, NC>::from_column_slice(&[#(#rhs),*]),
-            ))
-        },
-    )?;
-    let out_exprs: Vec<Expr> = b.outputs.iter().flat_map(|o| o.values.iter().copied()).collect();
-    let nout = size(out_exprs.len());
-    let outputs = function(
-        "outputs",
-        "The outputs, in the order of `OUTPUTS` (vectors as three components).",
-        quote!([f64; NOUT]),
-        &out_exprs,
-        &access,
-        true,
-        |o| quote!([#(#o),*]),
-    )?;
-    let nx_lit = size(eq.coordinates.len() + nu);
-    let na_lit = size(nu + nc);
-    let rhs = quote! {
-        /// The state's derivative `x' = (q', u')`, for `x = (q, u)`, and the
-        /// multipliers `λ` (the constraint forces), from the constrained
-        /// solve `M u' = f + Aᵀ λ`, `A u' = c`.
-        pub fn rhs(
-            p: &Params,
-            t: f64,
-            x: &[f64; NX],
-            r: &[f64; NR],
-        ) -> Result<([f64; NX], [f64; NC]), ::kane_runtime::SolveError> {
-            let q: [f64; NQ] = ::core::array::from_fn(|i| x[i]);
-            let u: [f64; NU] = ::core::array::from_fn(|i| x[NQ + i]);
-            let qd = kinematics(p, t, &q, &u, r);
-            let (m, f) = mass_forcing(p, t, &q, &u, r);
-            let (a, _, c) = constraints(p, t, &q, &u, r);
-            let (ud, lambda) = ::kane_runtime::solve::<NU, NC, #na_lit>(&m, &f, &a, &c)?;
-            let mut dx = [0.0; NX];
-            dx[..NQ].copy_from_slice(&qd);
-            dx[NQ..].copy_from_slice(ud.as_slice());
-            Ok((dx, ::core::array::from_fn(|k| lambda[k])))
-        }
-    };
-    let output_names = names(b.outputs.iter().flat_map(|o| {
-        match &o.frame {
-            None => vec![o.name.clone()],
-            Some(f) => ["x", "y", "z"]
-                .iter()
-                .map(|c| format!("{}.{c} in {f}", o.name))
-                .collect(),
-        }
-    }));
-    let coordinate_names = names(eq.coordinates.iter().map(|s| s.name()));
-    let speed_names = names(eq.speeds.iter().map(|s| s.name()));
-    let input_names = names(b.inputs.iter().map(|s| s.name()));
-    let multiplier_names = names(eq.constraints.iter().map(|c| c.multiplier.clone()));
-    let model_doc = format!(
+    let doc = format!(
         "The constants of the `{}` model, generated by `kane` from `{source}` (do not edit: change the \
          model and rebuild). Load them from a file with serde (TOML or JSON); missing fields take the \
          model's defaults.",
         b.name
     );
     Ok(quote! {
-        #[doc = #model_doc]
+        #[doc = #doc]
         #[derive(Clone, Debug, PartialEq, ::kane_runtime::serde::Serialize, ::kane_runtime::serde::Deserialize)]
         #[serde(crate = "::kane_runtime::serde", default, deny_unknown_fields)]
         #[allow(non_snake_case)]
@@ -253,34 +202,253 @@ fn module(b: &Built, source: &str) -> Result<TokenStream, Error> {
                 Params { #(#fields),* }
             }
         }
+    })
+}
 
+/// The sizes and the names of the state, inputs, multipliers and outputs.
+fn layout(b: &Built, map: &SourceMap) -> TokenStream {
+    let eq = &b.equations;
+    let size = proc_macro2::Literal::usize_unsuffixed;
+    let (nq, nu, nc, nr) = (
+        eq.coordinates.len(),
+        eq.speeds.len(),
+        eq.constraints.len(),
+        b.inputs.len(),
+    );
+    let nh = holonomic(b).len();
+    let nout: usize = b.outputs.iter().map(|o| o.values.len()).sum();
+    let (nq, nu, nx, nc, nh, nr, nout) = (
+        size(nq),
+        size(nu),
+        size(nq + nu),
+        size(nc),
+        size(nh),
+        size(nr),
+        size(nout),
+    );
+    let output_names = names(b.outputs.iter().flat_map(|o| {
+        match &o.frame {
+            None => vec![o.name.clone()],
+            Some(f) => ["x", "y", "z"]
+                .iter()
+                .map(|c| format!("{}.{c} in {f}", o.name))
+                .collect(),
+        }
+    }));
+    let coordinate_names = names(eq.coordinates.iter().map(|s| s.name()));
+    let speed_names = names(eq.speeds.iter().map(|s| s.name()));
+    let input_names = names(b.inputs.iter().map(|s| s.name()));
+    let multiplier_names = names(eq.constraints.iter().map(|c| c.multiplier.clone()));
+    let d = &b.declared;
+    let constraint_spans = d
+        .constraints
+        .iter()
+        .map(|c| c.span)
+        .chain(d.prescribed.iter().map(|p| p.span));
+    let multipliers_doc = format!(
+        "The multipliers' names, one per constraint row (the constraint forces, in the units of the \
+         constraint's gradient).{}",
+        cite::from(map, constraint_spans)
+    );
+    let outputs_doc = format!(
+        "The output values' names, in the order of `outputs`.{}",
+        cite::from(map, d.outputs.iter().map(|o| o.span))
+    );
+    let inputs_doc = format!(
+        "The inputs' names, in the order of `r`.{}",
+        cite::from(map, d.inputs.iter().map(|i| i.span))
+    );
+    quote! {
         /// Number of generalized coordinates.
-        pub const NQ: usize = #nq_lit;
+        pub const NQ: usize = #nq;
         /// Number of generalized speeds.
-        pub const NU: usize = #nu_lit;
+        pub const NU: usize = #nu;
         /// Size of the state `x = (q, u)`.
-        pub const NX: usize = #nx_lit;
+        pub const NX: usize = #nx;
         /// Number of constraint rows (and multipliers).
-        pub const NC: usize = #nc_lit;
+        pub const NC: usize = #nc;
+        /// Number of position-level (configuration and prescribed) constraints.
+        pub const NH: usize = #nh;
         /// Number of scalar inputs.
-        pub const NR: usize = #nr_lit;
+        pub const NR: usize = #nr;
         /// Number of output values.
         pub const NOUT: usize = #nout;
         /// The coordinates' names, in the order of `q`.
         pub const COORDINATES: [&str; NQ] = [#(#coordinate_names),*];
         /// The speeds' names, in the order of `u`.
         pub const SPEEDS: [&str; NU] = [#(#speed_names),*];
-        /// The inputs' names, in the order of `r`.
+        #[doc = #inputs_doc]
         pub const INPUTS: [&str; NR] = [#(#input_names),*];
-        /// The multipliers' names, one per constraint row.
+        #[doc = #multipliers_doc]
         pub const MULTIPLIERS: [&str; NC] = [#(#multiplier_names),*];
-        /// The output values' names, in the order of `outputs`.
+        #[doc = #outputs_doc]
         pub const OUTPUTS: [&str; NOUT] = [#(#output_names),*];
+    }
+}
 
+/// The position-level constraints `g(q, t) = 0`: configuration constraints
+/// and prescribed motions.
+fn holonomic(b: &Built) -> Vec<Expr> {
+    b.equations
+        .constraints
+        .iter()
+        .filter(|c| c.kind == ConstraintKind::Configuration)
+        .map(|c| c.expr)
+        .collect()
+}
+
+fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
+    let eq = &b.equations;
+    let (nq, nu, nc) = (eq.coordinates.len(), eq.speeds.len(), eq.constraints.len());
+    let source = map.files().next().map_or(String::new(), |(_, f)| f.name.clone());
+    let d = &b.declared;
+    let mut fns = Functions {
+        access: access(b)?,
+        used: host::Used::default(),
+        map,
+    };
+    let params = params(b, map, &source)?;
+    let layout = layout(b, map);
+
+    let kinematics_spans: Vec<_> = if d.kinematics.is_empty() {
+        d.coordinates.iter().chain(&d.speeds).map(|n| n.span).collect()
+    } else {
+        d.kinematics.iter().map(|(_, s)| *s).collect()
+    };
+    let kinematics = fns.function(
+        "kinematics",
+        "The kinematical differential equations: `q'` from `q`, `u` and `t`.",
+        kinematics_spans,
+        Args::State,
+        quote!([f64; NQ]),
+        &eq.kinematics,
+        |o| quote!([#(#o),*]),
+    )?;
+
+    let mut mf: Vec<Expr> = eq.mass_matrix.iter().flatten().copied().collect();
+    mf.extend(&eq.forcing);
+    let load_spans = d.loads.iter().map(|l| match l {
+        m::Load::Force { value, .. } | m::Load::Torque { value, .. } => value.span,
+        m::Load::Spring { stiffness, .. } => stiffness.span,
+        m::Load::Damper { coefficient, .. } => coefficient.span,
+    });
+    let body_spans = d
+        .bodies
+        .iter()
+        .map(|b| b.span)
+        .chain(d.particles.iter().map(|p| p.span));
+    let gravity_span = d.gravity.iter().map(|g| g.span);
+    let mass_forcing = fns.function(
+        "mass_forcing",
+        "The mass matrix `M` and forcing `f` of `M u' = f + Aᵀ λ`.",
+        body_spans.clone().chain(gravity_span.clone()).chain(load_spans),
+        Args::State,
+        quote!((
+            ::kane_runtime::nalgebra::SMatrix<f64, NU, NU>,
+            ::kane_runtime::nalgebra::SVector<f64, NU>
+        )),
+        &mf,
+        |o| {
+            let (m, f) = o.split_at(nu * nu);
+            let (m, f) = (matrix(quote!(NU), quote!(NU), m), vector(quote!(NU), f));
+            quote!((#m, #f))
+        },
+    )?;
+
+    let constraint_spans: Vec<_> = d
+        .constraints
+        .iter()
+        .map(|c| c.span)
+        .chain(d.prescribed.iter().map(|p| p.span))
+        .collect();
+    let mut cons: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
+    cons.extend(&eq.constraint_bias);
+    cons.extend(&eq.constraint_rhs);
+    let constraints = fns.function(
+        "constraints",
+        "The constraints at velocity and acceleration level: `A` and `b` of `A u + b = 0`, and `c` of \
+         `A u' = c`, one row per multiplier.",
+        constraint_spans.clone(),
+        Args::State,
+        quote!((
+            ::kane_runtime::nalgebra::SMatrix<f64, NC, NU>,
+            ::kane_runtime::nalgebra::SVector<f64, NC>,
+            ::kane_runtime::nalgebra::SVector<f64, NC>
+        )),
+        &cons,
+        |o| {
+            let (a, rest) = o.split_at(nc * nu);
+            let (bias, rhs) = rest.split_at(nc);
+            let (a, bias, rhs) = (
+                matrix(quote!(NC), quote!(NU), a),
+                vector(quote!(NC), bias),
+                vector(quote!(NC), rhs),
+            );
+            quote!((#a, #bias, #rhs))
+        },
+    )?;
+
+    let g = holonomic(b);
+    let nh = g.len();
+    let mut pos: Vec<Expr> = g.clone();
+    for gi in &g {
+        pos.extend(eq.coordinates.iter().map(|&qj| diff(*gi, qj)));
+    }
+    let position_constraints = fns.function(
+        "position_constraints",
+        "The position-level constraints (configuration constraints and prescribed motions) `g(q, t) = 0`: \
+         the residuals `g` and their Jacobian `∂g/∂q`, for projecting a drifted state back.",
+        constraint_spans,
+        Args::Coordinates,
+        quote!(([f64; NH], ::kane_runtime::nalgebra::SMatrix<f64, NH, NQ>)),
+        &pos,
+        |o| {
+            let (g, jac) = o.split_at(nh);
+            let jac = matrix(quote!(NH), quote!(NQ), jac);
+            quote!(([#(#g),*], #jac))
+        },
+    )?;
+
+    let out_exprs: Vec<Expr> = b.outputs.iter().flat_map(|o| o.values.iter().copied()).collect();
+    let outputs = fns.function(
+        "outputs",
+        "The outputs, in the order of `OUTPUTS` (vectors as three components).",
+        d.outputs.iter().map(|o| o.span),
+        Args::StateAndRates,
+        quote!([f64; NOUT]),
+        &out_exprs,
+        |o| quote!([#(#o),*]),
+    )?;
+
+    let spring_spans = d.loads.iter().filter_map(|l| match l {
+        m::Load::Spring { stiffness, .. } => Some(stiffness.span),
+        _ => None,
+    });
+    let energy = fns.function(
+        "energy",
+        "The kinetic energy and the potential energy of gravity and the springs, `(T, V)`; the other \
+         loads (forces, torques, dampers) are not conservative and are not in `V`.",
+        body_spans.chain(gravity_span).chain(spring_spans),
+        Args::State,
+        quote!((f64, f64)),
+        &[eq.kinetic_energy, b.potential_energy],
+        |o| quote!((#(#o),*)),
+    )?;
+
+    let host = host::host_trait(b, &fns.used, map)?;
+    let state = dynamics::state(b, map)?;
+    let dynamics = dynamics::dynamics(nq, nu, nc, nh);
+    Ok(quote! {
+        #params
+        #layout
+        #state
+        #host
         #kinematics
         #mass_forcing
         #constraints
+        #position_constraints
         #outputs
-        #rhs
+        #energy
+        #dynamics
     })
 }

@@ -2,13 +2,21 @@
 
 use crate::Error;
 use crate::cse::{Op, Operand, Program};
-use crate::expr::{Func, Symbol};
-use proc_macro2::{Literal, TokenStream};
+use crate::expr::{ExtFn, Func, Symbol};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 use rustc_hash::FxHashMap;
 
-/// How generated code reads each symbol (`p.m`, `q[0]`, `t`, ...).
-pub(super) type Access = FxHashMap<Symbol, TokenStream>;
+/// How generated code reads each symbol (`p.m`, `q[0]`, `t`, ...) and calls
+/// each external function.
+#[derive(Clone, Default)]
+pub(super) struct Access {
+    /// Each symbol's place.
+    pub symbols: FxHashMap<Symbol, TokenStream>,
+    /// Each external function's `Host` method, and for a component of a
+    /// vector function, which component.
+    pub externals: FxHashMap<ExtFn, (Ident, Option<usize>)>,
+}
 
 fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
     Ok(match o {
@@ -21,6 +29,7 @@ fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
             if x < 0.0 { quote!(-#lit) } else { quote!(#lit) }
         }
         Operand::Sym(s) => access
+            .symbols
             .get(s)
             .cloned()
             .ok_or_else(|| Error::Model(format!("`{s}` has no place in the generated code")))?,
@@ -47,9 +56,11 @@ fn func(f: Func, a: TokenStream) -> TokenStream {
 }
 
 /// The statements computing a program's temporaries, and one expression
-/// per output.
+/// per output. A vector external function is called once per distinct
+/// derivative and argument list, and its components read from the result.
 pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>, Vec<TokenStream>), Error> {
     let mut stmts = Vec::with_capacity(prog.instrs.len());
+    let mut calls: FxHashMap<String, Ident> = FxHashMap::default();
     for (i, op) in prog.instrs.iter().enumerate() {
         let o = |x: &Operand| operand(x, access);
         let value = match op {
@@ -90,11 +101,30 @@ pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>
                 let (y, x) = (o(y)?, o(x)?);
                 quote!(f64::atan2(#y, #x))
             }
-            Op::Ext { f, .. } => {
-                return Err(Error::Model(format!(
-                    "external function `{}` cannot be emitted yet: generated code for host functions is not written",
-                    f.name()
-                )));
+            Op::Ext { f, partials, args } => {
+                let (method, component) = access
+                    .externals
+                    .get(f)
+                    .ok_or_else(|| Error::Model(format!("external function `{}` has no host method", f.name())))?;
+                let args = args.iter().map(o).collect::<Result<Vec<_>, _>>()?;
+                let call = quote!(h.#method(&[#(#partials),*], #(#args),*));
+                match component {
+                    None => call,
+                    Some(c) => {
+                        let key = call.to_string();
+                        let result = match calls.get(&key) {
+                            Some(id) => id.clone(),
+                            None => {
+                                let id = format_ident!("e{}", calls.len());
+                                stmts.push(quote!(let #id: [f64; 3] = #call;));
+                                calls.insert(key, id.clone());
+                                id
+                            }
+                        };
+                        let c = Literal::usize_unsuffixed(*c);
+                        quote!(#result[#c])
+                    }
+                }
             }
         };
         let id = format_ident!("x{}", i);

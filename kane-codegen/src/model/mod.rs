@@ -51,6 +51,12 @@ pub struct Built {
     pub partition: Partition,
     /// Initial values (operating point) of states, expressions of constants.
     pub initial: Vec<(Symbol, Expr)>,
+    /// The potential energy of gravity and of the springs (the equations'
+    /// own potential energy is gravity's alone).
+    pub potential_energy: Expr,
+    /// The checked model it was built from: names, parameter names and
+    /// declaration sites, for documenting generated code.
+    pub declared: m::Model,
 }
 
 struct Builder {
@@ -159,6 +165,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         .iter()
         .map(|c| c.default.as_ref().map(|d| b.scalar(d)).transpose())
         .collect::<Result<Vec<_>, _>>()?;
+    let potential_energy = equations.potential_energy + b.spring_energy(model)?;
     Ok(Built {
         name: model.name.clone(),
         system: b.system,
@@ -171,6 +178,8 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         outputs,
         partition,
         initial,
+        potential_energy,
+        declared: model.clone(),
     })
 }
 
@@ -337,6 +346,25 @@ impl Builder {
                     .help("check the kinematical equations and the constraints"),
             )
         })
+    }
+
+    /// `½ k (|r| - l0)²` summed over the springs.
+    fn spring_energy(&self, model: &m::Model) -> Result<Expr, Box<Diagnostic>> {
+        let mut total = Expr::zero();
+        for load in &model.loads {
+            if let m::Load::Spring {
+                a,
+                b,
+                stiffness,
+                length,
+            } = load
+            {
+                let r = self.system.position(self.points[*b], self.points[*a]);
+                let stretch = self.system.magnitude(&r) - self.scalar(length)?;
+                total = total + Expr::rational(1, 2) * self.scalar(stiffness)? * stretch * stretch;
+            }
+        }
+        Ok(total)
     }
 
     fn load(&self, load: &m::Load) -> Result<Vec<Load>, Box<Diagnostic>> {

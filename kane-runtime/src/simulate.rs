@@ -1,0 +1,503 @@
+//! The simulation driver: integrates a [`Dynamics`] model with any
+//! [`Integrator`], holding the inputs between updates of a discrete
+//! controller, projecting onto the constraints after each step, reporting
+//! at fixed intervals and stopping at events.
+//!
+//! Steps are cut to land exactly on control instants and sampling
+//! instants, so that a controller sees the state at its own period and the
+//! samples are the integrator's own solution, not interpolated. Between
+//! those instants an adaptive integrator takes whatever steps its
+//! tolerance allows.
+
+use crate::dynamics::{Dynamics, Residuals};
+use crate::integrate::{Integrator, StepError};
+use crate::project::ProjectError;
+use crate::solve::SolveError;
+use std::fmt;
+
+/// The state at one instant, with what the right-hand side gives there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const NX: usize, const NC: usize, const NR: usize> {
+    /// Time.
+    pub t: f64,
+    /// The state `(q, u)`.
+    pub x: [f64; NX],
+    /// Its derivative `(q', u')`.
+    pub dx: [f64; NX],
+    /// The multipliers (constraint forces).
+    pub lambda: [f64; NC],
+    /// The inputs in force.
+    pub r: [f64; NR],
+}
+
+/// Why a run stopped before its end time, or failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cause {
+    /// The constrained solve failed (a singular mass or constraint matrix).
+    Solve(SolveError),
+    /// A derivative or state became NaN or infinite.
+    NonFinite,
+    /// The adaptive step fell below its minimum.
+    StepUnderflow {
+        /// The step that was needed.
+        h: f64,
+    },
+    /// Projection onto the constraints failed.
+    Projection(ProjectError),
+    /// A constraint residual exceeded the limit set.
+    ConstraintViolated {
+        /// The residuals.
+        residuals: Residuals,
+        /// The limit.
+        limit: f64,
+    },
+    /// The controller gave up (saturation, a target out of reach...).
+    Controller(String),
+}
+
+impl fmt::Display for Cause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Cause::Solve(e) => write!(f, "{e}"),
+            Cause::NonFinite => write!(f, "the state or its derivative is no longer finite"),
+            Cause::StepUnderflow { h } => write!(f, "the step size fell to {h:e}"),
+            Cause::Projection(e) => write!(f, "{e}"),
+            Cause::ConstraintViolated { residuals, limit } => write!(
+                f,
+                "a constraint is violated by {:e} at position level and {:e} at velocity level (limit {limit:e})",
+                residuals.position, residuals.velocity
+            ),
+            Cause::Controller(why) => write!(f, "the controller failed: {why}"),
+        }
+    }
+}
+
+/// A failed run: when, where and why. What the observer was given before
+/// stays valid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimError {
+    /// When.
+    pub t: f64,
+    /// The last state reached.
+    pub state: Vec<f64>,
+    /// Why.
+    pub cause: Cause,
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "at t = {} s: {} (state {:?})", self.t, self.cause, self.state)
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<StepError<SolveError>> for SimError {
+    fn from(e: StepError<SolveError>) -> SimError {
+        let (t, state, cause) = match e {
+            StepError::Rhs { t, state, error } => (t, state, Cause::Solve(error)),
+            StepError::NonFinite { t, state } => (t, state, Cause::NonFinite),
+            StepError::StepUnderflow { t, state, h } => (t, state, Cause::StepUnderflow { h }),
+        };
+        SimError { t, state, cause }
+    }
+}
+
+/// How a run ended, and what it cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The time reached.
+    pub t: f64,
+    /// The event that stopped the run, if one did.
+    pub stopped_by: Option<String>,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Steps rejected by error control.
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
+    /// Controller updates.
+    pub control_updates: usize,
+    /// The largest constraint residuals seen after each step.
+    pub worst_residuals: Residuals,
+}
+
+/// A model whose right-hand-side evaluations are counted.
+struct Counted<'m, D> {
+    model: &'m D,
+    calls: std::cell::Cell<usize>,
+}
+
+impl<D> Counted<'_, D> {
+    /// `x'` alone, for the integrator's stages.
+    fn derivative<const NX: usize, const NC: usize, const NR: usize>(
+        &self,
+        t: f64,
+        x: &[f64; NX],
+        r: &[f64; NR],
+    ) -> Result<[f64; NX], SolveError>
+    where
+        D: Dynamics<NX, NC, NR>,
+    {
+        self.calls.set(self.calls.get() + 1);
+        self.model.rhs(t, x, r).map(|(dx, _)| dx)
+    }
+
+    /// The full sample at `(t, x)`, failing on a non-finite result.
+    fn sample<const NX: usize, const NC: usize, const NR: usize>(
+        &self,
+        t: f64,
+        x: [f64; NX],
+        r: [f64; NR],
+    ) -> Result<Sample<NX, NC, NR>, SimError>
+    where
+        D: Dynamics<NX, NC, NR>,
+    {
+        self.calls.set(self.calls.get() + 1);
+        let fail = |cause| SimError {
+            t,
+            state: x.to_vec(),
+            cause,
+        };
+        let (dx, lambda) = self.model.rhs(t, &x, &r).map_err(|e| fail(Cause::Solve(e)))?;
+        if dx.iter().chain(&lambda).all(|v| v.is_finite()) {
+            Ok(Sample { t, x, dx, lambda, r })
+        } else {
+            Err(fail(Cause::NonFinite))
+        }
+    }
+}
+
+type Controller<'a, const NX: usize, const NC: usize, const NR: usize> =
+    Box<dyn FnMut(&Sample<NX, NC, NR>) -> Result<[f64; NR], String> + 'a>;
+type EventFn<'a, const NX: usize, const NC: usize, const NR: usize> = Box<dyn FnMut(&Sample<NX, NC, NR>) -> f64 + 'a>;
+
+/// A run's settings and hooks, built up with its methods and then
+/// [`run`](Simulation::run).
+pub struct Simulation<'a, const NX: usize, const NC: usize, const NR: usize> {
+    t_end: f64,
+    sample: Option<f64>,
+    projection: Option<f64>,
+    max_residual: Option<f64>,
+    controller: Option<(f64, Controller<'a, NX, NC, NR>)>,
+    events: Vec<(String, EventFn<'a, NX, NC, NR>)>,
+}
+
+/// How finely an event's time is located: to this fraction of a second or
+/// of the time, whichever is larger.
+const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+
+impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, NC, NR> {
+    /// A run to `t_end` reporting every step, with no controller, no
+    /// projection and no events.
+    pub fn until(t_end: f64) -> Self {
+        Simulation {
+            t_end,
+            sample: None,
+            projection: None,
+            max_residual: None,
+            controller: None,
+            events: Vec::new(),
+        }
+    }
+
+    /// Reports every `dt` seconds (and at the start and the end) instead of
+    /// every step; the steps are cut to land on the reporting instants.
+    pub fn sample_every(mut self, dt: f64) -> Self {
+        self.sample = Some(dt);
+        self
+    }
+
+    /// Projects the state onto the constraints after every step, to `tol`
+    /// in the constraints' own units.
+    pub fn project(mut self, tol: f64) -> Self {
+        self.projection = Some(tol);
+        self
+    }
+
+    /// Fails the run when a constraint residual (after any projection)
+    /// exceeds `limit`.
+    pub fn max_residual(mut self, limit: f64) -> Self {
+        self.max_residual = Some(limit);
+        self
+    }
+
+    /// Runs `update` at the start and every `period` seconds; the inputs
+    /// it returns are held (zero-order hold) until the next update. It
+    /// sees the state, accelerations and multipliers at the update instant.
+    pub fn control(
+        mut self,
+        period: f64,
+        update: impl FnMut(&Sample<NX, NC, NR>) -> Result<[f64; NR], String> + 'a,
+    ) -> Self {
+        self.controller = Some((period, Box::new(update)));
+        self
+    }
+
+    /// Stops the run where `g` first becomes non-negative (at the start,
+    /// or inside a step, located by bisection to about 1e-12 s); the
+    /// summary names the event.
+    pub fn stop_when(mut self, name: &str, g: impl FnMut(&Sample<NX, NC, NR>) -> f64 + 'a) -> Self {
+        self.events.push((name.to_owned(), Box::new(g)));
+        self
+    }
+
+    /// The first event whose function is non-negative at `s`.
+    fn fired(&mut self, s: &Sample<NX, NC, NR>) -> Option<usize> {
+        self.events.iter_mut().position(|(_, g)| g(s) >= 0.0)
+    }
+
+    /// Integrates `model` from `(t0, x0)` with inputs `r0` (the
+    /// controller's first update replaces them), giving every reported
+    /// sample to `observe`.
+    pub fn run<D: Dynamics<NX, NC, NR>>(
+        &mut self,
+        model: &D,
+        integrator: &mut impl Integrator<NX>,
+        t0: f64,
+        x0: [f64; NX],
+        r0: [f64; NR],
+        mut observe: impl FnMut(&Sample<NX, NC, NR>),
+    ) -> Result<Summary, SimError> {
+        let counted = Counted {
+            model,
+            calls: std::cell::Cell::new(0),
+        };
+        let eval = |t: f64, x: [f64; NX], r: [f64; NR]| counted.sample(t, x, r);
+        let mut summary = Summary {
+            t: t0,
+            stopped_by: None,
+            steps: 0,
+            rejected: 0,
+            rhs_evaluations: 0,
+            control_updates: 0,
+            worst_residuals: Residuals::default(),
+        };
+        let mut x = x0;
+        self.constrain(model, t0, &mut x, &r0, &mut summary)?;
+        let mut s = eval(t0, x, r0)?;
+        let (mut control_k, mut sample_k) = (0u64, 0u64);
+        let mut next_control = f64::INFINITY;
+        if let Some((period, update)) = &mut self.controller {
+            let r = update(&s).map_err(|why| controller_failed(&s, why))?;
+            summary.control_updates += 1;
+            s = eval(t0, x, r)?;
+            control_k = 1;
+            next_control = t0 + *period;
+        }
+        let mut next_sample = self.sample.map_or(f64::INFINITY, |dt| t0 + dt);
+        observe(&s);
+        let mut observed = true;
+        if let Some(k) = self.fired(&s) {
+            return Ok(self.finish(summary, &s, Some(k), counted.calls.get(), integrator));
+        }
+        while s.t < self.t_end {
+            let t_max = self.t_end.min(next_control).min(next_sample);
+            let r = s.r;
+            let mut f = |t: f64, y: &[f64; NX]| counted.derivative::<NX, NC, NR>(t, y, &r);
+            let (t, mut x) = integrator.step(&mut f, s.t, &s.x, &s.dx, t_max)?;
+            summary.steps += 1;
+            self.constrain(model, t, &mut x, &r, &mut summary)?;
+            let mut next = eval(t, x, r)?;
+            if let Some(k) = self.fired(&next) {
+                next = self.locate(k, &counted, integrator, &s, next, &mut summary)?;
+                observe(&next);
+                return Ok(self.finish(summary, &next, Some(k), counted.calls.get(), integrator));
+            }
+            s = next;
+            observed = false;
+            if let Some((period, update)) = &mut self.controller
+                && s.t >= next_control
+            {
+                let r = update(&s).map_err(|why| controller_failed(&s, why))?;
+                summary.control_updates += 1;
+                s = eval(s.t, s.x, r)?;
+                control_k += 1;
+                next_control = t0 + control_k as f64 * *period;
+            }
+            if self.sample.is_none() || s.t >= next_sample {
+                observe(&s);
+                observed = true;
+                if let Some(dt) = self.sample {
+                    sample_k += 1;
+                    next_sample = t0 + (sample_k + 1) as f64 * dt;
+                }
+            }
+        }
+        if !observed {
+            observe(&s);
+        }
+        Ok(self.finish(summary, &s, None, counted.calls.get(), integrator))
+    }
+
+    /// Projects (if asked) and checks the residual limit (if set).
+    fn constrain<D: Dynamics<NX, NC, NR>>(
+        &self,
+        model: &D,
+        t: f64,
+        x: &mut [f64; NX],
+        r: &[f64; NR],
+        summary: &mut Summary,
+    ) -> Result<(), SimError> {
+        if self.projection.is_none() && self.max_residual.is_none() {
+            return Ok(());
+        }
+        let residuals = match self.projection {
+            Some(tol) => model.project(t, x, r, tol).map_err(|e| SimError {
+                t,
+                state: x.to_vec(),
+                cause: Cause::Projection(e),
+            })?,
+            None => model.residuals(t, x, r),
+        };
+        let worst = &mut summary.worst_residuals;
+        worst.position = worst.position.max(residuals.position);
+        worst.velocity = worst.velocity.max(residuals.velocity);
+        match self.max_residual {
+            Some(limit) if residuals.max() > limit => Err(SimError {
+                t,
+                state: x.to_vec(),
+                cause: Cause::ConstraintViolated { residuals, limit },
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Where inside the step from `start` to `end` event `k` fires, by
+    /// bisection on the step length, re-taking the step from `start`.
+    fn locate<D: Dynamics<NX, NC, NR>>(
+        &mut self,
+        k: usize,
+        model: &Counted<'_, D>,
+        integrator: &mut impl Integrator<NX>,
+        start: &Sample<NX, NC, NR>,
+        end: Sample<NX, NC, NR>,
+        summary: &mut Summary,
+    ) -> Result<Sample<NX, NC, NR>, SimError> {
+        let (mut lo, mut hi, mut found) = (0.0, end.t - start.t, end);
+        let resolution = EVENT_TIME_TOLERANCE * start.t.abs().max(1.0);
+        let mut f = |t: f64, y: &[f64; NX]| model.derivative::<NX, NC, NR>(t, y, &start.r);
+        while hi - lo > resolution {
+            let mid = 0.5 * (lo + hi);
+            let mut x = integrator.step_exact(&mut f, start.t, &start.x, &start.dx, mid)?;
+            self.constrain(model.model, start.t + mid, &mut x, &start.r, summary)?;
+            let s = model.sample(start.t + mid, x, start.r)?;
+            if (self.events[k].1)(&s) >= 0.0 {
+                hi = mid;
+                found = s;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(found)
+    }
+
+    fn finish(
+        &self,
+        mut summary: Summary,
+        s: &Sample<NX, NC, NR>,
+        event: Option<usize>,
+        evaluations: usize,
+        integrator: &impl Integrator<NX>,
+    ) -> Summary {
+        summary.t = s.t;
+        summary.stopped_by = event.map(|k| self.events[k].0.clone());
+        summary.rhs_evaluations = evaluations;
+        summary.rejected = integrator.rejected();
+        summary
+    }
+}
+
+fn controller_failed<const NX: usize, const NC: usize, const NR: usize>(
+    s: &Sample<NX, NC, NR>,
+    why: String,
+) -> SimError {
+    SimError {
+        t: s.t,
+        state: s.x.to_vec(),
+        cause: Cause::Controller(why),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{Dopri5, Rk4, Tolerance};
+
+    /// A unit mass pushed by the input: x'' = F.
+    struct Cart;
+
+    impl Dynamics<2, 0, 1> for Cart {
+        fn rhs(&self, _: f64, x: &[f64; 2], r: &[f64; 1]) -> Result<([f64; 2], [f64; 0]), SolveError> {
+            Ok(([x[1], r[0]], []))
+        }
+        fn residuals(&self, _: f64, _: &[f64; 2], _: &[f64; 1]) -> Residuals {
+            Residuals::default()
+        }
+        fn project(&self, _: f64, _: &mut [f64; 2], _: &[f64; 1], _: f64) -> Result<Residuals, ProjectError> {
+            Ok(Residuals::default())
+        }
+    }
+
+    fn tight() -> Dopri5 {
+        Dopri5::new(Tolerance {
+            rtol: 1e-12,
+            atol: 1e-12,
+            min_step: 1e-12,
+        })
+    }
+
+    #[test]
+    fn the_controller_holds_its_output_between_updates() {
+        // PD control every h: with the force held, each period is exactly
+        // the discrete double integrator x += h v + h²/2 F, v += h F.
+        let (h, kp, kd) = (0.05, 40.0, 6.0);
+        let law = |x: &[f64; 2]| -kp * x[0] - kd * x[1];
+        let mut samples = Vec::new();
+        let summary = Simulation::until(2.0)
+            .control(h, |s| Ok([law(&s.x)]))
+            .sample_every(h)
+            .run(&Cart, &mut tight(), 0.0, [1.0, 0.0], [0.0], |s| samples.push(*s))
+            .expect("runs");
+        let mut x = [1.0, 0.0];
+        for (k, s) in samples.iter().enumerate() {
+            assert!((s.t - k as f64 * h).abs() < 1e-12, "sample {k} at {}", s.t);
+            assert!(
+                (s.x[0] - x[0]).abs() < 1e-10 && (s.x[1] - x[1]).abs() < 1e-10,
+                "{k}: {:?} vs {x:?}",
+                s.x
+            );
+            let f = law(&x);
+            x = [x[0] + h * x[1] + h * h / 2.0 * f, x[1] + h * f];
+        }
+        assert_eq!(samples.len(), 41);
+        assert_eq!(summary.control_updates, 41);
+        assert_eq!(summary.stopped_by, None);
+    }
+
+    #[test]
+    fn an_event_stops_the_run_where_it_happens() {
+        // Pushed by F = 2 from rest, x = t²: x reaches 0.5 at t = √0.5.
+        let mut last = None;
+        let summary = Simulation::until(5.0)
+            .stop_when("half", |s| s.x[0] - 0.5)
+            .run(&Cart, &mut Rk4 { h: 0.1 }, 0.0, [0.0, 0.0], [2.0], |s| last = Some(*s))
+            .expect("runs");
+        assert_eq!(summary.stopped_by.as_deref(), Some("half"));
+        assert!((summary.t - 0.5f64.sqrt()).abs() < 1e-11, "stopped at {}", summary.t);
+        assert_eq!(last.map(|s| s.t), Some(summary.t), "the stopping state is reported");
+    }
+
+    #[test]
+    fn a_failing_controller_says_when_and_keeps_the_samples() {
+        let mut seen = 0;
+        let err = Simulation::until(1.0)
+            .control(0.1, |s| if s.t > 0.35 { Err("saturated".into()) } else { Ok([1.0]) })
+            .run(&Cart, &mut tight(), 0.0, [0.0, 0.0], [0.0], |_| seen += 1)
+            .expect_err("fails");
+        assert!((err.t - 0.4).abs() < 1e-12, "{err}");
+        assert_eq!(err.cause, Cause::Controller("saturated".into()));
+        assert!(err.to_string().contains("at t = 0.4"), "{err}");
+        assert!(seen >= 4, "the samples before the failure were reported");
+    }
+}
