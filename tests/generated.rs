@@ -192,8 +192,8 @@ macro_rules! check_model {
                         g::position_constraints(&params, &host, t, &qd).0
                     };
                     let (hi, lo) = (at(step), at(-step));
-                    for i in 0..g::NH {
-                        let fd = (hi[i] - lo[i]) / (2.0 * step);
+                    for (i, (hi, lo)) in hi.iter().zip(&lo).enumerate() {
+                        let fd = (hi - lo) / (2.0 * step);
                         assert!(
                             (jac[(i, j)] - fd).abs() < 1e-7,
                             "∂g{i}/∂q{j}: {} vs {fd}",

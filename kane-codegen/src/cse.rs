@@ -13,7 +13,7 @@ use crate::expr::{Expr, ExtFn, Func, Node, Number, Symbol};
 use rustc_hash::FxHashMap;
 
 /// An operand of an instruction.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Operand {
     /// A numeric literal.
     Num(Number),
@@ -24,7 +24,7 @@ pub enum Operand {
 }
 
 /// One instruction; its result is the next temporary.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Op {
     /// `a + b`.
     Add(Operand, Operand),
@@ -69,12 +69,27 @@ pub struct Program {
 struct Lowering {
     prog: Program,
     memo: FxHashMap<Expr, Operand>,
+    /// Every instruction emitted, so that an identical one is reused: the
+    /// expression DAG shares whole subterms, but the binary chains that
+    /// n-ary sums and products become (`2 l` inside `2 l cos q1` and
+    /// `2 l sin q2`) are only shared here.
+    numbered: FxHashMap<Op, Operand>,
 }
 
 impl Lowering {
     fn emit(&mut self, op: Op) -> Operand {
-        self.prog.instrs.push(op);
-        Operand::Tmp(self.prog.instrs.len() as u32 - 1)
+        let op = match op {
+            Op::Add(a, b) if b < a => Op::Add(b, a),
+            Op::Mul(a, b) if b < a => Op::Mul(b, a),
+            op => op,
+        };
+        if let Some(&o) = self.numbered.get(&op) {
+            return o;
+        }
+        self.prog.instrs.push(op.clone());
+        let o = Operand::Tmp(self.prog.instrs.len() as u32 - 1);
+        self.numbered.insert(op, o);
+        o
     }
 
     fn lower(&mut self, e: Expr) -> Operand {
@@ -207,6 +222,7 @@ impl Program {
         let mut l = Lowering {
             prog: Program::default(),
             memo: FxHashMap::default(),
+            numbered: FxHashMap::default(),
         };
         for &e in outputs {
             let o = l.lower(e);

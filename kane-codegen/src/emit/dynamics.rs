@@ -41,7 +41,7 @@ pub(super) fn state(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
             }
 
             /// The array `x = (q, u)`.
-            pub fn to_array(&self) -> [f64; NX] {
+            pub fn to_array(self) -> [f64; NX] {
                 [#(self.#fields),*]
             }
         }

@@ -13,8 +13,11 @@ use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 use std::collections::{BTreeMap, BTreeSet};
 
-/// Each external function's method, and the component for a vector one.
-pub(super) fn methods(b: &Built) -> Result<Vec<(ExtFn, (Ident, Option<usize>))>, Error> {
+/// A `Host` method, and for a component of a vector function, which one.
+pub(super) type Method = (Ident, Option<usize>);
+
+/// Each external function's method.
+pub(super) fn methods(b: &Built) -> Result<Vec<(ExtFn, Method)>, Error> {
     let mut out = Vec::new();
     for (decl, fns) in b.declared.externals.iter().zip(&b.externals) {
         let method = ident(&decl.name)?;

@@ -15,7 +15,7 @@ pub(super) struct Access {
     pub symbols: FxHashMap<Symbol, TokenStream>,
     /// Each external function's `Host` method, and for a component of a
     /// vector function, which component.
-    pub externals: FxHashMap<ExtFn, (Ident, Option<usize>)>,
+    pub externals: FxHashMap<ExtFn, super::host::Method>,
 }
 
 fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {

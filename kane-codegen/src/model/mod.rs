@@ -361,7 +361,7 @@ impl Builder {
             {
                 let r = self.system.position(self.points[*b], self.points[*a]);
                 let stretch = self.system.magnitude(&r) - self.scalar(length)?;
-                total = total + Expr::rational(1, 2) * self.scalar(stiffness)? * stretch * stretch;
+                total += Expr::rational(1, 2) * self.scalar(stiffness)? * stretch * stretch;
             }
         }
         Ok(total)
