@@ -1,11 +1,27 @@
 //! The generated right-hand side (kinematics, mass matrix and forcing, the
-//! constraint terms and the LU solve) of the planar n-link chains, n = 2,
-//! 4, 8, 16, and of the Whipple bicycle, at 256 fixed pseudo-random states.
+//! constraint terms and the LU solve), and the mass matrix and forcing
+//! alone, of the planar n-link chains (n = 2, 4, 8, 16) and of the Whipple
+//! bicycle, at 256 fixed pseudo-random states.
 //! The reference figures for the same chains (SymPy's CSE'd C under gcc
 //! -O2, Pinocchio's ABA) come from `benches/reference/nlink.py`.
+//!
+//! Time is the benchmark thread's CPU time, not wall time: the machines
+//! this runs on are shared and lose a large, varying share of wall time to
+//! other tenants, which the thread's CPU clock does not count.
 
+use cpu_time::ThreadTime;
 use criterion::{BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
+use std::time::Duration;
+
+/// The thread CPU time of `iters` calls of `f`.
+fn cpu_time(iters: u64, mut f: impl FnMut()) -> Duration {
+    let start = ThreadTime::now();
+    for _ in 0..iters {
+        f();
+    }
+    start.elapsed()
+}
 
 macro_rules! generated {
     ($($name:ident),* $(,)?) => {
@@ -45,9 +61,21 @@ macro_rules! bench_rhs {
         let r = [0.0; g::NR];
         $group.bench_function(BenchmarkId::new("rhs", $label), |b| {
             let mut i = 0;
-            b.iter(|| {
-                i = (i + 1) % xs.len();
-                black_box(g::rhs(&p, &(), 0.0, black_box(&xs[i]), &r))
+            b.iter_custom(|iters| {
+                cpu_time(iters, || {
+                    i = (i + 1) % xs.len();
+                    black_box(g::rhs(&p, &(), 0.0, black_box(&xs[i]), &r)).ok();
+                })
+            })
+        });
+        $group.bench_function(BenchmarkId::new("mass_forcing", $label), |b| {
+            let mut i = 0;
+            b.iter_custom(|iters| {
+                cpu_time(iters, || {
+                    i = (i + 1) % xs.len();
+                    let (q, u) = g::split(black_box(&xs[i]));
+                    black_box(g::mass_forcing(&p, &(), 0.0, &q, &u, &r));
+                })
             })
         });
     }};

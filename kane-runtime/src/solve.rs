@@ -30,8 +30,16 @@ impl fmt::Display for SolveError {
 
 impl std::error::Error for SolveError {}
 
-/// Solves the augmented system by LU for the speeds' derivatives `u'` and
-/// the multipliers `λ` (the constraint forces). `NA` must be `NU + NC`.
+/// Solves `M u' = f + Aᵀ λ`, `A u' = c` for the speeds' derivatives `u'`
+/// and the multipliers `λ` (the constraint forces). `NA` must be
+/// `NU + NC`.
+///
+/// The mass matrix of a physical model is symmetric positive definite, so
+/// the solve first tries the range-space method: a Cholesky factorisation
+/// of `M`, then one of the (small) Schur complement `A M⁻¹ Aᵀ` for `λ`.
+/// That is several times cheaper than factorising the whole augmented
+/// matrix. A model whose `M` is only semi-definite (a massless coordinate
+/// held by a constraint) falls back to an LU of the augmented matrix.
 pub fn solve<const NU: usize, const NC: usize, const NA: usize>(
     m: &SMatrix<f64, NU, NU>,
     f: &SVector<f64, NU>,
@@ -44,6 +52,48 @@ where
     if NA != NU + NC {
         return Err(SolveError::Size);
     }
+    let finite = |ud: &SVector<f64, NU>, l: &SVector<f64, NC>| ud.iter().chain(l.iter()).all(|v| v.is_finite());
+    if let Some((ud, l)) = range_space(m, f, a, c)
+        && finite(&ud, &l)
+    {
+        return Ok((ud, l));
+    }
+    let (ud, l) = augmented::<NU, NC, NA>(m, f, a, c)?;
+    if finite(&ud, &l) {
+        Ok((ud, l))
+    } else {
+        Err(SolveError::Singular)
+    }
+}
+
+/// `u' = M⁻¹ (f + Aᵀ λ)` with `(A M⁻¹ Aᵀ) λ = c - A M⁻¹ f`, or `None` if
+/// `M` or the Schur complement is not positive definite.
+fn range_space<const NU: usize, const NC: usize>(
+    m: &SMatrix<f64, NU, NU>,
+    f: &SVector<f64, NU>,
+    a: &SMatrix<f64, NC, NU>,
+    c: &SVector<f64, NC>,
+) -> Option<(SVector<f64, NU>, SVector<f64, NC>)> {
+    let chol = m.cholesky()?;
+    let free = chol.solve(f);
+    if NC == 0 {
+        return Some((free, SVector::zeros()));
+    }
+    let minv_at = chol.solve(&a.transpose());
+    let lambda = (a * minv_at).cholesky()?.solve(&(c - a * free));
+    Some((free + minv_at * lambda, lambda))
+}
+
+/// The augmented system `[M -Aᵀ; A 0] (u', λ) = (f, c)` by LU.
+fn augmented<const NU: usize, const NC: usize, const NA: usize>(
+    m: &SMatrix<f64, NU, NU>,
+    f: &SVector<f64, NU>,
+    a: &SMatrix<f64, NC, NU>,
+    c: &SVector<f64, NC>,
+) -> Result<(SVector<f64, NU>, SVector<f64, NC>), SolveError>
+where
+    Const<NA>: DimMin<Const<NA>, Output = Const<NA>>,
+{
     let mut s = SMatrix::<f64, NA, NA>::zeros();
     let mut rhs = SVector::<f64, NA>::zeros();
     for i in 0..NU {
@@ -60,9 +110,6 @@ where
         rhs[NU + k] = c[k];
     }
     let x = s.lu().solve(&rhs).ok_or(SolveError::Singular)?;
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(SolveError::Singular);
-    }
     Ok((
         SVector::<f64, NU>::from_fn(|i, _| x[i]),
         SVector::<f64, NC>::from_fn(|k, _| x[NU + k]),
@@ -84,6 +131,30 @@ mod tests {
         let (ud, l) = solve::<2, 1, 3>(&m, &f, &a, &c).expect("solves");
         assert!((ud[0] - 1.0).abs() < 1e-15 && ud[1].abs() < 1e-15);
         assert!((l[0] - 9.81).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_massless_coordinate_held_by_a_constraint_falls_back_to_lu() {
+        // M = diag(1, 0): the second speed has no inertia, but the
+        // constraint u2' = u1' fixes it, so the augmented system is regular.
+        let m = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.0);
+        let f = SVector::<f64, 2>::new(2.0, 0.0);
+        let a = SMatrix::<f64, 1, 2>::new(1.0, -1.0);
+        let c = SVector::<f64, 1>::zeros();
+        let (ud, l) = solve::<2, 1, 3>(&m, &f, &a, &c).expect("solves");
+        // Row 2: 0 = 0 + (-1) λ, so λ = 0 and u1' = f1 = 2 = u2'.
+        assert!((ud[0] - 2.0).abs() < 1e-15 && (ud[1] - 2.0).abs() < 1e-15 && l[0].abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_range_space_and_augmented_solves_agree() {
+        let m = SMatrix::<f64, 3, 3>::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
+        let f = SVector::<f64, 3>::new(1.0, -2.0, 0.5);
+        let a = SMatrix::<f64, 2, 3>::new(1.0, 0.3, -0.2, 0.0, 1.0, 0.7);
+        let c = SVector::<f64, 2>::new(0.1, -0.4);
+        let (u1, l1) = range_space(&m, &f, &a, &c).expect("positive definite");
+        let (u2, l2) = augmented::<3, 2, 5>(&m, &f, &a, &c).expect("regular");
+        assert!((u1 - u2).amax() < 1e-14 && (l1 - l2).amax() < 1e-14);
     }
 
     #[test]
