@@ -1,0 +1,129 @@
+//! The simulation file: which activity, its flexion range and rate, and the integrator settings.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::check::Checker;
+use super::error::{Invalid, KeyPath, ParamError};
+use super::load::{Validate, load};
+
+/// The activity simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activity {
+    /// Model 1: seated, non-weight-bearing active extension.
+    Extension,
+    /// Model 2: weight-bearing deep knee bend.
+    DeepKneeBend,
+}
+
+/// The integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Fixed-step RK4 with step `step`.
+    Rk4,
+    /// Dormand-Prince 5(4) with `rtol`, `atol`, `min_step`.
+    Dopri5,
+}
+
+/// A simulation parameter file (`data/simulation/*.toml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationFile {
+    /// The activity and its motion.
+    pub activity: ActivitySettings,
+    /// The integrator and the run driver.
+    pub integrator: IntegratorSettings,
+}
+
+/// The desired motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActivitySettings {
+    /// Which model.
+    pub model: Activity,
+    /// Knee flexion at the start, degrees.
+    pub start_flexion_deg: f64,
+    /// Knee flexion at which the run stops, degrees.
+    pub end_flexion_deg: f64,
+    /// Desired constant flexion rate magnitude, degrees per second.
+    pub flexion_rate_deg_s: f64,
+    /// Fraction of the superincumbent body weight carried by the modelled knee (deep knee bend only).
+    pub load_share: f64,
+}
+
+/// Integrator and driver settings (see the runtime's `Simulation`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSettings {
+    /// Which integrator.
+    pub method: Method,
+    /// RK4 step, s.
+    pub step: f64,
+    /// Dopri5 relative tolerance.
+    pub rtol: f64,
+    /// Dopri5 absolute tolerance.
+    pub atol: f64,
+    /// Dopri5 smallest step, s.
+    pub min_step: f64,
+    /// Sampling interval of the output, s.
+    pub sample_every: f64,
+    /// Projection tolerance onto the constraints.
+    pub project_tol: f64,
+    /// Largest constraint residual tolerated before the run fails.
+    pub max_residual: f64,
+    /// Safety stop, s.
+    pub max_time: f64,
+}
+
+impl SimulationFile {
+    /// Reads and checks a simulation file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ParamError> {
+        load(path)
+    }
+
+    /// The time the desired motion takes at the desired rate, s.
+    pub fn motion_time(&self) -> f64 {
+        let a = &self.activity;
+        (a.end_flexion_deg - a.start_flexion_deg).abs() / a.flexion_rate_deg_s
+    }
+}
+
+impl Validate for SimulationFile {
+    fn validate(&self) -> Vec<Invalid> {
+        let mut c = Checker::default();
+        let a = KeyPath::root().key("activity");
+        c.within(
+            a.key("start_flexion_deg"),
+            self.activity.start_flexion_deg,
+            -10.0,
+            160.0,
+        );
+        c.within(a.key("end_flexion_deg"), self.activity.end_flexion_deg, -10.0, 160.0);
+        c.positive(a.key("flexion_rate_deg_s"), self.activity.flexion_rate_deg_s);
+        c.within(a.key("load_share"), self.activity.load_share, 0.0, 1.0);
+        let i = KeyPath::root().key("integrator");
+        let s = &self.integrator;
+        for (k, v) in [
+            ("step", s.step),
+            ("rtol", s.rtol),
+            ("atol", s.atol),
+            ("min_step", s.min_step),
+            ("sample_every", s.sample_every),
+            ("project_tol", s.project_tol),
+            ("max_residual", s.max_residual),
+            ("max_time", s.max_time),
+        ] {
+            c.positive(i.key(k), v);
+        }
+        if self.integrator.max_time < self.motion_time() {
+            c.fail(
+                i.key("max_time"),
+                format!("is shorter than the motion, {} s", self.motion_time()),
+            );
+        }
+        c.errors
+    }
+}

@@ -1,0 +1,159 @@
+//! The subject file: body weight, height and each body's inertial
+//! parameters and reference-pose placement.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::body::Body;
+use super::check::Checker;
+use super::error::{Invalid, KeyPath, ParamError};
+use super::load::{Validate, load};
+use super::units::{FRAME_CONVENTION, Units};
+
+/// A subject parameter file (`data/subjects/*.toml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Subject {
+    /// Who this is and the whole-body figures.
+    pub subject: SubjectInfo,
+    /// The units the file is written in (checked: SI only).
+    pub units: Units,
+    /// The axis convention (checked against [`FRAME_CONVENTION`]).
+    pub frames: String,
+    /// Every body of the model, by name.
+    pub body: BTreeMap<Body, Segment>,
+}
+
+/// Whole-body figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubjectInfo {
+    /// A short name.
+    pub name: String,
+    /// Body weight, N.
+    pub body_weight: f64,
+    /// Standing height, m.
+    pub height: f64,
+    /// Gravitational acceleration used to turn weight into mass, m/s².
+    pub gravity: f64,
+}
+
+/// One body's inertial parameters, all in that body's frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Segment {
+    /// Where this body's frame origin is at the reference pose, in the FEMUR frame, m.
+    pub origin_at_reference: [f64; 3],
+    /// Mass, kg.
+    pub mass: f64,
+    /// Mass centre in this body's frame, m.
+    pub com: [f64; 3],
+    /// Which entry of `inertia` the model uses.
+    pub inertia_use: String,
+    /// Named sets of principal moments about the mass centre along this
+    /// body's x, y, z axes, kg m²; where sources disagree there is more than one.
+    pub inertia: BTreeMap<String, [f64; 3]>,
+}
+
+impl Segment {
+    /// The principal moments in use, kg m².
+    pub fn inertia(&self) -> Vector3<f64> {
+        // validate() guarantees the entry exists; a zero inertia would be caught by the mass-matrix solve.
+        self.inertia
+            .get(&self.inertia_use)
+            .map_or(Vector3::zeros(), |i| Vector3::from(*i))
+    }
+
+    /// The mass centre, m.
+    pub fn com(&self) -> Vector3<f64> {
+        Vector3::from(self.com)
+    }
+
+    /// The reference-pose origin in the FEMUR frame, m.
+    pub fn origin(&self) -> Vector3<f64> {
+        Vector3::from(self.origin_at_reference)
+    }
+}
+
+impl Subject {
+    /// Reads and checks a subject file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ParamError> {
+        load(path)
+    }
+
+    /// The body's parameters. Every body is present in a checked file.
+    pub fn segment(&self, body: Body) -> &Segment {
+        &self.body[&body]
+    }
+
+    /// Body mass implied by the body weight, kg.
+    pub fn body_mass(&self) -> f64 {
+        self.subject.body_weight / self.subject.gravity
+    }
+
+    /// Chooses the named inertia set of `body` (for example the seed's femur value).
+    pub fn with_inertia(mut self, body: Body, set: &str) -> Result<Self, Invalid> {
+        let seg = self.body.get_mut(&body).ok_or_else(|| {
+            Invalid::new(
+                KeyPath::root().key("body").key(body.name()),
+                "no such body in this subject",
+            )
+        })?;
+        if !seg.inertia.contains_key(set) {
+            return Err(Invalid::new(
+                KeyPath::root().key("body").key(body.name()).key("inertia").key(set),
+                format!("no inertia set `{set}`"),
+            ));
+        }
+        seg.inertia_use = set.to_owned();
+        Ok(self)
+    }
+}
+
+impl Validate for Subject {
+    fn validate(&self) -> Vec<Invalid> {
+        let mut c = Checker::default();
+        let root = KeyPath::root();
+        let s = root.key("subject");
+        c.positive(s.key("body_weight"), self.subject.body_weight);
+        c.positive(s.key("height"), self.subject.height);
+        c.within(s.key("gravity"), self.subject.gravity, 9.7, 9.9);
+        self.units.check(&mut c, &root.key("units"));
+        if self.frames != FRAME_CONVENTION {
+            c.fail(
+                root.key("frames"),
+                format!("must be \"{FRAME_CONVENTION}\", got \"{}\"", self.frames),
+            );
+        }
+        for b in Body::ALL {
+            if !self.body.contains_key(&b) {
+                c.fail(root.key("body").key(b.name()), "missing body");
+            }
+        }
+        for (b, seg) in &self.body {
+            let k = root.key("body").key(b.name());
+            c.finite3(k.key("origin_at_reference"), seg.origin_at_reference);
+            c.positive(k.key("mass"), seg.mass);
+            c.finite3(k.key("com"), seg.com);
+            if !seg.inertia.contains_key(&seg.inertia_use) {
+                c.fail(
+                    k.key("inertia_use"),
+                    format!("names no entry of `inertia`: `{}`", seg.inertia_use),
+                );
+            }
+            for (name, i) in &seg.inertia {
+                let ki = k.key("inertia").key(name);
+                if i.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+                    c.fail(ki, format!("principal moments must be positive, got {i:?}"));
+                } else if i[0] + i[1] < i[2] || i[1] + i[2] < i[0] || i[2] + i[0] < i[1] {
+                    // No mass distribution has principal moments that break the triangle inequality.
+                    c.fail(ki, format!("principal moments {i:?} break the triangle inequality"));
+                }
+            }
+        }
+        c.errors
+    }
+}

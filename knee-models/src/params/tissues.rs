@@ -1,0 +1,352 @@
+//! The tissue file: ligament bundles and muscle elements, with their
+//! attachment points in named body frames.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::body::Body;
+use super::check::Checker;
+use super::error::{Invalid, KeyPath, ParamError};
+use super::load::{Validate, load};
+use super::units::{FRAME_CONVENTION, LengthUnit};
+
+/// A tissue parameter file (`data/tissues/*.toml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TissueFile {
+    /// The axis convention (checked against [`FRAME_CONVENTION`]).
+    pub frames: String,
+    /// Named geometric scale factors from the source anatomy to this subject.
+    /// Every point is multiplied by the factor its set names (about its body's origin).
+    pub source_scale: BTreeMap<String, f64>,
+    /// Ligament stiffness and preload are multiplied by `s^exponent`, with `s`
+    /// the bundle's scale factor (2: force capacity goes with cross-section).
+    pub stiffness_scale_exponent: f64,
+    /// Constants of the ligament force law shared by every bundle.
+    pub ligament_law: LigamentLaw,
+    /// Constant preload of each ligament group, N (before scaling).
+    pub preload: BTreeMap<String, f64>,
+    /// Ligament bundles.
+    pub ligament: Vec<LigamentBundle>,
+    /// Quadriceps muscles.
+    pub quadriceps: Vec<QuadMuscle>,
+    /// Hamstring co-contraction.
+    pub hamstrings: Hamstrings,
+}
+
+/// Constants of the ligament force law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LigamentLaw {
+    /// ε1: the toe region spans 0 < ε ≤ 2 ε1.
+    pub toe_strain: f64,
+    /// τ, s: damping force τ k dε/dt with k per unit strain, i.e. c = τ k / L0 in F = c dL/dt.
+    pub damping_time: f64,
+    /// Strain over which preload and damping phase in after the element becomes taut (0: a step, as the seed).
+    pub ramp_strain: f64,
+}
+
+/// A point fixed in a body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Attachment {
+    /// The body the point is fixed in; `point` is in that body's frame.
+    pub body: Body,
+    /// Coordinates in the set's `units`, before scaling.
+    pub point: [f64; 3],
+    /// A scale factor for this point other than the set's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<String>,
+}
+
+/// When a via point is in the path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engage {
+    /// Always.
+    Always,
+    /// While knee flexion exceeds `flexion_deg` (the seed's quadriceps wrapping).
+    Flexion,
+    /// While the straight line would pass behind the via point, that is, when
+    /// its closest point to the via point lies on the side opposite `normal`.
+    Normal,
+}
+
+/// A frictionless via point the path may pass through.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViaSpec {
+    /// The body the via point is fixed in.
+    pub body: Body,
+    /// Coordinates in the set's `units`, before scaling.
+    pub point: [f64; 3],
+    /// A scale factor other than the set's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<String>,
+    /// The engagement rule.
+    pub engage: Engage,
+    /// Knee flexion beyond which the via point engages, degrees (rule `flexion`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexion_deg: Option<f64>,
+    /// Outward normal of the wrapped surface at the via point, in the via body's frame (rule `normal`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 3]>,
+}
+
+/// A ligament bundle, modelled as `elements` equal spring-dampers in parallel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LigamentBundle {
+    /// Unique name.
+    pub name: String,
+    /// The preload group (a key of `preload`).
+    pub group: String,
+    /// Number of elements the bundle is split into.
+    pub elements: usize,
+    /// Bundle stiffness k, N per unit strain, before scaling; each element gets k / elements.
+    pub stiffness: f64,
+    /// Strain at the reference pose; gives L0 = L_ref / (1 + ε_ref).
+    pub reference_strain: f64,
+    /// Units of every point of this bundle.
+    pub units: LengthUnit,
+    /// The `source_scale` factor of this bundle's points and stiffness.
+    pub scale: String,
+    /// First attachment.
+    pub origin: Attachment,
+    /// Second attachment.
+    pub insertion: Attachment,
+    /// A via point the bundle wraps over.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub via: Option<ViaSpec>,
+}
+
+/// The four quadriceps muscles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Muscle {
+    /// Vastus lateralis.
+    VL,
+    /// Vastus intermedius.
+    VI,
+    /// Rectus femoris.
+    RF,
+    /// Vastus medialis.
+    VM,
+}
+
+impl Muscle {
+    /// All four, in the order of eq 1.21.
+    pub const ALL: [Muscle; 4] = [Muscle::VL, Muscle::VI, Muscle::RF, Muscle::VM];
+}
+
+impl fmt::Display for Muscle {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
+}
+
+/// A quadriceps muscle: `elements` equal force elements from origin to
+/// insertion, fanned across the insertion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuadMuscle {
+    /// Which muscle.
+    pub muscle: Muscle,
+    /// Number of elements.
+    pub elements: usize,
+    /// Units of every point.
+    pub units: LengthUnit,
+    /// Default `source_scale` factor of the points.
+    pub scale: String,
+    /// Origin (effective: the last path point before the patella).
+    pub origin: Attachment,
+    /// Insertion, the centre of the fan.
+    pub insertion: Attachment,
+    /// Spacing between neighbouring elements' insertions and via points, in the insertion body's frame.
+    pub fan: [f64; 3],
+    /// Wrapping over the femur.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub via: Option<ViaSpec>,
+}
+
+/// Which side a hamstring element is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// Semimembranosus, semitendinosus.
+    Medial,
+    /// Biceps femoris.
+    Lateral,
+}
+
+/// Hamstring co-contraction: a total force as a function of flexion, shared equally by the elements.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hamstrings {
+    /// Knee flexion breakpoints, degrees, increasing.
+    pub flexion_deg: Vec<f64>,
+    /// Total hamstring force at each breakpoint, in body weights.
+    pub force_bw: Vec<f64>,
+    /// The elements.
+    pub element: Vec<HamstringElement>,
+}
+
+/// One hamstring element.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HamstringElement {
+    /// Unique name.
+    pub name: String,
+    /// Medial or lateral.
+    pub side: Side,
+    /// Units of the points.
+    pub units: LengthUnit,
+    /// `source_scale` factor of the points.
+    pub scale: String,
+    /// Proximal attachment.
+    pub origin: Attachment,
+    /// Tibial attachment.
+    pub insertion: Attachment,
+}
+
+impl TissueFile {
+    /// Reads and checks a tissue file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ParamError> {
+        load(path)
+    }
+
+    /// The factor a point uses: its own `scale`, else its set's.
+    pub fn factor(&self, own: Option<&str>, set: &str) -> f64 {
+        self.source_scale.get(own.unwrap_or(set)).copied().unwrap_or(1.0)
+    }
+}
+
+fn check_scale(c: &mut Checker, names: &BTreeMap<String, f64>, key: KeyPath, name: &str) {
+    if !names.contains_key(name) {
+        c.fail(key, format!("`{name}` is not a key of `source_scale`"));
+    }
+}
+
+fn check_attachment(c: &mut Checker, f: &TissueFile, key: KeyPath, a: &Attachment) {
+    c.finite3(key.key("point"), a.point);
+    if let Some(s) = &a.scale {
+        check_scale(c, &f.source_scale, key.key("scale"), s);
+    }
+}
+
+fn check_via(c: &mut Checker, f: &TissueFile, key: KeyPath, v: &ViaSpec) {
+    c.finite3(key.key("point"), v.point);
+    if let Some(s) = &v.scale {
+        check_scale(c, &f.source_scale, key.key("scale"), s);
+    }
+    match v.engage {
+        Engage::Always => {}
+        Engage::Flexion => match v.flexion_deg {
+            Some(t) => c.within(key.key("flexion_deg"), t, -30.0, 180.0),
+            None => c.fail(key.key("flexion_deg"), "needed with engage = \"flexion\""),
+        },
+        Engage::Normal => match v.normal {
+            Some(n) => c.unit3(key.key("normal"), n),
+            None => c.fail(key.key("normal"), "needed with engage = \"normal\""),
+        },
+    }
+}
+
+impl Validate for TissueFile {
+    fn validate(&self) -> Vec<Invalid> {
+        let mut c = Checker::default();
+        let root = KeyPath::root();
+        if self.frames != FRAME_CONVENTION {
+            c.fail(
+                root.key("frames"),
+                format!("must be \"{FRAME_CONVENTION}\", got \"{}\"", self.frames),
+            );
+        }
+        for (k, v) in &self.source_scale {
+            c.positive(root.key("source_scale").key(k), *v);
+        }
+        c.within(
+            root.key("stiffness_scale_exponent"),
+            self.stiffness_scale_exponent,
+            0.0,
+            3.0,
+        );
+        let law = root.key("ligament_law");
+        c.positive(law.key("toe_strain"), self.ligament_law.toe_strain);
+        c.non_negative(law.key("damping_time"), self.ligament_law.damping_time);
+        c.non_negative(law.key("ramp_strain"), self.ligament_law.ramp_strain);
+        for (g, p) in &self.preload {
+            c.non_negative(root.key("preload").key(g), *p);
+        }
+        let mut names = BTreeSet::new();
+        for (i, b) in self.ligament.iter().enumerate() {
+            let k = root.key("ligament").index(i);
+            if !names.insert(b.name.as_str()) {
+                c.fail(k.key("name"), format!("bundle `{}` is defined twice", b.name));
+            }
+            if !self.preload.contains_key(&b.group) {
+                c.fail(k.key("group"), format!("`{}` is not a key of `preload`", b.group));
+            }
+            if b.elements == 0 {
+                c.fail(k.key("elements"), "must be at least 1");
+            }
+            c.non_negative(k.key("stiffness"), b.stiffness);
+            c.within(k.key("reference_strain"), b.reference_strain, -0.5, 0.5);
+            check_scale(&mut c, &self.source_scale, k.key("scale"), &b.scale);
+            check_attachment(&mut c, self, k.key("origin"), &b.origin);
+            check_attachment(&mut c, self, k.key("insertion"), &b.insertion);
+            if b.origin.body == b.insertion.body {
+                c.fail(
+                    k.key("insertion").key("body"),
+                    "a ligament must join two different bodies",
+                );
+            }
+            if let Some(v) = &b.via {
+                check_via(&mut c, self, k.key("via"), v);
+            }
+        }
+        let mut seen = BTreeSet::new();
+        for (i, q) in self.quadriceps.iter().enumerate() {
+            let k = root.key("quadriceps").index(i);
+            if !seen.insert(q.muscle) {
+                c.fail(k.key("muscle"), format!("muscle {} is defined twice", q.muscle));
+            }
+            if q.elements == 0 {
+                c.fail(k.key("elements"), "must be at least 1");
+            }
+            check_scale(&mut c, &self.source_scale, k.key("scale"), &q.scale);
+            check_attachment(&mut c, self, k.key("origin"), &q.origin);
+            check_attachment(&mut c, self, k.key("insertion"), &q.insertion);
+            c.finite3(k.key("fan"), q.fan);
+            if let Some(v) = &q.via {
+                check_via(&mut c, self, k.key("via"), v);
+            }
+        }
+        let h = &self.hamstrings;
+        let hk = root.key("hamstrings");
+        if h.flexion_deg.is_empty() || h.flexion_deg.len() != h.force_bw.len() {
+            c.fail(
+                hk.key("force_bw"),
+                "needs one value per `flexion_deg` breakpoint, at least one",
+            );
+        }
+        if h.flexion_deg.windows(2).any(|w| w[1] <= w[0]) {
+            c.fail(hk.key("flexion_deg"), "breakpoints must increase");
+        }
+        for (i, f) in h.force_bw.iter().enumerate() {
+            c.within(hk.key("force_bw").index(i), *f, 0.0, 1.0);
+        }
+        for (i, e) in h.element.iter().enumerate() {
+            let k = hk.key("element").index(i);
+            check_scale(&mut c, &self.source_scale, k.key("scale"), &e.scale);
+            check_attachment(&mut c, self, k.key("origin"), &e.origin);
+            check_attachment(&mut c, self, k.key("insertion"), &e.insertion);
+            if e.insertion.body != Body::Tibia {
+                c.fail(k.key("insertion").key("body"), "hamstrings insert on the TIBIA");
+            }
+        }
+        c.errors
+    }
+}

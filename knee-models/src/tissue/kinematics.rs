@@ -1,0 +1,68 @@
+//! Body poses and velocities in N: what the tissue forces depend on.
+
+use nalgebra::{Isometry3, Vector3};
+
+use super::path::Anchor;
+use crate::params::Body;
+
+/// One body's pose and velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    /// Body frame to N: `pose * p` is the N position of body point `p`.
+    pub pose: Isometry3<f64>,
+    /// Velocity of the body frame's origin, N components, m/s.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity, N components, rad/s.
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl BodyState {
+    /// A body at rest at `pose`.
+    pub fn at_rest(pose: Isometry3<f64>) -> Self {
+        Self {
+            pose,
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+        }
+    }
+}
+
+/// The state of every body and the knee flexion angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyStates {
+    /// Indexed by [`Body::index`].
+    pub bodies: [BodyState; 4],
+    /// Knee flexion, rad, positive in flexion (used by flexion-dependent wrapping and the hamstrings).
+    pub flexion: f64,
+}
+
+impl BodyStates {
+    /// Every body at rest at its pose.
+    pub fn at_rest(poses: [Isometry3<f64>; 4], flexion: f64) -> Self {
+        Self {
+            bodies: poses.map(BodyState::at_rest),
+            flexion,
+        }
+    }
+
+    /// The state of `body`.
+    pub fn get(&self, body: Body) -> &BodyState {
+        &self.bodies[body.index()]
+    }
+
+    /// The state of `body`, mutable.
+    pub fn get_mut(&mut self, body: Body) -> &mut BodyState {
+        &mut self.bodies[body.index()]
+    }
+
+    /// N position of an anchor, m.
+    pub fn position(&self, a: Anchor) -> Vector3<f64> {
+        (self.get(a.body).pose * nalgebra::Point3::from(a.point)).coords
+    }
+
+    /// N velocity of an anchor, m/s.
+    pub fn velocity(&self, a: Anchor) -> Vector3<f64> {
+        let s = self.get(a.body);
+        s.velocity + s.angular_velocity.cross(&(s.pose.rotation * a.point))
+    }
+}

@@ -1,0 +1,24 @@
+//! Tissue forces: what the generated equations take as point-load inputs.
+//!
+//! * [`ligament`]: the strain-based spring (Blankevoort & Huiskes' C¹
+//!   quadratic toe, then linear), damping and preload while taut.
+//! * [`path`]: straight and via-point paths with length, rate and the
+//!   balancing forces at origin, via point and insertion (seed Figure 15).
+//! * [`muscle`]: quadriceps element force from Q_T and factors (eq 1.21);
+//!   hamstring co-contraction against flexion.
+//! * [`set`]: every element of a subject built from the parameter files,
+//!   evaluated into [`PointLoad`]s (forces in N at body-fixed points).
+//!
+//! Inputs are body poses and velocities in N ([`BodyStates`]) and knee flexion.
+
+pub mod kinematics;
+pub mod ligament;
+pub mod muscle;
+pub mod path;
+pub mod set;
+
+pub use kinematics::{BodyState, BodyStates};
+pub use ligament::{LigamentForce, LigamentLaw};
+pub use muscle::{CoContraction, QuadDrive};
+pub use path::{Anchor, Path, PathState, Role, Via, WrapRule};
+pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, PointLoad, TissueLoads, TissueSet};

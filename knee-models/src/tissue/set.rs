@@ -1,0 +1,341 @@
+//! Every tissue element of a subject, built from the parameter files, and
+//! their loads at one instant.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use super::kinematics::BodyStates;
+use super::ligament::{LigamentForce, LigamentLaw};
+use super::muscle::{CoContraction, QuadDrive};
+use super::path::{Anchor, Path, PathState, Role, Via, WrapRule};
+use crate::params::tissues::{Attachment, Engage, Side, TissueFile, ViaSpec};
+use crate::params::{Body, ControllerFile, Muscle, Subject};
+
+/// What kind of element, and what sets its tension.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ElementKind {
+    /// A ligament spring-damper.
+    Ligament {
+        /// The bundle it belongs to.
+        bundle: String,
+        /// The preload group.
+        group: String,
+        /// Its force law.
+        law: LigamentLaw,
+    },
+    /// A quadriceps element.
+    Quadriceps {
+        /// Its muscle.
+        muscle: Muscle,
+        /// How many elements share the muscle's force.
+        of: usize,
+    },
+    /// A hamstring element.
+    Hamstring {
+        /// Medial or lateral.
+        side: Side,
+    },
+}
+
+/// One force element: a name, a path and a rule for its tension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    /// Unique name, such as `sMCL.1` or `VL.3`.
+    pub name: String,
+    /// Its path.
+    pub path: Path,
+    /// What it is.
+    pub kind: ElementKind,
+}
+
+/// A force at a point fixed in a body: the shape of a generated model's
+/// `input force F on P in N` (components F_x, F_y, F_z).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLoad {
+    /// Index of the element in [`TissueSet::elements`].
+    pub element: usize,
+    /// Which point of the element's path.
+    pub role: Role,
+    /// The body the point is fixed in.
+    pub body: Body,
+    /// The point, in the body's frame, m.
+    pub point: Vector3<f64>,
+    /// The force, N components, N.
+    pub force: Vector3<f64>,
+}
+
+/// One element's state at an instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementReport {
+    /// Tension, N.
+    pub tension: f64,
+    /// Path length, m.
+    pub length: f64,
+    /// dL/dt, m/s.
+    pub rate: f64,
+    /// Strain, for ligaments.
+    pub strain: Option<f64>,
+    /// The ligament force's parts, for ligaments.
+    pub ligament: Option<LigamentForce>,
+    /// Whether the via point is engaged.
+    pub wrapped: bool,
+}
+
+/// The tissues' output at an instant.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TissueLoads {
+    /// One report per element, in element order.
+    pub reports: Vec<ElementReport>,
+    /// Two or three loads per element with non-zero tension.
+    pub loads: Vec<PointLoad>,
+}
+
+/// What the muscles are told at an instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drive {
+    /// Quadriceps Q_T and factors.
+    pub quadriceps: QuadDrive,
+}
+
+impl Drive {
+    /// The starting drive from a controller file.
+    pub fn from_controller(c: &ControllerFile) -> Self {
+        Self {
+            quadriceps: QuadDrive {
+                qt: c.flexion.initial_qt,
+                factors: c.quadriceps.factors.clone(),
+            },
+        }
+    }
+}
+
+/// Every tissue element of a subject.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TissueSet {
+    /// The elements.
+    pub elements: Vec<Element>,
+    /// Hamstring total force against flexion.
+    pub hamstrings: CoContraction,
+    /// The subject's reference pose (all frames parallel), body to N with N = FEMUR there.
+    pub reference: [Isometry3<f64>; 4],
+}
+
+/// A tissue file that cannot be built into elements.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// A ligament's reference length is zero, so it has no slack length.
+    #[error("ligament bundle `{0}` has zero length at the reference pose")]
+    ZeroLength(String),
+}
+
+fn anchor(t: &TissueFile, a: &Attachment, set_scale: &str, units: f64) -> Anchor {
+    let s = t.factor(a.scale.as_deref(), set_scale) * units;
+    Anchor {
+        body: a.body,
+        point: Vector3::from(a.point) * s,
+    }
+}
+
+fn via(t: &TissueFile, v: &ViaSpec, set_scale: &str, units: f64, offset: Vector3<f64>) -> Via {
+    let s = t.factor(v.scale.as_deref(), set_scale) * units;
+    let rule = match v.engage {
+        Engage::Always => WrapRule::Always,
+        Engage::Flexion => WrapRule::FlexionAbove(v.flexion_deg.unwrap_or(0.0) * PI / 180.0),
+        Engage::Normal => WrapRule::Behind(Vector3::from(v.normal.unwrap_or([0.0, 0.0, 0.0]))),
+    };
+    Via {
+        anchor: Anchor {
+            body: v.body,
+            point: Vector3::from(v.point) * s + offset,
+        },
+        rule,
+    }
+}
+
+impl TissueSet {
+    /// The reference pose of `subject`: every frame parallel to FEMUR, placed at its `origin_at_reference`.
+    pub fn reference_pose(subject: &Subject) -> [Isometry3<f64>; 4] {
+        Body::ALL.map(|b| {
+            Isometry3::from_parts(
+                Translation3::from(subject.segment(b).origin()),
+                UnitQuaternion::identity(),
+            )
+        })
+    }
+
+    /// Builds the elements of `tissues` for `subject`: points scaled, slack
+    /// lengths from the reference strains along each path at the reference
+    /// pose (wrapped if the via point engages there), stiffness and preload
+    /// split equally over a bundle's (a group's) elements.
+    pub fn build(tissues: &TissueFile, subject: &Subject) -> Result<Self, BuildError> {
+        let reference = Self::reference_pose(subject);
+        let at_ref = BodyStates::at_rest(reference, 0.0);
+        let law = &tissues.ligament_law;
+        let mut group_elements: BTreeMap<&str, usize> = BTreeMap::new();
+        for b in &tissues.ligament {
+            *group_elements.entry(b.group.as_str()).or_default() += b.elements;
+        }
+        let mut elements = Vec::new();
+        for b in &tissues.ligament {
+            let u = b.units.to_metres();
+            let path = Path {
+                origin: anchor(tissues, &b.origin, &b.scale, u),
+                insertion: anchor(tissues, &b.insertion, &b.scale, u),
+                via: b.via.as_ref().map(|v| via(tissues, v, &b.scale, u, Vector3::zeros())),
+            };
+            let l_ref = path.state(&at_ref).length;
+            if l_ref <= 0.0 {
+                return Err(BuildError::ZeroLength(b.name.clone()));
+            }
+            let l0 = LigamentLaw::slack_from_reference(l_ref, b.reference_strain);
+            let force_scale = tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent);
+            // The file's stiffness is per unit strain; the force law's is per metre of stretch.
+            let k = b.stiffness * force_scale / b.elements as f64 / l0;
+            let preload = tissues.preload.get(&b.group).copied().unwrap_or(0.0) * force_scale
+                / group_elements[b.group.as_str()] as f64;
+            let element_law = LigamentLaw {
+                stiffness: k,
+                slack_length: l0,
+                toe_strain: law.toe_strain,
+                damping: law.damping_time * k,
+                preload,
+                ramp_strain: law.ramp_strain,
+            };
+            for e in 0..b.elements {
+                elements.push(Element {
+                    name: format!("{}.{}", b.name, e + 1),
+                    path,
+                    kind: ElementKind::Ligament {
+                        bundle: b.name.clone(),
+                        group: b.group.clone(),
+                        law: element_law,
+                    },
+                });
+            }
+        }
+        for q in &tissues.quadriceps {
+            let u = q.units.to_metres();
+            let fan_scale = tissues.factor(q.insertion.scale.as_deref(), &q.scale) * u;
+            for e in 0..q.elements {
+                let offset = Vector3::from(q.fan) * fan_scale * (e as f64 - (q.elements as f64 - 1.0) / 2.0);
+                let mut insertion = anchor(tissues, &q.insertion, &q.scale, u);
+                insertion.point += offset;
+                let path = Path {
+                    origin: anchor(tissues, &q.origin, &q.scale, u),
+                    insertion,
+                    via: q.via.as_ref().map(|v| via(tissues, v, &q.scale, u, offset)),
+                };
+                elements.push(Element {
+                    name: format!("{}.{}", q.muscle, e + 1),
+                    path,
+                    kind: ElementKind::Quadriceps {
+                        muscle: q.muscle,
+                        of: q.elements,
+                    },
+                });
+            }
+        }
+        for h in &tissues.hamstrings.element {
+            let u = h.units.to_metres();
+            let path = Path::straight(
+                anchor(tissues, &h.origin, &h.scale, u),
+                anchor(tissues, &h.insertion, &h.scale, u),
+            );
+            elements.push(Element {
+                name: h.name.clone(),
+                path,
+                kind: ElementKind::Hamstring { side: h.side },
+            });
+        }
+        let hamstrings = CoContraction {
+            flexion: tissues.hamstrings.flexion_deg.iter().map(|d| d * PI / 180.0).collect(),
+            force: tissues
+                .hamstrings
+                .force_bw
+                .iter()
+                .map(|f| f * subject.subject.body_weight)
+                .collect(),
+        };
+        Ok(Self {
+            elements,
+            hamstrings,
+            reference,
+        })
+    }
+
+    /// The element named `name`.
+    pub fn element(&self, name: &str) -> Option<(usize, &Element)> {
+        self.elements.iter().enumerate().find(|(_, e)| e.name == name)
+    }
+
+    /// Every element's tension and loads in `states` under `drive`.
+    pub fn evaluate(&self, states: &BodyStates, drive: &Drive) -> TissueLoads {
+        let n_ham = self
+            .elements
+            .iter()
+            .filter(|e| matches!(e.kind, ElementKind::Hamstring { .. }))
+            .count();
+        let mut out = TissueLoads {
+            reports: Vec::with_capacity(self.elements.len()),
+            loads: Vec::new(),
+        };
+        for (idx, e) in self.elements.iter().enumerate() {
+            let p: PathState = e.path.state(states);
+            let (tension, ligament) = match &e.kind {
+                ElementKind::Ligament { law, .. } => {
+                    let f = law.force(p.length, p.rate);
+                    (f.force, Some(f))
+                }
+                ElementKind::Quadriceps { muscle, of } => (drive.quadriceps.element_force(*muscle, *of), None),
+                ElementKind::Hamstring { .. } => (self.hamstrings.total(states.flexion) / n_ham as f64, None),
+            };
+            out.reports.push(ElementReport {
+                tension,
+                length: p.length,
+                rate: p.rate,
+                strain: ligament.map(|f| f.strain),
+                ligament,
+                wrapped: p.wrapped,
+            });
+            if tension == 0.0 {
+                continue;
+            }
+            for (role, u) in [Role::Origin, Role::Via, Role::Insertion]
+                .into_iter()
+                .zip(p.unit_forces)
+            {
+                if role == Role::Via && !p.wrapped {
+                    continue;
+                }
+                if let Some(a) = e.path.anchor(role) {
+                    out.loads.push(PointLoad {
+                        element: idx,
+                        role,
+                        body: a.body,
+                        point: a.point,
+                        force: tension * u,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+impl TissueLoads {
+    /// The resultant force (N) and moment about N's origin (N m) on `body`, N components.
+    pub fn resultant(&self, body: Body, states: &BodyStates) -> (Vector3<f64>, Vector3<f64>) {
+        self.loads
+            .iter()
+            .filter(|l| l.body == body)
+            .fold((Vector3::zeros(), Vector3::zeros()), |(f, m), l| {
+                let r = states.position(Anchor {
+                    body: l.body,
+                    point: l.point,
+                });
+                (f + l.force, m + r.cross(&l.force))
+            })
+    }
+}

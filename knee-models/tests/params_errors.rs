@@ -1,0 +1,156 @@
+//! Loading errors name the file, the key and the line:column.
+
+use knee_models::params::{ParamErrorKind, Subject, TissueFile, data_dir, parse};
+
+fn source(rel: &str) -> String {
+    std::fs::read_to_string(data_dir().join(rel)).unwrap()
+}
+
+/// The tissue file with the first occurrence of `from` replaced by `to`.
+fn tissues_with(from: &str, to: &str) -> String {
+    let src = source("tissues/normal.toml");
+    assert!(src.contains(from), "fixture text `{from}` not in the file");
+    src.replacen(from, to, 1)
+}
+
+/// 1-based line of the first occurrence of `needle`.
+fn line_of(src: &str, needle: &str) -> usize {
+    src[..src.find(needle).unwrap()].matches('\n').count() + 1
+}
+
+const FILE: &str = "data/tissues/bad.toml";
+
+#[test]
+fn negative_stiffness_names_file_key_and_line() {
+    let src = tissues_with("stiffness = 2400.0", "stiffness = -2400.0");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "ligament[5].stiffness");
+    assert!(matches!(e.kind, ParamErrorKind::Invalid(_)));
+    let (line, col) = e.line_col.unwrap();
+    assert_eq!(line, line_of(&src, "stiffness = -2400.0"));
+    assert_eq!(col, "stiffness = ".len() + 1);
+    let shown = e.to_string();
+    assert!(
+        shown.starts_with(&format!("{FILE}:{line}:{col}: `ligament[5].stiffness`")),
+        "{shown}"
+    );
+    assert!(shown.contains("must not be negative, got -2400"), "{shown}");
+}
+
+#[test]
+fn non_unit_axis_is_refused() {
+    let src = tissues_with(
+        "normal = [0.0, 0.0, -1.0] }  # Med_Lig_r:",
+        "normal = [0.0, 0.1, -1.0] }  # Med_Lig_r:",
+    );
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "ligament[2].via.normal");
+    assert!(e.message().contains("must be a unit vector"), "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "normal = [0.0, 0.1, -1.0]"));
+}
+
+#[test]
+fn unknown_body_is_refused_where_it_is_written() {
+    let src = tissues_with(
+        "insertion = { body = \"TIBIA\", point = [-0.0129",
+        "insertion = { body = \"TIBBIA\", point = [-0.0129",
+    );
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert!(matches!(e.kind, ParamErrorKind::Parse(_)));
+    assert!(e.message().contains("TIBBIA"), "{e}");
+    assert!(
+        e.message().contains("PELVIS"),
+        "the message lists the known bodies: {e}"
+    );
+    assert_eq!(e.key.to_string(), "ligament[5].insertion.body");
+    let (line, col) = e.line_col.unwrap();
+    assert_eq!(line, line_of(&src, "TIBBIA"));
+    let text = src.lines().nth(line - 1).unwrap();
+    assert_eq!(col, text.find("\"TIBBIA\"").unwrap() + 1);
+}
+
+#[test]
+fn unknown_key_is_refused() {
+    let src = tissues_with("reference_strain = 0.060", "reference_strain = 0.060\nstifness = 10.0");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert!(e.message().contains("unknown field `stifness`"), "{e}");
+    assert_eq!(e.key.to_string(), "ligament[5].stifness");
+    assert_eq!(e.line_col.unwrap(), (line_of(&src, "stifness"), 1));
+}
+
+#[test]
+fn missing_key_is_named_with_its_table() {
+    let src = tissues_with("reference_strain = 0.060\n", "");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert!(e.message().contains("missing field `reference_strain`"), "{e}");
+    assert_eq!(e.key.to_string(), "ligament[5].reference_strain");
+    assert!(e.line_col.is_some());
+    assert!(e.to_string().starts_with(FILE));
+}
+
+#[test]
+fn unknown_body_as_a_subject_table_key_is_refused() {
+    let src = source("subjects/normal.toml").replacen("[body.PAT]", "[body.PATELLA]", 1);
+    let e = parse::<Subject>("subjects/bad.toml", &src).unwrap_err();
+    assert!(e.message().contains("PATELLA"), "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "[body.PATELLA]"));
+}
+
+#[test]
+fn subject_rules_are_checked() {
+    let base = source("subjects/normal.toml");
+    let cases = [
+        (
+            "mass = 12.9953",
+            "mass = -12.9953",
+            "body.FEMUR.mass",
+            "must be positive",
+        ),
+        ("length = \"m\"", "length = \"mm\"", "units.length", "must be \"m\""),
+        (
+            "inertia_use = \"de_leva\"",
+            "inertia_use = \"deleva\"",
+            "body.FEMUR.inertia_use",
+            "names no entry",
+        ),
+        (
+            "inertia.seed = [0.0645, 0.013229, 0.0645]",
+            "inertia.seed = [0.0645, 0.268, 0.0645]",
+            "body.FEMUR.inertia.seed",
+            "triangle inequality",
+        ),
+    ];
+    for (from, to, key, msg) in cases {
+        assert!(base.contains(from), "{from}");
+        let src = base.replacen(from, to, 1);
+        let e = parse::<Subject>("subjects/bad.toml", &src).unwrap_err();
+        assert_eq!(e.key.to_string(), key, "{e}");
+        assert!(e.message().contains(msg), "{e}");
+        assert_eq!(e.line_col.unwrap().0, line_of(&src, to), "{e}");
+    }
+    // A body left out altogether.
+    let start = base.find("[body.PAT]").unwrap();
+    let end = base.find("[body.PELVIS]").unwrap();
+    let src = format!("{}{}", &base[..start], &base[end..]);
+    let e = parse::<Subject>("subjects/bad.toml", &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "body.PAT");
+    assert!(e.message().contains("missing body"));
+}
+
+#[test]
+fn a_missing_file_is_an_io_error_naming_it() {
+    let e = Subject::load("/nonexistent/subject.toml").unwrap_err();
+    assert!(matches!(e.kind, ParamErrorKind::Io(_)));
+    assert!(e.to_string().starts_with("/nonexistent/subject.toml"));
+}
+
+#[test]
+fn preload_group_must_exist_and_be_non_negative() {
+    let src = tissues_with("group = \"LCL\"", "group = \"LCLX\"");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "ligament[5].group");
+    let src = tissues_with("LCL = 0.0", "LCL = -5.0");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "preload.LCL");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "LCL = -5.0"));
+}

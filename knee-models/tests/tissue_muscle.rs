@@ -1,0 +1,186 @@
+//! Quadriceps and hamstring element forces, and the whole tissue set's loads.
+
+use std::collections::BTreeMap;
+
+use approx::assert_relative_eq;
+use knee_models::params::{Body, ControllerFile, Muscle, Subject, TissueFile, data_dir};
+use knee_models::tissue::{BodyStates, CoContraction, Drive, ElementKind, QuadDrive, Role, TissueSet};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+fn normal() -> (TissueSet, Subject, ControllerFile) {
+    let subject = Subject::load(data_dir().join("subjects/normal.toml")).unwrap();
+    let tissues = TissueFile::load(data_dir().join("tissues/normal.toml")).unwrap();
+    let ctrl = ControllerFile::load(data_dir().join("controller/extension.toml")).unwrap();
+    (TissueSet::build(&tissues, &subject).unwrap(), subject, ctrl)
+}
+
+/// The reference pose with the tibia and patella flexed about FEMUR z by `deg`
+/// and moving, the femur and pelvis fixed: a stand-in for a model state.
+fn flexed(set: &TissueSet, deg: f64) -> BodyStates {
+    let q = UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, -deg.to_radians()));
+    let mut s = BodyStates::at_rest(set.reference, deg.to_radians());
+    let tib = s.get_mut(Body::Tibia);
+    tib.pose = Isometry3::from_parts(Translation3::new(-0.002, 0.001, 0.0005), q);
+    tib.velocity = Vector3::new(0.01, -0.02, 0.003);
+    tib.angular_velocity = Vector3::new(0.05, -0.1, -1.5);
+    let pat_origin = set.reference[Body::Pat.index()].translation.vector;
+    let pat = s.get_mut(Body::Pat);
+    pat.pose = Isometry3::from_parts(
+        Translation3::from(q * pat_origin * 0.95),
+        UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, -0.7 * deg.to_radians())),
+    );
+    pat.velocity = Vector3::new(-0.03, -0.04, 0.001);
+    pat.angular_velocity = Vector3::new(0.0, 0.02, -1.0);
+    s
+}
+
+#[test]
+fn quadriceps_forces_add_up_to_q_tot() {
+    let drive = QuadDrive {
+        qt: 50.0,
+        factors: BTreeMap::from([
+            (Muscle::VL, 0.5),
+            (Muscle::VI, 4.0),
+            (Muscle::RF, 0.9),
+            (Muscle::VM, 0.5),
+        ]),
+    };
+    // Eq 1.21.
+    assert_relative_eq!(drive.total(), 50.0 * 5.9, epsilon = 1e-12);
+    assert_relative_eq!(drive.muscle_force(Muscle::VI), 200.0, epsilon = 1e-12);
+    assert_relative_eq!(drive.element_force(Muscle::VI, 4), 50.0, epsilon = 1e-12);
+
+    let (set, _, ctrl) = normal();
+    let mut d = Drive::from_controller(&ctrl);
+    d.quadriceps.qt = 50.0;
+    let s = flexed(&set, 30.0);
+    let out = set.evaluate(&s, &d);
+    let mut per_muscle = BTreeMap::new();
+    for (e, r) in set.elements.iter().zip(&out.reports) {
+        if let ElementKind::Quadriceps { muscle, .. } = e.kind {
+            *per_muscle.entry(muscle).or_insert(0.0) += r.tension;
+        }
+    }
+    for m in Muscle::ALL {
+        assert_relative_eq!(per_muscle[&m], ctrl.quadriceps.factors[&m] * 50.0, epsilon = 1e-12);
+    }
+    assert_relative_eq!(
+        per_muscle.values().sum::<f64>(),
+        50.0 * ctrl.factor_sum(),
+        epsilon = 1e-10
+    );
+}
+
+#[test]
+fn quadriceps_wrap_over_the_femur_only_beyond_80_degrees() {
+    let (set, _, ctrl) = normal();
+    let d = Drive::from_controller(&ctrl);
+    let wraps = |deg: f64| {
+        let out = set.evaluate(&flexed(&set, deg), &d);
+        set.elements
+            .iter()
+            .zip(&out.reports)
+            .filter(|(e, _)| matches!(e.kind, ElementKind::Quadriceps { .. }))
+            .map(|(_, r)| r.wrapped)
+            .collect::<Vec<_>>()
+    };
+    assert!(wraps(79.0).iter().all(|w| !w));
+    assert!(wraps(81.0).iter().all(|w| *w));
+    // Once wrapped, the femur takes the via-point loads.
+    let out = set.evaluate(&flexed(&set, 100.0), &d);
+    let via_loads: Vec<_> = out
+        .loads
+        .iter()
+        .filter(|l| l.role == Role::Via && l.element >= 32 && l.element < 48)
+        .collect();
+    assert_eq!(via_loads.len(), 16);
+    assert!(via_loads.iter().all(|l| l.body == Body::Femur));
+}
+
+#[test]
+fn hamstring_co_contraction_follows_its_table() {
+    let c = CoContraction {
+        flexion: vec![0.0, 1.0, 2.0],
+        force: vec![40.0, 20.0, 30.0],
+    };
+    assert_eq!(c.total(-0.5), 40.0);
+    assert_eq!(c.total(0.0), 40.0);
+    assert_relative_eq!(c.total(0.25), 35.0, epsilon = 1e-12);
+    assert_eq!(c.total(1.0), 20.0);
+    assert_relative_eq!(c.total(1.5), 25.0, epsilon = 1e-12);
+    assert_eq!(c.total(3.0), 30.0);
+
+    let (set, subject, ctrl) = normal();
+    let bw = subject.subject.body_weight;
+    for (deg, bw_fraction) in [(0.0, 0.05), (15.0, 0.045), (60.0, 0.03), (120.0, 0.02)] {
+        let out = set.evaluate(&flexed(&set, deg), &Drive::from_controller(&ctrl));
+        let ham: Vec<f64> = set
+            .elements
+            .iter()
+            .zip(&out.reports)
+            .filter(|(e, _)| matches!(e.kind, ElementKind::Hamstring { .. }))
+            .map(|(_, r)| r.tension)
+            .collect();
+        assert_eq!(ham.len(), 8);
+        assert_relative_eq!(ham.iter().sum::<f64>(), bw_fraction * bw, epsilon = 1e-9);
+        assert!(ham.iter().all(|t| (t - ham[0]).abs() < 1e-12), "shared equally");
+    }
+}
+
+#[test]
+fn all_tissue_loads_balance_and_do_the_work_of_the_tensions() {
+    let (set, _, ctrl) = normal();
+    let mut d = Drive::from_controller(&ctrl);
+    d.quadriceps.qt = 40.0;
+    for deg in [0.0, 20.0, 45.0, 90.0, 120.0] {
+        let s = flexed(&set, deg);
+        let out = set.evaluate(&s, &d);
+        assert!(!out.loads.is_empty());
+        // Internal forces: zero net force and moment over all bodies together.
+        let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+        for b in Body::ALL {
+            let (fb, mb) = out.resultant(b, &s);
+            f += fb;
+            m += mb;
+        }
+        let scale = out.reports.iter().map(|r| r.tension).fold(0.0, f64::max);
+        assert!(f.norm() < 1e-9 * scale.max(1.0), "{deg}: {f}");
+        assert!(m.norm() < 1e-9 * scale.max(1.0), "{deg}: {m}");
+        // The loads' power equals −Σ T dL/dt: each element does work only by changing length.
+        let power: f64 = out
+            .loads
+            .iter()
+            .map(|l| {
+                l.force.dot(&s.velocity(knee_models::tissue::Anchor {
+                    body: l.body,
+                    point: l.point,
+                }))
+            })
+            .sum();
+        let expected: f64 = -out.reports.iter().map(|r| r.tension * r.rate).sum::<f64>();
+        assert_relative_eq!(power, expected, epsilon = 1e-9 * scale.max(1.0));
+    }
+}
+
+#[test]
+fn ligament_reports_carry_force_length_strain_and_rate() {
+    let (set, _, ctrl) = normal();
+    let s = flexed(&set, 10.0);
+    let out = set.evaluate(&s, &Drive::from_controller(&ctrl));
+    for (e, r) in set.elements.iter().zip(&out.reports) {
+        if let ElementKind::Ligament { law, .. } = &e.kind {
+            let lf = r.ligament.unwrap();
+            assert_relative_eq!(
+                lf.strain,
+                (r.length - law.slack_length) / law.slack_length,
+                epsilon = 1e-12
+            );
+            assert_eq!(lf.length, r.length);
+            assert_eq!(lf.rate, r.rate);
+            assert_eq!(lf.force, r.tension);
+            assert!(r.tension >= 0.0);
+        }
+    }
+    // Something is taut: the patellar ligament holds the patella to the tibia.
+    assert!(out.reports.iter().any(|r| r.tension > 0.0 && r.strain.is_some()));
+}
