@@ -40,11 +40,11 @@ fn negative_stiffness_names_file_key_and_line() {
 #[test]
 fn non_unit_axis_is_refused() {
     let src = tissues_with(
-        "normal = [0.0, 0.0, -1.0] }  # Med_Lig_r:",
-        "normal = [0.0, 0.1, -1.0] }  # Med_Lig_r:",
+        "normal = [0.0, 0.0, -1.0] }  # Med_Lig_r\n",
+        "normal = [0.0, 0.1, -1.0] }  # Med_Lig_r\n",
     );
     let e = parse::<TissueFile>(FILE, &src).unwrap_err();
-    assert_eq!(e.key.to_string(), "ligament[2].via.normal");
+    assert_eq!(e.key.to_string(), "ligament[3].via.normal");
     assert!(e.message().contains("must be a unit vector"), "{e}");
     assert_eq!(e.line_col.unwrap().0, line_of(&src, "normal = [0.0, 0.1, -1.0]"));
 }
@@ -153,4 +153,44 @@ fn preload_group_must_exist_and_be_non_negative() {
     let e = parse::<TissueFile>(FILE, &src).unwrap_err();
     assert_eq!(e.key.to_string(), "preload.LCL");
     assert_eq!(e.line_col.unwrap().0, line_of(&src, "LCL = -5.0"));
+}
+
+#[test]
+fn controller_and_simulation_rules_are_checked() {
+    use knee_models::params::{ControllerFile, SimulationFile};
+    let ctrl = source("controller/extension.toml");
+    let cases = [
+        ("VI = 4.0", "VI = 7.0", "quadriceps.factors.VI", "must lie in [0.1, 6]"),
+        ("VL = 0.5, ", "", "quadriceps.factors.VL", "missing muscle factor"),
+        ("kp = 5.0", "kp = -5.0", "flexion.kp", "must not be negative"),
+    ];
+    for (from, to, key, msg) in cases {
+        assert!(ctrl.contains(from));
+        let e = parse::<ControllerFile>("controller/bad.toml", &ctrl.replacen(from, to, 1)).unwrap_err();
+        assert_eq!(e.key.to_string(), key, "{e}");
+        assert!(e.message().contains(msg), "{e}");
+        assert!(e.line_col.is_some(), "{e}");
+    }
+    let e = parse::<ControllerFile>("controller/bad.toml", &ctrl.replacen("VM = 0.5", "VX = 0.5", 1)).unwrap_err();
+    assert!(e.message().contains("VX"), "{e}");
+    let sim = source("simulation/extension.toml");
+    let e = parse::<SimulationFile>(
+        "simulation/bad.toml",
+        &sim.replacen("max_time = 4.0", "max_time = 1.0", 1),
+    )
+    .unwrap_err();
+    assert_eq!(e.key.to_string(), "integrator.max_time");
+    let e = parse::<SimulationFile>("simulation/bad.toml", &sim.replacen("\"dopri5\"", "\"euler\"", 1)).unwrap_err();
+    assert!(e.message().contains("euler"), "{e}");
+    assert_eq!(e.key.to_string(), "integrator.method");
+}
+
+#[test]
+fn a_via_rule_needs_its_parameter() {
+    let src = tissues_with("engage = \"flexion\", flexion_deg = 80.0", "engage = \"flexion\"");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "quadriceps[0].via.flexion_deg");
+    assert!(e.message().contains("needed"), "{e}");
+    // Absent from the source, so it is located at the nearest key that is there: the via table's line.
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "engage = \"flexion\" }"));
 }

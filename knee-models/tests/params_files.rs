@@ -20,16 +20,24 @@ fn normal_subject_masses_are_de_leva_fractions_of_91_77_kg() {
     let s = subject();
     assert_relative_eq!(s.body_mass(), 91.7745, epsilon = 1e-4);
     // de Leva male fractions (knee-data §2.1): thigh, shank + foot, head-arms-trunk.
-    assert_relative_eq!(s.segment(Body::Femur).mass, 0.1416 * BODY_MASS, epsilon = 1e-3);
+    assert_relative_eq!(s.segment(Body::Femur).unwrap().mass, 0.1416 * BODY_MASS, epsilon = 1e-3);
     assert_relative_eq!(
-        s.segment(Body::Tibia).mass,
+        s.segment(Body::Tibia).unwrap().mass,
         (0.0433 + 0.0137) * BODY_MASS,
         epsilon = 1e-3
     );
-    assert_relative_eq!(s.segment(Body::Pelvis).mass, 0.6028 * BODY_MASS, epsilon = 1e-3);
+    assert_relative_eq!(
+        s.segment(Body::Pelvis).unwrap().mass,
+        0.6028 * BODY_MASS,
+        epsilon = 1e-3
+    );
     // Lenhart's 0.40 kg patella with the geometry x 1.12.
-    assert_relative_eq!(s.segment(Body::Pat).mass, 0.40 * 1.12f64.powi(3), epsilon = 1e-4);
-    let total: f64 = Body::ALL.iter().map(|b| s.segment(*b).mass).sum();
+    assert_relative_eq!(
+        s.segment(Body::Pat).unwrap().mass,
+        0.40 * 1.12f64.powi(3),
+        epsilon = 1e-4
+    );
+    let total: f64 = Body::ALL.iter().map(|b| s.segment(*b).unwrap().mass).sum();
     assert!(
         total < BODY_MASS,
         "one leg and the upper body weigh less than the whole body"
@@ -41,13 +49,13 @@ fn femur_inertia_defaults_to_de_leva_and_offers_the_seed_value() {
     let s = subject();
     let thigh: f64 = 0.4222 * 1.80 / 1.741;
     let m = 0.1416 * BODY_MASS;
-    let femur = s.segment(Body::Femur);
+    let femur = s.segment(Body::Femur).unwrap();
     assert_eq!(femur.inertia_use, "de_leva");
     assert_relative_eq!(femur.inertia().z, m * (0.329 * thigh).powi(2), max_relative = 1e-4);
     assert_relative_eq!(femur.inertia().z, 0.268, epsilon = 5e-4); // knee-data §2.2
     assert_relative_eq!(femur.inertia().y, m * (0.149 * thigh).powi(2), max_relative = 1e-4);
     let seed = s.clone().with_inertia(Body::Femur, "seed").unwrap();
-    assert_eq!(seed.segment(Body::Femur).inertia().z, 0.0645);
+    assert_eq!(seed.segment(Body::Femur).unwrap().inertia().z, 0.0645);
     assert!(s.with_inertia(Body::Femur, "nonsense").is_err());
 }
 
@@ -58,7 +66,7 @@ fn femur_mass_centre_is_0_4095_of_the_thigh_below_the_hip() {
     let thigh: f64 = 0.4222 * 1.80 / 1.741;
     let hip = hip * (thigh / hip.norm());
     assert_relative_eq!(
-        (hip - s.segment(Body::Femur).com()).norm(),
+        (hip - s.segment(Body::Femur).unwrap().com()).norm(),
         0.4095 * thigh,
         epsilon = 1e-5
     );

@@ -22,7 +22,7 @@ fn lengths_go_with_height_masses_with_weight_inertias_with_both() {
     assert_relative_eq!(f.mass, 2.0 / 3.0, epsilon = 1e-15);
     assert_eq!(f.inertia(), f.mass * f.length * f.length);
     for b in Body::ALL {
-        let (a, c) = (s.segment(b), t.segment(b));
+        let (a, c) = (s.segment(b).unwrap(), t.segment(b).unwrap());
         assert_relative_eq!(c.mass, a.mass * f.mass, max_relative = 1e-15);
         assert_relative_eq!(c.com(), a.com() * f.length, epsilon = 1e-15);
         assert_relative_eq!(c.origin(), a.origin() * f.length, epsilon = 1e-15);
@@ -42,7 +42,7 @@ fn scaled_then_unscaled_is_the_original() {
     let s = subject();
     let back = s.scaled(1.95, 1200.0).scaled(1.80, 900.0);
     for b in Body::ALL {
-        let (a, c) = (s.segment(b), back.segment(b));
+        let (a, c) = (s.segment(b).unwrap(), back.segment(b).unwrap());
         assert_relative_eq!(a.mass, c.mass, max_relative = 1e-14);
         assert_relative_eq!(a.com(), c.com(), epsilon = 1e-15);
         for (name, i) in &a.inertia {

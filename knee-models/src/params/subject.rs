@@ -84,9 +84,9 @@ impl Subject {
         load(path)
     }
 
-    /// The body's parameters. Every body is present in a checked file.
-    pub fn segment(&self, body: Body) -> &Segment {
-        &self.body[&body]
+    /// The body's parameters (every body is present in a checked file).
+    pub fn segment(&self, body: Body) -> Option<&Segment> {
+        self.body.get(&body)
     }
 
     /// Body mass implied by the body weight, kg.

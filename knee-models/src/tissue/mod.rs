@@ -21,4 +21,4 @@ pub use kinematics::{BodyState, BodyStates};
 pub use ligament::{LigamentForce, LigamentLaw};
 pub use muscle::{CoContraction, QuadDrive};
 pub use path::{Anchor, Path, PathState, Role, Via, WrapRule};
-pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, PointLoad, TissueLoads, TissueSet};
+pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, LoadPoint, PointLoad, TissueLoads, TissueSet};

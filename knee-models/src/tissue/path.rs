@@ -21,10 +21,13 @@ pub struct Anchor {
 pub enum WrapRule {
     /// Always.
     Always,
-    /// While knee flexion exceeds the threshold, rad.
+    /// While knee flexion exceeds the threshold, rad (the seed's quadriceps
+    /// rule; for a muscle of set tension only the directions change at the switch).
     FlexionAbove(f64),
     /// While the straight line's closest point to the via point lies behind
     /// it, against this outward normal (given in the via body's frame).
+    /// Unless the line passes through the via point at the switch, the
+    /// length jumps there by the detour |OW| + |WI| − |OI|.
     Behind(Vector3<f64>),
 }
 

@@ -66,6 +66,23 @@ pub struct PointLoad {
     pub force: Vector3<f64>,
 }
 
+/// A point where an element can load a body: one `input force NAME on P in N`
+/// of a generated model, with P fixed in `body` at `point`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadPoint {
+    /// A `.kane` identifier: the element name with `.` as `_`, then the role,
+    /// e.g. `sMCL_1_origin`, `VL_3_via`.
+    pub name: String,
+    /// Index of the element in [`TissueSet::elements`].
+    pub element: usize,
+    /// Which point of the element's path.
+    pub role: Role,
+    /// The body the point is fixed in.
+    pub body: Body,
+    /// The point, in the body's frame, m.
+    pub point: Vector3<f64>,
+}
+
 /// One element's state at an instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElementReport {
@@ -128,6 +145,9 @@ pub enum BuildError {
     /// A ligament's reference length is zero, so it has no slack length.
     #[error("ligament bundle `{0}` has zero length at the reference pose")]
     ZeroLength(String),
+    /// The subject lacks a body the tissues need for the reference pose.
+    #[error("the subject has no body {0}")]
+    MissingBody(Body),
 }
 
 fn anchor(t: &TissueFile, a: &Attachment, set_scale: &str, units: f64) -> Anchor {
@@ -156,13 +176,13 @@ fn via(t: &TissueFile, v: &ViaSpec, set_scale: &str, units: f64, offset: Vector3
 
 impl TissueSet {
     /// The reference pose of `subject`: every frame parallel to FEMUR, placed at its `origin_at_reference`.
-    pub fn reference_pose(subject: &Subject) -> [Isometry3<f64>; 4] {
-        Body::ALL.map(|b| {
-            Isometry3::from_parts(
-                Translation3::from(subject.segment(b).origin()),
-                UnitQuaternion::identity(),
-            )
-        })
+    pub fn reference_pose(subject: &Subject) -> Result<[Isometry3<f64>; 4], BuildError> {
+        let mut poses = [Isometry3::identity(); 4];
+        for b in Body::ALL {
+            let seg = subject.segment(b).ok_or(BuildError::MissingBody(b))?;
+            poses[b.index()] = Isometry3::from_parts(Translation3::from(seg.origin()), UnitQuaternion::identity());
+        }
+        Ok(poses)
     }
 
     /// Builds the elements of `tissues` for `subject`: points scaled, slack
@@ -170,7 +190,7 @@ impl TissueSet {
     /// pose (wrapped if the via point engages there), stiffness and preload
     /// split equally over a bundle's (a group's) elements.
     pub fn build(tissues: &TissueFile, subject: &Subject) -> Result<Self, BuildError> {
-        let reference = Self::reference_pose(subject);
+        let reference = Self::reference_pose(subject)?;
         let at_ref = BodyStates::at_rest(reference, 0.0);
         let law = &tissues.ligament_law;
         let mut group_elements: BTreeMap<&str, usize> = BTreeMap::new();
@@ -263,6 +283,56 @@ impl TissueSet {
             hamstrings,
             reference,
         })
+    }
+
+    /// Every point an element can load, in element order: origin, via point
+    /// (for elements that have one), insertion. A model declares one input
+    /// force per entry; [`TissueSet::input_forces`] fills them in this order.
+    pub fn load_points(&self) -> Vec<LoadPoint> {
+        let mut out = Vec::new();
+        for (idx, e) in self.elements.iter().enumerate() {
+            for role in [Role::Origin, Role::Via, Role::Insertion] {
+                if let Some(a) = e.path.anchor(role) {
+                    let role_name = match role {
+                        Role::Origin => "origin",
+                        Role::Via => "via",
+                        Role::Insertion => "insertion",
+                    };
+                    out.push(LoadPoint {
+                        name: format!("{}_{role_name}", e.name.replace('.', "_")),
+                        element: idx,
+                        role,
+                        body: a.body,
+                        point: a.point,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The N-frame force at each of [`TissueSet::load_points`], in that
+    /// order (zero where an element is slack or unwrapped): the `F_x, F_y, F_z`
+    /// of each `input force`.
+    pub fn input_forces(&self, loads: &TissueLoads) -> Vec<Vector3<f64>> {
+        let mut start = Vec::with_capacity(self.elements.len());
+        let mut n = 0;
+        for e in &self.elements {
+            start.push(n);
+            n += if e.path.via.is_some() { 3 } else { 2 };
+        }
+        let mut out = vec![Vector3::zeros(); n];
+        for l in &loads.loads {
+            let has_via = self.elements[l.element].path.via.is_some();
+            let slot = match (l.role, has_via) {
+                (Role::Origin, _) => 0,
+                (Role::Via, _) => 1,
+                (Role::Insertion, true) => 2,
+                (Role::Insertion, false) => 1,
+            };
+            out[start[l.element] + slot] += l.force;
+        }
+        out
     }
 
     /// The element named `name`.
