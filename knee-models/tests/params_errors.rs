@@ -194,3 +194,15 @@ fn a_via_rule_needs_its_parameter() {
     // Absent from the source, so it is located at the nearest key that is there: the via table's line.
     assert_eq!(e.line_col.unwrap().0, line_of(&src, "engage = \"flexion\" }"));
 }
+
+#[test]
+fn a_split_must_match_its_bundle() {
+    let src = tissues_with(
+        "{ strands = \"LCL1, LCL2\", stiffness = 1200.0",
+        "{ strands = \"LCL1, LCL2\", stiffness = 1300.0",
+    );
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "ligament[5].split");
+    assert!(e.message().contains("add up to 2500"), "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "split = [\n  { strands = \"LCL1"));
+}

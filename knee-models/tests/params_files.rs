@@ -124,25 +124,39 @@ fn normal_ligaments_are_scaled_and_slack_lengths_follow_the_reference_strain() {
     let set = TissueSet::build(&t, &s).unwrap();
     let at_ref = knee_models::tissue::BodyStates::at_rest(set.reference, 0.0);
     let loads = set.evaluate(&at_ref, &knee_models::tissue::Drive::from_controller(&ctrl()));
-    // LCL: straight, knee-data §4.2 length 0.0573 m unscaled, eps_ref 0.060, k 2400.
+    // LCL.1: straight, strands LCL1-2 (knee-data Appendix A): k 1200 N/strain, eps_ref 0.060.
     let (i, lcl) = set.element("LCL.1").unwrap();
     let ElementKind::Ligament { law, .. } = &lcl.kind else {
         panic!()
     };
-    assert_relative_eq!(loads.reports[i].length, 0.0573 * 1.12, epsilon = 2e-4);
     assert_relative_eq!(loads.reports[i].strain.unwrap(), 0.060, epsilon = 1e-12);
-    assert_relative_eq!(law.slack_length, 0.0541 * 1.12, epsilon = 2e-4);
-    assert_relative_eq!(
-        law.stiffness * law.slack_length,
-        2400.0 * 1.12 * 1.12 / 2.0,
-        epsilon = 1e-9
-    );
-    // Every bundle sits at its reference strain at the reference pose, wrapped or not.
+    assert_relative_eq!(law.slack_length, loads.reports[i].length / 1.06, epsilon = 1e-15);
+    assert_relative_eq!(law.stiffness * law.slack_length, 1200.0 * 1.12 * 1.12, epsilon = 1e-9);
+    // The two LCL elements together are about the knee-data §4.2 bundle, scaled: L_ext 0.0573 m.
+    let (j, _) = set.element("LCL.2").unwrap();
+    let mean = (loads.reports[i].length + loads.reports[j].length) / 2.0;
+    assert_relative_eq!(mean, 0.0573 * 1.12, epsilon = 5e-4);
+    // Every element sits at its reference strain at the reference pose, wrapped or not.
     for (e, r) in set.elements.iter().zip(&loads.reports) {
         if let ElementKind::Ligament { bundle, .. } = &e.kind {
             let b = t.ligament.iter().find(|b| &b.name == bundle).unwrap();
-            assert_relative_eq!(r.strain.unwrap(), b.reference_strain, epsilon = 1e-12);
+            let n: usize = e.name.rsplit('.').next().unwrap().parse().unwrap();
+            let eps = b
+                .split
+                .as_ref()
+                .map_or(b.reference_strain, |s| s[n - 1].reference_strain);
+            assert_relative_eq!(r.strain.unwrap(), eps, epsilon = 1e-12);
         }
+    }
+    // Each bundle's halves add up to the bundle.
+    for b in &t.ligament {
+        let split = b.split.as_ref().unwrap();
+        assert_eq!(split.len(), 2, "{}", b.name);
+        assert_relative_eq!(
+            split.iter().map(|s| s.stiffness).sum::<f64>(),
+            b.stiffness,
+            epsilon = 1e-9
+        );
     }
     // The superficial MCL wraps at full extension, the deep one does not.
     let wrapped = |n: &str| loads.reports[set.element(n).unwrap().0].wrapped;

@@ -121,6 +121,27 @@ pub struct LigamentBundle {
     /// A via point the bundle wraps over.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub via: Option<ViaSpec>,
+    /// One entry per element when the elements are distinct sub-bundles;
+    /// without it the elements share the bundle's points, stiffness and strain equally.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub split: Option<Vec<SubBundle>>,
+}
+
+/// One element of a bundle split into sub-bundles: its own points (on the
+/// bundle's bodies), stiffness and reference strain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubBundle {
+    /// The source strands it aggregates (for the reader).
+    pub strands: String,
+    /// Stiffness per unit strain, N, before scaling; the sub-bundles' sum is the bundle's.
+    pub stiffness: f64,
+    /// Strain at the reference pose.
+    pub reference_strain: f64,
+    /// Origin point on the bundle's origin body, in the bundle's units.
+    pub origin: [f64; 3],
+    /// Insertion point on the bundle's insertion body.
+    pub insertion: [f64; 3],
 }
 
 /// The four quadriceps muscles.
@@ -305,6 +326,28 @@ impl Validate for TissueFile {
             }
             if let Some(v) = &b.via {
                 check_via(&mut c, self, k.key("via"), v);
+            }
+            if let Some(split) = &b.split {
+                if split.len() != b.elements {
+                    c.fail(
+                        k.key("split"),
+                        format!("has {} entries for {} elements", split.len(), b.elements),
+                    );
+                }
+                for (j, sb) in split.iter().enumerate() {
+                    let ks = k.key("split").index(j);
+                    c.non_negative(ks.key("stiffness"), sb.stiffness);
+                    c.within(ks.key("reference_strain"), sb.reference_strain, -0.5, 0.5);
+                    c.finite3(ks.key("origin"), sb.origin);
+                    c.finite3(ks.key("insertion"), sb.insertion);
+                }
+                let sum: f64 = split.iter().map(|sb| sb.stiffness).sum();
+                if (sum - b.stiffness).abs() > 1e-6 * b.stiffness.abs().max(1.0) {
+                    c.fail(
+                        k.key("split"),
+                        format!("stiffnesses add up to {sum}, not the bundle's {}", b.stiffness),
+                    );
+                }
             }
         }
         let mut seen = BTreeSet::new();

@@ -200,30 +200,41 @@ impl TissueSet {
         let mut elements = Vec::new();
         for b in &tissues.ligament {
             let u = b.units.to_metres();
-            let path = Path {
+            let force_scale = tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent);
+            let preload = tissues.preload.get(&b.group).copied().unwrap_or(0.0) * force_scale
+                / group_elements[b.group.as_str()] as f64;
+            let bundle_path = Path {
                 origin: anchor(tissues, &b.origin, &b.scale, u),
                 insertion: anchor(tissues, &b.insertion, &b.scale, u),
                 via: b.via.as_ref().map(|v| via(tissues, v, &b.scale, u, Vector3::zeros())),
             };
-            let l_ref = path.state(&at_ref).length;
-            if l_ref <= 0.0 {
-                return Err(BuildError::ZeroLength(b.name.clone()));
-            }
-            let l0 = LigamentLaw::slack_from_reference(l_ref, b.reference_strain);
-            let force_scale = tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent);
-            // The file's stiffness is per unit strain; the force law's is per metre of stretch.
-            let k = b.stiffness * force_scale / b.elements as f64 / l0;
-            let preload = tissues.preload.get(&b.group).copied().unwrap_or(0.0) * force_scale
-                / group_elements[b.group.as_str()] as f64;
-            let element_law = LigamentLaw {
-                stiffness: k,
-                slack_length: l0,
-                toe_strain: law.toe_strain,
-                damping: law.damping_time * k,
-                preload,
-                ramp_strain: law.ramp_strain,
-            };
             for e in 0..b.elements {
+                let (path, stiffness, reference_strain) = match b.split.as_ref().and_then(|s| s.get(e)) {
+                    Some(sb) => {
+                        let mut p = bundle_path;
+                        p.origin.point =
+                            Vector3::from(sb.origin) * tissues.factor(b.origin.scale.as_deref(), &b.scale) * u;
+                        p.insertion.point =
+                            Vector3::from(sb.insertion) * tissues.factor(b.insertion.scale.as_deref(), &b.scale) * u;
+                        (p, sb.stiffness, sb.reference_strain)
+                    }
+                    None => (bundle_path, b.stiffness / b.elements as f64, b.reference_strain),
+                };
+                let l_ref = path.state(&at_ref).length;
+                if l_ref <= 0.0 {
+                    return Err(BuildError::ZeroLength(b.name.clone()));
+                }
+                let l0 = LigamentLaw::slack_from_reference(l_ref, reference_strain);
+                // The file's stiffness is per unit strain; the force law's is per metre of stretch.
+                let k = stiffness * force_scale / l0;
+                let element_law = LigamentLaw {
+                    stiffness: k,
+                    slack_length: l0,
+                    toe_strain: law.toe_strain,
+                    damping: law.damping_time * k,
+                    preload,
+                    ramp_strain: law.ramp_strain,
+                };
                 elements.push(Element {
                     name: format!("{}.{}", b.name, e + 1),
                     path,
