@@ -215,3 +215,65 @@ fn input_forces_line_up_with_the_load_points() {
     let loaded = forces.iter().filter(|f| f.norm() > 0.0).count();
     assert_eq!(loaded, out.loads.iter().filter(|l| l.force.norm() > 0.0).count());
 }
+
+mod random_poses {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn shared() -> &'static (TissueSet, Subject, ControllerFile) {
+        static SET: std::sync::OnceLock<(TissueSet, Subject, ControllerFile)> = std::sync::OnceLock::new();
+        SET.get_or_init(normal)
+    }
+
+    fn vec3(r: f64) -> impl Strategy<Value = Vector3<f64>> {
+        (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Whatever the poses and velocities, the tissue loads are internal
+        /// (no net force or moment) and their power is −Σ T dL/dt.
+        #[test]
+        fn loads_balance_in_any_state(
+            t in proptest::collection::vec(vec3(0.05), 4),
+            rot in proptest::collection::vec(vec3(1.0), 4),
+            v in proptest::collection::vec(vec3(0.5), 4),
+            w in proptest::collection::vec(vec3(3.0), 4),
+            flexion in -0.2f64..2.4,
+            qt in 0.0f64..200.0,
+        ) {
+            let (set, _, ctrl) = shared();
+            let mut d = Drive::from_controller(ctrl);
+            d.quadriceps.qt = qt;
+            let mut s = BodyStates::at_rest(set.reference, flexion);
+            for b in Body::ALL {
+                let i = b.index();
+                let st = s.get_mut(b);
+                st.pose = Isometry3::from_parts(
+                    Translation3::from(st.pose.translation.vector + t[i]),
+                    UnitQuaternion::from_scaled_axis(rot[i]),
+                );
+                st.velocity = v[i];
+                st.angular_velocity = w[i];
+            }
+            let out = set.evaluate(&s, &d);
+            let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+            for b in Body::ALL {
+                let (fb, mb) = out.resultant(b, &s);
+                f += fb;
+                m += mb;
+            }
+            let scale = out.reports.iter().map(|r| r.tension).fold(1.0, f64::max);
+            prop_assert!(f.norm() < 1e-9 * scale, "{}", f);
+            prop_assert!(m.norm() < 1e-9 * scale, "{}", m);
+            let power: f64 = out
+                .loads
+                .iter()
+                .map(|l| l.force.dot(&s.velocity(knee_models::tissue::Anchor { body: l.body, point: l.point })))
+                .sum();
+            let expected: f64 = -out.reports.iter().map(|r| r.tension * r.rate).sum::<f64>();
+            prop_assert!((power - expected).abs() < 1e-9 * scale, "{} vs {}", power, expected);
+            prop_assert!(out.reports.iter().all(|r| r.tension >= 0.0 && r.tension.is_finite()));
+        }
+    }
+}

@@ -185,7 +185,8 @@ pub struct QuadMuscle {
     pub origin: Attachment,
     /// Insertion, the centre of the fan.
     pub insertion: Attachment,
-    /// Spacing between neighbouring elements' insertions and via points, in the insertion body's frame.
+    /// Spacing between neighbouring elements' insertions and via points; the same
+    /// offset is taken in each point's own body frame (they are parallel at the reference pose).
     pub fan: [f64; 3],
     /// Wrapping over the femur.
     #[serde(default, skip_serializing_if = "Option::is_none")]
