@@ -6,6 +6,7 @@
 //!   balancing forces at origin, via point and insertion (seed Figure 15).
 //! * [`muscle`]: quadriceps element force from Q_T and factors (eq 1.21);
 //!   hamstring co-contraction against flexion.
+//! * [`preload`]: ligament-group preloads from a body's static equilibrium.
 //! * [`set`]: every element of a subject built from the parameter files,
 //!   evaluated into [`PointLoad`]s (forces in N at body-fixed points).
 //!
@@ -15,10 +16,12 @@ pub mod kinematics;
 pub mod ligament;
 pub mod muscle;
 pub mod path;
+pub mod preload;
 pub mod set;
 
 pub use kinematics::{BodyState, BodyStates};
 pub use ligament::{LigamentForce, LigamentLaw};
 pub use muscle::{CoContraction, QuadDrive};
 pub use path::{Anchor, Path, PathState, Role, Via, WrapRule};
+pub use preload::{PreloadError, PreloadSolution, solve_preloads};
 pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, LoadPoint, PointLoad, TissueLoads, TissueSet};
