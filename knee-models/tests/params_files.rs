@@ -177,3 +177,32 @@ fn controller_and_simulation_files_load() {
     assert_relative_eq!(sim.motion_time(), 2.0, epsilon = 1e-12);
     SimulationFile::load(data_dir().join("simulation/deep_knee_bend.toml")).unwrap();
 }
+
+#[test]
+fn millimetre_point_sets_give_the_same_elements() {
+    let s = subject();
+    let t = tissues();
+    let mut mm = t.clone();
+    for b in &mut mm.ligament {
+        b.units = knee_models::params::LengthUnit::Millimetre;
+        for p in [&mut b.origin.point, &mut b.insertion.point] {
+            *p = p.map(|v| v * 1000.0);
+        }
+        if let Some(v) = &mut b.via {
+            v.point = v.point.map(|x| x * 1000.0);
+        }
+        for sb in b.split.iter_mut().flatten() {
+            sb.origin = sb.origin.map(|v| v * 1000.0);
+            sb.insertion = sb.insertion.map(|v| v * 1000.0);
+        }
+    }
+    let (a, b) = (TissueSet::build(&t, &s).unwrap(), TissueSet::build(&mm, &s).unwrap());
+    for (ea, eb) in a.elements.iter().zip(&b.elements) {
+        assert_relative_eq!(ea.path.origin.point, eb.path.origin.point, epsilon = 1e-15);
+        assert_relative_eq!(ea.path.insertion.point, eb.path.insertion.point, epsilon = 1e-15);
+        if let (ElementKind::Ligament { law: la, .. }, ElementKind::Ligament { law: lb, .. }) = (&ea.kind, &eb.kind) {
+            assert_relative_eq!(la.slack_length, lb.slack_length, max_relative = 1e-12);
+            assert_relative_eq!(la.stiffness, lb.stiffness, max_relative = 1e-12);
+        }
+    }
+}

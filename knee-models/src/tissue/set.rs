@@ -187,8 +187,9 @@ impl TissueSet {
 
     /// Builds the elements of `tissues` for `subject`: points scaled, slack
     /// lengths from the reference strains along each path at the reference
-    /// pose (wrapped if the via point engages there), stiffness and preload
-    /// split equally over a bundle's (a group's) elements.
+    /// pose (wrapped if the via point engages there), each element's stiffness
+    /// its sub-bundle's (or an equal share of the bundle's), each group's
+    /// preload shared equally by the group's elements.
     pub fn build(tissues: &TissueFile, subject: &Subject) -> Result<Self, BuildError> {
         let reference = Self::reference_pose(subject)?;
         let at_ref = BodyStates::at_rest(reference, 0.0);
