@@ -156,3 +156,53 @@ fn a_moving_rotation_axis_is_an_error() {
     let err = build(model).err().expect("the lowering refuses it");
     assert!(err.message.contains("axis moves"), "{}", err.message);
 }
+
+/// A host that gives `offset(q) = (r, 0, 0)` in its frame, and zero for
+/// every derivative.
+struct Offset(f64);
+
+impl kane::codegen::eval::Env for Offset {
+    fn symbol(&self, _: kane::codegen::Symbol) -> Option<f64> {
+        None
+    }
+
+    fn external(&self, f: kane::codegen::ExtFn, partials: &[u8], _: &[f64]) -> Option<f64> {
+        Some(if f.name() == "offset_x" && partials.is_empty() {
+            self.0
+        } else {
+            0.0
+        })
+    }
+}
+
+#[test]
+fn a_vector_external_in_a_moving_frame() {
+    // The frame is declared before the external that uses it, and the
+    // builder reads externals before frames: the frame must be resolved
+    // when the external is used (this used to index out of bounds).
+    let b = built(
+        "constant m = 2, g = 9.81
+coordinate q
+speed u
+newtonian N
+frame A = rotate(N, z, q)
+external offset(q) vector in A
+point P = No + offset(q)
+particle P mass m
+gravity = -g*N.y
+",
+    );
+    let r = 0.7;
+    let host = Offset(r);
+    let pairs = set(&[("q", 0.4)]);
+    let (values, _) = b.state(&pairs, &host).expect("a state");
+    let env = kane::codegen::eval::WithHost {
+        values: &values,
+        host: &host,
+    };
+    let ev = b.equations.evaluate(&env).expect("evaluates");
+    // A particle at radius r on a rod turning about N.z: M = m r², and
+    // gravity's moment -m g r cos q.
+    close(ev.mass_matrix[(0, 0)], 2.0 * r * r, 1e-12, "M");
+    close(ev.forcing[0], -2.0 * 9.81 * r * 0.4f64.cos(), 1e-12, "f");
+}

@@ -118,7 +118,10 @@ impl Builder {
                 let call = |f| build::ext(f, &[], &xs).map_err(err);
                 match self.external_frames[*i] {
                     None => S(call(fns[0])?),
-                    Some(f) => V(Vector::new(f, [call(fns[0])?, call(fns[1])?, call(fns[2])?])),
+                    Some(f) => V(Vector::new(
+                        self.frame_id(e, f)?,
+                        [call(fns[0])?, call(fns[1])?, call(fns[2])?],
+                    )),
                 }
             }
             ExprKind::Basis(f, k) => V(Vector::basis(self.frame_id(e, *f)?, *k, Expr::one())),

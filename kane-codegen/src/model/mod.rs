@@ -67,7 +67,9 @@ struct Builder {
     inputs: Vec<Symbol>,
     time: Symbol,
     externals: Vec<Vec<ExtFn>>,
-    external_frames: Vec<Option<FrameId>>,
+    /// The frame of each vector external, resolved when it is used (the
+    /// frame may be declared after the builder reads the externals).
+    external_frames: Vec<Option<m::FrameRef>>,
     frames: Vec<FrameId>,
     points: Vec<PointId>,
 }
@@ -233,7 +235,7 @@ impl Builder {
                     .iter()
                     .map(|c| ExtFn::new(&format!("{}_{c}", ext.name), n).map_err(err))
                     .collect::<Result<_, _>>()?,
-                Some(self.frames[f]),
+                Some(f),
             ),
         };
         self.externals.push(fns);
