@@ -23,14 +23,9 @@ fn cpu_time(iters: u64, mut f: impl FnMut()) -> Duration {
     start.elapsed()
 }
 
-macro_rules! generated {
-    ($($name:ident),* $(,)?) => {
-        $(#[allow(dead_code)]
-        mod $name {
-            include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
-        })*
-    };
-}
+#[macro_use]
+#[path = "../tests/support/generated.rs"]
+mod generated_modules;
 
 generated!(
     n_link_pendulum_2,

@@ -12,14 +12,9 @@ mod condyles;
 use kane::codegen::eval::{Env, Values, WithHost, eval_many};
 use kane::codegen::model::Built;
 
-macro_rules! generated {
-    ($($name:ident),* $(,)?) => {
-        $(#[allow(dead_code)]
-        mod $name {
-            include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
-        })*
-    };
-}
+#[macro_use]
+#[path = "support/generated.rs"]
+mod generated_modules;
 
 generated!(
     pendulum,

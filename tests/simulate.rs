@@ -58,19 +58,25 @@ fn at(names: &[&str], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no {name}"))
 }
 
-#[test]
-fn rolling_disk_stays_on_its_constraints_for_10_s_with_projection() {
+/// A disk leaning by 0.3 rad, turning and spinning, with its height and
+/// centre velocity not yet consistent with the constraints.
+fn leaning_disk(p: &rolling_disk::Params) -> [f64; rolling_disk::NX] {
     use rolling_disk as g;
-    let p = g::Params::default();
-    let model = g::Model { params: &p, host: &() };
-    // Leaning and turning: lean, yaw rate and spin, with the height and
-    // the centre's velocity left for the projection at the start to make
-    // consistent.
     let mut x0 = [0.0; g::NX];
     x0[at(&g::COORDINATES, "lean")] = 0.3;
     x0[at(&g::COORDINATES, "z")] = p.r;
     x0[g::NQ + at(&g::SPEEDS, "yaw_rate")] = 0.8;
     x0[g::NQ + at(&g::SPEEDS, "spin_rate")] = 6.0;
+    x0
+}
+
+#[test]
+fn rolling_disk_stays_on_its_constraints_for_10_s_with_projection() {
+    use rolling_disk as g;
+    let p = g::Params::default();
+    let model = g::Model { params: &p, host: &() };
+    // The projection at the start makes the state consistent.
+    let x0 = leaning_disk(&p);
     let energy = |x: &[f64; g::NX]| {
         let (q, u) = g::split(x);
         let (t, v) = g::energy(&p, &(), 0.0, &q, &u, &[]);
@@ -153,11 +159,7 @@ fn a_violated_constraint_stops_the_run_with_its_time() {
     use rolling_disk as g;
     let p = g::Params::default();
     let model = g::Model { params: &p, host: &() };
-    let mut x0 = [0.0; g::NX];
-    x0[at(&g::COORDINATES, "lean")] = 0.3;
-    x0[at(&g::COORDINATES, "z")] = p.r * 0.3f64.cos();
-    x0[g::NQ + at(&g::SPEEDS, "yaw_rate")] = 0.8;
-    x0[g::NQ + at(&g::SPEEDS, "spin_rate")] = 6.0;
+    let mut x0 = leaning_disk(&p);
     // Consistent at the start, then left to drift under a coarse step.
     model.project(0.0, &mut x0, &[], 1e-14).expect("projects");
     let mut last = 0.0;

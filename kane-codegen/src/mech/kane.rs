@@ -379,14 +379,29 @@ impl Equations {
     }
 }
 
-/// Solves `M u' = f + Aᵀ λ`, `A u' = c` by a dense LU of the augmented
-/// matrix.
+/// Solves `M u' = f + Aᵀ λ`, `A u' = c` the way the generated code's
+/// runtime does (`kane_runtime::solve`), so that the two agree to rounding
+/// even where `M` is ill-conditioned: by Cholesky factorisations of `M` and
+/// of `A M⁻¹ Aᵀ` where both are positive definite, else by a dense LU of
+/// the augmented matrix.
 pub fn solve_augmented(
     m: &DMatrix<f64>,
     f: &DVector<f64>,
     a: &DMatrix<f64>,
     c: &DVector<f64>,
 ) -> Result<(DVector<f64>, DVector<f64>), Error> {
+    let finite = |x: &DVector<f64>, l: &DVector<f64>| x.iter().chain(l.iter()).all(|v| v.is_finite());
+    if let Some(chol) = m.clone().cholesky() {
+        let free = chol.solve(f);
+        let minv_at = chol.solve(&a.transpose());
+        if let Some(schur) = (a * &minv_at).cholesky() {
+            let lambda = schur.solve(&(c - a * &free));
+            let ud = free + &minv_at * &lambda;
+            if finite(&ud, &lambda) {
+                return Ok((ud, lambda));
+            }
+        }
+    }
     let (n, k) = (m.nrows(), a.nrows());
     let mut s = DMatrix::zeros(n + k, n + k);
     s.view_mut((0, 0), (n, n)).copy_from(m);

@@ -1,0 +1,723 @@
+#!/usr/bin/env python3
+"""Reference timings for the planar n-link pendulum right-hand side.
+
+Baselines for kane's generated Rust (see README.md in this folder):
+
+  (a) SymPy: KanesMethod -> M(q), f(q, u) -> sympy.cse -> C (C99 printer),
+      plus a small dense Cholesky solve u' = M^-1 f, compiled with gcc -O2 and
+      timed in a C harness;
+  (b) Pinocchio: pin.aba timed from Python, and pinocchio::aba (plus
+      crba + nonLinearEffects + Cholesky) timed from a C++ harness
+      (pin_aba_bench.cpp) compiled with g++ -O2 against the headers in the
+      `pin` wheel's cmeel.prefix.
+
+The chain is the one of models/n_link_pendulum_4.kane generalised to n links:
+n identical uniform rods, m = 1 kg, l = 1 m, g = 9.81 m/s^2 along -N.y, link 1
+hinged at the origin, q_i the angle of link i relative to link i-1 about N.z
+(q1 from the downward vertical), u_i = q_i', rod centre l/2 down the link's -y
+axis, central inertia diag(m l^2/12, 0, m l^2/12).  State x = (q, u).
+
+Generated C, binaries and logs go to --workdir (default /tmp/nlink-ref); only
+results.json is written next to this script (or to --out).
+
+Usage (Python 3.11):
+    python3 -m venv /tmp/nlink-venv
+    /tmp/nlink-venv/bin/pip install -r requirements.txt
+    /tmp/nlink-venv/bin/python nlink.py                    # n = 2 4 8 16
+    /tmp/nlink-venv/bin/python nlink.py --n 2 4 --reps 50  # quicker
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import json
+import math
+import platform
+import signal
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+from sympy.physics import mechanics as me
+from sympy.printing.c import C99CodePrinter
+
+HERE = Path(__file__).resolve().parent
+M_VAL, L_VAL, G_VAL = 1, 1, sp.Rational(981, 100)  # kg, m, m/s^2
+NSTATES = 256  # pre-generated random states in each timing harness
+CHECK_STATES = 5  # random states for the correctness checks
+TOL = 1e-10
+
+
+class DeriveTimeout(Exception):
+    pass
+
+
+def log(*a):
+    print(*a, flush=True)
+
+
+# ---------------------------------------------------------------------------
+# (a) SymPy derivation
+# ---------------------------------------------------------------------------
+
+
+def derive(n: int, frames: str):
+    """M(q), f(q, u) of the chain from sympy.physics.mechanics.KanesMethod.
+
+    frames == "relative": A_i = rotate(A_{i-1}, z, q_i), exactly as the .kane
+        model writes it (sympy then composes the chain's direction cosines,
+        which grows exponentially with n before CSE).
+    frames == "absolute": A_i = rotate(N, z, q_1 + ... + q_i) with angular
+        velocity (u_1 + ... + u_i) N.z -- the same kinematics and coordinates,
+        hence mathematically the same M and f, but sympy's expressions stay
+        small (the usual PyDy n-pendulum trick).
+    """
+    q = me.dynamicsymbols(f"q1:{n + 1}")
+    u = me.dynamicsymbols(f"u1:{n + 1}")
+    m, l, g = M_VAL, L_VAL, G_VAL
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    bodies, loads = [], []
+    prev, P, th, w = N, O, 0, 0
+    for i in range(n):
+        A = me.ReferenceFrame(f"A{i + 1}")
+        if frames == "relative":
+            A.orient_axis(prev, prev.z, q[i])
+            A.set_ang_vel(prev, u[i] * prev.z)
+        else:
+            th, w = th + q[i], w + u[i]
+            A.orient_axis(N, N.z, th)
+            A.set_ang_vel(N, w * N.z)
+        G = P.locatenew(f"G{i + 1}", -sp.Rational(1, 2) * l * A.y)  # rod centre
+        G.v2pt_theory(P, N, A)
+        Pn = P.locatenew(f"P{i + 1}", -l * A.y)  # joint at the far end
+        Pn.v2pt_theory(P, N, A)
+        I = me.inertia(A, sp.Rational(m * l * l, 12), 0, sp.Rational(m * l * l, 12))
+        bodies.append(me.RigidBody(f"link{i + 1}", G, A, m, (I, G)))
+        loads.append((G, -m * g * N.y))
+        prev, P = A, Pn
+    kd = [qi.diff() - ui for qi, ui in zip(q, u)]
+    km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
+    km.kanes_equations(bodies, loads)
+    qs = sp.symbols(f"q1:{n + 1}")
+    us = sp.symbols(f"u1:{n + 1}")
+    sub = dict(zip(q, qs)) | dict(zip(u, us))
+    M = km.mass_matrix.xreplace(sub)
+    f = km.forcing.xreplace(sub)
+    assert not (M.free_symbols | f.free_symbols) - set(qs) - set(us)
+    return qs, us, M, f
+
+
+def ops_breakdown(exprs) -> dict:
+    total = sp.Integer(0)
+    for e in exprs:
+        total += sp.count_ops(e, visual=True)
+    out = {}
+    if total != 0:
+        for term in sp.Add.make_args(total):
+            c, s = term.as_coeff_Mul()
+            out[str(s)] = int(c)
+    return dict(sorted(out.items()))
+
+
+def _floatify(e):
+    return e.xreplace({r: sp.Float(r, 17) for r in e.atoms(sp.Rational) if not r.is_Integer})
+
+
+# ---------------------------------------------------------------------------
+# C code
+# ---------------------------------------------------------------------------
+
+C_TEMPLATE = r"""/* Generated by benches/reference/nlink.py: SymPy KanesMethod + cse, n = @N@,
+ * frames = @FRAMES@.  M (lower triangle, row-major N*N) and f of M u' = f,
+ * then a dense Cholesky solve.  usage: prog check < states | prog bench REPS ITERS */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define N @N@
+
+__attribute__((noipa)) void mf(const double *restrict st, double *restrict M, double *restrict f)
+{
+@BODY@
+}
+
+/* In-place Cholesky of the lower triangle of M (M = L L^T), then L L^T ud = f. */
+__attribute__((noipa)) void solve(double *restrict M, const double *restrict f, double *restrict ud)
+{
+    double dinv[N], y[N];
+    for (int j = 0; j < N; ++j) {
+        double s = M[j * N + j];
+        for (int k = 0; k < j; ++k) s -= M[j * N + k] * M[j * N + k];
+        const double d = sqrt(s);
+        dinv[j] = 1.0 / d;
+        M[j * N + j] = d;
+        for (int i = j + 1; i < N; ++i) {
+            double t = M[i * N + j];
+            for (int k = 0; k < j; ++k) t -= M[i * N + k] * M[j * N + k];
+            M[i * N + j] = t * dinv[j];
+        }
+    }
+    for (int i = 0; i < N; ++i) {
+        double t = f[i];
+        for (int k = 0; k < i; ++k) t -= M[i * N + k] * y[k];
+        y[i] = t * dinv[i];
+    }
+    for (int i = N - 1; i >= 0; --i) {
+        double t = y[i];
+        for (int k = i + 1; k < N; ++k) t -= M[k * N + i] * ud[k];
+        ud[i] = t * dinv[i];
+    }
+}
+
+__attribute__((noipa)) void rhs(const double *restrict st, double *restrict ud)
+{
+    double M[N * N], f[N];
+    mf(st, M, f);
+    solve(M, f, ud);
+}
+
+static double now_wall(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
+static double now_cpu(void) { struct timespec t; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
+
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+static double urand(void) /* xorshift64*, uniform in [0, 1) */
+{
+    rng_state ^= rng_state >> 12; rng_state ^= rng_state << 25; rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+static void stats(double *v, int n, double *mn, double *med)
+{
+    qsort(v, n, sizeof *v, cmp);
+    *mn = v[0];
+    *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+volatile double sink;
+#define S @NSTATES@
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) { fprintf(stderr, "usage: %s check|bench [REPS ITERS]\n", argv[0]); return 2; }
+    if (!strcmp(argv[1], "check")) {
+        int K;
+        if (scanf("%d", &K) != 1) return 1;
+        for (int k = 0; k < K; ++k) {
+            double st[2 * N], M[N * N], f[N], ud[N];
+            for (int i = 0; i < 2 * N; ++i) if (scanf("%lf", &st[i]) != 1) return 1;
+            memset(M, 0, sizeof M);
+            mf(st, M, f);
+            for (int i = 0; i < N; ++i) for (int j = 0; j <= i; ++j) printf("%.17g ", M[i * N + j]);
+            for (int i = 0; i < N; ++i) printf("%.17g ", f[i]);
+            rhs(st, ud);
+            for (int i = 0; i < N; ++i) printf("%.17g ", ud[i]);
+            printf("\n");
+        }
+        return 0;
+    }
+    const int reps = argc > 2 ? atoi(argv[2]) : 50;
+    const int iters = argc > 3 ? atoi(argv[3]) : 20;
+    static double states[S][2 * N];
+    for (int s = 0; s < S; ++s) {
+        for (int i = 0; i < N; ++i) states[s][i] = -3.14159 + 6.28318 * urand();
+        for (int i = 0; i < N; ++i) states[s][N + i] = -2.0 + 4.0 * urand();
+    }
+    /* kind 0: rhs (M, f, solve); kind 1: M and f alone; kind 2: solve alone */
+    double *wall[3], *cpu[3];
+    for (int k = 0; k < 3; ++k) { wall[k] = malloc(reps * sizeof(double)); cpu[k] = malloc(reps * sizeof(double)); }
+    static double Ms[S][N * N], fs[S][N];
+    for (int s = 0; s < S; ++s) mf(states[s], Ms[s], fs[s]);
+    for (int r = 0; r < reps; ++r) {
+        for (int kind = 0; kind < 3; ++kind) {
+            double acc = 0.0, M[N * N], f[N], ud[N];
+            const double w0 = now_wall(), c0 = now_cpu();
+            for (int it = 0; it < iters; ++it) {
+                for (int s = 0; s < S; ++s) {
+                    if (kind == 0) { rhs(states[s], ud); acc += ud[N - 1]; }
+                    else if (kind == 1) { mf(states[s], M, f); acc += M[0] + f[N - 1]; }
+                    else { memcpy(M, Ms[s], sizeof M); solve(M, fs[s], ud); acc += ud[N - 1]; }
+                }
+            }
+            const double w1 = now_wall(), c1 = now_cpu();
+            sink = acc;
+            const double calls = (double)iters * S;
+            wall[kind][r] = (w1 - w0) / calls * 1e9;
+            cpu[kind][r] = (c1 - c0) / calls * 1e9;
+        }
+    }
+    const char *names[3] = {"rhs", "mf", "solve_incl_copy"};
+    printf("{\"n\": %d, \"reps\": %d, \"calls_per_rep\": %d", N, reps, iters * S);
+    for (int k = 0; k < 3; ++k) {
+        double wmin, wmed, cmin, cmed;
+        stats(wall[k], reps, &wmin, &wmed);
+        stats(cpu[k], reps, &cmin, &cmed);
+        printf(", \"%s\": {\"wall_ns_min\": %.2f, \"wall_ns_median\": %.2f, \"cpu_ns_min\": %.2f, \"cpu_ns_median\": %.2f}",
+               names[k], wmin, wmed, cmin, cmed);
+    }
+    printf("}\n");
+    return 0;
+}
+"""
+
+
+def emit_c(n, frames, qs, us, repl, reduced) -> str:
+    pr = C99CodePrinter()
+    lines = []
+    for i, s in enumerate(qs):
+        lines.append(f"    const double {s} = st[{i}];")
+    for i, s in enumerate(us):
+        lines.append(f"    const double {s} = st[{n + i}];")
+    for s, e in repl:
+        lines.append(f"    const double {s} = {pr.doprint(e)};")
+    k = 0
+    for i in range(n):
+        for j in range(i + 1):
+            lines.append(f"    M[{i * n + j}] = {pr.doprint(reduced[k])};")
+            k += 1
+    for i in range(n):
+        lines.append(f"    f[{i}] = {pr.doprint(reduced[k])};")
+        k += 1
+    assert k == len(reduced)
+    body = "\n".join(lines)
+    return (
+        C_TEMPLATE.replace("@N@", str(n))
+        .replace("@FRAMES@", frames)
+        .replace("@NSTATES@", str(NSTATES))
+        .replace("@BODY@", body)
+    )
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
+
+
+def states_text(states: np.ndarray) -> str:
+    rows = [" ".join(repr(float(v)) for v in s) for s in states]
+    return f"{len(states)}\n" + "\n".join(rows) + "\n"
+
+
+def bench(cmd_prefix, reps, target_ms, key):
+    """Run `cmd_prefix bench REPS ITERS`, choosing ITERS so a repetition
+    takes about target_ms (from a short calibration run)."""
+    cal = json.loads(run(cmd_prefix + ["bench", "5", "1"]).stdout)
+    ns = cal[key]["cpu_ns_min"]
+    iters = max(1, math.ceil(target_ms * 1e6 / (ns * NSTATES)))
+    out = json.loads(run(cmd_prefix + ["bench", str(reps), str(iters)]).stdout)
+    return out
+
+
+# ---------------------------------------------------------------------------
+# (b) Pinocchio
+# ---------------------------------------------------------------------------
+
+
+def pin_model(pin, n):
+    m, l = 1.0, 1.0
+    model = pin.Model()
+    parent = 0
+    for i in range(n):
+        placement = pin.SE3.Identity()
+        if i > 0:  # joint i+1 sits at -l along link i's y axis
+            placement = pin.SE3(np.eye(3), np.array([0.0, -l, 0.0]))
+        jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
+        inertia = pin.Inertia(
+            m, np.array([0.0, -l / 2, 0.0]), np.diag([m * l * l / 12, 0.0, m * l * l / 12])
+        )
+        model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+        parent = jid
+    model.gravity = pin.Motion(np.array([0.0, -9.81, 0.0]), np.zeros(3))
+    return model
+
+
+def time_py(fn, states, reps, target_ms):
+    """Per-call wall and CPU ns of fn(q, v) over states; min and median."""
+    t0 = time.perf_counter()
+    for q, v in states:
+        fn(q, v)
+    per = (time.perf_counter() - t0) / len(states)
+    iters = max(1, math.ceil(target_ms * 1e-3 / (per * len(states))))
+    wall, cpu = [], []
+    calls = iters * len(states)
+    for _ in range(reps):
+        w0, c0 = time.perf_counter_ns(), time.process_time_ns()
+        for _ in range(iters):
+            for q, v in states:
+                fn(q, v)
+        w1, c1 = time.perf_counter_ns(), time.process_time_ns()
+        wall.append((w1 - w0) / calls)
+        cpu.append((c1 - c0) / calls)
+    return {
+        "wall_ns_min": round(min(wall), 2),
+        "wall_ns_median": round(statistics.median(wall), 2),
+        "cpu_ns_min": round(min(cpu), 2),
+        "cpu_ns_median": round(statistics.median(cpu), 2),
+        "reps": reps,
+        "calls_per_rep": calls,
+    }
+
+
+def cmeel_prefix() -> Path | None:
+    import cmeel  # noqa: F401  (ships with the pin wheel)
+
+    for p in map(Path, sys.path):
+        c = p / "cmeel.prefix"
+        if (c / "include" / "pinocchio").is_dir():
+            return c
+    return None
+
+
+def build_pin_cpp(workdir: Path, variant: str, cxxflags: list[str]):
+    """Compile pin_aba_bench.cpp.  variant 'header': Pinocchio's templates are
+    compiled by our g++ -O2 (header-only use); 'lib': the wheel's explicit
+    instantiations in libpinocchio_default.so are linked instead."""
+    src = HERE / "pin_aba_bench.cpp"
+    prefix = cmeel_prefix()
+    if prefix is None:
+        raise RuntimeError("no cmeel.prefix with Pinocchio headers found on sys.path")
+    eigen = prefix / "include" / "eigen3"
+    if not (eigen / "Eigen").is_dir():
+        raise RuntimeError(f"no Eigen headers at {eigen} (pip install cmeel-eigen)")
+    cmd = ["g++", *cxxflags, "-DNDEBUG", "-std=c++17",
+           "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+           "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+           f"-I{prefix / 'include'}", f"-I{eigen}"]
+    if variant == "lib":
+        cmd += ["-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION"]
+    key = hashlib.sha256((src.read_text() + " ".join(cmd)).encode()).hexdigest()[:12]
+    exe = workdir / f"pin_aba_bench_{variant}_{key}"
+    cmd += [str(src), "-o", str(exe)]
+    if variant == "lib":
+        cmd += [f"-L{prefix / 'lib'}", "-lpinocchio_default", f"-Wl,-rpath,{prefix / 'lib'}"]
+    if not exe.exists():
+        log(f"  compiling C++ harness ({variant}); this takes minutes ...")
+        t0 = time.time()
+        run(cmd)
+        log(f"  ... done in {time.time() - t0:.0f} s")
+    return exe, " ".join(cmd)
+
+
+# ---------------------------------------------------------------------------
+
+
+def machine_info():
+    info = {"nproc": run(["nproc"]).stdout.strip(), "uname": " ".join(platform.uname())}
+    try:
+        ls = run(["lscpu"]).stdout
+        info["lscpu"] = {
+            k.strip(): v.strip()
+            for k, v in (ln.split(":", 1) for ln in ls.splitlines() if ":" in ln)
+            if k.strip() in ("Architecture", "Model name", "CPU(s)", "Thread(s) per core",
+                             "Core(s) per socket", "Hypervisor vendor", "L1d cache",
+                             "L2 cache", "L3 cache", "BogoMIPS")
+        }
+    except Exception as e:  # pragma: no cover
+        info["lscpu"] = str(e)
+    try:
+        info["memory"] = run(["free", "-h"]).stdout.splitlines()[1]
+    except Exception:
+        pass
+    return info
+
+
+def steal_sample(seconds=2.0):
+    def read():
+        with open("/proc/stat") as fh:
+            return [int(x) for x in fh.readline().split()[1:]]
+    a = read()
+    time.sleep(seconds)
+    b = read()
+    d = [y - x for x, y in zip(a, b)]
+    tot = sum(d[:8]) or 1
+    names = ["user", "nice", "system", "idle", "iowait", "irq", "softirq", "steal"]
+    return {k: round(100.0 * v / tot, 1) for k, v in zip(names, d[:8])}
+
+
+def gcc_version(cc):
+    return run([cc, "--version"]).stdout.splitlines()[0]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, nargs="+", default=[2, 4, 8, 16])
+    ap.add_argument("--frames", nargs="+", default=["relative", "absolute"],
+                    choices=["relative", "absolute"],
+                    help="SymPy formulation(s) to derive (see derive()); default both")
+    ap.add_argument("--workdir", default="/tmp/nlink-ref")
+    ap.add_argument("--out", default=str(HERE / "results.json"))
+    ap.add_argument("--reps", type=int, default=200, help="timing repetitions (min, median over them)")
+    ap.add_argument("--rep-ms", type=float, default=2.0, help="target length of one repetition")
+    ap.add_argument("--py-reps", type=int, default=60)
+    ap.add_argument("--cflags", default="-O2")
+    ap.add_argument("--cxxflags", default="-O2")
+    ap.add_argument("--derive-timeout", type=float, default=900.0,
+                    help="CPU seconds allowed for one SymPy derivation + cse (CPU, not wall "
+                         "time, because of the machine's CPU steal)")
+    ap.add_argument("--no-cpp", action="store_true", help="skip the Pinocchio C++ harness")
+    ap.add_argument("--cpp-variants", nargs="+", default=["header", "lib"], choices=["header", "lib"])
+    ap.add_argument("--report", metavar="RESULTS_JSON",
+                    help="only print the Markdown table of an existing results.json")
+    args = ap.parse_args()
+    if args.report:
+        print(markdown_table(json.loads(Path(args.report).read_text())))
+        return
+
+    workdir = Path(args.workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(20240601)
+    cflags, cxxflags = args.cflags.split(), args.cxxflags.split()
+
+    import pinocchio as pin
+
+    results = {
+        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "machine": machine_info(),
+        "cpu_time_split_before_run_percent": steal_sample(),
+        "versions": {
+            "python": platform.python_version(),
+            "gcc": gcc_version("gcc"),
+            "g++": gcc_version("g++"),
+            "sympy": sp.__version__,
+            "numpy": np.__version__,
+            "pinocchio": pin.__version__,
+        },
+        "settings": {
+            "cflags": args.cflags, "cxxflags": args.cxxflags, "reps": args.reps,
+            "rep_ms": args.rep_ms, "states": NSTATES, "py_reps": args.py_reps,
+            "check_states": CHECK_STATES, "tolerance": TOL,
+            "frames": args.frames,
+        },
+        "notes": [
+            "ns are per call; wall = CLOCK_MONOTONIC, cpu = CLOCK_PROCESS_CPUTIME_ID (excludes "
+            "hypervisor steal); min and median over reps repetitions of calls_per_rep calls "
+            "cycling over 256 pre-generated random states (q uniform in [-pi, pi], u in [-2, 2]).",
+            "sympy_c.rhs = mf + Cholesky solve; mf = M (lower triangle) and f only; "
+            "solve_incl_copy = copy of M + Cholesky factor + two triangular solves.",
+            "ops = sympy.count_ops over the cse replacements and reduced expressions of "
+            "[lower triangle of M, f]; *_rationals_as_floats: the same after writing numeric "
+            "rationals as floats (count_ops counts (981/200)*x as one DIV; gcc folds it).",
+        ],
+        "runs": [],
+    }
+
+    cpp = {}
+    if not args.no_cpp:
+        for variant in args.cpp_variants:
+            try:
+                exe, cmd = build_pin_cpp(workdir, variant, cxxflags)
+                cpp[variant] = exe
+                results.setdefault("pin_cpp_build", {})[variant] = {"ok": True, "cmd": cmd}
+            except Exception as e:
+                msg = getattr(e, "stderr", "") or str(e)
+                log(f"  C++ harness ({variant}) failed: {msg[:2000]}")
+                results.setdefault("pin_cpp_build", {})[variant] = {"ok": False, "error": msg[:4000]}
+
+    def on_alarm(signum, frame):
+        raise DeriveTimeout()
+
+    signal.signal(signal.SIGVTALRM, on_alarm)
+
+    for n in args.n:
+        check = np.concatenate(
+            [rng.uniform(-math.pi, math.pi, (CHECK_STATES, n)), rng.uniform(-2, 2, (CHECK_STATES, n))],
+            axis=1,
+        )
+        # Pinocchio (shared by both SymPy formulations)
+        model = pin_model(pin, n)
+        data = model.createData()
+        tau = np.zeros(n)
+        a_pin = np.array([pin.aba(model, data, s[:n].copy(), s[n:].copy(), tau).copy() for s in check])
+        tstates = [
+            (rng.uniform(-math.pi, math.pi, n), rng.uniform(-2, 2, n)) for _ in range(NSTATES)
+        ]
+        pin_py = {
+            "aba": time_py(lambda q, v: pin.aba(model, data, q, v, tau), tstates, args.py_reps, args.rep_ms * 10),
+            "neutral": time_py(lambda q, v: pin.neutral(model), tstates, args.py_reps, args.rep_ms * 10),
+            "empty_loop": time_py(lambda q, v: None, tstates, args.py_reps, args.rep_ms * 10),
+        }
+        pin_cpp = {}
+        for variant, exe in cpp.items():
+            try:
+                out = run([str(exe), str(n), "check"], input=states_text(check)).stdout.split()
+                vals = np.array([float(x) for x in out]).reshape(CHECK_STATES, 2 * n)
+                d_aba = float(np.max(np.abs(vals[:, :n] - a_pin)))
+                d_crba = float(np.max(np.abs(vals[:, n:] - a_pin)))
+                b = bench([str(exe), str(n)], args.reps, args.rep_ms, "aba")
+                b["check_max_abs_diff_vs_pin_python"] = {"aba": d_aba, "crba_nle_chol": d_crba}
+                pin_cpp[variant] = b
+            except Exception as e:
+                pin_cpp[variant] = {"error": str(e)[:2000]}
+        log(f"n={n}: pinocchio python aba {pin_py['aba']['cpu_ns_min']:.0f} ns (cpu min), "
+            + ", ".join(f"C++ {k} aba {v['aba']['cpu_ns_min']:.0f} ns" for k, v in pin_cpp.items() if "aba" in v))
+
+        for frames in args.frames:
+            run_ = {"n": n, "frames": frames, "pin_python": pin_py, "pin_cpp": pin_cpp}
+            results["runs"].append(run_)
+            log(f"n={n} frames={frames}: deriving ...")
+            signal.setitimer(signal.ITIMER_VIRTUAL, args.derive_timeout)
+            try:
+                c0 = time.process_time()
+                t_start = t0 = time.time()
+                qs, us, M, f = derive(n, frames)
+                run_["derive_s"] = round(time.time() - t0, 2)
+                exprs = [M[i, j] for i in range(n) for j in range(i + 1)] + list(f)
+                t0 = time.time()
+                repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
+                run_["cse_s"] = round(time.time() - t0, 2)
+                run_["derive_cse_cpu_s"] = round(time.process_time() - c0, 2)
+            except DeriveTimeout:
+                run_["error"] = (f"SymPy derivation + cse exceeded {args.derive_timeout:.0f} CPU s "
+                                 f"({time.time() - t_start:.0f} s wall); not timed")
+                log("  " + run_["error"])
+                continue
+            finally:
+                signal.setitimer(signal.ITIMER_VIRTUAL, 0)
+            ops_M = sum(sp.count_ops(e) for e in exprs[: n * (n + 1) // 2])
+            ops_f = sum(sp.count_ops(e) for e in exprs[n * (n + 1) // 2:])
+            ops_cse = sum(sp.count_ops(e) for _, e in repl) + sum(sp.count_ops(e) for e in reduced)
+            # The same count with the numeric rationals (981/200, 1/12, ...) written as
+            # floats: count_ops counts p/q*x as a DIV, which gcc folds into a constant.
+            fl = [_floatify(e) for _, e in repl] + [_floatify(e) for e in reduced]
+            run_["ops"] = {
+                "cse_total": int(ops_cse),
+                "cse_temporaries": len(repl),
+                "cse_breakdown": ops_breakdown([e for _, e in repl] + list(reduced)),
+                "cse_total_rationals_as_floats": int(sum(sp.count_ops(e) for e in fl)),
+                "cse_breakdown_rationals_as_floats": ops_breakdown(fl),
+                "raw_M_lower": int(ops_M),
+                "raw_f": int(ops_f),
+            }
+            log(f"  derive {run_['derive_s']} s, cse {run_['cse_s']} s (wall), "
+                f"{run_['derive_cse_cpu_s']} CPU s, ops raw M {ops_M} f {ops_f}, "
+                f"cse'd {ops_cse} ({run_['ops']['cse_total_rationals_as_floats']} with float "
+                f"constants; {len(repl)} temporaries)")
+
+            csrc = emit_c(n, frames, qs, us, repl, reduced)
+            cfile = workdir / f"nlink_{n}_{frames}.c"
+            exe = workdir / f"nlink_{n}_{frames}"
+            cfile.write_text(csrc)
+            run(["gcc", *cflags, "-std=c11", str(cfile), "-o", str(exe), "-lm"])
+
+            # correctness: C vs numpy solve of lambdified (un-CSE'd) M, f, vs Pinocchio
+            args_ = list(qs) + list(us)
+            try:
+                fM = sp.lambdify(args_, M, "numpy")
+                ff = sp.lambdify(args_, f, "numpy")
+                how = "lambdify (no cse)"
+            except (RecursionError, MemoryError, SyntaxError):
+                fM = sp.lambdify(args_, M, "numpy", cse=True)
+                ff = sp.lambdify(args_, f, "numpy", cse=True)
+                how = "lambdify (cse=True; plain lambdify failed)"
+            out = run([str(exe), "check"], input=states_text(check)).stdout.split()
+            nl = n * (n + 1) // 2
+            vals = np.array([float(x) for x in out]).reshape(CHECK_STATES, nl + 2 * n)
+            dM = df = dsym = dud = dpin = dref = 0.0
+            for k, s in enumerate(check):
+                Mn = np.array(fM(*s), dtype=float)
+                fn = np.array(ff(*s), dtype=float).reshape(n)
+                dsym = max(dsym, float(np.max(np.abs(Mn - Mn.T))))
+                ud_np = np.linalg.solve(Mn, fn)
+                Mc = vals[k, :nl]
+                dM = max(dM, float(np.max(np.abs(Mc - Mn[np.tril_indices(n)]))))
+                df = max(df, float(np.max(np.abs(vals[k, nl:nl + n] - fn))))
+                ud_c = vals[k, nl + n:]
+                scale = max(1.0, float(np.max(np.abs(ud_np))))
+                dud = max(dud, float(np.max(np.abs(ud_c - ud_np))) / scale)
+                dpin = max(dpin, float(np.max(np.abs(ud_c - a_pin[k]))) / scale)
+                dref = max(dref, float(np.max(np.abs(ud_np - a_pin[k]))) / scale)
+            run_["check"] = {
+                "reference": how,
+                "states": CHECK_STATES,
+                "M_max_abs_diff_c_vs_numpy": dM,
+                "f_max_abs_diff_c_vs_numpy": df,
+                "M_asymmetry": dsym,
+                "ud_rel_diff_c_vs_numpy": dud,
+                "ud_rel_diff_c_vs_pinocchio": dpin,
+                "ud_rel_diff_numpy_vs_pinocchio": dref,
+                "ok": bool(max(dM, df, dud, dpin) <= TOL),
+            }
+            log(f"  check: C vs numpy ud {dud:.2e}, C vs pinocchio {dpin:.2e} -> "
+                f"{'OK' if run_['check']['ok'] else 'FAIL'}")
+            run_["sympy_c"] = bench([str(exe)], args.reps, args.rep_ms, "rhs")
+            r = run_["sympy_c"]
+            log(f"  SymPy-C rhs {r['rhs']['cpu_ns_min']:.1f} ns (cpu min) / {r['rhs']['wall_ns_median']:.1f} "
+                f"(wall median); mf {r['mf']['cpu_ns_min']:.1f} ns")
+            Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
+
+    results["cpu_time_split_after_run_percent"] = steal_sample()
+    Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
+    print_table(results)
+
+
+def fmt(x, nd=0):
+    return "-" if x is None else f"{x:.{nd}f}"
+
+
+def print_table(results):
+    rows = []
+    hdr = ("n", "frames", "ops(cse)", "SymPy-C rhs min/med", "SymPy-C M,f min/med",
+           "pin C++ aba min/med", "pin C++(lib) aba min/med", "pin py aba min/med", "py pin.neutral min")
+    for r in results["runs"]:
+        def mm(d):
+            return f"{d['cpu_ns_min']:.0f}/{d['cpu_ns_median']:.0f}" if d else "-"
+        sc = r.get("sympy_c", {})
+        pc = r.get("pin_cpp", {})
+        rows.append((
+            str(r["n"]), r["frames"], str(r.get("ops", {}).get("cse_total", "-")),
+            mm(sc.get("rhs")), mm(sc.get("mf")),
+            mm(pc.get("header", {}).get("aba")), mm(pc.get("lib", {}).get("aba")),
+            mm(r["pin_python"]["aba"]), fmt(r["pin_python"]["neutral"]["cpu_ns_min"]),
+        ))
+    w = [max(len(h), *(len(x[i]) for x in rows)) if rows else len(h) for i, h in enumerate(hdr)]
+    print("ns per call (CPU time; min/median over repetitions)")
+    print(" | ".join(h.ljust(w[i]) for i, h in enumerate(hdr)))
+    print("-+-".join("-" * x for x in w))
+    for row in rows:
+        print(" | ".join(c.ljust(w[i]) for i, c in enumerate(row)))
+
+
+def markdown_table(results):
+    """The README's table: CPU-time ns per call, min / median over repetitions."""
+
+    def mm(d):
+        return f"{d['cpu_ns_min']:.0f} / {d['cpu_ns_median']:.0f}" if d and "cpu_ns_min" in d else "-"
+
+    out = [
+        "| n | SymPy frames | SymPy-C ops (count_ops, cse) | ops, constants as floats | "
+        "SymPy-C RHS (M, f, solve) | SymPy-C M, f only | Pinocchio C++ `aba` (g++ -O2, headers) | "
+        "Pinocchio C++ `aba` (wheel's .so) | Pinocchio C++ crba+nle+Cholesky (.so) | "
+        "Python `pin.aba` | Python `pin.neutral` (overhead) |",
+        "|" + "---|" * 11,
+    ]
+    for r in results["runs"]:
+        sc, pc, py, ops = r.get("sympy_c", {}), r.get("pin_cpp", {}), r["pin_python"], r.get("ops", {})
+        lib = pc.get("lib", {})
+        out.append(
+            f"| {r['n']} | {r['frames']} | {ops.get('cse_total', '-')} | "
+            f"{ops.get('cse_total_rationals_as_floats', '-')} | {mm(sc.get('rhs'))} | {mm(sc.get('mf'))} | "
+            f"{mm(pc.get('header', {}).get('aba'))} | {mm(lib.get('aba'))} | {mm(lib.get('crba_nle_chol'))} | "
+            f"{mm(py['aba'])} | {mm(py['neutral'])} |"
+        )
+        if "error" in r:
+            out[-1] += f" <!-- {r['error']} -->"
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    main()
