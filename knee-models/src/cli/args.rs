@@ -1,0 +1,51 @@
+//! Shared argument types.
+
+use clap::Args;
+use knee_models::mesh::Placement;
+
+/// Three comma-separated numbers.
+pub fn vec3(s: &str) -> Result<[f64; 3], String> {
+    let v = numbers(s)?;
+    v.try_into().map_err(|v: Vec<f64>| format!("expected 3 comma-separated numbers, found {}", v.len()))
+}
+
+/// Two comma-separated numbers, the first not above the second.
+pub fn range(s: &str) -> Result<[f64; 2], String> {
+    let v = numbers(s)?;
+    let r: [f64; 2] =
+        v.try_into().map_err(|v: Vec<f64>| format!("expected MIN,MAX (2 numbers), found {}", v.len()))?;
+    if r[0] > r[1] {
+        return Err(format!("MIN {} is above MAX {}", r[0], r[1]));
+    }
+    Ok(r)
+}
+
+fn numbers(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|p| {
+            let p = p.trim();
+            p.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{p}` is not a finite number"))
+        })
+        .collect()
+}
+
+/// Where the mesh sits in the body frame: `p_body = R p_mesh + t`.
+#[derive(Debug, Clone, Args)]
+pub struct PlacementArgs {
+    /// Body-fixed X-Y-Z rotation of the mesh, degrees (`0,180,0` for the DM implant meshes).
+    #[arg(long, value_name = "RX,RY,RZ", value_parser = vec3, allow_hyphen_values = true)]
+    pub rotate_deg: Option<[f64; 3]>,
+    /// Translation after the rotation, metres.
+    #[arg(long, value_name = "X,Y,Z", value_parser = vec3, allow_hyphen_values = true)]
+    pub translate: Option<[f64; 3]>,
+}
+
+impl PlacementArgs {
+    /// The placement, with `base` for what was not given.
+    pub fn placement(&self, base: Placement) -> Placement {
+        Placement {
+            rotation_deg: self.rotate_deg.unwrap_or(base.rotation_deg),
+            translation: self.translate.unwrap_or(base.translation),
+        }
+    }
+}

@@ -1,0 +1,49 @@
+//! The `knee` command line. Each subcommand group has its own module; add a
+//! variant to [`Command`] and a module for a new one (`knee simulate`, `knee preload`).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod args;
+mod geometry;
+
+/// Tools for the knee models.
+#[derive(Debug, Parser)]
+#[command(name = "knee", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
+    #[command(subcommand)]
+    Geometry(geometry::GeometryCommand),
+}
+
+/// A failure to report: the message names the file (and key) involved.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl<E: std::fmt::Display> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+/// Parses the arguments and runs; exit 0 on success, 1 on an error, 2 on a usage error.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Geometry(cmd) => geometry::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,471 @@
+//! Geometry files: named surfaces and paths in TOML, checked on loading.
+//!
+//! ```toml
+//! # Units: metres and radians. Axes: the body frames of the model.
+//! [surfaces.tibia_medial]
+//! body = "tibia"
+//! reference = [0.0, -0.0236, -0.019]   # the reference point (TIBREF), body frame
+//! u = "x"                              # in-plane axes and the nominal outward normal
+//! w = "z"
+//! normal = "y"
+//! representation = "height"           # "height", "angles" or "grid"
+//! height = { degree = 2, coefficients = [-0.0, 0.126, 0.189, -1.34, -1.38, 8.34] }
+//!
+//! [paths.femur_medial]
+//! body = "femur"
+//! representation = "polynomial"       # or "spline" with `thetas` and `points`
+//! x = [0.008, -0.02]                   # coefficients of θ^0, θ^1, ...
+//! y = [-0.0206, 0.0, 0.01]
+//! z = [-0.022]
+//! ```
+//!
+//! Polynomial coefficients of `u^i w^j` are ordered by total degree, and within a
+//! degree from the highest power of `u`: `1, u, w, u², u w, w², u³, u² w, ...`
+//! (see [`super::poly::exponents2`]), so degree `d` takes `(d+1)(d+2)/2` of them.
+
+use std::collections::BTreeMap;
+use std::path::Path as FsPath;
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::poly::{Poly1, Poly2, terms2};
+use super::{
+    Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame,
+};
+
+/// Why a geometry file could not be used. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum GeometryError {
+    /// The file could not be read.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The TOML did not parse or did not match the schema (the message names the key and line).
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// What toml reported.
+        message: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{file}: `{key}`: {message}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// The dotted key, e.g. `surfaces.tibia_medial.height.coefficients`.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A surface or path the program asked for is not in the file.
+    #[error("{file}: no {what} named `{name}` (the file has: {available})")]
+    Missing {
+        /// The file.
+        file: String,
+        /// `surface` or `path`.
+        what: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The names present.
+        available: String,
+    },
+}
+
+/// A polynomial as written: its degree and coefficients.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolyDef {
+    /// The total degree, 1-5 (0 is allowed for a constant).
+    pub degree: usize,
+    /// The coefficients, in the order the module documentation gives.
+    pub coefficients: Vec<f64>,
+}
+
+/// A height grid as written (for `representation = "grid"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridDef {
+    /// The `u` knots (m, local, strictly increasing).
+    pub u: Vec<f64>,
+    /// The `w` knots (m, local, strictly increasing).
+    pub w: Vec<f64>,
+    /// `heights[j][i]` at `(u[i], w[j])` (m, local).
+    pub heights: Vec<Vec<f64>>,
+}
+
+/// Where a fitted surface came from, so that `knee geometry show` can put the mesh
+/// back in the same frame: `p_body = R(rotation) p_mesh + translation`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SourceDef {
+    /// The mesh file, as given to `knee geometry fit`.
+    #[serde(default)]
+    pub mesh: Option<String>,
+    /// Body-fixed X-Y-Z rotation angles (degrees) applied to the mesh.
+    #[serde(default)]
+    pub rotation_deg: [f64; 3],
+    /// The translation applied after the rotation (m).
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// The region's local bounds `[u_min, u_max, w_min, w_max]` (m).
+    #[serde(default)]
+    pub region: Option<[f64; 4]>,
+    /// The least `e_n` component of a face normal kept by the fit.
+    #[serde(default)]
+    pub min_normal: Option<f64>,
+}
+
+/// A surface as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSurface {
+    /// The body frame the surface is fixed in (documentation; the model decides).
+    pub body: String,
+    /// The reference point in the body frame (m).
+    pub reference: [f64; 3],
+    /// The first in-plane axis.
+    pub u: String,
+    /// The second in-plane axis.
+    pub w: String,
+    /// The nominal outward normal.
+    pub normal: String,
+    /// `"angles"`, `"height"` or `"grid"`: which block gives the surface.
+    pub representation: String,
+    /// The height polynomial (m) for `"height"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<PolyDef>,
+    /// The first normal angle (rad) for `"angles"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<PolyDef>,
+    /// The second normal angle (rad) for `"angles"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<PolyDef>,
+    /// The height grid for `"grid"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridDef>,
+    /// How it was fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<SourceDef>,
+}
+
+/// A path as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPath {
+    /// The body frame the point is fixed in.
+    pub body: String,
+    /// `"polynomial"` or `"spline"`.
+    pub representation: String,
+    /// Polynomial coefficients of the `x` component in `θ` (constant first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<Vec<f64>>,
+    /// Of `y`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<Vec<f64>>,
+    /// Of `z`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<Vec<f64>>,
+    /// Spline knots: flexion angles (rad, strictly increasing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thetas: Option<Vec<f64>>,
+    /// Spline points, body frame (m), one per knot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 3]>>,
+}
+
+/// A geometry file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RawGeometry {
+    /// The surfaces by name.
+    #[serde(default)]
+    pub surfaces: BTreeMap<String, RawSurface>,
+    /// The paths by name.
+    #[serde(default)]
+    pub paths: BTreeMap<String, RawPath>,
+}
+
+/// A checked surface of any representation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SurfaceDef {
+    /// The seed's normal angles.
+    Angles(NormalAngles),
+    /// A polynomial height field.
+    Height(PolyHeight),
+    /// A bicubic-spline height field.
+    Grid(BicubicHeight),
+}
+
+impl SurfaceDef {
+    fn inner(&self) -> &dyn Surface {
+        match self {
+            SurfaceDef::Angles(s) => s,
+            SurfaceDef::Height(s) => s,
+            SurfaceDef::Grid(s) => s,
+        }
+    }
+}
+
+impl Surface for SurfaceDef {
+    fn frame(&self) -> &SurfaceFrame {
+        self.inner().frame()
+    }
+    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+        self.inner().normal(partials, a, b)
+    }
+    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
+        self.inner().height(partials, a, b)
+    }
+    fn has_height(&self) -> bool {
+        self.inner().has_height()
+    }
+}
+
+/// A checked path of any representation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathDef {
+    /// Polynomial components.
+    Poly(PolyPath),
+    /// Spline components.
+    Spline(SplinePath),
+}
+
+impl Path for PathDef {
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        match self {
+            PathDef::Poly(p) => p.point(partials, theta),
+            PathDef::Spline(p) => p.point(partials, theta),
+        }
+    }
+}
+
+/// A checked path with the body it is fixed in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathEntry {
+    /// The body frame.
+    pub body: String,
+    /// The path.
+    pub path: PathDef,
+}
+
+/// A loaded, checked geometry file.
+#[derive(Debug, Clone)]
+pub struct GeometryFile {
+    /// The file name, for messages.
+    pub file: String,
+    /// What the file holds, as written (for tools that rewrite or display it).
+    pub raw: RawGeometry,
+    surfaces: BTreeMap<String, SurfaceDef>,
+    paths: BTreeMap<String, PathEntry>,
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, key: impl Into<String>, message: impl Into<String>) -> GeometryError {
+        GeometryError::Invalid { file: self.file.to_string(), key: key.into(), message: message.into() }
+    }
+
+    fn finite(&self, key: &str, values: &[f64]) -> Result<(), GeometryError> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(self.invalid(key, format!("element {i} is not a finite number"))),
+            None => Ok(()),
+        }
+    }
+
+    fn axis(&self, key: String, s: &str) -> Result<Axis, GeometryError> {
+        Axis::parse(s).ok_or_else(|| self.invalid(key, format!("`{s}` is not an axis (x, y, z, -x, -y or -z)")))
+    }
+
+    fn poly2(&self, key: String, def: &Option<PolyDef>) -> Result<Poly2, GeometryError> {
+        let def = def.as_ref().ok_or_else(|| self.invalid(key.clone(), "missing (the representation needs it)"))?;
+        if def.degree > 5 {
+            return Err(self.invalid(format!("{key}.degree"), format!("degree {} is above 5", def.degree)));
+        }
+        self.finite(&format!("{key}.coefficients"), &def.coefficients)?;
+        Poly2::new(def.degree, def.coefficients.clone()).ok_or_else(|| {
+            self.invalid(
+                format!("{key}.coefficients"),
+                format!(
+                    "degree {} needs {} coefficients, found {}",
+                    def.degree,
+                    terms2(def.degree),
+                    def.coefficients.len()
+                ),
+            )
+        })
+    }
+
+    fn surface(&self, name: &str, raw: &RawSurface) -> Result<SurfaceDef, GeometryError> {
+        let key = format!("surfaces.{name}");
+        self.finite(&format!("{key}.reference"), &raw.reference)?;
+        let u = self.axis(format!("{key}.u"), &raw.u)?;
+        let w = self.axis(format!("{key}.w"), &raw.w)?;
+        let n = self.axis(format!("{key}.normal"), &raw.normal)?;
+        let frame = SurfaceFrame::new(Vector3::from(raw.reference), u, w, n)
+            .ok_or_else(|| self.invalid(format!("{key}.normal"), "u, w and normal must be three different axes"))?;
+        match raw.representation.as_str() {
+            "angles" => Ok(SurfaceDef::Angles(NormalAngles {
+                frame,
+                alpha: self.poly2(format!("{key}.alpha"), &raw.alpha)?,
+                beta: self.poly2(format!("{key}.beta"), &raw.beta)?,
+            })),
+            "height" => {
+                Ok(SurfaceDef::Height(PolyHeight { frame, height: self.poly2(format!("{key}.height"), &raw.height)? }))
+            }
+            "grid" => {
+                let gk = format!("{key}.grid");
+                let g = raw.grid.as_ref().ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
+                self.finite(&format!("{gk}.u"), &g.u)?;
+                self.finite(&format!("{gk}.w"), &g.w)?;
+                for (j, row) in g.heights.iter().enumerate() {
+                    self.finite(&format!("{gk}.heights[{j}]"), row)?;
+                    if row.len() != g.u.len() {
+                        return Err(self.invalid(
+                            format!("{gk}.heights[{j}]"),
+                            format!("has {} values, but `u` has {} knots", row.len(), g.u.len()),
+                        ));
+                    }
+                }
+                if g.heights.len() != g.w.len() {
+                    return Err(self.invalid(
+                        format!("{gk}.heights"),
+                        format!("has {} rows, but `w` has {} knots", g.heights.len(), g.w.len()),
+                    ));
+                }
+                BicubicHeight::new(frame, g.u.clone(), g.w.clone(), &g.heights)
+                    .map(SurfaceDef::Grid)
+                    .ok_or_else(|| self.invalid(gk, "the knots must be strictly increasing, at least two of each"))
+            }
+            other => Err(self.invalid(
+                format!("{key}.representation"),
+                format!("`{other}` is not one of \"angles\", \"height\", \"grid\""),
+            )),
+        }
+    }
+
+    fn path(&self, name: &str, raw: &RawPath) -> Result<PathDef, GeometryError> {
+        let key = format!("paths.{name}");
+        match raw.representation.as_str() {
+            "polynomial" => {
+                let comp = |c: &str, v: &Option<Vec<f64>>| -> Result<Poly1, GeometryError> {
+                    let k = format!("{key}.{c}");
+                    let v = v.as_ref().ok_or_else(|| self.invalid(k.clone(), "missing (the representation needs it)"))?;
+                    if v.is_empty() || v.len() > 6 {
+                        return Err(self.invalid(k, format!("needs 1 to 6 coefficients (degree 0-5), found {}", v.len())));
+                    }
+                    self.finite(&k, v)?;
+                    Ok(Poly1 { coefficients: v.clone() })
+                };
+                Ok(PathDef::Poly(PolyPath { components: [comp("x", &raw.x)?, comp("y", &raw.y)?, comp("z", &raw.z)?] }))
+            }
+            "spline" => {
+                let tk = format!("{key}.thetas");
+                let pk = format!("{key}.points");
+                let thetas = raw.thetas.as_ref().ok_or_else(|| self.invalid(tk.clone(), "missing (a spline needs it)"))?;
+                let points = raw.points.as_ref().ok_or_else(|| self.invalid(pk.clone(), "missing (a spline needs it)"))?;
+                self.finite(&tk, thetas)?;
+                self.finite(&pk, &points.iter().flatten().copied().collect::<Vec<_>>())?;
+                if points.len() != thetas.len() {
+                    return Err(
+                        self.invalid(pk, format!("has {} points for {} angles", points.len(), thetas.len()))
+                    );
+                }
+                SplinePath::new(thetas, points)
+                    .map(PathDef::Spline)
+                    .ok_or_else(|| self.invalid(tk, "needs at least two angles, strictly increasing"))
+            }
+            other => Err(self.invalid(
+                format!("{key}.representation"),
+                format!("`{other}` is not one of \"polynomial\", \"spline\""),
+            )),
+        }
+    }
+}
+
+impl GeometryFile {
+    /// Reads and checks a geometry file.
+    pub fn load(path: impl AsRef<FsPath>) -> Result<Self, GeometryError> {
+        let file = path.as_ref().display().to_string();
+        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GeometryError::Io { file: file.clone(), source })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parses and checks geometry TOML; `file` names it in messages.
+    pub fn parse(text: &str, file: &str) -> Result<Self, GeometryError> {
+        let raw: RawGeometry =
+            toml::from_str(text).map_err(|e| GeometryError::Parse { file: file.to_string(), message: e.to_string() })?;
+        Self::from_raw(raw, file)
+    }
+
+    /// Checks an in-memory geometry.
+    pub fn from_raw(raw: RawGeometry, file: &str) -> Result<Self, GeometryError> {
+        let check = Checker { file };
+        let mut surfaces = BTreeMap::new();
+        for (name, s) in &raw.surfaces {
+            surfaces.insert(name.clone(), check.surface(name, s)?);
+        }
+        let mut paths = BTreeMap::new();
+        for (name, p) in &raw.paths {
+            paths.insert(name.clone(), PathEntry { body: p.body.clone(), path: check.path(name, p)? });
+        }
+        Ok(Self { file: file.to_string(), raw, surfaces, paths })
+    }
+
+    /// The surface called `name`.
+    pub fn surface(&self, name: &str) -> Result<&SurfaceDef, GeometryError> {
+        self.surfaces.get(name).ok_or_else(|| GeometryError::Missing {
+            file: self.file.clone(),
+            what: "surface",
+            name: name.to_string(),
+            available: names(self.surfaces.keys()),
+        })
+    }
+
+    /// The surface called `name`, which must have a height (for a position-level contact).
+    pub fn height_surface(&self, name: &str) -> Result<&SurfaceDef, GeometryError> {
+        let s = self.surface(name)?;
+        if s.has_height() {
+            Ok(s)
+        } else {
+            Err(GeometryError::Invalid {
+                file: self.file.clone(),
+                key: format!("surfaces.{name}.representation"),
+                message: "the angles representation has no height; use \"height\" or \"grid\"".into(),
+            })
+        }
+    }
+
+    /// The path called `name`.
+    pub fn path(&self, name: &str) -> Result<&PathEntry, GeometryError> {
+        self.paths.get(name).ok_or_else(|| GeometryError::Missing {
+            file: self.file.clone(),
+            what: "path",
+            name: name.to_string(),
+            available: names(self.paths.keys()),
+        })
+    }
+
+    /// The surfaces by name.
+    pub fn surfaces(&self) -> &BTreeMap<String, SurfaceDef> {
+        &self.surfaces
+    }
+
+    /// The paths by name.
+    pub fn paths(&self) -> &BTreeMap<String, PathEntry> {
+        &self.paths
+    }
+}
+
+fn names<'a>(keys: impl Iterator<Item = &'a String>) -> String {
+    let v: Vec<&str> = keys.map(String::as_str).collect();
+    if v.is_empty() { "none".into() } else { v.join(", ") }
+}

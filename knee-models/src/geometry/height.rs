@@ -1,0 +1,132 @@
+//! Height fields: a surface `h(u, w)` above the `(u, w)` plane, whose gradient
+//! gives the normal and whose value gives a position-level contact constraint.
+
+use nalgebra::Vector3;
+
+use super::poly::Poly2;
+use super::{Order, Surface, SurfaceFrame, VecJet, normal_call, normalize};
+
+/// The unit normal of a height field from its partials `h[(i, j)] = ∂^(i+j)h/∂u^i∂w^j`
+/// up to third order: `n = (-h_u, -h_w, 1)/|...|` in local axes.
+fn height_normal(h: impl Fn(usize, usize) -> f64) -> VecJet {
+    let grad = |i: usize, j: usize| Vector3::new(-h(i + 1, j), -h(i, j + 1), 0.0);
+    let unit = [(1, 0), (0, 1)];
+    let mut v = VecJet { v: grad(0, 0) + Vector3::z(), d: [Vector3::zeros(); 2], dd: [[Vector3::zeros(); 2]; 2] };
+    for a in 0..2 {
+        v.d[a] = grad(unit[a].0, unit[a].1);
+        for b in 0..2 {
+            v.dd[a][b] = grad(unit[a].0 + unit[b].0, unit[a].1 + unit[b].1);
+        }
+    }
+    normalize(&v)
+}
+
+/// The height call shared by the height fields: the body coordinate along `e_n`.
+fn height_call(frame: &SurfaceFrame, partials: &[u8], a: f64, b: f64, h: impl Fn(f64, f64, usize, usize) -> f64) -> f64 {
+    let (u, w) = frame.local_uw(a, b);
+    // The height is measured along e_n from the reference point; its offset is a constant.
+    let offset = frame.reference.dot(&frame.n.vector());
+    match Order::parse(partials, 2) {
+        Some(Order::Value) => offset + h(u, w, 0, 0),
+        Some(Order::First(0)) => h(u, w, 1, 0),
+        Some(Order::First(_)) => h(u, w, 0, 1),
+        Some(Order::Second(0, 0)) => h(u, w, 2, 0),
+        Some(Order::Second(1, 1)) => h(u, w, 0, 2),
+        Some(Order::Second(_, _)) => h(u, w, 1, 1),
+        None => f64::NAN,
+    }
+}
+
+/// A polynomial height field `h(u, w)` of degree 1-5.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolyHeight {
+    /// The axes and reference point.
+    pub frame: SurfaceFrame,
+    /// The height above the reference point along `e_n` (m), in local `(u, w)` (m).
+    pub height: Poly2,
+}
+
+impl Surface for PolyHeight {
+    fn frame(&self) -> &SurfaceFrame {
+        &self.frame
+    }
+
+    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+        normal_call(&self.frame, partials, || {
+            let (u, w) = self.frame.local_uw(a, b);
+            height_normal(|i, j| self.height.eval(u, w, i, j))
+        })
+    }
+
+    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
+        height_call(&self.frame, partials, a, b, |u, w, i, j| self.height.eval(u, w, i, j))
+    }
+
+    fn has_height(&self) -> bool {
+        true
+    }
+}
+
+/// A height field interpolating a grid of heights by a tensor product of natural
+/// cubic splines, so `h` is C² and the normal C¹ (its second derivatives jump at
+/// the knot lines, where the spline's third derivative does). Beyond the grid the
+/// end pieces continue linearly, as a natural spline's do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BicubicHeight {
+    /// The axes and reference point.
+    pub frame: SurfaceFrame,
+    us: Vec<f64>,
+    ws: Vec<f64>,
+    /// One spline along `u` per grid line `w = ws[j]`.
+    rows: Vec<super::path::Spline1>,
+}
+
+impl BicubicHeight {
+    /// Interpolates `heights[j][i]` at `(us[i], ws[j])` (local coordinates, m; both
+    /// strictly increasing, at least two of each). `None` if the shapes disagree.
+    pub fn new(frame: SurfaceFrame, us: Vec<f64>, ws: Vec<f64>, heights: &[Vec<f64>]) -> Option<Self> {
+        if heights.len() != ws.len() || ws.len() < 2 || !super::path::increasing(&ws) {
+            return None;
+        }
+        let rows = heights
+            .iter()
+            .map(|row| super::path::Spline1::new(us.clone(), row.clone()))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self { frame, us, ws, rows })
+    }
+
+    /// The grid's `u` and `w` knots.
+    pub fn knots(&self) -> (&[f64], &[f64]) {
+        (&self.us, &self.ws)
+    }
+
+    fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
+        // Spline along w through the u-splines' values (or u-derivatives) on each grid line.
+        let column: Vec<f64> = self.rows.iter().map(|r| r.eval(u, nu)).collect();
+        match super::path::Spline1::new(self.ws.clone(), column) {
+            Some(s) => s.eval(w, nw),
+            None => f64::NAN,
+        }
+    }
+}
+
+impl Surface for BicubicHeight {
+    fn frame(&self) -> &SurfaceFrame {
+        &self.frame
+    }
+
+    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+        normal_call(&self.frame, partials, || {
+            let (u, w) = self.frame.local_uw(a, b);
+            height_normal(|i, j| self.eval(u, w, i, j))
+        })
+    }
+
+    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
+        height_call(&self.frame, partials, a, b, |u, w, i, j| self.eval(u, w, i, j))
+    }
+
+    fn has_height(&self) -> bool {
+        true
+    }
+}

@@ -1,0 +1,140 @@
+//! Contact geometry as the external functions the generated equations call.
+//!
+//! The generated `Host` trait has methods such as
+//! `fn tibial_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3]`, where
+//! `partials` lists the argument indices to differentiate by (`&[]` the value,
+//! `&[0]` `∂/∂a`, `&[0, 1]` `∂²/∂a∂b`). Two traits answer those calls whatever the
+//! representation behind them:
+//!
+//! * [`Surface`]: a tibial or trochlear surface, evaluated at the two in-plane
+//!   body-frame coordinates of a point. It gives the unit outward normal and,
+//!   where the representation has one, the height of the surface, so that a
+//!   model can use either the seed's velocity-level contact (the normal alone)
+//!   or a position-level one (`dot(P, n_axis) - height(a, b) = 0`).
+//! * [`Path`]: a femoral or patellar contact point as a function of flexion.
+//!
+//! The representations are [`NormalAngles`] (the seed's two sequential normal
+//! angles as polynomials), [`PolyHeight`] (a polynomial height field),
+//! [`BicubicHeight`] (a C¹ bicubic spline height field), [`PolyPath`] and
+//! [`SplinePath`] (a C² natural cubic spline). [`GeometryFile`] reads them from
+//! TOML. Every method returns plain numbers, as the generated code expects:
+//! a derivative of order above two, or an argument index out of range, gives
+//! NaN, which the runtime reports as a failed step instead of a panic.
+
+mod angles;
+mod file;
+mod frame;
+mod height;
+mod path;
+pub mod poly;
+
+pub use angles::{NormalAngles, angles_of};
+pub use file::{
+    GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface, SourceDef, SurfaceDef,
+};
+pub use frame::{Axis, SurfaceFrame};
+pub use height::{BicubicHeight, PolyHeight};
+pub use path::{PolyPath, Spline1, SplinePath};
+
+use nalgebra::Vector3;
+
+/// Which derivative a `partials` slice asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Order {
+    /// The value.
+    Value,
+    /// The first derivative in one argument.
+    First(usize),
+    /// The second derivative in two arguments (sorted; equal for a pure second derivative).
+    Second(usize, usize),
+}
+
+impl Order {
+    /// Parses `partials` for a function of `arity` arguments; `None` for an index out
+    /// of range or an order above two.
+    pub fn parse(partials: &[u8], arity: usize) -> Option<Order> {
+        if partials.iter().any(|&p| p as usize >= arity) {
+            return None;
+        }
+        match *partials {
+            [] => Some(Order::Value),
+            [a] => Some(Order::First(a as usize)),
+            [a, b] => Some(Order::Second(a.min(b) as usize, a.max(b) as usize)),
+            _ => None,
+        }
+    }
+}
+
+const NAN3: [f64; 3] = [f64::NAN; 3];
+
+/// A contact surface fixed in a body, evaluated at the body-frame coordinates
+/// `a = p·e_u` and `b = p·e_w` of a point `p` (measured from the body frame's
+/// origin, along the surface's two in-plane axes; see [`SurfaceFrame`]).
+pub trait Surface {
+    /// The surface's axes and reference point in its body frame.
+    fn frame(&self) -> &SurfaceFrame;
+
+    /// The unit outward normal, components in the body frame, or one of its
+    /// partial derivatives in `(a, b)`.
+    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3];
+
+    /// The body-frame coordinate along the normal axis `e_n` of the surface point
+    /// above `(a, b)`, or one of its partial derivatives; NaN when the
+    /// representation has no height (see [`Surface::has_height`]).
+    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64;
+
+    /// Whether [`Surface::height`] gives numbers (a position-level contact is possible).
+    fn has_height(&self) -> bool;
+}
+
+/// A contact point fixed in a body as a function of flexion `θ` (rad), components
+/// in the body frame.
+pub trait Path {
+    /// The point, or its first or second derivative in `θ`.
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3];
+}
+
+/// A unit vector field on the `(u, w)` plane with its first and second partials,
+/// components in the surface's local axes `(e_u, e_w, e_n)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct VecJet {
+    pub v: Vector3<f64>,
+    pub d: [Vector3<f64>; 2],
+    pub dd: [[Vector3<f64>; 2]; 2],
+}
+
+impl VecJet {
+    fn select(&self, order: Order) -> Vector3<f64> {
+        match order {
+            Order::Value => self.v,
+            Order::First(a) => self.d[a],
+            Order::Second(a, b) => self.dd[a][b],
+        }
+    }
+}
+
+/// Normalises `v` (given with its partials) and carries the partials through `v/|v|`.
+pub(crate) fn normalize(v: &VecJet) -> VecJet {
+    let s = v.v.norm();
+    let sd = [v.v.dot(&v.d[0]) / s, v.v.dot(&v.d[1]) / s];
+    let mut out = VecJet { v: v.v / s, d: [Vector3::zeros(); 2], dd: [[Vector3::zeros(); 2]; 2] };
+    for a in 0..2 {
+        out.d[a] = v.d[a] / s - v.v * sd[a] / (s * s);
+        for b in 0..2 {
+            let sab = (v.d[b].dot(&v.d[a]) + v.v.dot(&v.dd[a][b])) / s - sd[a] * sd[b] / s;
+            out.dd[a][b] = v.dd[a][b] / s - v.d[a] * sd[b] / (s * s) - v.d[b] * sd[a] / (s * s) - v.v * sab / (s * s)
+                + v.v * (2.0 * sd[a] * sd[b]) / (s * s * s);
+        }
+    }
+    out
+}
+
+/// Answers a `normal` call from a local normal jet: picks the derivative and turns
+/// the local components into body-frame ones. The in-plane body coordinates move
+/// one for one with the local ones, so the derivatives carry over unchanged.
+pub(crate) fn normal_call(frame: &SurfaceFrame, partials: &[u8], jet: impl FnOnce() -> VecJet) -> [f64; 3] {
+    match Order::parse(partials, 2) {
+        Some(order) => frame.to_body(&jet().select(order)).into(),
+        None => NAN3,
+    }
+}

@@ -1,0 +1,147 @@
+//! Contact-point paths as functions of flexion, and the cubic spline they share
+//! with the bicubic height field.
+
+use super::poly::Poly1;
+use super::{Order, Path};
+
+/// Whether `xs` is strictly increasing.
+pub(crate) fn increasing(xs: &[f64]) -> bool {
+    xs.windows(2).all(|p| p[0] < p[1])
+}
+
+/// A natural cubic spline through `(x_i, y_i)`: C², zero curvature at the ends, and
+/// continued linearly beyond them so the extension stays C².
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spline1 {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// The second derivatives at the knots.
+    m: Vec<f64>,
+}
+
+impl Spline1 {
+    /// The spline; `None` unless there are at least two knots, strictly increasing,
+    /// with as many values.
+    pub fn new(xs: Vec<f64>, ys: Vec<f64>) -> Option<Self> {
+        if xs.len() < 2 || xs.len() != ys.len() || !increasing(&xs) {
+            return None;
+        }
+        let n = xs.len();
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            // Thomas algorithm on the interior rows of the tridiagonal system.
+            let h: Vec<f64> = xs.windows(2).map(|p| p[1] - p[0]).collect();
+            let k = n - 2;
+            let mut diag = vec![0.0; k];
+            let mut rhs = vec![0.0; k];
+            for r in 0..k {
+                let i = r + 1;
+                diag[r] = 2.0 * (h[i - 1] + h[i]);
+                rhs[r] = 6.0 * ((ys[i + 1] - ys[i]) / h[i] - (ys[i] - ys[i - 1]) / h[i - 1]);
+            }
+            for r in 1..k {
+                let f = h[r] / diag[r - 1];
+                diag[r] -= f * h[r];
+                rhs[r] -= f * rhs[r - 1];
+            }
+            for r in (0..k).rev() {
+                let upper = if r + 1 < k { h[r + 1] * m[r + 2] } else { 0.0 };
+                m[r + 1] = (rhs[r] - upper) / diag[r];
+            }
+        }
+        Some(Self { xs, ys, m })
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> &[f64] {
+        &self.xs
+    }
+
+    /// The `n`-th derivative at `x` (any `n`; zero above three).
+    pub fn eval(&self, x: f64, n: usize) -> f64 {
+        let last = self.xs.len() - 1;
+        let (x0, xn) = (self.xs[0], self.xs[last]);
+        if x < x0 || x > xn {
+            let e = if x < x0 { x0 } else { xn };
+            return match n {
+                0 => self.piece(e, 0) + self.piece(e, 1) * (x - e),
+                1 => self.piece(e, 1),
+                _ => 0.0,
+            };
+        }
+        self.piece(x, n)
+    }
+
+    fn piece(&self, x: f64, n: usize) -> f64 {
+        let last = self.xs.len() - 1;
+        let i = self.xs.partition_point(|&k| k <= x).clamp(1, last) - 1;
+        let (xa, xb) = (self.xs[i], self.xs[i + 1]);
+        let h = xb - xa;
+        let (ma, mb) = (self.m[i], self.m[i + 1]);
+        let ca = self.ys[i] / h - ma * h / 6.0;
+        let cb = self.ys[i + 1] / h - mb * h / 6.0;
+        let (p, q) = (xb - x, x - xa);
+        match n {
+            0 => ma * p.powi(3) / (6.0 * h) + mb * q.powi(3) / (6.0 * h) + ca * p + cb * q,
+            1 => -ma * p * p / (2.0 * h) + mb * q * q / (2.0 * h) - ca + cb,
+            2 => (ma * p + mb * q) / h,
+            3 => (mb - ma) / h,
+            _ => 0.0,
+        }
+    }
+}
+
+/// A path whose three body-frame components are polynomials in flexion `θ` (rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolyPath {
+    /// The `x`, `y` and `z` components (m).
+    pub components: [Poly1; 3],
+}
+
+impl Path for PolyPath {
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        match Order::parse(partials, 1) {
+            Some(order) => {
+                let n = match order {
+                    Order::Value => 0,
+                    Order::First(_) => 1,
+                    Order::Second(..) => 2,
+                };
+                self.components.clone().map(|c| c.eval(theta, n))
+            }
+            None => [f64::NAN; 3],
+        }
+    }
+}
+
+/// A path through body-frame points at given flexion angles, each component a
+/// natural cubic spline (C², so the contact accelerations are continuous).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SplinePath {
+    /// The `x`, `y` and `z` splines, on the same knots.
+    pub components: [Spline1; 3],
+}
+
+impl SplinePath {
+    /// The path through `points[i]` at `thetas[i]` (rad, strictly increasing, two or more).
+    pub fn new(thetas: &[f64], points: &[[f64; 3]]) -> Option<Self> {
+        let component = |k: usize| Spline1::new(thetas.to_vec(), points.iter().map(|p| p[k]).collect());
+        Some(Self { components: [component(0)?, component(1)?, component(2)?] })
+    }
+}
+
+impl Path for SplinePath {
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        match Order::parse(partials, 1) {
+            Some(order) => {
+                let n = match order {
+                    Order::Value => 0,
+                    Order::First(_) => 1,
+                    Order::Second(..) => 2,
+                };
+                [0, 1, 2].map(|k| self.components[k].eval(theta, n))
+            }
+            None => [f64::NAN; 3],
+        }
+    }
+}

@@ -1,0 +1,132 @@
+//! Polynomials in one and two variables, with their partial derivatives.
+
+/// The number of coefficients of a two-variable polynomial of total degree `degree`.
+pub fn terms2(degree: usize) -> usize {
+    (degree + 1) * (degree + 2) / 2
+}
+
+/// The exponents `(i, j)` of `u^i w^j` in coefficient order: by total degree, and
+/// within a degree from the highest power of `u` down, so `1, u, w, u², u w, w², u³, ...`.
+pub fn exponents2(degree: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..=degree).flat_map(|k| (0..=k).rev().map(move |i| (i, k - i)))
+}
+
+/// `d^n/dx^n x^i` divided by nothing: the falling factorial `i (i-1) ... (i-n+1)`.
+fn falling(i: usize, n: usize) -> f64 {
+    if n > i {
+        return 0.0;
+    }
+    ((i - n + 1)..=i).map(|k| k as f64).product()
+}
+
+/// `d^n/dx^n x^i` at `x`.
+fn dpow(x: f64, i: usize, n: usize) -> f64 {
+    if n > i {
+        0.0
+    } else {
+        falling(i, n) * x.powi((i - n) as i32)
+    }
+}
+
+/// A polynomial `Σ c_k x^k` in one variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Poly1 {
+    /// `c_0, c_1, ...`: the constant first.
+    pub coefficients: Vec<f64>,
+}
+
+impl Poly1 {
+    /// The `n`-th derivative at `x`.
+    pub fn eval(&self, x: f64, n: usize) -> f64 {
+        // Horner's scheme on the differentiated coefficients keeps high degrees accurate.
+        self.coefficients
+            .iter()
+            .enumerate()
+            .skip(n)
+            .rev()
+            .fold(0.0, |acc, (k, c)| acc * x + c * falling(k, n))
+    }
+
+    /// The degree (the number of coefficients less one).
+    pub fn degree(&self) -> usize {
+        self.coefficients.len().saturating_sub(1)
+    }
+}
+
+/// A polynomial `Σ c_ij u^i w^j` in two variables of a given total degree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Poly2 {
+    degree: usize,
+    coefficients: Vec<f64>,
+}
+
+impl Poly2 {
+    /// A polynomial from its coefficients in the order of [`exponents2`]; `None` if
+    /// their number is not [`terms2`]`(degree)`.
+    pub fn new(degree: usize, coefficients: Vec<f64>) -> Option<Self> {
+        (coefficients.len() == terms2(degree)).then_some(Self { degree, coefficients })
+    }
+
+    /// The total degree.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The coefficients in the order of [`exponents2`].
+    pub fn coefficients(&self) -> &[f64] {
+        &self.coefficients
+    }
+
+    /// `∂^(nu+nw) / ∂u^nu ∂w^nw` at `(u, w)`.
+    pub fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
+        exponents2(self.degree)
+            .zip(&self.coefficients)
+            .map(|((i, j), c)| c * dpow(u, i, nu) * dpow(w, j, nw))
+            .sum()
+    }
+
+    /// The value and the first and second partial derivatives at `(u, w)`.
+    pub fn jet(&self, u: f64, w: f64) -> Jet2 {
+        Jet2 {
+            v: self.eval(u, w, 0, 0),
+            u: self.eval(u, w, 1, 0),
+            w: self.eval(u, w, 0, 1),
+            uu: self.eval(u, w, 2, 0),
+            uw: self.eval(u, w, 1, 1),
+            ww: self.eval(u, w, 0, 2),
+        }
+    }
+}
+
+/// A scalar function of `(u, w)` with its first and second partial derivatives.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Jet2 {
+    /// The value.
+    pub v: f64,
+    /// `∂/∂u`.
+    pub u: f64,
+    /// `∂/∂w`.
+    pub w: f64,
+    /// `∂²/∂u²`.
+    pub uu: f64,
+    /// `∂²/∂u∂w`.
+    pub uw: f64,
+    /// `∂²/∂w²`.
+    pub ww: f64,
+}
+
+impl Jet2 {
+    /// The first derivative in argument `a` (0 = u, 1 = w).
+    pub fn d(&self, a: usize) -> f64 {
+        if a == 0 { self.u } else { self.w }
+    }
+
+    /// The second derivative in arguments `a` and `b`.
+    pub fn dd(&self, a: usize, b: usize) -> f64 {
+        match (a, b) {
+            (0, 0) => self.uu,
+            (1, 1) => self.ww,
+            _ => self.uw,
+        }
+    }
+}

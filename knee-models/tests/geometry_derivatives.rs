@@ -1,0 +1,229 @@
+//! Every derivative the contact geometry gives, against central finite differences.
+
+use knee_models::geometry::poly::{Poly1, Poly2};
+use knee_models::geometry::{
+    Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame,
+};
+use nalgebra::Vector3;
+
+/// Step for the differences (m or rad): small enough that the truncation error
+/// (h²/6 times a third derivative of up to 1e5) stays under 1e-7, large enough
+/// that rounding (1e-16/h) stays under 1e-9.
+const H: f64 = 1e-6;
+
+/// |analytic - difference| must be below TOL (1 + |analytic|).
+const TOL: f64 = 1e-6;
+
+fn close(what: &str, got: f64, want: f64) {
+    assert!((got - want).abs() <= TOL * (1.0 + want.abs()), "{what}: analytic {got}, difference {want}");
+}
+
+fn tibia_frame() -> SurfaceFrame {
+    SurfaceFrame::new(Vector3::new(0.004, -0.0236, -0.019), Axis::X, Axis::Z, Axis::Y).unwrap()
+}
+
+/// The data note's degree-3 medial plateau polynomial (section 3.4).
+fn medial_poly3() -> Poly2 {
+    Poly2::new(
+        3,
+        vec![-0.023607, 0.093946, 0.12809, -1.2713, -1.2465, 8.3256, 193.43, 40.436, 711.63, 1510.6],
+    )
+    .unwrap()
+}
+
+fn points(frame: &SurfaceFrame) -> Vec<(f64, f64)> {
+    let (a0, b0) = (frame.reference.dot(&frame.u.vector()), frame.reference.dot(&frame.w.vector()));
+    [(0.0, 0.0), (0.007, -0.003), (-0.01, 0.006), (0.003, 0.008)].iter().map(|(u, w)| (a0 + u, b0 + w)).collect()
+}
+
+fn check_surface(s: &dyn Surface) {
+    let d: [&[u8]; 2] = [&[0], &[1]];
+    let dd: [[&[u8]; 2]; 2] = [[&[0, 0], &[0, 1]], [&[0, 1], &[1, 1]]];
+    for (a, b) in points(s.frame()) {
+        let n = s.normal(&[], a, b);
+        close("unit normal", Vector3::from(n).norm(), 1.0);
+        let shift = |k: usize, e: f64| if k == 0 { (a + e, b) } else { (a, b + e) };
+        for k in 0..2 {
+            let (ap, bp) = shift(k, H);
+            let (am, bm) = shift(k, -H);
+            let got = s.normal(d[k], a, b);
+            let (np, nm) = (s.normal(&[], ap, bp), s.normal(&[], am, bm));
+            for c in 0..3 {
+                close(&format!("∂n{c}/∂{k} at ({a}, {b})"), got[c], (np[c] - nm[c]) / (2.0 * H));
+            }
+            for j in 0..2 {
+                let got = s.normal(dd[k][j], a, b);
+                let (dp, dm) = (s.normal(d[j], ap, bp), s.normal(d[j], am, bm));
+                for c in 0..3 {
+                    close(&format!("∂²n{c}/∂{k}∂{j}"), got[c], (dp[c] - dm[c]) / (2.0 * H));
+                }
+            }
+            if s.has_height() {
+                let got = s.height(d[k], a, b);
+                close("∂h", got, (s.height(&[], ap, bp) - s.height(&[], am, bm)) / (2.0 * H));
+                for j in 0..2 {
+                    let got = s.height(dd[k][j], a, b);
+                    close("∂²h", got, (s.height(d[j], ap, bp) - s.height(d[j], am, bm)) / (2.0 * H));
+                }
+            }
+        }
+        // Order above two, and an argument out of range, are NaN, not a panic.
+        assert!(s.normal(&[0, 0, 1], a, b).iter().all(|v| v.is_nan()));
+        assert!(s.normal(&[2], a, b).iter().all(|v| v.is_nan()));
+    }
+}
+
+#[test]
+fn normal_angles_derivatives_match_differences() {
+    let alpha = Poly2::new(2, vec![0.05, 1.5, -2.0, 40.0, -25.0, 60.0]).unwrap();
+    let beta = medial_poly3();
+    let s = NormalAngles { frame: tibia_frame(), alpha, beta };
+    check_surface(&s);
+    assert!(s.height(&[], 0.0, 0.0).is_nan());
+}
+
+#[test]
+fn normal_angles_give_the_stated_vector() {
+    // α about e_u (x), then β about the turned e_w (z), applied to e_n (y).
+    let (al, be) = (0.3_f64, -0.2_f64);
+    let s = NormalAngles {
+        frame: tibia_frame(),
+        alpha: Poly2::new(0, vec![al]).unwrap(),
+        beta: Poly2::new(0, vec![be]).unwrap(),
+    };
+    let n = s.normal(&[], 0.0, 0.0);
+    let want = [be.sin(), al.cos() * be.cos(), -al.sin() * be.cos()];
+    for c in 0..3 {
+        assert!((n[c] - want[c]).abs() < 1e-15, "{n:?} vs {want:?}");
+    }
+    let (a2, b2) = knee_models::geometry::angles_of(&Vector3::new(be.sin(), -al.sin() * be.cos(), al.cos() * be.cos()));
+    assert!((a2 - al).abs() < 1e-15 && (b2 - be).abs() < 1e-15);
+}
+
+#[test]
+fn poly_height_derivatives_match_differences() {
+    let s = PolyHeight { frame: tibia_frame(), height: medial_poly3() };
+    check_surface(&s);
+    // The height's value is the body coordinate along e_n: reference y + h(0, 0).
+    close("h(ref)", s.height(&[], 0.004, -0.019), -0.0236 - 0.023607);
+}
+
+#[test]
+fn poly_height_normal_is_the_gradient_normal() {
+    let s = PolyHeight { frame: tibia_frame(), height: medial_poly3() };
+    for (a, b) in points(s.frame()) {
+        let (hu, hw) = (s.height(&[0], a, b), s.height(&[1], a, b));
+        let v = Vector3::new(-hu, 1.0, -hw).normalize();
+        let n = s.normal(&[], a, b);
+        for c in 0..3 {
+            assert!((n[c] - v[c]).abs() < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn left_handed_and_negative_axes_still_match_differences() {
+    let frame = SurfaceFrame::new(Vector3::new(0.05, 0.0, 0.003), Axis::NegZ, Axis::Y, Axis::X).unwrap();
+    check_surface(&PolyHeight { frame: frame.clone(), height: medial_poly3() });
+    let alpha = Poly2::new(1, vec![0.1, 3.0, -2.0]).unwrap();
+    check_surface(&NormalAngles { frame, alpha, beta: medial_poly3() });
+}
+
+#[test]
+fn bicubic_height_derivatives_match_differences_and_interpolate() {
+    let f = |u: f64, w: f64| 8.0 * u * u + 3.0 * w * w - 0.5 * u * w + 0.1 * u + 200.0 * u.powi(3);
+    let us: Vec<f64> = (0..9).map(|i| -0.012 + 0.003 * i as f64).collect();
+    let ws: Vec<f64> = (0..7).map(|j| -0.009 + 0.003 * j as f64).collect();
+    let heights: Vec<Vec<f64>> = ws.iter().map(|&w| us.iter().map(|&u| f(u, w)).collect()).collect();
+    let frame = tibia_frame();
+    let s = BicubicHeight::new(frame.clone(), us.clone(), ws.clone(), &heights).unwrap();
+    // Points off the knot lines (the normal's second derivatives jump on them).
+    let (a0, b0) = (0.004, -0.019);
+    for (u, w) in [(0.0013, 0.0011), (-0.0071, 0.0043), (0.0052, -0.0062)] {
+        let (a, b) = (a0 + u, b0 + w);
+        for k in 0..2 {
+            let (ap, bp, am, bm) = if k == 0 { (a + H, b, a - H, b) } else { (a, b + H, a, b - H) };
+            let d: &[u8] = if k == 0 { &[0] } else { &[1] };
+            let got = s.normal(d, a, b);
+            let (np, nm) = (s.normal(&[], ap, bp), s.normal(&[], am, bm));
+            for c in 0..3 {
+                close("grid ∂n", got[c], (np[c] - nm[c]) / (2.0 * H));
+            }
+            for (j, dj) in [&[0u8][..], &[1u8][..]].iter().enumerate() {
+                let dd: &[u8] = match (k, j) {
+                    (0, 0) => &[0, 0],
+                    (1, 1) => &[1, 1],
+                    _ => &[0, 1],
+                };
+                let got = s.normal(dd, a, b);
+                let (dp, dm) = (s.normal(dj, ap, bp), s.normal(dj, am, bm));
+                for c in 0..3 {
+                    close("grid ∂²n", got[c], (dp[c] - dm[c]) / (2.0 * H));
+                }
+            }
+            close("grid ∂h", s.height(d, a, b), (s.height(&[], ap, bp) - s.height(&[], am, bm)) / (2.0 * H));
+        }
+    }
+    // At the knots the grid reproduces the heights exactly.
+    for (j, &w) in ws.iter().enumerate() {
+        for (i, &u) in us.iter().enumerate() {
+            let h = s.height(&[], a0 + u, b0 + w) - (-0.0236);
+            assert!((h - heights[j][i]).abs() < 1e-15, "knot ({i}, {j})");
+        }
+    }
+    // Between knots a smooth surface is followed to within 2 µm.
+    let h = s.height(&[], a0 + 0.0013, b0 + 0.0011) + 0.0236;
+    assert!((h - f(0.0013, 0.0011)).abs() < 2e-6, "{h} vs {}", f(0.0013, 0.0011));
+}
+
+fn check_path(p: &dyn Path, thetas: &[f64]) {
+    for &t in thetas {
+        let (v1, v2) = (p.point(&[0], t), p.point(&[0, 0], t));
+        let (pp, pm) = (p.point(&[], t + H), p.point(&[], t - H));
+        let (dp, dm) = (p.point(&[0], t + H), p.point(&[0], t - H));
+        for c in 0..3 {
+            close("dp/dθ", v1[c], (pp[c] - pm[c]) / (2.0 * H));
+            close("d²p/dθ²", v2[c], (dp[c] - dm[c]) / (2.0 * H));
+        }
+        assert!(p.point(&[0, 0, 0], t).iter().all(|v| v.is_nan()));
+        assert!(p.point(&[1], t).iter().all(|v| v.is_nan()));
+    }
+}
+
+#[test]
+fn poly_path_derivatives_match_differences() {
+    let p = PolyPath {
+        components: [
+            Poly1 { coefficients: vec![0.008, -0.012, -0.004, 0.001] },
+            Poly1 { coefficients: vec![-0.0206, 0.001, 0.006, -0.002, 0.0003, -0.00002] },
+            Poly1 { coefficients: vec![-0.022] },
+        ],
+    };
+    check_path(&p, &[0.0, 0.4, 1.1, 2.0]);
+    assert_eq!(p.point(&[], 0.0), [0.008, -0.0206, -0.022]);
+}
+
+#[test]
+fn spline_path_derivatives_match_differences_and_interpolate() {
+    let thetas: Vec<f64> = (0..13).map(|k| (10.0 * k as f64).to_radians()).collect();
+    let pts: Vec<[f64; 3]> =
+        thetas.iter().map(|&t| [0.02 * t.sin() - 0.005, -0.02 * t.cos() + 0.001 * t, -0.022 + 0.001 * t * t]).collect();
+    let p = SplinePath::new(&thetas, &pts).unwrap();
+    // Inside the intervals, and beyond both ends (linear extension).
+    check_path(&p, &[0.05, 0.61, 1.3, 2.07, -0.2, 2.4]);
+    for (t, q) in thetas.iter().zip(&pts) {
+        let got = p.point(&[], *t);
+        for c in 0..3 {
+            assert!((got[c] - q[c]).abs() < 1e-16);
+        }
+    }
+    // Second derivative continuity at an interior knot (C²).
+    let k = thetas[5];
+    let (l, r) = (p.point(&[0, 0], k - 1e-9), p.point(&[0, 0], k + 1e-9));
+    for c in 0..3 {
+        assert!((l[c] - r[c]).abs() < 1e-6);
+    }
+    // A smooth curve is followed to 1e-5 m between knots.
+    let t = 0.7;
+    assert!((p.point(&[], t)[0] - (0.02 * t.sin() - 0.005)).abs() < 1e-5);
+}

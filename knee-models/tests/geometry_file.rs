@@ -1,0 +1,122 @@
+//! Geometry files: loading, and errors that name the file and the key.
+
+use knee_models::geometry::{GeometryError, GeometryFile, Path, Surface};
+
+const GOOD: &str = r#"
+[surfaces.tibia_medial]
+body = "tibia"
+reference = [0.0, -0.0236, -0.019]
+u = "x"
+w = "z"
+normal = "y"
+representation = "height"
+height = { degree = 2, coefficients = [-0.023605, 0.12641, 0.18883, -1.3432, -1.3768, 8.3408] }
+
+[surfaces.tibia_lateral]
+body = "tibia"
+reference = [0.0, -0.0205, 0.021]
+u = "x"
+w = "z"
+normal = "y"
+representation = "angles"
+alpha = { degree = 1, coefficients = [0.0, 0.0, -0.3] }
+beta = { degree = 1, coefficients = [0.1, 2.0, 0.0] }
+
+[surfaces.grid]
+body = "tibia"
+reference = [0.0, 0.0, 0.0]
+u = "x"
+w = "-z"
+normal = "y"
+representation = "grid"
+grid = { u = [-0.01, 0.0, 0.01], w = [-0.01, 0.01], heights = [[0.001, 0.0, 0.001], [0.002, 0.001, 0.002]] }
+
+[paths.medial]
+body = "femur"
+representation = "polynomial"
+x = [0.008, -0.02]
+y = [-0.0206, 0.0, 0.01]
+z = [-0.022]
+
+[paths.lateral]
+body = "femur"
+representation = "spline"
+thetas = [0.0, 0.5, 1.0, 1.5]
+points = [[0.0, -0.02, 0.02], [-0.005, -0.019, 0.02], [-0.01, -0.017, 0.02], [-0.014, -0.014, 0.02]]
+"#;
+
+fn error_of(text: &str) -> String {
+    match GeometryFile::parse(text, "implant.toml") {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_good_file_loads_and_evaluates() {
+    let g = GeometryFile::parse(GOOD, "implant.toml").unwrap();
+    let m = g.surface("tibia_medial").unwrap();
+    assert!(m.has_height());
+    // At the reference point h = c00, offset by the reference's y.
+    assert!((m.height(&[], 0.0, -0.019) - (-0.0236 - 0.023605)).abs() < 1e-15);
+    let l = g.surface("tibia_lateral").unwrap();
+    assert!(!l.has_height());
+    let n = l.normal(&[], 0.0, 0.021);
+    assert!((n[0] - 0.1f64.sin()).abs() < 1e-15);
+    let p = g.path("medial").unwrap();
+    assert_eq!(p.body, "femur");
+    let v = p.path.point(&[0, 0], 0.3);
+    assert!((v[1] - 0.02).abs() < 1e-15 && v[0] == 0.0 && v[2] == 0.0);
+    let s = g.path("lateral").unwrap().path.point(&[], 1.0);
+    assert_eq!(s, [-0.01, -0.017, 0.02]);
+    // w runs along -z: b = 0.01 is the second grid row.
+    assert!((g.surface("grid").unwrap().height(&[], 0.0, 0.01) - 0.001).abs() < 1e-15);
+}
+
+#[test]
+fn the_angles_surface_refuses_a_height_use_naming_the_key() {
+    let g = GeometryFile::parse(GOOD, "implant.toml").unwrap();
+    let e = g.height_surface("tibia_lateral").unwrap_err().to_string();
+    assert!(e.contains("implant.toml") && e.contains("surfaces.tibia_lateral.representation"), "{e}");
+    let e = g.surface("nope").unwrap_err();
+    assert!(matches!(e, GeometryError::Missing { .. }));
+    assert!(e.to_string().contains("tibia_medial"), "{e}");
+}
+
+#[test]
+fn a_wrong_coefficient_count_names_the_key_and_the_counts() {
+    let bad = GOOD.replace("[-0.023605, 0.12641, 0.18883, -1.3432, -1.3768, 8.3408]", "[-0.023605, 0.12641, 0.18883]");
+    let e = error_of(&bad);
+    assert!(e.contains("implant.toml: `surfaces.tibia_medial.height.coefficients`"), "{e}");
+    assert!(e.contains("degree 2 needs 6 coefficients, found 3"), "{e}");
+}
+
+#[test]
+fn other_bad_values_name_their_keys() {
+    let cases = [
+        (GOOD.replace("degree = 2,", "degree = 7,"), "surfaces.tibia_medial.height.degree"),
+        (GOOD.replacen("normal = \"y\"", "normal = \"q\"", 1), "surfaces.tibia_medial.normal"),
+        (GOOD.replacen("w = \"z\"", "w = \"y\"", 1), "surfaces.tibia_medial.normal"),
+        (GOOD.replacen("representation = \"height\"", "representation = \"mesh\"", 1), "surfaces.tibia_medial.representation"),
+        (GOOD.replace("alpha = { degree = 1, coefficients = [0.0, 0.0, -0.3] }\n", ""), "surfaces.tibia_lateral.alpha"),
+        (GOOD.replace("heights = [[0.001, 0.0, 0.001],", "heights = [[0.001, 0.0],"), "surfaces.grid.grid.heights[0]"),
+        (GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 0.4, 1.5]"), "paths.lateral.thetas"),
+        (GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 1.0]"), "paths.lateral.points"),
+        (GOOD.replace("z = [-0.022]", "z = []"), "paths.medial.z"),
+        (GOOD.replace("representation = \"polynomial\"", "representation = \"poly\""), "paths.medial.representation"),
+    ];
+    for (text, key) in cases {
+        let e = error_of(&text);
+        assert!(e.contains(&format!("`{key}`")), "expected `{key}` in: {e}");
+    }
+}
+
+#[test]
+fn schema_errors_name_the_file_and_the_key() {
+    let e = error_of(&GOOD.replace("body = \"femur\"\nrepresentation = \"spline\"", "body = \"femur\"\nrepresentation = \"spline\"\ncolour = 3"));
+    assert!(e.starts_with("implant.toml:") && e.contains("colour"), "{e}");
+    let e = error_of(&GOOD.replace("reference = [0.0, -0.0236, -0.019]", "reference = [0.0, -0.0236]"));
+    assert!(e.starts_with("implant.toml:") && e.contains("reference"), "{e}");
+    let missing = GeometryFile::load("/nonexistent/implant.toml").unwrap_err().to_string();
+    assert!(missing.contains("/nonexistent/implant.toml"), "{missing}");
+}

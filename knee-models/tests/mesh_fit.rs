@@ -1,0 +1,150 @@
+//! Fitting surfaces to meshes of known shape, written as STL and read back, and to
+//! the fixture cropped from the DM tibial insert.
+
+mod mesh_common;
+
+use knee_models::geometry::{Axis, GeometryFile, Surface, SurfaceFrame};
+use knee_models::mesh::surface_fit::{Region, fit_surface};
+use knee_models::mesh::{Mesh, Placement, parse_stl, read_stl};
+use mesh_common::{fixture, height_mesh, turn_y_180, underside};
+use nalgebra::Vector3;
+
+/// The tibial frame of the tests: reference point away from the origin, u = x,
+/// w = z, normal = y.
+fn frame() -> SurfaceFrame {
+    SurfaceFrame::new(Vector3::new(0.01, -0.03, -0.02), Axis::X, Axis::Z, Axis::Y).unwrap()
+}
+
+/// A mesh of `h(u, w)` in the body frame of [`frame`], stored in mesh coordinates
+/// turned 180° about y (as the DM insert is), with an underside 5 mm below.
+fn stored_mesh(h: impl Fn(f64, f64) -> f64) -> Mesh {
+    let f = frame();
+    let body = height_mesh(0.012, 24, h, |u, w, h| f.point_to_body(&Vector3::new(u, w, h)), Vector3::y());
+    let both = Mesh { triangles: [body.triangles.clone(), underside(&body, Vector3::new(0.0, -0.005, 0.0)).triangles].concat() };
+    let back = turn_y_180().inverse();
+    both.map(|p| back * p)
+}
+
+fn placement() -> Placement {
+    Placement { rotation_deg: [0.0, 180.0, 0.0], translation: [0.0; 3] }
+}
+
+fn region() -> Region {
+    Region { frame: frame(), u: [-0.012, 0.012], w: [-0.012, 0.012], h: None, min_normal: Some(0.5) }
+}
+
+/// Both storage formats, read back and placed in the body frame.
+fn read_back(m: &Mesh) -> [Mesh; 2] {
+    let b = parse_stl(&m.to_binary(), "b.stl").unwrap();
+    let a = parse_stl(m.to_ascii("a").as_bytes(), "a.stl").unwrap();
+    [placement().place(&b), placement().place(&a)]
+}
+
+#[test]
+fn a_tilted_plane_recovers_its_coefficients_and_normal() {
+    let (c0, cu, cw) = (0.002, 0.12, -0.08);
+    for (k, mesh) in read_back(&stored_mesh(|u, w| c0 + cu * u + cw * w)).iter().enumerate() {
+        let fit = fit_surface(mesh, &region()).unwrap();
+        assert_eq!(fit.facets, 1152, "the underside is filtered out");
+        // f32 storage rounds coordinates by ~2e-9 m; ASCII keeps them exact.
+        let tol = if k == 0 { 1e-6 } else { 1e-12 };
+        let h = fit.height.best();
+        assert_eq!(h.degree, 1, "format {k}");
+        for (got, want) in h.coefficients.iter().zip([c0, cu, cw]) {
+            assert!((got - want).abs() < tol, "format {k}: {:?}", h.coefficients);
+        }
+        assert!(h.r2 > 1.0 - 1e-9);
+        // n ∝ (-cu, -cw, 1): α = atan(cw'), β = asin(-cu/|.|) in the file's convention.
+        let s = (1.0 + cu * cu + cw * cw).sqrt();
+        let (alpha, beta) = ((cw / s).atan2(1.0 / s), (-cu / s).asin());
+        let (a, b) = (fit.alpha.best(), fit.beta.best());
+        assert_eq!((a.degree, b.degree), (1, 1), "format {k}");
+        assert!((a.coefficients[0] - alpha).abs() < tol * 100.0, "{} vs {alpha}", a.coefficients[0]);
+        assert!((b.coefficients[0] - beta).abs() < tol * 100.0, "{} vs {beta}", b.coefficients[0]);
+        assert!(a.coefficients[1..].iter().chain(&b.coefficients[1..]).all(|c| c.abs() < tol * 1e4));
+    }
+}
+
+#[test]
+fn a_sphere_cap_recovers_its_radius_and_normals() {
+    let r = 0.05;
+    let cap = |u: f64, w: f64| r - (r * r - u * u - w * w).sqrt();
+    for mesh in read_back(&stored_mesh(cap)) {
+        let fit = fit_surface(&mesh, &region()).unwrap();
+        // A sphere is not a polynomial: the quartic term u⁴/(8R³) is 10 µm at the rim,
+        // so a degree of at least 4 is chosen and fits to below 0.1 µm rms.
+        let h = fit.height.best();
+        assert!(h.degree >= 4, "degree {}", h.degree);
+        assert!(h.rms < 1e-7, "rms {}", h.rms);
+        // The degree-2 fit's curvature gives the radius within 3 % (over ±12 mm the
+        // least-squares quadratic absorbs part of the quartic term: 48.8 mm).
+        let q = fit.height.degree(2).unwrap();
+        for c in [q.coefficients[3], q.coefficients[5]] {
+            assert!((1.0 / (2.0 * c) - r).abs() < 0.03 * r, "radius {}", 1.0 / (2.0 * c));
+        }
+        assert!(q.coefficients[4].abs() < 1e-3);
+        // The fitted angles reproduce the sphere's normals to 0.05°. The limit is the
+        // mesh, not the fit: the two flat triangles of each 1 mm square tilt ±0.2°
+        // about the true normal, and under that scatter the rule keeps β at degree 1,
+        // leaving out its cubic term (0.016° at 6 mm).
+        let raw = fit.to_raw("tibia", "angles", None, &placement());
+        let mut g = knee_models::geometry::RawGeometry::default();
+        g.surfaces.insert("cap".into(), raw);
+        let g = GeometryFile::from_raw(g, "mem").unwrap();
+        let s = g.surface("cap").unwrap();
+        for (u, w) in [(0.0, 0.0), (0.006, -0.004), (-0.009, 0.007)] {
+            let (a, b) = (0.01 + u, -0.02 + w);
+            let n = Vector3::from(s.normal(&[], a, b));
+            let want = Vector3::new(-u, r - cap(u, w), -w).normalize();
+            assert!(n.angle(&want) < 0.05_f64.to_radians(), "at ({u}, {w}): {}°", n.angle(&want).to_degrees());
+        }
+    }
+}
+
+#[test]
+fn a_cylinder_trough_has_no_coronal_angle_and_its_sagittal_radius() {
+    // Axis along w (the DM insert's flat coronal trough): h = R - sqrt(R² - u²).
+    let r = 0.06;
+    let mesh = &read_back(&stored_mesh(|u, _| r - (r * r - u * u).sqrt()))[1];
+    let fit = fit_surface(mesh, &region()).unwrap();
+    let a = fit.alpha.best();
+    assert_eq!(a.degree, 1);
+    assert!(a.coefficients.iter().all(|c| c.abs() < 1e-12), "{:?}", a.coefficients);
+    // β = asin(-u/R): slope -1/R at the centre.
+    let b = fit.beta.best();
+    assert!((b.coefficients[1] + 1.0 / r).abs() < 0.01 / r, "{:?}", b.coefficients);
+    let q = fit.height.degree(2).unwrap();
+    assert!((1.0 / (2.0 * q.coefficients[3]) - r).abs() < 0.01 * r);
+    // No w dependence at any degree: every coefficient with a power of w is ~0.
+    for f in &fit.height.fits {
+        for ((_, j), c) in knee_models::geometry::poly::exponents2(f.degree).zip(&f.coefficients) {
+            if j > 0 {
+                assert!(c.abs() < 1e-6 * 10f64.powi(f.degree as i32), "degree {}: {c}", f.degree);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_dm_insert_fixture_fits_a_58_mm_dish() {
+    // The cropped medial dwell of the DM insert, placed as DM.osim places it in tibia_r.
+    let placement = Placement {
+        rotation_deg: [-178.996, -0.000566, -175.300],
+        translation: [0.010001, -0.0400074, 0.00399948],
+    };
+    let mesh = placement.place(&read_stl(fixture("dm_insert_medial_crop.stl")).unwrap());
+    let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, -0.022), Axis::X, Axis::Z, Axis::Y).unwrap();
+    let region = Region { frame, u: [-0.008, 0.008], w: [-0.005, 0.005], h: None, min_normal: Some(0.5) };
+    let fit = fit_surface(&mesh, &region).unwrap();
+    assert!(fit.facets > 250, "{} facets", fit.facets);
+    let h2 = fit.height.degree(2).unwrap();
+    assert!(h2.r2 > 0.99 && h2.rms < 5e-5, "R² {} rms {}", h2.r2, h2.rms);
+    assert!(fit.height.best().rms < 3e-5, "rms {}", fit.height.best().rms);
+    // The data note (section 7.1) measured a 58 mm sagittal radius at the dwell point.
+    let radius = 1.0 / (2.0 * h2.coefficients[3]);
+    assert!((45e-3..75e-3).contains(&radius), "sagittal radius {radius}");
+    // The sagittal normal angle varies smoothly and is well fitted.
+    assert!(fit.beta.best().r2 > 0.98, "β R² {}", fit.beta.best().r2);
+    let report = fit.report("dm_medial", "# ");
+    assert!(report.contains("<- chosen") && report.lines().count() == 20, "{report}");
+}
