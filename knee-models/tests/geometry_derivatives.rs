@@ -15,7 +15,10 @@ const H: f64 = 1e-6;
 const TOL: f64 = 1e-6;
 
 fn close(what: &str, got: f64, want: f64) {
-    assert!((got - want).abs() <= TOL * (1.0 + want.abs()), "{what}: analytic {got}, difference {want}");
+    assert!(
+        (got - want).abs() <= TOL * (1.0 + want.abs()),
+        "{what}: analytic {got}, difference {want}"
+    );
 }
 
 fn tibia_frame() -> SurfaceFrame {
@@ -26,14 +29,22 @@ fn tibia_frame() -> SurfaceFrame {
 fn medial_poly3() -> Poly2 {
     Poly2::new(
         3,
-        vec![-0.023607, 0.093946, 0.12809, -1.2713, -1.2465, 8.3256, 193.43, 40.436, 711.63, 1510.6],
+        vec![
+            -0.023607, 0.093946, 0.12809, -1.2713, -1.2465, 8.3256, 193.43, 40.436, 711.63, 1510.6,
+        ],
     )
     .unwrap()
 }
 
 fn points(frame: &SurfaceFrame) -> Vec<(f64, f64)> {
-    let (a0, b0) = (frame.reference.dot(&frame.u.vector()), frame.reference.dot(&frame.w.vector()));
-    [(0.0, 0.0), (0.007, -0.003), (-0.01, 0.006), (0.003, 0.008)].iter().map(|(u, w)| (a0 + u, b0 + w)).collect()
+    let (a0, b0) = (
+        frame.reference.dot(&frame.u.vector()),
+        frame.reference.dot(&frame.w.vector()),
+    );
+    [(0.0, 0.0), (0.007, -0.003), (-0.01, 0.006), (0.003, 0.008)]
+        .iter()
+        .map(|(u, w)| (a0 + u, b0 + w))
+        .collect()
 }
 
 fn check_surface(s: &dyn Surface) {
@@ -49,7 +60,11 @@ fn check_surface(s: &dyn Surface) {
             let got = s.normal(d[k], a, b);
             let (np, nm) = (s.normal(&[], ap, bp), s.normal(&[], am, bm));
             for c in 0..3 {
-                close(&format!("∂n{c}/∂{k} at ({a}, {b})"), got[c], (np[c] - nm[c]) / (2.0 * H));
+                close(
+                    &format!("∂n{c}/∂{k} at ({a}, {b})"),
+                    got[c],
+                    (np[c] - nm[c]) / (2.0 * H),
+                );
             }
             for j in 0..2 {
                 let got = s.normal(dd[k][j], a, b);
@@ -63,7 +78,11 @@ fn check_surface(s: &dyn Surface) {
                 close("∂h", got, (s.height(&[], ap, bp) - s.height(&[], am, bm)) / (2.0 * H));
                 for j in 0..2 {
                     let got = s.height(dd[k][j], a, b);
-                    close("∂²h", got, (s.height(d[j], ap, bp) - s.height(d[j], am, bm)) / (2.0 * H));
+                    close(
+                        "∂²h",
+                        got,
+                        (s.height(d[j], ap, bp) - s.height(d[j], am, bm)) / (2.0 * H),
+                    );
                 }
             }
         }
@@ -77,7 +96,11 @@ fn check_surface(s: &dyn Surface) {
 fn normal_angles_derivatives_match_differences() {
     let alpha = Poly2::new(2, vec![0.05, 1.5, -2.0, 40.0, -25.0, 60.0]).unwrap();
     let beta = medial_poly3();
-    let s = NormalAngles { frame: tibia_frame(), alpha, beta };
+    let s = NormalAngles {
+        frame: tibia_frame(),
+        alpha,
+        beta,
+    };
     check_surface(&s);
     assert!(s.height(&[], 0.0, 0.0).is_nan());
 }
@@ -102,7 +125,10 @@ fn normal_angles_give_the_stated_vector() {
 
 #[test]
 fn poly_height_derivatives_match_differences() {
-    let s = PolyHeight { frame: tibia_frame(), height: medial_poly3() };
+    let s = PolyHeight {
+        frame: tibia_frame(),
+        height: medial_poly3(),
+    };
     check_surface(&s);
     // The height's value is the body coordinate along e_n: reference y + h(0, 0).
     close("h(ref)", s.height(&[], 0.004, -0.019), -0.0236 - 0.023607);
@@ -110,7 +136,10 @@ fn poly_height_derivatives_match_differences() {
 
 #[test]
 fn poly_height_normal_is_the_gradient_normal() {
-    let s = PolyHeight { frame: tibia_frame(), height: medial_poly3() };
+    let s = PolyHeight {
+        frame: tibia_frame(),
+        height: medial_poly3(),
+    };
     for (a, b) in points(s.frame()) {
         let (hu, hw) = (s.height(&[0], a, b), s.height(&[1], a, b));
         let v = Vector3::new(-hu, 1.0, -hw).normalize();
@@ -124,9 +153,16 @@ fn poly_height_normal_is_the_gradient_normal() {
 #[test]
 fn left_handed_and_negative_axes_still_match_differences() {
     let frame = SurfaceFrame::new(Vector3::new(0.05, 0.0, 0.003), Axis::NegZ, Axis::Y, Axis::X).unwrap();
-    check_surface(&PolyHeight { frame: frame.clone(), height: medial_poly3() });
+    check_surface(&PolyHeight {
+        frame: frame.clone(),
+        height: medial_poly3(),
+    });
     let alpha = Poly2::new(1, vec![0.1, 3.0, -2.0]).unwrap();
-    check_surface(&NormalAngles { frame, alpha, beta: medial_poly3() });
+    check_surface(&NormalAngles {
+        frame,
+        alpha,
+        beta: medial_poly3(),
+    });
 }
 
 #[test]
@@ -142,7 +178,11 @@ fn bicubic_height_derivatives_match_differences_and_interpolate() {
     for (u, w) in [(0.0013, 0.0011), (-0.0071, 0.0043), (0.0052, -0.0062)] {
         let (a, b) = (a0 + u, b0 + w);
         for k in 0..2 {
-            let (ap, bp, am, bm) = if k == 0 { (a + H, b, a - H, b) } else { (a, b + H, a, b - H) };
+            let (ap, bp, am, bm) = if k == 0 {
+                (a + H, b, a - H, b)
+            } else {
+                (a, b + H, a, b - H)
+            };
             let d: &[u8] = if k == 0 { &[0] } else { &[1] };
             let got = s.normal(d, a, b);
             let (np, nm) = (s.normal(&[], ap, bp), s.normal(&[], am, bm));
@@ -161,7 +201,11 @@ fn bicubic_height_derivatives_match_differences_and_interpolate() {
                     close("grid ∂²n", got[c], (dp[c] - dm[c]) / (2.0 * H));
                 }
             }
-            close("grid ∂h", s.height(d, a, b), (s.height(&[], ap, bp) - s.height(&[], am, bm)) / (2.0 * H));
+            close(
+                "grid ∂h",
+                s.height(d, a, b),
+                (s.height(&[], ap, bp) - s.height(&[], am, bm)) / (2.0 * H),
+            );
         }
     }
     // At the knots the grid reproduces the heights exactly.
@@ -194,9 +238,15 @@ fn check_path(p: &dyn Path, thetas: &[f64]) {
 fn poly_path_derivatives_match_differences() {
     let p = PolyPath {
         components: [
-            Poly1 { coefficients: vec![0.008, -0.012, -0.004, 0.001] },
-            Poly1 { coefficients: vec![-0.0206, 0.001, 0.006, -0.002, 0.0003, -0.00002] },
-            Poly1 { coefficients: vec![-0.022] },
+            Poly1 {
+                coefficients: vec![0.008, -0.012, -0.004, 0.001],
+            },
+            Poly1 {
+                coefficients: vec![-0.0206, 0.001, 0.006, -0.002, 0.0003, -0.00002],
+            },
+            Poly1 {
+                coefficients: vec![-0.022],
+            },
         ],
     };
     check_path(&p, &[0.0, 0.4, 1.1, 2.0]);
@@ -206,8 +256,16 @@ fn poly_path_derivatives_match_differences() {
 #[test]
 fn spline_path_derivatives_match_differences_and_interpolate() {
     let thetas: Vec<f64> = (0..13).map(|k| (10.0 * k as f64).to_radians()).collect();
-    let pts: Vec<[f64; 3]> =
-        thetas.iter().map(|&t| [0.02 * t.sin() - 0.005, -0.02 * t.cos() + 0.001 * t, -0.022 + 0.001 * t * t]).collect();
+    let pts: Vec<[f64; 3]> = thetas
+        .iter()
+        .map(|&t| {
+            [
+                0.02 * t.sin() - 0.005,
+                -0.02 * t.cos() + 0.001 * t,
+                -0.022 + 0.001 * t * t,
+            ]
+        })
+        .collect();
     let p = SplinePath::new(&thetas, &pts).unwrap();
     // Inside the intervals, and beyond both ends (linear extension).
     check_path(&p, &[0.05, 0.61, 1.3, 2.07, -0.2, 2.4]);

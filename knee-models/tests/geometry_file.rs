@@ -77,7 +77,10 @@ fn a_good_file_loads_and_evaluates() {
 fn the_angles_surface_refuses_a_height_use_naming_the_key() {
     let g = GeometryFile::parse(GOOD, "implant.toml").unwrap();
     let e = g.height_surface("tibia_lateral").unwrap_err().to_string();
-    assert!(e.contains("implant.toml") && e.contains("surfaces.tibia_lateral.representation"), "{e}");
+    assert!(
+        e.contains("implant.toml") && e.contains("surfaces.tibia_lateral.representation"),
+        "{e}"
+    );
     let e = g.surface("nope").unwrap_err();
     assert!(matches!(e, GeometryError::Missing { .. }));
     assert!(e.to_string().contains("tibia_medial"), "{e}");
@@ -85,25 +88,58 @@ fn the_angles_surface_refuses_a_height_use_naming_the_key() {
 
 #[test]
 fn a_wrong_coefficient_count_names_the_key_and_the_counts() {
-    let bad = GOOD.replace("[-0.023605, 0.12641, 0.18883, -1.3432, -1.3768, 8.3408]", "[-0.023605, 0.12641, 0.18883]");
+    let bad = GOOD.replace(
+        "[-0.023605, 0.12641, 0.18883, -1.3432, -1.3768, 8.3408]",
+        "[-0.023605, 0.12641, 0.18883]",
+    );
     let e = error_of(&bad);
-    assert!(e.contains("implant.toml: `surfaces.tibia_medial.height.coefficients`"), "{e}");
+    assert!(
+        e.contains("implant.toml: `surfaces.tibia_medial.height.coefficients`"),
+        "{e}"
+    );
     assert!(e.contains("degree 2 needs 6 coefficients, found 3"), "{e}");
 }
 
 #[test]
 fn other_bad_values_name_their_keys() {
     let cases = [
-        (GOOD.replace("degree = 2,", "degree = 7,"), "surfaces.tibia_medial.height.degree"),
-        (GOOD.replacen("normal = \"y\"", "normal = \"q\"", 1), "surfaces.tibia_medial.normal"),
-        (GOOD.replacen("w = \"z\"", "w = \"y\"", 1), "surfaces.tibia_medial.normal"),
-        (GOOD.replacen("representation = \"height\"", "representation = \"mesh\"", 1), "surfaces.tibia_medial.representation"),
-        (GOOD.replace("alpha = { degree = 1, coefficients = [0.0, 0.0, -0.3] }\n", ""), "surfaces.tibia_lateral.alpha"),
-        (GOOD.replace("heights = [[0.001, 0.0, 0.001],", "heights = [[0.001, 0.0],"), "surfaces.grid.grid.heights[0]"),
-        (GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 0.4, 1.5]"), "paths.lateral.thetas"),
-        (GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 1.0]"), "paths.lateral.points"),
+        (
+            GOOD.replace("degree = 2,", "degree = 7,"),
+            "surfaces.tibia_medial.height.degree",
+        ),
+        (
+            GOOD.replacen("normal = \"y\"", "normal = \"q\"", 1),
+            "surfaces.tibia_medial.normal",
+        ),
+        (
+            GOOD.replacen("w = \"z\"", "w = \"y\"", 1),
+            "surfaces.tibia_medial.normal",
+        ),
+        (
+            GOOD.replacen("representation = \"height\"", "representation = \"mesh\"", 1),
+            "surfaces.tibia_medial.representation",
+        ),
+        (
+            GOOD.replace("alpha = { degree = 1, coefficients = [0.0, 0.0, -0.3] }\n", ""),
+            "surfaces.tibia_lateral.alpha",
+        ),
+        (
+            GOOD.replace("heights = [[0.001, 0.0, 0.001],", "heights = [[0.001, 0.0],"),
+            "surfaces.grid.grid.heights[0]",
+        ),
+        (
+            GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 0.4, 1.5]"),
+            "paths.lateral.thetas",
+        ),
+        (
+            GOOD.replace("thetas = [0.0, 0.5, 1.0, 1.5]", "thetas = [0.0, 0.5, 1.0]"),
+            "paths.lateral.points",
+        ),
         (GOOD.replace("z = [-0.022]", "z = []"), "paths.medial.z"),
-        (GOOD.replace("representation = \"polynomial\"", "representation = \"poly\""), "paths.medial.representation"),
+        (
+            GOOD.replace("representation = \"polynomial\"", "representation = \"poly\""),
+            "paths.medial.representation",
+        ),
     ];
     for (text, key) in cases {
         let e = error_of(&text);
@@ -113,7 +149,10 @@ fn other_bad_values_name_their_keys() {
 
 #[test]
 fn schema_errors_name_the_file_and_the_key() {
-    let e = error_of(&GOOD.replace("body = \"femur\"\nrepresentation = \"spline\"", "body = \"femur\"\nrepresentation = \"spline\"\ncolour = 3"));
+    let e = error_of(&GOOD.replace(
+        "body = \"femur\"\nrepresentation = \"spline\"",
+        "body = \"femur\"\nrepresentation = \"spline\"\ncolour = 3",
+    ));
     assert!(e.starts_with("implant.toml:") && e.contains("colour"), "{e}");
     let e = error_of(&GOOD.replace("reference = [0.0, -0.0236, -0.019]", "reference = [0.0, -0.0236]"));
     assert!(e.starts_with("implant.toml:") && e.contains("reference"), "{e}");

@@ -19,18 +19,39 @@ fn frame() -> SurfaceFrame {
 /// turned 180° about y (as the DM insert is), with an underside 5 mm below.
 fn stored_mesh(h: impl Fn(f64, f64) -> f64) -> Mesh {
     let f = frame();
-    let body = height_mesh(0.012, 24, h, |u, w, h| f.point_to_body(&Vector3::new(u, w, h)), Vector3::y());
-    let both = Mesh { triangles: [body.triangles.clone(), underside(&body, Vector3::new(0.0, -0.005, 0.0)).triangles].concat() };
+    let body = height_mesh(
+        0.012,
+        24,
+        h,
+        |u, w, h| f.point_to_body(&Vector3::new(u, w, h)),
+        Vector3::y(),
+    );
+    let both = Mesh {
+        triangles: [
+            body.triangles.clone(),
+            underside(&body, Vector3::new(0.0, -0.005, 0.0)).triangles,
+        ]
+        .concat(),
+    };
     let back = turn_y_180().inverse();
     both.map(|p| back * p)
 }
 
 fn placement() -> Placement {
-    Placement { rotation_deg: [0.0, 180.0, 0.0], translation: [0.0; 3] }
+    Placement {
+        rotation_deg: [0.0, 180.0, 0.0],
+        translation: [0.0; 3],
+    }
 }
 
 fn region() -> Region {
-    Region { frame: frame(), u: [-0.012, 0.012], w: [-0.012, 0.012], h: None, min_normal: Some(0.5) }
+    Region {
+        frame: frame(),
+        u: [-0.012, 0.012],
+        w: [-0.012, 0.012],
+        h: None,
+        min_normal: Some(0.5),
+    }
 }
 
 /// Both storage formats, read back and placed in the body frame.
@@ -59,9 +80,22 @@ fn a_tilted_plane_recovers_its_coefficients_and_normal() {
         let (alpha, beta) = ((cw / s).atan2(1.0 / s), (-cu / s).asin());
         let (a, b) = (fit.alpha.best(), fit.beta.best());
         assert_eq!((a.degree, b.degree), (1, 1), "format {k}");
-        assert!((a.coefficients[0] - alpha).abs() < tol * 100.0, "{} vs {alpha}", a.coefficients[0]);
-        assert!((b.coefficients[0] - beta).abs() < tol * 100.0, "{} vs {beta}", b.coefficients[0]);
-        assert!(a.coefficients[1..].iter().chain(&b.coefficients[1..]).all(|c| c.abs() < tol * 1e4));
+        assert!(
+            (a.coefficients[0] - alpha).abs() < tol * 100.0,
+            "{} vs {alpha}",
+            a.coefficients[0]
+        );
+        assert!(
+            (b.coefficients[0] - beta).abs() < tol * 100.0,
+            "{} vs {beta}",
+            b.coefficients[0]
+        );
+        assert!(
+            a.coefficients[1..]
+                .iter()
+                .chain(&b.coefficients[1..])
+                .all(|c| c.abs() < tol * 1e4)
+        );
     }
 }
 
@@ -96,7 +130,11 @@ fn a_sphere_cap_recovers_its_radius_and_normals() {
             let (a, b) = (0.01 + u, -0.02 + w);
             let n = Vector3::from(s.normal(&[], a, b));
             let want = Vector3::new(-u, r - cap(u, w), -w).normalize();
-            assert!(n.angle(&want) < 0.05_f64.to_radians(), "at ({u}, {w}): {}°", n.angle(&want).to_degrees());
+            assert!(
+                n.angle(&want) < 0.05_f64.to_radians(),
+                "at ({u}, {w}): {}°",
+                n.angle(&want).to_degrees()
+            );
         }
     }
 }
@@ -129,12 +167,18 @@ fn a_cylinder_trough_has_no_coronal_angle_and_its_sagittal_radius() {
 fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     // The cropped medial dwell of the DM insert, placed as DM.osim places it in tibia_r.
     let placement = Placement {
-        rotation_deg: [-178.996, -0.000566, -175.300],
+        rotation_deg: [-177.007, 0.2078, -176.005],
         translation: [0.010001, -0.0400074, 0.00399948],
     };
     let mesh = placement.place(&read_stl(fixture("dm_insert_medial_crop.stl")).unwrap());
     let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, -0.022), Axis::X, Axis::Z, Axis::Y).unwrap();
-    let region = Region { frame, u: [-0.008, 0.008], w: [-0.005, 0.005], h: None, min_normal: Some(0.5) };
+    let region = Region {
+        frame,
+        u: [-0.008, 0.008],
+        w: [-0.005, 0.005],
+        h: None,
+        min_normal: Some(0.5),
+    };
     let fit = fit_surface(&mesh, &region).unwrap();
     assert!(fit.facets > 250, "{} facets", fit.facets);
     let h2 = fit.height.degree(2).unwrap();

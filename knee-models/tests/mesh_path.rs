@@ -13,9 +13,13 @@ use nalgebra::{Rotation3, Vector3};
 const CONDYLES: [([f64; 3], f64); 2] = [([-0.005, 0.0, -0.022], 0.020), ([-0.004, 0.001, 0.022], 0.018)];
 
 fn femur() -> Mesh {
-    let parts: Vec<_> =
-        CONDYLES.iter().map(|(c, r)| sphere(Vector3::from(*c), *r, 360, 60).triangles).collect();
-    Mesh { triangles: parts.concat() }
+    let parts: Vec<_> = CONDYLES
+        .iter()
+        .map(|(c, r)| sphere(Vector3::from(*c), *r, 360, 60).triangles)
+        .collect();
+    Mesh {
+        triangles: parts.concat(),
+    }
 }
 
 /// With the femur turned by +θ about z, the lowest point of a sphere is its centre
@@ -46,7 +50,12 @@ fn the_lowest_points_follow_the_spheres() {
             let err = (p - analytic(k, *t)).norm();
             // 1° meridians put vertices 0.35 mm apart; the band average brings the
             // point within 0.03 mm of the true lowest point.
-            assert!(err < 3e-5, "condyle {k} at {:.0}°: {:.4} mm off", t.to_degrees(), err * 1e3);
+            assert!(
+                err < 3e-5,
+                "condyle {k} at {:.0}°: {:.4} mm off",
+                t.to_degrees(),
+                err * 1e3
+            );
         }
         // At 90° the contact is on the posterior of the sphere.
         let p90 = side[18];
@@ -58,7 +67,8 @@ fn the_lowest_points_follow_the_spheres() {
     for (k, name) in ["medial", "lateral"].iter().enumerate() {
         let fits = fit_path(&thetas, &sides[k]).unwrap();
         assert!(fits.iter().all(|f| f.best().r2 > 0.9999 || f.best().rms < 1e-5));
-        raw.paths.insert(name.to_string(), path_to_raw("femur", &thetas, &sides[k], &fits, false));
+        raw.paths
+            .insert(name.to_string(), path_to_raw("femur", &thetas, &sides[k], &fits, false));
     }
     let text = toml::to_string(&raw).unwrap();
     let g = GeometryFile::parse(&text, "paths.toml").unwrap();
@@ -79,7 +89,10 @@ fn bad_options_are_errors() {
     let mesh = femur();
     let mut o = options(vec![0.0]);
     o.split = 1.0;
-    assert!(matches!(lowest_points(&mesh, &o), Err(PathError::EmptySide { side: "second", .. })));
+    assert!(matches!(
+        lowest_points(&mesh, &o),
+        Err(PathError::EmptySide { side: "second", .. })
+    ));
     let mut o = options(vec![0.0]);
     o.axis = Vector3::zeros();
     assert_eq!(lowest_points(&mesh, &o), Err(PathError::BadAxis));

@@ -7,7 +7,13 @@ use mesh_common::{fixture, height_mesh, shared_meshes};
 use nalgebra::Vector3;
 
 fn sample() -> Mesh {
-    height_mesh(0.01, 4, |u, w| 3.0 * u * u - w * 0.1, |u, w, h| Vector3::new(u, h, w), Vector3::y())
+    height_mesh(
+        0.01,
+        4,
+        |u, w| 3.0 * u * u - w * 0.1,
+        |u, w, h| Vector3::new(u, h, w),
+        Vector3::y(),
+    )
 }
 
 #[test]
@@ -34,7 +40,10 @@ fn a_binary_file_whose_header_starts_with_solid_is_read_as_binary() {
 fn truncated_and_garbled_files_are_errors_naming_the_file() {
     let bin = sample().to_binary();
     let e = parse_stl(&bin[..bin.len() - 7], "cut.stl").unwrap_err();
-    assert!(matches!(e, StlError::Truncated { count: 32, found, .. } if found == bin.len() as u64 - 7), "{e}");
+    assert!(
+        matches!(e, StlError::Truncated { count: 32, found, .. } if found == bin.len() as u64 - 7),
+        "{e}"
+    );
     assert!(e.to_string().starts_with("cut.stl: truncated binary STL"), "{e}");
 
     let e = parse_stl(b"", "empty.stl").unwrap_err();
@@ -60,7 +69,10 @@ fn truncated_and_garbled_files_are_errors_naming_the_file() {
 
     let mut binnan = bin.clone();
     binnan[84 + 12..84 + 16].copy_from_slice(&f32::NAN.to_le_bytes());
-    assert!(matches!(parse_stl(&binnan, "n.stl").unwrap_err(), StlError::NonFinite { triangle: 0, .. }));
+    assert!(matches!(
+        parse_stl(&binnan, "n.stl").unwrap_err(),
+        StlError::NonFinite { triangle: 0, .. }
+    ));
 
     let e = read_stl("/nonexistent/femur.stl").unwrap_err().to_string();
     assert!(e.starts_with("/nonexistent/femur.stl:"), "{e}");

@@ -6,14 +6,16 @@ use knee_models::mesh::Placement;
 /// Three comma-separated numbers.
 pub fn vec3(s: &str) -> Result<[f64; 3], String> {
     let v = numbers(s)?;
-    v.try_into().map_err(|v: Vec<f64>| format!("expected 3 comma-separated numbers, found {}", v.len()))
+    v.try_into()
+        .map_err(|v: Vec<f64>| format!("expected 3 comma-separated numbers, found {}", v.len()))
 }
 
 /// Two comma-separated numbers, the first not above the second.
 pub fn range(s: &str) -> Result<[f64; 2], String> {
     let v = numbers(s)?;
-    let r: [f64; 2] =
-        v.try_into().map_err(|v: Vec<f64>| format!("expected MIN,MAX (2 numbers), found {}", v.len()))?;
+    let r: [f64; 2] = v
+        .try_into()
+        .map_err(|v: Vec<f64>| format!("expected MIN,MAX (2 numbers), found {}", v.len()))?;
     if r[0] > r[1] {
         return Err(format!("MIN {} is above MAX {}", r[0], r[1]));
     }
@@ -24,7 +26,10 @@ fn numbers(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
         .map(|p| {
             let p = p.trim();
-            p.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{p}` is not a finite number"))
+            p.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("`{p}` is not a finite number"))
         })
         .collect()
 }

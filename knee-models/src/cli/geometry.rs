@@ -170,8 +170,9 @@ pub fn run(cmd: GeometryCommand) -> Result<(), CliError> {
 fn axis(flag: &str, s: &Option<String>, default: Axis) -> Result<Axis, CliError> {
     match s {
         None => Ok(default),
-        Some(s) => Axis::parse(s)
-            .ok_or_else(|| CliError(format!("--{flag}: `{s}` is not an axis (x, y, z, -x, -y or -z)"))),
+        Some(s) => {
+            Axis::parse(s).ok_or_else(|| CliError(format!("--{flag}: `{s}` is not an axis (x, y, z, -x, -y or -z)")))
+        }
     }
 }
 
@@ -193,7 +194,10 @@ fn region_for(frame: SurfaceFrame, mesh: &Mesh, r: &RegionArgs, base: Option<([f
         .collect();
     let span = |i: usize| {
         let v = local.iter().map(|p| p[i]);
-        [v.clone().fold(f64::INFINITY, f64::min), v.fold(f64::NEG_INFINITY, f64::max)]
+        [
+            v.clone().fold(f64::INFINITY, f64::min),
+            v.fold(f64::NEG_INFINITY, f64::max),
+        ]
     };
     let base_u = base.map(|b| [b.0[0], b.0[1]]).unwrap_or_else(|| span(0));
     let base_w = base.map(|b| [b.0[2], b.0[3]]).unwrap_or_else(|| span(1));
@@ -240,8 +244,15 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
     let report = fit.report(&a.name, "# ");
     print!("{}", fit.report(&a.name, ""));
     let mut raw = existing(&a.output, a.merge)?;
-    raw.surfaces.insert(a.name.clone(), fit.to_raw(&a.body, &a.representation, Some(&mesh_name), &placement));
-    write_geometry(&a.output, &format!("{NOTICE}# Fitted to {mesh_name}.\n{report}\n"), &raw)?;
+    raw.surfaces.insert(
+        a.name.clone(),
+        fit.to_raw(&a.body, &a.representation, Some(&mesh_name), &placement),
+    );
+    write_geometry(
+        &a.output,
+        &format!("{NOTICE}# Fitted to {mesh_name}.\n{report}\n"),
+        &raw,
+    )?;
     println!("wrote {}", a.output.display());
     Ok(())
 }
@@ -249,7 +260,10 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
 fn path(a: PathArgs) -> Result<(), CliError> {
     let mesh_name = a.mesh.display().to_string();
     if a.names.len() != 2 {
-        return Err(CliError(format!("--names: expected two names, found {}", a.names.len())));
+        return Err(CliError(format!(
+            "--names: expected two names, found {}",
+            a.names.len()
+        )));
     }
     let [from, to, step] = a.flexion_deg;
     if step <= 0.0 || to < from {
@@ -273,8 +287,11 @@ fn path(a: PathArgs) -> Result<(), CliError> {
     let mut raw = existing(&a.output, a.merge)?;
     let mut header = format!("{NOTICE}# Lowest-point paths of {mesh_name}.\n");
     for (name, points) in a.names.iter().zip(&sides) {
-        let fits = fit_path(&thetas, points)
-            .ok_or_else(|| CliError(format!("{mesh_name}: too few flexion angles to fit `{name}` (need 3 or more)")))?;
+        let fits = fit_path(&thetas, points).ok_or_else(|| {
+            CliError(format!(
+                "{mesh_name}: too few flexion angles to fit `{name}` (need 3 or more)"
+            ))
+        })?;
         let mut block = format!("path `{name}` ({} angles):\n", thetas.len());
         for (c, t) in ["x", "y", "z"].iter().zip(&fits) {
             let figures: Vec<String> = t
@@ -282,13 +299,19 @@ fn path(a: PathArgs) -> Result<(), CliError> {
                 .iter()
                 .map(|f| format!("d{} R² {:.6} rms {:.4} mm", f.degree, f.r2, f.rms * 1e3))
                 .collect();
-            let _ = writeln!(block, "  {c}: chosen degree {}; {}", t.best().degree, figures.join("; "));
+            let _ = writeln!(
+                block,
+                "  {c}: chosen degree {}; {}",
+                t.best().degree,
+                figures.join("; ")
+            );
         }
         print!("{block}");
         for line in block.lines() {
             let _ = writeln!(header, "# {line}");
         }
-        raw.paths.insert(name.clone(), path_to_raw(&a.body, &thetas, points, &fits, a.spline));
+        raw.paths
+            .insert(name.clone(), path_to_raw(&a.body, &thetas, points, &fits, a.spline));
     }
     write_geometry(&a.output, &format!("{header}\n"), &raw)?;
     println!("wrote {}", a.output.display());
@@ -313,12 +336,25 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
         },
     };
     let surface = geo.surface(&name)?;
-    let source = geo.raw.surfaces.get(&name).and_then(|s| s.source.clone()).unwrap_or_default();
-    let placement = a.placement.placement(Placement { rotation_deg: source.rotation_deg, translation: source.translation });
+    let source = geo
+        .raw
+        .surfaces
+        .get(&name)
+        .and_then(|s| s.source.clone())
+        .unwrap_or_default();
+    let placement = a.placement.placement(Placement {
+        rotation_deg: source.rotation_deg,
+        translation: source.translation,
+    });
     let mesh = placement.place(&load_mesh(&a.mesh)?);
     let base = source.region.map(|r| (r, source.min_normal));
     let region = region_for(surface.frame().clone(), &mesh, &a.region, base);
-    let opts = ShowOptions { region, slice_w: a.slice_w, half_width: a.half_width, title: name.clone() };
+    let opts = ShowOptions {
+        region,
+        slice_w: a.slice_w,
+        half_width: a.half_width,
+        title: name.clone(),
+    };
     let summary =
         show_svg(surface, &mesh, &opts, &a.output).map_err(|e| CliError(format!("{}: {e}", a.mesh.display())))?;
     if summary.height_residuals {

@@ -43,7 +43,11 @@ pub(crate) fn normal_jet(al: &Jet2, be: &Jet2) -> VecJet {
     let n_aa = Vector3::new(0.0, sa * cb, -ca * cb);
     let n_ab = Vector3::new(0.0, ca * sb, sa * sb);
     let n_bb = -n;
-    let mut jet = VecJet { v: n, d: [Vector3::zeros(); 2], dd: [[Vector3::zeros(); 2]; 2] };
+    let mut jet = VecJet {
+        v: n,
+        d: [Vector3::zeros(); 2],
+        dd: [[Vector3::zeros(); 2]; 2],
+    };
     for i in 0..2 {
         jet.d[i] = n_a * al.d(i) + n_b * be.d(i);
         for j in 0..2 {

@@ -30,9 +30,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::poly::{Poly1, Poly2, terms2};
-use super::{
-    Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame,
-};
+use super::{Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame};
 
 /// Why a geometry file could not be used. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
@@ -184,10 +182,10 @@ pub struct RawPath {
 #[serde(deny_unknown_fields)]
 pub struct RawGeometry {
     /// The surfaces by name.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub surfaces: BTreeMap<String, RawSurface>,
     /// The paths by name.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub paths: BTreeMap<String, RawPath>,
 }
 
@@ -271,7 +269,11 @@ struct Checker<'a> {
 
 impl Checker<'_> {
     fn invalid(&self, key: impl Into<String>, message: impl Into<String>) -> GeometryError {
-        GeometryError::Invalid { file: self.file.to_string(), key: key.into(), message: message.into() }
+        GeometryError::Invalid {
+            file: self.file.to_string(),
+            key: key.into(),
+            message: message.into(),
+        }
     }
 
     fn finite(&self, key: &str, values: &[f64]) -> Result<(), GeometryError> {
@@ -286,7 +288,9 @@ impl Checker<'_> {
     }
 
     fn poly2(&self, key: String, def: &Option<PolyDef>) -> Result<Poly2, GeometryError> {
-        let def = def.as_ref().ok_or_else(|| self.invalid(key.clone(), "missing (the representation needs it)"))?;
+        let def = def
+            .as_ref()
+            .ok_or_else(|| self.invalid(key.clone(), "missing (the representation needs it)"))?;
         if def.degree > 5 {
             return Err(self.invalid(format!("{key}.degree"), format!("degree {} is above 5", def.degree)));
         }
@@ -312,18 +316,29 @@ impl Checker<'_> {
         let n = self.axis(format!("{key}.normal"), &raw.normal)?;
         let frame = SurfaceFrame::new(Vector3::from(raw.reference), u, w, n)
             .ok_or_else(|| self.invalid(format!("{key}.normal"), "u, w and normal must be three different axes"))?;
+        // Blocks the representation does not use are still checked, so that switching
+        // `representation` never uncovers a bad block later.
+        for (block, def) in [("height", &raw.height), ("alpha", &raw.alpha), ("beta", &raw.beta)] {
+            if def.is_some() {
+                self.poly2(format!("{key}.{block}"), def)?;
+            }
+        }
         match raw.representation.as_str() {
             "angles" => Ok(SurfaceDef::Angles(NormalAngles {
                 frame,
                 alpha: self.poly2(format!("{key}.alpha"), &raw.alpha)?,
                 beta: self.poly2(format!("{key}.beta"), &raw.beta)?,
             })),
-            "height" => {
-                Ok(SurfaceDef::Height(PolyHeight { frame, height: self.poly2(format!("{key}.height"), &raw.height)? }))
-            }
+            "height" => Ok(SurfaceDef::Height(PolyHeight {
+                frame,
+                height: self.poly2(format!("{key}.height"), &raw.height)?,
+            })),
             "grid" => {
                 let gk = format!("{key}.grid");
-                let g = raw.grid.as_ref().ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
+                let g = raw
+                    .grid
+                    .as_ref()
+                    .ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
                 self.finite(&format!("{gk}.u"), &g.u)?;
                 self.finite(&format!("{gk}.w"), &g.w)?;
                 for (j, row) in g.heights.iter().enumerate() {
@@ -358,26 +373,38 @@ impl Checker<'_> {
             "polynomial" => {
                 let comp = |c: &str, v: &Option<Vec<f64>>| -> Result<Poly1, GeometryError> {
                     let k = format!("{key}.{c}");
-                    let v = v.as_ref().ok_or_else(|| self.invalid(k.clone(), "missing (the representation needs it)"))?;
+                    let v = v
+                        .as_ref()
+                        .ok_or_else(|| self.invalid(k.clone(), "missing (the representation needs it)"))?;
                     if v.is_empty() || v.len() > 6 {
-                        return Err(self.invalid(k, format!("needs 1 to 6 coefficients (degree 0-5), found {}", v.len())));
+                        return Err(
+                            self.invalid(k, format!("needs 1 to 6 coefficients (degree 0-5), found {}", v.len()))
+                        );
                     }
                     self.finite(&k, v)?;
-                    Ok(Poly1 { coefficients: v.clone() })
+                    Ok(Poly1 {
+                        coefficients: v.clone(),
+                    })
                 };
-                Ok(PathDef::Poly(PolyPath { components: [comp("x", &raw.x)?, comp("y", &raw.y)?, comp("z", &raw.z)?] }))
+                Ok(PathDef::Poly(PolyPath {
+                    components: [comp("x", &raw.x)?, comp("y", &raw.y)?, comp("z", &raw.z)?],
+                }))
             }
             "spline" => {
                 let tk = format!("{key}.thetas");
                 let pk = format!("{key}.points");
-                let thetas = raw.thetas.as_ref().ok_or_else(|| self.invalid(tk.clone(), "missing (a spline needs it)"))?;
-                let points = raw.points.as_ref().ok_or_else(|| self.invalid(pk.clone(), "missing (a spline needs it)"))?;
+                let thetas = raw
+                    .thetas
+                    .as_ref()
+                    .ok_or_else(|| self.invalid(tk.clone(), "missing (a spline needs it)"))?;
+                let points = raw
+                    .points
+                    .as_ref()
+                    .ok_or_else(|| self.invalid(pk.clone(), "missing (a spline needs it)"))?;
                 self.finite(&tk, thetas)?;
                 self.finite(&pk, &points.iter().flatten().copied().collect::<Vec<_>>())?;
                 if points.len() != thetas.len() {
-                    return Err(
-                        self.invalid(pk, format!("has {} points for {} angles", points.len(), thetas.len()))
-                    );
+                    return Err(self.invalid(pk, format!("has {} points for {} angles", points.len(), thetas.len())));
                 }
                 SplinePath::new(thetas, points)
                     .map(PathDef::Spline)
@@ -395,14 +422,19 @@ impl GeometryFile {
     /// Reads and checks a geometry file.
     pub fn load(path: impl AsRef<FsPath>) -> Result<Self, GeometryError> {
         let file = path.as_ref().display().to_string();
-        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GeometryError::Io { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GeometryError::Io {
+            file: file.clone(),
+            source,
+        })?;
         Self::parse(&text, &file)
     }
 
     /// Parses and checks geometry TOML; `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Self, GeometryError> {
-        let raw: RawGeometry =
-            toml::from_str(text).map_err(|e| GeometryError::Parse { file: file.to_string(), message: e.to_string() })?;
+        let raw: RawGeometry = toml::from_str(text).map_err(|e| GeometryError::Parse {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
         Self::from_raw(raw, file)
     }
 
@@ -415,9 +447,20 @@ impl GeometryFile {
         }
         let mut paths = BTreeMap::new();
         for (name, p) in &raw.paths {
-            paths.insert(name.clone(), PathEntry { body: p.body.clone(), path: check.path(name, p)? });
+            paths.insert(
+                name.clone(),
+                PathEntry {
+                    body: p.body.clone(),
+                    path: check.path(name, p)?,
+                },
+            );
         }
-        Ok(Self { file: file.to_string(), raw, surfaces, paths })
+        Ok(Self {
+            file: file.to_string(),
+            raw,
+            surfaces,
+            paths,
+        })
     }
 
     /// The surface called `name`.

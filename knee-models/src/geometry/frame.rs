@@ -99,13 +99,20 @@ impl SurfaceFrame {
 
     /// Local `(u, w)` from the body coordinates `a = p·e_u`, `b = p·e_w`.
     pub fn local_uw(&self, a: f64, b: f64) -> (f64, f64) {
-        (a - self.reference.dot(&self.u.vector()), b - self.reference.dot(&self.w.vector()))
+        (
+            a - self.reference.dot(&self.u.vector()),
+            b - self.reference.dot(&self.w.vector()),
+        )
     }
 
     /// Local `(u, w, h)` of a body-frame point.
     pub fn to_local(&self, p: &Vector3<f64>) -> Vector3<f64> {
         let d = p - self.reference;
-        Vector3::new(d.dot(&self.u.vector()), d.dot(&self.w.vector()), d.dot(&self.n.vector()))
+        Vector3::new(
+            d.dot(&self.u.vector()),
+            d.dot(&self.w.vector()),
+            d.dot(&self.n.vector()),
+        )
     }
 
     /// Body-frame components of a vector given in the local axes.

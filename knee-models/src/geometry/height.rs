@@ -11,7 +11,11 @@ use super::{Order, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 fn height_normal(h: impl Fn(usize, usize) -> f64) -> VecJet {
     let grad = |i: usize, j: usize| Vector3::new(-h(i + 1, j), -h(i, j + 1), 0.0);
     let unit = [(1, 0), (0, 1)];
-    let mut v = VecJet { v: grad(0, 0) + Vector3::z(), d: [Vector3::zeros(); 2], dd: [[Vector3::zeros(); 2]; 2] };
+    let mut v = VecJet {
+        v: grad(0, 0) + Vector3::z(),
+        d: [Vector3::zeros(); 2],
+        dd: [[Vector3::zeros(); 2]; 2],
+    };
     for a in 0..2 {
         v.d[a] = grad(unit[a].0, unit[a].1);
         for b in 0..2 {
@@ -22,7 +26,13 @@ fn height_normal(h: impl Fn(usize, usize) -> f64) -> VecJet {
 }
 
 /// The height call shared by the height fields: the body coordinate along `e_n`.
-fn height_call(frame: &SurfaceFrame, partials: &[u8], a: f64, b: f64, h: impl Fn(f64, f64, usize, usize) -> f64) -> f64 {
+fn height_call(
+    frame: &SurfaceFrame,
+    partials: &[u8],
+    a: f64,
+    b: f64,
+    h: impl Fn(f64, f64, usize, usize) -> f64,
+) -> f64 {
     let (u, w) = frame.local_uw(a, b);
     // The height is measured along e_n from the reference point; its offset is a constant.
     let offset = frame.reference.dot(&frame.n.vector());

@@ -20,6 +20,56 @@
 //! TOML. Every method returns plain numbers, as the generated code expects:
 //! a derivative of order above two, or an argument index out of range, gives
 //! NaN, which the runtime reports as a failed step instead of a panic.
+//!
+//! A host implements the generated trait by forwarding, so that changing the
+//! geometry file (another implant, or angles instead of a height field) changes
+//! no equation:
+//!
+//! ```
+//! use knee_models::geometry::{GeometryFile, Path, Surface, SurfaceDef, PathDef};
+//!
+//! struct Knee { tibia_medial: SurfaceDef, femur_medial: PathDef }
+//!
+//! // What `kane gen` emits for `external tib_med_normal(a, b) vector in T` and
+//! // `external fem_med_point(phi) vector in F`.
+//! trait Host {
+//!     fn tib_med_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3];
+//!     fn fem_med_point(&self, partials: &[u8], phi: f64) -> [f64; 3];
+//! }
+//!
+//! impl Host for Knee {
+//!     fn tib_med_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+//!         self.tibia_medial.normal(partials, a, b)
+//!     }
+//!     fn fem_med_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
+//!         self.femur_medial.point(partials, phi)
+//!     }
+//! }
+//!
+//! let file = GeometryFile::parse(r#"
+//! [surfaces.tibia_medial]
+//! body = "tibia"
+//! reference = [0.0, -0.0236, -0.019]
+//! u = "x"
+//! w = "z"
+//! normal = "y"
+//! representation = "height"
+//! height = { degree = 2, coefficients = [0.0, 0.126, 0.189, -1.34, -1.38, 8.34] }
+//! [paths.femur_medial]
+//! body = "femur"
+//! representation = "polynomial"
+//! x = [0.008, -0.02]
+//! y = [-0.0206]
+//! z = [-0.022]
+//! "#, "knee.toml").unwrap();
+//! let knee = Knee {
+//!     tibia_medial: file.surface("tibia_medial").unwrap().clone(),
+//!     femur_medial: file.path("femur_medial").unwrap().path.clone(),
+//! };
+//! let n = knee.tib_med_normal(&[], 0.0, -0.019);
+//! assert!((n[1] - 1.0 / (1.0f64 + 0.126 * 0.126 + 0.189 * 0.189).sqrt()).abs() < 1e-12);
+//! assert_eq!(knee.fem_med_point(&[0], 0.5), [-0.02, 0.0, 0.0]);
+//! ```
 
 mod angles;
 mod file;
@@ -30,7 +80,8 @@ pub mod poly;
 
 pub use angles::{NormalAngles, angles_of};
 pub use file::{
-    GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface, SourceDef, SurfaceDef,
+    GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface, SourceDef,
+    SurfaceDef,
 };
 pub use frame::{Axis, SurfaceFrame};
 pub use height::{BicubicHeight, PolyHeight};
@@ -117,7 +168,11 @@ impl VecJet {
 pub(crate) fn normalize(v: &VecJet) -> VecJet {
     let s = v.v.norm();
     let sd = [v.v.dot(&v.d[0]) / s, v.v.dot(&v.d[1]) / s];
-    let mut out = VecJet { v: v.v / s, d: [Vector3::zeros(); 2], dd: [[Vector3::zeros(); 2]; 2] };
+    let mut out = VecJet {
+        v: v.v / s,
+        d: [Vector3::zeros(); 2],
+        dd: [[Vector3::zeros(); 2]; 2],
+    };
     for a in 0..2 {
         out.d[a] = v.d[a] / s - v.v * sd[a] / (s * s);
         for b in 0..2 {

@@ -126,7 +126,9 @@ impl SplinePath {
     /// The path through `points[i]` at `thetas[i]` (rad, strictly increasing, two or more).
     pub fn new(thetas: &[f64], points: &[[f64; 3]]) -> Option<Self> {
         let component = |k: usize| Spline1::new(thetas.to_vec(), points.iter().map(|p| p[k]).collect());
-        Some(Self { components: [component(0)?, component(1)?, component(2)?] })
+        Some(Self {
+            components: [component(0)?, component(1)?, component(2)?],
+        })
     }
 }
 

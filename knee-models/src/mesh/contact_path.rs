@@ -64,12 +64,23 @@ pub fn lowest_points(mesh: &Mesh, opts: &PathOptions) -> Result<[Vec<Vector3<f64
         .copied()
         .collect();
     let sides: [Vec<Vector3<f64>>; 2] = [
-        vertices.iter().filter(|p| (*p - opts.centre).dot(&axis) < opts.split).copied().collect(),
-        vertices.iter().filter(|p| (*p - opts.centre).dot(&axis) >= opts.split).copied().collect(),
+        vertices
+            .iter()
+            .filter(|p| (*p - opts.centre).dot(&axis) < opts.split)
+            .copied()
+            .collect(),
+        vertices
+            .iter()
+            .filter(|p| (*p - opts.centre).dot(&axis) >= opts.split)
+            .copied()
+            .collect(),
     ];
     for (k, side) in sides.iter().enumerate() {
         if side.is_empty() {
-            return Err(PathError::EmptySide { side: ["first", "second"][k], split: opts.split });
+            return Err(PathError::EmptySide {
+                side: ["first", "second"][k],
+                split: opts.split,
+            });
         }
     }
     let mut out = [Vec::new(), Vec::new()];
@@ -84,7 +95,11 @@ pub fn lowest_points(mesh: &Mesh, opts: &PathOptions) -> Result<[Vec<Vector3<f64
             for (p, h) in side.iter().zip(&heights) {
                 let gap = h - low;
                 if gap <= opts.band {
-                    let w = if opts.band > 0.0 { opts.band - gap + 1e-3 * opts.band } else { 1.0 };
+                    let w = if opts.band > 0.0 {
+                        opts.band - gap + 1e-3 * opts.band
+                    } else {
+                        1.0
+                    };
                     sum += p * w;
                     wsum += w;
                 }
@@ -99,8 +114,16 @@ pub fn lowest_points(mesh: &Mesh, opts: &PathOptions) -> Result<[Vec<Vector3<f64
 /// component of a path sampled at `thetas`.
 pub fn fit_path(thetas: &[f64], points: &[Vector3<f64>]) -> Option<[FitTable; 3]> {
     let comp = |k: usize| {
-        let samples: Vec<Sample> =
-            thetas.iter().zip(points).map(|(&t, p)| Sample { u: t, w: 0.0, value: p[k], weight: 1.0 }).collect();
+        let samples: Vec<Sample> = thetas
+            .iter()
+            .zip(points)
+            .map(|(&t, p)| Sample {
+                u: t,
+                w: 0.0,
+                value: p[k],
+                weight: 1.0,
+            })
+            .collect();
         fit1(&samples, 1..=5)
     };
     Some([comp(0)?, comp(1)?, comp(2)?])

@@ -72,21 +72,33 @@ const SIGMA2_FLOOR: f64 = 1e-16;
 /// gain is small.
 pub fn choose(fits: &[DegreeFit]) -> usize {
     let best = fits.iter().map(|f| f.sigma2).fold(f64::INFINITY, f64::min);
-    fits.iter().position(|f| f.sigma2 <= 1.1 * best + SIGMA2_FLOOR).unwrap_or(0)
+    fits.iter()
+        .position(|f| f.sigma2 <= 1.1 * best + SIGMA2_FLOOR)
+        .unwrap_or(0)
 }
 
 /// Fits two-variable polynomials of the given degrees.
 pub fn fit2(samples: &[Sample], degrees: std::ops::RangeInclusive<usize>) -> Option<FitTable> {
-    table(samples, degrees, |d| terms2(d), |d, u, w, out| {
-        out.extend(exponents2(d).map(|(i, j)| u.powi(i as i32) * w.powi(j as i32)));
-    }, |d| exponents2(d).map(|(i, j)| i + j).collect())
+    table(
+        samples,
+        degrees,
+        terms2,
+        |d, u, w, out| {
+            out.extend(exponents2(d).map(|(i, j)| u.powi(i as i32) * w.powi(j as i32)));
+        },
+        |d| exponents2(d).map(|(i, j)| i + j).collect(),
+    )
 }
 
 /// Fits one-variable polynomials (in `u`) of the given degrees.
 pub fn fit1(samples: &[Sample], degrees: std::ops::RangeInclusive<usize>) -> Option<FitTable> {
-    table(samples, degrees, |d| d + 1, |d, u, _w, out| out.extend((0..=d).map(|k| u.powi(k as i32))), |d| {
-        (0..=d).collect()
-    })
+    table(
+        samples,
+        degrees,
+        |d| d + 1,
+        |d, u, _w, out| out.extend((0..=d).map(|k| u.powi(k as i32))),
+        |d| (0..=d).collect(),
+    )
 }
 
 fn table(
@@ -114,7 +126,11 @@ fn table(
         return None;
     }
     let chosen = choose(&fits);
-    Some(FitTable { fits, chosen, samples: samples.len() })
+    Some(FitTable {
+        fits,
+        chosen,
+        samples: samples.len(),
+    })
 }
 
 fn fit_one(
@@ -160,7 +176,15 @@ fn fit_one(
     let r2 = if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { 1.0 };
     let adj_r2 = 1.0 - (1.0 - r2) * (n as f64 - 1.0) / (n - p) as f64;
     let sigma2 = ss_res / wsum * n as f64 / (n - p) as f64;
-    Some(DegreeFit { degree, coefficients, r2, adj_r2, rms: (ss_res / wsum).sqrt(), max_abs, sigma2 })
+    Some(DegreeFit {
+        degree,
+        coefficients,
+        r2,
+        adj_r2,
+        rms: (ss_res / wsum).sqrt(),
+        max_abs,
+        sigma2,
+    })
 }
 
 /// Least squares `min |A x - b|` by Householder QR, in place on a column-major

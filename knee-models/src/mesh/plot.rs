@@ -70,18 +70,24 @@ fn fonts() -> bool {
             "/System/Library/Fonts/Supplemental/Arial.ttf".into(),
             "C:\\Windows\\Fonts\\arial.ttf".into(),
         ];
-        candidates.iter().filter(|p| !p.is_empty()).any(|p| match std::fs::read(p) {
-            Ok(bytes) => {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-            }
-            Err(_) => false,
-        })
+        candidates
+            .iter()
+            .filter(|p| !p.is_empty())
+            .any(|p| match std::fs::read(p) {
+                Ok(bytes) => {
+                    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+                }
+                Err(_) => false,
+            })
     })
 }
 
 fn ab(frame: &SurfaceFrame, u: f64, w: f64) -> (f64, f64) {
-    (u + frame.reference.dot(&frame.u.vector()), w + frame.reference.dot(&frame.w.vector()))
+    (
+        u + frame.reference.dot(&frame.u.vector()),
+        w + frame.reference.dot(&frame.w.vector()),
+    )
 }
 
 fn local_normal(surface: &dyn Surface, u: f64, w: f64) -> Vector3<f64> {
@@ -150,13 +156,22 @@ pub fn residuals(surface: &dyn Surface, mesh: &Mesh, region: &Region) -> Vec<(f6
 fn diverging(t: f64) -> RGBColor {
     let t = t.clamp(-1.0, 1.0);
     let c = |x: f64| (255.0 * (1.0 - x)) as u8;
-    if t < 0.0 { RGBColor(c(-t), c(-t), 255) } else { RGBColor(255, c(t), c(t)) }
+    if t < 0.0 {
+        RGBColor(c(-t), c(-t), 255)
+    } else {
+        RGBColor(255, c(t), c(t))
+    }
 }
 
-/// Draws the profile and the residual map side by side into `out` (SVG).
-pub fn show_svg(surface: &dyn Surface, mesh: &Mesh, opts: &ShowOptions, out: &FsPath) -> Result<ShowSummary, PlotError> {
+/// Draws the profile and the residual map side by side into `out`: SVG, or PNG
+/// when the name ends in `.png`.
+pub fn show_svg(
+    surface: &dyn Surface,
+    mesh: &Mesh,
+    opts: &ShowOptions,
+    out: &FsPath,
+) -> Result<ShowSummary, PlotError> {
     let file = out.display().to_string();
-    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw { file: file.clone(), message: e.to_string() };
     let res = residuals(surface, mesh, &opts.region);
     if res.is_empty() {
         return Err(PlotError::Empty);
@@ -171,7 +186,6 @@ pub fn show_svg(surface: &dyn Surface, mesh: &Mesh, opts: &ShowOptions, out: &Fs
     let rms = (res.iter().map(|r| r.2 * r.2).sum::<f64>() / res.len() as f64).sqrt();
     let max_abs = res.iter().map(|r| r.2.abs()).fold(0.0, f64::max);
     let [u0, u1] = opts.region.u;
-    let [w0, w1] = opts.region.w;
     let us: Vec<f64> = (0..=200).map(|k| u0 + (u1 - u0) * k as f64 / 200.0).collect();
     let anchor = slice
         .iter()
@@ -180,60 +194,135 @@ pub fn show_svg(surface: &dyn Surface, mesh: &Mesh, opts: &ShowOptions, out: &Fs
         .unwrap_or((0.0, 0.0));
     let curve = profile(surface, opts.slice_w, &us, anchor);
 
-    let text = fonts();
-    let root = SVGBackend::new(out, (1280, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let (left, right) = root.split_horizontally(640);
-    let mm = |x: f64| x * 1e3;
-    let hs: Vec<f64> = slice.iter().map(|p| p.1).chain(curve.iter().copied()).collect();
-    let (hmin, hmax) = hs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
-    let pad = ((hmax - hmin) * 0.1).max(1e-4);
-    {
-        let mut b = ChartBuilder::on(&left);
-        b.margin(20);
-        if text {
-            b.caption(format!("{}: sagittal profile at w = {:.1} mm", opts.title, mm(opts.slice_w)), ("sans-serif", 18))
+    let plot = Plot {
+        surface,
+        opts,
+        slice: &slice,
+        us: &us,
+        curve: &curve,
+        res: &res,
+        max_abs,
+    };
+    let drawn = if out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        plot.draw(BitMapBackend::new(out, (1280, 560)).into_drawing_area())
+    } else {
+        plot.draw(SVGBackend::new(out, (1280, 560)).into_drawing_area())
+    };
+    drawn.map_err(|message| PlotError::Draw {
+        file: file.clone(),
+        message,
+    })?;
+    Ok(ShowSummary {
+        facets: res.len(),
+        slice_points: slice.len(),
+        rms,
+        max_abs,
+        height_residuals: surface.has_height(),
+    })
+}
+
+struct Plot<'a> {
+    surface: &'a dyn Surface,
+    opts: &'a ShowOptions,
+    slice: &'a [(f64, f64)],
+    us: &'a [f64],
+    curve: &'a [f64],
+    res: &'a [(f64, f64, f64)],
+    max_abs: f64,
+}
+
+impl Plot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+        let [u0, u1] = self.opts.region.u;
+        let [w0, w1] = self.opts.region.w;
+        let text = fonts();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (left, right) = root.split_horizontally(640);
+        let mm = |x: f64| x * 1e3;
+        let hs: Vec<f64> = self
+            .slice
+            .iter()
+            .map(|p| p.1)
+            .chain(self.curve.iter().copied())
+            .collect();
+        let (hmin, hmax) = hs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
+        let pad = ((hmax - hmin) * 0.1).max(1e-4);
+        {
+            let mut b = ChartBuilder::on(&left);
+            b.margin(20);
+            if text {
+                b.caption(
+                    format!(
+                        "{}: sagittal profile at w = {:.1} mm",
+                        self.opts.title,
+                        mm(self.opts.slice_w)
+                    ),
+                    ("sans-serif", 18),
+                )
                 .x_label_area_size(40)
                 .y_label_area_size(55);
-        }
-        let mut chart = b
-            .build_cartesian_2d(mm(u0)..mm(u1), mm(hmin - pad)..mm(hmax + pad))
-            .map_err(|e| draw_err(&e))?;
-        if text {
+            }
+            let mut chart = b
+                .build_cartesian_2d(mm(u0)..mm(u1), mm(hmin - pad)..mm(hmax + pad))
+                .map_err(|e| e.to_string())?;
+            if text {
+                chart
+                    .configure_mesh()
+                    .x_desc("u (mm)")
+                    .y_desc("height along the normal axis (mm)")
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }
             chart
-                .configure_mesh()
-                .x_desc("u (mm)")
-                .y_desc("height along the normal axis (mm)")
-                .draw()
-                .map_err(|e| draw_err(&e))?;
+                .draw_series(
+                    self.slice
+                        .iter()
+                        .map(|&(u, h)| Circle::new((mm(u), mm(h)), 2, BLACK.mix(0.5).filled())),
+                )
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(
+                    self.us.iter().zip(self.curve).map(|(&u, &h)| (mm(u), mm(h))),
+                    RED.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
         }
-        chart
-            .draw_series(slice.iter().map(|&(u, h)| Circle::new((mm(u), mm(h)), 2, BLACK.mix(0.5).filled())))
-            .map_err(|e| draw_err(&e))?;
-        chart
-            .draw_series(LineSeries::new(us.iter().zip(&curve).map(|(&u, &h)| (mm(u), mm(h))), RED.stroke_width(2)))
-            .map_err(|e| draw_err(&e))?;
+        {
+            let mut b = ChartBuilder::on(&right);
+            b.margin(20);
+            let what = if self.surface.has_height() {
+                format!("height residual, ±{:.3} mm (red: mesh above)", mm(self.max_abs))
+            } else {
+                format!("normal angle error, 0..{:.2}°", self.max_abs.to_degrees())
+            };
+            if text {
+                b.caption(what, ("sans-serif", 18))
+                    .x_label_area_size(40)
+                    .y_label_area_size(55);
+            }
+            let mut chart = b
+                .build_cartesian_2d(mm(u0)..mm(u1), mm(w0)..mm(w1))
+                .map_err(|e| e.to_string())?;
+            if text {
+                chart
+                    .configure_mesh()
+                    .x_desc("u (mm)")
+                    .y_desc("w (mm)")
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }
+            let scale = if self.max_abs > 0.0 { self.max_abs } else { 1.0 };
+            chart
+                .draw_series(
+                    self.res
+                        .iter()
+                        .map(|&(u, w, r)| Circle::new((mm(u), mm(w)), 3, diverging(r / scale).filled())),
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+        Ok(())
     }
-    {
-        let mut b = ChartBuilder::on(&right);
-        b.margin(20);
-        let what = if surface.has_height() {
-            format!("height residual, ±{:.3} mm (red: mesh above)", mm(max_abs))
-        } else {
-            format!("normal angle error, 0..{:.2}°", max_abs.to_degrees())
-        };
-        if text {
-            b.caption(what, ("sans-serif", 18)).x_label_area_size(40).y_label_area_size(55);
-        }
-        let mut chart = b.build_cartesian_2d(mm(u0)..mm(u1), mm(w0)..mm(w1)).map_err(|e| draw_err(&e))?;
-        if text {
-            chart.configure_mesh().x_desc("u (mm)").y_desc("w (mm)").draw().map_err(|e| draw_err(&e))?;
-        }
-        let scale = if max_abs > 0.0 { max_abs } else { 1.0 };
-        chart
-            .draw_series(res.iter().map(|&(u, w, r)| Circle::new((mm(u), mm(w)), 3, diverging(r / scale).filled())))
-            .map_err(|e| draw_err(&e))?;
-    }
-    root.present().map_err(|e| draw_err(&e))?;
-    Ok(ShowSummary { facets: res.len(), slice_points: slice.len(), rms, max_abs, height_residuals: surface.has_height() })
 }

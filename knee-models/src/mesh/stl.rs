@@ -25,7 +25,9 @@ pub enum StlError {
         source: std::io::Error,
     },
     /// A binary STL whose size does not match its triangle count.
-    #[error("{file}: truncated binary STL: the header announces {count} triangles ({expected} bytes), the file has {found} bytes")]
+    #[error(
+        "{file}: truncated binary STL: the header announces {count} triangles ({expected} bytes), the file has {found} bytes"
+    )]
     Truncated {
         /// The file.
         file: String,
@@ -80,12 +82,18 @@ impl Mesh {
     pub fn normal_area(t: &[Vector3<f64>; 3]) -> (Vector3<f64>, f64) {
         let c = (t[1] - t[0]).cross(&(t[2] - t[0]));
         let n = c.norm();
-        if n > 0.0 { (c / n, 0.5 * n) } else { (Vector3::zeros(), 0.0) }
+        if n > 0.0 {
+            (c / n, 0.5 * n)
+        } else {
+            (Vector3::zeros(), 0.0)
+        }
     }
 
     /// The mesh with every vertex mapped by `f`.
     pub fn map(&self, f: impl Fn(&Vector3<f64>) -> Vector3<f64>) -> Mesh {
-        Mesh { triangles: self.triangles.iter().map(|t| [f(&t[0]), f(&t[1]), f(&t[2])]).collect() }
+        Mesh {
+            triangles: self.triangles.iter().map(|t| [f(&t[0]), f(&t[1]), f(&t[2])]).collect(),
+        }
     }
 
     /// The axis-aligned bounds `(min, max)`; `None` for an empty mesh.
@@ -134,7 +142,10 @@ impl Mesh {
 /// Reads an STL file, binary or ASCII.
 pub fn read_stl(path: impl AsRef<Path>) -> Result<Mesh, StlError> {
     let file = path.as_ref().display().to_string();
-    let bytes = std::fs::read(path.as_ref()).map_err(|source| StlError::Io { file: file.clone(), source })?;
+    let bytes = std::fs::read(path.as_ref()).map_err(|source| StlError::Io {
+        file: file.clone(),
+        source,
+    })?;
     parse_stl(&bytes, &file)
 }
 
@@ -167,7 +178,10 @@ pub fn parse_stl(bytes: &[u8], file: &str) -> Result<Mesh, StlError> {
         }),
         None => Err(StlError::NotStl {
             file: file.into(),
-            message: format!("{} bytes is shorter than a binary header and it is not ASCII STL", bytes.len()),
+            message: format!(
+                "{} bytes is shorter than a binary header and it is not ASCII STL",
+                bytes.len()
+            ),
         }),
     }
 }
@@ -177,10 +191,19 @@ fn parse_binary(bytes: &[u8], count: u32, file: &str) -> Result<Mesh, StlError> 
     let mut triangles = Vec::with_capacity(count as usize);
     for i in 0..count as usize {
         let base = 84 + 50 * i + 12;
-        let v = |k: usize| Vector3::new(f32_at(base + 12 * k), f32_at(base + 12 * k + 4), f32_at(base + 12 * k + 8));
+        let v = |k: usize| {
+            Vector3::new(
+                f32_at(base + 12 * k),
+                f32_at(base + 12 * k + 4),
+                f32_at(base + 12 * k + 8),
+            )
+        };
         let t = [v(0), v(1), v(2)];
         if t.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
-            return Err(StlError::NonFinite { file: file.into(), triangle: i });
+            return Err(StlError::NonFinite {
+                file: file.into(),
+                triangle: i,
+            });
         }
         triangles.push(t);
     }
@@ -188,7 +211,11 @@ fn parse_binary(bytes: &[u8], count: u32, file: &str) -> Result<Mesh, StlError> 
 }
 
 fn parse_ascii(text: &str, file: &str) -> Result<Mesh, StlError> {
-    let err = |line: usize, message: String| StlError::Ascii { file: file.into(), line, message };
+    let err = |line: usize, message: String| StlError::Ascii {
+        file: file.into(),
+        line,
+        message,
+    };
     let mut triangles = Vec::new();
     let mut current: Vec<Vector3<f64>> = Vec::new();
     let mut in_facet = false;
@@ -216,7 +243,9 @@ fn parse_ascii(text: &str, file: &str) -> Result<Mesh, StlError> {
                 }
                 let mut v = [0.0; 3];
                 for (k, c) in coords.iter().enumerate() {
-                    v[k] = c.parse::<f64>().map_err(|_| err(line, format!("`{c}` is not a number")))?;
+                    v[k] = c
+                        .parse::<f64>()
+                        .map_err(|_| err(line, format!("`{c}` is not a number")))?;
                     if !v[k].is_finite() {
                         return Err(err(line, format!("`{c}` is not a finite number")));
                     }

@@ -56,7 +56,12 @@ impl Region {
                     && self.h.is_none_or(|h| (h[0]..=h[1]).contains(&c.z));
                 let normal = Vector3::new(n.dot(&f.u.vector()), n.dot(&f.w.vector()), n.dot(&f.n.vector()));
                 let facing = self.min_normal.is_none_or(|m| normal.z >= m);
-                (inside && facing).then_some(LocalFacet { centroid: c, normal, area, vertices: v })
+                (inside && facing).then_some(LocalFacet {
+                    centroid: c,
+                    normal,
+                    area,
+                    vertices: v,
+                })
             })
             .collect()
     }
@@ -93,11 +98,19 @@ pub enum FitError {
 /// Fits the angles and the height for degrees 1-5.
 pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError> {
     let facets = region.select(mesh);
-    let too_few = || FitError::TooFew { found: facets.len(), needed: 4 };
+    let too_few = || FitError::TooFew {
+        found: facets.len(),
+        needed: 4,
+    };
     let angle_samples = |pick: fn((f64, f64)) -> f64| -> Vec<Sample> {
         facets
             .iter()
-            .map(|f| Sample { u: f.centroid.x, w: f.centroid.y, value: pick(angles_of(&f.normal)), weight: f.area })
+            .map(|f| Sample {
+                u: f.centroid.x,
+                w: f.centroid.y,
+                value: pick(angles_of(&f.normal)),
+                weight: f.area,
+            })
             .collect()
     };
     let alpha = fit2(&angle_samples(|a| a.0), 1..=5).ok_or_else(too_few)?;
@@ -107,17 +120,31 @@ pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError>
         .iter()
         .flat_map(|f| f.vertices)
         .filter(|v| seen.insert([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]))
-        .map(|v| Sample { u: v.x, w: v.y, value: v.z, weight: 1.0 })
+        .map(|v| Sample {
+            u: v.x,
+            w: v.y,
+            value: v.z,
+            weight: 1.0,
+        })
         .collect();
     let height = fit2(&heights, 1..=5).ok_or_else(too_few)?;
-    Ok(SurfaceFit { region: region.clone(), facets: facets.len(), alpha, beta, height })
+    Ok(SurfaceFit {
+        region: region.clone(),
+        facets: facets.len(),
+        alpha,
+        beta,
+        height,
+    })
 }
 
 impl SurfaceFit {
     /// The surface as a geometry-file entry with all three chosen polynomials;
     /// `representation` says which the model uses (`"height"` or `"angles"`).
     pub fn to_raw(&self, body: &str, representation: &str, mesh: Option<&str>, placement: &Placement) -> RawSurface {
-        let def = |t: &FitTable| PolyDef { degree: t.best().degree, coefficients: t.best().coefficients.clone() };
+        let def = |t: &FitTable| PolyDef {
+            degree: t.best().degree,
+            coefficients: t.best().coefficients.clone(),
+        };
         let f = &self.region.frame;
         RawSurface {
             body: body.into(),
@@ -145,10 +172,16 @@ impl SurfaceFit {
     pub fn report(&self, name: &str, prefix: &str) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "{prefix}surface `{name}`: {} facets", self.facets);
-        for (label, table, unit, k) in
-            [("alpha", &self.alpha, "deg", 180.0 / std::f64::consts::PI), ("beta", &self.beta, "deg", 180.0 / std::f64::consts::PI), ("height", &self.height, "mm", 1e3)]
-        {
-            let _ = writeln!(s, "{prefix}  {label} ({} samples): degree  R²        adj R²    rms ({unit})  max ({unit})", table.samples);
+        for (label, table, unit, k) in [
+            ("alpha", &self.alpha, "deg", 180.0 / std::f64::consts::PI),
+            ("beta", &self.beta, "deg", 180.0 / std::f64::consts::PI),
+            ("height", &self.height, "mm", 1e3),
+        ] {
+            let _ = writeln!(
+                s,
+                "{prefix}  {label} ({} samples): degree  R²        adj R²    rms ({unit})  max ({unit})",
+                table.samples
+            );
             for (i, f) in table.fits.iter().enumerate() {
                 let mark = if i == table.chosen { "  <- chosen" } else { "" };
                 let _ = writeln!(

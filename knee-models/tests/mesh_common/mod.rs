@@ -22,7 +22,10 @@ pub fn height_mesh(
     let mut triangles = Vec::new();
     for i in 0..n {
         for j in 0..n {
-            for t in [[at(i, j), at(i + 1, j), at(i + 1, j + 1)], [at(i, j), at(i + 1, j + 1), at(i, j + 1)]] {
+            for t in [
+                [at(i, j), at(i + 1, j), at(i + 1, j + 1)],
+                [at(i, j), at(i + 1, j + 1), at(i, j + 1)],
+            ] {
                 let outward = (t[1] - t[0]).cross(&(t[2] - t[0])).dot(&up) > 0.0;
                 triangles.push(if outward { t } else { [t[0], t[2], t[1]] });
             }
@@ -34,7 +37,13 @@ pub fn height_mesh(
 /// The same grid facing down (reversed), `depth` below: an insert's underside,
 /// which the normal filter must drop.
 pub fn underside(top: &Mesh, down: Vector3<f64>) -> Mesh {
-    Mesh { triangles: top.triangles.iter().map(|t| [t[0] + down, t[2] + down, t[1] + down]).collect() }
+    Mesh {
+        triangles: top
+            .triangles
+            .iter()
+            .map(|t| [t[0] + down, t[2] + down, t[1] + down])
+            .collect(),
+    }
 }
 
 /// A sphere of radius `r` about `centre` with its poles on `z`: `nlon` meridians and
@@ -80,5 +89,7 @@ pub fn shared_meshes() -> Option<std::path::PathBuf> {
 
 /// The fixture cropped from the DM insert (see `tests/fixtures/README.md`).
 pub fn fixture(name: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }

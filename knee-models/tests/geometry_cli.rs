@@ -1,0 +1,212 @@
+//! The `knee geometry` commands end to end: outputs, and errors that name the file.
+
+mod mesh_common;
+
+use std::process::{Command, Output};
+
+use knee_models::geometry::{GeometryFile, Path as _, Surface};
+use knee_models::mesh::Mesh;
+use mesh_common::{fixture, scratch, sphere};
+use nalgebra::Vector3;
+
+fn knee(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_knee")).args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const DM_PLACEMENT: [&str; 4] = [
+    "--rotate-deg",
+    "-177.007,0.2078,-176.005",
+    "--translate",
+    "0.010001,-0.0400074,0.00399948",
+];
+
+#[test]
+fn fit_then_show_the_fixture() {
+    let dir = scratch("fit");
+    let out = dir.join("dm.toml");
+    let mesh = fixture("dm_insert_medial_crop.stl");
+    let mut args = vec!["geometry", "fit", mesh.to_str().unwrap()];
+    args.extend(DM_PLACEMENT);
+    args.extend([
+        "--reference",
+        "0.0128,-0.03,-0.022",
+        "--u-range",
+        "-0.008,0.008",
+        "--w-range",
+        "-0.005,0.005",
+        "--name",
+        "dm_medial",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let o = knee(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("# surface `dm_medial`") && text.contains("<- chosen"),
+        "{text}"
+    );
+    let g = GeometryFile::load(&out).unwrap();
+    let s = g.surface("dm_medial").unwrap();
+    assert!(s.has_height());
+    // The dwell's normal points up within a few degrees.
+    let n = s.normal(&[], 0.0128, -0.022);
+    assert!(n[1] > 0.99, "{n:?}");
+
+    let svg = dir.join("dm.svg");
+    let o = knee(&[
+        "geometry",
+        "show",
+        out.to_str().unwrap(),
+        mesh.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    // The mesh is placed from the file's `source`, so the residuals are small.
+    let rms: f64 = stdout
+        .split("rms ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(rms < 0.03, "height residual rms {rms} mm: {stdout}");
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.starts_with("<svg") && picture.matches("<circle").count() > 300);
+
+    // Switching the representation to the seed's angles changes one word.
+    let angles = dir.join("angles.toml");
+    std::fs::write(
+        &angles,
+        text.replace("representation = \"height\"", "representation = \"angles\""),
+    )
+    .unwrap();
+    let o = knee(&[
+        "geometry",
+        "show",
+        angles.to_str().unwrap(),
+        mesh.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("normal angle error rms"));
+}
+
+#[test]
+fn path_of_a_sphere_femur() {
+    let dir = scratch("path");
+    let stl = dir.join("femur.stl");
+    let mesh = Mesh {
+        triangles: [
+            sphere(Vector3::new(-0.005, 0.0, -0.022), 0.02, 120, 30).triangles,
+            sphere(Vector3::new(-0.004, 0.001, 0.022), 0.018, 120, 30).triangles,
+        ]
+        .concat(),
+    };
+    std::fs::write(&stl, mesh.to_binary()).unwrap();
+    let out = dir.join("paths.toml");
+    let o = knee(&[
+        "geometry",
+        "path",
+        stl.to_str().unwrap(),
+        "--flexion-deg",
+        "0,120,10",
+        "--band",
+        "1e-4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let g = GeometryFile::load(&out).unwrap();
+    let p = g.path("medial").unwrap().path.point(&[], std::f64::consts::FRAC_PI_2);
+    // At 90° the medial contact is the posterior pole: (-0.025, 0, -0.022), within 0.3 mm
+    // on this coarse (3°) sphere.
+    assert!(
+        (Vector3::from(p) - Vector3::new(-0.025, 0.0, -0.022)).norm() < 3e-4,
+        "{p:?}"
+    );
+    assert!(g.path("lateral").is_ok());
+}
+
+#[test]
+fn errors_name_the_file_and_exit_1() {
+    let dir = scratch("errors");
+    let out = dir.join("x.toml");
+    let o = knee(&[
+        "geometry",
+        "fit",
+        "/nonexistent/insert.stl",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with("error: /nonexistent/insert.stl:"),
+        "{}",
+        stderr(&o)
+    );
+
+    let cut = dir.join("cut.stl");
+    let bytes = std::fs::read(fixture("dm_insert_medial_crop.stl")).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let o = knee(&["geometry", "fit", cut.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with(&format!("error: {}:", cut.display())),
+        "{}",
+        stderr(&o)
+    );
+
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[surfaces.s]\nbody = \"tibia\"\nreference = [0.0, 0.0, 0.0]\nu = \"x\"\nw = \"z\"\nnormal = \"y\"\n\
+         representation = \"height\"\nheight = { degree = 1, coefficients = [0.0] }\n",
+    )
+    .unwrap();
+    let mesh = fixture("dm_insert_medial_crop.stl");
+    let o = knee(&[
+        "geometry",
+        "show",
+        bad.to_str().unwrap(),
+        mesh.to_str().unwrap(),
+        "-o",
+        "/tmp/x.svg",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("bad.toml") && e.contains("`surfaces.s.height.coefficients`"),
+        "{e}"
+    );
+
+    // A region with no facets is an error, not an empty fit.
+    let o = knee(&[
+        "geometry",
+        "fit",
+        mesh.to_str().unwrap(),
+        "--u-range",
+        "5,6",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("dm_insert_medial_crop.stl: the region holds 0 facets"),
+        "{}",
+        stderr(&o)
+    );
+
+    // Usage errors exit 2.
+    let o = knee(&["geometry", "fit", mesh.to_str().unwrap(), "--u-range", "1,0", "-o", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+}
