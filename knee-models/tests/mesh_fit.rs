@@ -190,5 +190,39 @@ fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     // The sagittal normal angle varies smoothly and is well fitted.
     assert!(fit.beta.best().r2 > 0.98, "β R² {}", fit.beta.best().r2);
     let report = fit.report("dm_medial", "# ");
-    assert!(report.contains("<- chosen") && report.lines().count() == 20, "{report}");
+    assert!(report.contains("<- chosen") && report.lines().count() == 21, "{report}");
+}
+
+#[test]
+fn the_real_dm_insert_when_present() {
+    // Where ../shared is absent this checks nothing; the fixture test stands in.
+    let Some(dir) = mesh_common::shared_meshes() else {
+        return;
+    };
+    let placement = Placement {
+        rotation_deg: [-177.007, 0.2078, -176.005],
+        translation: [0.010001, -0.0400074, 0.00399948],
+    };
+    let mesh = placement.place(&read_stl(dir.join("DM_Tibial_Insert_contact.stl")).unwrap());
+    // Both dwells, ±15 mm AP and ±10 mm ML about the points 26 mm either side of the
+    // insert's centre (z = 4 mm in tibia_r).
+    for z in [-0.022, 0.030] {
+        let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, z), Axis::X, Axis::Z, Axis::Y).unwrap();
+        let region = Region {
+            frame,
+            u: [-0.015, 0.015],
+            w: [-0.01, 0.01],
+            h: None,
+            min_normal: Some(0.5),
+        };
+        let fit = fit_surface(&mesh, &region).unwrap();
+        assert!(fit.facets > 2800, "{}", fit.facets);
+        let best = fit.height.best();
+        assert!(best.rms < 1.5e-5 && best.r2 > 0.9995, "rms {} R² {}", best.rms, best.r2);
+        let h = knee_models::geometry::poly::Poly2::new(best.degree, best.coefficients.clone()).unwrap();
+        // The data note (section 7.1) measured 58 mm medially and 59 mm laterally.
+        let radius = 1.0 / h.eval(0.0, 0.0, 2, 0);
+        assert!((0.055..0.062).contains(&radius), "sagittal radius {radius} at z = {z}");
+        assert!(fit.beta.best().r2 > 0.998);
+    }
 }

@@ -98,3 +98,33 @@ fn bad_options_are_errors() {
     assert_eq!(lowest_points(&mesh, &o), Err(PathError::BadAxis));
     assert_eq!(lowest_points(&mesh, &options(vec![])), Err(PathError::NoAngles));
 }
+
+#[test]
+fn the_real_dm_femoral_component_when_present() {
+    // Where ../shared is absent this checks nothing; the sphere test stands in.
+    let Some(dir) = mesh_common::shared_meshes() else {
+        return;
+    };
+    let raw = knee_models::mesh::read_stl(dir.join("DM_Femoral_Component_contact.stl")).unwrap();
+    // DM.osim's femur_implant frame, and its knee_r joint centre in femur_r.
+    let placement = knee_models::mesh::Placement {
+        rotation_deg: [-179.00002, -0.000566, -175.30013],
+        translation: [0.0080013, -0.418005, -0.0039984],
+    };
+    let mesh = placement.place(&raw);
+    let centre = Vector3::new(-0.00633, -0.426668, -0.001335);
+    let opts = PathOptions {
+        centre,
+        band: 2e-4,
+        ..options(vec![0.0, std::f64::consts::FRAC_PI_2])
+    };
+    let [medial, lateral] = lowest_points(&mesh, &opts).unwrap();
+    for (side, z) in [(&medial, -1.0), (&lateral, 1.0)] {
+        let (p0, p90) = (side[0] - centre, side[1] - centre);
+        // Extended: the distal condyle, 20-30 mm below the centre, 20-30 mm to its side.
+        assert!((-0.030..-0.020).contains(&p0.y), "{p0:?}");
+        assert!((0.020..0.030).contains(&(z * p0.z)), "{p0:?}");
+        // At 90°: the posterior condyle, 15-30 mm behind the centre.
+        assert!((-0.030..-0.015).contains(&p90.x), "{p90:?}");
+    }
+}

@@ -89,6 +89,8 @@ pub struct BicubicHeight {
     ws: Vec<f64>,
     /// One spline along `u` per grid line `w = ws[j]`.
     rows: Vec<super::path::Spline1>,
+    /// The natural-spline operator on `ws` (see `Spline1::operator`).
+    w_operator: Vec<Vec<f64>>,
 }
 
 impl BicubicHeight {
@@ -102,7 +104,14 @@ impl BicubicHeight {
             .iter()
             .map(|row| super::path::Spline1::new(us.clone(), row.clone()))
             .collect::<Option<Vec<_>>>()?;
-        Some(Self { frame, us, ws, rows })
+        let w_operator = super::path::Spline1::operator(&ws)?;
+        Some(Self {
+            frame,
+            us,
+            ws,
+            rows,
+            w_operator,
+        })
     }
 
     /// The grid's `u` and `w` knots.
@@ -111,12 +120,12 @@ impl BicubicHeight {
     }
 
     fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
-        // Spline along w through the u-splines' values (or u-derivatives) on each grid line.
-        let column: Vec<f64> = self.rows.iter().map(|r| r.eval(u, nu)).collect();
-        match super::path::Spline1::new(self.ws.clone(), column) {
-            Some(s) => s.eval(w, nw),
-            None => f64::NAN,
-        }
+        // The natural spline along w through the u-splines' values (or u-derivatives)
+        // on the grid lines; its knot curvatures come from the shared operator, so
+        // an evaluation allocates nothing and solves nothing.
+        let column = |j: usize| self.rows[j].eval(u, nu);
+        let curvature = |j: usize| self.w_operator[j].iter().enumerate().map(|(k, l)| l * column(k)).sum();
+        super::path::eval_natural(&self.ws, column, curvature, w, nw)
     }
 }
 

@@ -59,27 +59,38 @@ impl Spline1 {
 
     /// The `n`-th derivative at `x` (any `n`; zero above three).
     pub fn eval(&self, x: f64, n: usize) -> f64 {
-        let last = self.xs.len() - 1;
-        let (x0, xn) = (self.xs[0], self.xs[last]);
-        if x < x0 || x > xn {
-            let e = if x < x0 { x0 } else { xn };
-            return match n {
-                0 => self.piece(e, 0) + self.piece(e, 1) * (x - e),
-                1 => self.piece(e, 1),
-                _ => 0.0,
-            };
-        }
-        self.piece(x, n)
+        eval_natural(&self.xs, |i| self.ys[i], |i| self.m[i], x, n)
     }
 
-    fn piece(&self, x: f64, n: usize) -> f64 {
-        let last = self.xs.len() - 1;
-        let i = self.xs.partition_point(|&k| k <= x).clamp(1, last) - 1;
-        let (xa, xb) = (self.xs[i], self.xs[i + 1]);
+    /// The matrix `L` with `m = L y`: the knot second derivatives of the natural
+    /// spline on `xs` are linear in the values, so a family of splines on the same
+    /// knots (the bicubic grid's columns) can share it instead of solving anew.
+    pub(crate) fn operator(xs: &[f64]) -> Option<Vec<Vec<f64>>> {
+        let n = xs.len();
+        let mut l = vec![vec![0.0; n]; n];
+        for k in 0..n {
+            let e: Vec<f64> = (0..n).map(|i| if i == k { 1.0 } else { 0.0 }).collect();
+            let s = Spline1::new(xs.to_vec(), e)?;
+            for (i, row) in l.iter_mut().enumerate() {
+                row[k] = s.m[i];
+            }
+        }
+        Some(l)
+    }
+}
+
+/// Evaluates the natural spline on knots `xs` with values `y(i)` and knot second
+/// derivatives `m(i)`, continuing linearly beyond the ends.
+pub(crate) fn eval_natural(xs: &[f64], y: impl Fn(usize) -> f64, m: impl Fn(usize) -> f64, x: f64, n: usize) -> f64 {
+    let last = xs.len() - 1;
+    let (x0, xn) = (xs[0], xs[last]);
+    let piece = |x: f64, n: usize| {
+        let i = xs.partition_point(|&k| k <= x).clamp(1, last) - 1;
+        let (xa, xb) = (xs[i], xs[i + 1]);
         let h = xb - xa;
-        let (ma, mb) = (self.m[i], self.m[i + 1]);
-        let ca = self.ys[i] / h - ma * h / 6.0;
-        let cb = self.ys[i + 1] / h - mb * h / 6.0;
+        let (ma, mb) = (m(i), m(i + 1));
+        let ca = y(i) / h - ma * h / 6.0;
+        let cb = y(i + 1) / h - mb * h / 6.0;
         let (p, q) = (xb - x, x - xa);
         match n {
             0 => ma * p.powi(3) / (6.0 * h) + mb * q.powi(3) / (6.0 * h) + ca * p + cb * q,
@@ -88,7 +99,16 @@ impl Spline1 {
             3 => (mb - ma) / h,
             _ => 0.0,
         }
+    };
+    if x < x0 || x > xn {
+        let e = if x < x0 { x0 } else { xn };
+        return match n {
+            0 => piece(e, 0) + piece(e, 1) * (x - e),
+            1 => piece(e, 1),
+            _ => 0.0,
+        };
     }
+    piece(x, n)
 }
 
 /// A path whose three body-frame components are polynomials in flexion `θ` (rad).

@@ -195,6 +195,19 @@ impl SurfaceFit {
                 );
             }
         }
+        if let Some(h) =
+            crate::geometry::poly::Poly2::new(self.height.best().degree, self.height.best().coefficients.clone())
+        {
+            // Radii of the normal sections along u and w at the reference point,
+            // positive for a dish (concave towards +e_n).
+            let radius = |d1: f64, d2: f64| (1.0 + d1 * d1).powf(1.5) / d2 * 1e3;
+            let _ = writeln!(
+                s,
+                "{prefix}  height curvature radius at the reference point: along u {:.1} mm, along w {:.1} mm",
+                radius(h.eval(0.0, 0.0, 1, 0), h.eval(0.0, 0.0, 2, 0)),
+                radius(h.eval(0.0, 0.0, 0, 1), h.eval(0.0, 0.0, 0, 2))
+            );
+        }
         let _ = writeln!(
             s,
             "{prefix}rule: the lowest degree whose residual variance per degree of freedom (1 - adjusted R²) is within 10% of the best degree's"
