@@ -206,6 +206,38 @@ fn errors_name_the_file_and_exit_1() {
         stderr(&o)
     );
 
+    // A grid needs its step, and a decimated mesh (every other facet) has holes,
+    // which the grid sampler names rather than filling.
+    let o = knee(&[
+        "geometry",
+        "fit",
+        mesh.to_str().unwrap(),
+        "--representation",
+        "grid",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("needs --grid-step"), "{}", stderr(&o));
+    let mut args = vec!["geometry", "fit", mesh.to_str().unwrap()];
+    args.extend(DM_PLACEMENT);
+    args.extend([
+        "--reference",
+        "0.0128,-0.03,-0.022",
+        "--u-range",
+        "-0.008,0.008",
+        "--w-range",
+        "-0.005,0.005",
+    ]);
+    args.extend(["--grid-step", "0.001", "-o", out.to_str().unwrap()]);
+    let o = knee(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("no facet of the region covers the grid node at local (u, w) = ("),
+        "{}",
+        stderr(&o)
+    );
+
     // Usage errors exit 2.
     let o = knee(&["geometry", "fit", mesh.to_str().unwrap(), "--u-range", "1,0", "-o", "x"]);
     assert_eq!(o.status.code(), Some(2));

@@ -226,3 +226,43 @@ fn the_real_dm_insert_when_present() {
         assert!(fit.beta.best().r2 > 0.998);
     }
 }
+
+#[test]
+fn a_grid_sampled_from_a_sphere_cap_follows_the_sphere() {
+    let r = 0.05;
+    let cap = |u: f64, w: f64| r - (r * r - u * u - w * w).sqrt();
+    let mesh = &read_back(&stored_mesh(cap))[1];
+    // Nodes on the mesh's vertices sample the sphere exactly. (Nodes inside facets
+    // would pick up their chord sag, up to (1 mm)²/(8 R) = 2.5 µm, and from node to
+    // node that tilts the spline's normal by about 0.1°: a grid inherits its mesh.)
+    let mut region = region();
+    region.u = [-0.010, 0.010];
+    region.w = [-0.010, 0.010];
+    let grid = knee_models::mesh::surface_fit::sample_grid(mesh, &region, 0.001).unwrap();
+    assert_eq!((grid.u.len(), grid.w.len()), (21, 21));
+    let s = knee_models::geometry::BicubicHeight::new(frame(), grid.u, grid.w, &grid.heights).unwrap();
+    for (u, w) in [(0.0, 0.0), (0.0041, -0.0063), (-0.0088, 0.0029)] {
+        let (a, b) = (0.01 + u, -0.02 + w);
+        let h = s.height(&[], a, b) + 0.03;
+        assert!(
+            (h - cap(u, w)).abs() < 5e-6,
+            "height at ({u}, {w}): {h} vs {}",
+            cap(u, w)
+        );
+        let n = Vector3::from(s.normal(&[], a, b));
+        let want = Vector3::new(-u, r - cap(u, w), -w).normalize();
+        // The natural ends (zero curvature) bend the normal near the grid's edge.
+        let tol: f64 = if u.abs().max(w.abs()) > 0.008 { 0.05 } else { 0.02 };
+        assert!(
+            n.angle(&want) < tol.to_radians(),
+            "at ({u}, {w}): {}°",
+            n.angle(&want).to_degrees()
+        );
+    }
+    // A grid reaching past the mesh is refused, naming the uncovered node.
+    region.u = [-0.02, 0.0];
+    let e = knee_models::mesh::surface_fit::sample_grid(mesh, &region, 0.001)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(u, w) = (-20.000, -10.000) mm"), "{e}");
+}

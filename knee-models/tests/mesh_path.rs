@@ -97,6 +97,12 @@ fn bad_options_are_errors() {
     o.axis = Vector3::zeros();
     assert_eq!(lowest_points(&mesh, &o), Err(PathError::BadAxis));
     assert_eq!(lowest_points(&mesh, &options(vec![])), Err(PathError::NoAngles));
+    let mut o = options(vec![0.0]);
+    o.up = Vector3::zeros();
+    assert_eq!(lowest_points(&mesh, &o), Err(PathError::BadUp));
+    let mut o = options(vec![0.0]);
+    o.band = -1e-4;
+    assert_eq!(lowest_points(&mesh, &o), Err(PathError::BadBand(-1e-4)));
 }
 
 #[test]

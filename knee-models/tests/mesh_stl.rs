@@ -34,6 +34,13 @@ fn a_binary_file_whose_header_starts_with_solid_is_read_as_binary() {
     let mut bytes = sample().to_binary();
     bytes[..6].copy_from_slice(b"solid ");
     assert_eq!(parse_stl(&bytes, "x.stl").unwrap().len(), 32);
+    // Truncated, it is still reported as a truncated binary file, not bad ASCII.
+    let e = parse_stl(&bytes[..bytes.len() - 10], "x.stl").unwrap_err();
+    assert!(matches!(e, StlError::Truncated { count: 32, .. }), "{e}");
+    // And a stray non-UTF-8 byte in an ASCII solid's name is tolerated.
+    let mut latin1 = sample().to_ascii("caf").into_bytes();
+    latin1.insert(9, 0xE9);
+    assert_eq!(parse_stl(&latin1, "l.stl").unwrap().len(), 32);
 }
 
 #[test]

@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceFrame};
 use knee_models::mesh::contact_path::{PathOptions, fit_path, lowest_points, path_to_raw};
 use knee_models::mesh::plot::{ShowOptions, show_svg};
-use knee_models::mesh::surface_fit::{Region, fit_surface};
+use knee_models::mesh::surface_fit::{Region, fit_surface, sample_grid};
 use knee_models::mesh::{Mesh, Placement, read_stl};
 use nalgebra::Vector3;
 
@@ -79,9 +79,13 @@ pub struct FitArgs {
     /// The body the surface is fixed in.
     #[arg(long, default_value = "tibia")]
     body: String,
-    /// Which fit the model uses: `height` (position-level contact) or `angles` (the seed's).
-    #[arg(long, default_value = "height", value_parser = ["height", "angles"])]
+    /// Which fit the model uses: `height` (position-level contact), `angles` (the
+    /// seed's), or `grid` (a bicubic spline through the mesh; needs --grid-step).
+    #[arg(long, default_value = "height", value_parser = ["height", "angles", "grid"])]
     representation: String,
+    /// Also sample the mesh on a grid of this spacing (m) for a bicubic height field.
+    #[arg(long)]
+    grid_step: Option<f64>,
     /// Add to (or replace the entry in) an existing OUT instead of overwriting it.
     #[arg(long)]
     merge: bool,
@@ -243,11 +247,20 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
     let fit = fit_surface(&mesh, &region).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
     let report = fit.report(&a.name, "# ");
     print!("{}", fit.report(&a.name, ""));
+    let mut entry = fit.to_raw(&a.body, &a.representation, Some(&mesh_name), &placement);
+    match a.grid_step {
+        Some(step) => {
+            let grid = sample_grid(&mesh, &region, step).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
+            println!("grid: {} × {} nodes, {step} m apart", grid.u.len(), grid.w.len());
+            entry.grid = Some(grid);
+        }
+        None if a.representation == "grid" => {
+            return Err(CliError("--representation grid needs --grid-step".into()));
+        }
+        None => {}
+    }
     let mut raw = existing(&a.output, a.merge)?;
-    raw.surfaces.insert(
-        a.name.clone(),
-        fit.to_raw(&a.body, &a.representation, Some(&mesh_name), &placement),
-    );
+    raw.surfaces.insert(a.name.clone(), entry);
     write_geometry(
         &a.output,
         &format!("{NOTICE}# Fitted to {mesh_name}.\n{report}\n"),

@@ -46,6 +46,12 @@ pub enum PathError {
     /// No angles.
     #[error("no flexion angles were given")]
     NoAngles,
+    /// The up direction is zero or not finite.
+    #[error("the up direction must be a non-zero vector")]
+    BadUp,
+    /// The averaging band is negative or not finite.
+    #[error("the averaging band must be a finite distance of zero or more, not {0}")]
+    BadBand(f64),
 }
 
 /// The lowest points of each half at each angle, femoral frame: `[first, second]`.
@@ -54,7 +60,10 @@ pub fn lowest_points(mesh: &Mesh, opts: &PathOptions) -> Result<[Vec<Vector3<f64
     if opts.thetas.is_empty() {
         return Err(PathError::NoAngles);
     }
-    let up = opts.up.normalize();
+    let up = Unit::try_new(opts.up, 1e-12).ok_or(PathError::BadUp)?.into_inner();
+    if !(opts.band.is_finite() && opts.band >= 0.0) {
+        return Err(PathError::BadBand(opts.band));
+    }
     let mut seen = HashSet::new();
     let vertices: Vec<Vector3<f64>> = mesh
         .triangles

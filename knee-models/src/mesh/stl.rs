@@ -155,19 +155,29 @@ pub fn read_stl(path: impl AsRef<Path>) -> Result<Mesh, StlError> {
 /// decides first.
 pub fn parse_stl(bytes: &[u8], file: &str) -> Result<Mesh, StlError> {
     let binary_count = (bytes.len() >= 84).then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]));
+    // Text: starts with `solid` and has no control bytes early on (binary facets
+    // always hold some: zero attribute bytes, small floats).
+    let starts_solid = {
+        let head = &bytes[..bytes.len().min(4096)];
+        let no_control = head.iter().all(|&b| b >= 0x20 || matches!(b, b'\r' | b'\n' | b'\t'));
+        no_control
+            && String::from_utf8_lossy(&head[..head.len().min(512)])
+                .trim_start()
+                .starts_with("solid")
+    };
     if let Some(count) = binary_count
         && 84 + 50 * count as u64 == bytes.len() as u64
     {
-        return parse_binary(bytes, count, file);
+        match parse_binary(bytes, count, file) {
+            // An ASCII file whose size happens to fit a binary count reads as garbage;
+            // fall back to ASCII when that happens and the text says `solid`.
+            Err(StlError::NonFinite { .. }) if starts_solid => {}
+            result => return result,
+        }
     }
-    let starts_solid = {
-        let head = &bytes[..bytes.len().min(512)];
-        let text = String::from_utf8_lossy(head);
-        text.trim_start().starts_with("solid")
-    };
-    let is_text = starts_solid && std::str::from_utf8(bytes).is_ok();
-    if is_text {
-        return parse_ascii(std::str::from_utf8(bytes).unwrap_or_default(), file);
+    if starts_solid {
+        // Lossy: a stray non-UTF-8 byte in a solid's name must not make the file unreadable.
+        return parse_ascii(&String::from_utf8_lossy(bytes), file);
     }
     match binary_count {
         Some(count) => Err(StlError::Truncated {

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 
 use super::lsq::{FitTable, Sample, fit2};
 use super::{Mesh, Placement};
-use crate::geometry::{PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of};
+use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of};
 
 /// The part of a mesh (already in the body frame) a surface is fitted to.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,6 +93,90 @@ pub enum FitError {
         /// How many are needed.
         needed: usize,
     },
+    /// A grid step that gives fewer than two nodes a side, or too many nodes.
+    #[error("grid step {step} m gives {nodes} nodes: it needs at least 2 along u and w and at most 250000")]
+    Grid {
+        /// The step.
+        step: f64,
+        /// The node count.
+        nodes: usize,
+    },
+    /// A grid node with no facet above or below it.
+    #[error(
+        "no facet of the region covers the grid node at local (u, w) = ({:.3}, {:.3}) mm; shrink the region or filter less",
+        u * 1e3,
+        w * 1e3
+    )]
+    GridHole {
+        /// The node's u.
+        u: f64,
+        /// The node's w.
+        w: f64,
+    },
+}
+
+/// The most grid nodes [`sample_grid`] makes (a 1 mm grid over 50 × 50 cm).
+pub const MAX_GRID_NODES: usize = 250_000;
+
+/// Samples the region's facets on a grid of spacing `step` (m) over its `u` and `w`
+/// bounds, for a bicubic height field that passes through the mesh itself: each
+/// node's height is interpolated in the facet above it along `e_n` (the highest
+/// where facets overlap). A node no facet covers is an error naming it, since a
+/// spline through a made-up height would be worse than none.
+pub fn sample_grid(mesh: &Mesh, region: &Region, step: f64) -> Result<GridDef, FitError> {
+    // Facets straddling the box edge cover its edge nodes, so select them all and
+    // let the node loop do the bounding.
+    let unbounded = Region {
+        u: [f64::NEG_INFINITY, f64::INFINITY],
+        w: [f64::NEG_INFINITY, f64::INFINITY],
+        ..region.clone()
+    };
+    let facets = unbounded.select(mesh);
+    // Checked before counting: a zero, negative or NaN step would overflow the count.
+    let spans = (region.u[1] - region.u[0]) / step * ((region.w[1] - region.w[0]) / step);
+    if step.is_nan() || step <= 0.0 || spans.is_nan() || spans > MAX_GRID_NODES as f64 {
+        return Err(FitError::Grid {
+            step,
+            nodes: if spans.is_finite() { spans as usize } else { usize::MAX },
+        });
+    }
+    let count = |r: [f64; 2]| ((r[1] - r[0]) / step + 1e-9).floor() as usize + 1;
+    let (nu, nw) = (count(region.u), count(region.w));
+    if nu < 2 || nw < 2 || nu * nw > MAX_GRID_NODES {
+        return Err(FitError::Grid { step, nodes: nu * nw });
+    }
+    let us: Vec<f64> = (0..nu).map(|i| region.u[0] + step * i as f64).collect();
+    let ws: Vec<f64> = (0..nw).map(|j| region.w[0] + step * j as f64).collect();
+    let mut heights = vec![vec![f64::NEG_INFINITY; nu]; nw];
+    for f in &facets {
+        let [a, b, c] = f.vertices;
+        let lo = a.inf(&b).inf(&c);
+        let hi = a.sup(&b).sup(&c);
+        let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let i0 = ((lo.x - region.u[0]) / step).ceil().max(0.0) as usize;
+        let j0 = ((lo.y - region.w[0]) / step).ceil().max(0.0) as usize;
+        for (j, &w) in ws.iter().enumerate().skip(j0).take_while(|(_, w)| **w <= hi.y) {
+            for (i, &u) in us.iter().enumerate().skip(i0).take_while(|(_, u)| **u <= hi.x) {
+                let l1 = ((u - a.x) * (c.y - a.y) - (c.x - a.x) * (w - a.y)) / det;
+                let l2 = ((b.x - a.x) * (w - a.y) - (u - a.x) * (b.y - a.y)) / det;
+                let l0 = 1.0 - l1 - l2;
+                // A node on a shared edge belongs to both facets; the small slack keeps it.
+                if l0 >= -1e-9 && l1 >= -1e-9 && l2 >= -1e-9 {
+                    let h = l0 * a.z + l1 * b.z + l2 * c.z;
+                    heights[j][i] = heights[j][i].max(h);
+                }
+            }
+        }
+    }
+    for (j, row) in heights.iter().enumerate() {
+        if let Some(i) = row.iter().position(|h| !h.is_finite()) {
+            return Err(FitError::GridHole { u: us[i], w: ws[j] });
+        }
+    }
+    Ok(GridDef { u: us, w: ws, heights })
 }
 
 /// Fits the angles and the height for degrees 1-5.
