@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceFrame};
 use knee_models::mesh::contact_path::{PathOptions, fit_path, lowest_points, path_to_raw};
-use knee_models::mesh::plot::{ShowOptions, show_svg};
+use knee_models::mesh::plot::{PlotError, ShowOptions, show_svg};
 use knee_models::mesh::surface_fit::{Region, fit_surface, sample_grid};
 use knee_models::mesh::{Mesh, Placement, read_stl};
 use nalgebra::Vector3;
@@ -368,8 +368,11 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
         half_width: a.half_width,
         title: name.clone(),
     };
-    let summary =
-        show_svg(surface, &mesh, &opts, &a.output).map_err(|e| CliError(format!("{}: {e}", a.mesh.display())))?;
+    let summary = show_svg(surface, &mesh, &opts, &a.output).map_err(|e| match e {
+        // A drawing error is about the output, which its message names already.
+        PlotError::Draw { .. } => CliError(e.to_string()),
+        _ => CliError(format!("{}: {e}", a.mesh.display())),
+    })?;
     if summary.height_residuals {
         println!(
             "{name}: {} facets, height residual rms {:.4} mm, max {:.4} mm; {} profile points",

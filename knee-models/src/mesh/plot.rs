@@ -47,6 +47,14 @@ pub enum PlotError {
     /// No facets of the mesh are in the region.
     #[error("no mesh facets in the region (check the placement, region and normal filter)")]
     Empty,
+    /// A region of no width.
+    #[error("the region u {u:?}, w {w:?} (m) has no area")]
+    BadRegion {
+        /// The u bounds.
+        u: [f64; 2],
+        /// The w bounds.
+        w: [f64; 2],
+    },
     /// The drawing backend failed (for example the output cannot be written).
     #[error("{file}: {message}")]
     Draw {
@@ -173,6 +181,13 @@ pub fn show_svg(
 ) -> Result<ShowSummary, PlotError> {
     let file = out.display().to_string();
     let res = residuals(surface, mesh, &opts.region);
+    let [[u0, u1], [w0, w1]] = [opts.region.u, opts.region.w];
+    if !(u1 > u0 && w1 > w0) {
+        return Err(PlotError::BadRegion {
+            u: opts.region.u,
+            w: opts.region.w,
+        });
+    }
     if res.is_empty() {
         return Err(PlotError::Empty);
     }
@@ -185,7 +200,6 @@ pub fn show_svg(
         .collect();
     let rms = (res.iter().map(|r| r.2 * r.2).sum::<f64>() / res.len() as f64).sqrt();
     let max_abs = res.iter().map(|r| r.2.abs()).fold(0.0, f64::max);
-    let [u0, u1] = opts.region.u;
     let us: Vec<f64> = (0..=200).map(|k| u0 + (u1 - u0) * k as f64 / 200.0).collect();
     let anchor = slice
         .iter()
@@ -244,10 +258,13 @@ impl Plot<'_> {
             .iter()
             .map(|p| p.1)
             .chain(self.curve.iter().copied())
+            .filter(|h| h.is_finite())
             .collect();
         let (hmin, hmax) = hs
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
+        // Nothing finite to show (a normal lying in the plane): an empty 2 mm window.
+        let (hmin, hmax) = if hmin <= hmax { (hmin, hmax) } else { (-1e-3, 1e-3) };
         let pad = ((hmax - hmin) * 0.1).max(1e-4);
         {
             let mut b = ChartBuilder::on(&left);
