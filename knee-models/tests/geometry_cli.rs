@@ -54,7 +54,7 @@ fn fit_then_show_the_fixture() {
     let s = g.surface("dm_medial").unwrap();
     assert!(s.has_height());
     // The dwell's normal points up within a few degrees.
-    let n = s.normal(&[], 0.0128, -0.022);
+    let n = s.normal(&[], 0.0, 0.0);
     assert!(n[1] > 0.99, "{n:?}");
 
     let svg = dir.join("dm.svg");

@@ -36,21 +36,15 @@ fn medial_poly3() -> Poly2 {
     .unwrap()
 }
 
-fn points(frame: &SurfaceFrame) -> Vec<(f64, f64)> {
-    let (a0, b0) = (
-        frame.reference.dot(&frame.u.vector()),
-        frame.reference.dot(&frame.w.vector()),
-    );
-    [(0.0, 0.0), (0.007, -0.003), (-0.01, 0.006), (0.003, 0.008)]
-        .iter()
-        .map(|(u, w)| (a0 + u, b0 + w))
-        .collect()
+/// Points `(u, w)` relative to the reference point.
+fn points() -> Vec<(f64, f64)> {
+    vec![(0.0, 0.0), (0.007, -0.003), (-0.01, 0.006), (0.003, 0.008)]
 }
 
 fn check_surface(s: &dyn Surface) {
     let d: [&[u8]; 2] = [&[0], &[1]];
     let dd: [[&[u8]; 2]; 2] = [[&[0, 0], &[0, 1]], [&[0, 1], &[1, 1]]];
-    for (a, b) in points(s.frame()) {
+    for (a, b) in points() {
         let n = s.normal(&[], a, b);
         close("unit normal", Vector3::from(n).norm(), 1.0);
         let shift = |k: usize, e: f64| if k == 0 { (a + e, b) } else { (a, b + e) };
@@ -130,8 +124,8 @@ fn poly_height_derivatives_match_differences() {
         height: medial_poly3(),
     };
     check_surface(&s);
-    // The height's value is the body coordinate along e_n: reference y + h(0, 0).
-    close("h(ref)", s.height(&[], 0.004, -0.019), -0.0236 - 0.023607);
+    // At the reference point the height is the constant coefficient.
+    close("h(ref)", s.height(&[], 0.0, 0.0), -0.023607);
 }
 
 #[test]
@@ -140,7 +134,7 @@ fn poly_height_normal_is_the_gradient_normal() {
         frame: tibia_frame(),
         height: medial_poly3(),
     };
-    for (a, b) in points(s.frame()) {
+    for (a, b) in points() {
         let (hu, hw) = (s.height(&[0], a, b), s.height(&[1], a, b));
         let v = Vector3::new(-hu, 1.0, -hw).normalize();
         let n = s.normal(&[], a, b);
@@ -174,7 +168,7 @@ fn bicubic_height_derivatives_match_differences_and_interpolate() {
     let frame = tibia_frame();
     let s = BicubicHeight::new(frame.clone(), us.clone(), ws.clone(), &heights).unwrap();
     // Points off the knot lines (the normal's second derivatives jump on them).
-    let (a0, b0) = (0.004, -0.019);
+    let (a0, b0) = (0.0, 0.0);
     for (u, w) in [(0.0013, 0.0011), (-0.0071, 0.0043), (0.0052, -0.0062)] {
         let (a, b) = (a0 + u, b0 + w);
         for k in 0..2 {
@@ -211,12 +205,12 @@ fn bicubic_height_derivatives_match_differences_and_interpolate() {
     // At the knots the grid reproduces the heights exactly.
     for (j, &w) in ws.iter().enumerate() {
         for (i, &u) in us.iter().enumerate() {
-            let h = s.height(&[], a0 + u, b0 + w) - (-0.0236);
+            let h = s.height(&[], a0 + u, b0 + w);
             assert!((h - heights[j][i]).abs() < 1e-15, "knot ({i}, {j})");
         }
     }
     // Between knots a smooth surface is followed to within 2 µm.
-    let h = s.height(&[], a0 + 0.0013, b0 + 0.0011) + 0.0236;
+    let h = s.height(&[], a0 + 0.0013, b0 + 0.0011);
     assert!((h - f(0.0013, 0.0011)).abs() < 2e-6, "{h} vs {}", f(0.0013, 0.0011));
 }
 

@@ -57,11 +57,11 @@ fn a_good_file_loads_and_evaluates() {
     let g = GeometryFile::parse(GOOD, "implant.toml").unwrap();
     let m = g.surface("tibia_medial").unwrap();
     assert!(m.has_height());
-    // At the reference point h = c00, offset by the reference's y.
-    assert!((m.height(&[], 0.0, -0.019) - (-0.0236 - 0.023605)).abs() < 1e-15);
+    // At the reference point (u, w) = (0, 0) the height is c00.
+    assert!((m.height(&[], 0.0, 0.0) - (-0.023605)).abs() < 1e-15);
     let l = g.surface("tibia_lateral").unwrap();
     assert!(!l.has_height());
-    let n = l.normal(&[], 0.0, 0.021);
+    let n = l.normal(&[], 0.0, 0.0);
     assert!((n[0] - 0.1f64.sin()).abs() < 1e-15);
     let p = g.path("medial").unwrap();
     assert_eq!(p.body, "femur");

@@ -127,7 +127,7 @@ fn a_sphere_cap_recovers_its_radius_and_normals() {
         let g = GeometryFile::from_raw(g, "mem").unwrap();
         let s = g.surface("cap").unwrap();
         for (u, w) in [(0.0, 0.0), (0.006, -0.004), (-0.009, 0.007)] {
-            let (a, b) = (0.01 + u, -0.02 + w);
+            let (a, b) = (u, w);
             let n = Vector3::from(s.normal(&[], a, b));
             let want = Vector3::new(-u, r - cap(u, w), -w).normalize();
             assert!(
@@ -242,8 +242,8 @@ fn a_grid_sampled_from_a_sphere_cap_follows_the_sphere() {
     assert_eq!((grid.u.len(), grid.w.len()), (21, 21));
     let s = knee_models::geometry::BicubicHeight::new(frame(), grid.u, grid.w, &grid.heights).unwrap();
     for (u, w) in [(0.0, 0.0), (0.0041, -0.0063), (-0.0088, 0.0029)] {
-        let (a, b) = (0.01 + u, -0.02 + w);
-        let h = s.height(&[], a, b) + 0.03;
+        let (a, b) = (u, w);
+        let h = s.height(&[], a, b);
         assert!(
             (h - cap(u, w)).abs() < 5e-6,
             "height at ({u}, {w}): {h} vs {}",

@@ -62,9 +62,8 @@ pub(crate) fn normal_jet(al: &Jet2, be: &Jet2) -> VecJet {
 }
 
 impl NormalAngles {
-    /// `(α, β)` at the body coordinates `(a, b)`.
-    pub fn angles(&self, a: f64, b: f64) -> (f64, f64) {
-        let (u, w) = self.frame.local_uw(a, b);
+    /// `(α, β)` at `(u, w)`.
+    pub fn angles(&self, u: f64, w: f64) -> (f64, f64) {
         (self.alpha.eval(u, w, 0, 0), self.beta.eval(u, w, 0, 0))
     }
 }
@@ -74,14 +73,13 @@ impl Surface for NormalAngles {
         &self.frame
     }
 
-    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+    fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
         normal_call(&self.frame, partials, || {
-            let (u, w) = self.frame.local_uw(a, b);
             normal_jet(&self.alpha.jet(u, w), &self.beta.jet(u, w))
         })
     }
 
-    fn height(&self, _partials: &[u8], _a: f64, _b: f64) -> f64 {
+    fn height(&self, _partials: &[u8], _u: f64, _w: f64) -> f64 {
         f64::NAN
     }
 

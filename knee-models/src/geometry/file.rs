@@ -214,11 +214,11 @@ impl Surface for SurfaceDef {
     fn frame(&self) -> &SurfaceFrame {
         self.inner().frame()
     }
-    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
-        self.inner().normal(partials, a, b)
+    fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
+        self.inner().normal(partials, u, w)
     }
-    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
-        self.inner().height(partials, a, b)
+    fn height(&self, partials: &[u8], u: f64, w: f64) -> f64 {
+        self.inner().height(partials, u, w)
     }
     fn has_height(&self) -> bool {
         self.inner().has_height()

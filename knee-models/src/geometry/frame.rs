@@ -76,8 +76,9 @@ impl Axis {
 
 /// Where a surface sits in its body frame: the two in-plane axes `e_u`, `e_w`,
 /// the nominal normal `e_n` (three distinct body axes), and the reference point
-/// (the seed's TIBREF or FEMREF) from which the polynomials' variables
-/// `u = (p - ref)·e_u` and `w = (p - ref)·e_w` are measured.
+/// (the seed's TIBREF or FEMREF) from which the surface's coordinates
+/// `u = (p - ref)·e_u`, `w = (p - ref)·e_w` and height `h = (p - ref)·e_n` are
+/// measured. The model must place its reference point where the file does.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceFrame {
     /// The reference point, body frame (m).
@@ -95,14 +96,6 @@ impl SurfaceFrame {
     pub fn new(reference: Vector3<f64>, u: Axis, w: Axis, n: Axis) -> Option<Self> {
         let distinct = u.index() != w.index() && w.index() != n.index() && u.index() != n.index();
         distinct.then_some(Self { reference, u, w, n })
-    }
-
-    /// Local `(u, w)` from the body coordinates `a = p·e_u`, `b = p·e_w`.
-    pub fn local_uw(&self, a: f64, b: f64) -> (f64, f64) {
-        (
-            a - self.reference.dot(&self.u.vector()),
-            b - self.reference.dot(&self.w.vector()),
-        )
     }
 
     /// Local `(u, w, h)` of a body-frame point.

@@ -25,19 +25,10 @@ fn height_normal(h: impl Fn(usize, usize) -> f64) -> VecJet {
     normalize(&v)
 }
 
-/// The height call shared by the height fields: the body coordinate along `e_n`.
-fn height_call(
-    frame: &SurfaceFrame,
-    partials: &[u8],
-    a: f64,
-    b: f64,
-    h: impl Fn(f64, f64, usize, usize) -> f64,
-) -> f64 {
-    let (u, w) = frame.local_uw(a, b);
-    // The height is measured along e_n from the reference point; its offset is a constant.
-    let offset = frame.reference.dot(&frame.n.vector());
+/// The height call shared by the height fields.
+fn height_call(partials: &[u8], u: f64, w: f64, h: impl Fn(f64, f64, usize, usize) -> f64) -> f64 {
     match Order::parse(partials, 2) {
-        Some(Order::Value) => offset + h(u, w, 0, 0),
+        Some(Order::Value) => h(u, w, 0, 0),
         Some(Order::First(0)) => h(u, w, 1, 0),
         Some(Order::First(_)) => h(u, w, 0, 1),
         Some(Order::Second(0, 0)) => h(u, w, 2, 0),
@@ -61,15 +52,14 @@ impl Surface for PolyHeight {
         &self.frame
     }
 
-    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
+    fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
         normal_call(&self.frame, partials, || {
-            let (u, w) = self.frame.local_uw(a, b);
             height_normal(|i, j| self.height.eval(u, w, i, j))
         })
     }
 
-    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
-        height_call(&self.frame, partials, a, b, |u, w, i, j| self.height.eval(u, w, i, j))
+    fn height(&self, partials: &[u8], u: f64, w: f64) -> f64 {
+        height_call(partials, u, w, |u, w, i, j| self.height.eval(u, w, i, j))
     }
 
     fn has_height(&self) -> bool {
@@ -134,15 +124,12 @@ impl Surface for BicubicHeight {
         &self.frame
     }
 
-    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
-        normal_call(&self.frame, partials, || {
-            let (u, w) = self.frame.local_uw(a, b);
-            height_normal(|i, j| self.eval(u, w, i, j))
-        })
+    fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
+        normal_call(&self.frame, partials, || height_normal(|i, j| self.eval(u, w, i, j)))
     }
 
-    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
-        height_call(&self.frame, partials, a, b, |u, w, i, j| self.eval(u, w, i, j))
+    fn height(&self, partials: &[u8], u: f64, w: f64) -> f64 {
+        height_call(partials, u, w, |u, w, i, j| self.eval(u, w, i, j))
     }
 
     fn has_height(&self) -> bool {

@@ -6,11 +6,12 @@
 //! `&[0]` `∂/∂a`, `&[0, 1]` `∂²/∂a∂b`). Two traits answer those calls whatever the
 //! representation behind them:
 //!
-//! * [`Surface`]: a tibial or trochlear surface, evaluated at the two in-plane
-//!   body-frame coordinates of a point. It gives the unit outward normal and,
+//! * [`Surface`]: a tibial or trochlear surface, evaluated at a point's two
+//!   in-plane coordinates relative to the surface's reference point (TIBREF,
+//!   FEMREF). It gives the unit outward normal and,
 //!   where the representation has one, the height of the surface, so that a
 //!   model can use either the seed's velocity-level contact (the normal alone)
-//!   or a position-level one (`dot(P, n_axis) - height(a, b) = 0`).
+//!   or a position-level one (`dot(pos(P, REF), e_n) = height(u, w)`).
 //! * [`Path`]: a femoral or patellar contact point as a function of flexion.
 //!
 //! The representations are [`NormalAngles`] (the seed's two sequential normal
@@ -66,7 +67,7 @@
 //!     tibia_medial: file.surface("tibia_medial").unwrap().clone(),
 //!     femur_medial: file.path("femur_medial").unwrap().path.clone(),
 //! };
-//! let n = knee.tib_med_normal(&[], 0.0, -0.019);
+//! let n = knee.tib_med_normal(&[], 0.0, 0.0);
 //! assert!((n[1] - 1.0 / (1.0f64 + 0.126 * 0.126 + 0.189 * 0.189).sqrt()).abs() < 1e-12);
 //! assert_eq!(knee.fem_med_point(&[0], 0.5), [-0.02, 0.0, 0.0]);
 //! ```
@@ -118,21 +119,24 @@ impl Order {
 
 const NAN3: [f64; 3] = [f64::NAN; 3];
 
-/// A contact surface fixed in a body, evaluated at the body-frame coordinates
-/// `a = p·e_u` and `b = p·e_w` of a point `p` (measured from the body frame's
-/// origin, along the surface's two in-plane axes; see [`SurfaceFrame`]).
+/// A contact surface fixed in a body, evaluated at a point's coordinates relative
+/// to the surface's reference point along its in-plane axes, `u = (p - ref)·e_u`
+/// and `w = (p - ref)·e_w` (see [`SurfaceFrame`]), as the seed's equations 1.1-1.4
+/// compute them from TIBREF. A model's contact constraint is then
+/// `dot(pos(P, REF), e_n) = height(dot(pos(P, REF), e_u), dot(pos(P, REF), e_w))`
+/// at position level, or the velocity of `P` along `normal(...)` is zero.
 pub trait Surface {
     /// The surface's axes and reference point in its body frame.
     fn frame(&self) -> &SurfaceFrame;
 
     /// The unit outward normal, components in the body frame, or one of its
-    /// partial derivatives in `(a, b)`.
-    fn normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3];
+    /// partial derivatives in `(u, w)`.
+    fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3];
 
-    /// The body-frame coordinate along the normal axis `e_n` of the surface point
-    /// above `(a, b)`, or one of its partial derivatives; NaN when the
-    /// representation has no height (see [`Surface::has_height`]).
-    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64;
+    /// The height `h = (s - ref)·e_n` of the surface point `s` above `(u, w)`, or
+    /// one of its partial derivatives; NaN when the representation has no height
+    /// (see [`Surface::has_height`]).
+    fn height(&self, partials: &[u8], u: f64, w: f64) -> f64;
 
     /// Whether [`Surface::height`] gives numbers (a position-level contact is possible).
     fn has_height(&self) -> bool;
@@ -185,8 +189,7 @@ pub(crate) fn normalize(v: &VecJet) -> VecJet {
 }
 
 /// Answers a `normal` call from a local normal jet: picks the derivative and turns
-/// the local components into body-frame ones. The in-plane body coordinates move
-/// one for one with the local ones, so the derivatives carry over unchanged.
+/// the local components into body-frame ones.
 pub(crate) fn normal_call(frame: &SurfaceFrame, partials: &[u8], jet: impl FnOnce() -> VecJet) -> [f64; 3] {
     match Order::parse(partials, 2) {
         Some(order) => frame.to_body(&jet().select(order)).into(),

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 
 use super::Mesh;
 use super::surface_fit::Region;
-use crate::geometry::{Surface, SurfaceFrame};
+use crate::geometry::Surface;
 
 /// What to plot.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,17 +91,9 @@ fn fonts() -> bool {
     })
 }
 
-fn ab(frame: &SurfaceFrame, u: f64, w: f64) -> (f64, f64) {
-    (
-        u + frame.reference.dot(&frame.u.vector()),
-        w + frame.reference.dot(&frame.w.vector()),
-    )
-}
-
 fn local_normal(surface: &dyn Surface, u: f64, w: f64) -> Vector3<f64> {
     let f = surface.frame();
-    let (a, b) = ab(f, u, w);
-    let n = Vector3::from(surface.normal(&[], a, b));
+    let n = Vector3::from(surface.normal(&[], u, w));
     Vector3::new(n.dot(&f.u.vector()), n.dot(&f.w.vector()), n.dot(&f.n.vector()))
 }
 
@@ -110,16 +102,8 @@ fn local_normal(surface: &dyn Surface, u: f64, w: f64) -> Vector3<f64> {
 /// normal implies (the seed's "discrete integration" of the angles), anchored at
 /// `(u0, h0)`.
 pub fn profile(surface: &dyn Surface, w: f64, us: &[f64], anchor: (f64, f64)) -> Vec<f64> {
-    let f = surface.frame();
     if surface.has_height() {
-        let off = f.reference.dot(&f.n.vector());
-        return us
-            .iter()
-            .map(|&u| {
-                let (a, b) = ab(f, u, w);
-                surface.height(&[], a, b) - off
-            })
-            .collect();
+        return us.iter().map(|&u| surface.height(&[], u, w)).collect();
     }
     let slope = |u: f64| {
         let n = local_normal(surface, u, w);
@@ -142,16 +126,13 @@ pub fn profile(surface: &dyn Surface, w: f64, us: &[f64], anchor: (f64, f64)) ->
 /// Residuals of the region's facets against the surface: `(u, w, residual)`, the
 /// residual being the height difference at the centroid (m) or the normal angle (rad).
 pub fn residuals(surface: &dyn Surface, mesh: &Mesh, region: &Region) -> Vec<(f64, f64, f64)> {
-    let f = surface.frame();
-    let off = f.reference.dot(&f.n.vector());
     region
         .select(mesh)
         .iter()
         .map(|facet| {
             let (u, w) = (facet.centroid.x, facet.centroid.y);
             let r = if surface.has_height() {
-                let (a, b) = ab(f, u, w);
-                facet.centroid.z - (surface.height(&[], a, b) - off)
+                facet.centroid.z - surface.height(&[], u, w)
             } else {
                 local_normal(surface, u, w).dot(&facet.normal).clamp(-1.0, 1.0).acos()
             };
