@@ -1,0 +1,169 @@
+//! Contact-point paths as functions of flexion, and the cubic spline they share
+//! with the bicubic height field.
+
+use super::poly::Poly1;
+use super::{Order, Path};
+
+/// Whether `xs` is strictly increasing.
+pub(crate) fn increasing(xs: &[f64]) -> bool {
+    xs.windows(2).all(|p| p[0] < p[1])
+}
+
+/// A natural cubic spline through `(x_i, y_i)`: C², zero curvature at the ends, and
+/// continued linearly beyond them so the extension stays C².
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spline1 {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// The second derivatives at the knots.
+    m: Vec<f64>,
+}
+
+impl Spline1 {
+    /// The spline; `None` unless there are at least two knots, strictly increasing,
+    /// with as many values.
+    pub fn new(xs: Vec<f64>, ys: Vec<f64>) -> Option<Self> {
+        if xs.len() < 2 || xs.len() != ys.len() || !increasing(&xs) {
+            return None;
+        }
+        let n = xs.len();
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            // Thomas algorithm on the interior rows of the tridiagonal system.
+            let h: Vec<f64> = xs.windows(2).map(|p| p[1] - p[0]).collect();
+            let k = n - 2;
+            let mut diag = vec![0.0; k];
+            let mut rhs = vec![0.0; k];
+            for r in 0..k {
+                let i = r + 1;
+                diag[r] = 2.0 * (h[i - 1] + h[i]);
+                rhs[r] = 6.0 * ((ys[i + 1] - ys[i]) / h[i] - (ys[i] - ys[i - 1]) / h[i - 1]);
+            }
+            for r in 1..k {
+                let f = h[r] / diag[r - 1];
+                diag[r] -= f * h[r];
+                rhs[r] -= f * rhs[r - 1];
+            }
+            for r in (0..k).rev() {
+                let upper = if r + 1 < k { h[r + 1] * m[r + 2] } else { 0.0 };
+                m[r + 1] = (rhs[r] - upper) / diag[r];
+            }
+        }
+        Some(Self { xs, ys, m })
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> &[f64] {
+        &self.xs
+    }
+
+    /// The `n`-th derivative at `x` (any `n`; zero above three).
+    pub fn eval(&self, x: f64, n: usize) -> f64 {
+        eval_natural(&self.xs, |i| self.ys[i], |i| self.m[i], x, n)
+    }
+
+    /// The matrix `L` with `m = L y`: the knot second derivatives of the natural
+    /// spline on `xs` are linear in the values, so a family of splines on the same
+    /// knots (the bicubic grid's columns) can share it instead of solving anew.
+    pub(crate) fn operator(xs: &[f64]) -> Option<Vec<Vec<f64>>> {
+        let n = xs.len();
+        let mut l = vec![vec![0.0; n]; n];
+        for k in 0..n {
+            let e: Vec<f64> = (0..n).map(|i| if i == k { 1.0 } else { 0.0 }).collect();
+            let s = Spline1::new(xs.to_vec(), e)?;
+            for (i, row) in l.iter_mut().enumerate() {
+                row[k] = s.m[i];
+            }
+        }
+        Some(l)
+    }
+}
+
+/// Evaluates the natural spline on knots `xs` with values `y(i)` and knot second
+/// derivatives `m(i)`, continuing linearly beyond the ends.
+pub(crate) fn eval_natural(xs: &[f64], y: impl Fn(usize) -> f64, m: impl Fn(usize) -> f64, x: f64, n: usize) -> f64 {
+    let last = xs.len() - 1;
+    let (x0, xn) = (xs[0], xs[last]);
+    let piece = |x: f64, n: usize| {
+        let i = xs.partition_point(|&k| k <= x).clamp(1, last) - 1;
+        let (xa, xb) = (xs[i], xs[i + 1]);
+        let h = xb - xa;
+        let (ma, mb) = (m(i), m(i + 1));
+        let ca = y(i) / h - ma * h / 6.0;
+        let cb = y(i + 1) / h - mb * h / 6.0;
+        let (p, q) = (xb - x, x - xa);
+        match n {
+            0 => ma * p.powi(3) / (6.0 * h) + mb * q.powi(3) / (6.0 * h) + ca * p + cb * q,
+            1 => -ma * p * p / (2.0 * h) + mb * q * q / (2.0 * h) - ca + cb,
+            2 => (ma * p + mb * q) / h,
+            3 => (mb - ma) / h,
+            _ => 0.0,
+        }
+    };
+    if x < x0 || x > xn {
+        let e = if x < x0 { x0 } else { xn };
+        return match n {
+            0 => piece(e, 0) + piece(e, 1) * (x - e),
+            1 => piece(e, 1),
+            _ => 0.0,
+        };
+    }
+    piece(x, n)
+}
+
+/// A path whose three body-frame components are polynomials in flexion `θ` (rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolyPath {
+    /// The `x`, `y` and `z` components (m).
+    pub components: [Poly1; 3],
+}
+
+impl Path for PolyPath {
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        match Order::parse(partials, 1) {
+            Some(order) => {
+                let n = match order {
+                    Order::Value => 0,
+                    Order::First(_) => 1,
+                    Order::Second(..) => 2,
+                };
+                self.components.clone().map(|c| c.eval(theta, n))
+            }
+            None => [f64::NAN; 3],
+        }
+    }
+}
+
+/// A path through body-frame points at given flexion angles, each component a
+/// natural cubic spline (C², so the contact accelerations are continuous).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SplinePath {
+    /// The `x`, `y` and `z` splines, on the same knots.
+    pub components: [Spline1; 3],
+}
+
+impl SplinePath {
+    /// The path through `points[i]` at `thetas[i]` (rad, strictly increasing, two or more).
+    pub fn new(thetas: &[f64], points: &[[f64; 3]]) -> Option<Self> {
+        let component = |k: usize| Spline1::new(thetas.to_vec(), points.iter().map(|p| p[k]).collect());
+        Some(Self {
+            components: [component(0)?, component(1)?, component(2)?],
+        })
+    }
+}
+
+impl Path for SplinePath {
+    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        match Order::parse(partials, 1) {
+            Some(order) => {
+                let n = match order {
+                    Order::Value => 0,
+                    Order::First(_) => 1,
+                    Order::Second(..) => 2,
+                };
+                [0, 1, 2].map(|k| self.components[k].eval(theta, n))
+            }
+            None => [f64::NAN; 3],
+        }
+    }
+}

@@ -1,0 +1,301 @@
+//! Fitting a surface's normal angles and height field to a region of a mesh.
+
+use std::collections::HashSet;
+use std::fmt::Write;
+
+use nalgebra::Vector3;
+
+use super::lsq::{FitTable, Sample, fit2};
+use super::{Mesh, Placement};
+use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of};
+
+/// The part of a mesh (already in the body frame) a surface is fitted to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    /// The surface's axes and reference point.
+    pub frame: SurfaceFrame,
+    /// `[u_min, u_max]`, local (m).
+    pub u: [f64; 2],
+    /// `[w_min, w_max]`, local (m).
+    pub w: [f64; 2],
+    /// Optional `[h_min, h_max]` along `e_n`, local (m), to drop far-away facets.
+    pub h: Option<[f64; 2]>,
+    /// Keep only facets whose unit normal has at least this `e_n` component
+    /// (the articular side, not the underside or the walls).
+    pub min_normal: Option<f64>,
+}
+
+/// A facet of the region, in local coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFacet {
+    /// The centroid `(u, w, h)`.
+    pub centroid: Vector3<f64>,
+    /// The unit normal, local components.
+    pub normal: Vector3<f64>,
+    /// The area (m²).
+    pub area: f64,
+    /// The vertices `(u, w, h)`.
+    pub vertices: [Vector3<f64>; 3],
+}
+
+impl Region {
+    /// The facets inside the region (by centroid) that pass the normal filter.
+    pub fn select(&self, mesh: &Mesh) -> Vec<LocalFacet> {
+        let f = &self.frame;
+        mesh.triangles
+            .iter()
+            .filter_map(|t| {
+                let (n, area) = Mesh::normal_area(t);
+                if area == 0.0 {
+                    return None;
+                }
+                let v = [f.to_local(&t[0]), f.to_local(&t[1]), f.to_local(&t[2])];
+                let c = (v[0] + v[1] + v[2]) / 3.0;
+                let inside = (self.u[0]..=self.u[1]).contains(&c.x)
+                    && (self.w[0]..=self.w[1]).contains(&c.y)
+                    && self.h.is_none_or(|h| (h[0]..=h[1]).contains(&c.z));
+                let normal = Vector3::new(n.dot(&f.u.vector()), n.dot(&f.w.vector()), n.dot(&f.n.vector()));
+                let facing = self.min_normal.is_none_or(|m| normal.z >= m);
+                (inside && facing).then_some(LocalFacet {
+                    centroid: c,
+                    normal,
+                    area,
+                    vertices: v,
+                })
+            })
+            .collect()
+    }
+}
+
+/// The fits of one surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceFit {
+    /// The region fitted.
+    pub region: Region,
+    /// The facets used.
+    pub facets: usize,
+    /// `α(u, w)` (rad), area-weighted over facet centroids.
+    pub alpha: FitTable,
+    /// `β(u, w)` (rad).
+    pub beta: FitTable,
+    /// `h(u, w)` (m), over the facets' distinct vertices.
+    pub height: FitTable,
+}
+
+/// Why a fit could not be made.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FitError {
+    /// Too few facets in the region.
+    #[error("the region holds {found} facets facing along the normal axis; a degree-1 fit needs at least {needed}")]
+    TooFew {
+        /// How many were found.
+        found: usize,
+        /// How many are needed.
+        needed: usize,
+    },
+    /// A grid step that gives fewer than two nodes a side, or too many nodes.
+    #[error("grid step {step} m gives {nodes} nodes: it needs at least 2 along u and w and at most 250000")]
+    Grid {
+        /// The step.
+        step: f64,
+        /// The node count.
+        nodes: usize,
+    },
+    /// A grid node with no facet above or below it.
+    #[error(
+        "no facet of the region covers the grid node at local (u, w) = ({:.3}, {:.3}) mm; shrink the region or filter less",
+        u * 1e3,
+        w * 1e3
+    )]
+    GridHole {
+        /// The node's u.
+        u: f64,
+        /// The node's w.
+        w: f64,
+    },
+}
+
+/// The most grid nodes [`sample_grid`] makes (a 1 mm grid over 50 × 50 cm).
+pub const MAX_GRID_NODES: usize = 250_000;
+
+/// Samples the region's facets on a grid of spacing `step` (m) over its `u` and `w`
+/// bounds, for a bicubic height field that passes through the mesh itself: each
+/// node's height is interpolated in the facet above it along `e_n` (the highest
+/// where facets overlap). A node no facet covers is an error naming it, since a
+/// spline through a made-up height would be worse than none.
+pub fn sample_grid(mesh: &Mesh, region: &Region, step: f64) -> Result<GridDef, FitError> {
+    // Facets straddling the box edge cover its edge nodes, so select them all and
+    // let the node loop do the bounding.
+    let unbounded = Region {
+        u: [f64::NEG_INFINITY, f64::INFINITY],
+        w: [f64::NEG_INFINITY, f64::INFINITY],
+        ..region.clone()
+    };
+    let facets = unbounded.select(mesh);
+    // Checked before counting: a zero, negative or NaN step would overflow the count.
+    let spans = (region.u[1] - region.u[0]) / step * ((region.w[1] - region.w[0]) / step);
+    if step.is_nan() || step <= 0.0 || spans.is_nan() || spans > MAX_GRID_NODES as f64 {
+        return Err(FitError::Grid {
+            step,
+            nodes: if spans.is_finite() { spans as usize } else { usize::MAX },
+        });
+    }
+    let count = |r: [f64; 2]| ((r[1] - r[0]) / step + 1e-9).floor() as usize + 1;
+    let (nu, nw) = (count(region.u), count(region.w));
+    if nu < 2 || nw < 2 || nu * nw > MAX_GRID_NODES {
+        return Err(FitError::Grid { step, nodes: nu * nw });
+    }
+    let us: Vec<f64> = (0..nu).map(|i| region.u[0] + step * i as f64).collect();
+    let ws: Vec<f64> = (0..nw).map(|j| region.w[0] + step * j as f64).collect();
+    let mut heights = vec![vec![f64::NEG_INFINITY; nu]; nw];
+    for f in &facets {
+        let [a, b, c] = f.vertices;
+        let lo = a.inf(&b).inf(&c);
+        let hi = a.sup(&b).sup(&c);
+        let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let i0 = ((lo.x - region.u[0]) / step).ceil().max(0.0) as usize;
+        let j0 = ((lo.y - region.w[0]) / step).ceil().max(0.0) as usize;
+        for (j, &w) in ws.iter().enumerate().skip(j0).take_while(|(_, w)| **w <= hi.y) {
+            for (i, &u) in us.iter().enumerate().skip(i0).take_while(|(_, u)| **u <= hi.x) {
+                let l1 = ((u - a.x) * (c.y - a.y) - (c.x - a.x) * (w - a.y)) / det;
+                let l2 = ((b.x - a.x) * (w - a.y) - (u - a.x) * (b.y - a.y)) / det;
+                let l0 = 1.0 - l1 - l2;
+                // A node on a shared edge belongs to both facets; the small slack keeps it.
+                if l0 >= -1e-9 && l1 >= -1e-9 && l2 >= -1e-9 {
+                    let h = l0 * a.z + l1 * b.z + l2 * c.z;
+                    heights[j][i] = heights[j][i].max(h);
+                }
+            }
+        }
+    }
+    for (j, row) in heights.iter().enumerate() {
+        if let Some(i) = row.iter().position(|h| !h.is_finite()) {
+            return Err(FitError::GridHole { u: us[i], w: ws[j] });
+        }
+    }
+    Ok(GridDef { u: us, w: ws, heights })
+}
+
+/// Fits the angles and the height for degrees 1-5.
+pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError> {
+    let facets = region.select(mesh);
+    let too_few = || FitError::TooFew {
+        found: facets.len(),
+        needed: 4,
+    };
+    let angle_samples = |pick: fn((f64, f64)) -> f64| -> Vec<Sample> {
+        facets
+            .iter()
+            .map(|f| Sample {
+                u: f.centroid.x,
+                w: f.centroid.y,
+                value: pick(angles_of(&f.normal)),
+                weight: f.area,
+            })
+            .collect()
+    };
+    let alpha = fit2(&angle_samples(|a| a.0), 1..=5).ok_or_else(too_few)?;
+    let beta = fit2(&angle_samples(|a| a.1), 1..=5).ok_or_else(too_few)?;
+    let mut seen = HashSet::new();
+    let heights: Vec<Sample> = facets
+        .iter()
+        .flat_map(|f| f.vertices)
+        .filter(|v| seen.insert([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]))
+        .map(|v| Sample {
+            u: v.x,
+            w: v.y,
+            value: v.z,
+            weight: 1.0,
+        })
+        .collect();
+    let height = fit2(&heights, 1..=5).ok_or_else(too_few)?;
+    Ok(SurfaceFit {
+        region: region.clone(),
+        facets: facets.len(),
+        alpha,
+        beta,
+        height,
+    })
+}
+
+impl SurfaceFit {
+    /// The surface as a geometry-file entry with all three chosen polynomials;
+    /// `representation` says which the model uses (`"height"` or `"angles"`).
+    pub fn to_raw(&self, body: &str, representation: &str, mesh: Option<&str>, placement: &Placement) -> RawSurface {
+        let def = |t: &FitTable| PolyDef {
+            degree: t.best().degree,
+            coefficients: t.best().coefficients.clone(),
+        };
+        let f = &self.region.frame;
+        RawSurface {
+            body: body.into(),
+            reference: f.reference.into(),
+            u: f.u.name().into(),
+            w: f.w.name().into(),
+            normal: f.n.name().into(),
+            representation: representation.into(),
+            height: Some(def(&self.height)),
+            alpha: Some(def(&self.alpha)),
+            beta: Some(def(&self.beta)),
+            grid: None,
+            source: Some(SourceDef {
+                mesh: mesh.map(str::to_string),
+                rotation_deg: placement.rotation_deg,
+                translation: placement.translation,
+                region: Some([self.region.u[0], self.region.u[1], self.region.w[0], self.region.w[1]]),
+                min_normal: self.region.min_normal,
+            }),
+        }
+    }
+
+    /// A per-degree table of R², adjusted R² and rms for the three fits, one line
+    /// per degree, each line starting with `prefix` (`"# "` for a TOML comment).
+    pub fn report(&self, name: &str, prefix: &str) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "{prefix}surface `{name}`: {} facets", self.facets);
+        for (label, table, unit, k) in [
+            ("alpha", &self.alpha, "deg", 180.0 / std::f64::consts::PI),
+            ("beta", &self.beta, "deg", 180.0 / std::f64::consts::PI),
+            ("height", &self.height, "mm", 1e3),
+        ] {
+            let _ = writeln!(
+                s,
+                "{prefix}  {label} ({} samples): degree  R²        adj R²    rms ({unit})  max ({unit})",
+                table.samples
+            );
+            for (i, f) in table.fits.iter().enumerate() {
+                let mark = if i == table.chosen { "  <- chosen" } else { "" };
+                let _ = writeln!(
+                    s,
+                    "{prefix}    {:>6}  {:<9.6} {:<9.6} {:<9.4} {:<9.4}{mark}",
+                    f.degree,
+                    f.r2,
+                    f.adj_r2,
+                    f.rms * k,
+                    f.max_abs * k
+                );
+            }
+        }
+        if let Some(h) =
+            crate::geometry::poly::Poly2::new(self.height.best().degree, self.height.best().coefficients.clone())
+        {
+            // Radii of the normal sections along u and w at the reference point,
+            // positive for a dish (concave towards +e_n).
+            let radius = |d1: f64, d2: f64| (1.0 + d1 * d1).powf(1.5) / d2 * 1e3;
+            let _ = writeln!(
+                s,
+                "{prefix}  height curvature radius at the reference point: along u {:.1} mm, along w {:.1} mm",
+                radius(h.eval(0.0, 0.0, 1, 0), h.eval(0.0, 0.0, 2, 0)),
+                radius(h.eval(0.0, 0.0, 0, 1), h.eval(0.0, 0.0, 0, 2))
+            );
+        }
+        let _ = writeln!(
+            s,
+            "{prefix}rule: the lowest degree whose residual variance per degree of freedom (1 - adjusted R²) is within 10% of the best degree's"
+        );
+        s
+    }
+}
