@@ -22,6 +22,10 @@
 //! Polynomial coefficients of `u^i w^j` are ordered by total degree, and within a
 //! degree from the highest power of `u`: `1, u, w, u², u w, w², u³, u² w, ...`
 //! (see [`super::poly::exponents2`]), so degree `d` takes `(d+1)(d+2)/2` of them.
+//!
+//! An implant's file also has a `[design]` block: its label (fitted or
+//! representative), sources and the ligament groups it keeps (see
+//! [`super::design::DesignDef`]).
 
 use std::collections::BTreeMap;
 use std::path::Path as FsPath;
@@ -29,6 +33,7 @@ use std::path::Path as FsPath;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::design::DesignDef;
 use super::poly::{Poly1, Poly2, terms2};
 use super::{Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame};
 
@@ -181,6 +186,10 @@ pub struct RawPath {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RawGeometry {
+    /// What implant design the file describes, if it is one (see [`DesignDef`]).
+    /// Written first so that a reader meets the label before the numbers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design: Option<DesignDef>,
     /// The surfaces by name.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub surfaces: BTreeMap<String, RawSurface>,
@@ -441,6 +450,10 @@ impl GeometryFile {
     /// Checks an in-memory geometry.
     pub fn from_raw(raw: RawGeometry, file: &str) -> Result<Self, GeometryError> {
         let check = Checker { file };
+        if let Some(d) = &raw.design {
+            d.check()
+                .map_err(|(key, message)| check.invalid(format!("design.{key}"), message))?;
+        }
         let mut surfaces = BTreeMap::new();
         for (name, s) in &raw.surfaces {
             surfaces.insert(name.clone(), check.surface(name, s)?);
@@ -505,6 +518,11 @@ impl GeometryFile {
     /// The paths by name.
     pub fn paths(&self) -> &BTreeMap<String, PathEntry> {
         &self.paths
+    }
+
+    /// The `[design]` block, if the file has one.
+    pub fn design(&self) -> Option<&DesignDef> {
+        self.raw.design.as_ref()
     }
 }
 

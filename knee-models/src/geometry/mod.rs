@@ -73,6 +73,7 @@
 //! ```
 
 mod angles;
+pub mod design;
 mod file;
 mod frame;
 mod height;

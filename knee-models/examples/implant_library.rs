@@ -1,0 +1,422 @@
+//! Writes the implant library, `knee-models/data/implants/*.toml`.
+//!
+//! `cargo run -p knee-models --example implant_library -- OUT_DIR [FITS_DIR]`
+//!
+//! The representative designs are generated from the numbers below. With
+//! FITS_DIR (the outputs of the `knee geometry fit|path` commands listed in
+//! `data/implants/README.md`), the two fitted files, `normal.toml` and
+//! `teletibia.toml`, are assembled too: the fitted surfaces and paths as the
+//! commands wrote them, their fit reports, a `[design]` block, and the parts the
+//! meshes do not give (the patellar contact points, the trochlea).
+
+use std::path::{Path, PathBuf};
+
+use knee_models::geometry::design::{Button, Compartment, Condyle, DesignDef, Representative, Trochlea};
+use knee_models::geometry::{GeometryFile, RawGeometry};
+use knee_models::mesh::contact_path::{fit_path, path_to_raw};
+use nalgebra::Vector3;
+
+/// Every ligament group of `data/tissues/normal.toml`.
+const GROUPS: [&str; 8] = ["PT_lateral", "PT_medial", "MCL", "LCL", "ACL", "PCL", "MPFL", "LPFL"];
+
+/// The representative designs' frames: the normal knee's, so an implant can replace
+/// the normal geometry in the same subject without moving anything else.
+const LENHART_FRAMES: &str = "femur_distal_r (K, femur) and tibia_proximal_r (T, tibia) of Lenhart 2015, \
+     unscaled (scale with the tissue file's knee factor); patella_r (P); x anterior, y superior, z lateral";
+
+/// The joint line of the representative inserts: the Lenhart plateau centres are
+/// at y = -23.6 mm (medial) and -20.5 mm (lateral); a TKA restores a horizontal
+/// line between them.
+const JOINT_LINE: f64 = -0.022;
+/// The compartment centres' ML positions (Lenhart plateau centres at -19 and +21 mm,
+/// made symmetric as implants are).
+const COMPARTMENT_Z: f64 = 0.021;
+
+fn design(name: &str, source: &str, removed: &[&str], button: Option<(f64, f64)>) -> DesignDef {
+    DesignDef {
+        name: name.into(),
+        label: "representative".into(),
+        source: source.into(),
+        frames: Some(LENHART_FRAMES.into()),
+        retained_ligaments: GROUPS
+            .iter()
+            .filter(|g| !removed.contains(g))
+            .map(|g| g.to_string())
+            .collect(),
+        removed_ligaments: removed.iter().map(|g| g.to_string()).collect(),
+        patella_button_thickness: button.map(|b| b.0),
+        patella_button_diameter: button.map(|b| b.1),
+    }
+}
+
+/// A compartment: (posterior, anterior, coronal) radii in mm, dwell in mm.
+fn compartment(lateral: bool, radii: (f64, f64, Option<f64>), dwell_mm: f64, half_u: f64) -> Compartment {
+    let side = if lateral { 1.0 } else { -1.0 };
+    Compartment {
+        reference: [0.0, JOINT_LINE, side * COMPARTMENT_Z],
+        dwell: dwell_mm * 1e-3,
+        posterior_radius: radii.0 * 1e-3,
+        anterior_radius: radii.1 * 1e-3,
+        coronal_radius: radii.2.map(|r| r * 1e-3),
+        u_range: [-half_u, half_u],
+        w_range: [-0.010, 0.010],
+    }
+}
+
+/// A condyle whose lowest point at full extension is over its compartment's AP centre
+/// on the joint line: the femoral component is placed on the tibia, not on a
+/// particular insert, so two inserts under one femur (CPE, UCPE) share its paths and
+/// the insert's dwell point decides where the femur settles.
+fn condyle(c: &Compartment, distal_mm: f64, posterior_mm: f64, transition_deg: f64) -> Condyle {
+    Condyle {
+        start: c.reference,
+        distal_radius: distal_mm * 1e-3,
+        posterior_radius: posterior_mm * 1e-3,
+        transition_deg,
+        blend_deg: 10.0,
+    }
+}
+
+/// The representative trochlea: the Lenhart groove (3 mm lateral, floor 33.8 mm
+/// anterior of K at y = 0 in bone, plus 2.5 mm for cartilage) with facets a little
+/// flatter than the anatomical ones (about 20° medial and 27° lateral in Lenhart).
+fn trochlea() -> Trochlea {
+    // The floor is highest about 10 mm above K (35.8 mm at y = +10, 33.8 at 0, 27.3 at -8
+    // in bone): a circle centred 12 mm above K through 36.3 mm at y = 0.
+    let floor = 0.0363;
+    let centre_y = 0.012;
+    Trochlea {
+        groove_z: 0.003,
+        centre: [0.0, centre_y],
+        radius: (floor * floor + centre_y * centre_y).sqrt(),
+        medial_deg: 18.0,
+        lateral_deg: 24.0,
+        facet_offset: 0.012,
+    }
+}
+
+/// A dome of radius 20 mm whose apex restores the Lenhart patella's articular ridge
+/// (x = -14.4 mm in P): the back face sits `thickness` anterior of it.
+fn button(thickness: f64) -> Button {
+    Button {
+        back_x: -0.0144 + thickness,
+        thickness,
+        dome_radius: 0.020,
+        contact_offset: 0.011,
+        axis_z: -0.001,
+    }
+}
+
+struct Entry {
+    file: &'static str,
+    header: &'static str,
+    design: Representative,
+}
+
+fn representative() -> Vec<Entry> {
+    let mut out = Vec::new();
+    let typical_button = Some((0.010, 0.035));
+
+    // Medial Pivot: a ball-in-socket medial compartment (sphere-like, insert/femur
+    // ratio 1.06, inside the 1.0-1.1 the note gives for medial-pivot designs) and a
+    // nearly flat lateral one, against a single-radius femur (20-25 mm range).
+    let m = compartment(false, (25.5, 25.5, Some(25.5)), -3.0, 0.016);
+    let l = compartment(true, (150.0, 150.0, None), 0.0, 0.018);
+    out.push(Entry {
+        file: "medial_pivot.toml",
+        header: "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flat lateral; single-radius femur.\n\
+                 # PCL kept (the seed's extension run reports its force), ACL resected.",
+        design: Representative {
+            design: design(
+                "Medial Pivot",
+                "seed (Medial Pivot: conforming medial compartment, flat lateral); knee-data.md §7.2 ranges",
+                &["ACL"],
+                typical_button,
+            ),
+            femur_medial: condyle(&m, 24.0, 24.0, 30.0),
+            femur_lateral: condyle(&l, 24.0, 24.0, 30.0),
+            tibia_medial: m,
+            tibia_lateral: l,
+            trochlea: Some(trochlea()),
+            button: Some(button(0.010)),
+        },
+    });
+
+    // Natural Knee II: one J-curve femur (distal 40, posterior 21 mm) with two inserts.
+    // CPE: a symmetric 60 mm dish (ratio 1.5 distally) dwelling at the AP centre.
+    // UCPE: ultra-congruent (ratio 1.1), dwell 4 mm posterior and an anterior radius
+    // of 42 mm, so its anterior lip rises faster.
+    let nk_femur = |c: &Compartment| condyle(c, 40.0, 21.0, 30.0);
+    for (file, name, radii, dwell, removed, header) in [
+        (
+            "nkii_cpe.toml",
+            "Natural Knee II, congruent insert (CPE)",
+            (60.0, 60.0, Some(45.0)),
+            0.0,
+            &["ACL"][..],
+            "Natural Knee II (Zimmer), cruciate retaining, congruent insert (CPE). PCL kept, ACL resected.",
+        ),
+        (
+            "nkii_ucpe.toml",
+            "Natural Knee II, ultra-congruent insert (UCPE)",
+            (44.0, 42.0, Some(40.0)),
+            -4.0,
+            &["ACL", "PCL"][..],
+            "Natural Knee II (Zimmer), ultra-congruent insert (UCPE): the same femur, a more posterior dwell\n\
+             # point and a steeper anterior lip. Used when the PCL is deficient and substitutes for it, so\n\
+             # both cruciates are removed here (a decision: the seed does not say whether its run kept the PCL).",
+        ),
+    ] {
+        let m = compartment(false, radii, dwell, 0.018);
+        let l = compartment(true, radii, dwell, 0.018);
+        out.push(Entry {
+            file,
+            header,
+            design: Representative {
+                design: design(
+                    name,
+                    "seed Fig. 32 (sagittal curvature, anterior slope, well point); knee-data.md §7.2 ranges",
+                    removed,
+                    typical_button,
+                ),
+                femur_medial: nk_femur(&m),
+                femur_lateral: nk_femur(&l),
+                tibia_medial: m,
+                tibia_lateral: l,
+                trochlea: Some(trochlea()),
+                button: Some(button(0.010)),
+            },
+        });
+    }
+
+    // The ACL-retaining designs keep both cruciates, so their inserts are less
+    // conforming (the cruciates, not the dish, control AP motion): no published
+    // dimensions, so J-curve femurs in the note's ranges and shallow dishes, the
+    // lateral shallower than the medial to allow the lateral rollback seen in vivo.
+    for (file, name, femur, med, lat, header) in [
+        (
+            "axiom_aclr.toml",
+            "Axiom ACL-retaining",
+            (38.0, 20.0, 35.0),
+            ((80.0, 80.0, Some(50.0)), 0.0),
+            ((120.0, 120.0, Some(60.0)), 0.0),
+            "Axiom ACL-retaining fixed bearing (Wright Medical). ACL and PCL kept.",
+        ),
+        (
+            "hermes_aclr.toml",
+            "Hermes ACL-retaining",
+            (36.0, 19.0, 30.0),
+            ((70.0, 70.0, Some(45.0)), -1.0),
+            ((200.0, 200.0, None), 0.0),
+            "Hermes ACL-retaining fixed bearing (Ceraver-Osteal). ACL and PCL kept.",
+        ),
+        (
+            "preproduction_aclr.toml",
+            "Pre-production ACL-retaining",
+            (40.0, 20.0, 30.0),
+            ((75.0, 75.0, Some(50.0)), 0.0),
+            ((100.0, 100.0, Some(50.0)), 0.0),
+            "Pre-production ACL-retaining fixed bearing (unnamed in the seed; never implanted). ACL and PCL kept.",
+        ),
+    ] {
+        let m = compartment(false, med.0, med.1, 0.018);
+        let l = compartment(true, lat.0, lat.1, 0.018);
+        out.push(Entry {
+            file,
+            header,
+            design: Representative {
+                design: design(
+                    name,
+                    "seed (ACL-retaining fixed bearing; no dimensions published); knee-data.md §7.2 ranges",
+                    &[],
+                    typical_button,
+                ),
+                femur_medial: condyle(&m, femur.0, femur.1, femur.2),
+                femur_lateral: condyle(&l, femur.0, femur.1, femur.2),
+                tibia_medial: m,
+                tibia_lateral: l,
+                trochlea: Some(trochlea()),
+                button: Some(button(0.010)),
+            },
+        });
+    }
+    out
+}
+
+const REPRESENTATIVE_NOTICE: &str = "# REPRESENTATIVE GEOMETRY, NOT THE MANUFACTURER'S CAD. Built by\n\
+# `cargo run -p knee-models --example implant_library` from the dimensions in its source and the\n\
+# seed's descriptions; every radius is a choice within published ranges. Units: metres, radians.\n";
+
+fn write(out: &Path, file: &str, header: &str, raw: &RawGeometry) {
+    let body = toml::to_string(raw).expect("a geometry serialises");
+    GeometryFile::parse(&body, file).unwrap_or_else(|e| panic!("{file} does not load back: {e}"));
+    let path = out.join(file);
+    std::fs::write(&path, format!("{header}\n{body}")).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    println!("wrote {}", path.display());
+}
+
+/// The comment lines (the fit reports) and the geometry of a `knee geometry` output.
+fn fitted(dir: &Path, name: &str) -> (String, RawGeometry) {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let comments: String = text
+        .lines()
+        .filter(|l| l.starts_with('#') && !l.starts_with("# Units"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    (comments, GeometryFile::parse(&text, name).unwrap().raw)
+}
+
+/// Femoral cartilage thickness over the condyles (m): knee-data.md §3.2 gives 2-2.5 mm,
+/// and 3.0 mm closes the medial gap to the tibial cartilage at the reference pose.
+const FEMORAL_CARTILAGE: f64 = 0.0025;
+
+const ATTRIBUTION: &str = "# Contains data derived from OpenSim-JAM (opensim-jam-org/jam-resources), Copyright Colin Smith\n\
+# et al., Apache License 2.0 (https://www.apache.org/licenses/LICENSE-2.0); modified: surfaces and paths\n\
+# fitted to the meshes named below by `knee geometry fit|path`.\n";
+
+fn assemble_fitted(out: &Path, fits: &Path) {
+    // Normal knee: Lenhart 2015 cartilage (tibia) and subchondral bone (femur).
+    let (tib_notes, mut raw) = fitted(fits, "normal_tibia.toml");
+    let (_, femur) = fitted(fits, "normal_femur.toml");
+    // The femoral mesh is subchondral bone: the cartilage surface's lowest point lies
+    // a cartilage thickness further along the tibia's down direction d(θ) = (-sin θ, -cos θ, 0).
+    // The offset samples are fitted again as the path tool fits them (best degree up to 5).
+    let mut fem_notes = String::from(
+        "# Femoral paths: lowest points of the subchondral bone every 5° from 0° to 140°, moved 2.5 mm\n\
+         # along the contact normal for cartilage, then fitted per component:\n",
+    );
+    for (name, path) in femur.paths {
+        let thetas = path.thetas.clone().expect("the normal femur is sampled with --spline");
+        let points: Vec<Vector3<f64>> = path
+            .points
+            .expect("spline points")
+            .iter()
+            .zip(&thetas)
+            .map(|(p, t)| {
+                Vector3::new(
+                    p[0] - FEMORAL_CARTILAGE * t.sin(),
+                    p[1] - FEMORAL_CARTILAGE * t.cos(),
+                    p[2],
+                )
+            })
+            .collect();
+        let tables = fit_path(&thetas, &points).expect("enough angles");
+        for (c, t) in ["x", "y", "z"].iter().zip(&tables) {
+            let best = t.best();
+            fem_notes.push_str(&format!(
+                "#   {name}.{c}: degree {}, R² {:.6}, rms {:.4} mm\n",
+                best.degree,
+                best.r2,
+                best.rms * 1e3
+            ));
+        }
+        raw.paths
+            .insert(name, path_to_raw("femur", &thetas, &points, &tables, false));
+    }
+    raw.design = Some(DesignDef {
+        name: "Normal knee (Lenhart 2015)".into(),
+        label: "fitted".into(),
+        source: "Lenhart 2015 meshes (OpenSim-JAM): tibial cartilage surface; femoral subchondral bone \
+                 lowest points moved 2.5 mm along the contact normal for the femoral cartilage (knee-data.md §3.2); \
+                 patellar contact points at the facet centroids (knee-data.md §3.3)"
+            .into(),
+        frames: Some(LENHART_FRAMES.into()),
+        retained_ligaments: GROUPS.iter().map(|g| g.to_string()).collect(),
+        removed_ligaments: vec![],
+        patella_button_thickness: None,
+        patella_button_diameter: None,
+    });
+    // The natural patella's two contact points: the facet centroids.
+    for (name, p) in [
+        ("patella_medial", [-0.0091, 0.0010, -0.0107]),
+        ("patella_lateral", [-0.0084, 0.0019, 0.0094]),
+    ] {
+        raw.paths.insert(
+            name.into(),
+            knee_models::geometry::RawPath {
+                body: "patella".into(),
+                representation: "polynomial".into(),
+                x: Some(vec![p[0]]),
+                y: Some(vec![p[1]]),
+                z: Some(vec![p[2]]),
+                thetas: None,
+                points: None,
+            },
+        );
+    }
+    write(
+        out,
+        "normal.toml",
+        &format!(
+            "# Normal knee, FITTED from the Lenhart 2015 meshes (a small female knee, unscaled).\n{ATTRIBUTION}\
+             # Units: metres, radians.\n{tib_notes}{fem_notes}"
+        ),
+        &raw,
+    );
+
+    // The instrumented knee: the Grand Challenge DM eKnee, fitted from its meshes.
+    let (tib_notes, mut raw) = fitted(fits, "dm_tibia.toml");
+    let (fem_notes, femur) = fitted(fits, "dm_femur.toml");
+    raw.paths = femur.paths;
+    let (troch_notes, trochlea) = fitted(fits, "dm_trochlea.toml");
+    raw.surfaces.extend(trochlea.surfaces);
+    let b = Button {
+        // DM's button: 10.6 mm thick, 38.1 mm across, a central sphere of about 19.5 mm
+        // (knee-data.md §7.1); placed like the representative buttons.
+        back_x: -0.0144 + 0.0106,
+        thickness: 0.0106,
+        dome_radius: 0.0195,
+        contact_offset: 0.011,
+        axis_z: -0.001,
+    };
+    raw.paths.insert("patella_medial".into(), b.to_raw(false));
+    raw.paths.insert("patella_lateral".into(), b.to_raw(true));
+    raw.design = Some(DesignDef {
+        name: "Teletibia: instrumented tibial component (Grand Challenge DM eKnee geometry)".into(),
+        label: "fitted".into(),
+        source: "DM meshes of the 6th Knee Grand Challenge (Fregly et al. 2012, J Orthop Res 30:503) in \
+                 OpenSim-JAM: tibial insert, femoral condyles and trochlear facets fitted; button contact \
+                 points from its measured thickness and dome (knee-data.md §7.1), not fitted"
+            .into(),
+        frames: Some(
+            "DM.osim: tibia_r (T) and femur_r shifted to the knee joint's femoral frame (femur_r_offset, \
+             origin (-0.00633, -0.426668, -0.001335) in femur_r), which coincide at zero knee coordinates"
+                .into(),
+        ),
+        retained_ligaments: GROUPS
+            .iter()
+            .filter(|g| !["ACL", "PCL"].contains(g))
+            .map(|g| g.to_string())
+            .collect(),
+        removed_ligaments: vec!["ACL".into(), "PCL".into()],
+        patella_button_thickness: Some(0.0106),
+        patella_button_diameter: Some(0.0381),
+    });
+    write(
+        out,
+        "teletibia.toml",
+        &format!(
+            "# The Teletibia (instrumented tibial component, cruciate sacrificing: ACL and PCL removed).\n\
+             # FITTED from the Grand Challenge DM implant meshes (our instrumented-knee geometry; the seed's\n\
+             # own Teletibia CAD is not public). The patellar contact points are representative.\n\
+             {ATTRIBUTION}# Units: metres, radians.\n{tib_notes}{fem_notes}{troch_notes}"
+        ),
+        &raw,
+    );
+}
+
+fn main() {
+    let args: Vec<PathBuf> = std::env::args_os().skip(1).map(PathBuf::from).collect();
+    let Some(out) = args.first() else {
+        eprintln!("usage: implant_library OUT_DIR [FITS_DIR]");
+        std::process::exit(2);
+    };
+    for e in representative() {
+        let header = format!("# {}\n{REPRESENTATIVE_NOTICE}", e.header);
+        write(out, e.file, &header, &e.design.to_raw());
+    }
+    if let Some(fits) = args.get(1) {
+        assemble_fitted(out, fits);
+    }
+}

@@ -1,0 +1,441 @@
+//! Implant designs: the `[design]` block of a geometry file, and a generator for
+//! the representative designs of `data/implants/`.
+//!
+//! The `[design]` block says what a file is (a design fitted to real meshes, or a
+//! representative one built from published dimensions and descriptions), where
+//! its numbers come from and which ligament groups the design keeps, so that a
+//! model assembling the knee removes the resected ligaments from the file rather
+//! than from a remembered list:
+//!
+//! ```toml
+//! [design]
+//! name = "Natural Knee II, congruent insert (CPE)"
+//! label = "representative"              # or "fitted"
+//! source = "seed Fig. 32; knee-data.md §7.2 ranges"
+//! frames = "femur_distal_r (K) and tibia_proximal_r (T) of Lenhart 2015, unscaled"
+//! retained_ligaments = ["PT_lateral", "PT_medial", "MCL", "LCL", "PCL", "MPFL", "LPFL"]
+//! removed_ligaments = ["ACL"]
+//! patella_button_thickness = 0.010      # m
+//! patella_button_diameter = 0.035       # m
+//! ```
+//!
+//! The ligament names are the tissue file's groups; the loader checks only that
+//! no group is listed twice (a model checks them against its tissue file).
+//!
+//! [`Representative`] builds a design from a handful of numbers: per compartment
+//! a tibial dish whose sagittal profile is two circular arcs meeting at the dwell
+//! point (the lowest point; a smaller anterior radius gives a steeper anterior
+//! lip) plus a coronal arc, sampled on a grid (a C² bicubic height field, so the
+//! contact is a position-level constraint); per condyle a femoral lowest-point
+//! path built from the condyle's sagittal radius of curvature as a function of
+//! flexion (a J-curve: distal radius, then posterior radius, blended smoothly);
+//! and optionally a trochlear groove with two plane facets and a domed patellar
+//! button.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use super::file::{GridDef, RawGeometry, RawPath, RawSurface};
+
+/// What a geometry file's design is, as written under `[design]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DesignDef {
+    /// The design's name.
+    pub name: String,
+    /// `"fitted"` (surfaces and paths fitted to real meshes) or `"representative"`
+    /// (built from published dimensions and descriptions, not the manufacturer's CAD).
+    pub label: String,
+    /// Where the numbers come from.
+    pub source: String,
+    /// The frames the surfaces and paths are in (documentation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<String>,
+    /// The ligament groups the design keeps (the tissue file's group names).
+    pub retained_ligaments: Vec<String>,
+    /// The ligament groups removed at surgery.
+    pub removed_ligaments: Vec<String>,
+    /// The patellar button's thickness, back face to apex (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patella_button_thickness: Option<f64>,
+    /// The patellar button's diameter (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patella_button_diameter: Option<f64>,
+}
+
+/// The labels a design may carry.
+pub const LABELS: [&str; 2] = ["fitted", "representative"];
+
+impl DesignDef {
+    /// Checks the block; on failure the key (relative to `design`) and what is wrong.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        if !LABELS.contains(&self.label.as_str()) {
+            return Err((
+                "label".into(),
+                format!("`{}` is not one of \"fitted\", \"representative\"", self.label),
+            ));
+        }
+        let mut seen = BTreeMap::new();
+        for (key, list) in [
+            ("retained_ligaments", &self.retained_ligaments),
+            ("removed_ligaments", &self.removed_ligaments),
+        ] {
+            for (i, name) in list.iter().enumerate() {
+                if name.trim().is_empty() {
+                    return Err((format!("{key}[{i}]"), "is empty".into()));
+                }
+                if let Some(first) = seen.insert(name.as_str(), key) {
+                    return Err((format!("{key}[{i}]"), format!("`{name}` is also listed in `{first}`")));
+                }
+            }
+        }
+        for (key, v) in [
+            ("patella_button_thickness", self.patella_button_thickness),
+            ("patella_button_diameter", self.patella_button_diameter),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err((key.into(), format!("{v} is not a positive length (m)")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether the design keeps the ligament group `name`.
+    pub fn keeps(&self, name: &str) -> bool {
+        self.retained_ligaments.iter().any(|n| n == name)
+    }
+}
+
+/// One tibial compartment of a representative insert.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compartment {
+    /// The reference point (TIBREF) in the tibial frame (m): the compartment's AP
+    /// centre, at the height of its dwell point.
+    pub reference: [f64; 3],
+    /// The dwell point's AP position relative to the reference (m, + anterior).
+    pub dwell: f64,
+    /// The sagittal radius posterior of the dwell point (m).
+    pub posterior_radius: f64,
+    /// The sagittal radius anterior of the dwell point (m); smaller is a steeper lip.
+    pub anterior_radius: f64,
+    /// The coronal radius (m); `None` for a flat coronal trough.
+    pub coronal_radius: Option<f64>,
+    /// The grid's local AP span (m).
+    pub u_range: [f64; 2],
+    /// The grid's local ML span (m).
+    pub w_range: [f64; 2],
+}
+
+/// A circular arc's rise `R - sqrt(R² - s²)` at distance `s` from its lowest point.
+fn rise(radius: f64, s: f64) -> f64 {
+    radius - (radius * radius - s * s).sqrt()
+}
+
+impl Compartment {
+    /// The height above the reference point at local `(u, w)` (m): the two sagittal
+    /// arcs either side of the dwell point plus the coronal arc. Exact on the
+    /// sagittal and coronal midlines; between them a sum, not a torus, which is
+    /// close for the small rises of a dish.
+    pub fn height(&self, u: f64, w: f64) -> f64 {
+        let s = u - self.dwell;
+        let radius = if s < 0.0 {
+            self.posterior_radius
+        } else {
+            self.anterior_radius
+        };
+        rise(radius, s) + self.coronal_radius.map_or(0.0, |r| rise(r, w))
+    }
+
+    /// The compartment as a grid surface with `step` spacing (m).
+    pub fn to_raw(&self, step: f64) -> RawSurface {
+        let knots = |r: [f64; 2]| {
+            let n = ((r[1] - r[0]) / step).round() as usize;
+            (0..=n)
+                .map(|k| r[0] + (r[1] - r[0]) * k as f64 / n as f64)
+                .collect::<Vec<_>>()
+        };
+        let (us, ws) = (knots(self.u_range), knots(self.w_range));
+        let heights = ws
+            .iter()
+            .map(|&w| us.iter().map(|&u| round(self.height(u, w))).collect())
+            .collect();
+        RawSurface {
+            body: "tibia".into(),
+            reference: self.reference.map(round),
+            u: "x".into(),
+            w: "z".into(),
+            normal: "y".into(),
+            representation: "grid".into(),
+            height: None,
+            alpha: None,
+            beta: None,
+            grid: Some(GridDef {
+                u: us.into_iter().map(round).collect(),
+                w: ws.into_iter().map(round).collect(),
+                heights,
+            }),
+            source: None,
+        }
+    }
+}
+
+/// One femoral condyle of a representative component: its sagittal J-curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Condyle {
+    /// The lowest point at full extension, femoral frame (m).
+    pub start: [f64; 3],
+    /// The distal ("extension facet") sagittal radius (m).
+    pub distal_radius: f64,
+    /// The posterior ("flexion facet") sagittal radius (m); equal to the distal one
+    /// for a single-radius design.
+    pub posterior_radius: f64,
+    /// The flexion at which the radius changes (degrees).
+    pub transition_deg: f64,
+    /// Half the flexion range over which it changes (degrees): the blend keeps the
+    /// path's second derivative continuous, as a spline path needs.
+    pub blend_deg: f64,
+}
+
+impl Condyle {
+    /// The sagittal radius of curvature at the point in contact at flexion `theta` (rad).
+    pub fn radius(&self, theta: f64) -> f64 {
+        let (t0, b) = (self.transition_deg.to_radians(), self.blend_deg.to_radians().max(1e-9));
+        let x = ((theta - t0 + b) / (2.0 * b)).clamp(0.0, 1.0);
+        // Quintic smoothstep: C² in θ, so the path is C³.
+        let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+        self.distal_radius + (self.posterior_radius - self.distal_radius) * s
+    }
+
+    /// The lowest point at flexion `theta` (rad): with the tibia's down direction
+    /// `d = (-sin θ, -cos θ, 0)` in the femoral frame, the extreme point of a convex
+    /// curve moves along `d'(θ)` at the speed of its radius of curvature,
+    /// `p' = ρ(θ) (-cos θ, sin θ, 0)`, integrated from full extension (Simpson).
+    pub fn point(&self, theta: f64) -> [f64; 3] {
+        let n = 2 * ((theta.abs() / 1e-3).ceil() as usize).max(1);
+        let h = theta / n as f64;
+        let f = |s: f64| {
+            let r = self.radius(s);
+            [-r * s.cos(), r * s.sin()]
+        };
+        let mut acc = [0.0; 2];
+        for k in 0..=n {
+            let wgt = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let v = f(h * k as f64);
+            acc[0] += wgt * v[0];
+            acc[1] += wgt * v[1];
+        }
+        [
+            self.start[0] + acc[0] * h / 3.0,
+            self.start[1] + acc[1] * h / 3.0,
+            self.start[2],
+        ]
+    }
+
+    /// The path as a spline through the points every 5° from -10° to 150°.
+    pub fn to_raw(&self) -> RawPath {
+        let thetas: Vec<f64> = (-2..=30).map(|k| (5.0 * k as f64).to_radians()).collect();
+        RawPath {
+            body: "femur".into(),
+            representation: "spline".into(),
+            x: None,
+            y: None,
+            z: None,
+            points: Some(thetas.iter().map(|&t| self.point(t).map(round)).collect()),
+            thetas: Some(thetas.into_iter().map(round).collect()),
+        }
+    }
+}
+
+/// A femoral component's trochlear groove: a sagittal circle for the groove's
+/// floor, and a plane facet either side rising at its own angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trochlea {
+    /// The groove's ML position, femoral frame (m).
+    pub groove_z: f64,
+    /// The centre `(x, y)` of the groove floor's sagittal circle (m).
+    pub centre: [f64; 2],
+    /// Its radius (m).
+    pub radius: f64,
+    /// The medial facet's rise from the groove (degrees).
+    pub medial_deg: f64,
+    /// The lateral facet's rise (degrees; larger in most designs, as in anatomy).
+    pub lateral_deg: f64,
+    /// The facet reference points' ML distance from the groove (m).
+    pub facet_offset: f64,
+}
+
+impl Trochlea {
+    fn floor(&self, y: f64) -> f64 {
+        self.centre[0] + (self.radius * self.radius - (y - self.centre[1]).powi(2)).sqrt()
+    }
+
+    /// The facet's anterior surface `x` at `(y, z)` (m), femoral frame.
+    pub fn depth(&self, lateral: bool, y: f64, z: f64) -> f64 {
+        let (deg, dist) = if lateral {
+            (self.lateral_deg, z - self.groove_z)
+        } else {
+            (self.medial_deg, self.groove_z - z)
+        };
+        self.floor(y) + deg.to_radians().tan() * dist
+    }
+
+    /// The facet as a grid surface (u = y, w = z, normal = x) over `y_range` (m).
+    pub fn to_raw(&self, lateral: bool, y_range: [f64; 2], step: f64) -> RawSurface {
+        let side = if lateral { 1.0 } else { -1.0 };
+        let z0 = self.groove_z + side * self.facet_offset;
+        let reference = [self.depth(lateral, 0.0, z0), 0.0, z0];
+        let knots = |a: f64, b: f64| {
+            let n = ((b - a) / step).round() as usize;
+            (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect::<Vec<_>>()
+        };
+        let us = knots(y_range[0], y_range[1]);
+        // The facet ends at the groove; half the offset either side keeps it there.
+        let ws = knots(-0.5 * self.facet_offset, 0.5 * self.facet_offset);
+        let heights = ws
+            .iter()
+            .map(|&w| {
+                us.iter()
+                    .map(|&y| round(self.depth(lateral, y, z0 + w) - reference[0]))
+                    .collect()
+            })
+            .collect();
+        RawSurface {
+            body: "femur".into(),
+            reference: reference.map(round),
+            u: "y".into(),
+            w: "z".into(),
+            normal: "x".into(),
+            representation: "grid".into(),
+            height: None,
+            alpha: None,
+            beta: None,
+            grid: Some(GridDef {
+                u: us.into_iter().map(round).collect(),
+                w: ws.into_iter().map(round).collect(),
+                heights,
+            }),
+            source: None,
+        }
+    }
+}
+
+/// A domed all-polyethylene patellar button.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Button {
+    /// The resected patella's back face, `x` in the patellar frame (m).
+    pub back_x: f64,
+    /// Back face to apex (m).
+    pub thickness: f64,
+    /// The dome's radius (m).
+    pub dome_radius: f64,
+    /// The contact points' ML distance from the dome's axis (m).
+    pub contact_offset: f64,
+    /// The dome axis's ML position in the patellar frame (m).
+    pub axis_z: f64,
+}
+
+impl Button {
+    /// The medial or lateral contact point, patellar frame (m): on the dome, posterior
+    /// of the back face by the thickness less the dome's fall-off at the offset.
+    pub fn contact(&self, lateral: bool) -> [f64; 3] {
+        let side = if lateral { 1.0 } else { -1.0 };
+        let apex = self.back_x - self.thickness;
+        [
+            apex + rise(self.dome_radius, self.contact_offset),
+            0.0,
+            self.axis_z + side * self.contact_offset,
+        ]
+    }
+
+    /// The contact point as a constant path (a dome's contact moves little with flexion).
+    pub fn to_raw(&self, lateral: bool) -> RawPath {
+        let p = self.contact(lateral).map(round);
+        RawPath {
+            body: "patella".into(),
+            representation: "polynomial".into(),
+            x: Some(vec![p[0]]),
+            y: Some(vec![p[1]]),
+            z: Some(vec![p[2]]),
+            thetas: None,
+            points: None,
+        }
+    }
+}
+
+/// A representative design: everything [`Representative::to_raw`] writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Representative {
+    /// The `[design]` block.
+    pub design: DesignDef,
+    /// The medial tibial compartment.
+    pub tibia_medial: Compartment,
+    /// The lateral tibial compartment.
+    pub tibia_lateral: Compartment,
+    /// The medial femoral condyle.
+    pub femur_medial: Condyle,
+    /// The lateral femoral condyle.
+    pub femur_lateral: Condyle,
+    /// The trochlear groove, if the file describes it.
+    pub trochlea: Option<Trochlea>,
+    /// The patellar button, if the file describes it.
+    pub button: Option<Button>,
+}
+
+/// The grid spacing of the tibial surfaces (m): 2 mm keeps a 60 mm dish's height
+/// within a micrometre of its arcs while the file stays readable.
+pub const TIBIA_STEP: f64 = 0.002;
+
+/// The trochlear facets' proximodistal span (m, femoral frame): from the top of the
+/// flange to where, near 90° of flexion, the patella leaves the anterior-facing groove
+/// for the distal condyles (the seed's trochlear fit is not used beyond there either).
+pub const TROCHLEA_Y: [f64; 2] = [-0.015, 0.030];
+
+impl Representative {
+    /// The geometry file: surfaces `tibia_medial`, `tibia_lateral` (and
+    /// `trochlea_medial`, `trochlea_lateral`), paths `femur_medial`, `femur_lateral`
+    /// (and `patella_medial`, `patella_lateral`).
+    pub fn to_raw(&self) -> RawGeometry {
+        let mut raw = RawGeometry {
+            design: Some(self.design.clone()),
+            ..RawGeometry::default()
+        };
+        raw.surfaces
+            .insert("tibia_medial".into(), self.tibia_medial.to_raw(TIBIA_STEP));
+        raw.surfaces
+            .insert("tibia_lateral".into(), self.tibia_lateral.to_raw(TIBIA_STEP));
+        raw.paths.insert("femur_medial".into(), self.femur_medial.to_raw());
+        raw.paths.insert("femur_lateral".into(), self.femur_lateral.to_raw());
+        if let Some(t) = &self.trochlea {
+            raw.surfaces
+                .insert("trochlea_medial".into(), t.to_raw(false, TROCHLEA_Y, 0.003));
+            raw.surfaces
+                .insert("trochlea_lateral".into(), t.to_raw(true, TROCHLEA_Y, 0.003));
+        }
+        if let Some(b) = &self.button {
+            raw.paths.insert("patella_medial".into(), b.to_raw(false));
+            raw.paths.insert("patella_lateral".into(), b.to_raw(true));
+        }
+        raw
+    }
+}
+
+/// Rounds to 0.1 µm (m) so written files stay short without moving a surface measurably.
+pub fn round(v: f64) -> f64 {
+    let r = (v * 1e7).round() / 1e7;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+/// Degrees to radians for the flexion range tests and tools use.
+pub fn flexion_range() -> [f64; 2] {
+    [0.0, 140.0 * PI / 180.0]
+}

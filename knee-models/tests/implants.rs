@@ -1,0 +1,528 @@
+//! The implant library, `data/implants/*.toml`: every file loads through the real
+//! loader, evaluates over the flexion range and the contact region, and has the
+//! physical properties its design is chosen for. Uses only committed files.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+use knee_models::geometry::design::{Compartment, Condyle, DesignDef};
+use knee_models::geometry::{GeometryFile, Path, Surface, SurfaceDef};
+use knee_models::params::{TissueFile, data_dir};
+
+fn library() -> PathBuf {
+    data_dir().join("implants")
+}
+
+fn load(name: &str) -> GeometryFile {
+    GeometryFile::load(library().join(name)).unwrap()
+}
+
+/// Every design the seed simulates, by file.
+const FILES: [&str; 8] = [
+    "normal.toml",
+    "medial_pivot.toml",
+    "nkii_cpe.toml",
+    "nkii_ucpe.toml",
+    "axiom_aclr.toml",
+    "hermes_aclr.toml",
+    "preproduction_aclr.toml",
+    "teletibia.toml",
+];
+
+fn design(g: &GeometryFile) -> &DesignDef {
+    g.design().unwrap_or_else(|| panic!("{}: no [design] block", g.file))
+}
+
+/// The in-plane box to evaluate a surface over: its fit region, or its grid.
+fn region(g: &GeometryFile, name: &str) -> [f64; 4] {
+    let raw = &g.raw.surfaces[name];
+    if let Some(r) = raw.source.as_ref().and_then(|s| s.region) {
+        return r;
+    }
+    let grid = raw.grid.as_ref().expect("a representative surface is a grid");
+    [grid.u[0], *grid.u.last().unwrap(), grid.w[0], *grid.w.last().unwrap()]
+}
+
+/// The lowest point of the sagittal profile `h(u, 0)` over `[a, b]`, by a 0.05 mm scan.
+fn dwell(s: &SurfaceDef, a: f64, b: f64) -> (f64, f64) {
+    (0..=((b - a) / 5e-5).round() as usize)
+        .map(|k| a + 5e-5 * k as f64)
+        .map(|u| (u, s.height(&[], u, 0.0)))
+        .fold((f64::NAN, f64::INFINITY), |m, p| if p.1 < m.1 { p } else { m })
+}
+
+/// The sagittal radius of curvature `(1 + h_u²)^{3/2} / h_uu` at `u`.
+fn sagittal_radius(s: &SurfaceDef, u: f64) -> f64 {
+    let hu = s.height(&[0], u, 0.0);
+    (1.0 + hu * hu).powf(1.5) / s.height(&[0, 0], u, 0.0)
+}
+
+/// The mean rise of the sagittal profile 10 mm either side of the dwell point.
+fn rise_10mm(s: &SurfaceDef, u0: f64) -> f64 {
+    let h0 = s.height(&[], u0, 0.0);
+    0.5 * (s.height(&[], u0 - 0.01, 0.0) + s.height(&[], u0 + 0.01, 0.0)) - h0
+}
+
+/// The path's mean speed `|p'(θ)|` over `[a, b]` degrees: for a lowest-point path the
+/// condyle's sagittal radius of curvature there.
+fn path_radius(p: &impl Path, a: f64, b: f64) -> f64 {
+    let n = 40;
+    (0..=n)
+        .map(|k| (a + (b - a) * k as f64 / n as f64).to_radians())
+        .map(|t| {
+            let d = p.point(&[0], t);
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        })
+        .sum::<f64>()
+        / (n + 1) as f64
+}
+
+#[test]
+fn the_library_has_every_design_and_nothing_else() {
+    let mut found: Vec<String> = std::fs::read_dir(library())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    found.sort();
+    let mut expected: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(found, expected);
+}
+
+#[test]
+fn every_file_loads_and_says_what_it_is() {
+    for name in FILES {
+        let text = std::fs::read_to_string(library().join(name)).unwrap();
+        let g = load(name);
+        let d = design(&g);
+        match d.label.as_str() {
+            // A representative file must say so before its numbers.
+            "representative" => assert!(
+                text.starts_with("# ") && text.contains("NOT THE MANUFACTURER'S CAD"),
+                "{name}"
+            ),
+            // A file fitted to the shared meshes keeps their attribution (Apache-2.0 §4).
+            "fitted" => assert!(
+                text.contains("OpenSim-JAM") && text.contains("Apache License 2.0"),
+                "{name}"
+            ),
+            other => panic!("{name}: label {other}"),
+        }
+        for s in ["tibia_medial", "tibia_lateral"] {
+            assert!(g.height_surface(s).is_ok(), "{name}: {s} must be a height field");
+        }
+        for p in ["femur_medial", "femur_lateral", "patella_medial", "patella_lateral"] {
+            assert!(g.path(p).is_ok(), "{name}: no path {p}");
+        }
+    }
+}
+
+#[test]
+fn ligament_lists_name_the_tissue_files_groups_and_cover_them() {
+    let tissues = TissueFile::load(data_dir().join("tissues/normal.toml")).unwrap();
+    let groups: BTreeSet<&str> = tissues.ligament.iter().map(|b| b.group.as_str()).collect();
+    assert_eq!(groups.len(), 8);
+    for name in FILES {
+        let g = load(name);
+        let d = design(&g);
+        let listed: BTreeSet<&str> = d
+            .retained_ligaments
+            .iter()
+            .chain(&d.removed_ligaments)
+            .map(String::as_str)
+            .collect();
+        assert_eq!(
+            listed, groups,
+            "{name}: kept + removed must be exactly the tissue groups"
+        );
+        // Every design keeps the collaterals and the extensor mechanism.
+        for kept in ["MCL", "LCL", "PT_medial", "PT_lateral"] {
+            assert!(d.keeps(kept), "{name} keeps {kept}");
+        }
+    }
+}
+
+#[test]
+fn cruciates_kept_per_design() {
+    let expect = [
+        ("normal.toml", true, true),
+        ("medial_pivot.toml", false, true),
+        ("nkii_cpe.toml", false, true),
+        ("nkii_ucpe.toml", false, false),
+        ("axiom_aclr.toml", true, true),
+        ("hermes_aclr.toml", true, true),
+        ("preproduction_aclr.toml", true, true),
+        ("teletibia.toml", false, false),
+    ];
+    for (name, acl, pcl) in expect {
+        let g = load(name);
+        let d = design(&g);
+        assert_eq!((d.keeps("ACL"), d.keeps("PCL")), (acl, pcl), "{name}");
+    }
+    let t = load("teletibia.toml");
+    assert_eq!(design(&t).removed_ligaments, ["ACL", "PCL"]);
+}
+
+#[test]
+fn surfaces_and_paths_evaluate_finitely_over_flexion_and_the_contact_region() {
+    for name in FILES {
+        let g = load(name);
+        for s in ["trochlea_medial", "trochlea_lateral"]
+            .into_iter()
+            .filter(|s| g.raw.surfaces.contains_key(*s))
+        {
+            let surf = g.surface(s).unwrap();
+            let [u0, u1, w0, w1] = region(&g, s);
+            for i in 0..=20 {
+                for j in 0..=10 {
+                    let (u, w) = (u0 + (u1 - u0) * i as f64 / 20.0, w0 + (w1 - w0) * j as f64 / 10.0);
+                    for p in [&[][..], &[0], &[1], &[0, 0], &[0, 1], &[1, 1]] {
+                        assert!(surf.height(p, u, w).is_finite(), "{name} {s} h{p:?} at ({u}, {w})");
+                        assert!(surf.normal(p, u, w).iter().all(|v| v.is_finite()), "{name} {s} n{p:?}");
+                    }
+                    // A facet faces forward, and along its middle rises away from the groove
+                    // (a fitted patch may flatten at its edge by the groove's floor).
+                    assert!(surf.normal(&[], u, w)[0] > 0.5, "{name} {s} normal at ({u}, {w})");
+                    let away = if s.ends_with("medial") { -1.0 } else { 1.0 };
+                    if j == 5 {
+                        assert!(away * surf.height(&[1], u, w) > 0.05, "{name} {s} slope at ({u}, {w})");
+                    }
+                }
+            }
+        }
+        for s in ["tibia_medial", "tibia_lateral"] {
+            let surf = g.surface(s).unwrap();
+            let [u0, u1, w0, w1] = region(&g, s);
+            for i in 0..=20 {
+                for j in 0..=10 {
+                    let u = u0 + (u1 - u0) * i as f64 / 20.0;
+                    let w = w0 + (w1 - w0) * j as f64 / 10.0;
+                    for p in [&[][..], &[0], &[1], &[0, 0], &[0, 1], &[1, 1]] {
+                        assert!(surf.height(p, u, w).is_finite(), "{name} {s} h{p:?} at ({u}, {w})");
+                        assert!(surf.normal(p, u, w).iter().all(|v| v.is_finite()), "{name} {s} n{p:?}");
+                    }
+                    // Within the region a tibial surface faces up: no contact on a wall.
+                    assert!(surf.normal(&[], u, w)[1] > 0.5, "{name} {s} normal at ({u}, {w})");
+                    // ... and stays within 20 mm of its reference height.
+                    assert!(surf.height(&[], u, w).abs() < 0.02, "{name} {s} height at ({u}, {w})");
+                }
+            }
+        }
+        for p in ["femur_medial", "femur_lateral", "patella_medial", "patella_lateral"] {
+            let path = &g.path(p).unwrap().path;
+            for k in 0..=140 {
+                let t = (k as f64).to_radians();
+                for d in [&[][..], &[0], &[0, 0]] {
+                    assert!(
+                        path.point(d, t).iter().all(|v| v.is_finite()),
+                        "{name} {p}{d:?} at {k}°"
+                    );
+                }
+            }
+        }
+        // The femoral paths stay on their own condyle, within the condyles' reach of the
+        // femoral origin (the posterior condyles' centres lie near y = 0, so deep in
+        // flexion the contact rises above it), and roll back onto the posterior condyle.
+        for (p, side) in [("femur_medial", -1.0), ("femur_lateral", 1.0)] {
+            let path = &g.path(p).unwrap().path;
+            for k in 0..=140 {
+                let q = path.point(&[], (k as f64).to_radians());
+                assert!(q[2] * side > 0.01, "{name} {p} z at {k}°: {q:?}");
+                assert!(q[0].hypot(q[1]) < 0.05, "{name} {p} at {k}°: {q:?}");
+            }
+            let (q0, q90) = (path.point(&[], 0.0), path.point(&[], 90f64.to_radians()));
+            assert!(
+                q90[0] < q0[0] - 0.015 && q90[1] > q0[1] + 0.015,
+                "{name} {p}: {q0:?} -> {q90:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn each_condyle_meets_its_compartment_at_full_extension() {
+    // Femoral and tibial frames coincide at the reference pose, so the femoral path
+    // at 0° must lie on the tibial surface: for a generated design over the
+    // compartment's AP centre, so off the dwell point by the dish's rise there (at most
+    // 0.35 mm, the UCPE's 4 mm offset); for the fitted normal knee within the
+    // cartilage estimate's error.
+    for (name, tol) in FILES
+        .iter()
+        .map(|&n| (n, if n == "normal.toml" { 1.5e-3 } else { 3.5e-4 }))
+    {
+        if name == "teletibia.toml" {
+            continue; // DM's components settle at nonzero knee coordinates; see the next test.
+        }
+        let g = load(name);
+        for side in ["medial", "lateral"] {
+            let s = g.surface(&format!("tibia_{side}")).unwrap();
+            let p = g.path(&format!("femur_{side}")).unwrap().path.point(&[], 0.0);
+            let local = s.frame().to_local(&p.into());
+            let gap = local.z - s.height(&[], local.x, local.y);
+            assert!(gap.abs() < tol, "{name} {side}: gap {:.3} mm", gap * 1e3);
+        }
+    }
+}
+
+#[test]
+fn teletibia_dm_reproduces_the_measured_sagittal_radii() {
+    // knee-data.md §7.1: insert 58 mm medial and 59 mm lateral at the dwell points,
+    // which lie about ±26 mm from the insert's centre; femoral J-curve 27.5-28 mm
+    // distally (-10..30°) and 18 mm posteriorly (60..120°).
+    let g = load("teletibia.toml");
+    for (side, measured, z) in [("medial", 0.058, -0.022), ("lateral", 0.059, 0.030)] {
+        let s = g.surface(&format!("tibia_{side}")).unwrap();
+        assert!((s.frame().reference.z - z).abs() < 1e-9);
+        let [u0, u1, ..] = region(&g, &format!("tibia_{side}"));
+        let (u, _) = dwell(s, u0, u1);
+        let r = sagittal_radius(s, u);
+        assert!(
+            (r - measured).abs() < 0.004,
+            "{side}: R {:.1} mm at u {:.1} mm",
+            r * 1e3,
+            u * 1e3
+        );
+    }
+    let centre: f64 = 0.5 * (-0.022 + 0.030);
+    assert!((0.030 - centre - 0.026).abs() < 1e-9);
+    // The path's radius of curvature falls from 38 mm at 0° (the anterior end of the
+    // distal facet) to 17 mm at 110-120°; the note's arcs, fitted in position angle
+    // about the frame origin, correspond to the facets in contact at 20-50° and 95-130°.
+    for side in ["medial", "lateral"] {
+        let p = &g.path(&format!("femur_{side}")).unwrap().path;
+        let distal = path_radius(p, 20.0, 50.0);
+        let posterior = path_radius(p, 95.0, 130.0);
+        assert!((distal - 0.0278).abs() < 0.004, "{side}: distal {:.1} mm", distal * 1e3);
+        assert!(
+            (posterior - 0.018).abs() < 0.004,
+            "{side}: posterior {:.1} mm",
+            posterior * 1e3
+        );
+    }
+    // At zero knee coordinates DM's components are 7-9 mm apart; DM.osim's default
+    // knee_ty of 8.0 mm (the tibia raised) closes the gap, so the frames are DM's own.
+    for side in ["medial", "lateral"] {
+        let s = g.surface(&format!("tibia_{side}")).unwrap();
+        let p = g.path(&format!("femur_{side}")).unwrap().path.point(&[], 0.0);
+        let local = s.frame().to_local(&p.into());
+        let gap = local.z - s.height(&[], local.x, local.y);
+        assert!((0.006..0.010).contains(&gap), "{side}: gap {:.2} mm", gap * 1e3);
+    }
+    let d = design(&g);
+    assert_eq!(d.patella_button_thickness, Some(0.0106));
+    assert_eq!(d.patella_button_diameter, Some(0.0381));
+}
+
+#[test]
+fn medial_pivot_medial_compartment_is_the_more_conforming() {
+    let g = load("medial_pivot.toml");
+    let (m, l) = (g.surface("tibia_medial").unwrap(), g.surface("tibia_lateral").unwrap());
+    let (um, _) = dwell(m, -0.016, 0.016);
+    let (ul, _) = dwell(l, -0.018, 0.018);
+    let (rm, rl) = (sagittal_radius(m, um), sagittal_radius(l, ul));
+    // A 25.5 mm socket against a 24 mm condyle (ratio 1.06), lateral nearly flat.
+    assert!((rm - 0.0255).abs() < 5e-4, "medial R {:.1} mm", rm * 1e3);
+    assert!(rl > 5.0 * rm, "lateral R {:.1} mm", rl * 1e3);
+    let (hm, hl) = (rise_10mm(m, um), rise_10mm(l, ul));
+    assert!(
+        hm > 2.0e-3 && hl < 0.5e-3,
+        "rise over ±10 mm: medial {:.2}, lateral {:.2} mm",
+        hm * 1e3,
+        hl * 1e3
+    );
+    // Ball in socket: conforming coronally too; the lateral trough is flat.
+    assert!(m.height(&[], um, 0.008) - m.height(&[], um, 0.0) > 1e-3);
+    assert!((l.height(&[], ul, 0.008) - l.height(&[], ul, 0.0)).abs() < 1e-9);
+    let femur = &g.path("femur_medial").unwrap().path;
+    let rf = path_radius(femur, 10.0, 110.0);
+    assert!((rm / rf - 1.0625).abs() < 0.01, "conformity ratio {:.3}", rm / rf);
+}
+
+#[test]
+fn ucpe_dwells_more_posterior_and_has_the_steeper_anterior_lip() {
+    let (c, u) = (load("nkii_cpe.toml"), load("nkii_ucpe.toml"));
+    for side in ["tibia_medial", "tibia_lateral"] {
+        let (sc, su) = (c.surface(side).unwrap(), u.surface(side).unwrap());
+        let (dc, _) = dwell(sc, -0.018, 0.018);
+        let (du, _) = dwell(su, -0.018, 0.018);
+        assert!(
+            (dc - 0.0).abs() < 1e-4 && (du + 0.004).abs() < 1e-4,
+            "{side}: dwell CPE {dc}, UCPE {du}"
+        );
+        assert!(du < dc - 0.003);
+        // The anterior lip: the slope 10 mm anterior of each dwell point, and the
+        // height gained from the dwell to the insert's anterior 15 mm.
+        let slope_c = sc.height(&[0], dc + 0.01, 0.0);
+        let slope_u = su.height(&[0], du + 0.01, 0.0);
+        assert!(
+            slope_u > 1.3 * slope_c,
+            "{side}: anterior slope CPE {slope_c:.3}, UCPE {slope_u:.3}"
+        );
+        let lift = |s: &SurfaceDef, d: f64| s.height(&[], 0.015, 0.0) - s.height(&[], d, 0.0);
+        assert!(lift(su, du) > 1.8 * lift(sc, dc));
+    }
+    // The same femur under both inserts.
+    for p in ["femur_medial", "femur_lateral"] {
+        assert_eq!(c.raw.paths[p], u.raw.paths[p]);
+    }
+}
+
+#[test]
+fn representative_femoral_paths_have_their_design_radii() {
+    // Distal and posterior radii (mm) of each generated design's J-curve.
+    for (name, distal, posterior) in [
+        ("medial_pivot.toml", 24.0, 24.0),
+        ("nkii_cpe.toml", 40.0, 21.0),
+        ("axiom_aclr.toml", 38.0, 20.0),
+        ("hermes_aclr.toml", 36.0, 19.0),
+        ("preproduction_aclr.toml", 40.0, 20.0),
+    ] {
+        let g = load(name);
+        for side in ["femur_medial", "femur_lateral"] {
+            let p = &g.path(side).unwrap().path;
+            let (d, q) = (path_radius(p, 0.0, 10.0), path_radius(p, 60.0, 140.0));
+            assert!(
+                (d * 1e3 - distal).abs() < 0.2,
+                "{name} {side}: distal {:.2} mm",
+                d * 1e3
+            );
+            assert!(
+                (q * 1e3 - posterior).abs() < 0.2,
+                "{name} {side}: posterior {:.2} mm",
+                q * 1e3
+            );
+        }
+        // Conformity: every insert dish is wider than the condyle it carries, so the
+        // point contact is the only contact (no rim interference in the sagittal plane).
+        for side in ["medial", "lateral"] {
+            let s = g.surface(&format!("tibia_{side}")).unwrap();
+            let (u, _) = dwell(s, -0.016, 0.016);
+            assert!(sagittal_radius(s, u) > distal * 1e-3, "{name} {side}");
+        }
+    }
+}
+
+#[test]
+fn normal_knee_matches_the_lenhart_plateau_and_condyles() {
+    // knee-data.md §3.4: medial plateau concave frontally, lateral convex sagittally;
+    // §3.2: femoral flexion facets about 16-17 mm in bone, so 18-20 mm with cartilage.
+    let g = load("normal.toml");
+    let (m, l) = (g.surface("tibia_medial").unwrap(), g.surface("tibia_lateral").unwrap());
+    assert!((m.frame().reference.y + 0.0236).abs() < 1e-9 && (l.frame().reference.y + 0.0205).abs() < 1e-9);
+    assert!(l.height(&[0, 0], 0.0, 0.0) < 0.0, "lateral plateau convex sagittally");
+    assert!(
+        m.height(&[1, 1], 0.0, 0.0) > 0.0 && l.height(&[1, 1], 0.0, 0.0) > 0.0,
+        "concave frontally"
+    );
+    for side in ["femur_medial", "femur_lateral"] {
+        let p = &g.path(side).unwrap().path;
+        let r = path_radius(p, 60.0, 110.0);
+        assert!((0.016..0.024).contains(&r), "{side}: flexion facet {:.1} mm", r * 1e3);
+    }
+}
+
+#[test]
+fn patella_sits_on_the_trochlea_of_the_generated_designs() {
+    // At the reference pose the patellar frame's origin is at (53, 5, 4) mm in K
+    // (knee-data.md §0) with parallel axes: each button contact should be on its facet.
+    for name in FILES.iter().filter(|n| !["normal.toml", "teletibia.toml"].contains(n)) {
+        let g = load(name);
+        for side in ["medial", "lateral"] {
+            let q = g.path(&format!("patella_{side}")).unwrap().path.point(&[], 0.0);
+            let p = nalgebra::Vector3::new(0.053 + q[0], 0.005 + q[1], 0.004 + q[2]);
+            let s = g.surface(&format!("trochlea_{side}")).unwrap();
+            let local = s.frame().to_local(&p);
+            let gap = local.z - s.height(&[], local.x, local.y);
+            assert!(gap.abs() < 2e-3, "{name} {side}: gap {:.2} mm", gap * 1e3);
+            assert!(s.normal(&[], local.x, local.y)[0] > 0.8);
+        }
+        let d = design(&g);
+        assert_eq!(d.patella_button_thickness, Some(0.010));
+    }
+}
+
+#[test]
+fn the_generator_is_what_the_files_hold() {
+    // The committed grids are the generator's arcs sampled every 2 mm. Between the
+    // knots the spline follows the dish within 5 µm (3.5 µm found: a cubic between
+    // knots against arcs whose curvature jumps at the dwell point); in the outer cells
+    // the natural end condition (no curvature at the edge) costs 13 µm. Both are far
+    // below the fitted surfaces' residuals (10-50 µm rms).
+    let g = load("nkii_ucpe.toml");
+    let exact = Compartment {
+        reference: [0.0, -0.022, -0.021],
+        dwell: -0.004,
+        posterior_radius: 0.044,
+        anterior_radius: 0.042,
+        coronal_radius: Some(0.040),
+        u_range: [-0.018, 0.018],
+        w_range: [-0.01, 0.01],
+    };
+    let s = g.surface("tibia_medial").unwrap();
+    assert_eq!(s.frame().reference, nalgebra::Vector3::from(exact.reference));
+    let (mut inner, mut outer) = (0.0f64, 0.0f64);
+    for i in 0..=360 {
+        for j in 0..=200 {
+            let (u, w) = (-0.018 + 1e-4 * i as f64, -0.01 + 1e-4 * j as f64);
+            let e = (s.height(&[], u, w) - exact.height(u, w)).abs();
+            if u.abs() <= 0.016 && w.abs() <= 0.008 {
+                inner = inner.max(e);
+            } else {
+                outer = outer.max(e);
+            }
+        }
+    }
+    assert!(
+        inner < 5e-6 && outer < 2e-5,
+        "inner {:.2} µm, outer cells {:.2} µm",
+        inner * 1e6,
+        outer * 1e6
+    );
+    let c = Condyle {
+        start: [0.0, -0.022, -0.021],
+        distal_radius: 0.040,
+        posterior_radius: 0.021,
+        transition_deg: 30.0,
+        blend_deg: 10.0,
+    };
+    // The path is a spline through the exact points every 5°: within 5 µm of them
+    // (2.3 µm found, where the radius changes over 20-40°).
+    let p = &g.path("femur_medial").unwrap().path;
+    for k in 0..=140 {
+        let t = (k as f64).to_radians();
+        let (a, b) = (p.point(&[], t), c.point(t));
+        assert!((0..3).all(|i| (a[i] - b[i]).abs() < 5e-6), "{k}°: {a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn design_block_errors_name_the_key() {
+    let base = |extra: &str| {
+        format!(
+            "[design]\nname = \"x\"\nlabel = \"representative\"\nsource = \"s\"\n\
+             retained_ligaments = [\"MCL\"]\nremoved_ligaments = [\"ACL\"]\n{extra}"
+        )
+    };
+    assert!(
+        GeometryFile::parse(&base(""), "d.toml")
+            .unwrap()
+            .design()
+            .unwrap()
+            .keeps("MCL")
+    );
+    let err = |t: &str| GeometryFile::parse(t, "d.toml").unwrap_err().to_string();
+    assert_eq!(
+        err(&base("").replace("representative", "cad")),
+        "d.toml: `design.label`: `cad` is not one of \"fitted\", \"representative\""
+    );
+    assert_eq!(
+        err(&base("").replace("[\"ACL\"]", "[\"MCL\"]")),
+        "d.toml: `design.removed_ligaments[0]`: `MCL` is also listed in `retained_ligaments`"
+    );
+    assert_eq!(
+        err(&base("patella_button_thickness = -0.01\n")),
+        "d.toml: `design.patella_button_thickness`: -0.01 is not a positive length (m)"
+    );
+    assert!(err(&base("orientation = 3\n")).contains("unknown field `orientation`"));
+}
