@@ -129,7 +129,8 @@ fn representative() -> Vec<Entry> {
         design: Representative {
             design: design(
                 "Medial Pivot",
-                "seed (Medial Pivot: conforming medial compartment, flat lateral); knee-data.md §7.2 ranges",
+                "the design principle (ball-in-socket medial, flatter lateral; the seed gives no dimensions, only \
+                 its Figs. 8-9 of the insert); knee-data.md §7.2 ranges (medial conformity 1.0-1.1)",
                 &["ACL"],
                 typical_button,
             ),
