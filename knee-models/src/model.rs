@@ -1,0 +1,10 @@
+//! The knee models, generated from `models/*.kane` by `build.rs`. Their
+//! `Host` traits are answered from the [`crate::geometry`] surfaces and
+//! paths; tissue forces enter as the body resultants among their inputs.
+
+/// The seed's Model 1, the non-weight-bearing extension
+/// (`models/extension.kane`).
+#[allow(clippy::all, missing_docs)]
+pub mod extension {
+    include!(concat!(env!("OUT_DIR"), "/extension.rs"));
+}
