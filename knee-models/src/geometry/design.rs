@@ -152,34 +152,15 @@ impl Compartment {
 
     /// The compartment as a grid surface with `step` spacing (m).
     pub fn to_raw(&self, step: f64) -> RawSurface {
-        let knots = |r: [f64; 2]| {
-            let n = ((r[1] - r[0]) / step).round() as usize;
-            (0..=n)
-                .map(|k| r[0] + (r[1] - r[0]) * k as f64 / n as f64)
-                .collect::<Vec<_>>()
-        };
-        let (us, ws) = (knots(self.u_range), knots(self.w_range));
+        let (us, ws) = (
+            knots(self.u_range[0], self.u_range[1], step),
+            knots(self.w_range[0], self.w_range[1], step),
+        );
         let heights = ws
             .iter()
             .map(|&w| us.iter().map(|&u| round(self.height(u, w))).collect())
             .collect();
-        RawSurface {
-            body: "tibia".into(),
-            reference: self.reference.map(round),
-            u: "x".into(),
-            w: "z".into(),
-            normal: "y".into(),
-            representation: "grid".into(),
-            height: None,
-            alpha: None,
-            beta: None,
-            grid: Some(GridDef {
-                u: us.into_iter().map(round).collect(),
-                w: ws.into_iter().map(round).collect(),
-                heights,
-            }),
-            source: None,
-        }
+        grid_surface("tibia", ["x", "z", "y"], self.reference, us, ws, heights)
     }
 }
 
@@ -294,13 +275,9 @@ impl Trochlea {
         let side = if lateral { 1.0 } else { -1.0 };
         let z0 = self.groove_z + side * self.facet_offset;
         let reference = [self.depth(lateral, 0.0, z0), 0.0, z0];
-        let knots = |a: f64, b: f64| {
-            let n = ((b - a) / step).round() as usize;
-            (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect::<Vec<_>>()
-        };
-        let us = knots(y_range[0], y_range[1]);
+        let us = knots(y_range[0], y_range[1], step);
         // The facet ends at the groove; half the offset either side keeps it there.
-        let ws = knots(-0.5 * self.facet_offset, 0.5 * self.facet_offset);
+        let ws = knots(-0.5 * self.facet_offset, 0.5 * self.facet_offset, step);
         let heights = ws
             .iter()
             .map(|&w| {
@@ -309,23 +286,7 @@ impl Trochlea {
                     .collect()
             })
             .collect();
-        RawSurface {
-            body: "femur".into(),
-            reference: reference.map(round),
-            u: "y".into(),
-            w: "z".into(),
-            normal: "x".into(),
-            representation: "grid".into(),
-            height: None,
-            alpha: None,
-            beta: None,
-            grid: Some(GridDef {
-                u: us.into_iter().map(round).collect(),
-                w: ws.into_iter().map(round).collect(),
-                heights,
-            }),
-            source: None,
-        }
+        grid_surface("femur", ["y", "z", "x"], reference, us, ws, heights)
     }
 }
 
@@ -426,6 +387,42 @@ impl Representative {
             raw.paths.insert("patella_lateral".into(), b.to_raw(true));
         }
         raw
+    }
+}
+
+/// Evenly spaced knots from `a` to `b`, about `step` apart, both ends
+/// included.
+fn knots(a: f64, b: f64, step: f64) -> Vec<f64> {
+    let n = ((b - a) / step).round() as usize;
+    (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
+}
+
+/// A grid height field on `body` with in-plane axes `axes[0]`, `axes[1]`
+/// and normal axis `axes[2]`, rounded as the files store it.
+fn grid_surface(
+    body: &str,
+    axes: [&str; 3],
+    reference: [f64; 3],
+    us: Vec<f64>,
+    ws: Vec<f64>,
+    heights: Vec<Vec<f64>>,
+) -> RawSurface {
+    RawSurface {
+        body: body.into(),
+        reference: reference.map(round),
+        u: axes[0].into(),
+        w: axes[1].into(),
+        normal: axes[2].into(),
+        representation: "grid".into(),
+        height: None,
+        alpha: None,
+        beta: None,
+        grid: Some(GridDef {
+            u: us.into_iter().map(round).collect(),
+            w: ws.into_iter().map(round).collect(),
+            heights,
+        }),
+        source: None,
     }
 }
 
