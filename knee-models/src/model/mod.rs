@@ -8,3 +8,7 @@
 pub mod extension {
     include!(concat!(env!("OUT_DIR"), "/extension.rs"));
 }
+
+mod implant_host;
+
+pub use implant_host::ImplantHost;

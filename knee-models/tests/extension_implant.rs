@@ -1,0 +1,112 @@
+//! The extension model's host from real implant files: the adapter moves
+//! and scales each surface so that the model's contact constraints mean
+//! "this point lies on the file's surface", and a pose near contact
+//! projects onto a representative implant's six constraints.
+
+use approx::assert_relative_eq;
+use kane_runtime::Dynamics;
+use knee_models::geometry::poly::Poly1;
+use knee_models::geometry::{GeometryFile, Surface};
+use knee_models::model::ImplantHost;
+use knee_models::model::extension::{self as g, Host};
+use nalgebra::Vector3;
+
+fn implant(name: &str) -> GeometryFile {
+    GeometryFile::load(format!("{}/data/implants/{name}.toml", env!("CARGO_MANIFEST_DIR"))).expect("loads")
+}
+
+/// The seed's patella flexes a little less than the knee; any smooth
+/// relation does here.
+fn patella_flexion() -> Poly1 {
+    Poly1 {
+        coefficients: vec![0.0, 0.7],
+    }
+}
+
+fn params() -> g::Params {
+    g::Params {
+        tibref_x: 0.002,
+        tibref_y: -0.015,
+        tibref_z: 0.001,
+        femref_x: 0.03,
+        femref_y: 0.005,
+        femref_z: 0.0,
+        ..g::Params::default()
+    }
+}
+
+#[test]
+fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
+    let file = implant("medial_pivot");
+    let p = params();
+    let scale = 1.12;
+    let host = ImplantHost::new(&file, scale, &p, patella_flexion()).expect("a complete implant");
+    let surface = file.height_surface("tibia_medial").expect("a height field");
+    let frame = surface.frame();
+    let tibref = Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z);
+    for (a, b) in [(0.0, -0.02), (0.004, -0.025), (-0.006, -0.018)] {
+        let h = host.tibia_medial_height(&[], a, b);
+        // The surface point in the tibia's frame, then in the file's
+        // unscaled frame, relative to the file's reference point.
+        let point = tibref + Vector3::new(a, h, b);
+        let local = point / scale - frame.reference;
+        let on_file = surface.height(&[], local.x, local.z);
+        assert_relative_eq!(local.y, on_file, epsilon = 1e-15);
+        // Derivatives through the adapter, against central differences.
+        let e = 1e-6;
+        let d = |i: usize| {
+            let (da, db) = if i == 0 { (e, 0.0) } else { (0.0, e) };
+            (host.tibia_medial_height(&[], a + da, b + db) - host.tibia_medial_height(&[], a - da, b - db)) / (2.0 * e)
+        };
+        assert_relative_eq!(host.tibia_medial_height(&[0], a, b), d(0), epsilon = 1e-7);
+        assert_relative_eq!(host.tibia_medial_height(&[1], a, b), d(1), epsilon = 1e-7);
+        let dd = (host.tibia_medial_height(&[0], a + e, b) - host.tibia_medial_height(&[0], a - e, b)) / (2.0 * e);
+        assert_relative_eq!(
+            host.tibia_medial_height(&[0, 0], a, b),
+            dd,
+            epsilon = 1e-4 * dd.abs().max(1.0)
+        );
+    }
+    // Paths scale with the subject.
+    let path = file.path("femur_medial").expect("a path");
+    let raw = knee_models::geometry::Path::point(&path.path, &[], 0.5);
+    let scaled = host.femur_medial_path(&[], 0.5);
+    for k in 0..3 {
+        assert_relative_eq!(scaled[k], scale * raw[k], epsilon = 1e-15);
+    }
+}
+
+#[test]
+fn a_file_without_a_trochlea_is_refused_by_name() {
+    let err = ImplantHost::new(&implant("normal"), 1.0, &params(), patella_flexion()).expect_err("no trochlea");
+    assert!(err.to_string().contains("trochlea_medial"), "{err}");
+}
+
+#[test]
+fn a_pose_projects_onto_the_medial_pivot() {
+    let p = params();
+    let host = ImplantHost::new(&implant("medial_pivot"), 1.0, &p, patella_flexion()).expect("a complete implant");
+    let model = g::Model {
+        params: &p,
+        host: &host,
+    };
+    let r = [0.0; g::NR];
+    for degrees in [0.0f64, 30.0, 60.0, 90.0] {
+        let guess = g::State {
+            flexion: degrees.to_radians(),
+            patella_flexion: 0.7 * degrees.to_radians(),
+            patella_x: 0.03,
+            ..Default::default()
+        };
+        let mut x = guess.to_array();
+        let left = model.project(0.0, &mut x, &r, 1e-12).expect("converges");
+        assert!(left.max() <= 1e-12, "{degrees}°: {left:?}");
+        let s = g::State::from_array(&x);
+        // The least-change projection keeps the flexion and moves the tibia
+        // by no more than the geometry requires.
+        assert_relative_eq!(s.flexion, degrees.to_radians(), epsilon = 1e-3);
+        let shift = (s.tibia_x.powi(2) + s.tibia_y.powi(2) + s.tibia_z.powi(2)).sqrt();
+        assert!(shift < 0.05, "{degrees}°: the tibia moved {shift} m");
+        assert!(s.adduction.abs() < 0.2 && s.rotation.abs() < 0.5, "{degrees}°: {s:?}");
+    }
+}
