@@ -116,6 +116,15 @@ impl Order {
             _ => None,
         }
     }
+
+    /// How many times it differentiates: 0, 1 or 2.
+    pub fn count(self) -> usize {
+        match self {
+            Order::Value => 0,
+            Order::First(_) => 1,
+            Order::Second(..) => 2,
+        }
+    }
 }
 
 const NAN3: [f64; 3] = [f64::NAN; 3];

@@ -121,14 +121,7 @@ pub struct PolyPath {
 impl Path for PolyPath {
     fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
         match Order::parse(partials, 1) {
-            Some(order) => {
-                let n = match order {
-                    Order::Value => 0,
-                    Order::First(_) => 1,
-                    Order::Second(..) => 2,
-                };
-                self.components.clone().map(|c| c.eval(theta, n))
-            }
+            Some(order) => [0, 1, 2].map(|k| self.components[k].eval(theta, order.count())),
             None => [f64::NAN; 3],
         }
     }
@@ -155,14 +148,7 @@ impl SplinePath {
 impl Path for SplinePath {
     fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
         match Order::parse(partials, 1) {
-            Some(order) => {
-                let n = match order {
-                    Order::Value => 0,
-                    Order::First(_) => 1,
-                    Order::Second(..) => 2,
-                };
-                [0, 1, 2].map(|k| self.components[k].eval(theta, n))
-            }
+            Some(order) => [0, 1, 2].map(|k| self.components[k].eval(theta, order.count())),
             None => [f64::NAN; 3],
         }
     }
