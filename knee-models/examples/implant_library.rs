@@ -333,18 +333,8 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         ("patella_medial", [-0.0091, 0.0010, -0.0107]),
         ("patella_lateral", [-0.0084, 0.0019, 0.0094]),
     ] {
-        raw.paths.insert(
-            name.into(),
-            knee_models::geometry::RawPath {
-                body: "patella".into(),
-                representation: "polynomial".into(),
-                x: Some(vec![p[0]]),
-                y: Some(vec![p[1]]),
-                z: Some(vec![p[2]]),
-                thetas: None,
-                points: None,
-            },
-        );
+        raw.paths
+            .insert(name.into(), knee_models::geometry::design::constant_path("patella", p));
     }
     write(
         out,

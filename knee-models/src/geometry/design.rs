@@ -320,16 +320,7 @@ impl Button {
 
     /// The contact point as a constant path (a dome's contact moves little with flexion).
     pub fn to_raw(&self, lateral: bool) -> RawPath {
-        let p = self.contact(lateral).map(round);
-        RawPath {
-            body: "patella".into(),
-            representation: "polynomial".into(),
-            x: Some(vec![p[0]]),
-            y: Some(vec![p[1]]),
-            z: Some(vec![p[2]]),
-            thetas: None,
-            points: None,
-        }
+        constant_path("patella", self.contact(lateral).map(round))
     }
 }
 
@@ -387,6 +378,19 @@ impl Representative {
             raw.paths.insert("patella_lateral".into(), b.to_raw(true));
         }
         raw
+    }
+}
+
+/// A path that stays at `p` (body frame, m) whatever the flexion.
+pub fn constant_path(body: &str, p: [f64; 3]) -> RawPath {
+    RawPath {
+        body: body.into(),
+        representation: "polynomial".into(),
+        x: Some(vec![p[0]]),
+        y: Some(vec![p[1]]),
+        z: Some(vec![p[2]]),
+        thetas: None,
+        points: None,
     }
 }
 
