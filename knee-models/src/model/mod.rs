@@ -10,5 +10,7 @@ pub mod extension {
 }
 
 mod implant_host;
+mod tissue_inputs;
 
 pub use implant_host::ImplantHost;
+pub use tissue_inputs::{body_states, resultant_inputs};

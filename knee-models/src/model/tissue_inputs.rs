@@ -1,0 +1,88 @@
+//! From the extension model's state to the tissue code's body states, and
+//! from the tissue loads back to the model's inputs.
+//!
+//! The model takes tissue forces as one resultant force and torque per
+//! moving body (about its origin, components in the femur frame N): the
+//! generalized forces of any set of point loads on a rigid body depend only
+//! on that resultant, and six inputs per body stay six whatever the tissue
+//! topology, so adding a ligament changes no equation.
+
+use super::extension::{INPUTS, NR, NX, State};
+use crate::params::Body;
+use crate::tissue::{BodyState, BodyStates, PointLoad};
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// The tibia's and the patella's orientation and angular velocity in N from
+/// the model's `body_zxy(N, -flexion, adduction, rotation)` sequence and its
+/// rates: `R = Rz(a) Rx(b) Ry(c)` and `ω = a' z + Rz(a) b' x + Rz(a) Rx(b) c' y`.
+fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (UnitQuaternion<f64>, Vector3<f64>) {
+    let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), angles[0]);
+    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), angles[1]);
+    let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), angles[2]);
+    let omega = Vector3::z() * rates[0] + rz * Vector3::x() * rates[1] + rz * rx * Vector3::y() * rates[2];
+    (UnitQuaternion::from_rotation_matrix(&(rz * rx * ry)), omega)
+}
+
+/// The body states of model state `x`: the femur and pelvis fixed at their
+/// `reference` poses (the femur frame is the model's N), the tibia and the
+/// patella where the model's coordinates put them, moving at its speeds.
+pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates {
+    let s = State::from_array(x);
+    let mut states = BodyStates::at_rest(*reference, s.flexion);
+    let moving = |angles: [f64; 3], rates: [f64; 3], at: [f64; 3], velocity: [f64; 3]| {
+        let (rotation, angular_velocity) = zxy(angles, rates);
+        BodyState {
+            pose: Isometry3::from_parts(Translation3::new(at[0], at[1], at[2]), rotation),
+            velocity: Vector3::from(velocity),
+            angular_velocity,
+        }
+    };
+    *states.get_mut(Body::Tibia) = moving(
+        [-s.flexion, s.adduction, s.rotation],
+        [-s.flexion_rate, s.adduction_rate, s.rotation_rate],
+        [s.tibia_x, s.tibia_y, s.tibia_z],
+        [s.tibia_x_rate, s.tibia_y_rate, s.tibia_z_rate],
+    );
+    *states.get_mut(Body::Pat) = moving(
+        [-s.patella_flexion, s.patella_tilt, s.patella_spin],
+        [-s.patella_flexion_rate, s.patella_tilt_rate, s.patella_spin_rate],
+        [s.patella_x, s.patella_y, s.patella_z],
+        [s.patella_x_rate, s.patella_y_rate, s.patella_z_rate],
+    );
+    states
+}
+
+/// The model's inputs from tissue `loads` at `states`: the resultant force
+/// and torque about the origin of the tibia (`F_tibia`, `M_tibia`) and of
+/// the patella (`F_patella`, `M_patella`). Loads on the fixed femur and
+/// pelvis do no work and are left out.
+pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
+    let mut wrench = [[Vector3::zeros(); 2]; 2];
+    for l in loads {
+        let k = match l.body {
+            Body::Tibia => 0,
+            Body::Pat => 1,
+            Body::Femur | Body::Pelvis => continue,
+        };
+        let pose = states.get(l.body).pose;
+        let arm = pose * Point3::from(l.point) - Point3::from(pose.translation.vector);
+        wrench[k][0] += l.force;
+        wrench[k][1] += arm.cross(&l.force);
+    }
+    let mut r = [0.0; NR];
+    for (k, body) in ["tibia", "patella"].iter().enumerate() {
+        for (j, kind) in ["F", "M"].iter().enumerate() {
+            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+                let name = format!("{kind}_{body}_{axis}");
+                // The model file declares these inputs; a rename there is a
+                // programming error, not bad input.
+                let i = INPUTS
+                    .iter()
+                    .position(|n| *n == name)
+                    .expect("extension.kane declares the resultant inputs");
+                r[i] = wrench[k][j][a];
+            }
+        }
+    }
+    r
+}
