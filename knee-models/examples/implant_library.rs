@@ -113,35 +113,54 @@ struct Entry {
     design: Representative,
 }
 
+/// A representative design: its two compartments, a femur built on each,
+/// and the shared trochlea and 10 mm button.
+#[allow(clippy::too_many_arguments)]
+fn entry(
+    file: &'static str,
+    header: &'static str,
+    name: &str,
+    source: &str,
+    removed: &[&str],
+    m: Compartment,
+    l: Compartment,
+    femur: impl Fn(&Compartment) -> Condyle,
+) -> Entry {
+    Entry {
+        file,
+        header,
+        design: Representative {
+            design: design(name, source, removed, Some((0.010, 0.035))),
+            femur_medial: femur(&m),
+            femur_lateral: femur(&l),
+            tibia_medial: m,
+            tibia_lateral: l,
+            trochlea: Some(trochlea()),
+            button: Some(button(0.010)),
+        },
+    }
+}
+
 fn representative() -> Vec<Entry> {
     let mut out = Vec::new();
-    let typical_button = Some((0.010, 0.035));
 
     // Medial Pivot: a ball-in-socket medial compartment (sphere-like, insert/femur
     // ratio 1.06, inside the 1.0-1.1 the note gives for medial-pivot designs) and a
     // nearly flat lateral one, against a single-radius femur (20-25 mm range).
     let m = compartment(false, (25.5, 25.5, Some(25.5)), -3.0, 0.016);
     let l = compartment(true, (150.0, 150.0, None), 0.0, 0.018);
-    out.push(Entry {
-        file: "medial_pivot.toml",
-        header: "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flat lateral; single-radius femur.\n\
-                 # PCL kept (the seed's extension run reports its force), ACL resected.",
-        design: Representative {
-            design: design(
-                "Medial Pivot",
-                "the design principle (ball-in-socket medial, flatter lateral; the seed gives no dimensions, only \
-                 its Figs. 8-9 of the insert); knee-data.md §7.2 ranges (medial conformity 1.0-1.1)",
-                &["ACL"],
-                typical_button,
-            ),
-            femur_medial: condyle(&m, 24.0, 24.0, 30.0),
-            femur_lateral: condyle(&l, 24.0, 24.0, 30.0),
-            tibia_medial: m,
-            tibia_lateral: l,
-            trochlea: Some(trochlea()),
-            button: Some(button(0.010)),
-        },
-    });
+    out.push(entry(
+        "medial_pivot.toml",
+        "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flat lateral; single-radius femur.\n\
+         # PCL kept (the seed's extension run reports its force), ACL resected.",
+        "Medial Pivot",
+        "the design principle (ball-in-socket medial, flatter lateral; the seed gives no dimensions, only \
+         its Figs. 8-9 of the insert); knee-data.md §7.2 ranges (medial conformity 1.0-1.1)",
+        &["ACL"],
+        m,
+        l,
+        |c| condyle(c, 24.0, 24.0, 30.0),
+    ));
 
     // Natural Knee II: one J-curve femur (distal 40, posterior 21 mm) with two inserts.
     // CPE: a symmetric 60 mm dish (ratio 1.5 distally) dwelling at the AP centre.
@@ -170,24 +189,16 @@ fn representative() -> Vec<Entry> {
     ] {
         let m = compartment(false, radii, dwell, 0.018);
         let l = compartment(true, radii, dwell, 0.018);
-        out.push(Entry {
+        out.push(entry(
             file,
             header,
-            design: Representative {
-                design: design(
-                    name,
-                    "seed Fig. 32 (sagittal curvature, anterior slope, well point); knee-data.md §7.2 ranges",
-                    removed,
-                    typical_button,
-                ),
-                femur_medial: nk_femur(&m),
-                femur_lateral: nk_femur(&l),
-                tibia_medial: m,
-                tibia_lateral: l,
-                trochlea: Some(trochlea()),
-                button: Some(button(0.010)),
-            },
-        });
+            name,
+            "seed Fig. 32 (sagittal curvature, anterior slope, well point); knee-data.md §7.2 ranges",
+            removed,
+            m,
+            l,
+            nk_femur,
+        ));
     }
 
     // The ACL-retaining designs keep both cruciates, so their inserts are less
@@ -222,24 +233,16 @@ fn representative() -> Vec<Entry> {
     ] {
         let m = compartment(false, med.0, med.1, 0.018);
         let l = compartment(true, lat.0, lat.1, 0.018);
-        out.push(Entry {
+        out.push(entry(
             file,
             header,
-            design: Representative {
-                design: design(
-                    name,
-                    "seed (ACL-retaining fixed bearing; no dimensions published); knee-data.md §7.2 ranges",
-                    &[],
-                    typical_button,
-                ),
-                femur_medial: condyle(&m, femur.0, femur.1, femur.2),
-                femur_lateral: condyle(&l, femur.0, femur.1, femur.2),
-                tibia_medial: m,
-                tibia_lateral: l,
-                trochlea: Some(trochlea()),
-                button: Some(button(0.010)),
-            },
-        });
+            name,
+            "seed (ACL-retaining fixed bearing; no dimensions published); knee-data.md §7.2 ranges",
+            &[],
+            m,
+            l,
+            |c| condyle(c, femur.0, femur.1, femur.2),
+        ));
     }
     out
 }
