@@ -70,15 +70,14 @@ pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
         wrench[k][1] += arm.cross(&l.force);
     }
     let mut r = [0.0; NR];
-    for (k, body) in ["tibia", "patella"].iter().enumerate() {
-        for (j, kind) in ["F", "M"].iter().enumerate() {
-            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
-                let name = format!("{kind}_{body}_{axis}");
+    for (k, body) in RESULTANTS.iter().enumerate() {
+        for (j, kind) in body.iter().enumerate() {
+            for (a, name) in kind.iter().enumerate() {
                 // The model file declares these inputs; a rename there is a
                 // programming error, not bad input.
                 let i = INPUTS
                     .iter()
-                    .position(|n| *n == name)
+                    .position(|n| n == name)
                     .expect("extension.kane declares the resultant inputs");
                 r[i] = wrench[k][j][a];
             }
@@ -86,3 +85,16 @@ pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
     }
     r
 }
+
+/// The resultant inputs' names: per body (tibia, patella), force then
+/// torque, x y z.
+const RESULTANTS: [[[&str; 3]; 2]; 2] = [
+    [
+        ["F_tibia_x", "F_tibia_y", "F_tibia_z"],
+        ["M_tibia_x", "M_tibia_y", "M_tibia_z"],
+    ],
+    [
+        ["F_patella_x", "F_patella_y", "F_patella_z"],
+        ["M_patella_x", "M_patella_y", "M_patella_z"],
+    ],
+];
