@@ -9,7 +9,7 @@ use knee_models::geometry::poly::Poly1;
 use knee_models::geometry::{GeometryFile, Surface};
 use knee_models::model::ImplantHost;
 use knee_models::model::extension::{self as g, Host};
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Vector3};
 
 fn implant(name: &str) -> GeometryFile {
     GeometryFile::load(format!("{}/data/implants/{name}.toml", env!("CARGO_MANIFEST_DIR"))).expect("loads")
@@ -78,7 +78,13 @@ fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
 
 #[test]
 fn a_file_without_a_trochlea_is_refused_by_name() {
-    let err = ImplantHost::new(&implant("normal"), 1.0, &params(), patella_flexion()).expect_err("no trochlea");
+    // The normal knee less its trochlea: every other surface and path is there.
+    let mut raw = implant("normal").raw;
+    for side in ["trochlea_medial", "trochlea_lateral"] {
+        raw.surfaces.remove(side).expect("the normal knee has a trochlea");
+    }
+    let file = GeometryFile::from_raw(raw, "normal.toml less its trochlea").expect("still a valid file");
+    let err = ImplantHost::new(&file, 1.0, &params(), patella_flexion()).expect_err("no trochlea");
     assert!(err.to_string().contains("trochlea_medial"), "{err}");
 }
 
@@ -108,5 +114,80 @@ fn a_pose_projects_onto_the_medial_pivot() {
         let shift = (s.tibia_x.powi(2) + s.tibia_y.powi(2) + s.tibia_z.powi(2)).sqrt();
         assert!(shift < 0.05, "{degrees}°: the tibia moved {shift} m");
         assert!(s.adduction.abs() < 0.2 && s.rotation.abs() < 0.5, "{degrees}°: {s:?}");
+    }
+}
+
+#[test]
+fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the_fitted_trochlea() {
+    // The subject's scale (the tissue file's knee factor) and its patella at the
+    // reference pose, KD §0 x 1.12; the patella flexes 0.65 x the knee.
+    let scale = 1.12;
+    let p = params();
+    let ratio = 0.65;
+    let pf = Poly1 {
+        coefficients: vec![0.0, ratio],
+    };
+    let file = implant("normal");
+    let host = ImplantHost::new(&file, scale, &p, pf).expect("a complete geometry");
+    let model = g::Model {
+        params: &p,
+        host: &host,
+    };
+    let r = [0.0; g::NR];
+    let femref = Vector3::new(p.femref_x, p.femref_y, p.femref_z);
+    let reference = Vector3::new(0.05936, 0.0056, 0.00448);
+    // The guess turns the patella with its flexion about a line parallel to the
+    // flexion axis through the trochlea's sagittal centre of curvature, about
+    // (20.6, 9.3) mm in the unscaled femur: at 90° it sits on the anterior-distal femur.
+    let centre = Vector3::new(0.0231, 0.0104, reference.z);
+    let mut ys = Vec::new();
+    for degrees in [0.0f64, 30.0, 60.0, 90.0] {
+        let flexion = degrees.to_radians();
+        let o = centre + Rotation3::from_axis_angle(&Vector3::z_axis(), -ratio * flexion) * (reference - centre);
+        let guess = g::State {
+            flexion,
+            patella_flexion: ratio * flexion,
+            patella_x: o.x,
+            patella_y: o.y,
+            patella_z: o.z,
+            ..Default::default()
+        };
+        let mut x = guess.to_array();
+        let left = model.project(0.0, &mut x, &r, 1e-12).expect("converges");
+        assert!(left.max() <= 1e-12, "{degrees}°: {left:?}");
+        let s = g::State::from_array(&x);
+        assert_relative_eq!(s.flexion, flexion, epsilon = 1e-3);
+        let moved = (Vector3::new(s.patella_x, s.patella_y, s.patella_z) - o).norm();
+        assert!(moved < 0.005, "{degrees}°: the patella moved {:.1} mm", moved * 1e3);
+        let q: [f64; g::NQ] = x[..g::NQ].try_into().unwrap();
+        let u: [f64; g::NU] = x[g::NQ..].try_into().unwrap();
+        let out = g::outputs(&p, &host, 0.0, &q, &u, &[0.0; g::NU], &r);
+        for (k, side) in [(6, "trochlea_medial"), (9, "trochlea_lateral")] {
+            // The contact point in the file's unscaled frame lies inside the box the
+            // facet was fitted over, at least 2 mm from its edges: no extrapolation.
+            let c = (Vector3::new(out[k], out[k + 1], out[k + 2]) + femref) / scale;
+            let surface = file.surface(side).unwrap();
+            let local = surface.frame().to_local(&c);
+            assert_relative_eq!(local.z, surface.height(&[], local.x, local.y), epsilon = 1e-12);
+            let [u0, u1, w0, w1] = file.raw.surfaces[side].source.as_ref().unwrap().region.unwrap();
+            assert!(
+                (u0 + 0.002..u1 - 0.002).contains(&local.x) && (w0 + 0.002..w1 - 0.002).contains(&local.y),
+                "{degrees}° {side}: contact ({:.1}, {:.1}, {:.1}) mm",
+                c.x * 1e3,
+                c.y * 1e3,
+                c.z * 1e3
+            );
+            let n = surface.normal(&[], local.x, local.y);
+            if degrees == 90.0 {
+                // Deep in flexion the facet faces anterior-distally.
+                assert!(n[0] > 0.3 && n[1] < -0.5, "{side} at 90°: normal {n:?}");
+            }
+            ys.push(c.y);
+        }
+    }
+    // From extension to 90° the contacts slide 15-20 mm distally (measured 17.7 and 18.7 mm).
+    for side in 0..2 {
+        let slide = ys[side] - ys[6 + side];
+        assert!((0.015..0.020).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
     }
 }

@@ -6,7 +6,7 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use knee_models::geometry::design::{Compartment, Condyle, DesignDef};
-use knee_models::geometry::{GeometryFile, Path, Surface, SurfaceDef};
+use knee_models::geometry::{Axis, GeometryFile, Path, Surface, SurfaceDef};
 use knee_models::params::{TissueFile, data_dir};
 
 fn library() -> PathBuf {
@@ -182,8 +182,11 @@ fn surfaces_and_paths_evaluate_finitely_over_flexion_and_the_contact_region() {
                         assert!(surf.normal(p, u, w).iter().all(|v| v.is_finite()), "{name} {s} n{p:?}");
                     }
                     // A facet faces forward, and along its middle rises away from the groove
-                    // (a fitted patch may flatten at its edge by the groove's floor).
-                    assert!(surf.normal(&[], u, w)[0] > 0.5, "{name} {s} normal at ({u}, {w})");
+                    // (a fitted patch may flatten at its edge by the groove's floor). The normal
+                    // knee's boxes reach the anterior-distal femur, where the patella sits at 90°
+                    // and the bone faces as much distally as forward.
+                    let forward = if name == "normal.toml" { 0.1 } else { 0.5 };
+                    assert!(surf.normal(&[], u, w)[0] > forward, "{name} {s} normal at ({u}, {w})");
                     let away = if s.ends_with("medial") { -1.0 } else { 1.0 };
                     if j == 5 {
                         assert!(away * surf.height(&[1], u, w) > 0.05, "{name} {s} slope at ({u}, {w})");
@@ -419,6 +422,73 @@ fn normal_knee_matches_the_lenhart_plateau_and_condyles() {
         let p = &g.path(side).unwrap().path;
         let r = path_radius(p, 60.0, 110.0);
         assert!((0.016..0.024).contains(&r), "{side}: flexion facet {:.1} mm", r * 1e3);
+    }
+}
+
+#[test]
+fn normal_knee_trochlea_faces_forward_with_the_groove_between_its_facets() {
+    // knee-data.md §3.2 (bone): the groove about 3 mm lateral of K and 5-9 mm below the
+    // facets, the lateral facet standing higher (43 against 39 mm at y = 0). The file's
+    // surfaces are the bone fits moved 2.5 mm forward for the cartilage.
+    let g = load("normal.toml");
+    let [m, l] = ["trochlea_medial", "trochlea_lateral"].map(|s| {
+        let surf = g.height_surface(s).unwrap();
+        assert!(matches!(surf, SurfaceDef::Height(_)), "{s}: a polynomial height field");
+        let f = surf.frame();
+        assert_eq!((f.u, f.w, f.n), (Axis::Y, Axis::Z, Axis::X), "{s}");
+        assert_eq!(g.raw.surfaces[s].body, "femur");
+        // Forward-facing over the whole fitted box, corners included; the corners beyond
+        // the bone (the notch below the groove) are the steepest.
+        let [u0, u1, w0, w1] = region(&g, s);
+        for i in 0..=25 {
+            for j in 0..=19 {
+                let (u, w) = (u0 + (u1 - u0) * i as f64 / 25.0, w0 + (w1 - w0) * j as f64 / 19.0);
+                let n = surf.normal(&[], u, w);
+                assert!(n[0] > 0.1, "{s}: normal {n:?} at ({:.1}, {:.1}) mm", u * 1e3, w * 1e3);
+                // Where the patella runs from 0° to 90° (facet centroids, y +6 to -12 mm) the
+                // bone was kept only where it faced forward by 0.3 or more.
+                let y = f.reference.y + u;
+                if (-0.012..=0.006).contains(&y) && (w0 + 0.004..=w1 - 0.004).contains(&w) {
+                    assert!(n[0] > 0.3, "{s}: normal {n:?} at ({:.1}, {:.1}) mm", u * 1e3, w * 1e3);
+                }
+            }
+        }
+        surf
+    });
+    // Each box ends at z = +3 mm, the groove.
+    assert!((region(&g, "trochlea_medial")[3] + m.frame().reference.z - 0.003).abs() < 1e-12);
+    assert!((region(&g, "trochlea_lateral")[2] + l.frame().reference.z - 0.003).abs() < 1e-12);
+    let x = |s: &SurfaceDef, y: f64, z: f64| {
+        let r = s.frame().reference;
+        r.x + s.height(&[], y - r.y, z - r.z)
+    };
+    for k in 0..=12 {
+        let y = -0.010 + 1e-3 * k as f64;
+        // The two fits meet at the groove within 0.5 mm.
+        assert!(
+            (x(m, y, 0.003) - x(l, y, 0.003)).abs() < 5e-4,
+            "seam at y {:.0} mm",
+            y * 1e3
+        );
+        // The profile across both facets, from the medial crest's side to the lateral's.
+        let profile: Vec<(f64, f64)> = (0..=360)
+            .map(|j| -0.014 + 1e-4 * j as f64)
+            .map(|z| (z, if z <= 0.003 { x(m, y, z) } else { x(l, y, z) }))
+            .collect();
+        let highest = |a: f64, b: f64| {
+            profile
+                .iter()
+                .filter(|p| (a..=b).contains(&p.0))
+                .fold((0.0, f64::NEG_INFINITY), |h, p| if p.1 > h.1 { *p } else { h })
+        };
+        let (medial, lateral) = (highest(-1.0, 0.003), highest(0.003, 1.0));
+        let groove = profile
+            .iter()
+            .fold((0.0, f64::INFINITY), |h, p| if p.1 < h.1 { *p } else { h });
+        let at = format!("y {:.0} mm: crests {medial:?}, {lateral:?}, groove {groove:?}", y * 1e3);
+        assert!(medial.0 < -0.008 && lateral.0 > 0.018, "{at}");
+        assert!((0.001..=0.005).contains(&groove.0), "{at}");
+        assert!(medial.1 - groove.1 > 0.004 && lateral.1 > medial.1 + 0.002, "{at}");
     }
 }
 
