@@ -9,6 +9,7 @@
 //! * [`params`]: the TOML parameter files (subject, tissues, implant,
 //!   controller, simulation) with checks that name the file and the key.
 
+pub mod extension;
 pub mod geometry;
 pub mod mesh;
 pub mod model;

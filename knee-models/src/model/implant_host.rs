@@ -132,6 +132,11 @@ impl ImplantHost {
             patella_flexion,
         })
     }
+
+    /// The prescribed patella flexion at knee flexion `flexion` (radians).
+    pub fn patella_flexion_at(&self, flexion: f64) -> f64 {
+        self.patella_flexion.eval(flexion, 0)
+    }
 }
 
 impl Host for ImplantHost {

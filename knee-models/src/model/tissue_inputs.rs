@@ -13,7 +13,8 @@ use crate::tissue::{BodyState, BodyStates, PointLoad};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// The tibia's and the patella's orientation and angular velocity in N from
-/// the model's `body_zxy(N, -flexion, adduction, rotation)` sequence and its
+/// the model's `body_zxy` sequences (the tibia's `(-flexion, adduction,
+/// rotation)`, the patella's `(-patella_flexion, patella_spin, patella_tilt)`) and their
 /// rates: `R = Rz(a) Rx(b) Ry(c)` and `ω = a' z + Rz(a) b' x + Rz(a) Rx(b) c' y`.
 fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (UnitQuaternion<f64>, Vector3<f64>) {
     let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), angles[0]);
@@ -44,8 +45,8 @@ pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates
         [s.tibia_x_rate, s.tibia_y_rate, s.tibia_z_rate],
     );
     *states.get_mut(Body::Pat) = moving(
-        [-s.patella_flexion, s.patella_tilt, s.patella_spin],
-        [-s.patella_flexion_rate, s.patella_tilt_rate, s.patella_spin_rate],
+        [-s.patella_flexion, s.patella_spin, s.patella_tilt],
+        [-s.patella_flexion_rate, s.patella_spin_rate, s.patella_tilt_rate],
         [s.patella_x, s.patella_y, s.patella_z],
         [s.patella_x_rate, s.patella_y_rate, s.patella_z_rate],
     );

@@ -32,7 +32,7 @@ pub use controller::ControllerFile;
 pub use error::{Invalid, KeyPath, ParamError, ParamErrorKind, Seg};
 pub use load::{Validate, load, parse};
 pub use simulation::SimulationFile;
-pub use subject::{Segment, Subject};
+pub use subject::{Kinematics, Segment, Subject};
 pub use tissues::{Muscle, TissueFile};
 pub use units::{FRAME_CONVENTION, LengthUnit, Units};
 

@@ -25,6 +25,17 @@ pub struct Subject {
     pub frames: String,
     /// Every body of the model, by name.
     pub body: BTreeMap<Body, Segment>,
+    /// Kinematics the models prescribe rather than solve for.
+    pub kinematics: Kinematics,
+}
+
+/// Prescribed relations between the knee's angles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Kinematics {
+    /// Patella flexion as a polynomial in knee flexion, both in radians,
+    /// constant term first (the models' `patella_flexion_of`).
+    pub patella_flexion: Vec<f64>,
 }
 
 /// Whole-body figures.
@@ -127,6 +138,13 @@ impl Validate for Subject {
                 root.key("frames"),
                 format!("must be \"{FRAME_CONVENTION}\", got \"{}\"", self.frames),
             );
+        }
+        let pf = root.key("kinematics").key("patella_flexion");
+        if self.kinematics.patella_flexion.is_empty() {
+            c.fail(pf.clone(), "needs at least one coefficient");
+        }
+        for (i, v) in self.kinematics.patella_flexion.iter().enumerate() {
+            c.finite(pf.index(i), *v);
         }
         for b in Body::ALL {
             if !self.body.contains_key(&b) {

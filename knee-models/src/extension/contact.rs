@@ -1,0 +1,88 @@
+//! Contact forces and contact points from the model's multipliers and outputs.
+//!
+//! Each contact constraint is `n·d - h(u, w) = 0` with `d` the contact
+//! point relative to the surface's reference point and `h` the surface's
+//! height over its `(u, w)` plane. Its gradient with respect to `d` is
+//! `n - h_u u - h_w w`, of length `sqrt(1 + h_u² + h_w²)`, so the normal
+//! force is the multiplier times that length. With `M u' = f + Aᵀ λ`, a
+//! positive multiplier pushes the constraint towards separation: it is
+//! compressive.
+
+use crate::model::ImplantHost;
+use crate::model::extension::{Host, NC, NOUT};
+
+/// The contact forces (N, compressive positive) and points at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contacts {
+    /// Tibiofemoral normal force, medial then lateral.
+    pub tf: [f64; 2],
+    /// Patellofemoral normal force, medial then lateral.
+    pub pf: [f64; 2],
+    /// The mediolateral constraint force on the tibia, N (along the femur's z).
+    pub ml: f64,
+    /// Tibiofemoral contact points in the tibia frame relative to its origin, m: medial, lateral.
+    pub tf_points: [[f64; 3]; 2],
+    /// Patellofemoral contact points in the femur frame, m: medial, lateral.
+    pub pf_points: [[f64; 3]; 2],
+}
+
+/// Multiplier rows, as `extension.kane` orders its constraints.
+const TF_MEDIAL: usize = 0;
+const TF_LATERAL: usize = 1;
+const ML: usize = 2;
+const PF_MEDIAL: usize = 3;
+const PF_LATERAL: usize = 4;
+
+fn slope_factor(du: f64, dw: f64) -> f64 {
+    (1.0 + du * du + dw * dw).sqrt()
+}
+
+impl Contacts {
+    /// The contacts from the model's `outputs` and multipliers `lambda`.
+    pub fn new(host: &ImplantHost, outputs: &[f64; NOUT], lambda: &[f64; NC]) -> Contacts {
+        let point = |k: usize| [outputs[3 * k], outputs[3 * k + 1], outputs[3 * k + 2]];
+        let tf_points = [point(0), point(1)];
+        let pf_points = [point(2), point(3)];
+        let [m, l] = tf_points;
+        let tf = [
+            lambda[TF_MEDIAL]
+                * slope_factor(
+                    host.tibia_medial_height(&[0], m[0], m[2]),
+                    host.tibia_medial_height(&[1], m[0], m[2]),
+                ),
+            lambda[TF_LATERAL]
+                * slope_factor(
+                    host.tibia_lateral_height(&[0], l[0], l[2]),
+                    host.tibia_lateral_height(&[1], l[0], l[2]),
+                ),
+        ];
+        let [m, l] = pf_points;
+        let pf = [
+            lambda[PF_MEDIAL]
+                * slope_factor(
+                    host.trochlea_medial_depth(&[0], m[1], m[2]),
+                    host.trochlea_medial_depth(&[1], m[1], m[2]),
+                ),
+            lambda[PF_LATERAL]
+                * slope_factor(
+                    host.trochlea_lateral_depth(&[0], l[1], l[2]),
+                    host.trochlea_lateral_depth(&[1], l[1], l[2]),
+                ),
+        ];
+        Contacts {
+            tf,
+            pf,
+            ml: lambda[ML],
+            tf_points,
+            pf_points,
+        }
+    }
+
+    /// The angle of the line from the medial to the lateral tibiofemoral
+    /// contact, about the tibia's long axis, from the tibia's lateral axis:
+    /// positive when the lateral contact is the more anterior, radians.
+    pub fn contact_line_angle(&self) -> f64 {
+        let [m, l] = self.tf_points;
+        (l[0] - m[0]).atan2(l[2] - m[2])
+    }
+}

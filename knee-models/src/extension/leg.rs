@@ -1,0 +1,103 @@
+//! The leg as the runtime integrates it: the generated equations with the
+//! tissue forces evaluated at every right-hand side from the state and the
+//! controller's held drive.
+//!
+//! The runtime holds a model's inputs between controller updates. What the
+//! controller holds here is the muscle drive (Q_T and the four quadriceps
+//! factors); the ligament forces depend on the state and are recomputed at
+//! every stage, so they are not inputs of the leg but of the equations.
+
+use std::collections::BTreeMap;
+
+use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
+
+use super::setup::Knee;
+use crate::model::extension::{self as g, NC, NX};
+use crate::model::{body_states, resultant_inputs};
+use crate::params::{Body, Muscle};
+use crate::tissue::{BodyStates, Drive, QuadDrive, TissueLoads};
+
+/// The held drive: Q_T (N), then the factors of VL, VI, RF and VM.
+pub const ND: usize = 5;
+
+/// The drive array from a Q_T and the factors of `Muscle::ALL`.
+pub fn drive_array(qt: f64, factors: &BTreeMap<Muscle, f64>) -> [f64; ND] {
+    let mut d = [qt, 0.0, 0.0, 0.0, 0.0];
+    for (k, m) in Muscle::ALL.iter().enumerate() {
+        d[1 + k] = factors.get(m).copied().unwrap_or(0.0);
+    }
+    d
+}
+
+/// The tissues' drive of a held drive array.
+pub fn drive_of(d: &[f64; ND]) -> Drive {
+    Drive {
+        quadriceps: QuadDrive {
+            qt: d[0],
+            factors: Muscle::ALL.iter().enumerate().map(|(k, m)| (*m, d[1 + k])).collect(),
+        },
+    }
+}
+
+/// The knee's leg: `Dynamics` over the extension model's state, driven by
+/// the muscle drive.
+#[derive(Debug, Clone, Copy)]
+pub struct Leg<'a> {
+    /// The knee.
+    pub knee: &'a Knee,
+    /// Artificial damping of the moving bodies, for settling into a rest
+    /// state only: each body's velocity and angular velocity decay with
+    /// this time constant (s) under forces `-m v / τ` and torques `-I ω / τ`.
+    pub settling: Option<f64>,
+}
+
+impl<'a> Leg<'a> {
+    /// The leg of `knee`, with no artificial damping.
+    pub fn new(knee: &'a Knee) -> Self {
+        Leg { knee, settling: None }
+    }
+}
+
+impl Leg<'_> {
+    /// The body states, tissue loads and the generated model's inputs at `x` under `drive`.
+    pub fn tissue_loads(&self, x: &[f64; NX], drive: &[f64; ND]) -> (BodyStates, TissueLoads, [f64; g::NR]) {
+        let states = body_states(x, &self.knee.tissues.reference);
+        let loads = self.knee.tissues.evaluate(&states, &drive_of(drive));
+        let r = resultant_inputs(&loads.loads, &states);
+        (states, loads, r)
+    }
+}
+
+impl Dynamics<NX, NC, ND> for Leg<'_> {
+    fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
+        let (states, _, mut r) = self.tissue_loads(x, drive);
+        if let Some(tau) = self.settling {
+            let p = &self.knee.params;
+            let bodies = [
+                (Body::Tibia, p.m_tibia, p.Ixx_tibia.max(p.Iyy_tibia).max(p.Izz_tibia)),
+                (
+                    Body::Pat,
+                    p.m_patella,
+                    p.Ixx_patella.max(p.Iyy_patella).max(p.Izz_patella),
+                ),
+            ];
+            for (k, (body, m, i)) in bodies.into_iter().enumerate() {
+                let b = states.get(body);
+                for a in 0..3 {
+                    r[6 * k + a] -= m * b.velocity[a] / tau;
+                    r[6 * k + 3 + a] -= i * b.angular_velocity[a] / tau;
+                }
+            }
+        }
+        g::rhs(&self.knee.params, &self.knee.host, t, x, &r)
+    }
+
+    fn residuals(&self, t: f64, x: &[f64; NX], _: &[f64; ND]) -> Residuals {
+        // The constraints do not depend on the loads.
+        self.knee.model().residuals(t, x, &[0.0; g::NR])
+    }
+
+    fn project(&self, t: f64, x: &mut [f64; NX], _: &[f64; ND], tol: f64) -> Result<Residuals, ProjectError> {
+        self.knee.model().project(t, x, &[0.0; g::NR], tol)
+    }
+}

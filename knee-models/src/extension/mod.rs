@@ -1,0 +1,16 @@
+//! The seed's Model 1, the non-weight-bearing active extension, as a run:
+//! the knee assembled from its files ([`setup`]), the leg the runtime
+//! integrates ([`leg`]), consistent starting states ([`pose`]) and the
+//! contact forces read from the multipliers ([`contact`]).
+
+pub mod contact;
+pub mod leg;
+pub mod pose;
+pub mod setup;
+
+pub use contact::Contacts;
+pub use leg::{Leg, ND, drive_array, drive_of};
+pub use pose::{Equilibrium, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
+pub use setup::{Files, Knee, SetupError};
+pub mod flexion_control;
+pub mod run;

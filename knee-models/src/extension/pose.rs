@@ -1,0 +1,300 @@
+//! Consistent states of the extension model: the dependent coordinates and
+//! speeds from the independent ones, and the static equilibrium a run
+//! starts from.
+//!
+//! The runtime's projection moves every coordinate by the least change; a
+//! starting state instead keeps the coordinates the user chose (flexion
+//! above all) and moves only the dependent ones, which the contacts and the
+//! prescribed patella flexion fix.
+
+use kane_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use kane_runtime::{Dynamics, SolveError};
+
+use super::leg::{Leg, ND};
+use super::setup::Knee;
+use crate::model::extension::{self as g, NH, NQ, NU, NX};
+
+/// The coordinates fixed by the constraints, as `extension.kane` declares them.
+const DEPENDENT: [&str; NH] = [
+    "adduction",
+    "tibia_y",
+    "tibia_z",
+    "patella_flexion",
+    "patella_tilt",
+    "patella_x",
+];
+
+/// The independent coordinates besides flexion: the ones static
+/// equilibrium settles.
+const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "patella_z"];
+
+/// Where coordinate `name` is in `q` (and its speed in `u`).
+fn index(name: &str) -> usize {
+    // The names are the model file's; a mismatch is a programming error.
+    g::COORDINATES
+        .iter()
+        .position(|n| *n == name)
+        .expect("extension.kane declares the coordinate")
+}
+
+/// Why a consistent state was not found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PoseError {
+    /// The contacts cannot all be closed at this flexion.
+    #[error("the contacts cannot be closed at {flexion_deg:.2}° flexion (residual {residual:.3e} m)")]
+    NoAssembly {
+        /// The flexion, degrees.
+        flexion_deg: f64,
+        /// The largest constraint residual left.
+        residual: f64,
+    },
+    /// No static equilibrium was found near the starting guess.
+    #[error(
+        "no static equilibrium at {flexion_deg:.2}° flexion: accelerations of {residual:.3e} left after {iterations} iterations"
+    )]
+    NoEquilibrium {
+        /// The flexion, degrees.
+        flexion_deg: f64,
+        /// The largest acceleration left (rad/s², m/s²).
+        residual: f64,
+        /// Newton iterations made.
+        iterations: usize,
+    },
+    /// The constrained solve failed.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+/// How closely the contacts are closed, m.
+const ASSEMBLY_TOL: f64 = 1e-13;
+
+/// Moves the dependent coordinates of `x` until every contact and the
+/// prescribed patella flexion hold at time `t`, keeping the rest.
+pub fn assemble(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
+    let dep = DEPENDENT.map(index);
+    let mut residual = f64::INFINITY;
+    for _ in 0..50 {
+        let q: [f64; NQ] = std::array::from_fn(|i| x[i]);
+        let (gv, jac) = g::position_constraints(&knee.params, &knee.host, t, &q);
+        residual = gv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if residual <= ASSEMBLY_TOL {
+            return Ok(());
+        }
+        let jd = SMatrix::<f64, NH, NH>::from_fn(|r, c| jac[(r, dep[c])]);
+        let Some(dq) = jd.lu().solve(&-SVector::<f64, NH>::from(gv)) else {
+            break;
+        };
+        // Newton steps longer than a few millimetres leave the fitted surfaces.
+        let shrink = (0.005 / dq.amax()).min(1.0);
+        for (k, i) in dep.iter().enumerate() {
+            x[*i] += shrink * dq[k];
+        }
+    }
+    Err(PoseError::NoAssembly {
+        flexion_deg: x[index("flexion")].to_degrees(),
+        residual,
+    })
+}
+
+/// Sets the dependent speeds of `x` so that the velocity constraints
+/// `A u + b = 0` hold, keeping the independent speeds.
+pub fn constrain_speeds(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
+    let dep = DEPENDENT.map(index);
+    let (q, mut u) = g::split(x);
+    for i in dep {
+        u[i] = 0.0;
+    }
+    let (a, b, _) = g::constraints(&knee.params, &knee.host, t, &q, &u, &[0.0; g::NR]);
+    let ad = SMatrix::<f64, NH, NH>::from_fn(|r, c| a[(r, dep[c])]);
+    let rest = a * SVector::<f64, NU>::from(u) + b;
+    let ud = ad.lu().solve(&-rest).ok_or(SolveError::Singular)?;
+    for (k, i) in dep.iter().enumerate() {
+        x[NQ + i] = ud[k];
+    }
+    Ok(())
+}
+
+/// A state of rest and the drive that holds it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// The state (all speeds zero).
+    pub x: [f64; NX],
+    /// The drive: Q_T and the factors.
+    pub drive: [f64; ND],
+    /// The largest acceleration left, rad/s² or m/s².
+    pub residual: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+}
+
+/// The accelerations of the speeds `of` at rest.
+fn accelerations(leg: &Leg, x: &[f64; NX], drive: &[f64; ND], of: &[usize]) -> Result<DVector<f64>, PoseError> {
+    let (dx, _) = leg.rhs(0.0, x, drive)?;
+    Ok(DVector::from_iterator(of.len(), of.iter().map(|i| dx[NQ + i])))
+}
+
+/// What a Newton unknown is: a coordinate, or Q_T.
+#[derive(Debug, Clone, Copy)]
+enum Unknown {
+    Coordinate(usize),
+    Qt,
+}
+
+impl Unknown {
+    /// The largest change per Newton step: a poor first guess must not
+    /// throw the patella off its groove or the tibia off its plateau.
+    fn limit(self) -> f64 {
+        match self {
+            Unknown::Coordinate(i) if g::COORDINATES[i].ends_with(['x', 'y', 'z']) => 0.002,
+            Unknown::Coordinate(_) => 0.02,
+            Unknown::Qt => 50.0,
+        }
+    }
+}
+
+/// Newton's method on `unknowns` for zero accelerations of the speeds of
+/// the same coordinates (Q_T balancing flexion), from `(x, drive)`, the
+/// Jacobian by forward differences.
+fn settle(
+    knee: &Knee,
+    x: &mut [f64; NX],
+    drive: &mut [f64; ND],
+    unknowns: &[Unknown],
+    tol: f64,
+) -> Result<(f64, usize), PoseError> {
+    let leg = Leg::new(knee);
+    let of: Vec<usize> = unknowns
+        .iter()
+        .map(|u| match u {
+            Unknown::Coordinate(i) => *i,
+            Unknown::Qt => index("flexion"),
+        })
+        .collect();
+    let n = unknowns.len();
+    let apply = |z: &DVector<f64>, x: &[f64; NX], drive: &[f64; ND]| -> Result<_, PoseError> {
+        let (mut y, mut d) = (*x, *drive);
+        for (k, u) in unknowns.iter().enumerate() {
+            match u {
+                Unknown::Coordinate(i) => y[*i] = z[k],
+                Unknown::Qt => d[0] = z[k],
+            }
+        }
+        assemble(knee, 0.0, &mut y)?;
+        Ok((y, d))
+    };
+    let mut z = DVector::from_iterator(
+        n,
+        unknowns.iter().map(|u| match u {
+            Unknown::Coordinate(i) => x[*i],
+            Unknown::Qt => drive[0],
+        }),
+    );
+    let mut residual = f64::INFINITY;
+    for iteration in 0..MAX_NEWTON {
+        let (y, d) = apply(&z, x, drive)?;
+        let a = accelerations(&leg, &y, &d, &of)?;
+        residual = a.amax();
+        (*x, *drive) = (y, d);
+        if residual <= tol {
+            return Ok((residual, iteration));
+        }
+        let mut jac = DMatrix::zeros(n, n);
+        for k in 0..n {
+            let h = match unknowns[k] {
+                Unknown::Coordinate(_) => 1e-7,
+                Unknown::Qt => 1e-3,
+            };
+            let mut zk = z.clone();
+            zk[k] += h;
+            let (yk, dk) = apply(&zk, x, drive)?;
+            jac.set_column(k, &((accelerations(&leg, &yk, &dk, &of)? - &a) / h));
+        }
+        let Some(step) = jac.lu().solve(&-&a) else { break };
+        let shrink = (0..n)
+            .map(|k| unknowns[k].limit() / step[k].abs())
+            .fold(1.0f64, f64::min);
+        z += shrink * step;
+    }
+    Err(PoseError::NoEquilibrium {
+        flexion_deg: x[index("flexion")].to_degrees(),
+        residual,
+        iterations: MAX_NEWTON,
+    })
+}
+
+/// Newton iterations allowed per stage.
+const MAX_NEWTON: usize = 80;
+
+/// Settles the patella alone, the tibia held: its spin and position for
+/// which it does not accelerate under drive `drive`. A patella far from its
+/// place stretches the patellar ligament by more than any Q_T could
+/// balance, so a start settles it before the rest.
+pub fn settle_patella(knee: &Knee, x: &mut [f64; NX], drive: &[f64; ND], tol: f64) -> Result<usize, PoseError> {
+    x[NQ..].fill(0.0);
+    let patella = ["patella_spin", "patella_y", "patella_z"].map(|n| Unknown::Coordinate(index(n)));
+    let (_, iterations) = settle(knee, x, &mut drive.clone(), &patella, tol)?;
+    Ok(iterations)
+}
+
+/// The static equilibrium at the flexion of `guess`: the free coordinates
+/// (tibial rotation and AP position, patellar spin and position) and Q_T
+/// (the factors kept) for which the leg at rest does not accelerate, to
+/// accelerations below `tol`, by Newton's method from a guess close to it.
+pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) -> Result<Equilibrium, PoseError> {
+    let mut x = *guess;
+    x[NQ..].fill(0.0);
+    let mut drive = *drive;
+    let all: Vec<Unknown> = FREE
+        .iter()
+        .map(|n| Unknown::Coordinate(index(n)))
+        .chain([Unknown::Qt])
+        .collect();
+    let (residual, iterations) = settle(knee, &mut x, &mut drive, &all, tol)?;
+    Ok(Equilibrium {
+        x,
+        drive,
+        residual,
+        iterations,
+    })
+}
+
+/// Where the patella turns round as the knee flexes, for the first guess
+/// only: the centre of curvature of the Lenhart trochlea in the sagittal
+/// plane (x, y in the femur frame, m, unscaled; fitted to the femur mesh).
+const TROCHLEA_CENTRE: [f64; 2] = [0.0206, 0.0093];
+
+/// A first guess at flexion `flexion` (radians): the patella carried round
+/// the trochlea's centre by its prescribed flexion from its reference
+/// position, then every coordinate moved by the least change onto the
+/// contacts (the tibia finds its place on the surfaces), and the flexion
+/// restored exactly.
+pub fn starting_guess(knee: &Knee, flexion: f64) -> Result<[f64; NX], PoseError> {
+    let pat = knee.tissues.reference[crate::params::Body::Pat.index()]
+        .translation
+        .vector;
+    let scale = knee.tissue_file.factor(Some("knee"), "knee");
+    let [cx, cy] = TROCHLEA_CENTRE.map(|c| c * scale);
+    let pf = knee.host.patella_flexion_at(flexion);
+    let (s, c) = (-pf).sin_cos();
+    let (dx, dy) = (pat.x - cx, pat.y - cy);
+    let state = g::State {
+        flexion,
+        tibia_z: knee.params.aref_ml,
+        patella_flexion: pf,
+        patella_x: cx + c * dx - s * dy,
+        patella_y: cy + s * dx + c * dy,
+        patella_z: pat.z,
+        ..Default::default()
+    };
+    let mut x = state.to_array();
+    let failed = |x: &[f64; NX], residual: f64| PoseError::NoAssembly {
+        flexion_deg: x[index("flexion")].to_degrees(),
+        residual,
+    };
+    knee.model()
+        .project(0.0, &mut x, &[0.0; g::NR], ASSEMBLY_TOL)
+        .map_err(|_| failed(&x, f64::NAN))?;
+    x[index("flexion")] = flexion;
+    assemble(knee, 0.0, &mut x)?;
+    Ok(x)
+}

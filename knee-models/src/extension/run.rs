@@ -1,0 +1,213 @@
+//! One extension run: from the resting start to full extension under the
+//! flexion controller, every sample handed to the caller as it comes.
+
+use kane_runtime::integrate::{Dopri5, Integrator, Rk4, Tolerance};
+use kane_runtime::{Sample, SimError, Simulation, Summary};
+
+use super::contact::Contacts;
+use super::flexion_control::{FlexionController, Motion};
+use super::leg::{Leg, ND, drive_array};
+use super::pose::{PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
+use super::setup::Knee;
+use crate::model::extension::{self as g, NC, NQ, NX};
+use crate::params::simulation::Method;
+
+/// A sample of the run.
+pub type LegSample = Sample<NX, NC, ND>;
+
+/// How far a contact force may turn tensile before the run fails, N: the
+/// constraint holds the surfaces together whatever the sign, so a small
+/// tension is numerical noise, a large one a contact that would open.
+pub const TENSILE_TOLERANCE_BW: f64 = 0.01;
+
+/// The contacts at a sample.
+pub fn contacts(knee: &Knee, s: &LegSample) -> Contacts {
+    let (q, u) = g::split(&s.x);
+    let ud: [f64; g::NU] = std::array::from_fn(|i| s.dx[NQ + i]);
+    let out = g::outputs(&knee.params, &knee.host, s.t, &q, &u, &ud, &[0.0; g::NR]);
+    Contacts::new(&knee.host, &out, &s.lambda)
+}
+
+/// Why a run did not start or did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// No consistent starting state.
+    #[error("no starting state: {0}")]
+    Start(#[from] PoseError),
+    /// The simulation failed.
+    #[error("at t = {t:.4} s, {flexion_deg:.2}° flexion: {cause}")]
+    Failed {
+        /// When.
+        t: f64,
+        /// The flexion reached, degrees.
+        flexion_deg: f64,
+        /// Why.
+        cause: String,
+    },
+}
+
+/// The start of a run: the state, the drive and how it was found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// The state at t = 0.
+    pub x: [f64; NX],
+    /// The drive at t = 0.
+    pub drive: [f64; ND],
+    /// The acceleration left by the equilibrium solve.
+    pub residual: f64,
+}
+
+/// The resting start at the activity's first flexion, in static
+/// equilibrium, then set moving at the desired rate.
+pub fn start(knee: &Knee) -> Result<Start, RunError> {
+    let a = &knee.simulation.activity;
+    let mut x = starting_guess(knee, a.start_flexion_deg.to_radians())?;
+    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+    let (mut x, drive) = relax(knee, x, drive)?;
+    // The controller holds the flexion only to within its error; the
+    // equilibrium is wanted at the flexion asked for.
+    x[0] = a.start_flexion_deg.to_radians();
+    assemble(knee, 0.0, &mut x)?;
+    let e = equilibrium(knee, &x, &drive, EQUILIBRIUM_TOL)?;
+    Ok(Start {
+        x: e.x,
+        drive: e.drive,
+        residual: e.residual,
+    })
+}
+
+/// The accelerations a start is settled to, rad/s² and m/s².
+pub const EQUILIBRIUM_TOL: f64 = 1e-6;
+
+/// How long the start relaxes, s, and the time constant of the damping
+/// that relaxes it: ten time constants bring the slowest body to rest.
+const RELAX_TIME: f64 = 1.0;
+const RELAX_TAU: f64 = 0.02;
+
+/// Lets the leg come to rest at its starting flexion under the flexion
+/// controller and artificial damping (dynamic relaxation), which finds the
+/// stable rest state from guesses too far for Newton's method: the tibia's
+/// rotation and AP position are held only by ligaments that may be slack.
+fn relax(knee: &Knee, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64; ND]), RunError> {
+    let leg = Leg {
+        knee,
+        settling: Some(RELAX_TAU),
+    };
+    let hold = Motion {
+        rate: 0.0,
+        ..motion(knee)
+    };
+    let mut controller = FlexionController::new(&knee.controller, hold, drive, knee.body_weight());
+    let i = &knee.simulation.integrator;
+    let mut last = (x, drive);
+    Simulation::until(RELAX_TIME)
+        .project(i.project_tol)
+        .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
+        .run(
+            &leg,
+            &mut Dopri5::new(Tolerance {
+                rtol: i.rtol,
+                atol: i.atol,
+                min_step: i.min_step,
+            }),
+            0.0,
+            x,
+            drive,
+            |s| last = (s.x, s.r),
+        )
+        .map_err(|e| failed("relaxing the start", &e))?;
+    Ok(last)
+}
+
+/// A simulation error as a run error.
+fn failed(during: &str, e: &SimError) -> RunError {
+    RunError::Failed {
+        t: e.t,
+        flexion_deg: e.state.first().copied().unwrap_or(f64::NAN).to_degrees(),
+        cause: format!("{during}: {}", e.cause),
+    }
+}
+
+/// The desired motion of the activity.
+pub fn motion(knee: &Knee) -> Motion {
+    let a = &knee.simulation.activity;
+    let direction = (a.end_flexion_deg - a.start_flexion_deg).signum();
+    Motion {
+        start: a.start_flexion_deg.to_radians(),
+        rate: direction * a.flexion_rate_deg_s.to_radians(),
+        hold: 0.0,
+    }
+}
+
+/// Runs the extension from `start`, handing every sample to `observe`,
+/// until the flexion reaches the activity's end.
+pub fn run(knee: &Knee, start: &Start, observe: impl FnMut(&LegSample)) -> Result<Summary, RunError> {
+    let i = &knee.simulation.integrator;
+    match i.method {
+        Method::Rk4 => drive(knee, start, &mut Rk4 { h: i.step }, observe),
+        Method::Dopri5 => drive(
+            knee,
+            start,
+            &mut Dopri5::new(Tolerance {
+                rtol: i.rtol,
+                atol: i.atol,
+                min_step: i.min_step,
+            }),
+            observe,
+        ),
+    }
+}
+
+fn drive(
+    knee: &Knee,
+    start: &Start,
+    integrator: &mut impl Integrator<NX>,
+    observe: impl FnMut(&LegSample),
+) -> Result<Summary, RunError> {
+    let leg = Leg::new(knee);
+    let settings = &knee.simulation;
+    let motion = motion(knee);
+    let mut x0 = start.x;
+    x0[NQ] = motion.rate;
+    constrain_speeds(knee, 0.0, &mut x0)?;
+    let mut controller = FlexionController::new(&knee.controller, motion, start.drive, knee.body_weight());
+    let end = settings.activity.end_flexion_deg.to_radians();
+    let direction = motion.rate.signum();
+    let tensile = TENSILE_TOLERANCE_BW * knee.body_weight();
+    let mut sim = Simulation::until(settings.integrator.max_time)
+        .sample_every(settings.integrator.sample_every)
+        .project(settings.integrator.project_tol)
+        .max_residual(settings.integrator.max_residual)
+        .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
+        .stop_when(END, move |s| direction * (s.x[0] - end))
+        .stop_when(TENSILE, |s| {
+            let c = contacts(knee, s);
+            let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
+            -(least + tensile)
+        });
+    let summary = sim
+        .run(&leg, integrator, 0.0, x0, start.drive, observe)
+        .map_err(|e| failed("extending", &e))?;
+    match summary.stopped_by.as_deref() {
+        Some(END) => Ok(summary),
+        Some(TENSILE) => Err(RunError::Failed {
+            t: summary.t,
+            flexion_deg: f64::NAN,
+            cause: format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
+        }),
+        _ => Err(RunError::Failed {
+            t: summary.t,
+            flexion_deg: f64::NAN,
+            cause: format!(
+                "the flexion did not reach {:.1}° by the time limit of {} s",
+                settings.activity.end_flexion_deg, settings.integrator.max_time
+            ),
+        }),
+    }
+}
+
+/// The event ending a run normally.
+const END: &str = "the end flexion";
+/// The event failing a run on a contact opening.
+const TENSILE: &str = "a tensile contact";

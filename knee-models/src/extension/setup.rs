@@ -1,0 +1,215 @@
+//! Everything one extension run needs, loaded from its parameter files and
+//! assembled: the generated model's constants from the subject, its host
+//! from the implant's geometry, and the tissues with the implant's removed
+//! ligaments left out.
+
+use std::path::{Path, PathBuf};
+
+use crate::geometry::poly::Poly1;
+use crate::geometry::{GeometryError, GeometryFile};
+use crate::model::ImplantHost;
+use crate::model::extension as g;
+use crate::params::simulation::Activity;
+use crate::params::{Body, ControllerFile, ParamError, SimulationFile, Subject, TissueFile, data_dir};
+use crate::tissue::{BuildError, TissueSet};
+
+/// The parameter files of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Files {
+    /// The subject (masses, inertias, reference pose, patella kinematics).
+    pub subject: PathBuf,
+    /// The ligaments and muscles.
+    pub tissues: PathBuf,
+    /// The controller gains.
+    pub controller: PathBuf,
+    /// The activity and the integrator.
+    pub simulation: PathBuf,
+    /// The contact geometry (normal knee or implant).
+    pub implant: PathBuf,
+}
+
+impl Files {
+    /// The shipped files of the normal knee's extension run.
+    pub fn extension_defaults() -> Files {
+        let d = data_dir();
+        Files {
+            subject: d.join("subjects/normal.toml"),
+            tissues: d.join("tissues/normal.toml"),
+            controller: d.join("controller/extension.toml"),
+            simulation: d.join("simulation/extension.toml"),
+            implant: d.join("implants/normal.toml"),
+        }
+    }
+
+    /// The geometry file of a shipped design by name (`medial_pivot`), or
+    /// `name` itself when it is a path to a file.
+    pub fn implant_path(name: &str) -> PathBuf {
+        let p = Path::new(name);
+        if p.extension().is_some() || p.components().count() > 1 {
+            p.to_path_buf()
+        } else {
+            data_dir().join("implants").join(format!("{name}.toml"))
+        }
+    }
+}
+
+/// Why a run could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// A parameter file is missing, malformed or out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The geometry file is missing, malformed or lacks a surface.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// The tissues cannot be built for this subject.
+    #[error("{file}: {error}")]
+    Tissues {
+        /// The tissue file.
+        file: String,
+        /// What is wrong.
+        error: BuildError,
+    },
+    /// The simulation file is for another activity.
+    #[error("{file}: activity.model is `{found:?}`, but this is the {expected:?} model")]
+    WrongActivity {
+        /// The simulation file.
+        file: String,
+        /// What this model runs.
+        expected: Activity,
+        /// What the file asks for.
+        found: Activity,
+    },
+    /// The implant removes a ligament group the tissue file does not have.
+    #[error("{file}: design.removed_ligaments names `{group}`, which is not a ligament group of {tissues}")]
+    UnknownLigament {
+        /// The geometry file.
+        file: String,
+        /// The group named.
+        group: String,
+        /// The tissue file.
+        tissues: String,
+    },
+}
+
+/// A knee ready to simulate.
+#[derive(Debug, Clone)]
+pub struct Knee {
+    /// Where it came from.
+    pub files: Files,
+    /// The subject.
+    pub subject: Subject,
+    /// The tissue file, with the implant's removed ligaments already left out.
+    pub tissue_file: TissueFile,
+    /// The controller gains.
+    pub controller: ControllerFile,
+    /// The activity and integrator settings.
+    pub simulation: SimulationFile,
+    /// The contact geometry.
+    pub implant: GeometryFile,
+    /// The generated model's constants.
+    pub params: g::Params,
+    /// The generated model's host functions.
+    pub host: ImplantHost,
+    /// The tissue elements.
+    pub tissues: TissueSet,
+}
+
+impl Knee {
+    /// Loads and checks every file of `files` and assembles the knee.
+    pub fn load(files: &Files) -> Result<Knee, SetupError> {
+        let subject = Subject::load(&files.subject)?;
+        let mut tissue_file = TissueFile::load(&files.tissues)?;
+        let controller = ControllerFile::load(&files.controller)?;
+        let simulation = SimulationFile::load(&files.simulation)?;
+        if simulation.activity.model != Activity::Extension {
+            return Err(SetupError::WrongActivity {
+                file: files.simulation.display().to_string(),
+                expected: Activity::Extension,
+                found: simulation.activity.model,
+            });
+        }
+        let implant = GeometryFile::load(&files.implant)?;
+        for group in implant.raw.design.iter().flat_map(|d| &d.removed_ligaments) {
+            if !tissue_file.ligament.iter().any(|b| &b.group == group) {
+                return Err(SetupError::UnknownLigament {
+                    file: files.implant.display().to_string(),
+                    group: group.clone(),
+                    tissues: files.tissues.display().to_string(),
+                });
+            }
+            tissue_file.ligament.retain(|b| &b.group != group);
+            tissue_file.preload.remove(group);
+        }
+        let tissues = TissueSet::build(&tissue_file, &subject).map_err(|error| SetupError::Tissues {
+            file: files.tissues.display().to_string(),
+            error,
+        })?;
+        let params = model_params(&subject);
+        let patella_flexion = Poly1 {
+            coefficients: subject.kinematics.patella_flexion.clone(),
+        };
+        // The geometry files are drawn in the source knee's frames, so they
+        // take the tissues' knee scale.
+        let scale = tissue_file.factor(Some("knee"), "knee");
+        let host = ImplantHost::new(&implant, scale, &params, patella_flexion)?;
+        Ok(Knee {
+            files: files.clone(),
+            subject,
+            tissue_file,
+            controller,
+            simulation,
+            implant,
+            params,
+            host,
+            tissues,
+        })
+    }
+
+    /// The generated model with this knee's constants and host.
+    pub fn model(&self) -> g::Model<'_, ImplantHost> {
+        g::Model {
+            params: &self.params,
+            host: &self.host,
+        }
+    }
+
+    /// Body weight, N: the unit of the reported forces.
+    pub fn body_weight(&self) -> f64 {
+        self.subject.subject.body_weight
+    }
+}
+
+/// The extension model's constants for `subject`: seated, the thigh
+/// horizontal; the surfaces measured from the tibia's and femur's origins;
+/// the tibia's origin held at the femur's mediolateral position.
+fn model_params(subject: &Subject) -> g::Params {
+    let seg = |b: Body| subject.segment(b).expect("a checked subject has every body");
+    let (tibia, pat) = (seg(Body::Tibia), seg(Body::Pat));
+    let (it, ip) = (tibia.inertia(), pat.inertia());
+    g::Params {
+        g: subject.subject.gravity,
+        thigh_angle: std::f64::consts::FRAC_PI_2,
+        m_tibia: tibia.mass,
+        m_patella: pat.mass,
+        Ixx_tibia: it.x,
+        Iyy_tibia: it.y,
+        Izz_tibia: it.z,
+        Ixx_patella: ip.x,
+        Iyy_patella: ip.y,
+        Izz_patella: ip.z,
+        com_tibia_x: tibia.com[0],
+        com_tibia_y: tibia.com[1],
+        com_tibia_z: tibia.com[2],
+        tibref_x: 0.0,
+        tibref_y: 0.0,
+        tibref_z: 0.0,
+        femref_x: 0.0,
+        femref_y: 0.0,
+        femref_z: 0.0,
+        aref_x: 0.0,
+        aref_y: 0.0,
+        aref_z: 0.0,
+        aref_ml: tibia.origin_at_reference[2],
+    }
+}

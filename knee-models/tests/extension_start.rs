@@ -1,0 +1,78 @@
+//! The start of an extension run: the knee assembled from its files, the
+//! implant's removed ligaments left out, and a static equilibrium in which
+//! the leg at rest does not accelerate and the contacts push.
+
+use kane_runtime::Dynamics;
+use knee_models::extension::run::{contacts, start};
+use knee_models::extension::{Files, Knee, Leg, SetupError};
+use knee_models::model::extension::{NC, NQ, NX};
+use knee_models::tissue::ElementKind;
+
+fn medial_pivot() -> Knee {
+    let files = Files {
+        implant: Files::implant_path("medial_pivot"),
+        ..Files::extension_defaults()
+    };
+    Knee::load(&files).expect("the shipped files load")
+}
+
+#[test]
+fn the_implants_removed_ligaments_are_left_out() {
+    let knee = medial_pivot();
+    let groups: Vec<&str> = knee
+        .tissues
+        .elements
+        .iter()
+        .filter_map(|e| match &e.kind {
+            ElementKind::Ligament { group, .. } => Some(group.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert!(!groups.contains(&"ACL"), "the Medial Pivot sacrifices the ACL");
+    assert!(groups.contains(&"PCL") && groups.contains(&"MCL"));
+}
+
+#[test]
+fn an_unknown_removed_ligament_is_named() {
+    let dir = std::env::temp_dir().join(format!("knee-start-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let src = std::fs::read_to_string(Files::implant_path("medial_pivot")).expect("reads");
+    let bad = src.replace("removed_ligaments = [\"ACL\"]", "removed_ligaments = [\"ALC\"]");
+    assert_ne!(src, bad);
+    let path = dir.join("typo.toml");
+    std::fs::write(&path, bad).expect("writes");
+    let files = Files {
+        implant: path.clone(),
+        ..Files::extension_defaults()
+    };
+    let err = Knee::load(&files).expect_err("no ligament group ALC");
+    assert!(matches!(err, SetupError::UnknownLigament { .. }), "{err}");
+    let message = err.to_string();
+    assert!(message.contains("typo.toml") && message.contains("`ALC`"), "{message}");
+}
+
+#[test]
+fn the_start_is_at_rest_with_compressive_contacts() {
+    let mut knee = medial_pivot();
+    knee.simulation.activity.start_flexion_deg = 30.0;
+    let s = start(&knee).expect("a static equilibrium");
+    assert!((s.x[0].to_degrees() - 30.0).abs() < 1e-6, "the flexion is kept");
+    assert!(s.x[NQ..].iter().all(|u| *u == 0.0), "at rest");
+    // Static check: with the drive the solve found held, nothing accelerates.
+    let leg = Leg::new(&knee);
+    let (dx, lambda): ([f64; NX], [f64; NC]) = leg.rhs(0.0, &s.x, &s.drive).expect("solves");
+    let worst = dx[NQ..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    assert!(worst < 1e-6, "accelerations up to {worst:e}");
+    assert!(s.drive[0] > 0.0, "the quadriceps pulls: Q_T {}", s.drive[0]);
+    let sample = kane_runtime::Sample {
+        t: 0.0,
+        x: s.x,
+        dx,
+        lambda,
+        r: s.drive,
+    };
+    let c = contacts(&knee, &sample);
+    for f in c.tf.iter().chain(&c.pf) {
+        assert!(*f > 0.0, "contact forces {:?} {:?} N", c.tf, c.pf);
+    }
+}
