@@ -13,4 +13,5 @@ pub mod geometry;
 pub mod mesh;
 pub mod model;
 pub mod params;
+pub mod report;
 pub mod tissue;

@@ -1,0 +1,18 @@
+//! The written results of a simulation run.
+//!
+//! * [`Timeseries`]: `timeseries.csv`, one row of named `f64` columns per
+//!   sample, on disk row by row (so a failed run keeps what it had) and in
+//!   memory as a [`Table`].
+//! * [`Figure`]: chosen columns of the table against one column, as PNG and
+//!   SVG, with a font built into the library.
+
+mod error;
+mod font;
+mod plot;
+mod table;
+mod timeseries;
+
+pub use error::ReportError;
+pub use plot::{Figure, FigureFiles, Series};
+pub use table::Table;
+pub use timeseries::{TIMESERIES_FILE, Timeseries};
