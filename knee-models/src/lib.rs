@@ -8,6 +8,9 @@
 //! * [`model`]: the equations generated from `models/*.kane`.
 //! * [`params`]: the TOML parameter files (subject, tissues, implant,
 //!   controller, simulation) with checks that name the file and the key.
+//! * [`extension`]: the seed's Model 1 as a run: setup, the leg's dynamics,
+//!   starting states, contact forces and the flexion controller.
+//! * [`report`]: a run's time series and figures.
 
 pub mod extension;
 pub mod geometry;

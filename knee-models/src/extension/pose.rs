@@ -66,7 +66,7 @@ pub enum PoseError {
 }
 
 /// How closely the contacts are closed, m.
-const ASSEMBLY_TOL: f64 = 1e-13;
+const ASSEMBLY_TOL: f64 = 1e-15;
 
 /// Moves the dependent coordinates of `x` until every contact and the
 /// prescribed patella flexion hold at time `t`, keeping the rest.
