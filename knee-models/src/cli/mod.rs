@@ -1,5 +1,5 @@
 //! The `knee` command line. Each subcommand group has its own module; add a
-//! variant to [`Command`] and a module for a new one (`knee simulate`, `knee preload`).
+//! variant to [`Command`] and a module for a new one.
 
 use std::process::ExitCode;
 
@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod args;
 mod geometry;
+mod simulate;
 
 /// Tools for the knee models.
 #[derive(Debug, Parser)]
@@ -20,7 +21,10 @@ pub struct Cli {
 enum Command {
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
-    Geometry(geometry::GeometryCommand),
+    Geometry(Box<geometry::GeometryCommand>),
+    /// Run a model and write its time series, figures and summary.
+    #[command(subcommand)]
+    Simulate(simulate::SimulateCommand),
 }
 
 /// A failure to report: the message names the file (and key) involved.
@@ -37,7 +41,8 @@ impl<E: std::fmt::Display> From<E> for CliError {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Geometry(cmd) => geometry::run(cmd),
+        Command::Geometry(cmd) => geometry::run(*cmd),
+        Command::Simulate(cmd) => simulate::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,16 +1,20 @@
 //! The seed's Model 1, the non-weight-bearing active extension, as a run:
 //! the knee assembled from its files ([`setup`]), the leg the runtime
-//! integrates ([`leg`]), consistent starting states ([`pose`]) and the
-//! contact forces read from the multipliers ([`contact`]).
+//! integrates ([`leg`]), consistent starting states ([`pose`]), the contact
+//! forces read from the multipliers ([`contact`]), the flexion controller
+//! ([`flexion_control`]), the run itself ([`run`]), the reported columns
+//! ([`record`]) and the folder a run writes ([`output`]).
 
 pub mod contact;
+pub mod flexion_control;
 pub mod leg;
+pub mod output;
 pub mod pose;
+pub mod record;
+pub mod run;
 pub mod setup;
 
 pub use contact::Contacts;
 pub use leg::{Leg, ND, drive_array, drive_of};
 pub use pose::{Equilibrium, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
 pub use setup::{Files, Knee, SetupError};
-pub mod flexion_control;
-pub mod run;

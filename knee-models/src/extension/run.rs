@@ -163,7 +163,7 @@ fn drive(
     knee: &Knee,
     start: &Start,
     integrator: &mut impl Integrator<NX>,
-    observe: impl FnMut(&LegSample),
+    mut observe: impl FnMut(&LegSample),
 ) -> Result<Summary, RunError> {
     let leg = Leg::new(knee);
     let settings = &knee.simulation;
@@ -186,19 +186,23 @@ fn drive(
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
             -(least + tensile)
         });
+    let mut flexion_deg = f64::NAN;
     let summary = sim
-        .run(&leg, integrator, 0.0, x0, start.drive, observe)
+        .run(&leg, integrator, 0.0, x0, start.drive, |s| {
+            flexion_deg = s.x[0].to_degrees();
+            observe(s);
+        })
         .map_err(|e| failed("extending", &e))?;
     match summary.stopped_by.as_deref() {
         Some(END) => Ok(summary),
         Some(TENSILE) => Err(RunError::Failed {
             t: summary.t,
-            flexion_deg: f64::NAN,
+            flexion_deg,
             cause: format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
         }),
         _ => Err(RunError::Failed {
             t: summary.t,
-            flexion_deg: f64::NAN,
+            flexion_deg,
             cause: format!(
                 "the flexion did not reach {:.1}° by the time limit of {} s",
                 settings.activity.end_flexion_deg, settings.integrator.max_time

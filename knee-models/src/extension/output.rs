@@ -1,0 +1,286 @@
+//! A run written to a folder: `timeseries.csv` row by row as the run goes,
+//! then the figures and `summary.json`, whether the run finished or not.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::record::Recorder;
+use super::run::{self, RunError};
+use super::setup::Knee;
+use crate::report::{Figure, ReportError, Series, Table, Timeseries};
+
+/// The summary file's name.
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// The largest value of a column and where it occurred.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Extreme {
+    /// The value.
+    pub value: f64,
+    /// The flexion at which it occurred, degrees.
+    pub flexion_deg: f64,
+    /// The time at which it occurred, s.
+    pub time_s: f64,
+}
+
+/// `summary.json`: how the run went and its headline numbers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// The geometry file's design name.
+    pub design: String,
+    /// The parameter files used.
+    pub files: BTreeMap<String, String>,
+    /// Whether the flexion reached the activity's end.
+    pub completed: bool,
+    /// Why not, with the time and flexion.
+    pub failure: Option<String>,
+    /// Wall time of the simulation (the start's equilibrium solve apart), s.
+    pub wall_time_s: f64,
+    /// Wall time of finding the starting equilibrium, s.
+    pub start_wall_time_s: f64,
+    /// Accepted integrator steps.
+    pub steps: Option<usize>,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: Option<usize>,
+    /// Wall time per right-hand-side evaluation, µs.
+    pub time_per_rhs_us: Option<f64>,
+    /// Controller updates.
+    pub control_updates: Option<usize>,
+    /// Samples written.
+    pub samples: usize,
+    /// The flexion at the last sample, degrees.
+    pub final_flexion_deg: f64,
+    /// The flexion error at the last sample, degrees.
+    pub final_flexion_error_deg: f64,
+    /// Mean |flexion error| over the samples, degrees.
+    pub mean_abs_flexion_error_deg: f64,
+    /// Largest |flexion error|, degrees.
+    pub max_abs_flexion_error_deg: f64,
+    /// Largest contact-constraint residual at the samples, m.
+    pub max_position_residual_m: f64,
+    /// The maximum of each force column (BW), with its flexion.
+    pub maxima: BTreeMap<String, Extreme>,
+}
+
+/// Why nothing or not everything could be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// Writing a result failed.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// Writing the summary failed.
+    #[error("{path}: {message}")]
+    Summary {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The figures of a run, against flexion.
+const FIGURES: [Figure<'static>; 4] = [
+    Figure {
+        file_stem: "forces",
+        title: "Muscle and joint forces",
+        x_column: "flexion_deg",
+        x_label: "knee flexion (deg)",
+        y_label: "force (BW)",
+        series: &[
+            Series {
+                column: "quad_total_bw",
+                legend: "quadriceps",
+            },
+            Series {
+                column: "patellar_ligament_bw",
+                legend: "patellar ligament",
+            },
+            Series {
+                column: "tf_total_bw",
+                legend: "tibiofemoral",
+            },
+            Series {
+                column: "pf_total_bw",
+                legend: "patellofemoral",
+            },
+        ],
+    },
+    Figure {
+        file_stem: "tibiofemoral",
+        title: "Tibiofemoral contact forces",
+        x_column: "flexion_deg",
+        x_label: "knee flexion (deg)",
+        y_label: "force (BW)",
+        series: &[
+            Series {
+                column: "tf_medial_bw",
+                legend: "medial",
+            },
+            Series {
+                column: "tf_lateral_bw",
+                legend: "lateral",
+            },
+        ],
+    },
+    Figure {
+        file_stem: "contact_ap",
+        title: "Tibiofemoral contact points",
+        x_column: "flexion_deg",
+        x_label: "knee flexion (deg)",
+        y_label: "anteroposterior position (mm, + anterior)",
+        series: &[
+            Series {
+                column: "ap_medial_mm",
+                legend: "medial",
+            },
+            Series {
+                column: "ap_lateral_mm",
+                legend: "lateral",
+            },
+        ],
+    },
+    Figure {
+        file_stem: "flexion_error",
+        title: "Flexion error",
+        x_column: "flexion_deg",
+        x_label: "knee flexion (deg)",
+        y_label: "flexion - desired (deg)",
+        series: &[Series {
+            column: "flexion_error_deg",
+            legend: "error",
+        }],
+    },
+];
+
+/// Runs `knee` from its resting start, writing into `dir` as it goes;
+/// `progress` hears the fraction of the motion done. The summary and the
+/// figures are written whatever happens to the run, and the run's own
+/// failure is in the summary, not an error.
+pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Result<RunSummary, OutputError> {
+    let motion = run::motion(knee);
+    let recorder = Recorder::new(knee, motion);
+    let mut series = Timeseries::create(dir, recorder.columns())?;
+    let clock = Instant::now();
+    let start = run::start(knee);
+    let start_wall_time_s = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let mut write_error = None;
+    let a = &knee.simulation.activity;
+    let span = (a.end_flexion_deg - a.start_flexion_deg).to_radians();
+    let outcome = start.and_then(|start| {
+        run::run(knee, &start, |s| {
+            if write_error.is_none()
+                && let Err(e) = series.push(&recorder.row(s))
+            {
+                write_error = Some(e);
+            }
+            progress(((s.x[0] - motion.start) / span).clamp(0.0, 1.0));
+        })
+    });
+    let wall_time_s = clock.elapsed().as_secs_f64();
+    if let Some(e) = write_error {
+        return Err(e.into());
+    }
+    for figure in &FIGURES {
+        if series.table().len() > 1 {
+            figure.write(series.table(), dir)?;
+        }
+    }
+    let summary = summarise(knee, series.table(), outcome, wall_time_s, start_wall_time_s);
+    let path = dir.join(SUMMARY_FILE);
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| OutputError::Summary {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&path, text + "\n").map_err(|e| OutputError::Summary {
+        path,
+        message: e.to_string(),
+    })?;
+    Ok(summary)
+}
+
+/// The columns whose maxima the summary reports.
+fn is_force(column: &str) -> bool {
+    column.ends_with("_bw")
+}
+
+fn summarise(
+    knee: &Knee,
+    table: &Table,
+    outcome: Result<kane_runtime::Summary, RunError>,
+    wall_time_s: f64,
+    start_wall_time_s: f64,
+) -> RunSummary {
+    let column = |name: &str| -> Vec<f64> { table.column(name).map(|c| c.collect()).unwrap_or_default() };
+    let (flexion, time, error) = (column("flexion_deg"), column("time_s"), column("flexion_error_deg"));
+    let mut maxima = BTreeMap::new();
+    for name in table.columns().iter().filter(|c| is_force(c)) {
+        let values = column(name);
+        let best = values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .max_by(|a, b| a.1.total_cmp(b.1));
+        if let Some((i, v)) = best {
+            maxima.insert(
+                name.clone(),
+                Extreme {
+                    value: *v,
+                    flexion_deg: flexion[i],
+                    time_s: time[i],
+                },
+            );
+        }
+    }
+    let abs: Vec<f64> = error.iter().map(|e| e.abs()).collect();
+    // An empty run has no error statistics (null in the JSON), not zeros.
+    let mean = if abs.is_empty() {
+        f64::NAN
+    } else {
+        abs.iter().sum::<f64>() / abs.len() as f64
+    };
+    let max = abs.iter().copied().reduce(f64::max).unwrap_or(f64::NAN);
+    let (completed, failure, stats) = match outcome {
+        Ok(s) => (true, None, Some(s)),
+        Err(e) => (false, Some(e.to_string()), None),
+    };
+    let files = [
+        ("subject", &knee.files.subject),
+        ("tissues", &knee.files.tissues),
+        ("controller", &knee.files.controller),
+        ("simulation", &knee.files.simulation),
+        ("implant", &knee.files.implant),
+    ]
+    .into_iter()
+    .map(|(k, p)| (k.to_owned(), p.display().to_string()))
+    .collect();
+    RunSummary {
+        design: knee
+            .implant
+            .raw
+            .design
+            .as_ref()
+            .map_or_else(|| knee.files.implant.display().to_string(), |d| d.name.clone()),
+        files,
+        completed,
+        failure,
+        wall_time_s,
+        start_wall_time_s,
+        steps: stats.as_ref().map(|s| s.steps),
+        rhs_evaluations: stats.as_ref().map(|s| s.rhs_evaluations),
+        time_per_rhs_us: stats
+            .as_ref()
+            .map(|s| 1e6 * wall_time_s / s.rhs_evaluations.max(1) as f64),
+        control_updates: stats.as_ref().map(|s| s.control_updates),
+        samples: table.len(),
+        final_flexion_deg: flexion.last().copied().unwrap_or(f64::NAN),
+        final_flexion_error_deg: error.last().copied().unwrap_or(f64::NAN),
+        mean_abs_flexion_error_deg: mean,
+        max_abs_flexion_error_deg: max,
+        max_position_residual_m: column("position_residual_m").iter().fold(0.0, |m, e| m.max(*e)),
+        maxima,
+    }
+}

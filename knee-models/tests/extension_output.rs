@@ -1,0 +1,69 @@
+//! A run's folder: the time series is on disk row by row, so a run that
+//! fails keeps every sample it reached, and the summary says how and when
+//! it ended. The failure here is the time limit, cut to 50 ms so that the
+//! run stops long before full extension.
+
+use knee_models::extension::output::{SUMMARY_FILE, simulate};
+use knee_models::extension::record::FIXED_COLUMNS;
+use knee_models::extension::{Files, Knee};
+use knee_models::report::TIMESERIES_FILE;
+
+#[test]
+fn a_failed_run_keeps_what_it_wrote_and_says_why() {
+    let files = Files {
+        implant: Files::implant_path("medial_pivot"),
+        ..Files::extension_defaults()
+    };
+    let mut knee = Knee::load(&files).expect("the shipped files load");
+    knee.simulation.activity.start_flexion_deg = 30.0;
+    knee.simulation.integrator.max_time = 0.05;
+    let dir = std::env::temp_dir().join(format!("knee-output-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut last_progress = 0.0;
+    let summary = simulate(&knee, &dir, |p| last_progress = p).expect("the folder is written");
+    assert!(!summary.completed);
+    let why = summary.failure.clone().expect("a failure");
+    assert!(
+        why.contains("t = 0.0500 s") && why.contains("did not reach 0.0°"),
+        "{why}"
+    );
+    assert!(last_progress > 0.0 && last_progress < 0.1, "progress {last_progress}");
+
+    let mut reader = csv::Reader::from_path(dir.join(TIMESERIES_FILE)).expect("a CSV");
+    let header: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
+    assert_eq!(&header[..FIXED_COLUMNS.len()], FIXED_COLUMNS);
+    assert!(header.iter().any(|c| c == "lig_PCL_bw") && !header.iter().any(|c| c == "lig_ACL_bw"));
+    let rows: Vec<Vec<f64>> = reader
+        .records()
+        .map(|r| {
+            r.expect("a complete row")
+                .iter()
+                .map(|v| v.parse().expect("a number"))
+                .collect()
+        })
+        .collect();
+    // A sample every millisecond from 0 to the limit.
+    assert_eq!(rows.len(), 51);
+    assert_eq!(summary.samples, rows.len());
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), header.len());
+        assert!((row[0] - 1e-3 * k as f64).abs() < 1e-12, "row {k} at t = {}", row[0]);
+    }
+    // The run moved: the flexion fell from 30° at about the desired rate.
+    let flexion = rows.last().expect("rows")[1];
+    assert!((flexion - (30.0 - 45.0 * 0.05)).abs() < 0.5, "flexion {flexion}°");
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(SUMMARY_FILE)).expect("a summary")).expect("JSON");
+    assert_eq!(json["completed"], false);
+    assert_eq!(json["samples"], 51);
+    assert!(json["maxima"]["tf_total_bw"]["flexion_deg"].as_f64().is_some());
+    for stem in ["forces", "tibiofemoral", "contact_ap", "flexion_error"] {
+        for ext in ["png", "svg"] {
+            let len = std::fs::metadata(dir.join(format!("{stem}.{ext}")))
+                .expect("a figure")
+                .len();
+            assert!(len > 1000, "{stem}.{ext} is {len} bytes");
+        }
+    }
+}
