@@ -172,7 +172,7 @@ fn ctrl() -> ControllerFile {
 fn controller_and_simulation_files_load() {
     let c = ctrl();
     assert_relative_eq!(c.factor_sum(), 0.5 + 4.0 + 0.9 + 0.5, epsilon = 1e-12);
-    assert_eq!(c.flexion.period, 1e-4);
+    assert_eq!(c.flexion.period, 1e-3);
     let sim = SimulationFile::load(data_dir().join("simulation/extension.toml")).unwrap();
     assert_relative_eq!(sim.motion_time(), 2.0, epsilon = 1e-12);
     SimulationFile::load(data_dir().join("simulation/deep_knee_bend.toml")).unwrap();
