@@ -1,6 +1,9 @@
 //! Shared argument types.
 
 use clap::Args;
+use std::path::PathBuf;
+
+use knee_models::extension::Files;
 use knee_models::mesh::Placement;
 
 /// Three comma-separated numbers.
@@ -51,6 +54,41 @@ impl PlacementArgs {
         Placement {
             rotation_deg: self.rotate_deg.unwrap_or(base.rotation_deg),
             translation: self.translate.unwrap_or(base.translation),
+        }
+    }
+}
+
+/// The parameter files of a knee run; each defaults to the shipped normal
+/// knee's extension files.
+#[derive(Debug, Clone, Args)]
+pub struct KneeFiles {
+    /// The subject file.
+    #[arg(long)]
+    subject: Option<PathBuf>,
+    /// The design: a shipped name (normal, medial_pivot, nkii_cpe, ...) or a geometry file.
+    #[arg(long, default_value = "normal")]
+    implant: String,
+    /// The tissue file.
+    #[arg(long)]
+    tissues: Option<PathBuf>,
+    /// The controller file.
+    #[arg(long)]
+    controller: Option<PathBuf>,
+    /// The simulation file (activity and integrator).
+    #[arg(long)]
+    simulation: Option<PathBuf>,
+}
+
+impl KneeFiles {
+    /// The files named, the shipped ones for the rest.
+    pub fn files(&self) -> Files {
+        let d = Files::extension_defaults();
+        Files {
+            subject: self.subject.clone().unwrap_or(d.subject),
+            tissues: self.tissues.clone().unwrap_or(d.tissues),
+            controller: self.controller.clone().unwrap_or(d.controller),
+            simulation: self.simulation.clone().unwrap_or(d.simulation),
+            implant: Files::implant_path(&self.implant),
         }
     }
 }

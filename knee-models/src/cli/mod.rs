@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod args;
 mod geometry;
+mod preload;
 mod simulate;
 
 /// Tools for the knee models.
@@ -22,6 +23,8 @@ enum Command {
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
+    /// Solve the ligament preloads that hold the tibia at the start of the extension run.
+    Preload(preload::PreloadArgs),
     /// Run a model and write its time series, figures and summary.
     #[command(subcommand)]
     Simulate(simulate::SimulateCommand),
@@ -42,6 +45,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Geometry(cmd) => geometry::run(*cmd),
+        Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
     };
     match result {

@@ -5,11 +5,12 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use knee_models::extension::Knee;
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
-use knee_models::extension::{Files, Knee};
 use knee_models::report::TIMESERIES_FILE;
 
 use super::CliError;
+use super::args::KneeFiles;
 
 /// The models that can be run.
 #[derive(Debug, Subcommand)]
@@ -21,21 +22,8 @@ pub enum SimulateCommand {
 /// Options of `knee simulate extension`.
 #[derive(Debug, Args)]
 pub struct ExtensionArgs {
-    /// The subject file (default: the shipped normal subject).
-    #[arg(long)]
-    subject: Option<PathBuf>,
-    /// The design: a shipped name (normal, medial_pivot, nkii_cpe, ...) or a geometry file.
-    #[arg(long, default_value = "normal")]
-    implant: String,
-    /// The tissue file.
-    #[arg(long)]
-    tissues: Option<PathBuf>,
-    /// The controller file.
-    #[arg(long)]
-    controller: Option<PathBuf>,
-    /// The simulation file (activity and integrator).
-    #[arg(long)]
-    simulation: Option<PathBuf>,
+    #[command(flatten)]
+    files: KneeFiles,
     /// Where to write the results.
     #[arg(long, default_value = "extension-out")]
     out: PathBuf,
@@ -47,15 +35,7 @@ pub struct ExtensionArgs {
 /// Runs a `simulate` subcommand.
 pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     let SimulateCommand::Extension(a) = cmd;
-    let d = Files::extension_defaults();
-    let files = Files {
-        subject: a.subject.unwrap_or(d.subject),
-        tissues: a.tissues.unwrap_or(d.tissues),
-        controller: a.controller.unwrap_or(d.controller),
-        simulation: a.simulation.unwrap_or(d.simulation),
-        implant: Files::implant_path(&a.implant),
-    };
-    let knee = Knee::load(&files)?;
+    let knee = Knee::load(&a.files.files())?;
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {

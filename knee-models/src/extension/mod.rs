@@ -2,7 +2,7 @@
 //! the knee assembled from its files ([`setup`]), the leg the runtime
 //! integrates ([`leg`]), consistent starting states ([`pose`]), the contact
 //! forces read from the multipliers ([`contact`]), the flexion controller
-//! ([`flexion_control`]), the run itself ([`run`]), the reported columns
+//! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]), the reported columns
 //! ([`record`]) and the folder a run writes ([`output`]).
 
 pub mod contact;
@@ -10,6 +10,7 @@ pub mod flexion_control;
 pub mod leg;
 pub mod output;
 pub mod pose;
+pub mod preload;
 pub mod record;
 pub mod run;
 pub mod setup;

@@ -1,0 +1,49 @@
+//! `knee preload`: the ligament-group preloads that hold the tibia at the
+//! start of the extension run, printed and optionally written into the
+//! tissue file.
+
+use clap::Args;
+use knee_models::extension::Knee;
+use knee_models::extension::preload::{GROUPS, preloads, write};
+
+use super::CliError;
+use super::args::KneeFiles;
+
+/// Options of `knee preload`.
+#[derive(Debug, Args)]
+pub struct PreloadArgs {
+    #[command(flatten)]
+    files: KneeFiles,
+    /// Write the preloads into the tissue file's `[preload]` table.
+    #[arg(long)]
+    write: bool,
+}
+
+/// Solves, prints and (with `--write`) writes the preloads.
+pub fn run(a: PreloadArgs) -> Result<(), CliError> {
+    let files = a.files.files();
+    let knee = Knee::load(&files)?;
+    let solution = preloads(&knee)?;
+    println!(
+        "preloads at {:.1}° flexion, tibia at rest, patella held (N, as the model applies them):",
+        knee.simulation.activity.start_flexion_deg
+    );
+    let ordered = GROUPS.iter().filter_map(|g| solution.preloads.get_key_value(*g));
+    for (group, value) in ordered {
+        let note = if solution.dropped.contains(group) {
+            "  (dropped: would be negative or has nothing taut)"
+        } else {
+            ""
+        };
+        println!("  {group:<11} {value:10.3}{note}");
+    }
+    println!(
+        "equilibrium residual left: {:.4} (N and N m together)",
+        solution.residual
+    );
+    if a.write {
+        write(&files.tissues, &knee.tissue_file, &solution)?;
+        println!("written to {}", files.tissues.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,110 @@
+//! The seed's ligament preloads (eqs 1.33-1.35) for a knee at the start of
+//! its extension run, and their writing into the tissue file.
+//!
+//! The tibia is placed at the run's first pose (the contacts closed, the
+//! patella settled on its groove and then held fixed), all its speeds zero,
+//! and the six group preloads (PCL, ACL, MCL, LCL, medial and lateral
+//! patellar ligament) are found that, with the ligaments' spring forces,
+//! hold it against gravity without the contact forces: the seed's "keep
+//! the tibia from falling off the femur". The solve itself is
+//! [`solve_preloads`].
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Point3, Vector3};
+
+use super::leg::drive_array;
+use super::pose::{PoseError, settle_patella, starting_guess};
+use super::run::EQUILIBRIUM_TOL;
+use super::setup::Knee;
+use crate::model::body_states;
+use crate::params::{Body, TissueFile};
+use crate::tissue::{BuildError, PreloadError, PreloadSolution, TissueSet, solve_preloads};
+
+/// The groups the seed solves for, in its order.
+pub const GROUPS: [&str; 6] = ["PCL", "ACL", "MCL", "LCL", "PT_medial", "PT_lateral"];
+
+/// Why the preloads were not found or not written.
+#[derive(Debug, thiserror::Error)]
+pub enum PreloadRunError {
+    /// No starting pose.
+    #[error("no starting pose: {0}")]
+    Pose(#[from] PoseError),
+    /// The tissues do not build without their preloads.
+    #[error("{0}")]
+    Build(#[from] BuildError),
+    /// The least-squares solve failed.
+    #[error("{0}")]
+    Solve(#[from] PreloadError),
+    /// The tissue file could not be read, parsed or written.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The preloads of `knee`'s ligament groups at the start of its run. Groups
+/// the implant removes are not solved for.
+pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
+    let a = &knee.simulation.activity;
+    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+    let mut x = starting_guess(knee, a.start_flexion_deg.to_radians())?;
+    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+    let mut unloaded = knee.tissue_file.clone();
+    unloaded.preload.values_mut().for_each(|v| *v = 0.0);
+    let set = TissueSet::build(&unloaded, &knee.subject)?;
+    let states = body_states(&x, &set.reference);
+    let p = &knee.params;
+    let gravity = -p.g * Vector3::new(p.thigh_angle.sin(), p.thigh_angle.cos(), 0.0) * p.m_tibia;
+    let tibia = states.get(Body::Tibia).pose;
+    let centre = tibia * Point3::new(p.com_tibia_x, p.com_tibia_y, p.com_tibia_z);
+    let weight = (gravity, centre.coords.cross(&gravity));
+    let groups: Vec<&str> = GROUPS
+        .iter()
+        .copied()
+        .filter(|g| knee.tissue_file.ligament.iter().any(|b| b.group == *g))
+        .collect();
+    Ok(solve_preloads(
+        &set,
+        &states,
+        &super::leg::drive_of(&drive),
+        Body::Tibia,
+        &groups,
+        weight,
+    )?)
+}
+
+/// Writes `solution`'s preloads into the `[preload]` table of the tissue
+/// file at `path` (whose contents are `tissues`), keeping its comments and
+/// layout, in the file's own units: a preload in the file is multiplied on
+/// load by its bundles' scale factor to the power
+/// `stiffness_scale_exponent`, so the solved one is divided by it here.
+pub fn write(path: &Path, tissues: &TissueFile, solution: &PreloadSolution) -> Result<(), PreloadRunError> {
+    let fail = |message: String| PreloadRunError::File {
+        path: path.to_path_buf(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| fail(e.to_string()))?;
+    let table = doc
+        .get_mut("preload")
+        .and_then(|t| t.as_table_like_mut())
+        .ok_or_else(|| fail("has no [preload] table".to_owned()))?;
+    for (group, value) in &solution.preloads {
+        let scale = tissues.ligament.iter().find(|b| &b.group == group).map_or(1.0, |b| {
+            tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent)
+        });
+        // Rounded to 0.1 mN: far below any force the model resolves.
+        let v = (value / scale * 1e4).round() / 1e4;
+        let decor = table.get(group).and_then(|i| i.as_value()).map(|v| v.decor().clone());
+        let mut item = toml_edit::value(v);
+        if let (Some(d), Some(value)) = (decor, item.as_value_mut()) {
+            *value.decor_mut() = d;
+        }
+        table.insert(group, item);
+    }
+    std::fs::write(path, doc.to_string()).map_err(|e| fail(e.to_string()))
+}
