@@ -143,13 +143,16 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
     let mut ys = Vec::new();
     for degrees in [0.0f64, 30.0, 60.0, 90.0] {
         let flexion = degrees.to_radians();
-        let o = centre + Rotation3::from_axis_angle(&Vector3::z_axis(), -ratio * flexion) * (reference - centre);
+        let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), -ratio * flexion);
+        let o = centre + turn * (reference - centre);
+        // The model places the patella's origin along the patella's own axes.
+        let local = turn.inverse() * o;
         let guess = g::State {
             flexion,
             patella_flexion: ratio * flexion,
-            patella_x: o.x,
-            patella_y: o.y,
-            patella_z: o.z,
+            patella_x: local.x,
+            patella_y: local.y,
+            patella_z: local.z,
             ..Default::default()
         };
         let mut x = guess.to_array();
@@ -157,7 +160,11 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
         assert!(left.max() <= 1e-12, "{degrees}°: {left:?}");
         let s = g::State::from_array(&x);
         assert_relative_eq!(s.flexion, flexion, epsilon = 1e-3);
-        let moved = (Vector3::new(s.patella_x, s.patella_y, s.patella_z) - o).norm();
+        let at = Rotation3::from_axis_angle(&Vector3::z_axis(), -s.patella_flexion)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), s.patella_spin)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), s.patella_tilt)
+            * Vector3::new(s.patella_x, s.patella_y, s.patella_z);
+        let moved = (at - o).norm();
         assert!(moved < 0.005, "{degrees}°: the patella moved {:.1} mm", moved * 1e3);
         let q: [f64; g::NQ] = x[..g::NQ].try_into().unwrap();
         let u: [f64; g::NU] = x[g::NQ..].try_into().unwrap();

@@ -37,7 +37,10 @@ fn written_preloads_reload_in_the_files_units_with_its_comments() {
     // The knee set's scale 1.12, squared: 1.2544.
     assert!((again.preload["PCL"] - 100.0).abs() < 1e-9, "{}", again.preload["PCL"]);
     assert!((again.preload["MCL"] - 10.0).abs() < 1e-9, "{}", again.preload["MCL"]);
-    assert_eq!(again.preload["ACL"], tissues.preload["ACL"], "groups not solved are kept");
+    assert_eq!(
+        again.preload["ACL"], tissues.preload["ACL"],
+        "groups not solved are kept"
+    );
     let written = std::fs::read_to_string(&path).expect("reads");
     for line in text.lines().filter(|l| l.trim_start().starts_with('#')) {
         assert!(written.contains(line), "comment lost: {line}");

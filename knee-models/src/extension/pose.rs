@@ -264,25 +264,80 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
 const TROCHLEA_CENTRE: [f64; 2] = [0.0206, 0.0093];
 
 /// A first guess at flexion `flexion` (radians): the patella carried round
-/// the trochlea's centre by its prescribed flexion from its reference
-/// position, then every coordinate moved by the least change onto the
-/// contacts (the tibia finds its place on the surfaces), and the flexion
-/// restored exactly.
+/// the trochlea's centre from its reference position by the angle (in
+/// steps of [`GUESS_STEP`]) that leaves its patellar ligament nearest
+/// [`PATELLAR_LIGAMENT_STRAIN`], each candidate moved by the least change
+/// onto the contacts (the tibia finds its place on the surfaces) with the
+/// flexion restored exactly. The patellar ligament is far stiffer than
+/// anything else on the patella, so a guess that stretches it is far from
+/// any rest state.
 pub fn starting_guess(knee: &Knee, flexion: f64) -> Result<[f64; NX], PoseError> {
+    let mut best: Option<(f64, [f64; NX])> = None;
+    let mut last_error = None;
+    for k in 0..=GUESS_STEPS {
+        match guess_turned(knee, flexion, k as f64 * GUESS_STEP) {
+            Ok(x) => {
+                let miss = (patellar_ligament_strain(knee, &x) - PATELLAR_LIGAMENT_STRAIN).abs();
+                if best.as_ref().is_none_or(|(m, _)| miss < *m) {
+                    best = Some((miss, x));
+                }
+            }
+            Err(e) => last_error = Some(e),
+        }
+    }
+    match (best, last_error) {
+        (Some((_, x)), _) => Ok(x),
+        (None, Some(e)) => Err(e),
+        (None, None) => unreachable!("at least one candidate is tried"),
+    }
+}
+
+/// The patella's turn about the trochlea's centre is tried from 0 to
+/// `GUESS_STEPS × GUESS_STEP` radians.
+const GUESS_STEP: f64 = 0.05;
+const GUESS_STEPS: usize = 40;
+
+/// The patellar ligament's strain a first guess aims at: taut, in its toe region.
+const PATELLAR_LIGAMENT_STRAIN: f64 = 0.02;
+
+/// The mean strain of the patellar ligament's elements at `x`.
+fn patellar_ligament_strain(knee: &Knee, x: &[f64; NX]) -> f64 {
+    let states = crate::model::body_states(x, &knee.tissues.reference);
+    let (sum, n) = knee
+        .tissues
+        .elements
+        .iter()
+        .filter(|e| matches!(&e.kind, crate::tissue::ElementKind::Ligament { group, .. } if group.starts_with("PT_")))
+        .map(|e| {
+            let p = e.path.state(&states);
+            match &e.kind {
+                crate::tissue::ElementKind::Ligament { law, .. } => (p.length - law.slack_length) / law.slack_length,
+                _ => 0.0,
+            }
+        })
+        .fold((0.0, 0usize), |(s, n), e| (s + e, n + 1));
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// The guess with the patella turned by `turn` about the trochlea's centre.
+fn guess_turned(knee: &Knee, flexion: f64, turn: f64) -> Result<[f64; NX], PoseError> {
     let pat = knee.tissues.reference[crate::params::Body::Pat.index()]
         .translation
         .vector;
     let scale = knee.tissue_file.factor(Some("knee"), "knee");
     let [cx, cy] = TROCHLEA_CENTRE.map(|c| c * scale);
-    let pf = knee.host.patella_flexion_at(flexion);
-    let (s, c) = (-pf).sin_cos();
+    let (s, c) = (-turn).sin_cos();
     let (dx, dy) = (pat.x - cx, pat.y - cy);
+    let (px, py) = (cx + c * dx - s * dy, cy + s * dx + c * dy);
+    // The model places the patella's origin along the patella's own axes,
+    // turned from N by its prescribed flexion.
+    let (s, c) = knee.host.patella_flexion_at(flexion).sin_cos();
     let state = g::State {
         flexion,
         tibia_z: knee.params.aref_ml,
-        patella_flexion: pf,
-        patella_x: cx + c * dx - s * dy,
-        patella_y: cy + s * dx + c * dy,
+        patella_flexion: knee.host.patella_flexion_at(flexion),
+        patella_x: c * px - s * py,
+        patella_y: s * px + c * py,
         patella_z: pat.z,
         ..Default::default()
     };

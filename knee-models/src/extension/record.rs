@@ -105,7 +105,7 @@ impl<'a> Recorder<'a> {
         let knee = self.knee;
         let bw = knee.body_weight();
         let st = State::from_array(&s.x);
-        let (_, loads, _) = Leg::new(knee).tissue_loads(&s.x, &s.r);
+        let (states, loads, _) = Leg::new(knee).tissue_loads(&s.x, &s.r);
         let c: Contacts = contacts(knee, s);
         let (desired, _) = self.motion.at(s.t);
         // The drive holds the factors in the order of `Muscle::ALL`: VL, VI, RF, VM.
@@ -163,7 +163,7 @@ impl<'a> Recorder<'a> {
             st.adduction.to_degrees(),
             st.patella_tilt.to_degrees(),
             st.patella_spin.to_degrees(),
-            (st.patella_z - self.patella_reference_z) * 1e3,
+            (states.get(Body::Pat).pose.translation.vector.z - self.patella_reference_z) * 1e3,
             hamstrings,
             residual,
         ];

@@ -26,15 +26,19 @@ fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (UnitQuaternion<f64>, Vector3<f64>)
 
 /// The body states of model state `x`: the femur and pelvis fixed at their
 /// `reference` poses (the femur frame is the model's N), the tibia and the
-/// patella where the model's coordinates put them, moving at its speeds.
+/// patella where the model's coordinates put them (their origins' positions
+/// in components along their own axes), moving at its speeds.
 pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates {
     let s = State::from_array(x);
     let mut states = BodyStates::at_rest(*reference, s.flexion);
+    // The origin is at `R l` for the body-frame components `l`, so it moves
+    // at `ω × R l + R l'`.
     let moving = |angles: [f64; 3], rates: [f64; 3], at: [f64; 3], velocity: [f64; 3]| {
         let (rotation, angular_velocity) = zxy(angles, rates);
+        let origin = rotation * Vector3::from(at);
         BodyState {
-            pose: Isometry3::from_parts(Translation3::new(at[0], at[1], at[2]), rotation),
-            velocity: Vector3::from(velocity),
+            pose: Isometry3::from_parts(Translation3::from(origin), rotation),
+            velocity: angular_velocity.cross(&origin) + rotation * Vector3::from(velocity),
             angular_velocity,
         }
     };
