@@ -33,8 +33,11 @@ const ML: usize = 2;
 const PF_MEDIAL: usize = 3;
 const PF_LATERAL: usize = 4;
 
-fn slope_factor(du: f64, dw: f64) -> f64 {
-    (1.0 + du * du + dw * dw).sqrt()
+/// The normal force of a contact whose multiplier is `lambda`, on the
+/// height field `h` at `(a, b)`: `λ sqrt(1 + h_a² + h_b²)`.
+fn normal_force(lambda: f64, h: impl Fn(&[u8], f64, f64) -> f64, a: f64, b: f64) -> f64 {
+    let (ha, hb) = (h(&[0], a, b), h(&[1], a, b));
+    lambda * (1.0 + ha * ha + hb * hb).sqrt()
 }
 
 impl Contacts {
@@ -45,29 +48,33 @@ impl Contacts {
         let pf_points = [point(2), point(3)];
         let [m, l] = tf_points;
         let tf = [
-            lambda[TF_MEDIAL]
-                * slope_factor(
-                    host.tibia_medial_height(&[0], m[0], m[2]),
-                    host.tibia_medial_height(&[1], m[0], m[2]),
-                ),
-            lambda[TF_LATERAL]
-                * slope_factor(
-                    host.tibia_lateral_height(&[0], l[0], l[2]),
-                    host.tibia_lateral_height(&[1], l[0], l[2]),
-                ),
+            normal_force(
+                lambda[TF_MEDIAL],
+                |d, a, b| host.tibia_medial_height(d, a, b),
+                m[0],
+                m[2],
+            ),
+            normal_force(
+                lambda[TF_LATERAL],
+                |d, a, b| host.tibia_lateral_height(d, a, b),
+                l[0],
+                l[2],
+            ),
         ];
         let [m, l] = pf_points;
         let pf = [
-            lambda[PF_MEDIAL]
-                * slope_factor(
-                    host.trochlea_medial_depth(&[0], m[1], m[2]),
-                    host.trochlea_medial_depth(&[1], m[1], m[2]),
-                ),
-            lambda[PF_LATERAL]
-                * slope_factor(
-                    host.trochlea_lateral_depth(&[0], l[1], l[2]),
-                    host.trochlea_lateral_depth(&[1], l[1], l[2]),
-                ),
+            normal_force(
+                lambda[PF_MEDIAL],
+                |d, a, b| host.trochlea_medial_depth(d, a, b),
+                m[1],
+                m[2],
+            ),
+            normal_force(
+                lambda[PF_LATERAL],
+                |d, a, b| host.trochlea_lateral_depth(d, a, b),
+                l[1],
+                l[2],
+            ),
         ];
         Contacts {
             tf,
