@@ -102,3 +102,46 @@ fn a_saturated_quadriceps_fails_with_the_flexion() {
     let err = c.update(0.01, &x, &dx).expect_err("Q_TOT above 10 BW");
     assert!(err.contains("saturated") && err.contains("68.75°"), "{err}");
 }
+
+#[test]
+fn the_stabiliser_shifts_force_from_vl_to_vm_as_the_tilt_grows() {
+    use knee_models::model::extension::State;
+    let mut file = ControllerFile::load(data_dir().join("controller/extension.toml")).expect("controller file");
+    file.patella.gain = 10.0;
+    file.patella.step = 0.001;
+    let motion = Motion {
+        start: 1.0,
+        rate: 0.0,
+        hold: 0.0,
+    };
+    let factors = file.quadriceps.factors.clone();
+    let mut c = FlexionController::new(&file, motion, drive_array(50.0, &factors), 900.0);
+    let dx = [0.0; NX];
+    let mut drives = Vec::new();
+    for (k, tilt) in [0.0, 0.01, 0.02, 0.02].into_iter().enumerate() {
+        let x = State {
+            flexion: 1.0,
+            patella_tilt: tilt,
+            ..Default::default()
+        }
+        .to_array();
+        drives.push(c.update(1e-3 * k as f64, &x, &dx).expect("no saturation"));
+    }
+    // VL is drive[1], VM drive[4]; the first update has no tilt change to act on.
+    let (vl, vm) = (
+        factors[&knee_models::params::Muscle::VL],
+        factors[&knee_models::params::Muscle::VM],
+    );
+    assert_eq!((drives[0][1], drives[0][4]), (vl, vm));
+    // 10 per rad × 0.01 rad.
+    assert!((drives[1][4] - (vm + 0.1)).abs() < 1e-12 && (drives[1][1] - (vl - 0.1)).abs() < 1e-12);
+    // The tilt grew again the same way: the constant step is added.
+    assert!((drives[2][4] - (vm + 0.201)).abs() < 1e-12, "{:?}", drives[2]);
+    // No change, no shift; and the factors stay within the file's range.
+    assert_eq!(drives[3][4], drives[2][4]);
+    assert!(
+        drives
+            .iter()
+            .all(|d| d[1] >= file.quadriceps.min && d[4] <= file.quadriceps.max)
+    );
+}
