@@ -28,6 +28,9 @@ const DEPENDENT: [&str; NH] = [
 /// equilibrium settles.
 const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "patella_z"];
 
+/// The coordinates that are lengths (m); the rest are angles (rad).
+const TRANSLATIONS: [&str; 6] = ["tibia_x", "tibia_y", "tibia_z", "patella_x", "patella_y", "patella_z"];
+
 /// Where coordinate `name` is in `q` (and its speed in `u`).
 fn index(name: &str) -> usize {
     // The names are the model file's; a mismatch is a programming error.
@@ -145,7 +148,7 @@ impl Unknown {
     /// throw the patella off its groove or the tibia off its plateau.
     fn limit(self) -> f64 {
         match self {
-            Unknown::Coordinate(i) if g::COORDINATES[i].ends_with(['x', 'y', 'z']) => 0.002,
+            Unknown::Coordinate(i) if TRANSLATIONS.contains(&g::COORDINATES[i]) => 0.002,
             Unknown::Coordinate(_) => 0.02,
             Unknown::Qt => 50.0,
         }
