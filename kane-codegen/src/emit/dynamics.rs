@@ -22,7 +22,7 @@ pub(super) fn state(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let mut docs = Vec::new();
     for (n, kind) in named {
         fields.push(ident(&n.name)?);
-        let unit = n.unit.as_ref().map_or(String::new(), |u| format!(" [{u}]"));
+        let unit = n.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
         docs.push(format!("The {kind} `{}`{unit}.{}", n.name, cite::from(map, [n.span])));
     }
     let index: Vec<Literal> = (0..fields.len()).map(Literal::usize_unsuffixed).collect();

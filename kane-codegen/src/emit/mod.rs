@@ -172,7 +172,7 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
         .zip(&b.defaults)
         .zip(&b.declared.constants)
         .map(|((c, d), decl)| {
-            let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" [{u}]"));
+            let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
             let at = cite::from(map, [decl.span]);
             match d {
                 Some(e) => format!("`{c}`{unit}, by default `{e}`.{at}"),

@@ -268,8 +268,8 @@ const TROCHLEA_CENTRE: [f64; 2] = [0.0206, 0.0093];
 
 /// A first guess at flexion `flexion` (radians): the patella carried round
 /// the trochlea's centre from its reference position by the angle (in
-/// steps of [`GUESS_STEP`]) that leaves its patellar ligament nearest
-/// [`PATELLAR_LIGAMENT_STRAIN`], each candidate moved by the least change
+/// steps of 0.05 rad) that leaves its patellar ligament nearest 2 %
+/// strain, each candidate moved by the least change
 /// onto the contacts (the tibia finds its place on the surfaces) with the
 /// flexion restored exactly. The patellar ligament is far stiffer than
 /// anything else on the patella, so a guess that stretches it is far from
