@@ -11,8 +11,10 @@ use kane_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use kane_runtime::{Dynamics, SolveError};
 
 use super::leg::{Leg, ND};
+use super::record::PATELLAR_LIGAMENT;
 use super::setup::Knee;
 use crate::model::extension::{self as g, NH, NQ, NU, NX};
+use crate::tissue::ElementKind;
 
 /// The coordinates fixed by the constraints, as `extension.kane` declares them.
 const DEPENDENT: [&str; NH] = [
@@ -306,20 +308,22 @@ const PATELLAR_LIGAMENT_STRAIN: f64 = 0.02;
 /// The mean strain of the patellar ligament's elements at `x`.
 fn patellar_ligament_strain(knee: &Knee, x: &[f64; NX]) -> f64 {
     let states = crate::model::body_states(x, &knee.tissues.reference);
-    let (sum, n) = knee
+    let strains: Vec<f64> = knee
         .tissues
         .elements
         .iter()
-        .filter(|e| matches!(&e.kind, crate::tissue::ElementKind::Ligament { group, .. } if group.starts_with("PT_")))
-        .map(|e| {
-            let p = e.path.state(&states);
-            match &e.kind {
-                crate::tissue::ElementKind::Ligament { law, .. } => (p.length - law.slack_length) / law.slack_length,
-                _ => 0.0,
+        .filter_map(|e| match &e.kind {
+            ElementKind::Ligament { group, law, .. } if PATELLAR_LIGAMENT.contains(&group.as_str()) => {
+                Some(law.force(e.path.state(&states).length, 0.0).strain)
             }
+            _ => None,
         })
-        .fold((0.0, 0usize), |(s, n), e| (s + e, n + 1));
-    if n == 0 { 0.0 } else { sum / n as f64 }
+        .collect();
+    if strains.is_empty() {
+        0.0
+    } else {
+        strains.iter().sum::<f64>() / strains.len() as f64
+    }
 }
 
 /// The guess with the patella turned by `turn` about the trochlea's centre.

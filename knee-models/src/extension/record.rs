@@ -47,7 +47,7 @@ pub const FIXED_COLUMNS: [&str; 30] = [
 ];
 
 /// The patellar ligament's preload groups: its force is theirs.
-const PATELLAR_LIGAMENT: [&str; 2] = ["PT_medial", "PT_lateral"];
+pub(crate) const PATELLAR_LIGAMENT: [&str; 2] = ["PT_medial", "PT_lateral"];
 
 /// Turns samples into rows for one knee.
 #[derive(Debug, Clone)]

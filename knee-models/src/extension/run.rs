@@ -10,7 +10,7 @@ use super::leg::{Leg, ND, drive_array};
 use super::pose::{PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
 use super::setup::Knee;
 use crate::model::extension::{self as g, NC, NQ, NX};
-use crate::params::simulation::Method;
+use crate::params::simulation::{IntegratorSettings, Method};
 
 /// A sample of the run.
 pub type LegSample = Sample<NX, NC, ND>;
@@ -104,20 +104,18 @@ fn relax(knee: &Knee, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64
     Simulation::until(RELAX_TIME)
         .project(i.project_tol)
         .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
-        .run(
-            &leg,
-            &mut Dopri5::new(Tolerance {
-                rtol: i.rtol,
-                atol: i.atol,
-                min_step: i.min_step,
-            }),
-            0.0,
-            x,
-            drive,
-            |s| last = (s.x, s.r),
-        )
+        .run(&leg, &mut dopri5(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing the start", &e))?;
     Ok(last)
+}
+
+/// The adaptive integrator of the simulation file's settings.
+fn dopri5(i: &IntegratorSettings) -> Dopri5 {
+    Dopri5::new(Tolerance {
+        rtol: i.rtol,
+        atol: i.atol,
+        min_step: i.min_step,
+    })
 }
 
 /// A simulation error as a run error.
@@ -146,16 +144,7 @@ pub fn run(knee: &Knee, start: &Start, observe: impl FnMut(&LegSample)) -> Resul
     let i = &knee.simulation.integrator;
     match i.method {
         Method::Rk4 => drive(knee, start, &mut Rk4 { h: i.step }, observe),
-        Method::Dopri5 => drive(
-            knee,
-            start,
-            &mut Dopri5::new(Tolerance {
-                rtol: i.rtol,
-                atol: i.atol,
-                min_step: i.min_step,
-            }),
-            observe,
-        ),
+        Method::Dopri5 => drive(knee, start, &mut dopri5(i), observe),
     }
 }
 
