@@ -8,7 +8,7 @@
 //! u = "x"                              # in-plane axes and the nominal outward normal
 //! w = "z"
 //! normal = "y"
-//! representation = "height"           # "height", "angles" or "grid"
+//! representation = "height"           # "height", "angles", "grid", "polar" or "polar_grid"
 //! height = { degree = 2, coefficients = [-0.0, 0.126, 0.189, -1.34, -1.38, 8.34] }
 //!
 //! [paths.femur_medial]
@@ -18,6 +18,11 @@
 //! y = [-0.0206, 0.0, 0.01]
 //! z = [-0.022]
 //! ```
+//!
+//! A polar surface (`"polar"`, `"polar_grid"`; see [`super::PolarSurface`]) is a
+//! radius `R(φ, w)` about the axis through `reference` along `w`, with the angle
+//! `φ` (rad) measured from `u` towards `normal`: its `height` block (or its
+//! `grid`, whose `u` knots are then angles) gives the radius.
 //!
 //! Polynomial coefficients of `u^i w^j` are ordered by total degree, and within a
 //! degree from the highest power of `u`: `1, u, w, u², u w, w², u³, u² w, ...`
@@ -34,8 +39,12 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::design::DesignDef;
+use super::gap::{Jet3, height_gap, polar_gap};
 use super::poly::{Poly1, Poly2, terms2};
-use super::{Axis, BicubicHeight, NormalAngles, Path, PolyHeight, PolyPath, SplinePath, Surface, SurfaceFrame};
+use super::{
+    Axis, BicubicHeight, NormalAngles, Path, PolarSurface, PolyHeight, PolyPath, Radius, SplinePath, Surface,
+    SurfaceFrame,
+};
 
 /// Why a geometry file could not be used. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
@@ -138,9 +147,10 @@ pub struct RawSurface {
     pub w: String,
     /// The nominal outward normal.
     pub normal: String,
-    /// `"angles"`, `"height"` or `"grid"`: which block gives the surface.
+    /// `"angles"`, `"height"`, `"grid"`, `"polar"` or `"polar_grid"`: which block gives the
+    /// surface, and how.
     pub representation: String,
-    /// The height polynomial (m) for `"height"`.
+    /// The height polynomial (m) for `"height"`, the radius for `"polar"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height: Option<PolyDef>,
     /// The first normal angle (rad) for `"angles"`.
@@ -149,7 +159,7 @@ pub struct RawSurface {
     /// The second normal angle (rad) for `"angles"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beta: Option<PolyDef>,
-    /// The height grid for `"grid"`.
+    /// The height grid for `"grid"`, the radius grid for `"polar_grid"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grid: Option<GridDef>,
     /// How it was fitted.
@@ -207,6 +217,8 @@ pub enum SurfaceDef {
     Height(PolyHeight),
     /// A bicubic-spline height field.
     Grid(BicubicHeight),
+    /// A radius about an axis.
+    Polar(PolarSurface),
 }
 
 impl SurfaceDef {
@@ -215,6 +227,19 @@ impl SurfaceDef {
             SurfaceDef::Angles(s) => s,
             SurfaceDef::Height(s) => s,
             SurfaceDef::Grid(s) => s,
+            SurfaceDef::Polar(s) => s,
+        }
+    }
+
+    /// The contact gap at body-frame point `p` (see [`Jet3`]): positive outside the
+    /// surface, zero on it. `None` for the angles representation, which has no
+    /// position.
+    pub fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
+        match self {
+            SurfaceDef::Angles(_) => None,
+            SurfaceDef::Height(s) => Some(height_gap(&s.frame, p, |u, w, i, j| s.height.eval(u, w, i, j))),
+            SurfaceDef::Grid(s) => Some(height_gap(&s.frame, p, |u, w, i, j| s.eval(u, w, i, j))),
+            SurfaceDef::Polar(s) => Some(polar_gap(s, p)),
         }
     }
 }
@@ -342,38 +367,47 @@ impl Checker<'_> {
                 frame,
                 height: self.poly2(format!("{key}.height"), &raw.height)?,
             })),
-            "grid" => {
-                let gk = format!("{key}.grid");
-                let g = raw
-                    .grid
-                    .as_ref()
-                    .ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
-                self.finite(&format!("{gk}.u"), &g.u)?;
-                self.finite(&format!("{gk}.w"), &g.w)?;
-                for (j, row) in g.heights.iter().enumerate() {
-                    self.finite(&format!("{gk}.heights[{j}]"), row)?;
-                    if row.len() != g.u.len() {
-                        return Err(self.invalid(
-                            format!("{gk}.heights[{j}]"),
-                            format!("has {} values, but `u` has {} knots", row.len(), g.u.len()),
-                        ));
-                    }
-                }
-                if g.heights.len() != g.w.len() {
-                    return Err(self.invalid(
-                        format!("{gk}.heights"),
-                        format!("has {} rows, but `w` has {} knots", g.heights.len(), g.w.len()),
-                    ));
-                }
-                BicubicHeight::new(frame, g.u.clone(), g.w.clone(), &g.heights)
-                    .map(SurfaceDef::Grid)
-                    .ok_or_else(|| self.invalid(gk, "the knots must be strictly increasing, at least two of each"))
-            }
+            "grid" => self.grid(&key, raw, frame).map(SurfaceDef::Grid),
+            "polar" => Ok(SurfaceDef::Polar(PolarSurface {
+                radius: Radius::Poly(self.poly2(format!("{key}.height"), &raw.height)?),
+                frame,
+            })),
+            "polar_grid" => Ok(SurfaceDef::Polar(PolarSurface {
+                radius: Radius::Grid(self.grid(&key, raw, frame.clone())?),
+                frame,
+            })),
             other => Err(self.invalid(
                 format!("{key}.representation"),
-                format!("`{other}` is not one of \"angles\", \"height\", \"grid\""),
+                format!("`{other}` is not one of \"angles\", \"height\", \"grid\", \"polar\", \"polar_grid\""),
             )),
         }
+    }
+
+    fn grid(&self, key: &str, raw: &RawSurface, frame: SurfaceFrame) -> Result<BicubicHeight, GeometryError> {
+        let gk = format!("{key}.grid");
+        let g = raw
+            .grid
+            .as_ref()
+            .ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
+        self.finite(&format!("{gk}.u"), &g.u)?;
+        self.finite(&format!("{gk}.w"), &g.w)?;
+        for (j, row) in g.heights.iter().enumerate() {
+            self.finite(&format!("{gk}.heights[{j}]"), row)?;
+            if row.len() != g.u.len() {
+                return Err(self.invalid(
+                    format!("{gk}.heights[{j}]"),
+                    format!("has {} values, but `u` has {} knots", row.len(), g.u.len()),
+                ));
+            }
+        }
+        if g.heights.len() != g.w.len() {
+            return Err(self.invalid(
+                format!("{gk}.heights"),
+                format!("has {} rows, but `w` has {} knots", g.heights.len(), g.w.len()),
+            ));
+        }
+        BicubicHeight::new(frame, g.u.clone(), g.w.clone(), &g.heights)
+            .ok_or_else(|| self.invalid(gk, "the knots must be strictly increasing, at least two of each"))
     }
 
     fn path(&self, name: &str, raw: &RawPath) -> Result<PathDef, GeometryError> {

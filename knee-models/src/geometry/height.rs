@@ -26,7 +26,7 @@ fn height_normal(h: impl Fn(usize, usize) -> f64) -> VecJet {
 }
 
 /// The height call shared by the height fields.
-fn height_call(partials: &[u8], u: f64, w: f64, h: impl Fn(f64, f64, usize, usize) -> f64) -> f64 {
+pub(crate) fn height_call(partials: &[u8], u: f64, w: f64, h: impl Fn(f64, f64, usize, usize) -> f64) -> f64 {
     match Order::parse(partials, 2) {
         Some(Order::Value) => h(u, w, 0, 0),
         Some(Order::First(0)) => h(u, w, 1, 0),
@@ -109,7 +109,7 @@ impl BicubicHeight {
         (&self.us, &self.ws)
     }
 
-    fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
+    pub(crate) fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
         // The natural spline along w through the u-splines' values (or u-derivatives)
         // on the grid lines; its knot curvatures come from the shared operator, so
         // an evaluation allocates nothing and solves nothing.

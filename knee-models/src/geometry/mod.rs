@@ -76,8 +76,10 @@ mod angles;
 pub mod design;
 mod file;
 mod frame;
+mod gap;
 mod height;
 mod path;
+mod polar;
 pub mod poly;
 
 pub use angles::{NormalAngles, angles_of};
@@ -86,8 +88,10 @@ pub use file::{
     SurfaceDef,
 };
 pub use frame::{Axis, SurfaceFrame};
+pub use gap::Jet3;
 pub use height::{BicubicHeight, PolyHeight};
 pub use path::{PolyPath, Spline1, SplinePath};
+pub use polar::{PolarSurface, Radius};
 
 use nalgebra::Vector3;
 

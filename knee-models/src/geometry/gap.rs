@@ -1,0 +1,115 @@
+//! The contact gap: one scalar function of a body-frame point that is zero on
+//! a surface and positive outside it, whatever the surface's representation,
+//! so that a model's contact constraint is `gap(x, y, z) = 0` and the normal
+//! force is the multiplier times `|∇gap|`.
+//!
+//! For a height field the gap is the height of the point above the surface,
+//! `(p - ref)·e_n - h(u, w)`; for a polar surface it is the distance from the
+//! axis less the radius, `r - R(φ, w)`. Both have `|∇gap| = 1` where the
+//! surface is flat in its own coordinates.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::polar::PolarSurface;
+use super::{Order, SurfaceFrame};
+
+/// A scalar field of a body-frame point with its gradient and Hessian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jet3 {
+    /// The value.
+    pub v: f64,
+    /// The gradient, body-frame components.
+    pub d: Vector3<f64>,
+    /// The Hessian, body-frame components.
+    pub dd: Matrix3<f64>,
+}
+
+impl Jet3 {
+    /// The value or partial that `partials` asks for (argument indices 0-2 are
+    /// the body-frame x, y, z), NaN for an order above two or a bad index.
+    pub fn select(&self, partials: &[u8]) -> f64 {
+        match Order::parse(partials, 3) {
+            Some(Order::Value) => self.v,
+            Some(Order::First(a)) => self.d[a],
+            Some(Order::Second(a, b)) => self.dd[(a, b)],
+            None => f64::NAN,
+        }
+    }
+
+    /// The same field with the derivatives taken in local `(u, w, n)` axes turned into
+    /// body-frame ones.
+    fn to_body(self, frame: &SurfaceFrame) -> Jet3 {
+        // Rows of `m` are e_u, e_w, e_n in body components: local = m (p - ref).
+        let m = Matrix3::from_rows(&[
+            frame.u.vector().transpose(),
+            frame.w.vector().transpose(),
+            frame.n.vector().transpose(),
+        ]);
+        Jet3 {
+            v: self.v,
+            d: m.transpose() * self.d,
+            dd: m.transpose() * self.dd * m,
+        }
+    }
+}
+
+/// The gap of a height field `h(u, w)` at body-frame point `p`; `h(i, j)` is
+/// `∂^(i+j)h/∂u^i∂w^j` at the point's `(u, w)`.
+pub(crate) fn height_gap(frame: &SurfaceFrame, p: &Vector3<f64>, h: impl Fn(f64, f64, usize, usize) -> f64) -> Jet3 {
+    let l = frame.to_local(p);
+    let (u, w, n) = (l.x, l.y, l.z);
+    let hh = |i, j| h(u, w, i, j);
+    Jet3 {
+        v: n - hh(0, 0),
+        d: Vector3::new(-hh(1, 0), -hh(0, 1), 1.0),
+        dd: -Matrix3::new(hh(2, 0), hh(1, 1), 0.0, hh(1, 1), hh(0, 2), 0.0, 0.0, 0.0, 0.0),
+    }
+    .to_body(frame)
+}
+
+/// The gap `r - R(φ, w)` of a polar surface at body-frame point `p`, by the
+/// chain rule through `r(u, n)` and `φ(u, n)`.
+pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
+    let l = s.frame.to_local(p);
+    let (x, w, y) = (l.x, l.y, l.z);
+    let r2 = x * x + y * y;
+    let r = r2.sqrt();
+    let phi = y.atan2(x);
+    let rr = |i, j| s.radius(phi, w, i, j);
+    // Local order (u, w, n) = (x, w, y); r and φ depend on x and y only.
+    let r_d = Vector3::new(x / r, 0.0, y / r);
+    let p_d = Vector3::new(-y / r2, 0.0, x / r2);
+    let r3 = r2 * r;
+    let r4 = r2 * r2;
+    let r_dd = Matrix3::new(
+        y * y / r3,
+        0.0,
+        -x * y / r3,
+        0.0,
+        0.0,
+        0.0,
+        -x * y / r3,
+        0.0,
+        x * x / r3,
+    );
+    let p_dd = Matrix3::new(
+        2.0 * x * y / r4,
+        0.0,
+        (y * y - x * x) / r4,
+        0.0,
+        0.0,
+        0.0,
+        (y * y - x * x) / r4,
+        0.0,
+        -2.0 * x * y / r4,
+    );
+    let w_d = Vector3::y();
+    let (rp, rw) = (rr(1, 0), rr(0, 1));
+    let cross = p_d * w_d.transpose() + w_d * p_d.transpose();
+    Jet3 {
+        v: r - rr(0, 0),
+        d: r_d - p_d * rp - w_d * rw,
+        dd: r_dd - p_dd * rp - p_d * p_d.transpose() * rr(2, 0) - cross * rr(1, 1) - w_d * w_d.transpose() * rr(0, 2),
+    }
+    .to_body(&s.frame)
+}
