@@ -65,10 +65,10 @@ fn polar_normal_and_radius_derivatives_match_differences() {
                     (np[c] - nm[c]) / (2.0 * H),
                 );
             }
-            for j in 0..2 {
+            for (j, dj) in d.iter().enumerate() {
                 let dd: &[u8] = if j == k { &[k as u8, k as u8] } else { &[0, 1] };
                 let got = s.normal(dd, a, b);
-                let (dp, dm) = (s.normal(d[j], ap, bp), s.normal(d[j], am, bm));
+                let (dp, dm) = (s.normal(dj, ap, bp), s.normal(dj, am, bm));
                 for c in 0..3 {
                     close(&format!("∂²n{c}/∂{k}∂{j}"), got[c], (dp[c] - dm[c]) / (2.0 * H));
                 }
