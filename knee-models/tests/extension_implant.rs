@@ -45,27 +45,26 @@ fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
     let frame = surface.frame();
     let tibref = Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z);
     for (a, b) in [(0.0, -0.02), (0.004, -0.025), (-0.006, -0.018)] {
-        let h = host.tibia_medial_height(&[], a, b);
-        // The surface point in the tibia's frame, then in the file's
-        // unscaled frame, relative to the file's reference point.
-        let point = tibref + Vector3::new(a, h, b);
-        let local = point / scale - frame.reference;
-        let on_file = surface.height(&[], local.x, local.z);
-        assert_relative_eq!(local.y, on_file, epsilon = 1e-15);
+        // A point on the file's surface, in the file's unscaled frame, then
+        // in the scaled tibia relative to the model's reference point: its
+        // gap is zero, and a millimetre above it the gap is the scaled lift.
+        let on_file = frame.point_to_body(&Vector3::new(a, b, surface.height(&[], a, b)));
+        let d = on_file * scale - tibref;
+        let gap = |partials: &[u8], d: Vector3<f64>| host.tibia_medial_gap(partials, d.x, d.y, d.z);
+        assert!(gap(&[], d).abs() < 1e-15, "{}", gap(&[], d));
+        let up = Vector3::new(0.0, 1e-3, 0.0);
+        assert_relative_eq!(gap(&[], d + up), 1e-3, epsilon = 1e-15);
         // Derivatives through the adapter, against central differences.
         let e = 1e-6;
-        let d = |i: usize| {
-            let (da, db) = if i == 0 { (e, 0.0) } else { (0.0, e) };
-            (host.tibia_medial_height(&[], a + da, b + db) - host.tibia_medial_height(&[], a - da, b - db)) / (2.0 * e)
-        };
-        assert_relative_eq!(host.tibia_medial_height(&[0], a, b), d(0), epsilon = 1e-7);
-        assert_relative_eq!(host.tibia_medial_height(&[1], a, b), d(1), epsilon = 1e-7);
-        let dd = (host.tibia_medial_height(&[0], a + e, b) - host.tibia_medial_height(&[0], a - e, b)) / (2.0 * e);
-        assert_relative_eq!(
-            host.tibia_medial_height(&[0, 0], a, b),
-            dd,
-            epsilon = 1e-4 * dd.abs().max(1.0)
-        );
+        for i in 0..3 {
+            let step = Vector3::ith(i, e);
+            let diff = (gap(&[], d + step) - gap(&[], d - step)) / (2.0 * e);
+            assert_relative_eq!(gap(&[i as u8], d), diff, epsilon = 1e-7);
+            for j in 0..3 {
+                let diff = (gap(&[j as u8], d + step) - gap(&[j as u8], d - step)) / (2.0 * e);
+                assert_relative_eq!(gap(&[i as u8, j as u8], d), diff, epsilon = 1e-4 * diff.abs().max(1.0));
+            }
+        }
     }
     // Paths scale with the subject.
     let path = file.path("femur_medial").expect("a path");

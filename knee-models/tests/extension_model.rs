@@ -38,11 +38,13 @@ impl Synthetic {
         })
     }
 
-    /// `(constant, curvature in the first argument, in the second)`.
-    fn surface(name: &str) -> Option<(f64, f64, f64)> {
+    /// A bowl `n = c + ka a²/2 + kb b²/2` as `(c, ka, kb, [a, b, n])`: its
+    /// constant, curvatures, and the coordinate indices of its in-plane axes
+    /// and its normal.
+    fn surface(name: &str) -> Option<(f64, f64, f64, [usize; 3])> {
         match name {
-            "tibia_medial_height" | "tibia_lateral_height" => Some((-0.002, 6.0, 4.0)),
-            "trochlea_medial_depth" | "trochlea_lateral_depth" => Some((0.045, 2.0, 8.0)),
+            "tibia_medial_gap" | "tibia_lateral_gap" => Some((-0.002, 6.0, 4.0, [0, 2, 1])),
+            "trochlea_medial_gap" | "trochlea_lateral_gap" => Some((0.045, 2.0, 8.0, [1, 2, 0])),
             _ => None,
         }
     }
@@ -51,14 +53,18 @@ impl Synthetic {
         std::array::from_fn(|axis| poly(&Self::path(name, axis).expect("a path"), theta, partials.len()))
     }
 
-    fn height(&self, name: &str, partials: &[u8], a: f64, b: f64) -> f64 {
-        let (c, ka, kb) = Self::surface(name).expect("a surface");
-        match partials {
-            [] => c + ka * a * a / 2.0 + kb * b * b / 2.0,
-            [0] => ka * a,
-            [1] => kb * b,
-            [0, 0] => ka,
-            [1, 1] => kb,
+    /// The gap `p[n] - bowl(p[a], p[b])`, or a partial in the point's coordinates.
+    fn gap(&self, name: &str, partials: &[u8], p: [f64; 3]) -> f64 {
+        let (c, ka, kb, [ia, ib, n]) = Self::surface(name).expect("a surface");
+        let mut sorted = partials.to_vec();
+        sorted.sort();
+        match sorted.as_slice() {
+            [] => p[n] - c - ka * p[ia] * p[ia] / 2.0 - kb * p[ib] * p[ib] / 2.0,
+            [k] if *k as usize == n => 1.0,
+            [k] if *k as usize == ia => -ka * p[ia],
+            [k] if *k as usize == ib => -kb * p[ib],
+            [j, k] if j == k && *k as usize == ia => -ka,
+            [j, k] if j == k && *k as usize == ib => -kb,
             _ => 0.0,
         }
     }
@@ -79,7 +85,7 @@ impl Env for Synthetic {
             return Some(self.patella_flexion(partials, args[0]));
         }
         if Self::surface(&name).is_some() {
-            return Some(self.height(&name, partials, args[0], args[1]));
+            return Some(self.gap(&name, partials, [args[0], args[1], args[2]]));
         }
         let (path, axis) = name.rsplit_once('_')?;
         let axis = ["x", "y", "z"].iter().position(|a| *a == axis)?;
@@ -100,17 +106,17 @@ impl g::Host for Synthetic {
     fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
         self.path_point("patella_lateral_path", partials, flexion)
     }
-    fn tibia_medial_height(&self, partials: &[u8], x: f64, z: f64) -> f64 {
-        self.height("tibia_medial_height", partials, x, z)
+    fn tibia_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.gap("tibia_medial_gap", partials, [x, y, z])
     }
-    fn tibia_lateral_height(&self, partials: &[u8], x: f64, z: f64) -> f64 {
-        self.height("tibia_lateral_height", partials, x, z)
+    fn tibia_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.gap("tibia_lateral_gap", partials, [x, y, z])
     }
-    fn trochlea_medial_depth(&self, partials: &[u8], y: f64, z: f64) -> f64 {
-        self.height("trochlea_medial_depth", partials, y, z)
+    fn trochlea_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.gap("trochlea_medial_gap", partials, [x, y, z])
     }
-    fn trochlea_lateral_depth(&self, partials: &[u8], y: f64, z: f64) -> f64 {
-        self.height("trochlea_lateral_depth", partials, y, z)
+    fn trochlea_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.gap("trochlea_lateral_gap", partials, [x, y, z])
     }
     fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
         self.patella_flexion(partials, flexion)

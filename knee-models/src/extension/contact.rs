@@ -1,12 +1,10 @@
 //! Contact forces and contact points from the model's multipliers and outputs.
 //!
-//! Each contact constraint is `n·d - h(u, w) = 0` with `d` the contact
-//! point relative to the surface's reference point and `h` the surface's
-//! height over its `(u, w)` plane. Its gradient with respect to `d` is
-//! `n - h_u u - h_w w`, of length `sqrt(1 + h_u² + h_w²)`, so the normal
-//! force is the multiplier times that length. With `M u' = f + Aᵀ λ`, a
-//! positive multiplier pushes the constraint towards separation: it is
-//! compressive.
+//! Each contact constraint is `g(d) = 0` with `d` the contact point
+//! relative to the surface's reference point and `g` the surface's gap.
+//! The constraint force on the point is `λ ∇g`, so the normal force is the
+//! multiplier times `|∇g|`. With `M u' = f + Aᵀ λ`, a positive multiplier
+//! pushes the constraint towards separation: it is compressive.
 
 use crate::model::ImplantHost;
 use crate::model::extension::{Host, NC, NOUT};
@@ -34,10 +32,10 @@ const PF_MEDIAL: usize = 3;
 const PF_LATERAL: usize = 4;
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
-/// height field `h` at `(a, b)`: `λ sqrt(1 + h_a² + h_b²)`.
-fn normal_force(lambda: f64, h: impl Fn(&[u8], f64, f64) -> f64, a: f64, b: f64) -> f64 {
-    let (ha, hb) = (h(&[0], a, b), h(&[1], a, b));
-    lambda * (1.0 + ha * ha + hb * hb).sqrt()
+/// surface whose gap is `g` at `d`: `λ |∇g(d)|`.
+fn normal_force(lambda: f64, g: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3]) -> f64 {
+    let grad = [&[0u8][..], &[1], &[2]].map(|k| g(k, d[0], d[1], d[2]));
+    lambda * grad.iter().map(|c| c * c).sum::<f64>().sqrt()
 }
 
 impl Contacts {
@@ -48,32 +46,16 @@ impl Contacts {
         let pf_points = [point(2), point(3)];
         let [m, l] = tf_points;
         let tf = [
-            normal_force(
-                lambda[TF_MEDIAL],
-                |d, a, b| host.tibia_medial_height(d, a, b),
-                m[0],
-                m[2],
-            ),
-            normal_force(
-                lambda[TF_LATERAL],
-                |d, a, b| host.tibia_lateral_height(d, a, b),
-                l[0],
-                l[2],
-            ),
+            normal_force(lambda[TF_MEDIAL], |k, x, y, z| host.tibia_medial_gap(k, x, y, z), m),
+            normal_force(lambda[TF_LATERAL], |k, x, y, z| host.tibia_lateral_gap(k, x, y, z), l),
         ];
         let [m, l] = pf_points;
         let pf = [
-            normal_force(
-                lambda[PF_MEDIAL],
-                |d, a, b| host.trochlea_medial_depth(d, a, b),
-                m[1],
-                m[2],
-            ),
+            normal_force(lambda[PF_MEDIAL], |k, x, y, z| host.trochlea_medial_gap(k, x, y, z), m),
             normal_force(
                 lambda[PF_LATERAL],
-                |d, a, b| host.trochlea_lateral_depth(d, a, b),
-                l[1],
-                l[2],
+                |k, x, y, z| host.trochlea_lateral_gap(k, x, y, z),
+                l,
             ),
         ];
         Contacts {

@@ -237,8 +237,8 @@ impl SurfaceDef {
     pub fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
         match self {
             SurfaceDef::Angles(_) => None,
-            SurfaceDef::Height(s) => Some(height_gap(&s.frame, p, |u, w, i, j| s.height.eval(u, w, i, j))),
-            SurfaceDef::Grid(s) => Some(height_gap(&s.frame, p, |u, w, i, j| s.eval(u, w, i, j))),
+            SurfaceDef::Height(s) => Some(height_gap(&s.frame, p, |u, w| s.height.jet(u, w))),
+            SurfaceDef::Grid(s) => Some(height_gap(&s.frame, p, |u, w| s.jet(u, w))),
             SurfaceDef::Polar(s) => Some(polar_gap(s, p)),
         }
     }
@@ -520,7 +520,7 @@ impl GeometryFile {
         })
     }
 
-    /// The surface called `name`, which must have a height (for a position-level contact).
+    /// The surface called `name`, which must have a height (a position-level contact needs its gap).
     pub fn height_surface(&self, name: &str) -> Result<&SurfaceDef, GeometryError> {
         let s = self.surface(name)?;
         if s.has_height() {
@@ -529,7 +529,9 @@ impl GeometryFile {
             Err(GeometryError::Invalid {
                 file: self.file.clone(),
                 key: format!("surfaces.{name}.representation"),
-                message: "the angles representation has no height; use \"height\" or \"grid\"".into(),
+                message:
+                    "the angles representation has no position; use \"height\", \"grid\", \"polar\" or \"polar_grid\""
+                        .into(),
             })
         }
     }

@@ -11,6 +11,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::polar::PolarSurface;
+use super::poly::Jet2;
 use super::{Order, SurfaceFrame};
 
 /// A scalar field of a body-frame point with its gradient and Hessian.
@@ -53,16 +54,15 @@ impl Jet3 {
     }
 }
 
-/// The gap of a height field `h(u, w)` at body-frame point `p`; `h(i, j)` is
-/// `∂^(i+j)h/∂u^i∂w^j` at the point's `(u, w)`.
-pub(crate) fn height_gap(frame: &SurfaceFrame, p: &Vector3<f64>, h: impl Fn(f64, f64, usize, usize) -> f64) -> Jet3 {
+/// The gap of a height field at body-frame point `p`; `h` gives the height and
+/// its partials at the point's `(u, w)`.
+pub(crate) fn height_gap(frame: &SurfaceFrame, p: &Vector3<f64>, h: impl Fn(f64, f64) -> Jet2) -> Jet3 {
     let l = frame.to_local(p);
-    let (u, w, n) = (l.x, l.y, l.z);
-    let hh = |i, j| h(u, w, i, j);
+    let h = h(l.x, l.y);
     Jet3 {
-        v: n - hh(0, 0),
-        d: Vector3::new(-hh(1, 0), -hh(0, 1), 1.0),
-        dd: -Matrix3::new(hh(2, 0), hh(1, 1), 0.0, hh(1, 1), hh(0, 2), 0.0, 0.0, 0.0, 0.0),
+        v: l.z - h.v,
+        d: Vector3::new(-h.u, -h.w, 1.0),
+        dd: -Matrix3::new(h.uu, h.uw, 0.0, h.uw, h.ww, 0.0, 0.0, 0.0, 0.0),
     }
     .to_body(frame)
 }
@@ -74,8 +74,7 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
     let (x, w, y) = (l.x, l.y, l.z);
     let r2 = x * x + y * y;
     let r = r2.sqrt();
-    let phi = y.atan2(x);
-    let rr = |i, j| s.radius(phi, w, i, j);
+    let big_r = s.radius.jet(y.atan2(x), w);
     // Local order (u, w, n) = (x, w, y); r and φ depend on x and y only.
     let r_d = Vector3::new(x / r, 0.0, y / r);
     let p_d = Vector3::new(-y / r2, 0.0, x / r2);
@@ -104,12 +103,15 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
         -2.0 * x * y / r4,
     );
     let w_d = Vector3::y();
-    let (rp, rw) = (rr(1, 0), rr(0, 1));
     let cross = p_d * w_d.transpose() + w_d * p_d.transpose();
     Jet3 {
-        v: r - rr(0, 0),
-        d: r_d - p_d * rp - w_d * rw,
-        dd: r_dd - p_dd * rp - p_d * p_d.transpose() * rr(2, 0) - cross * rr(1, 1) - w_d * w_d.transpose() * rr(0, 2),
+        v: r - big_r.v,
+        d: r_d - p_d * big_r.u - w_d * big_r.w,
+        dd: r_dd
+            - p_dd * big_r.u
+            - p_d * p_d.transpose() * big_r.uu
+            - cross * big_r.uw
+            - w_d * w_d.transpose() * big_r.ww,
     }
     .to_body(&s.frame)
 }

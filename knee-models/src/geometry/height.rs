@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use super::poly::Poly2;
+use super::poly::{Jet2, Poly2};
 use super::{Order, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 
 /// The unit normal of a height field from its partials `h[(i, j)] = ∂^(i+j)h/∂u^i∂w^j`
@@ -102,6 +102,18 @@ impl BicubicHeight {
             rows,
             w_operator,
         })
+    }
+
+    /// The height and its first and second partials at `(u, w)`.
+    pub(crate) fn jet(&self, u: f64, w: f64) -> Jet2 {
+        Jet2 {
+            v: self.eval(u, w, 0, 0),
+            u: self.eval(u, w, 1, 0),
+            w: self.eval(u, w, 0, 1),
+            uu: self.eval(u, w, 2, 0),
+            uw: self.eval(u, w, 1, 1),
+            ww: self.eval(u, w, 0, 2),
+        }
     }
 
     /// The grid's `u` and `w` knots.

@@ -13,7 +13,7 @@
 
 use nalgebra::Vector3;
 
-use super::poly::Poly2;
+use super::poly::{Jet2, Poly2};
 use super::{BicubicHeight, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 
 /// The radius as a function of `(φ, w)` (rad, m → m).
@@ -26,6 +26,14 @@ pub enum Radius {
 }
 
 impl Radius {
+    /// The radius and its first and second partials at `(φ, w)`.
+    pub(crate) fn jet(&self, phi: f64, w: f64) -> Jet2 {
+        match self {
+            Radius::Poly(p) => p.jet(phi, w),
+            Radius::Grid(g) => g.jet(phi, w),
+        }
+    }
+
     fn eval(&self, phi: f64, w: f64, nphi: usize, nw: usize) -> f64 {
         match self {
             Radius::Poly(p) => p.eval(phi, w, nphi, nw),

@@ -62,9 +62,9 @@ pub struct Poly2 {
 
 impl Poly2 {
     /// A polynomial from its coefficients in the order of [`exponents2`]; `None` if
-    /// their number is not [`terms2`]`(degree)`.
+    /// their number is not [`terms2`]`(degree)` or the degree is above 5.
     pub fn new(degree: usize, coefficients: Vec<f64>) -> Option<Self> {
-        (coefficients.len() == terms2(degree)).then_some(Self { degree, coefficients })
+        (degree <= 5 && coefficients.len() == terms2(degree)).then_some(Self { degree, coefficients })
     }
 
     /// The total degree.
@@ -85,16 +85,27 @@ impl Poly2 {
             .sum()
     }
 
-    /// The value and the first and second partial derivatives at `(u, w)`.
+    /// The value and the first and second partial derivatives at `(u, w)`, in one
+    /// pass over the coefficients (a contact's gap needs all six at every step).
     pub fn jet(&self, u: f64, w: f64) -> Jet2 {
-        Jet2 {
-            v: self.eval(u, w, 0, 0),
-            u: self.eval(u, w, 1, 0),
-            w: self.eval(u, w, 0, 1),
-            uu: self.eval(u, w, 2, 0),
-            uw: self.eval(u, w, 1, 1),
-            ww: self.eval(u, w, 0, 2),
+        let mut pu = [1.0; 6];
+        let mut pw = [1.0; 6];
+        for k in 1..=self.degree {
+            pu[k] = pu[k - 1] * u;
+            pw[k] = pw[k - 1] * w;
         }
+        // x^(k-n) and its falling factor, zero where k < n.
+        let d = |p: &[f64; 6], k: usize, n: usize| if k < n { 0.0 } else { falling(k, n) * p[k - n] };
+        let mut jet = Jet2::default();
+        for ((i, j), c) in exponents2(self.degree).zip(&self.coefficients) {
+            jet.v += c * pu[i] * pw[j];
+            jet.u += c * d(&pu, i, 1) * pw[j];
+            jet.w += c * pu[i] * d(&pw, j, 1);
+            jet.uu += c * d(&pu, i, 2) * pw[j];
+            jet.uw += c * d(&pu, i, 1) * d(&pw, j, 1);
+            jet.ww += c * pu[i] * d(&pw, j, 2);
+        }
+        jet
     }
 }
 

@@ -9,57 +9,53 @@
 
 use super::extension::{Host, Params};
 use crate::geometry::poly::Poly1;
-use crate::geometry::{Axis, GeometryError, GeometryFile, Path, PathDef, Surface, SurfaceDef};
+use std::cell::Cell;
+
+use crate::geometry::{GeometryError, GeometryFile, Jet3, Path, PathDef, SurfaceDef};
 use nalgebra::Vector3;
 
-/// A height field as the model sees it: over coordinates relative to the
-/// model's reference point, scaled by `scale`.
+/// A surface as the model sees it: its gap at a point given relative to
+/// the model's reference point, scaled by `scale`.
 #[derive(Debug, Clone)]
 struct Placed {
     surface: SurfaceDef,
-    /// `model reference - scale * surface reference`, along `(u, w, n)`.
-    shift: [f64; 3],
+    /// The model's reference point, body frame (m).
+    reference: Vector3<f64>,
     scale: f64,
+    /// The last point asked for and its gap: the equations ask for the value
+    /// and up to nine partials at one point in a row, and one evaluation
+    /// gives them all.
+    last: Cell<Option<([f64; 3], Jet3)>>,
 }
 
 impl Placed {
-    /// `surface` from `file`, which must be a height field with the axes
-    /// `axes` (`u`, `w`, normal) that the model's constraint uses.
-    fn new(
-        file: &GeometryFile,
-        name: &str,
-        axes: [Axis; 3],
-        model_reference: Vector3<f64>,
-        scale: f64,
-    ) -> Result<Placed, GeometryError> {
-        let surface = file.height_surface(name)?.clone();
-        let frame = surface.frame();
-        if [frame.u, frame.w, frame.n] != axes {
-            return Err(GeometryError::Invalid {
-                file: file.file.clone(),
-                key: format!("surfaces.{name}"),
-                message: format!(
-                    "the extension model needs u = {}, w = {}, normal = {}",
-                    axes[0].name(),
-                    axes[1].name(),
-                    axes[2].name()
-                ),
-            });
-        }
-        let d = model_reference - scale * frame.reference;
-        let along = |a: Axis| d.dot(&a.vector());
-        let shift = [along(axes[0]), along(axes[1]), along(axes[2])];
-        Ok(Placed { surface, shift, scale })
+    /// `surface` from `file`, which must have a gap (a height field or a
+    /// polar surface; the angles representation has no position).
+    fn new(file: &GeometryFile, name: &str, reference: Vector3<f64>, scale: f64) -> Result<Placed, GeometryError> {
+        Ok(Placed {
+            surface: file.height_surface(name)?.clone(),
+            reference,
+            scale,
+            last: Cell::new(None),
+        })
     }
 
-    /// The height above `(a, w)` relative to the model's reference point,
-    /// or a partial derivative: the file's surface scaled by `s` is
-    /// `s h(u / s, w / s)`, so an `k`-th derivative carries `s^(1-k)`.
-    fn height(&self, partials: &[u8], a: f64, b: f64) -> f64 {
-        let s = self.scale;
-        let (u, w) = ((a + self.shift[0]) / s, (b + self.shift[1]) / s);
-        let h = self.surface.height(partials, u, w) * s.powi(1 - partials.len() as i32);
-        if partials.is_empty() { h - self.shift[2] } else { h }
+    /// The gap at `d` (the point relative to the model's reference point,
+    /// body frame), or a partial derivative: the file's surface scaled by
+    /// `s` has the gap `s g(p / s)`, so a `k`-th derivative carries `s^(1-k)`.
+    fn gap(&self, partials: &[u8], d: [f64; 3]) -> f64 {
+        let jet = match self.last.get() {
+            Some((at, jet)) if at == d => Some(jet),
+            _ => {
+                let jet = self.surface.gap(&((Vector3::from(d) + self.reference) / self.scale));
+                self.last.set(jet.map(|j| (d, j)));
+                jet
+            }
+        };
+        match jet {
+            Some(jet) => jet.select(partials) * self.scale.powi(1 - partials.len() as i32),
+            None => f64::NAN,
+        }
     }
 }
 
@@ -110,16 +106,14 @@ impl ImplantHost {
     ) -> Result<Self, GeometryError> {
         let tibref = Vector3::new(params.tibref_x, params.tibref_y, params.tibref_z);
         let femref = Vector3::new(params.femref_x, params.femref_y, params.femref_z);
-        let tibia_axes = [Axis::X, Axis::Z, Axis::Y];
-        let trochlea_axes = [Axis::Y, Axis::Z, Axis::X];
         Ok(ImplantHost {
             tibia: [
-                Placed::new(file, "tibia_medial", tibia_axes, tibref, scale)?,
-                Placed::new(file, "tibia_lateral", tibia_axes, tibref, scale)?,
+                Placed::new(file, "tibia_medial", tibref, scale)?,
+                Placed::new(file, "tibia_lateral", tibref, scale)?,
             ],
             trochlea: [
-                Placed::new(file, "trochlea_medial", trochlea_axes, femref, scale)?,
-                Placed::new(file, "trochlea_lateral", trochlea_axes, femref, scale)?,
+                Placed::new(file, "trochlea_medial", femref, scale)?,
+                Placed::new(file, "trochlea_lateral", femref, scale)?,
             ],
             femur: [
                 Scaled::new(file, "femur_medial", scale)?,
@@ -152,17 +146,17 @@ impl Host for ImplantHost {
     fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
         self.patella[1].point(partials, flexion)
     }
-    fn tibia_medial_height(&self, partials: &[u8], x: f64, z: f64) -> f64 {
-        self.tibia[0].height(partials, x, z)
+    fn tibia_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.tibia[0].gap(partials, [x, y, z])
     }
-    fn tibia_lateral_height(&self, partials: &[u8], x: f64, z: f64) -> f64 {
-        self.tibia[1].height(partials, x, z)
+    fn tibia_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.tibia[1].gap(partials, [x, y, z])
     }
-    fn trochlea_medial_depth(&self, partials: &[u8], y: f64, z: f64) -> f64 {
-        self.trochlea[0].height(partials, y, z)
+    fn trochlea_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.trochlea[0].gap(partials, [x, y, z])
     }
-    fn trochlea_lateral_depth(&self, partials: &[u8], y: f64, z: f64) -> f64 {
-        self.trochlea[1].height(partials, y, z)
+    fn trochlea_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
+        self.trochlea[1].gap(partials, [x, y, z])
     }
     fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
         self.patella_flexion.eval(flexion, partials.len())
