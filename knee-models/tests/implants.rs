@@ -5,9 +5,10 @@
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-use knee_models::geometry::design::{Compartment, Condyle, DesignDef};
+use knee_models::geometry::design::{Compartment, Condyle, DesignDef, TROCHLEA_PHI, Trochlea};
 use knee_models::geometry::{Axis, GeometryFile, Path, Surface, SurfaceDef};
 use knee_models::params::{TissueFile, data_dir};
+use nalgebra::{Rotation3, Vector3};
 
 fn library() -> PathBuf {
     data_dir().join("implants")
@@ -181,12 +182,18 @@ fn surfaces_and_paths_evaluate_finitely_over_flexion_and_the_contact_region() {
                         assert!(surf.height(p, u, w).is_finite(), "{name} {s} h{p:?} at ({u}, {w})");
                         assert!(surf.normal(p, u, w).iter().all(|v| v.is_finite()), "{name} {s} n{p:?}");
                     }
-                    // A facet faces forward, and along its middle rises away from the groove
-                    // (a fitted patch may flatten at its edge by the groove's floor). The normal
-                    // knee's boxes reach the anterior-distal femur, where the patella sits at 90°
-                    // and the bone faces as much distally as forward.
-                    let forward = if name == "normal.toml" { 0.1 } else { 0.5 };
-                    assert!(surf.normal(&[], u, w)[0] > forward, "{name} {s} normal at ({u}, {w})");
+                    // A facet faces away from the femur: a height field forward, a polar
+                    // surface out from its axis at every angle round it. Along its middle it
+                    // rises away from the groove (a fitted patch may flatten at its edge by the
+                    // groove's floor). The normal knee's boxes reach the anterior-distal femur,
+                    // where the patella sits at 90° and the bone faces as much distally as forward.
+                    let outward = match surf {
+                        SurfaceDef::Polar(_) => radial(surf, u),
+                        _ => Vector3::x(),
+                    };
+                    let least = if name == "normal.toml" { 0.1 } else { 0.5 };
+                    let n = Vector3::from(surf.normal(&[], u, w));
+                    assert!(n.dot(&outward) > least, "{name} {s} normal {n:?} at ({u}, {w})");
                     let away = if s.ends_with("medial") { -1.0 } else { 1.0 };
                     if j == 5 {
                         assert!(away * surf.height(&[1], u, w) > 0.05, "{name} {s} slope at ({u}, {w})");
@@ -492,23 +499,126 @@ fn normal_knee_trochlea_faces_forward_with_the_groove_between_its_facets() {
     }
 }
 
+/// The generated designs, which share the representative trochlea and button.
+fn generated() -> impl Iterator<Item = &'static str> {
+    FILES
+        .into_iter()
+        .filter(|n| !["normal.toml", "teletibia.toml"].contains(n))
+}
+
+/// The representative trochlea of `examples/implant_library.rs`.
+fn representative_trochlea() -> Trochlea {
+    Trochlea {
+        groove_z: 0.003,
+        centre: [0.0, 0.012],
+        radius: 0.0363f64.hypot(0.012),
+        medial_deg: 18.0,
+        lateral_deg: 24.0,
+        facet_offset: 0.012,
+    }
+}
+
+/// A facet of a generated design, which must be a polar surface about the groove's
+/// axis (u = x, w = z, normal = y).
+fn facet<'a>(g: &'a GeometryFile, name: &str) -> &'a SurfaceDef {
+    let s = g.surface(name).unwrap();
+    assert!(matches!(s, SurfaceDef::Polar(_)), "{} {name}: a polar surface", g.file);
+    let f = s.frame();
+    assert_eq!((f.u, f.w, f.n), (Axis::X, Axis::Z, Axis::Y), "{} {name}", g.file);
+    s
+}
+
+/// The body-frame direction away from a polar surface's axis at angle `phi` round it.
+fn radial(s: &SurfaceDef, phi: f64) -> Vector3<f64> {
+    s.frame().to_body(&Vector3::new(phi.cos(), 0.0, phi.sin()))
+}
+
 #[test]
-fn patella_sits_on_the_trochlea_of_the_generated_designs() {
+fn patella_rides_on_the_trochlea_of_the_generated_designs_from_extension_to_120_degrees() {
     // At the reference pose the patellar frame's origin is at (53, 5, 4) mm in K
-    // (knee-data.md §0) with parallel axes: each button contact should be on its facet.
-    for name in FILES.iter().filter(|n| !["normal.toml", "teletibia.toml"].contains(n)) {
+    // (knee-data.md §0) with parallel axes. In flexion θ the extension model turns the
+    // patella by 0.65 θ; here it is carried round the groove's axis by that turn, as
+    // a patella gliding in its groove is, and a dome's contact points stay where they
+    // are on the button. Each must then lie on its facet (0.65-0.67 mm off, the same at
+    // every flexion: the button's contacts are not placed at the facets' angles), and
+    // the facet must push the button back along about the dome's normal there (12.5°
+    // and 17.6° apart: the dome leans 33° off the sagittal plane at its contacts, the
+    // facets 18° and 24°, and the contacts sit 10° below the groove's centre).
+    let t = representative_trochlea();
+    let axis = Vector3::new(t.centre[0], t.centre[1], 0.0);
+    // The button of `examples/implant_library.rs`: apex at x = -14.4 mm, a 20 mm dome
+    // whose axis is at z = -1 mm.
+    let dome_centre = Vector3::new(-0.0144 + 0.020, 0.0, -0.001);
+    for name in generated() {
         let g = load(name);
         for side in ["medial", "lateral"] {
-            let q = g.path(&format!("patella_{side}")).unwrap().path.point(&[], 0.0);
-            let p = nalgebra::Vector3::new(0.053 + q[0], 0.005 + q[1], 0.004 + q[2]);
-            let s = g.surface(&format!("trochlea_{side}")).unwrap();
-            let local = s.frame().to_local(&p);
-            let gap = local.z - s.height(&[], local.x, local.y);
-            assert!(gap.abs() < 2e-3, "{name} {side}: gap {:.2} mm", gap * 1e3);
-            assert!(s.normal(&[], local.x, local.y)[0] > 0.8);
+            let s = facet(&g, &format!("trochlea_{side}"));
+            assert!(
+                (s.frame().reference.xy() - axis.xy()).norm() < 1e-9,
+                "{name} {side}: axis"
+            );
+            let q = Vector3::from(g.path(&format!("patella_{side}")).unwrap().path.point(&[], 0.0));
+            for knee_deg in [0.0f64, 30.0, 60.0, 90.0, 120.0] {
+                // Flexion turns the patella about -z (its distal end posteriorly).
+                let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), -(0.65 * knee_deg).to_radians());
+                let p = axis + turn * (Vector3::new(0.053, 0.005, 0.004) + q - axis);
+                let gap = s.gap(&p).unwrap();
+                let at = format!("{name} {side} at {knee_deg}°");
+                assert!(gap.v.abs() < 1e-3, "{at}: gap {:.2} mm", gap.v * 1e3);
+                let (push, dome) = (gap.d.normalize(), turn * (q - dome_centre).normalize());
+                assert!(
+                    push.dot(&-dome) > 20f64.to_radians().cos(),
+                    "{at}: facet {push:?}, dome {dome:?}"
+                );
+            }
         }
         let d = design(&g);
         assert_eq!(d.patella_button_thickness, Some(0.010));
+    }
+}
+
+#[test]
+fn generated_trochleas_have_the_groove_below_facets_rising_at_their_angles() {
+    // Round the whole span, from the flange to beyond the patella's reach at 140°:
+    // each facet's section is a line at its design angle to the axis (the angle between
+    // its normal and the radial direction), and the two lines meet at one groove floor,
+    // midway between the facets' references, more than a millimetre below both facets.
+    for name in generated() {
+        let g = load(name);
+        let facets = [("trochlea_medial", 18.0), ("trochlea_lateral", 24.0)].map(|(s, deg)| (s, facet(&g, s), deg));
+        let groove_z = 0.5 * (facets[0].1.frame().reference.z + facets[1].1.frame().reference.z);
+        let [phi0, phi1] = TROCHLEA_PHI;
+        for k in 0..=32 {
+            let phi = phi0 + (phi1 - phi0) * k as f64 / 32.0;
+            let floors = facets.map(|(f, s, design_deg)| {
+                let [.., w0, w1] = region(&g, f);
+                let z0 = s.frame().reference.z;
+                let ws: Vec<f64> = (0..=12).map(|j| w0 + (w1 - w0) * j as f64 / 12.0).collect();
+                for &w in &ws {
+                    let n = Vector3::from(s.normal(&[], phi, w));
+                    let deg = n.dot(&radial(s, phi)).acos().to_degrees();
+                    let at = format!("{name} {f} at φ {phi:.2}, z {:.1} mm", (z0 + w) * 1e3);
+                    assert!((deg - design_deg).abs() < 0.01, "{at}: {deg:.3}°");
+                }
+                // Along the facet's section to the groove, from its edge nearest it.
+                let edge = if (z0 + w0 - groove_z).abs() < (z0 + w1 - groove_z).abs() {
+                    w0
+                } else {
+                    w1
+                };
+                let floor = s.height(&[], phi, edge) - s.height(&[1], phi, edge) * (z0 + edge - groove_z);
+                let lowest = ws.iter().map(|&w| s.height(&[], phi, w)).fold(f64::INFINITY, f64::min);
+                assert!(
+                    lowest > floor + 1e-3,
+                    "{name} {f} at φ {phi:.2}: {lowest} over the floor {floor}"
+                );
+                floor
+            });
+            assert!(
+                (floors[0] - floors[1]).abs() < 1e-6,
+                "{name} φ {phi:.2}: floors {floors:?}"
+            );
+        }
     }
 }
 
@@ -563,6 +673,29 @@ fn the_generator_is_what_the_files_hold() {
         let t = (k as f64).to_radians();
         let (a, b) = (p.point(&[], t), c.point(t));
         assert!((0..3).all(|i| (a[i] - b[i]).abs() < 5e-6), "{k}°: {a:?} vs {b:?}");
+    }
+    // The trochlear grids hold the cones' radii every 10° round the axis and 3 mm
+    // across: constant round it and linear across, which the natural splines follow
+    // to the files' 0.1 µm rounding everywhere between the knots.
+    let t = representative_trochlea();
+    let [phi0, phi1] = TROCHLEA_PHI;
+    for (name, lateral) in [("trochlea_medial", false), ("trochlea_lateral", true)] {
+        let s = facet(&g, name);
+        let r = s.frame().reference;
+        let side = if lateral { 1.0 } else { -1.0 };
+        let z0 = t.groove_z + side * t.facet_offset;
+        assert!(
+            (r - Vector3::new(t.centre[0], t.centre[1], z0)).norm() < 1e-9,
+            "{name}: {r:?}"
+        );
+        let mut worst = 0.0f64;
+        for i in 0..=320 {
+            for j in 0..=120 {
+                let (phi, w) = (phi0 + (phi1 - phi0) * i as f64 / 320.0, -0.006 + 1e-4 * j as f64);
+                worst = worst.max((s.height(&[], phi, w) - t.facet_radius(lateral, r.z + w)).abs());
+            }
+        }
+        assert!(worst < 1e-6, "{name}: {:.3} µm", worst * 1e6);
     }
 }
 

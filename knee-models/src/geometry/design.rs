@@ -29,8 +29,11 @@
 //! contact is a position-level constraint); per condyle a femoral lowest-point
 //! path built from the condyle's sagittal radius of curvature as a function of
 //! flexion (a J-curve: distal radius, then posterior radius, blended smoothly);
-//! and optionally a trochlear groove with two plane facets and a domed patellar
-//! button.
+//! and optionally a trochlear groove and a domed patellar button. The groove's
+//! facets are polar surfaces about the groove's sagittal centre (see
+//! [`Trochlea`]), so that they carry the patella from the anterior flange round
+//! onto the distal femur in deep flexion, where a height field over the coronal
+//! plane would turn vertical.
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -160,7 +163,7 @@ impl Compartment {
             .iter()
             .map(|&w| us.iter().map(|&u| round(self.height(u, w))).collect())
             .collect();
-        grid_surface("tibia", ["x", "z", "y"], self.reference, us, ws, heights)
+        grid_surface("tibia", ["x", "z", "y"], "grid", self.reference, us, ws, heights)
     }
 }
 
@@ -237,13 +240,21 @@ impl Condyle {
     }
 }
 
-/// A femoral component's trochlear groove: a sagittal circle for the groove's
-/// floor, and a plane facet either side rising at its own angle.
+/// A femoral component's trochlear groove: its floor a circle about a mediolateral
+/// axis (a sagittal circle, centre and radius), and a facet either side, a cone about
+/// the same axis rising from the floor at its own angle.
+///
+/// The cones make the facets' rise radial: at every angle round the axis a facet's
+/// section is a line at its angle to the axis, as a component's trochlea keeps its
+/// coronal profile while it wraps from the flange into the distal femur. (Plane
+/// facets in a height field over the coronal plane rise along `x` only, so distally,
+/// where the patella sits in deep flexion, their rise across the groove fades with the
+/// cosine of the angle round the axis.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trochlea {
     /// The groove's ML position, femoral frame (m).
     pub groove_z: f64,
-    /// The centre `(x, y)` of the groove floor's sagittal circle (m).
+    /// The centre `(x, y)` of the groove floor's sagittal circle (m): the facets' axis.
     pub centre: [f64; 2],
     /// Its radius (m).
     pub radius: f64,
@@ -256,37 +267,31 @@ pub struct Trochlea {
 }
 
 impl Trochlea {
-    fn floor(&self, y: f64) -> f64 {
-        self.centre[0] + (self.radius * self.radius - (y - self.centre[1]).powi(2)).sqrt()
+    /// The medial or lateral facet's distance from the groove's axis at ML position `z`
+    /// (m, femoral frame), `R = radius + tan(angle) |z - groove_z|`, the same at every
+    /// angle round the axis.
+    pub fn facet_radius(&self, lateral: bool, z: f64) -> f64 {
+        let deg = if lateral { self.lateral_deg } else { self.medial_deg };
+        self.radius + deg.to_radians().tan() * (z - self.groove_z).abs()
     }
 
-    /// The facet's anterior surface `x` at `(y, z)` (m), femoral frame.
-    pub fn depth(&self, lateral: bool, y: f64, z: f64) -> f64 {
-        let (deg, dist) = if lateral {
-            (self.lateral_deg, z - self.groove_z)
-        } else {
-            (self.medial_deg, self.groove_z - z)
-        };
-        self.floor(y) + deg.to_radians().tan() * dist
-    }
-
-    /// The facet as a grid surface (u = y, w = z, normal = x) over `y_range` (m).
-    pub fn to_raw(&self, lateral: bool, y_range: [f64; 2], step: f64) -> RawSurface {
+    /// The facet as a polar grid about the groove's axis (through the centre along `z`;
+    /// u = x, w = z, normal = y, so `φ = 0` is anterior and `φ = -90°` distal) over
+    /// `phi_range` (rad), its knots about `phi_step` (rad) and `w_step` (m) apart.
+    pub fn to_raw(&self, lateral: bool, phi_range: [f64; 2], phi_step: f64, w_step: f64) -> RawSurface {
         let side = if lateral { 1.0 } else { -1.0 };
         let z0 = self.groove_z + side * self.facet_offset;
-        let reference = [self.depth(lateral, 0.0, z0), 0.0, z0];
-        let us = knots(y_range[0], y_range[1], step);
-        // The facet ends at the groove; half the offset either side keeps it there.
-        let ws = knots(-0.5 * self.facet_offset, 0.5 * self.facet_offset, step);
-        let heights = ws
+        let reference = [self.centre[0], self.centre[1], z0];
+        let phis = knots(phi_range[0], phi_range[1], phi_step);
+        // Half the offset either side of the facet's reference keeps the grid off the
+        // groove's crease, where |z - groove_z| would bend the spline, while holding the
+        // button's contact points, about one offset out.
+        let ws = knots(-0.5 * self.facet_offset, 0.5 * self.facet_offset, w_step);
+        let radii = ws
             .iter()
-            .map(|&w| {
-                us.iter()
-                    .map(|&y| round(self.depth(lateral, y, z0 + w) - reference[0]))
-                    .collect()
-            })
+            .map(|&w| vec![round(self.facet_radius(lateral, z0 + w)); phis.len()])
             .collect();
-        grid_surface("femur", ["y", "z", "x"], reference, us, ws, heights)
+        grid_surface("femur", ["x", "z", "y"], "polar_grid", reference, phis, ws, radii)
     }
 }
 
@@ -347,10 +352,18 @@ pub struct Representative {
 /// within a micrometre of its arcs while the file stays readable.
 pub const TIBIA_STEP: f64 = 0.002;
 
-/// The trochlear facets' proximodistal span (m, femoral frame): from the top of the
-/// flange to where, near 90° of flexion, the patella leaves the anterior-facing groove
-/// for the distal condyles (the seed's trochlear fit is not used beyond there either).
-pub const TROCHLEA_Y: [f64; 2] = [-0.015, 0.030];
+/// The trochlear facets' span round the groove's axis (rad, from anterior towards
+/// superior): from +30°, the top of the flange (the representative groove's floor
+/// reaches y = +31 mm there), round to -130°: the button's contact points start near
+/// -10° and turn with the patella, 91° at 140° of knee flexion, and the button's edge
+/// reaches some 24° beyond them.
+pub const TROCHLEA_PHI: [f64; 2] = [-130.0 * PI / 180.0, 30.0 * PI / 180.0];
+
+/// The trochlear grids' knot spacing round the axis (rad) and across the facet (m).
+/// The facets' radius is constant round the axis and linear across a facet, which a
+/// natural spline reproduces exactly, so the spacing only sets how readable the grid
+/// is: 10° and 3 mm give 17 by 5 knots.
+pub const TROCHLEA_STEP: [f64; 2] = [10.0 * PI / 180.0, 0.003];
 
 impl Representative {
     /// The geometry file: surfaces `tibia_medial`, `tibia_lateral` (and
@@ -368,10 +381,11 @@ impl Representative {
         raw.paths.insert("femur_medial".into(), self.femur_medial.to_raw());
         raw.paths.insert("femur_lateral".into(), self.femur_lateral.to_raw());
         if let Some(t) = &self.trochlea {
-            raw.surfaces
-                .insert("trochlea_medial".into(), t.to_raw(false, TROCHLEA_Y, 0.003));
-            raw.surfaces
-                .insert("trochlea_lateral".into(), t.to_raw(true, TROCHLEA_Y, 0.003));
+            let [phi_step, w_step] = TROCHLEA_STEP;
+            for (name, lateral) in [("trochlea_medial", false), ("trochlea_lateral", true)] {
+                raw.surfaces
+                    .insert(name.into(), t.to_raw(lateral, TROCHLEA_PHI, phi_step, w_step));
+            }
         }
         if let Some(b) = &self.button {
             raw.paths.insert("patella_medial".into(), b.to_raw(false));
@@ -401,11 +415,13 @@ fn knots(a: f64, b: f64, step: f64) -> Vec<f64> {
     (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
 }
 
-/// A grid height field on `body` with in-plane axes `axes[0]`, `axes[1]`
-/// and normal axis `axes[2]`, rounded as the files store it.
+/// A grid surface (`representation` `"grid"` or `"polar_grid"`) on `body` with
+/// in-plane axes `axes[0]`, `axes[1]` and normal axis `axes[2]`, rounded as the
+/// files store it.
 fn grid_surface(
     body: &str,
     axes: [&str; 3],
+    representation: &str,
     reference: [f64; 3],
     us: Vec<f64>,
     ws: Vec<f64>,
@@ -417,7 +433,7 @@ fn grid_surface(
         u: axes[0].into(),
         w: axes[1].into(),
         normal: axes[2].into(),
-        representation: "grid".into(),
+        representation: representation.into(),
         height: None,
         alpha: None,
         beta: None,
