@@ -47,6 +47,7 @@ fn placement() -> Placement {
 fn region() -> Region {
     Region {
         frame: frame(),
+        polar: false,
         u: [-0.012, 0.012],
         w: [-0.012, 0.012],
         h: None,
@@ -78,7 +79,7 @@ fn a_tilted_plane_recovers_its_coefficients_and_normal() {
         // n ∝ (-cu, -cw, 1): α = atan(cw'), β = asin(-cu/|.|) in the file's convention.
         let s = (1.0 + cu * cu + cw * cw).sqrt();
         let (alpha, beta) = ((cw / s).atan2(1.0 / s), (-cu / s).asin());
-        let (a, b) = (fit.alpha.best(), fit.beta.best());
+        let (a, b) = (fit.alpha.as_ref().unwrap().best(), fit.beta.as_ref().unwrap().best());
         assert_eq!((a.degree, b.degree), (1, 1), "format {k}");
         assert!(
             (a.coefficients[0] - alpha).abs() < tol * 100.0,
@@ -145,11 +146,11 @@ fn a_cylinder_trough_has_no_coronal_angle_and_its_sagittal_radius() {
     let r = 0.06;
     let mesh = &read_back(&stored_mesh(|u, _| r - (r * r - u * u).sqrt()))[1];
     let fit = fit_surface(mesh, &region()).unwrap();
-    let a = fit.alpha.best();
+    let a = fit.alpha.as_ref().unwrap().best();
     assert_eq!(a.degree, 1);
     assert!(a.coefficients.iter().all(|c| c.abs() < 1e-12), "{:?}", a.coefficients);
     // β = asin(-u/R): slope -1/R at the centre.
-    let b = fit.beta.best();
+    let b = fit.beta.as_ref().unwrap().best();
     assert!((b.coefficients[1] + 1.0 / r).abs() < 0.01 / r, "{:?}", b.coefficients);
     let q = fit.height.degree(2).unwrap();
     assert!((1.0 / (2.0 * q.coefficients[3]) - r).abs() < 0.01 * r);
@@ -174,6 +175,7 @@ fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, -0.022), Axis::X, Axis::Z, Axis::Y).unwrap();
     let region = Region {
         frame,
+        polar: false,
         u: [-0.008, 0.008],
         w: [-0.005, 0.005],
         h: None,
@@ -188,7 +190,11 @@ fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     let radius = 1.0 / (2.0 * h2.coefficients[3]);
     assert!((45e-3..75e-3).contains(&radius), "sagittal radius {radius}");
     // The sagittal normal angle varies smoothly and is well fitted.
-    assert!(fit.beta.best().r2 > 0.98, "β R² {}", fit.beta.best().r2);
+    assert!(
+        fit.beta.as_ref().unwrap().best().r2 > 0.98,
+        "β R² {}",
+        fit.beta.as_ref().unwrap().best().r2
+    );
     let report = fit.report("dm_medial", "# ");
     assert!(report.contains("<- chosen") && report.lines().count() == 21, "{report}");
 }
@@ -210,6 +216,7 @@ fn the_real_dm_insert_when_present() {
         let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, z), Axis::X, Axis::Z, Axis::Y).unwrap();
         let region = Region {
             frame,
+            polar: false,
             u: [-0.015, 0.015],
             w: [-0.01, 0.01],
             h: None,
@@ -223,7 +230,7 @@ fn the_real_dm_insert_when_present() {
         // The data note (section 7.1) measured 58 mm medially and 59 mm laterally.
         let radius = 1.0 / h.eval(0.0, 0.0, 2, 0);
         assert!((0.055..0.062).contains(&radius), "sagittal radius {radius} at z = {z}");
-        assert!(fit.beta.best().r2 > 0.998);
+        assert!(fit.beta.as_ref().unwrap().best().r2 > 0.998);
     }
 }
 

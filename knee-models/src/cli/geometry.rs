@@ -1,10 +1,11 @@
 //! `knee geometry fit|path|show`.
 
+use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceFrame};
+use knee_models::geometry::{Axis, GeometryFile, RawGeometry, SourceDef, Surface, SurfaceDef, SurfaceFrame};
 use knee_models::mesh::contact_path::{PathOptions, fit_path, lowest_points, path_to_raw};
 use knee_models::mesh::plot::{PlotError, ShowOptions, show_svg};
 use knee_models::mesh::surface_fit::{Region, fit_surface, sample_grid};
@@ -17,7 +18,8 @@ use super::args::{PlacementArgs, range, vec3};
 /// The geometry subcommands.
 #[derive(Debug, Subcommand)]
 pub enum GeometryCommand {
-    /// Fit a surface's normal angles and height field (degrees 1-5) to a mesh region.
+    /// Fit a surface's normal angles and height field (degrees 1-5) to a mesh region,
+    /// or a polar surface's radius about an axis (`--representation polar`).
     Fit(FitArgs),
     /// Find a femoral mesh's lowest-point contact path over flexion for each condyle.
     Path(PathArgs),
@@ -28,16 +30,17 @@ pub enum GeometryCommand {
 /// The surface axes, shared by `fit` and `show`.
 #[derive(Debug, Clone, Args)]
 pub struct AxesArgs {
-    /// The reference point (TIBREF/FEMREF), body frame, metres.
+    /// The reference point (TIBREF/FEMREF), body frame, metres; a point on the axis
+    /// (along --w) of a polar surface.
     #[arg(long, value_name = "X,Y,Z", value_parser = vec3, allow_hyphen_values = true)]
     reference: Option<[f64; 3]>,
-    /// The first in-plane axis (x, y, z, -x, -y, -z).
+    /// The first in-plane axis (x, y, z, -x, -y, -z); a polar surface's angle zero.
     #[arg(long, allow_hyphen_values = true)]
     u: Option<String>,
     /// The second in-plane axis.
     #[arg(long, allow_hyphen_values = true)]
     w: Option<String>,
-    /// The nominal outward normal.
+    /// The nominal outward normal; a polar surface's angle runs from --u towards it.
     #[arg(long, allow_hyphen_values = true)]
     normal: Option<String>,
 }
@@ -48,13 +51,18 @@ pub struct RegionArgs {
     /// Local u bounds relative to the reference point, metres (default: the whole mesh).
     #[arg(long, value_name = "MIN,MAX", value_parser = range, allow_hyphen_values = true)]
     u_range: Option<[f64; 2]>,
+    /// A polar surface's angle bounds, degrees from --u towards --normal (default: all
+    /// round).
+    #[arg(long, value_name = "MIN,MAX", value_parser = range, allow_hyphen_values = true, conflicts_with = "u_range")]
+    phi_range: Option<[f64; 2]>,
     /// Local w bounds, metres.
     #[arg(long, value_name = "MIN,MAX", value_parser = range, allow_hyphen_values = true)]
     w_range: Option<[f64; 2]>,
-    /// Local bounds along the normal axis, metres.
+    /// Local bounds along the normal axis (a polar surface's radius), metres.
     #[arg(long, value_name = "MIN,MAX", value_parser = range, allow_hyphen_values = true)]
     h_range: Option<[f64; 2]>,
-    /// Keep facets whose unit normal has at least this component along the normal axis.
+    /// Keep facets whose unit normal has at least this component along the normal axis
+    /// (along the outward radius for a polar surface).
     #[arg(long, allow_hyphen_values = true)]
     min_normal: Option<f64>,
     /// Keep every facet in the box, whatever way it faces.
@@ -80,12 +88,18 @@ pub struct FitArgs {
     #[arg(long, default_value = "tibia")]
     body: String,
     /// Which fit the model uses: `height` (position-level contact), `angles` (the
-    /// seed's), or `grid` (a bicubic spline through the mesh; needs --grid-step).
-    #[arg(long, default_value = "height", value_parser = ["height", "angles", "grid"])]
+    /// seed's), `grid` (a bicubic spline through the mesh; needs --grid-step), or
+    /// `polar` (the radius about the axis through --reference along --w).
+    #[arg(long, default_value = "height", value_parser = ["height", "angles", "grid", "polar"])]
     representation: String,
     /// Also sample the mesh on a grid of this spacing (m) for a bicubic height field.
     #[arg(long)]
     grid_step: Option<f64>,
+    /// Add this to the fitted height (radius), metres: for example 0.0025 for a
+    /// cartilage layer over a bone mesh, which on a polar surface is along the
+    /// surface normal where the radius varies slowly.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    offset: f64,
     /// Add to (or replace the entry in) an existing OUT instead of overwriting it.
     #[arg(long)]
     merge: bool,
@@ -188,8 +202,25 @@ fn load_mesh(path: &Path) -> Result<Mesh, CliError> {
     Ok(mesh)
 }
 
-fn region_for(frame: SurfaceFrame, mesh: &Mesh, r: &RegionArgs, base: Option<([f64; 4], Option<f64>)>) -> Region {
-    // The default box is the whole placed mesh, so only the normal filter selects.
+/// The region to fit or show: the flags, else the surface's `source` (`base`), else the
+/// whole placed mesh (all round for a polar one) with normals facing by 0.5.
+fn region_for(
+    frame: SurfaceFrame,
+    polar: bool,
+    mesh: &Mesh,
+    r: &RegionArgs,
+    base: Option<&SourceDef>,
+) -> Result<Region, CliError> {
+    if polar && r.u_range.is_some() {
+        return Err(CliError(
+            "--u-range: a polar surface's first coordinate is its angle; use --phi-range (degrees)".into(),
+        ));
+    }
+    if !polar && r.phi_range.is_some() {
+        return Err(CliError(
+            "--phi-range: only a polar surface (--representation polar) has an angle; use --u-range".into(),
+        ));
+    }
     let (lo, hi) = mesh.bounds().unwrap_or_default();
     let corners = [lo, hi];
     let local: Vec<Vector3<f64>> = (0..8)
@@ -203,16 +234,26 @@ fn region_for(frame: SurfaceFrame, mesh: &Mesh, r: &RegionArgs, base: Option<([f
             v.fold(f64::NEG_INFINITY, f64::max),
         ]
     };
-    let base_u = base.map(|b| [b.0[0], b.0[1]]).unwrap_or_else(|| span(0));
-    let base_w = base.map(|b| [b.0[2], b.0[3]]).unwrap_or_else(|| span(1));
-    let base_min = base.map(|b| b.1).unwrap_or(Some(0.5));
-    Region {
+    let base_region = base.and_then(|b| b.region);
+    let whole_u = if polar { [-PI, PI] } else { span(0) };
+    let base_u = base_region.map(|b| [b[0], b[1]]).unwrap_or(whole_u);
+    let base_w = base_region.map(|b| [b[2], b[3]]).unwrap_or_else(|| span(1));
+    let base_min = match base {
+        Some(b) if b.region.is_some() => b.min_normal,
+        _ => Some(0.5),
+    };
+    let u = match r.phi_range {
+        Some([a, b]) => [a.to_radians(), b.to_radians()],
+        None => r.u_range.unwrap_or(base_u),
+    };
+    Ok(Region {
         frame,
-        u: r.u_range.unwrap_or(base_u),
+        polar,
+        u,
         w: r.w_range.unwrap_or(base_w),
-        h: r.h_range,
+        h: r.h_range.or(base.and_then(|b| b.h_range)),
         min_normal: if r.all_facets { None } else { r.min_normal.or(base_min) },
-    }
+    })
 }
 
 fn existing(output: &Path, merge: bool) -> Result<RawGeometry, CliError> {
@@ -243,14 +284,28 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
         axis("normal", &a.axes.normal, Axis::Y)?,
     )
     .ok_or_else(|| CliError("--u, --w and --normal must be three different axes".into()))?;
-    let region = region_for(frame, &mesh, &a.region, None);
-    let fit = fit_surface(&mesh, &region).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
+    let polar = a.representation == "polar";
+    if polar && a.grid_step.is_some() {
+        return Err(CliError(
+            "--grid-step: a polar fit has no grid sampling; drop it or use another --representation".into(),
+        ));
+    }
+    if !a.offset.is_finite() {
+        return Err(CliError(format!(
+            "--offset: `{}` is not a finite number of metres",
+            a.offset
+        )));
+    }
+    let region = region_for(frame, polar, &mesh, &a.region, None)?;
+    let mut fit = fit_surface(&mesh, &region).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
+    fit.offset = a.offset;
     let report = fit.report(&a.name, "# ");
     print!("{}", fit.report(&a.name, ""));
     let mut entry = fit.to_raw(&a.body, &a.representation, Some(&mesh_name), &placement);
     match a.grid_step {
         Some(step) => {
-            let grid = sample_grid(&mesh, &region, step).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
+            let mut grid = sample_grid(&mesh, &region, step).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
+            grid.heights.iter_mut().flatten().for_each(|h| *h += a.offset);
             println!("grid: {} × {} nodes, {step} m apart", grid.u.len(), grid.w.len());
             entry.grid = Some(grid);
         }
@@ -360,13 +415,14 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
         translation: source.translation,
     });
     let mesh = placement.place(&load_mesh(&a.mesh)?);
-    let base = source.region.map(|r| (r, source.min_normal));
-    let region = region_for(surface.frame().clone(), &mesh, &a.region, base);
+    let polar = matches!(surface, SurfaceDef::Polar(_));
+    let region = region_for(surface.frame().clone(), polar, &mesh, &a.region, Some(&source))?;
     let opts = ShowOptions {
         region,
         slice_w: a.slice_w,
         half_width: a.half_width,
         title: name.clone(),
+        offset: source.offset.unwrap_or(0.0),
     };
     let summary = show_svg(surface, &mesh, &opts, &a.output).map_err(|e| match e {
         // A drawing error is about the output, which its message names already.
@@ -375,8 +431,9 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
     })?;
     if summary.height_residuals {
         println!(
-            "{name}: {} facets, height residual rms {:.4} mm, max {:.4} mm; {} profile points",
+            "{name}: {} facets, {} residual rms {:.4} mm, max {:.4} mm; {} profile points",
             summary.facets,
+            if polar { "radius" } else { "height" },
             summary.rms * 1e3,
             summary.max_abs * 1e3,
             summary.slice_points

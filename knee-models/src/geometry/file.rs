@@ -125,12 +125,22 @@ pub struct SourceDef {
     /// The translation applied after the rotation (m).
     #[serde(default)]
     pub translation: [f64; 3],
-    /// The region's local bounds `[u_min, u_max, w_min, w_max]` (m).
+    /// The region's local bounds `[u_min, u_max, w_min, w_max]` (m; a polar surface's
+    /// `u` is its angle, in rad).
     #[serde(default)]
     pub region: Option<[f64; 4]>,
-    /// The least `e_n` component of a face normal kept by the fit.
+    /// The least `e_n` component (`e_r` for a polar surface) of a face normal kept by
+    /// the fit.
     #[serde(default)]
     pub min_normal: Option<f64>,
+    /// The local bounds along `e_n` (the radius for a polar surface) of the facets
+    /// kept (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub h_range: Option<[f64; 2]>,
+    /// What was added to the fitted height (radius), m: the surface lies this far
+    /// outside the mesh, for example by a cartilage layer over a bone mesh.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
 }
 
 /// A surface as written.

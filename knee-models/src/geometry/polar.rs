@@ -16,6 +16,13 @@ use nalgebra::Vector3;
 use super::poly::Poly2;
 use super::{BicubicHeight, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 
+/// `(φ, w, r)` of body-frame point `p` in polar coordinates about `frame`'s axis (see the
+/// module documentation), for a surface of this kind and for fitting one to a mesh.
+pub fn polar_coordinates(frame: &SurfaceFrame, p: &Vector3<f64>) -> Vector3<f64> {
+    let l = frame.to_local(p);
+    Vector3::new(l.z.atan2(l.x), l.y, l.x.hypot(l.z))
+}
+
 /// The radius as a function of `(φ, w)` (rad, m → m).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Radius {
@@ -48,8 +55,7 @@ pub struct PolarSurface {
 impl PolarSurface {
     /// `(φ, w, r)` of a body-frame point.
     pub fn coordinates(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        let l = self.frame.to_local(p);
-        Vector3::new(l.z.atan2(l.x), l.y, l.x.hypot(l.z))
+        polar_coordinates(&self.frame, p)
     }
 
     /// The body-frame surface point at `(φ, w)`.

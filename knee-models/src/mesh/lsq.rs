@@ -86,7 +86,7 @@ pub fn fit2(samples: &[Sample], degrees: std::ops::RangeInclusive<usize>) -> Opt
         |d, u, w, out| {
             out.extend(exponents2(d).map(|(i, j)| u.powi(i as i32) * w.powi(j as i32)));
         },
-        |d| exponents2(d).map(|(i, j)| i + j).collect(),
+        |d| exponents2(d).collect(),
     )
 }
 
@@ -97,7 +97,7 @@ pub fn fit1(samples: &[Sample], degrees: std::ops::RangeInclusive<usize>) -> Opt
         degrees,
         |d| d + 1,
         |d, u, _w, out| out.extend((0..=d).map(|k| u.powi(k as i32))),
-        |d| (0..=d).collect(),
+        |d| (0..=d).map(|k| (k, 0)).collect(),
     )
 }
 
@@ -106,12 +106,16 @@ fn table(
     degrees: std::ops::RangeInclusive<usize>,
     terms: impl Fn(usize) -> usize,
     basis: impl Fn(usize, f64, f64, &mut Vec<f64>),
-    powers: impl Fn(usize) -> Vec<usize>,
+    powers: impl Fn(usize) -> Vec<(usize, usize)>,
 ) -> Option<FitTable> {
     // Scaling the variables to about unit size keeps the Vandermonde matrix well
-    // conditioned: u⁵ of a 10 mm offset is 1e-10 m⁵ otherwise.
-    let scale = samples.iter().map(|s| s.u.abs().max(s.w.abs())).fold(0.0, f64::max);
-    let scale = if scale > 0.0 { scale } else { 1.0 };
+    // conditioned: u⁵ of a 10 mm offset is 1e-10 m⁵ otherwise. Each variable has its
+    // own scale, since a polar surface's angle (rad) is a hundred times its w (m).
+    let largest = |v: fn(&Sample) -> f64| {
+        let s = samples.iter().map(|s| v(s).abs()).fold(0.0, f64::max);
+        if s > 0.0 { s } else { 1.0 }
+    };
+    let scale = (largest(|s| s.u), largest(|s| s.w));
     let mut fits = Vec::new();
     for d in degrees {
         let p = terms(d);
@@ -137,9 +141,9 @@ fn fit_one(
     samples: &[Sample],
     degree: usize,
     p: usize,
-    scale: f64,
+    scale: (f64, f64),
     basis: &impl Fn(usize, f64, f64, &mut Vec<f64>),
-    powers: &[usize],
+    powers: &[(usize, usize)],
 ) -> Option<DegreeFit> {
     let n = samples.len();
     // Column-major design matrix, rows weighted by sqrt(weight).
@@ -148,7 +152,7 @@ fn fit_one(
     let mut row = Vec::with_capacity(p);
     for (r, s) in samples.iter().enumerate() {
         row.clear();
-        basis(degree, s.u / scale, s.w / scale, &mut row);
+        basis(degree, s.u / scale.0, s.w / scale.1, &mut row);
         let sw = s.weight.max(0.0).sqrt();
         for (c, v) in row.iter().enumerate() {
             a[c * n + r] = sw * v;
@@ -156,7 +160,11 @@ fn fit_one(
         b[r] = sw * s.value;
     }
     let x = householder_solve(&mut a, &mut b, n, p)?;
-    let coefficients: Vec<f64> = x.iter().zip(powers).map(|(c, &k)| c / scale.powi(k as i32)).collect();
+    let coefficients: Vec<f64> = x
+        .iter()
+        .zip(powers)
+        .map(|(c, &(i, j))| c / (scale.0.powi(i as i32) * scale.1.powi(j as i32)))
+        .collect();
     let wsum: f64 = samples.iter().map(|s| s.weight).sum();
     let mean = samples.iter().map(|s| s.weight * s.value).sum::<f64>() / wsum;
     let mut ss_res = 0.0;
@@ -164,7 +172,7 @@ fn fit_one(
     let mut max_abs: f64 = 0.0;
     for s in samples {
         row.clear();
-        basis(degree, s.u / scale, s.w / scale, &mut row);
+        basis(degree, s.u / scale.0, s.w / scale.1, &mut row);
         let fitted: f64 = row.iter().zip(x.iter()).map(|(v, c)| v * c).sum();
         let res = s.value - fitted;
         ss_res += s.weight * res * res;

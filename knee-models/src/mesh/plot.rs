@@ -1,6 +1,7 @@
 //! The implied surface against its mesh, as SVG: the sagittal profile (mesh
 //! points and the fitted surface along `u` at one `w`) and a residual map over
-//! the region.
+//! the region. A polar surface is drawn in its own coordinates: the radius
+//! against the angle `φ` (degrees), and the radius residual over `(φ, w)`.
 
 use std::path::Path as FsPath;
 use std::sync::OnceLock;
@@ -23,6 +24,9 @@ pub struct ShowOptions {
     pub half_width: f64,
     /// The title.
     pub title: String,
+    /// What the surface adds to the mesh's height (radius), m (the `source`'s offset):
+    /// the mesh is raised by it before it is compared and drawn.
+    pub offset: f64,
 }
 
 /// The numbers behind the plot.
@@ -124,15 +128,16 @@ pub fn profile(surface: &dyn Surface, w: f64, us: &[f64], anchor: (f64, f64)) ->
 }
 
 /// Residuals of the region's facets against the surface: `(u, w, residual)`, the
-/// residual being the height difference at the centroid (m) or the normal angle (rad).
-pub fn residuals(surface: &dyn Surface, mesh: &Mesh, region: &Region) -> Vec<(f64, f64, f64)> {
+/// residual being the height (radius) difference at the centroid (m), the mesh raised
+/// by `offset`, or the normal angle (rad).
+pub fn residuals(surface: &dyn Surface, mesh: &Mesh, region: &Region, offset: f64) -> Vec<(f64, f64, f64)> {
     region
         .select(mesh)
         .iter()
         .map(|facet| {
             let (u, w) = (facet.centroid.x, facet.centroid.y);
             let r = if surface.has_height() {
-                facet.centroid.z - surface.height(&[], u, w)
+                facet.centroid.z + offset - surface.height(&[], u, w)
             } else {
                 local_normal(surface, u, w).dot(&facet.normal).clamp(-1.0, 1.0).acos()
             };
@@ -161,7 +166,7 @@ pub fn show_svg(
     out: &FsPath,
 ) -> Result<ShowSummary, PlotError> {
     let file = out.display().to_string();
-    let res = residuals(surface, mesh, &opts.region);
+    let res = residuals(surface, mesh, &opts.region, opts.offset);
     let [[u0, u1], [w0, w1]] = [opts.region.u, opts.region.w];
     if !(u1 > u0 && w1 > w0) {
         return Err(PlotError::BadRegion {
@@ -177,7 +182,7 @@ pub fn show_svg(
         .iter()
         .flat_map(|f| f.vertices)
         .filter(|v| (v.y - opts.slice_w).abs() <= opts.half_width)
-        .map(|v| (v.x, v.z))
+        .map(|v| (v.x, v.z + opts.offset))
         .collect();
     let rms = (res.iter().map(|r| r.2 * r.2).sum::<f64>() / res.len() as f64).sqrt();
     let max_abs = res.iter().map(|r| r.2.abs()).fold(0.0, f64::max);
@@ -234,6 +239,14 @@ impl Plot<'_> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (left, right) = root.split_horizontally(640);
         let mm = |x: f64| x * 1e3;
+        let polar = self.opts.region.polar;
+        // The first coordinate: an angle in degrees on a polar surface, else mm.
+        let ux = |u: f64| if polar { u.to_degrees() } else { mm(u) };
+        let (u_desc, h_desc) = if polar {
+            ("φ (deg)", "radius (mm)")
+        } else {
+            ("u (mm)", "height along the normal axis (mm)")
+        };
         let hs: Vec<f64> = self
             .slice
             .iter()
@@ -263,13 +276,13 @@ impl Plot<'_> {
                 .y_label_area_size(55);
             }
             let mut chart = b
-                .build_cartesian_2d(mm(u0)..mm(u1), mm(hmin - pad)..mm(hmax + pad))
+                .build_cartesian_2d(ux(u0)..ux(u1), mm(hmin - pad)..mm(hmax + pad))
                 .map_err(|e| e.to_string())?;
             if text {
                 chart
                     .configure_mesh()
-                    .x_desc("u (mm)")
-                    .y_desc("height along the normal axis (mm)")
+                    .x_desc(u_desc)
+                    .y_desc(h_desc)
                     .draw()
                     .map_err(|e| e.to_string())?;
             }
@@ -277,12 +290,12 @@ impl Plot<'_> {
                 .draw_series(
                     self.slice
                         .iter()
-                        .map(|&(u, h)| Circle::new((mm(u), mm(h)), 2, BLACK.mix(0.5).filled())),
+                        .map(|&(u, h)| Circle::new((ux(u), mm(h)), 2, BLACK.mix(0.5).filled())),
                 )
                 .map_err(|e| e.to_string())?;
             chart
                 .draw_series(LineSeries::new(
-                    self.us.iter().zip(self.curve).map(|(&u, &h)| (mm(u), mm(h))),
+                    self.us.iter().zip(self.curve).map(|(&u, &h)| (ux(u), mm(h))),
                     RED.stroke_width(2),
                 ))
                 .map_err(|e| e.to_string())?;
@@ -291,7 +304,8 @@ impl Plot<'_> {
             let mut b = ChartBuilder::on(&right);
             b.margin(20);
             let what = if self.surface.has_height() {
-                format!("height residual, ±{:.3} mm (red: mesh above)", mm(self.max_abs))
+                let h = if polar { "radius" } else { "height" };
+                format!("{h} residual, ±{:.3} mm (red: mesh above)", mm(self.max_abs))
             } else {
                 format!("normal angle error, 0..{:.2}°", self.max_abs.to_degrees())
             };
@@ -301,12 +315,12 @@ impl Plot<'_> {
                     .y_label_area_size(55);
             }
             let mut chart = b
-                .build_cartesian_2d(mm(u0)..mm(u1), mm(w0)..mm(w1))
+                .build_cartesian_2d(ux(u0)..ux(u1), mm(w0)..mm(w1))
                 .map_err(|e| e.to_string())?;
             if text {
                 chart
                     .configure_mesh()
-                    .x_desc("u (mm)")
+                    .x_desc(u_desc)
                     .y_desc("w (mm)")
                     .draw()
                     .map_err(|e| e.to_string())?;
@@ -316,7 +330,7 @@ impl Plot<'_> {
                 .draw_series(
                     self.res
                         .iter()
-                        .map(|&(u, w, r)| Circle::new((mm(u), mm(w)), 3, diverging(r / scale).filled())),
+                        .map(|&(u, w, r)| Circle::new((ux(u), mm(w)), 3, diverging(r / scale).filled())),
                 )
                 .map_err(|e| e.to_string())?;
         }

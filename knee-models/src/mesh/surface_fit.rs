@@ -1,47 +1,55 @@
-//! Fitting a surface's normal angles and height field to a region of a mesh.
+//! Fitting a surface's normal angles and height field to a region of a mesh,
+//! or a polar surface's radius about an axis (see [`crate::geometry::PolarSurface`]).
 
 use std::collections::HashSet;
+use std::f64::consts::PI;
 use std::fmt::Write;
 
 use nalgebra::Vector3;
 
 use super::lsq::{FitTable, Sample, fit2};
 use super::{Mesh, Placement};
-use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of};
+use crate::geometry::poly::Poly2;
+use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of, polar_coordinates};
 
 /// The part of a mesh (already in the body frame) a surface is fitted to.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Region {
     /// The surface's axes and reference point.
     pub frame: SurfaceFrame,
-    /// `[u_min, u_max]`, local (m).
+    /// Whether the coordinates are polar about the axis through the reference point
+    /// along `e_w`: `u` is then the angle `φ` (rad) and the height is the radius.
+    pub polar: bool,
+    /// `[u_min, u_max]`, local (m; rad for a polar region).
     pub u: [f64; 2],
     /// `[w_min, w_max]`, local (m).
     pub w: [f64; 2],
-    /// Optional `[h_min, h_max]` along `e_n`, local (m), to drop far-away facets.
+    /// Optional `[h_min, h_max]` along `e_n` (the radius for a polar region), local (m),
+    /// to drop far-away facets.
     pub h: Option<[f64; 2]>,
-    /// Keep only facets whose unit normal has at least this `e_n` component
-    /// (the articular side, not the underside or the walls).
+    /// Keep only facets whose unit normal has at least this `e_n` component (`e_r`
+    /// for a polar region): the articular side, not the underside or the walls.
     pub min_normal: Option<f64>,
 }
 
-/// A facet of the region, in local coordinates.
+/// A facet of the region, in local coordinates: `(u, w, h)`, or `(φ, w, r)` for a
+/// polar region.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocalFacet {
-    /// The centroid `(u, w, h)`.
+    /// The centroid.
     pub centroid: Vector3<f64>,
-    /// The unit normal, local components.
+    /// The unit normal's components along `(e_u, e_w, e_n)`, or along `(e_φ, e_w, e_r)`
+    /// at the centroid for a polar region.
     pub normal: Vector3<f64>,
     /// The area (m²).
     pub area: f64,
-    /// The vertices `(u, w, h)`.
+    /// The vertices.
     pub vertices: [Vector3<f64>; 3],
 }
 
 impl Region {
     /// The facets inside the region (by centroid) that pass the normal filter.
     pub fn select(&self, mesh: &Mesh) -> Vec<LocalFacet> {
-        let f = &self.frame;
         mesh.triangles
             .iter()
             .filter_map(|t| {
@@ -49,12 +57,10 @@ impl Region {
                 if area == 0.0 {
                     return None;
                 }
-                let v = [f.to_local(&t[0]), f.to_local(&t[1]), f.to_local(&t[2])];
-                let c = (v[0] + v[1] + v[2]) / 3.0;
+                let (c, v, normal) = self.local(t, &n);
                 let inside = (self.u[0]..=self.u[1]).contains(&c.x)
                     && (self.w[0]..=self.w[1]).contains(&c.y)
                     && self.h.is_none_or(|h| (h[0]..=h[1]).contains(&c.z));
-                let normal = Vector3::new(n.dot(&f.u.vector()), n.dot(&f.w.vector()), n.dot(&f.n.vector()));
                 let facing = self.min_normal.is_none_or(|m| normal.z >= m);
                 (inside && facing).then_some(LocalFacet {
                     centroid: c,
@@ -65,6 +71,27 @@ impl Region {
             })
             .collect()
     }
+
+    /// A triangle's centroid, vertices and unit normal `n` in the region's coordinates.
+    fn local(&self, t: &[Vector3<f64>; 3], n: &Vector3<f64>) -> (Vector3<f64>, [Vector3<f64>; 3], Vector3<f64>) {
+        let f = &self.frame;
+        let n = Vector3::new(n.dot(&f.u.vector()), n.dot(&f.w.vector()), n.dot(&f.n.vector()));
+        let v = t.map(|p| f.to_local(&p));
+        if !self.polar {
+            return ((v[0] + v[1] + v[2]) / 3.0, v, n);
+        }
+        // The centroid's angle is that of the Cartesian centroid, and each vertex's is
+        // taken within half a turn of it, so a facet across φ = ±180° stays small.
+        let c = polar_coordinates(f, &((t[0] + t[1] + t[2]) / 3.0));
+        let v = t.map(|p| {
+            let mut q = polar_coordinates(f, &p);
+            q.x = c.x + (q.x - c.x + PI).rem_euclid(2.0 * PI) - PI;
+            q
+        });
+        let (sin, cos) = c.x.sin_cos();
+        let normal = Vector3::new(-sin * n.x + cos * n.z, n.y, cos * n.x + sin * n.z);
+        (c, v, normal)
+    }
 }
 
 /// The fits of one surface.
@@ -74,19 +101,25 @@ pub struct SurfaceFit {
     pub region: Region,
     /// The facets used.
     pub facets: usize,
-    /// `α(u, w)` (rad), area-weighted over facet centroids.
-    pub alpha: FitTable,
-    /// `β(u, w)` (rad).
-    pub beta: FitTable,
-    /// `h(u, w)` (m), over the facets' distinct vertices.
+    /// `α(u, w)` (rad), area-weighted over facet centroids; `None` for a polar region,
+    /// whose surface has no normal-angle form.
+    pub alpha: Option<FitTable>,
+    /// `β(u, w)` (rad); `None` for a polar region.
+    pub beta: Option<FitTable>,
+    /// `h(u, w)` (m), or the radius `R(φ, w)` for a polar region, over the facets'
+    /// distinct vertices.
     pub height: FitTable,
+    /// Added to the fitted height (radius) when the surface is written, for a layer
+    /// the mesh does not hold, such as the cartilage over a bone mesh; 0 as fitted.
+    /// The figures in [`SurfaceFit::report`] are the mesh's.
+    pub offset: f64,
 }
 
 /// Why a fit could not be made.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FitError {
     /// Too few facets in the region.
-    #[error("the region holds {found} facets facing along the normal axis; a degree-1 fit needs at least {needed}")]
+    #[error("the region holds {found} facets facing along its normal filter; a degree-1 fit needs at least {needed}")]
     TooFew {
         /// How many were found.
         found: usize,
@@ -197,8 +230,14 @@ pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError>
             })
             .collect()
     };
-    let alpha = fit2(&angle_samples(|a| a.0), 1..=5).ok_or_else(too_few)?;
-    let beta = fit2(&angle_samples(|a| a.1), 1..=5).ok_or_else(too_few)?;
+    let (alpha, beta) = if region.polar {
+        (None, None)
+    } else {
+        (
+            Some(fit2(&angle_samples(|a| a.0), 1..=5).ok_or_else(too_few)?),
+            Some(fit2(&angle_samples(|a| a.1), 1..=5).ok_or_else(too_few)?),
+        )
+    };
     let mut seen = HashSet::new();
     let heights: Vec<Sample> = facets
         .iter()
@@ -218,17 +257,21 @@ pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError>
         alpha,
         beta,
         height,
+        offset: 0.0,
     })
 }
 
 impl SurfaceFit {
-    /// The surface as a geometry-file entry with all three chosen polynomials;
-    /// `representation` says which the model uses (`"height"` or `"angles"`).
+    /// The surface as a geometry-file entry with the chosen polynomials, the height
+    /// (radius) raised by the offset; `representation` says which the model uses
+    /// (`"height"`, `"angles"` or `"grid"`; `"polar"` for a polar region).
     pub fn to_raw(&self, body: &str, representation: &str, mesh: Option<&str>, placement: &Placement) -> RawSurface {
         let def = |t: &FitTable| PolyDef {
             degree: t.best().degree,
             coefficients: t.best().coefficients.clone(),
         };
+        let mut height = def(&self.height);
+        height.coefficients[0] += self.offset;
         let f = &self.region.frame;
         RawSurface {
             body: body.into(),
@@ -237,9 +280,9 @@ impl SurfaceFit {
             w: f.w.name().into(),
             normal: f.n.name().into(),
             representation: representation.into(),
-            height: Some(def(&self.height)),
-            alpha: Some(def(&self.alpha)),
-            beta: Some(def(&self.beta)),
+            height: Some(height),
+            alpha: self.alpha.as_ref().map(def),
+            beta: self.beta.as_ref().map(def),
             grid: None,
             source: Some(SourceDef {
                 mesh: mesh.map(str::to_string),
@@ -247,20 +290,26 @@ impl SurfaceFit {
                 translation: placement.translation,
                 region: Some([self.region.u[0], self.region.u[1], self.region.w[0], self.region.w[1]]),
                 min_normal: self.region.min_normal,
+                h_range: self.region.h,
+                offset: (self.offset != 0.0).then_some(self.offset),
             }),
         }
     }
 
-    /// A per-degree table of R², adjusted R² and rms for the three fits, one line
-    /// per degree, each line starting with `prefix` (`"# "` for a TOML comment).
+    /// A per-degree table of R², adjusted R² and rms for each fit, one line per
+    /// degree, each line starting with `prefix` (`"# "` for a TOML comment), and a
+    /// check of the chosen height (radius) away from the samples.
     pub fn report(&self, name: &str, prefix: &str) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "{prefix}surface `{name}`: {} facets", self.facets);
+        let label = if self.region.polar { "radius" } else { "height" };
+        let deg = 180.0 / PI;
         for (label, table, unit, k) in [
-            ("alpha", &self.alpha, "deg", 180.0 / std::f64::consts::PI),
-            ("beta", &self.beta, "deg", 180.0 / std::f64::consts::PI),
-            ("height", &self.height, "mm", 1e3),
+            ("alpha", self.alpha.as_ref(), "deg", deg),
+            ("beta", self.beta.as_ref(), "deg", deg),
+            (label, Some(&self.height), "mm", 1e3),
         ] {
+            let Some(table) = table else { continue };
             let _ = writeln!(
                 s,
                 "{prefix}  {label} ({} samples): degree  R²        adj R²    rms ({unit})  max ({unit})",
@@ -279,17 +328,47 @@ impl SurfaceFit {
                 );
             }
         }
-        if let Some(h) =
-            crate::geometry::poly::Poly2::new(self.height.best().degree, self.height.best().coefficients.clone())
-        {
-            // Radii of the normal sections along u and w at the reference point,
-            // positive for a dish (concave towards +e_n).
-            let radius = |d1: f64, d2: f64| (1.0 + d1 * d1).powf(1.5) / d2 * 1e3;
+        if let Some(h) = Poly2::new(self.height.best().degree, self.height.best().coefficients.clone()) {
+            if self.region.polar {
+                // A polynomial in φ can swing between the samples' rows; its range over
+                // the whole box shows whether it does.
+                let [p0, p1] = self.region.u;
+                let [w0, w1] = self.region.w;
+                let (lo, hi) = (0..=100)
+                    .flat_map(|i| (0..=20).map(move |j| (i, j)))
+                    .map(|(i, j)| {
+                        h.eval(
+                            p0 + (p1 - p0) * i as f64 / 100.0,
+                            w0 + (w1 - w0) * j as f64 / 20.0,
+                            0,
+                            0,
+                        )
+                    })
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r), b.max(r)));
+                let _ = writeln!(
+                    s,
+                    "{prefix}  radius over the region's box (101 × 21 points): {:.2} to {:.2} mm",
+                    lo * 1e3,
+                    hi * 1e3
+                );
+            } else {
+                // Radii of the normal sections along u and w at the reference point,
+                // positive for a dish (concave towards +e_n).
+                let radius = |d1: f64, d2: f64| (1.0 + d1 * d1).powf(1.5) / d2 * 1e3;
+                let _ = writeln!(
+                    s,
+                    "{prefix}  height curvature radius at the reference point: along u {:.1} mm, along w {:.1} mm",
+                    radius(h.eval(0.0, 0.0, 1, 0), h.eval(0.0, 0.0, 2, 0)),
+                    radius(h.eval(0.0, 0.0, 0, 1), h.eval(0.0, 0.0, 0, 2))
+                );
+            }
+        }
+        if self.offset != 0.0 {
             let _ = writeln!(
                 s,
-                "{prefix}  height curvature radius at the reference point: along u {:.1} mm, along w {:.1} mm",
-                radius(h.eval(0.0, 0.0, 1, 0), h.eval(0.0, 0.0, 2, 0)),
-                radius(h.eval(0.0, 0.0, 0, 1), h.eval(0.0, 0.0, 0, 2))
+                "{prefix}  written {:+.2} mm {}: the figures above are the mesh's",
+                self.offset * 1e3,
+                if self.region.polar { "in radius" } else { "in height" }
             );
         }
         let _ = writeln!(
