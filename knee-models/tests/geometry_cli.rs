@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 use knee_models::geometry::{GeometryFile, Path as _, Surface};
 use knee_models::mesh::Mesh;
-use mesh_common::{fixture, scratch, sphere};
+use mesh_common::{fixture, polar_mesh, polar_radius, scratch, sphere};
 use nalgebra::Vector3;
 
 fn knee(args: &[&str]) -> Output {
@@ -241,4 +241,91 @@ fn errors_name_the_file_and_exit_1() {
     // Usage errors exit 2.
     let o = knee(&["geometry", "fit", mesh.to_str().unwrap(), "--u-range", "1,0", "-o", "x"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn polar_fit_then_show_and_flag_errors() {
+    let dir = scratch("polar");
+    let stl = dir.join("cylinder.stl");
+    std::fs::write(&stl, polar_mesh([-2.4, 0.4], 0.011, 40, polar_radius).to_binary()).unwrap();
+    let out = dir.join("polar.toml");
+    let fit = |extra: &[&str]| {
+        let mut args = vec![
+            "geometry",
+            "fit",
+            stl.to_str().unwrap(),
+            "--body",
+            "femur",
+            "--representation",
+            "polar",
+            "--reference",
+            "0.015,0.009,0.003",
+            "--u",
+            "x",
+            "--w",
+            "z",
+            "--normal",
+            "y",
+            "--w-range",
+            "-0.01,0.01",
+            "--name",
+            "troch",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        knee(&args)
+    };
+    let o = fit(&["--phi-range", "-130,15", "--offset", "0.0025", "--h-range", "0.01,0.04"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let g = GeometryFile::load(&out).unwrap();
+    let source = g.raw.surfaces["troch"].source.clone().unwrap();
+    let [p0, p1, ..] = source.region.unwrap();
+    assert!((p0 - (-130f64).to_radians()).abs() < 1e-12 && (p1 - 15f64.to_radians()).abs() < 1e-12);
+    assert_eq!((source.offset, source.h_range), (Some(0.0025), Some([0.01, 0.04])));
+    let r = g.surface("troch").unwrap().height(&[], -1.0, 0.002);
+    assert!((r - polar_radius(-1.0, 0.002) - 0.0025).abs() < 1e-9, "R {r}");
+
+    // `show` puts the mesh back on the surface from `source`: offset and all.
+    let svg = dir.join("polar.svg");
+    let o = knee(&[
+        "geometry",
+        "show",
+        out.to_str().unwrap(),
+        stl.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    // Without the offset the mesh would sit 2.5 mm inside; what is left is the flat
+    // facets' sag below the curved surface at their centroids (about 10 µm).
+    let rms: f64 = stdout
+        .split("radius residual rms ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(rms < 0.02, "radius residual rms {rms} mm: {stdout}");
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("φ (deg)"));
+
+    for (extra, flag) in [
+        (&["--u-range", "-0.01,0.01"][..], "--u-range"),
+        (&["--grid-step", "0.001"][..], "--grid-step"),
+    ] {
+        let o = fit(extra);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}");
+        assert!(stderr(&o).contains(flag), "{extra:?}: {}", stderr(&o));
+    }
+    let mut args = vec!["geometry", "fit", stl.to_str().unwrap(), "--phi-range", "-10,10"];
+    args.extend(["-o", out.to_str().unwrap()]);
+    let o = knee(&args);
+    assert!(
+        o.status.code() == Some(1) && stderr(&o).contains("--phi-range"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -3,10 +3,12 @@
 
 mod mesh_common;
 
-use knee_models::geometry::{Axis, GeometryFile, Surface, SurfaceFrame};
+use std::f64::consts::PI;
+
+use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceDef, SurfaceFrame};
 use knee_models::mesh::surface_fit::{Region, fit_surface};
 use knee_models::mesh::{Mesh, Placement, parse_stl, read_stl};
-use mesh_common::{fixture, height_mesh, turn_y_180, underside};
+use mesh_common::{fixture, height_mesh, polar_frame, polar_mesh, polar_radius, turn_y_180, underside};
 use nalgebra::Vector3;
 
 /// The tibial frame of the tests: reference point away from the origin, u = x,
@@ -272,4 +274,61 @@ fn a_grid_sampled_from_a_sphere_cap_follows_the_sphere() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("(u, w) = (-20.000, -10.000) mm"), "{e}");
+}
+
+fn polar_region(phi: [f64; 2]) -> Region {
+    Region {
+        frame: polar_frame(),
+        polar: true,
+        u: phi,
+        w: [-0.01, 0.01],
+        h: None,
+        min_normal: Some(0.5),
+    }
+}
+
+#[test]
+fn a_polar_fit_recovers_the_radius_and_writes_it_with_the_offset() {
+    let mesh = polar_mesh([-2.4, 0.4], 0.011, 40, polar_radius);
+    let region = polar_region([-2.3, 0.3]);
+    let mut fit = fit_surface(&mesh, &region).unwrap();
+    // The inner wall faces the axis and is dropped; the box cuts the outer grid.
+    assert!((2000..3200).contains(&fit.facets), "{} facets", fit.facets);
+    assert!(fit.alpha.is_none() && fit.beta.is_none());
+    let best = fit.height.best();
+    assert_eq!(best.degree, 2, "{:?}", fit.height.fits);
+    // The mesh is flat between its vertices, so the fit is exact at them.
+    assert!(best.max_abs < 1e-9, "max residual {}", best.max_abs);
+    fit.offset = 0.0025;
+    let report = fit.report("polar", "# ");
+    assert!(
+        report.contains("radius (") && report.contains("+2.50 mm in radius"),
+        "{report}"
+    );
+    let mut raw = RawGeometry::default();
+    let entry = fit.to_raw("femur", "polar", Some("cylinder.stl"), &Placement::default());
+    assert_eq!(entry.source.as_ref().unwrap().offset, Some(0.0025));
+    raw.surfaces.insert("polar".into(), entry);
+    let g = GeometryFile::from_raw(raw, "polar.toml").unwrap();
+    let s = g.surface("polar").unwrap();
+    assert!(matches!(s, SurfaceDef::Polar(_)));
+    for (phi, w) in [(-2.2, -0.008), (-1.0, 0.0), (0.2, 0.009)] {
+        let r = s.height(&[], phi, w);
+        assert!((r - polar_radius(phi, w) - 0.0025).abs() < 1e-9, "R({phi}, {w}) = {r}");
+    }
+}
+
+#[test]
+fn a_polar_facet_across_the_back_of_the_axis_keeps_its_vertices_together() {
+    // All round: the facets either side of φ = ±180° must not span the whole turn.
+    let mesh = polar_mesh([-PI, PI], 0.005, 36, |_, _| 0.02);
+    let facets = polar_region([-PI, PI]).select(&mesh);
+    assert_eq!(facets.len(), 36 * 36 * 2);
+    for f in &facets {
+        for v in f.vertices {
+            assert!((v.x - f.centroid.x).abs() < 0.2, "{f:?}");
+        }
+        // The normal is along e_r: (e_φ, e_w, e_r) components.
+        assert!(f.normal.z > 0.99 && f.normal.x.abs() < 0.1, "{f:?}");
+    }
 }

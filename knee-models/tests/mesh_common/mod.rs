@@ -93,3 +93,49 @@ pub fn fixture(name: &str) -> std::path::PathBuf {
         .join("tests/fixtures")
         .join(name)
 }
+
+/// The trochlea-like frame of the polar tests: the axis through (15, 9, 3) mm along
+/// z, angles from x towards y.
+pub fn polar_frame() -> knee_models::geometry::SurfaceFrame {
+    use knee_models::geometry::{Axis, SurfaceFrame};
+    SurfaceFrame::new(Vector3::new(0.015, 0.009, 0.003), Axis::X, Axis::Z, Axis::Y).unwrap()
+}
+
+/// The radius of the polar test surface (m): 20 mm at the groove, growing towards
+/// the condyles and away from `w = 0`, of total degree 2 in `(φ, w)`.
+pub fn polar_radius(phi: f64, w: f64) -> f64 {
+    0.020 + 0.002 * phi + 0.003 * phi * phi + 0.1 * phi * w + 20.0 * w * w
+}
+
+/// `r = radius(φ, w)` about [`polar_frame`]'s axis over `φ` in `phi` (rad) and `w` in
+/// `±half`, `n × n` squares, each triangle facing away from the axis; and the same
+/// grid 5 mm nearer the axis facing it (a bone's inner wall, which the filter drops).
+pub fn polar_mesh(phi: [f64; 2], half: f64, n: usize, radius: impl Fn(f64, f64) -> f64) -> Mesh {
+    let f = polar_frame();
+    let at = |i: usize, j: usize, inset: f64| {
+        let p = phi[0] + (phi[1] - phi[0]) * i as f64 / n as f64;
+        let w = -half + 2.0 * half * j as f64 / n as f64;
+        let r = radius(p, w) - inset;
+        f.point_to_body(&Vector3::new(r * p.cos(), w, r * p.sin()))
+    };
+    let mut triangles = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for inset in [0.0, 0.005] {
+                let (a, b, c, d) = (
+                    at(i, j, inset),
+                    at(i + 1, j, inset),
+                    at(i + 1, j + 1, inset),
+                    at(i, j + 1, inset),
+                );
+                for t in [[a, b, c], [a, c, d]] {
+                    let centroid = (t[0] + t[1] + t[2]) / 3.0 - f.reference;
+                    let radial = centroid - centroid.dot(&f.w.vector()) * f.w.vector();
+                    let away = (t[1] - t[0]).cross(&(t[2] - t[0])).dot(&radial) > 0.0;
+                    triangles.push(if away == (inset == 0.0) { t } else { [t[0], t[2], t[1]] });
+                }
+            }
+        }
+    }
+    Mesh { triangles }
+}
