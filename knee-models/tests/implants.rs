@@ -181,11 +181,14 @@ fn surfaces_and_paths_evaluate_finitely_over_flexion_and_the_contact_region() {
                         assert!(surf.height(p, u, w).is_finite(), "{name} {s} h{p:?} at ({u}, {w})");
                         assert!(surf.normal(p, u, w).iter().all(|v| v.is_finite()), "{name} {s} n{p:?}");
                     }
+                    // A polar surface (the normal knee's) wraps round the distal femur; its
+                    // own test checks it faces away from its axis.
+                    if matches!(surf, SurfaceDef::Polar(_)) {
+                        continue;
+                    }
                     // A facet faces forward, and along its middle rises away from the groove
-                    // (a fitted patch may flatten at its edge by the groove's floor). The normal
-                    // knee's boxes reach the anterior-distal femur, where the patella sits at 90°
-                    // and the bone faces as much distally as forward.
-                    let forward = if name == "normal.toml" { 0.1 } else { 0.5 };
+                    // (a fitted patch may flatten at its edge by the groove's floor).
+                    let forward = 0.5;
                     assert!(surf.normal(&[], u, w)[0] > forward, "{name} {s} normal at ({u}, {w})");
                     let away = if s.ends_with("medial") { -1.0 } else { 1.0 };
                     if j == 5 {
@@ -425,70 +428,85 @@ fn normal_knee_matches_the_lenhart_plateau_and_condyles() {
     }
 }
 
+/// Whether `(φ, w)` of a normal-knee trochlear surface lies over bone: not the
+/// intercondylar notch below the groove past -115°, nor the medial box's corner above
+/// the bone's medial facet, which are the polynomials' extrapolation (see the file).
+fn over_bone(medial: bool, phi: f64, w: f64) -> bool {
+    let notch = phi < (-115f64).to_radians() && (-0.011..=0.001).contains(&w);
+    let corner = medial && phi > (-30f64).to_radians() && w < -0.013;
+    !notch && !corner
+}
+
+/// The unit normal's component along the outward radius at `(φ, w)` of a polar surface.
+fn outward(s: &SurfaceDef, phi: f64, w: f64) -> f64 {
+    let f = s.frame();
+    let n = nalgebra::Vector3::from(s.normal(&[], phi, w));
+    n.dot(&(f.u.vector() * phi.cos() + f.n.vector() * phi.sin()))
+}
+
 #[test]
-fn normal_knee_trochlea_faces_forward_with_the_groove_between_its_facets() {
-    // knee-data.md §3.2 (bone): the groove about 3 mm lateral of K and 5-9 mm below the
-    // facets, the lateral facet standing higher (43 against 39 mm at y = 0). The file's
-    // surfaces are the bone fits moved 2.5 mm forward for the cartilage.
+fn normal_knee_trochlea_wraps_the_distal_femur_with_the_groove_between_its_facets() {
+    // Polar surfaces about one axis near the flexion axis, the bone fits raised 2.5 mm
+    // for the cartilage, from above the patella's contact at extension (φ about -5°)
+    // round to the posterior-distal condyles.
     let g = load("normal.toml");
     let [m, l] = ["trochlea_medial", "trochlea_lateral"].map(|s| {
         let surf = g.height_surface(s).unwrap();
-        assert!(matches!(surf, SurfaceDef::Height(_)), "{s}: a polynomial height field");
+        assert!(matches!(surf, SurfaceDef::Polar(_)), "{s}: a polar surface");
         let f = surf.frame();
-        assert_eq!((f.u, f.w, f.n), (Axis::Y, Axis::Z, Axis::X), "{s}");
+        assert_eq!((f.u, f.w, f.n), (Axis::X, Axis::Z, Axis::Y), "{s}");
         assert_eq!(g.raw.surfaces[s].body, "femur");
-        // Forward-facing over the whole fitted box, corners included; the corners beyond
-        // the bone (the notch below the groove) are the steepest.
-        let [u0, u1, w0, w1] = region(&g, s);
-        for i in 0..=25 {
+        assert_eq!(g.raw.surfaces[s].source.as_ref().unwrap().offset, Some(0.0025), "{s}");
+        let [p0, p1, w0, w1] = region(&g, s);
+        assert!(p0 <= (-125f64).to_radians() && p1 >= 0.0, "{s}: φ {p0}..{p1}");
+        for i in 0..=28 {
             for j in 0..=19 {
-                let (u, w) = (u0 + (u1 - u0) * i as f64 / 25.0, w0 + (w1 - w0) * j as f64 / 19.0);
-                let n = surf.normal(&[], u, w);
-                assert!(n[0] > 0.1, "{s}: normal {n:?} at ({:.1}, {:.1}) mm", u * 1e3, w * 1e3);
-                // Where the patella runs from 0° to 90° (facet centroids, y +6 to -12 mm) the
-                // bone was kept only where it faced forward by 0.3 or more.
-                let y = f.reference.y + u;
-                if (-0.012..=0.006).contains(&y) && (w0 + 0.004..=w1 - 0.004).contains(&w) {
-                    assert!(n[0] > 0.3, "{s}: normal {n:?} at ({:.1}, {:.1}) mm", u * 1e3, w * 1e3);
+                let (phi, w) = (p0 + (p1 - p0) * i as f64 / 28.0, w0 + (w1 - w0) * j as f64 / 19.0);
+                let at = format!("{s} at ({:.0}°, {:.1} mm)", phi.to_degrees(), w * 1e3);
+                assert!(surf.height(&[], phi, w).is_finite(), "{at}");
+                if over_bone(s.ends_with("medial"), phi, w) {
+                    let r = surf.height(&[], phi, w);
+                    assert!((0.015..=0.040).contains(&r), "{at}: R {r}");
+                    assert!(
+                        outward(surf, phi, w) > 0.3,
+                        "{at}: normal {:?}",
+                        surf.normal(&[], phi, w)
+                    );
                 }
             }
         }
         surf
     });
-    // Each box ends at z = +3 mm, the groove.
-    assert!((region(&g, "trochlea_medial")[3] + m.frame().reference.z - 0.003).abs() < 1e-12);
-    assert!((region(&g, "trochlea_lateral")[2] + l.frame().reference.z - 0.003).abs() < 1e-12);
-    let x = |s: &SurfaceDef, y: f64, z: f64| {
-        let r = s.frame().reference;
-        r.x + s.height(&[], y - r.y, z - r.z)
-    };
-    for k in 0..=12 {
-        let y = -0.010 + 1e-3 * k as f64;
+    assert_eq!(m.frame().reference, l.frame().reference);
+    // Each box ends at the groove, z = +3 mm, the axis point's z.
+    assert_eq!(region(&g, "trochlea_medial")[3], 0.0);
+    assert_eq!(region(&g, "trochlea_lateral")[2], 0.0);
+    assert!((m.frame().reference.z - 0.003).abs() < 1e-12);
+    // Every 10° from 0° to -110°, the last above the intercondylar notch.
+    for k in 0..=11 {
+        let phi = (-10.0 * k as f64).to_radians();
+        let at = format!("φ {}°", -10 * k);
         // The two fits meet at the groove within 0.5 mm.
-        assert!(
-            (x(m, y, 0.003) - x(l, y, 0.003)).abs() < 5e-4,
-            "seam at y {:.0} mm",
-            y * 1e3
-        );
-        // The profile across both facets, from the medial crest's side to the lateral's.
-        let profile: Vec<(f64, f64)> = (0..=360)
-            .map(|j| -0.014 + 1e-4 * j as f64)
-            .map(|z| (z, if z <= 0.003 { x(m, y, z) } else { x(l, y, z) }))
-            .collect();
-        let highest = |a: f64, b: f64| {
-            profile
-                .iter()
-                .filter(|p| (a..=b).contains(&p.0))
-                .fold((0.0, f64::NEG_INFINITY), |h, p| if p.1 > h.1 { *p } else { h })
+        let (gm, gl) = (m.height(&[], phi, 0.0), l.height(&[], phi, 0.0));
+        assert!((gm - gl).abs() < 5e-4, "{at}: seam {gm} vs {gl}");
+        assert!((0.018..=0.028).contains(&gm), "{at}: groove R {gm}");
+        // Each facet's crest stands above the groove.
+        let crest = |s: &SurfaceDef, a: f64, b: f64| {
+            (0..=100)
+                .map(|j| a + (b - a) * j as f64 / 100.0)
+                .filter(|&w| over_bone(std::ptr::eq(s, m), phi, w))
+                .map(|w| s.height(&[], phi, w))
+                .fold(f64::NEG_INFINITY, f64::max)
         };
-        let (medial, lateral) = (highest(-1.0, 0.003), highest(0.003, 1.0));
-        let groove = profile
-            .iter()
-            .fold((0.0, f64::INFINITY), |h, p| if p.1 < h.1 { *p } else { h });
-        let at = format!("y {:.0} mm: crests {medial:?}, {lateral:?}, groove {groove:?}", y * 1e3);
-        assert!(medial.0 < -0.008 && lateral.0 > 0.018, "{at}");
-        assert!((0.001..=0.005).contains(&groove.0), "{at}");
-        assert!(medial.1 - groove.1 > 0.004 && lateral.1 > medial.1 + 0.002, "{at}");
+        let (cm, cl) = (crest(m, -0.019, 0.0), crest(l, 0.0, 0.021));
+        // The lateral facet stands 6-11 mm above the groove; the medial 3-11 mm, except at
+        // the top (φ = 0), where its crest is past the bone's edge and the facet is all but
+        // flat with the groove.
+        let medial = if k == 0 { 0.0 } else { 0.003 };
+        assert!(
+            cm - gm > medial && cl - gl > 0.005,
+            "{at}: crests {cm}, {cl}, groove {gm}"
+        );
     }
 }
 
