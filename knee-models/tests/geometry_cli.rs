@@ -17,6 +17,26 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs `knee geometry show` and reads the `what` ("height" or "radius") residual rms
+/// (mm) it prints.
+fn show_rms(geometry: &std::path::Path, mesh: &std::path::Path, svg: &std::path::Path, what: &str) -> f64 {
+    let o = knee(&[
+        "geometry",
+        "show",
+        geometry.to_str().unwrap(),
+        mesh.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let figure = stdout.split(&format!("{what} residual rms ")).nth(1);
+    figure
+        .and_then(|f| f.split(' ').next())
+        .and_then(|f| f.parse().ok())
+        .unwrap_or_else(|| panic!("no {what} residual rms in: {stdout}"))
+}
+
 const DM_PLACEMENT: [&str; 4] = [
     "--rotate-deg",
     "-177.007,0.2078,-176.005",
@@ -58,27 +78,9 @@ fn fit_then_show_the_fixture() {
     assert!(n[1] > 0.99, "{n:?}");
 
     let svg = dir.join("dm.svg");
-    let o = knee(&[
-        "geometry",
-        "show",
-        out.to_str().unwrap(),
-        mesh.to_str().unwrap(),
-        "-o",
-        svg.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8_lossy(&o.stdout);
     // The mesh is placed from the file's `source`, so the residuals are small.
-    let rms: f64 = stdout
-        .split("rms ")
-        .nth(1)
-        .unwrap()
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(rms < 0.03, "height residual rms {rms} mm: {stdout}");
+    let rms = show_rms(&out, &mesh, &svg, "height");
+    assert!(rms < 0.03, "height residual rms {rms} mm");
     let picture = std::fs::read_to_string(&svg).unwrap();
     assert!(picture.starts_with("<svg") && picture.matches("<circle").count() > 300);
 
@@ -288,28 +290,10 @@ fn polar_fit_then_show_and_flag_errors() {
 
     // `show` puts the mesh back on the surface from `source`: offset and all.
     let svg = dir.join("polar.svg");
-    let o = knee(&[
-        "geometry",
-        "show",
-        out.to_str().unwrap(),
-        stl.to_str().unwrap(),
-        "-o",
-        svg.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8_lossy(&o.stdout);
     // Without the offset the mesh would sit 2.5 mm inside; what is left is the flat
     // facets' sag below the curved surface at their centroids (about 10 µm).
-    let rms: f64 = stdout
-        .split("radius residual rms ")
-        .nth(1)
-        .unwrap()
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(rms < 0.02, "radius residual rms {rms} mm: {stdout}");
+    let rms = show_rms(&out, &stl, &svg, "radius");
+    assert!(rms < 0.02, "radius residual rms {rms} mm");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("φ (deg)"));
 
     for (extra, flag) in [
