@@ -3,10 +3,12 @@
 
 mod mesh_common;
 
-use knee_models::geometry::{Axis, GeometryFile, Surface, SurfaceFrame};
+use std::f64::consts::PI;
+
+use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceDef, SurfaceFrame};
 use knee_models::mesh::surface_fit::{Region, fit_surface};
 use knee_models::mesh::{Mesh, Placement, parse_stl, read_stl};
-use mesh_common::{fixture, height_mesh, turn_y_180, underside};
+use mesh_common::{fixture, height_mesh, polar_frame, polar_mesh, polar_radius, turn_y_180, underside};
 use nalgebra::Vector3;
 
 /// The tibial frame of the tests: reference point away from the origin, u = x,
@@ -47,6 +49,7 @@ fn placement() -> Placement {
 fn region() -> Region {
     Region {
         frame: frame(),
+        polar: false,
         u: [-0.012, 0.012],
         w: [-0.012, 0.012],
         h: None,
@@ -78,7 +81,7 @@ fn a_tilted_plane_recovers_its_coefficients_and_normal() {
         // n ∝ (-cu, -cw, 1): α = atan(cw'), β = asin(-cu/|.|) in the file's convention.
         let s = (1.0 + cu * cu + cw * cw).sqrt();
         let (alpha, beta) = ((cw / s).atan2(1.0 / s), (-cu / s).asin());
-        let (a, b) = (fit.alpha.best(), fit.beta.best());
+        let (a, b) = (fit.alpha.as_ref().unwrap().best(), fit.beta.as_ref().unwrap().best());
         assert_eq!((a.degree, b.degree), (1, 1), "format {k}");
         assert!(
             (a.coefficients[0] - alpha).abs() < tol * 100.0,
@@ -145,11 +148,11 @@ fn a_cylinder_trough_has_no_coronal_angle_and_its_sagittal_radius() {
     let r = 0.06;
     let mesh = &read_back(&stored_mesh(|u, _| r - (r * r - u * u).sqrt()))[1];
     let fit = fit_surface(mesh, &region()).unwrap();
-    let a = fit.alpha.best();
+    let a = fit.alpha.as_ref().unwrap().best();
     assert_eq!(a.degree, 1);
     assert!(a.coefficients.iter().all(|c| c.abs() < 1e-12), "{:?}", a.coefficients);
     // β = asin(-u/R): slope -1/R at the centre.
-    let b = fit.beta.best();
+    let b = fit.beta.as_ref().unwrap().best();
     assert!((b.coefficients[1] + 1.0 / r).abs() < 0.01 / r, "{:?}", b.coefficients);
     let q = fit.height.degree(2).unwrap();
     assert!((1.0 / (2.0 * q.coefficients[3]) - r).abs() < 0.01 * r);
@@ -174,6 +177,7 @@ fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, -0.022), Axis::X, Axis::Z, Axis::Y).unwrap();
     let region = Region {
         frame,
+        polar: false,
         u: [-0.008, 0.008],
         w: [-0.005, 0.005],
         h: None,
@@ -188,7 +192,11 @@ fn the_dm_insert_fixture_fits_a_58_mm_dish() {
     let radius = 1.0 / (2.0 * h2.coefficients[3]);
     assert!((45e-3..75e-3).contains(&radius), "sagittal radius {radius}");
     // The sagittal normal angle varies smoothly and is well fitted.
-    assert!(fit.beta.best().r2 > 0.98, "β R² {}", fit.beta.best().r2);
+    assert!(
+        fit.beta.as_ref().unwrap().best().r2 > 0.98,
+        "β R² {}",
+        fit.beta.as_ref().unwrap().best().r2
+    );
     let report = fit.report("dm_medial", "# ");
     assert!(report.contains("<- chosen") && report.lines().count() == 21, "{report}");
 }
@@ -210,6 +218,7 @@ fn the_real_dm_insert_when_present() {
         let frame = SurfaceFrame::new(Vector3::new(0.0128, -0.03, z), Axis::X, Axis::Z, Axis::Y).unwrap();
         let region = Region {
             frame,
+            polar: false,
             u: [-0.015, 0.015],
             w: [-0.01, 0.01],
             h: None,
@@ -223,7 +232,7 @@ fn the_real_dm_insert_when_present() {
         // The data note (section 7.1) measured 58 mm medially and 59 mm laterally.
         let radius = 1.0 / h.eval(0.0, 0.0, 2, 0);
         assert!((0.055..0.062).contains(&radius), "sagittal radius {radius} at z = {z}");
-        assert!(fit.beta.best().r2 > 0.998);
+        assert!(fit.beta.as_ref().unwrap().best().r2 > 0.998);
     }
 }
 
@@ -265,4 +274,61 @@ fn a_grid_sampled_from_a_sphere_cap_follows_the_sphere() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("(u, w) = (-20.000, -10.000) mm"), "{e}");
+}
+
+fn polar_region(phi: [f64; 2]) -> Region {
+    Region {
+        frame: polar_frame(),
+        polar: true,
+        u: phi,
+        w: [-0.01, 0.01],
+        h: None,
+        min_normal: Some(0.5),
+    }
+}
+
+#[test]
+fn a_polar_fit_recovers_the_radius_and_writes_it_with_the_offset() {
+    let mesh = polar_mesh([-2.4, 0.4], 0.011, 40, polar_radius);
+    let region = polar_region([-2.3, 0.3]);
+    let mut fit = fit_surface(&mesh, &region).unwrap();
+    // The inner wall faces the axis and is dropped; the box cuts the outer grid.
+    assert!((2000..3200).contains(&fit.facets), "{} facets", fit.facets);
+    assert!(fit.alpha.is_none() && fit.beta.is_none());
+    let best = fit.height.best();
+    assert_eq!(best.degree, 2, "{:?}", fit.height.fits);
+    // The mesh is flat between its vertices, so the fit is exact at them.
+    assert!(best.max_abs < 1e-9, "max residual {}", best.max_abs);
+    fit.offset = 0.0025;
+    let report = fit.report("polar", "# ");
+    assert!(
+        report.contains("radius (") && report.contains("+2.50 mm in radius"),
+        "{report}"
+    );
+    let mut raw = RawGeometry::default();
+    let entry = fit.to_raw("femur", "polar", Some("cylinder.stl"), &Placement::default());
+    assert_eq!(entry.source.as_ref().unwrap().offset, Some(0.0025));
+    raw.surfaces.insert("polar".into(), entry);
+    let g = GeometryFile::from_raw(raw, "polar.toml").unwrap();
+    let s = g.surface("polar").unwrap();
+    assert!(matches!(s, SurfaceDef::Polar(_)));
+    for (phi, w) in [(-2.2, -0.008), (-1.0, 0.0), (0.2, 0.009)] {
+        let r = s.height(&[], phi, w);
+        assert!((r - polar_radius(phi, w) - 0.0025).abs() < 1e-9, "R({phi}, {w}) = {r}");
+    }
+}
+
+#[test]
+fn a_polar_facet_across_the_back_of_the_axis_keeps_its_vertices_together() {
+    // All round: the facets either side of φ = ±180° must not span the whole turn.
+    let mesh = polar_mesh([-PI, PI], 0.005, 36, |_, _| 0.02);
+    let facets = polar_region([-PI, PI]).select(&mesh);
+    assert_eq!(facets.len(), 36 * 36 * 2);
+    for f in &facets {
+        for v in f.vertices {
+            assert!((v.x - f.centroid.x).abs() < 0.2, "{f:?}");
+        }
+        // The normal is along e_r: (e_φ, e_w, e_r) components.
+        assert!(f.normal.z > 0.99 && f.normal.x.abs() < 0.1, "{f:?}");
+    }
 }
