@@ -6,7 +6,7 @@
 use approx::assert_relative_eq;
 use kane_runtime::Dynamics;
 use knee_models::geometry::poly::Poly1;
-use knee_models::geometry::{GeometryFile, Surface};
+use knee_models::geometry::{GeometryFile, Surface, SurfaceDef};
 use knee_models::model::ImplantHost;
 use knee_models::model::extension::{self as g, Host};
 use nalgebra::{Rotation3, Vector3};
@@ -135,10 +135,10 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
     let r = [0.0; g::NR];
     let femref = Vector3::new(p.femref_x, p.femref_y, p.femref_z);
     let reference = Vector3::new(0.05936, 0.0056, 0.00448);
-    // The guess turns the patella with its flexion about a line parallel to the
-    // flexion axis through the trochlea's sagittal centre of curvature, about
-    // (20.6, 9.3) mm in the unscaled femur: at 90° it sits on the anterior-distal femur.
-    let centre = Vector3::new(0.0231, 0.0104, reference.z);
+    // The patella turns with its flexion about the trochlea's axis (the polar
+    // surfaces' axis, at the groove's sagittal centre of curvature).
+    let [cx, cy] = host.trochlea_axis().expect("the normal knee's trochlea is polar");
+    let centre = Vector3::new(cx, cy, reference.z);
     let mut ys = Vec::new();
     for degrees in [0.0f64, 30.0, 60.0, 90.0] {
         let flexion = degrees.to_radians();
@@ -173,17 +173,20 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
             // facet was fitted over, at least 2 mm from its edges: no extrapolation.
             let c = (Vector3::new(out[k], out[k + 1], out[k + 2]) + femref) / scale;
             let surface = file.surface(side).unwrap();
-            let local = surface.frame().to_local(&c);
-            assert_relative_eq!(local.z, surface.height(&[], local.x, local.y), epsilon = 1e-12);
+            let SurfaceDef::Polar(polar) = surface else {
+                panic!("{side} is polar")
+            };
+            assert!(surface.gap(&c).unwrap().v.abs() < 1e-12);
+            let at = polar.coordinates(&c);
             let [u0, u1, w0, w1] = file.raw.surfaces[side].source.as_ref().unwrap().region.unwrap();
             assert!(
-                (u0 + 0.002..u1 - 0.002).contains(&local.x) && (w0 + 0.002..w1 - 0.002).contains(&local.y),
+                (u0 + 0.05..u1 - 0.05).contains(&at.x) && (w0 + 0.002..w1 - 0.002).contains(&at.y),
                 "{degrees}° {side}: contact ({:.1}, {:.1}, {:.1}) mm",
                 c.x * 1e3,
                 c.y * 1e3,
                 c.z * 1e3
             );
-            let n = surface.normal(&[], local.x, local.y);
+            let n = surface.normal(&[], at.x, at.y);
             if degrees == 90.0 {
                 // Deep in flexion the facet faces anterior-distally.
                 assert!(n[0] > 0.3 && n[1] < -0.5, "{side} at 90°: normal {n:?}");
@@ -191,9 +194,11 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
             ys.push(c.y);
         }
     }
-    // From extension to 90° the contacts slide 15-20 mm distally (measured 17.7 and 18.7 mm).
+    // From extension to 90° the contacts slide distally by about the arc the
+    // patella's 58.5° turn sweeps at the trochlea's 25-30 mm radius, less its
+    // anterior part: 18-24 mm (measured 20.0 and 21.0 mm).
     for side in 0..2 {
         let slide = ys[side] - ys[6 + side];
-        assert!((0.015..0.020).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
+        assert!((0.018..0.024).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
     }
 }

@@ -263,13 +263,9 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
     })
 }
 
-/// Where the patella turns round as the knee flexes, for the first guess
-/// only: the centre of curvature of the Lenhart trochlea in the sagittal
-/// plane (x, y in the femur frame, m, unscaled; fitted to the femur mesh).
-const TROCHLEA_CENTRE: [f64; 2] = [0.0206, 0.0093];
-
 /// A first guess at flexion `flexion` (radians): the patella carried round
-/// the trochlea's centre from its reference position by the angle (in
+/// the trochlea's axis (the femur's origin if the trochlea is not a polar
+/// surface) from its reference position by the angle (in
 /// steps of 0.05 rad) that leaves its patellar ligament nearest 2 %
 /// strain, each candidate moved by the least change
 /// onto the contacts (the tibia finds its place on the surfaces) with the
@@ -297,7 +293,7 @@ pub fn starting_guess(knee: &Knee, flexion: f64) -> Result<[f64; NX], PoseError>
     }
 }
 
-/// The patella's turn about the trochlea's centre is tried from 0 to
+/// The patella's turn about the trochlea's axis is tried from 0 to
 /// `GUESS_STEPS × GUESS_STEP` radians.
 const GUESS_STEP: f64 = 0.05;
 const GUESS_STEPS: usize = 40;
@@ -326,13 +322,12 @@ fn patellar_ligament_strain(knee: &Knee, x: &[f64; NX]) -> f64 {
     }
 }
 
-/// The guess with the patella turned by `turn` about the trochlea's centre.
+/// The guess with the patella turned by `turn` about the trochlea's axis.
 fn guess_turned(knee: &Knee, flexion: f64, turn: f64) -> Result<[f64; NX], PoseError> {
     let pat = knee.tissues.reference[crate::params::Body::Pat.index()]
         .translation
         .vector;
-    let scale = knee.tissue_file.factor(Some("knee"), "knee");
-    let [cx, cy] = TROCHLEA_CENTRE.map(|c| c * scale);
+    let [cx, cy] = knee.host.trochlea_axis().unwrap_or([0.0, 0.0]);
     let (s, c) = (-turn).sin_cos();
     let (dx, dy) = (pat.x - cx, pat.y - cy);
     let (px, py) = (cx + c * dx - s * dy, cy + s * dx + c * dy);

@@ -127,6 +127,18 @@ impl ImplantHost {
         })
     }
 
+    /// The axis the trochlea wraps round, `(x, y)` in the femur frame (m,
+    /// scaled): the mean of the two facets' axes when both are polar
+    /// surfaces about the femur's z axis, else `None`.
+    pub fn trochlea_axis(&self) -> Option<[f64; 2]> {
+        let axis = |p: &Placed| match &p.surface {
+            SurfaceDef::Polar(s) if s.frame.w.index() == 2 => Some(s.frame.reference * p.scale),
+            _ => None,
+        };
+        let (m, l) = (axis(&self.trochlea[0])?, axis(&self.trochlea[1])?);
+        Some([(m.x + l.x) / 2.0, (m.y + l.y) / 2.0])
+    }
+
     /// The prescribed patella flexion at knee flexion `flexion` (radians).
     pub fn patella_flexion_at(&self, flexion: f64) -> f64 {
         self.patella_flexion.eval(flexion, 0)
