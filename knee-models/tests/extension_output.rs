@@ -57,6 +57,10 @@ fn a_failed_run_keeps_what_it_wrote_and_says_why() {
         serde_json::from_str(&std::fs::read_to_string(dir.join(SUMMARY_FILE)).expect("a summary")).expect("JSON");
     assert_eq!(json["completed"], false);
     assert_eq!(json["samples"], 51);
+    // What the 50 ms cost is reported though the run failed.
+    let steps = json["steps"].as_u64().expect("steps");
+    let rhs = json["rhs_evaluations"].as_u64().expect("right-hand sides");
+    assert!(steps >= 50 && rhs > steps, "{steps} steps, {rhs} right-hand sides");
     assert!(json["maxima"]["tf_total_bw"]["flexion_deg"].as_f64().is_some());
     for stem in ["forces", "tibiofemoral", "contact_ap", "flexion_error"] {
         for ext in ["png", "svg"] {

@@ -245,7 +245,13 @@ fn summarise(
     let max = abs.iter().copied().reduce(f64::max).unwrap_or(f64::NAN);
     let (completed, failure, stats) = match outcome {
         Ok(s) => (true, None, Some(s)),
-        Err(e) => (false, Some(e.to_string()), None),
+        Err(e) => {
+            let failure = Some(e.to_string());
+            match e {
+                RunError::Failed { stats, .. } => (false, failure, stats.map(|s| *s)),
+                RunError::Start(_) => (false, failure, None),
+            }
+        }
     };
     let files = [
         ("subject", &knee.files.subject),

@@ -43,6 +43,9 @@ pub enum RunError {
         flexion_deg: f64,
         /// Why.
         cause: String,
+        /// What the run cost up to then, when the integrator got as far as
+        /// reporting it (a stopping event or the time limit; not a failed step).
+        stats: Option<Box<Summary>>,
     },
 }
 
@@ -124,6 +127,7 @@ fn failed(during: &str, e: &SimError) -> RunError {
         t: e.t,
         flexion_deg: e.state.first().copied().unwrap_or(f64::NAN).to_degrees(),
         cause: format!("{during}: {}", e.cause),
+        stats: None,
     }
 }
 
@@ -182,22 +186,20 @@ fn drive(
             observe(s);
         })
         .map_err(|e| failed("extending", &e))?;
-    match summary.stopped_by.as_deref() {
-        Some(END) => Ok(summary),
-        Some(TENSILE) => Err(RunError::Failed {
-            t: summary.t,
-            flexion_deg,
-            cause: format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
-        }),
-        _ => Err(RunError::Failed {
-            t: summary.t,
-            flexion_deg,
-            cause: format!(
-                "the flexion did not reach {:.1}° by the time limit of {} s",
-                settings.activity.end_flexion_deg, settings.integrator.max_time
-            ),
-        }),
-    }
+    let cause = match summary.stopped_by.as_deref() {
+        Some(END) => return Ok(summary),
+        Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
+        _ => format!(
+            "the flexion did not reach {:.1}° by the time limit of {} s",
+            settings.activity.end_flexion_deg, settings.integrator.max_time
+        ),
+    };
+    Err(RunError::Failed {
+        t: summary.t,
+        flexion_deg,
+        cause,
+        stats: Some(Box::new(summary)),
+    })
 }
 
 /// The event ending a run normally.
