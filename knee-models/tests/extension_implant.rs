@@ -119,10 +119,10 @@ fn a_pose_projects_onto_the_medial_pivot() {
 #[test]
 fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the_fitted_trochlea() {
     // The subject's scale (the tissue file's knee factor) and its patella at the
-    // reference pose, KD §0 x 1.12; the patella flexes 0.65 x the knee.
+    // reference pose, KD §0 x 1.12; the patella flexes 0.8 x the knee, as in the subject file.
     let scale = 1.12;
     let p = params();
-    let ratio = 0.65;
+    let ratio = 0.8;
     let pf = Poly1 {
         coefficients: vec![0.0, ratio],
     };
@@ -163,8 +163,10 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
             * Rotation3::from_axis_angle(&Vector3::x_axis(), s.patella_spin)
             * Rotation3::from_axis_angle(&Vector3::y_axis(), s.patella_tilt)
             * Vector3::new(s.patella_x, s.patella_y, s.patella_z);
+        // The guess ignores the contacts' migration on the patella (16 mm
+        // proximal at 90°), so the projection moves the patella a few mm.
         let moved = (at - o).norm();
-        assert!(moved < 0.005, "{degrees}°: the patella moved {:.1} mm", moved * 1e3);
+        assert!(moved < 0.007, "{degrees}°: the patella moved {:.1} mm", moved * 1e3);
         let q: [f64; g::NQ] = x[..g::NQ].try_into().unwrap();
         let u: [f64; g::NU] = x[g::NQ..].try_into().unwrap();
         let out = g::outputs(&p, &host, 0.0, &q, &u, &[0.0; g::NU], &r);
@@ -194,11 +196,11 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
             ys.push(c.y);
         }
     }
-    // From extension to 90° the contacts slide distally by about the arc the
-    // patella's 58.5° turn sweeps at the trochlea's 25-30 mm radius, less its
-    // anterior part: 18-24 mm (measured 20.0 and 21.0 mm).
+    // From extension to 90° the contacts slide distally on the femur: the
+    // patella's 72° turn at the trochlea's 25-30 mm radius, less the 16 mm its
+    // contacts climb on the patella: 12-20 mm (measured 15.7 and 17.0 mm).
     for side in 0..2 {
         let slide = ys[side] - ys[6 + side];
-        assert!((0.018..0.024).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
+        assert!((0.012..0.020).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
     }
 }

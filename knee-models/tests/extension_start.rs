@@ -4,7 +4,7 @@
 
 use kane_runtime::Dynamics;
 use knee_models::extension::run::{contacts, start};
-use knee_models::extension::{Files, Knee, Leg, SetupError};
+use knee_models::extension::{Files, Knee, Leg, PoseError, SetupError, equilibrium};
 use knee_models::model::extension::{NC, NQ, NX};
 use knee_models::tissue::ElementKind;
 
@@ -51,19 +51,19 @@ fn an_unknown_removed_ligament_is_named() {
     assert!(message.contains("typo.toml") && message.contains("`ALC`"), "{message}");
 }
 
-#[test]
-fn the_start_is_at_rest_with_compressive_contacts() {
-    let mut knee = medial_pivot();
-    knee.simulation.activity.start_flexion_deg = 30.0;
+/// Starts `knee` at `degrees` and checks the static state: the flexion
+/// kept, at rest, no acceleration with the drive held, every contact pushing.
+/// Returns Q_T.
+fn static_start(mut knee: Knee, degrees: f64) -> f64 {
+    knee.simulation.activity.start_flexion_deg = degrees;
     let s = start(&knee).expect("a static equilibrium");
-    assert!((s.x[0].to_degrees() - 30.0).abs() < 1e-6, "the flexion is kept");
+    assert!((s.x[0].to_degrees() - degrees).abs() < 1e-6, "the flexion is kept");
     assert!(s.x[NQ..].iter().all(|u| *u == 0.0), "at rest");
     // Static check: with the drive the solve found held, nothing accelerates.
     let leg = Leg::new(&knee);
     let (dx, lambda): ([f64; NX], [f64; NC]) = leg.rhs(0.0, &s.x, &s.drive).expect("solves");
     let worst = dx[NQ..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
     assert!(worst < 1e-6, "accelerations up to {worst:e}");
-    assert!(s.drive[0] > 0.0, "the quadriceps pulls: Q_T {}", s.drive[0]);
     let sample = kane_runtime::Sample {
         t: 0.0,
         x: s.x,
@@ -75,4 +75,28 @@ fn the_start_is_at_rest_with_compressive_contacts() {
     for f in c.tf.iter().chain(&c.pf) {
         assert!(*f > 0.0, "contact forces {:?} {:?} N", c.tf, c.pf);
     }
+    s.drive[0]
+}
+
+#[test]
+fn the_start_is_at_rest_with_compressive_contacts() {
+    let qt = static_start(medial_pivot(), 30.0);
+    assert!(qt > 0.0, "the quadriceps pulls: Q_T {qt}");
+}
+
+#[test]
+fn an_equilibrium_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
+    // A start with the thigh tilted so that the shank hangs near plumb at
+    // 30°; then the thigh tilted further, so that the shank hangs 20° past
+    // plumb: its weight extends the knee more than the hamstrings flex it,
+    // and only a flexor could hold it.
+    let mut knee = medial_pivot();
+    knee.params.thigh_angle = 34f64.to_radians();
+    knee.simulation.activity.start_flexion_deg = 30.0;
+    let s = start(&knee).expect("a static equilibrium with the shank near plumb");
+    knee.params.thigh_angle = 10f64.to_radians();
+    let err = equilibrium(&knee, &s.x, &s.drive, 1e-6).expect_err("no pull holds the leg");
+    let message = err.to_string();
+    assert!(matches!(err, PoseError::NeedsPush { qt, .. } if qt < 0.0), "{message}");
+    assert!(message.contains("30.00°") && message.contains("Q_T = -"), "{message}");
 }

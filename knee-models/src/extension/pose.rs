@@ -65,6 +65,18 @@ pub enum PoseError {
         /// Newton iterations made.
         iterations: usize,
     },
+    /// The static equilibrium needs the quadriceps to push: the leg's
+    /// weight and the ligaments extend the knee at this flexion, so only a
+    /// flexor could hold it there.
+    #[error(
+        "the quadriceps cannot hold the leg at {flexion_deg:.2}° flexion: the static equilibrium needs Q_T = {qt:.2} N, a push (the weight and ligaments extend the knee there)"
+    )]
+    NeedsPush {
+        /// The flexion, degrees.
+        flexion_deg: f64,
+        /// The Q_T the equilibrium needs, N (negative).
+        qt: f64,
+    },
     /// The constrained solve failed.
     #[error(transparent)]
     Solve(#[from] SolveError),
@@ -245,6 +257,7 @@ pub fn settle_patella(knee: &Knee, x: &mut [f64; NX], drive: &[f64; ND], tol: f6
 /// (tibial rotation and AP position, patellar spin and position) and Q_T
 /// (the factors kept) for which the leg at rest does not accelerate, to
 /// accelerations below `tol`, by Newton's method from a guess close to it.
+/// An equilibrium that needs a negative Q_T is refused: muscles only pull.
 pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) -> Result<Equilibrium, PoseError> {
     let mut x = *guess;
     x[NQ..].fill(0.0);
@@ -255,6 +268,12 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
         .chain([Unknown::Qt])
         .collect();
     let (residual, iterations) = settle(knee, &mut x, &mut drive, &all, tol)?;
+    if drive[0] < 0.0 {
+        return Err(PoseError::NeedsPush {
+            flexion_deg: x[index("flexion")].to_degrees(),
+            qt: drive[0],
+        });
+    }
     Ok(Equilibrium {
         x,
         drive,
