@@ -3,8 +3,8 @@
 //! the leg at rest does not accelerate and the contacts push.
 
 use kane_runtime::Dynamics;
-use knee_models::extension::run::{contacts, start};
-use knee_models::extension::{Files, Knee, Leg, PoseError, SetupError, equilibrium};
+use knee_models::extension::run::{RunError, contacts, start};
+use knee_models::extension::{Files, Knee, Leg, PoseError, SetupError};
 use knee_models::model::extension::{NC, NQ, NX};
 use knee_models::tissue::ElementKind;
 
@@ -85,18 +85,37 @@ fn the_start_is_at_rest_with_compressive_contacts() {
 }
 
 #[test]
-fn an_equilibrium_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
-    // A start with the thigh tilted so that the shank hangs near plumb at
-    // 30°; then the thigh tilted further, so that the shank hangs 20° past
-    // plumb: its weight extends the knee more than the hamstrings flex it,
-    // and only a flexor could hold it.
-    let mut knee = medial_pivot();
-    knee.params.thigh_angle = 34f64.to_radians();
-    knee.simulation.activity.start_flexion_deg = 30.0;
-    let s = start(&knee).expect("a static equilibrium with the shank near plumb");
-    knee.params.thigh_angle = 10f64.to_radians();
-    let err = equilibrium(&knee, &s.x, &s.drive, 1e-6).expect_err("no pull holds the leg");
+fn a_start_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
+    // The tissue file's hamstrings at 90° cut from 0.10 to 0.02 BW: the
+    // ligaments then extend the hanging leg (the reason for 0.10 BW), and
+    // only a flexor could hold it at 90°.
+    let dir = std::env::temp_dir().join(format!("knee-push-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let src = std::fs::read_to_string(Files::extension_defaults().tissues).expect("reads");
+    let weak = src.replace(
+        "force_bw = [0.05, 0.05, 0.06, 0.10, 0.10]",
+        "force_bw = [0.05, 0.05, 0.06, 0.02, 0.02]",
+    );
+    assert_ne!(src, weak, "the shipped hamstring curve");
+    let tissues = dir.join("weak_hamstrings.toml");
+    std::fs::write(&tissues, weak).expect("writes");
+    let knee = Knee::load(&Files {
+        tissues,
+        ..Files::extension_defaults()
+    })
+    .expect("loads");
+    let err = start(&knee).expect_err("no pull holds the leg");
     let message = err.to_string();
-    assert!(matches!(err, PoseError::NeedsPush { qt, .. } if qt < 0.0), "{message}");
-    assert!(message.contains("30.00°") && message.contains("Q_T = -"), "{message}");
+    assert!(
+        matches!(err, RunError::Start(PoseError::NeedsPush { qt, .. }) if qt < 0.0),
+        "{message}"
+    );
+    assert!(message.contains("90.00°") && message.contains("Q_T = -"), "{message}");
+}
+
+#[test]
+fn the_normal_knee_starts_at_rest_at_90_degrees_with_the_quadriceps_pulling() {
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let qt = static_start(knee, 90.0);
+    assert!(qt > 0.0, "Q_T {qt}");
 }
