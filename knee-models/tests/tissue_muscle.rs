@@ -112,7 +112,7 @@ fn hamstring_co_contraction_follows_its_table() {
 
     let (set, subject, ctrl) = normal();
     let bw = subject.subject.body_weight;
-    for (deg, bw_fraction) in [(0.0, 0.05), (15.0, 0.045), (60.0, 0.03), (120.0, 0.02)] {
+    for (deg, bw_fraction) in [(0.0, 0.05), (15.0, 0.05), (45.0, 0.055), (75.0, 0.08), (120.0, 0.10)] {
         let out = set.evaluate(&flexed(&set, deg), &Drive::from_controller(&ctrl));
         let ham: Vec<f64> = set
             .elements
