@@ -71,11 +71,6 @@ impl PolarSurface {
         let r = self.radius.eval(phi, w, 0, 0);
         self.frame.point_to_body(&Vector3::new(r * phi.cos(), w, r * phi.sin()))
     }
-
-    /// `∂^(nφ+nw) R / ∂φ^nφ ∂w^nw`.
-    pub fn radius(&self, phi: f64, w: f64, nphi: usize, nw: usize) -> f64 {
-        self.radius.eval(phi, w, nphi, nw)
-    }
 }
 
 impl Surface for PolarSurface {
