@@ -41,7 +41,7 @@ fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
     let p = params();
     let scale = 1.12;
     let host = ImplantHost::new(&file, scale, &p, patella_flexion()).expect("a complete implant");
-    let surface = file.height_surface("tibia_medial").expect("a height field");
+    let surface = file.positioned_surface("tibia_medial").expect("a height field");
     let frame = surface.frame();
     let tibref = Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z);
     for (a, b) in [(0.0, -0.02), (0.004, -0.025), (-0.006, -0.018)] {

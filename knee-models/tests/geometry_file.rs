@@ -76,7 +76,7 @@ fn a_good_file_loads_and_evaluates() {
 #[test]
 fn the_angles_surface_refuses_a_height_use_naming_the_key() {
     let g = GeometryFile::parse(GOOD, "implant.toml").unwrap();
-    let e = g.height_surface("tibia_lateral").unwrap_err().to_string();
+    let e = g.positioned_surface("tibia_lateral").unwrap_err().to_string();
     assert!(
         e.contains("implant.toml") && e.contains("surfaces.tibia_lateral.representation"),
         "{e}"

@@ -111,7 +111,7 @@ fn every_file_loads_and_says_what_it_is() {
             other => panic!("{name}: label {other}"),
         }
         for s in ["tibia_medial", "tibia_lateral"] {
-            assert!(g.height_surface(s).is_ok(), "{name}: {s} must be a height field");
+            assert!(g.positioned_surface(s).is_ok(), "{name}: {s} must be a height field");
         }
         for p in ["femur_medial", "femur_lateral", "patella_medial", "patella_lateral"] {
             assert!(g.path(p).is_ok(), "{name}: no path {p}");
@@ -457,7 +457,7 @@ fn normal_knee_trochlea_wraps_the_distal_femur_with_the_groove_between_its_facet
     // round to the posterior-distal condyles.
     let g = load("normal.toml");
     let [m, l] = ["trochlea_medial", "trochlea_lateral"].map(|s| {
-        let surf = g.height_surface(s).unwrap();
+        let surf = g.positioned_surface(s).unwrap();
         assert!(matches!(surf, SurfaceDef::Polar(_)), "{s}: a polar surface");
         let f = surf.frame();
         assert_eq!((f.u, f.w, f.n), (Axis::X, Axis::Z, Axis::Y), "{s}");

@@ -530,8 +530,9 @@ impl GeometryFile {
         })
     }
 
-    /// The surface called `name`, which must have a height (a position-level contact needs its gap).
-    pub fn height_surface(&self, name: &str) -> Result<&SurfaceDef, GeometryError> {
+    /// The surface called `name`, which must have a position (a height field or a polar
+    /// surface, not normal angles): a position-level contact needs its gap.
+    pub fn positioned_surface(&self, name: &str) -> Result<&SurfaceDef, GeometryError> {
         let s = self.surface(name)?;
         if s.has_height() {
             Ok(s)

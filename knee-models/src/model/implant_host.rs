@@ -33,7 +33,7 @@ impl Placed {
     /// polar surface; the angles representation has no position).
     fn new(file: &GeometryFile, name: &str, reference: Vector3<f64>, scale: f64) -> Result<Placed, GeometryError> {
         Ok(Placed {
-            surface: file.height_surface(name)?.clone(),
+            surface: file.positioned_surface(name)?.clone(),
             reference,
             scale,
             last: Cell::new(None),
