@@ -2,10 +2,9 @@
 //! implant's removed ligaments left out, and a static equilibrium in which
 //! the leg at rest does not accelerate and the contacts push.
 
-use kane_runtime::Dynamics;
 use knee_models::extension::run::{RunError, contacts, start};
-use knee_models::extension::{Files, Knee, Leg, PoseError, SetupError};
-use knee_models::model::extension::{NC, NQ, NX};
+use knee_models::extension::{Files, Knee, PoseError, SetupError};
+use knee_models::model::extension::NQ;
 use knee_models::tissue::ElementKind;
 
 fn medial_pivot() -> Knee {
@@ -60,17 +59,9 @@ fn static_start(mut knee: Knee, degrees: f64) -> f64 {
     assert!((s.x[0].to_degrees() - degrees).abs() < 1e-6, "the flexion is kept");
     assert!(s.x[NQ..].iter().all(|u| *u == 0.0), "at rest");
     // Static check: with the drive the solve found held, nothing accelerates.
-    let leg = Leg::new(&knee);
-    let (dx, lambda): ([f64; NX], [f64; NC]) = leg.rhs(0.0, &s.x, &s.drive).expect("solves");
-    let worst = dx[NQ..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let sample = s.sample(&knee).expect("solves");
+    let worst = sample.dx[NQ..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
     assert!(worst < 1e-6, "accelerations up to {worst:e}");
-    let sample = kane_runtime::Sample {
-        t: 0.0,
-        x: s.x,
-        dx,
-        lambda,
-        r: s.drive,
-    };
     let c = contacts(&knee, &sample);
     for f in c.tf.iter().chain(&c.pf) {
         assert!(*f > 0.0, "contact forces {:?} {:?} N", c.tf, c.pf);

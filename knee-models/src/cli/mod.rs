@@ -9,6 +9,7 @@ mod args;
 mod geometry;
 mod preload;
 mod simulate;
+mod statics;
 
 /// Tools for the knee models.
 #[derive(Debug, Parser)]
@@ -28,6 +29,8 @@ enum Command {
     /// Run a model and write its time series, figures and summary.
     #[command(subcommand)]
     Simulate(simulate::SimulateCommand),
+    /// The leg's rest states across flexion (the quasi-static path a slow run follows), as a table.
+    Statics(statics::StaticsArgs),
 }
 
 /// A failure to report: the message names the file (and key) involved.
@@ -47,6 +50,7 @@ pub fn main() -> ExitCode {
         Command::Geometry(cmd) => geometry::run(*cmd),
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
+        Command::Statics(args) => statics::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

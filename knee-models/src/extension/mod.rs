@@ -2,8 +2,8 @@
 //! the knee assembled from its files ([`setup`]), the leg the runtime
 //! integrates ([`leg`]), consistent starting states ([`pose`]), the contact
 //! forces read from the multipliers ([`contact`]), the flexion controller
-//! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]), the reported columns
-//! ([`record`]) and the folder a run writes ([`output`]).
+//! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]) and its quasi-static
+//! counterpart ([`statics`]), the reported columns ([`record`]) and the folder a run writes ([`output`]).
 
 pub mod contact;
 pub mod flexion_control;
@@ -14,6 +14,7 @@ pub mod preload;
 pub mod record;
 pub mod run;
 pub mod setup;
+pub mod statics;
 
 pub use contact::Contacts;
 pub use leg::{Leg, ND, drive_array, drive_of};

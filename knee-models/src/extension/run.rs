@@ -2,7 +2,7 @@
 //! flexion controller, every sample handed to the caller as it comes.
 
 use kane_runtime::integrate::{Dopri5, Integrator, Rk4, Tolerance};
-use kane_runtime::{Sample, SimError, Simulation, Summary};
+use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
 
 use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
@@ -32,7 +32,7 @@ pub fn contacts(knee: &Knee, s: &LegSample) -> Contacts {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// No consistent starting state.
-    #[error("no starting state: {0}")]
+    #[error("no rest state: {0}")]
     Start(#[from] PoseError),
     /// The simulation failed.
     #[error("at t = {t:.4} s, {flexion_deg:.2}° flexion: {cause}")]
@@ -60,17 +60,54 @@ pub struct Start {
     pub residual: f64,
 }
 
+impl Start {
+    /// The start as a sample: its accelerations and multipliers under its drive.
+    pub fn sample(&self, knee: &Knee) -> Result<LegSample, SolveError> {
+        let (dx, lambda) = Leg::new(knee).rhs(0.0, &self.x, &self.drive)?;
+        Ok(Sample {
+            t: 0.0,
+            x: self.x,
+            dx,
+            lambda,
+            r: self.drive,
+        })
+    }
+}
+
 /// The resting start at the activity's first flexion, in static
 /// equilibrium, then set moving at the desired rate.
 pub fn start(knee: &Knee) -> Result<Start, RunError> {
-    let a = &knee.simulation.activity;
-    let mut x = starting_guess(knee, a.start_flexion_deg.to_radians())?;
-    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
-    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
-    let (mut x, drive) = relax(knee, x, drive)?;
+    rest_at(knee, knee.simulation.activity.start_flexion_deg.to_radians(), None)
+}
+
+/// The leg at rest at `flexion` (rad) in static equilibrium, found by
+/// relaxing from `from` (another rest state, so that a sweep follows one
+/// branch of equilibria) or, without one, from the first guess.
+pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
+    let (x, drive) = match from {
+        Some(s) => {
+            // Walked there in small steps, each assembled from the last, as
+            // the contacts' Newton solve converges only from nearby.
+            let mut x = s.x;
+            let steps = ((flexion - x[0]).abs() / CONTINUATION_STEP).ceil().max(1.0);
+            let from = x[0];
+            for k in 1..=steps as usize {
+                x[0] = from + (flexion - from) * k as f64 / steps;
+                assemble(knee, 0.0, &mut x)?;
+            }
+            (x, s.drive)
+        }
+        None => {
+            let mut x = starting_guess(knee, flexion)?;
+            let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+            settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+            (x, drive)
+        }
+    };
+    let (mut x, drive) = relax(knee, flexion, x, drive)?;
     // The controller holds the flexion only to within its error; the
     // equilibrium is wanted at the flexion asked for.
-    x[0] = a.start_flexion_deg.to_radians();
+    x[0] = flexion;
     assemble(knee, 0.0, &mut x)?;
     let e = equilibrium(knee, &x, &drive, EQUILIBRIUM_TOL)?;
     Ok(Start {
@@ -80,6 +117,10 @@ pub fn start(knee: &Knee) -> Result<Start, RunError> {
     })
 }
 
+/// The largest flexion step, rad, between assemblies when a rest state
+/// is carried to another flexion.
+const CONTINUATION_STEP: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
 /// The accelerations a start is settled to, rad/s² and m/s².
 pub const EQUILIBRIUM_TOL: f64 = 1e-6;
 
@@ -88,18 +129,19 @@ pub const EQUILIBRIUM_TOL: f64 = 1e-6;
 const RELAX_TIME: f64 = 1.0;
 const RELAX_TAU: f64 = 0.02;
 
-/// Lets the leg come to rest at its starting flexion under the flexion
+/// Lets the leg come to rest at `flexion` under the flexion
 /// controller and artificial damping (dynamic relaxation), which finds the
 /// stable rest state from guesses too far for Newton's method: the tibia's
 /// rotation and AP position are held only by ligaments that may be slack.
-fn relax(knee: &Knee, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64; ND]), RunError> {
+fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64; ND]), RunError> {
     let leg = Leg {
         knee,
         settling: Some(RELAX_TAU),
     };
     let hold = Motion {
+        start: flexion,
         rate: 0.0,
-        ..motion(knee)
+        hold: 0.0,
     };
     let mut controller = FlexionController::new(&knee.controller, hold, drive, knee.body_weight());
     let i = &knee.simulation.integrator;
@@ -108,7 +150,7 @@ fn relax(knee: &Knee, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64
         .project(i.project_tol)
         .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
         .run(&leg, &mut dopri5(i), 0.0, x, drive, |s| last = (s.x, s.r))
-        .map_err(|e| failed("relaxing the start", &e))?;
+        .map_err(|e| failed("relaxing to rest", &e))?;
     Ok(last)
 }
 

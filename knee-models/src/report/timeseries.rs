@@ -42,7 +42,16 @@ impl Timeseries {
         I: IntoIterator,
         I::Item: Into<String>,
     {
-        let path = dir.join(TIMESERIES_FILE);
+        Self::create_named(dir, TIMESERIES_FILE, columns)
+    }
+
+    /// As [`create`](Self::create), for a table named `file` in `dir`.
+    pub fn create_named<I>(dir: &Path, file: &str, columns: I) -> Result<Self, ReportError>
+    where
+        I: IntoIterator,
+        I::Item: Into<String>,
+    {
+        let path = dir.join(file);
         let columns: Vec<String> = columns.into_iter().map(Into::into).collect();
         check_columns(&path, &columns)?;
         std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {

@@ -1,0 +1,92 @@
+//! The leg's static equilibria across flexion, the quasi-static
+//! counterpart of a run.
+//!
+//! At each flexion of a sweep the leg comes to rest under the controller
+//! holding that flexion, relaxed from the rest state before it, so the
+//! sweep follows one branch of equilibria as a slow run would. A run that
+//! cannot pass a flexion has no equilibrium there, or only one with a
+//! tensile contact; a sweep shows that in seconds, with every reported
+//! quantity, which makes it the tool for tuning a knee's soft tissues (the
+//! seed adjusted its slack lengths until its runs looked reasonable).
+
+use std::path::Path;
+
+use super::flexion_control::Motion;
+use super::record::Recorder;
+use super::run::{RunError, Start, rest_at};
+use super::setup::Knee;
+use crate::report::{ReportError, Timeseries};
+
+/// The table a sweep writes in its folder.
+pub const STATICS_FILE: &str = "statics.csv";
+
+/// Why a sweep stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum StaticsError {
+    /// No rest state at a flexion; the rows before it are written.
+    #[error("at {flexion_deg:.1}° flexion: {cause}")]
+    NoRest {
+        /// The flexion, degrees.
+        flexion_deg: f64,
+        /// Why.
+        cause: Box<RunError>,
+    },
+    /// The table could not be written.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+}
+
+/// The flexions from `from` to `to` (degrees) every `step` (its sign is
+/// ignored), both ends included; `None` for a step that is not positive or
+/// not finite.
+pub fn flexions(from: f64, to: f64, step: f64) -> Option<Vec<f64>> {
+    let step = step.abs();
+    if !(step > 0.0 && step.is_finite() && from.is_finite() && to.is_finite()) {
+        return None;
+    }
+    let n = ((to - from).abs() / step + 1e-9).floor() as usize;
+    let sign = (to - from).signum();
+    let mut v: Vec<f64> = (0..=n).map(|k| from + sign * step * k as f64).collect();
+    if (v[n] - to).abs() > 1e-9 {
+        v.push(to);
+    }
+    Some(v)
+}
+
+/// Finds the rest state at each of `flexions_deg` in turn, each from the
+/// one before, and writes one row per state to `dir/statics.csv` in the
+/// time series' columns (time 0, the desired flexion the one asked for).
+/// `each` hears every state as it is found. A flexion without a rest state
+/// stops the sweep, the rows before it written.
+pub fn sweep(
+    knee: &Knee,
+    flexions_deg: &[f64],
+    dir: &Path,
+    mut each: impl FnMut(f64, &Start),
+) -> Result<Vec<Start>, StaticsError> {
+    let columns = Recorder::new(knee, hold(0.0)).columns();
+    let mut table = Timeseries::create_named(dir, STATICS_FILE, columns)?;
+    let mut states: Vec<Start> = Vec::with_capacity(flexions_deg.len());
+    for &deg in flexions_deg {
+        let flexion = deg.to_radians();
+        let no_rest = |cause: RunError| StaticsError::NoRest {
+            flexion_deg: deg,
+            cause: Box::new(cause),
+        };
+        let state = rest_at(knee, flexion, states.last()).map_err(no_rest)?;
+        let sample = state.sample(knee).map_err(|e| no_rest(RunError::Start(e.into())))?;
+        table.push(&Recorder::new(knee, hold(flexion)).row(&sample))?;
+        each(deg, &state);
+        states.push(state);
+    }
+    Ok(states)
+}
+
+/// The motion holding `flexion` (rad).
+fn hold(flexion: f64) -> Motion {
+    Motion {
+        start: flexion,
+        rate: 0.0,
+        hold: 0.0,
+    }
+}

@@ -1,0 +1,74 @@
+//! `knee statics`: the leg's rest states across flexion, each found from
+//! the one before and written as a row of the run's columns.
+
+use std::process::Command;
+
+use knee_models::extension::run::{EQUILIBRIUM_TOL, contacts, start};
+use knee_models::extension::statics::{STATICS_FILE, flexions, sweep};
+use knee_models::extension::{Files, Knee};
+use knee_models::model::extension::NQ;
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("knee-statics-{name}-{}", std::process::id()))
+}
+
+#[test]
+fn flexions_include_both_ends() {
+    assert_eq!(flexions(90.0, 80.0, 5.0), Some(vec![90.0, 85.0, 80.0]));
+    assert_eq!(flexions(0.0, 12.0, -5.0), Some(vec![0.0, 5.0, 10.0, 12.0]));
+    assert_eq!(flexions(30.0, 30.0, 5.0), Some(vec![30.0]));
+    assert_eq!(flexions(90.0, 0.0, 0.0), None);
+    assert_eq!(flexions(90.0, f64::NAN, 5.0), None);
+}
+
+#[test]
+fn each_row_is_a_rest_state_and_the_first_is_the_start() {
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let dir = scratch("rows");
+    let mut heard = Vec::new();
+    let states = sweep(&knee, &[90.0, 88.0], &dir, |deg, _| heard.push(deg)).expect("rest states");
+    assert_eq!(heard, [90.0, 88.0]);
+    for (s, deg) in states.iter().zip([90.0f64, 88.0]) {
+        assert!((s.x[0].to_degrees() - deg).abs() < 1e-9, "held at {deg}°");
+        let sample = s.sample(&knee).expect("solves");
+        let worst = sample.dx[NQ..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        assert!(worst <= EQUILIBRIUM_TOL, "accelerations up to {worst:e} at {deg}°");
+        let c = contacts(&knee, &sample);
+        assert!(c.tf.iter().chain(&c.pf).all(|f| *f > 0.0), "{:?} {:?}", c.tf, c.pf);
+    }
+    // The sweep's first state is the run's start: both relax from the first guess.
+    let first = start(&knee).expect("a start");
+    let dq = first
+        .x
+        .iter()
+        .zip(&states[0].x)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(dq < 1e-12, "the first rest state is the start, to {dq:e}");
+    let mut reader = csv::Reader::from_path(dir.join(STATICS_FILE)).expect("the table is written");
+    let header: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
+    let column = |name: &str| header.iter().position(|c| c == name).expect(name);
+    let rows: Vec<Vec<f64>> = reader
+        .records()
+        .map(|r| r.expect("a row").iter().map(|v| v.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    assert!((rows[1][column("flexion_deg")] - 88.0).abs() < 1e-9);
+    for row in &rows {
+        assert!(
+            row[column("flexion_error_deg")].abs() < 1e-9,
+            "held at the flexion asked for"
+        );
+    }
+}
+
+#[test]
+fn a_step_that_is_not_positive_is_refused() {
+    let out = scratch("cli");
+    let o = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(["statics", "--step", "0", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&o.stderr);
+    assert!(message.contains("--step 0"), "{message}");
+}
