@@ -9,6 +9,14 @@ pub mod extension {
     include!(concat!(env!("OUT_DIR"), "/extension.rs"));
 }
 
+/// The same extension with the seed's velocity-level contacts, the contact
+/// point's velocity along the surface normal held at zero
+/// (`models/extension_normal_angle.kane`), for measuring their drift.
+#[allow(clippy::all, missing_docs)]
+pub mod extension_normal_angle {
+    include!(concat!(env!("OUT_DIR"), "/extension_normal_angle.rs"));
+}
+
 mod implant_host;
 mod tissue_inputs;
 
