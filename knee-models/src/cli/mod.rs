@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod args;
+mod drift;
 mod geometry;
 mod preload;
 mod simulate;
@@ -23,6 +24,8 @@ enum Command {
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
+    /// How far the seed's velocity-level contacts drift from the surfaces, against the projected gaps.
+    Drift(drift::DriftArgs),
     /// Solve the ligament preloads that hold the tibia at the start of the extension run.
     Preload(preload::PreloadArgs),
     /// Run a model and write its time series, figures and summary.
@@ -45,6 +48,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Geometry(cmd) => geometry::run(*cmd),
+        Command::Drift(args) => drift::run(args),
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
     };

@@ -25,11 +25,11 @@ pub struct Contacts {
 }
 
 /// Multiplier rows, as `extension.kane` orders its constraints.
-const TF_MEDIAL: usize = 0;
-const TF_LATERAL: usize = 1;
-const ML: usize = 2;
-const PF_MEDIAL: usize = 3;
-const PF_LATERAL: usize = 4;
+pub(super) const TF_MEDIAL: usize = 0;
+pub(super) const TF_LATERAL: usize = 1;
+pub(super) const ML: usize = 2;
+pub(super) const PF_MEDIAL: usize = 3;
+pub(super) const PF_LATERAL: usize = 4;
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
 /// surface whose gap is `g` at `d`: `λ |∇g(d)|`.

@@ -68,8 +68,11 @@ impl Leg<'_> {
     }
 }
 
-impl Dynamics<NX, NC, ND> for Leg<'_> {
-    fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
+impl Leg<'_> {
+    /// The generated model's inputs at `x` under `drive`: the tissue
+    /// resultants, less the settling damping when there is one. Both
+    /// contact forms take the same inputs.
+    pub fn inputs(&self, x: &[f64; NX], drive: &[f64; ND]) -> [f64; g::NR] {
         let (states, _, mut r) = self.tissue_loads(x, drive);
         if let Some(tau) = self.settling {
             let p = &self.knee.params;
@@ -89,7 +92,13 @@ impl Dynamics<NX, NC, ND> for Leg<'_> {
                 }
             }
         }
-        g::rhs(&self.knee.params, &self.knee.host, t, x, &r)
+        r
+    }
+}
+
+impl Dynamics<NX, NC, ND> for Leg<'_> {
+    fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
+        g::rhs(&self.knee.params, &self.knee.host, t, x, &self.inputs(x, drive))
     }
 
     fn residuals(&self, t: f64, x: &[f64; NX], _: &[f64; ND]) -> Residuals {

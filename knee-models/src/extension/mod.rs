@@ -3,9 +3,11 @@
 //! integrates ([`leg`]), consistent starting states ([`pose`]), the contact
 //! forces read from the multipliers ([`contact`]), the flexion controller
 //! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]), the reported columns
-//! ([`record`]) and the folder a run writes ([`output`]).
+//! ([`record`]) and the folder a run writes ([`output`]); and the seed's
+//! velocity-level contacts with the drift they leave ([`drift`]).
 
 pub mod contact;
+pub mod drift;
 pub mod flexion_control;
 pub mod leg;
 pub mod output;

@@ -113,7 +113,7 @@ fn relax(knee: &Knee, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64
 }
 
 /// The adaptive integrator of the simulation file's settings.
-fn dopri5(i: &IntegratorSettings) -> Dopri5 {
+pub fn dopri5(i: &IntegratorSettings) -> Dopri5 {
     Dopri5::new(Tolerance {
         rtol: i.rtol,
         atol: i.atol,

@@ -5,13 +5,16 @@
 //! surface in a geometry file has its own reference point; and the files
 //! are drawn in the unscaled frames of the source knee, while a subject may
 //! be scaled. This adapter moves and scales each surface and path so the
-//! model's equations stay the same whatever the file.
+//! model's equations stay the same whatever the file. The same host answers
+//! the velocity-level variant, `extension_normal_angle`, whose surfaces are
+//! their unit normals: the normalised gradients of the same gaps.
 
-use super::extension::{Host, Params};
+use super::extension::Params;
+use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{GeometryError, GeometryFile, Jet3, Path, PathDef, SurfaceDef};
+use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, Path, PathDef, SurfaceDef};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -41,20 +44,51 @@ impl Placed {
     }
 
     /// The gap at `d` (the point relative to the model's reference point,
-    /// body frame), or a partial derivative: the file's surface scaled by
-    /// `s` has the gap `s g(p / s)`, so a `k`-th derivative carries `s^(1-k)`.
-    fn gap(&self, partials: &[u8], d: [f64; 3]) -> f64 {
-        let jet = match self.last.get() {
+    /// body frame) with its gradient and Hessian, in the model's lengths:
+    /// the file's surface scaled by `s` has the gap `s g(p / s)`, so a `k`-th
+    /// derivative carries `s^(1-k)`. `None` where the surface has no gap.
+    fn jet(&self, d: [f64; 3]) -> Option<Jet3> {
+        match self.last.get() {
             Some((at, jet)) if at == d => Some(jet),
             _ => {
-                let jet = self.surface.gap(&((Vector3::from(d) + self.reference) / self.scale));
+                let s = self.scale;
+                let jet = self
+                    .surface
+                    .gap(&((Vector3::from(d) + self.reference) / s))
+                    .map(|j| Jet3 {
+                        v: j.v * s,
+                        d: j.d,
+                        dd: j.dd / s,
+                    });
                 self.last.set(jet.map(|j| (d, j)));
                 jet
             }
+        }
+    }
+
+    /// The gap at `d`, or a partial derivative (see [`Jet3::select`]).
+    fn gap(&self, partials: &[u8], d: [f64; 3]) -> f64 {
+        self.jet(d).map_or(f64::NAN, |jet| jet.select(partials))
+    }
+
+    /// The unit normal at `d`, the gap's normalised gradient `n = ∇g / |∇g|`
+    /// (on the surface, its outward normal), body-frame components, or a
+    /// first partial, `∂n/∂x_j = (H_j - n (n·H_j)) / |∇g|` with `H_j` the
+    /// Hessian's column `j`. NaN for a higher order: the gap has no third
+    /// derivatives.
+    fn normal(&self, partials: &[u8], d: [f64; 3]) -> [f64; 3] {
+        let Some(jet) = self.jet(d) else {
+            return [f64::NAN; 3];
         };
-        match jet {
-            Some(jet) => jet.select(partials) * self.scale.powi(1 - partials.len() as i32),
-            None => f64::NAN,
+        let length = jet.d.norm();
+        let n = jet.d / length;
+        match Order::parse(partials, 3) {
+            Some(Order::Value) => n.into(),
+            Some(Order::First(j)) => {
+                let h = jet.dd.column(j);
+                ((h - n * n.dot(&h)) / length).into()
+            }
+            _ => [f64::NAN; 3],
         }
     }
 }
@@ -79,7 +113,7 @@ impl Scaled {
     }
 }
 
-/// The extension model's host functions from an implant geometry file
+/// Both extension models' host functions from an implant geometry file
 /// with surfaces `tibia_medial`, `tibia_lateral`, `trochlea_medial`,
 /// `trochlea_lateral` and paths `femur_medial`, `femur_lateral`,
 /// `patella_medial`, `patella_lateral`, and the patella's flexion as a
@@ -145,32 +179,50 @@ impl ImplantHost {
     }
 }
 
-impl Host for ImplantHost {
-    fn femur_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.femur[0].point(partials, flexion)
-    }
-    fn femur_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.femur[1].point(partials, flexion)
-    }
-    fn patella_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.patella[0].point(partials, flexion)
-    }
-    fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.patella[1].point(partials, flexion)
-    }
-    fn tibia_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.tibia[0].gap(partials, [x, y, z])
-    }
-    fn tibia_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.tibia[1].gap(partials, [x, y, z])
-    }
-    fn trochlea_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.trochlea[0].gap(partials, [x, y, z])
-    }
-    fn trochlea_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.trochlea[1].gap(partials, [x, y, z])
-    }
-    fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.patella_flexion.eval(flexion, partials.len())
-    }
+/// Both models' `Host` traits from the same surfaces and paths. They differ
+/// only in what a surface answers, its gap (`extension`) or its unit normal
+/// (`extension_normal_angle`), so one body serves both.
+macro_rules! host {
+    ($host:path, $answer:ident -> $out:ty, [$tm:ident, $tl:ident, $pm:ident, $pl:ident]) => {
+        impl $host for ImplantHost {
+            fn femur_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
+                self.femur[0].point(partials, flexion)
+            }
+            fn femur_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
+                self.femur[1].point(partials, flexion)
+            }
+            fn patella_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
+                self.patella[0].point(partials, flexion)
+            }
+            fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
+                self.patella[1].point(partials, flexion)
+            }
+            fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
+                self.patella_flexion.eval(flexion, partials.len())
+            }
+            fn $tm(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
+                self.tibia[0].$answer(partials, [x, y, z])
+            }
+            fn $tl(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
+                self.tibia[1].$answer(partials, [x, y, z])
+            }
+            fn $pm(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
+                self.trochlea[0].$answer(partials, [x, y, z])
+            }
+            fn $pl(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
+                self.trochlea[1].$answer(partials, [x, y, z])
+            }
+        }
+    };
 }
+
+host!(
+    extension::Host,
+    gap -> f64,
+    [tibia_medial_gap, tibia_lateral_gap, trochlea_medial_gap, trochlea_lateral_gap]
+);
+host!(
+    extension_normal_angle::Host,
+    normal -> [f64; 3],
+    [tibia_medial_normal, tibia_lateral_normal, trochlea_medial_normal, trochlea_lateral_normal]
+);

@@ -1,0 +1,96 @@
+//! `knee drift`: how far the seed's velocity-level contacts drift from the
+//! surfaces, against the projected gap contacts, over the start of the
+//! extension run.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use knee_models::extension::Knee;
+use knee_models::extension::drift::{ContactForm, Drift, Stepping, measure};
+use knee_models::extension::run::start;
+
+use super::CliError;
+use super::args::KneeFiles;
+
+/// Options of `knee drift`.
+#[derive(Debug, Args)]
+pub struct DriftArgs {
+    #[command(flatten)]
+    files: KneeFiles,
+    /// Fixed RK4 steps to run at, s, comma-separated (the seed's is 1e-4).
+    #[arg(long, value_delimiter = ',', default_value = "1e-4")]
+    step: Vec<f64>,
+    /// How long to run from the start, s.
+    #[arg(long, default_value_t = 0.5)]
+    until: f64,
+    /// Also write the measurements to this JSON file.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+/// Runs `knee drift`: both contact forms at each RK4 step and adaptively.
+pub fn run(a: DriftArgs) -> Result<(), CliError> {
+    if let Some(bad) = a.step.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+        return Err(CliError(format!("--step {bad} is not a positive time")));
+    }
+    let knee = Knee::load(&a.files.files())?;
+    let start = start(&knee)?;
+    let steppings = a
+        .step
+        .iter()
+        .map(|&step| Stepping::Rk4 { step })
+        .chain([Stepping::Dopri5]);
+    let mut runs = Vec::new();
+    println!(
+        "{:<24} {:<12} {:>7} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7}",
+        "model",
+        "integrator",
+        "t (s)",
+        "flex (°)",
+        "TF med (m)",
+        "TF lat (m)",
+        "PF med (m)",
+        "PF lat (m)",
+        "ML (m)",
+        "vel (m/s)",
+        "steps",
+        "wall s"
+    );
+    for stepping in steppings {
+        for form in ContactForm::ALL {
+            let d = measure(&knee, &start, form, stepping, a.until)?;
+            print_row(&d);
+            runs.push(d);
+        }
+    }
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string_pretty(&runs)?;
+        std::fs::write(path, text + "\n").map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+        println!("written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// One run's line of the table: the largest |gap| of each contact, the
+/// mediolateral residual and the model's own largest velocity residual.
+fn print_row(d: &Drift) {
+    let integrator = match d.stepping {
+        Stepping::Rk4 { step } => format!("rk4 {step:e}"),
+        Stepping::Dopri5 => "dopri5".to_owned(),
+    };
+    let [tm, tl, pm, pl] = d.gap;
+    println!(
+        "{:<24} {:<12} {:>7.4} {:>8.2} {tm:>10.2e} {tl:>10.2e} {pm:>10.2e} {pl:>10.2e} {:>10.2e} {:>10.2e} {:>7} {:>7.2}",
+        d.form.model(),
+        integrator,
+        d.t,
+        d.flexion_deg,
+        d.ml,
+        d.velocity,
+        d.steps,
+        d.wall_time_s
+    );
+    if let Some(why) = &d.failure {
+        println!("    stopped early: {why}");
+    }
+}
