@@ -1,0 +1,120 @@
+//! The seed's velocity-level contacts (`models/extension_normal_angle.kane`):
+//! their normals are the surfaces' unit normals, they move the leg as the
+//! gap contacts do, and integrated without projection they drift off the
+//! surfaces by an amount that falls with the step as the integrator's order.
+
+use kane_runtime::Dynamics;
+use knee_models::extension::drift::{ContactForm, NormalAngleLeg, Stepping, measure};
+use knee_models::extension::run::{contacts, start};
+use knee_models::extension::{Files, Knee, Leg, constrain_speeds};
+use knee_models::model::extension::{Host as GapHost, NQ};
+use knee_models::model::extension_normal_angle::Host as NormalHost;
+
+fn normal_knee() -> Knee {
+    Knee::load(&Files::extension_defaults()).expect("the shipped files load")
+}
+
+#[test]
+fn the_normals_are_the_unit_gap_gradients_and_their_partials_are_theirs() {
+    let h = normal_knee().host;
+    // Near the medial plateau and the medial facet at mid-flexion.
+    let points = [[0.0, -0.0236, -0.019], [0.03, 0.0, -0.015]];
+    let surfaces: [(&dyn Fn(&[u8], [f64; 3]) -> [f64; 3], &dyn Fn(&[u8], [f64; 3]) -> f64); 2] = [
+        (&|k, p| h.tibia_medial_normal(k, p[0], p[1], p[2]), &|k, p| {
+            h.tibia_medial_gap(k, p[0], p[1], p[2])
+        }),
+        (&|k, p| h.trochlea_medial_normal(k, p[0], p[1], p[2]), &|k, p| {
+            h.trochlea_medial_gap(k, p[0], p[1], p[2])
+        }),
+    ];
+    for ((normal, gap), p) in surfaces.into_iter().zip(points) {
+        let n = normal(&[], p);
+        let grad = [0u8, 1, 2].map(|j| gap(&[j], p));
+        let length = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+        for i in 0..3 {
+            assert!((n[i] - grad[i] / length).abs() < 1e-14, "{n:?} against {grad:?}");
+        }
+        let e = 1e-6;
+        for j in 0..3 {
+            let shifted = |s: f64| {
+                let mut q = p;
+                q[j] += s;
+                normal(&[], q)
+            };
+            let (plus, minus, d) = (shifted(e), shifted(-e), normal(&[j as u8], p));
+            for i in 0..3 {
+                let fd = (plus[i] - minus[i]) / (2.0 * e);
+                assert!(
+                    (d[i] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "∂n{i}/∂x{j}: {} against {fd}",
+                    d[i]
+                );
+            }
+        }
+        assert!(
+            normal(&[0, 1], p).iter().all(|c| c.is_nan()),
+            "no third derivatives of the gap"
+        );
+    }
+}
+
+#[test]
+fn at_a_consistent_start_both_contact_forms_move_the_leg_alike() {
+    let knee = normal_knee();
+    let s = start(&knee).expect("the normal knee starts");
+    let mut x = s.x;
+    x[NQ] = -0.5;
+    constrain_speeds(&knee, 0.0, &mut x).expect("the speeds follow the constraints");
+    let (gaps, variant) = (Leg::new(&knee), NormalAngleLeg::new(&knee));
+    // The gap's velocity row is its gradient dotted with the relative
+    // velocity, the normal's the unit gradient: one holds where the other does.
+    let r = variant.residuals(0.0, &x, &s.drive);
+    assert!(r.position < 1e-12 && r.velocity < 1e-12, "{r:?}");
+    let (dx_gap, lambda_gap) = gaps.rhs(0.0, &x, &s.drive).expect("solves");
+    let (dx_normal, lambda_normal) = variant.rhs(0.0, &x, &s.drive).expect("solves");
+    for (a, b) in dx_gap.iter().zip(&dx_normal) {
+        assert!((a - b).abs() < 1e-8 * (1.0 + a.abs()), "{dx_gap:?}\n{dx_normal:?}");
+    }
+    // A unit normal's multiplier is the normal force itself.
+    let c = contacts(
+        &knee,
+        &knee_models::extension::run::LegSample {
+            t: 0.0,
+            x,
+            dx: dx_gap,
+            lambda: lambda_gap,
+            r: s.drive,
+        },
+    );
+    for (force, lambda) in c.tf.iter().chain(&c.pf).zip([0, 1, 3, 4].map(|k| lambda_normal[k])) {
+        assert!(*force > 0.0, "the contacts push at rest");
+        assert!(
+            (force - lambda).abs() < 1e-8 * force.abs(),
+            "{force} N against λ = {lambda}"
+        );
+    }
+}
+
+#[test]
+fn velocity_contacts_drift_as_the_step_to_the_fourth_while_the_gaps_hold() {
+    let knee = normal_knee();
+    let s = start(&knee).expect("the normal knee starts");
+    let until = 0.1;
+    let run = |form, step| measure(&knee, &s, form, Stepping::Rk4 { step }, until).expect("runs");
+    let (fine, coarse) = (run(ContactForm::NormalAngle, 1e-4), run(ContactForm::NormalAngle, 5e-4));
+    for d in [&fine, &coarse] {
+        assert_eq!(d.failure, None);
+        assert!((d.t - until).abs() < 1e-12);
+        // Held at acceleration level, the normal velocities stay near zero.
+        assert!(d.velocity < 1e-6, "{d:?}");
+    }
+    assert!(fine.max_gap() > 1e-14 && fine.max_gap() < 1e-10, "{fine:?}");
+    // RK4's global error goes as h⁴: 5⁴ = 625 for five times the step.
+    let ratio = coarse.max_gap() / fine.max_gap();
+    assert!((125.0..3125.0).contains(&ratio), "{ratio}: {coarse:?} against {fine:?}");
+    let held = run(ContactForm::Gap, 5e-4);
+    assert!(
+        held.max_gap() <= knee.simulation.integrator.project_tol,
+        "the projected gaps: {held:?}"
+    );
+}
