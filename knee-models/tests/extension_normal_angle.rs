@@ -14,48 +14,52 @@ fn normal_knee() -> Knee {
     Knee::load(&Files::extension_defaults()).expect("the shipped files load")
 }
 
+/// Checks that `normal` at `p` is the unit gradient of `gap` and that its
+/// first partials are its central differences.
+fn check_normal(normal: impl Fn(&[u8], [f64; 3]) -> [f64; 3], gap: impl Fn(&[u8], [f64; 3]) -> f64, p: [f64; 3]) {
+    let n = normal(&[], p);
+    let grad = [0u8, 1, 2].map(|j| gap(&[j], p));
+    let length = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+    for i in 0..3 {
+        assert!((n[i] - grad[i] / length).abs() < 1e-14, "{n:?} against {grad:?}");
+    }
+    let e = 1e-6;
+    for j in 0..3 {
+        let shifted = |s: f64| {
+            let mut q = p;
+            q[j] += s;
+            normal(&[], q)
+        };
+        let (plus, minus, d) = (shifted(e), shifted(-e), normal(&[j as u8], p));
+        for i in 0..3 {
+            let fd = (plus[i] - minus[i]) / (2.0 * e);
+            assert!(
+                (d[i] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                "∂n{i}/∂x{j}: {} against {fd}",
+                d[i]
+            );
+        }
+    }
+    assert!(
+        normal(&[0, 1], p).iter().all(|c| c.is_nan()),
+        "the gap has no third derivatives"
+    );
+}
+
 #[test]
 fn the_normals_are_the_unit_gap_gradients_and_their_partials_are_theirs() {
     let h = normal_knee().host;
-    // Near the medial plateau and the medial facet at mid-flexion.
-    let points = [[0.0, -0.0236, -0.019], [0.03, 0.0, -0.015]];
-    let surfaces: [(&dyn Fn(&[u8], [f64; 3]) -> [f64; 3], &dyn Fn(&[u8], [f64; 3]) -> f64); 2] = [
-        (&|k, p| h.tibia_medial_normal(k, p[0], p[1], p[2]), &|k, p| {
-            h.tibia_medial_gap(k, p[0], p[1], p[2])
-        }),
-        (&|k, p| h.trochlea_medial_normal(k, p[0], p[1], p[2]), &|k, p| {
-            h.trochlea_medial_gap(k, p[0], p[1], p[2])
-        }),
-    ];
-    for ((normal, gap), p) in surfaces.into_iter().zip(points) {
-        let n = normal(&[], p);
-        let grad = [0u8, 1, 2].map(|j| gap(&[j], p));
-        let length = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
-        for i in 0..3 {
-            assert!((n[i] - grad[i] / length).abs() < 1e-14, "{n:?} against {grad:?}");
-        }
-        let e = 1e-6;
-        for j in 0..3 {
-            let shifted = |s: f64| {
-                let mut q = p;
-                q[j] += s;
-                normal(&[], q)
-            };
-            let (plus, minus, d) = (shifted(e), shifted(-e), normal(&[j as u8], p));
-            for i in 0..3 {
-                let fd = (plus[i] - minus[i]) / (2.0 * e);
-                assert!(
-                    (d[i] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
-                    "∂n{i}/∂x{j}: {} against {fd}",
-                    d[i]
-                );
-            }
-        }
-        assert!(
-            normal(&[0, 1], p).iter().all(|c| c.is_nan()),
-            "no third derivatives of the gap"
-        );
-    }
+    // Near the medial plateau, and near the medial facet at mid-flexion.
+    check_normal(
+        |k, p| h.tibia_medial_normal(k, p[0], p[1], p[2]),
+        |k, p| h.tibia_medial_gap(k, p[0], p[1], p[2]),
+        [0.0, -0.0236, -0.019],
+    );
+    check_normal(
+        |k, p| h.trochlea_medial_normal(k, p[0], p[1], p[2]),
+        |k, p| h.trochlea_medial_gap(k, p[0], p[1], p[2]),
+        [0.03, 0.0, -0.015],
+    );
 }
 
 #[test]
