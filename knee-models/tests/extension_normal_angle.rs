@@ -122,3 +122,43 @@ fn velocity_contacts_drift_as_the_step_to_the_fourth_while_the_gaps_hold() {
         "the projected gaps: {held:?}"
     );
 }
+
+#[test]
+fn knee_drift_tabulates_both_forms_and_writes_them() {
+    let json = std::env::temp_dir().join(format!("knee-drift-{}.json", std::process::id()));
+    let knee = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_knee"))
+            .arg("drift")
+            .args(args)
+            .output()
+            .expect("runs")
+    };
+    let o = knee(&[
+        "--until",
+        "0.02",
+        "--step",
+        "2e-4",
+        "--json",
+        json.to_str().expect("a UTF-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let runs: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("written")).expect("JSON");
+    std::fs::remove_file(&json).expect("removes the scratch file");
+    let forms: Vec<_> = runs
+        .iter()
+        .map(|r| (r["form"].as_str(), r["stepping"]["method"].as_str()))
+        .collect();
+    assert_eq!(
+        forms,
+        [
+            (Some("gap"), Some("rk4")),
+            (Some("normal_angle"), Some("rk4")),
+            (Some("gap"), Some("dopri5")),
+            (Some("normal_angle"), Some("dopri5")),
+        ]
+    );
+    let o = knee(&["--step", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--step 0"));
+}
