@@ -104,7 +104,7 @@ fn a_saturated_quadriceps_fails_with_the_flexion() {
 }
 
 #[test]
-fn the_stabiliser_shifts_force_from_vl_to_vm_as_the_tilt_grows() {
+fn the_stabiliser_shifts_force_from_vm_to_vl_as_the_tilt_grows() {
     use knee_models::model::extension::State;
     let mut file = ControllerFile::load(data_dir().join("controller/extension.toml")).expect("controller file");
     file.patella.gain = 10.0;
@@ -134,14 +134,35 @@ fn the_stabiliser_shifts_force_from_vl_to_vm_as_the_tilt_grows() {
     );
     assert_eq!((drives[0][1], drives[0][4]), (vl, vm));
     // 10 per rad × 0.01 rad.
-    assert!((drives[1][4] - (vm + 0.1)).abs() < 1e-12 && (drives[1][1] - (vl - 0.1)).abs() < 1e-12);
+    assert!((drives[1][1] - (vl + 0.1)).abs() < 1e-12 && (drives[1][4] - (vm - 0.1)).abs() < 1e-12);
     // The tilt grew again the same way: the constant step is added.
-    assert!((drives[2][4] - (vm + 0.201)).abs() < 1e-12, "{:?}", drives[2]);
+    assert!((drives[2][1] - (vl + 0.201)).abs() < 1e-12, "{:?}", drives[2]);
     // No change, no shift; and the factors stay within the file's range.
-    assert_eq!(drives[3][4], drives[2][4]);
+    assert_eq!(drives[3][1], drives[2][1]);
     assert!(
         drives
             .iter()
             .all(|d| d[1] >= file.quadriceps.min && d[4] <= file.quadriceps.max)
     );
+}
+
+/// The stabiliser answers a growing tilt with VL: at the normal knee's rest
+/// state, more VL turns the patella towards negative tilt and more VM
+/// towards positive, which is the direction `FlexionController` assumes.
+#[test]
+fn vl_and_vm_turn_the_patella_opposite_ways() {
+    use kane_runtime::Dynamics;
+    use knee_models::extension::run::start;
+    use knee_models::extension::{Files, Knee, Leg};
+    use knee_models::model::extension::SPEEDS;
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let s = start(&knee).expect("a rest state");
+    let tilt = NQ + SPEEDS.iter().position(|n| *n == "patella_tilt_rate").expect("a tilt speed");
+    let tilt_acceleration = |muscle: usize| {
+        let mut d = s.drive;
+        d[muscle] += 0.5;
+        Leg::new(&knee).rhs(0.0, &s.x, &d).expect("solves").0[tilt]
+    };
+    let (vl, vm) = (tilt_acceleration(1), tilt_acceleration(4));
+    assert!(vl < 0.0 && vm > 0.0, "tilt accelerations: VL {vl:e}, VM {vm:e} rad/s²");
 }

@@ -72,20 +72,45 @@ fn quadriceps_forces_add_up_to_q_tot() {
 }
 
 #[test]
-fn quadriceps_wrap_over_the_femur_only_beyond_80_degrees() {
+fn quadriceps_wrap_over_the_femur_in_deep_flexion_without_a_jump() {
     let (set, _, ctrl) = normal();
     let d = Drive::from_controller(&ctrl);
-    let wraps = |deg: f64| {
+    let quadriceps = |deg: f64| {
         let out = set.evaluate(&flexed(&set, deg), &d);
         set.elements
             .iter()
-            .zip(&out.reports)
+            .zip(out.reports)
             .filter(|(e, _)| matches!(e.kind, ElementKind::Quadriceps { .. }))
-            .map(|(_, r)| r.wrapped)
+            .map(|(_, r)| r)
             .collect::<Vec<_>>()
     };
-    assert!(wraps(79.0).iter().all(|w| !w));
-    assert!(wraps(81.0).iter().all(|w| *w));
+    assert!(quadriceps(30.0).iter().all(|r| !r.wrapped));
+    assert!(quadriceps(100.0).iter().all(|r| r.wrapped));
+    // Each element engages where its straight line meets the via point, so its
+    // length has no jump: the length's change per 0.5° step itself changes
+    // by micrometres, where a switch at a fixed flexion would add the whole
+    // detour in one step.
+    let mut engaged = vec![None; 16];
+    let lengths = |deg: f64| quadriceps(deg).iter().map(|r| r.length).collect::<Vec<_>>();
+    let (mut before, mut last) = (lengths(0.0), quadriceps(0.5));
+    for k in 2..=240 {
+        let deg = 0.5 * k as f64;
+        let now = quadriceps(deg);
+        for (i, (a, b)) in last.iter().zip(&now).enumerate() {
+            let bend = (b.length - 2.0 * a.length + before[i]).abs();
+            assert!(bend < 2e-5, "element {i}: its length jumps by {bend:e} m at {deg}°");
+            if b.wrapped && !a.wrapped {
+                engaged[i] = Some(deg);
+            }
+        }
+        before = last.iter().map(|r| r.length).collect();
+        last = now;
+    }
+    // The seed wraps beyond about 70-90° (KNEE-SPEC Muscles).
+    for (i, at) in engaged.iter().enumerate() {
+        let at = at.unwrap_or_else(|| panic!("element {i} never wraps"));
+        assert!((40.0..=100.0).contains(&at), "element {i} wraps from {at}°");
+    }
     // Once wrapped, the femur takes the via-point loads.
     let out = set.evaluate(&flexed(&set, 100.0), &d);
     let via_loads: Vec<_> = out

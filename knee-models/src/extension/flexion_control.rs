@@ -131,9 +131,12 @@ impl FlexionController {
             shift += self.stabiliser.step * change.signum();
         }
         let (lo, hi) = self.factor_range;
-        // A lateral tilt (positive about the patella's superior axis turns
-        // its lateral facet back) is answered by more VM and less VL.
-        self.drive[VM] = (self.drive[VM] + shift).clamp(lo, hi);
-        self.drive[VL] = (self.drive[VL] - shift).clamp(lo, hi);
+        // The seed names only "the appropriate muscle". In this model VL turns
+        // the patella towards negative tilt and VM towards positive (their
+        // moments about the patella's superior axis at every rest state of the
+        // normal knee; `tests/extension_control.rs` checks it), so a growing
+        // tilt is answered by more of the muscle that turns it back.
+        self.drive[VL] = (self.drive[VL] + shift).clamp(lo, hi);
+        self.drive[VM] = (self.drive[VM] - shift).clamp(lo, hi);
     }
 }
