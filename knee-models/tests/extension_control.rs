@@ -157,7 +157,11 @@ fn vl_and_vm_turn_the_patella_opposite_ways() {
     use knee_models::model::extension::SPEEDS;
     let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
     let s = start(&knee).expect("a rest state");
-    let tilt = NQ + SPEEDS.iter().position(|n| *n == "patella_tilt_rate").expect("a tilt speed");
+    let tilt = NQ
+        + SPEEDS
+            .iter()
+            .position(|n| *n == "patella_tilt_rate")
+            .expect("a tilt speed");
     let tilt_acceleration = |muscle: usize| {
         let mut d = s.drive;
         d[muscle] += 0.5;

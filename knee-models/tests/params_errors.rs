@@ -187,15 +187,21 @@ fn controller_and_simulation_rules_are_checked() {
 
 #[test]
 fn a_via_rule_needs_its_parameter() {
-    let src = tissues_with("engage = \"normal\", normal = [1.0, 0.0, 0.0]", "engage = \"flexion\"");
+    let src = tissues_with(
+        "engage = \"normal\", normal = [1.0, 0.0, 0.0],",
+        "engage = \"flexion\",",
+    );
     let e = parse::<TissueFile>(FILE, &src).unwrap_err();
     assert_eq!(e.key.to_string(), "quadriceps[0].via.flexion_deg");
     assert!(e.message().contains("needed"), "{e}");
     // Absent from the source, so it is located at the nearest key that is there: the via table's line.
-    assert_eq!(e.line_col.unwrap().0, line_of(&src, "engage = \"flexion\" }"));
-    let src = tissues_with("engage = \"normal\", normal = [1.0, 0.0, 0.0]", "engage = \"normal\"");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "engage = \"flexion\","));
+    let src = tissues_with("engage = \"normal\", normal = [1.0, 0.0, 0.0],", "engage = \"normal\",");
     let e = parse::<TissueFile>(FILE, &src).unwrap_err();
     assert_eq!(e.key.to_string(), "quadriceps[0].via.normal");
+    let src = tissues_with("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 2.0]");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "quadriceps[0].via.axis");
 }
 
 #[test]

@@ -210,37 +210,6 @@ fn ligament_reports_carry_force_length_strain_and_rate() {
     assert!(out.reports.iter().any(|r| r.tension > 0.0 && r.strain.is_some()));
 }
 
-#[test]
-fn input_forces_line_up_with_the_load_points() {
-    let (set, _, ctrl) = normal();
-    let mut d = Drive::from_controller(&ctrl);
-    d.quadriceps.qt = 30.0;
-    let s = flexed(&set, 95.0);
-    let out = set.evaluate(&s, &d);
-    let points = set.load_points();
-    let forces = set.input_forces(&out);
-    assert_eq!(points.len(), forces.len());
-    // 32 ligament elements, 6 of them (the MCL's) with a via point; 16 quadriceps elements with one each; 8 hamstrings.
-    assert_eq!(points.len(), 26 * 2 + 6 * 3 + 16 * 3 + 8 * 2);
-    assert_eq!(points[0].name, "PT_lateral_1_origin");
-    assert!(points.iter().any(|p| p.name == "VL_3_via" && p.body == Body::Femur));
-    let mut names: Vec<_> = points.iter().map(|p| p.name.as_str()).collect();
-    names.sort_unstable();
-    names.dedup();
-    assert_eq!(names.len(), points.len(), "names are unique");
-    // Every load lands on its point with its force, and nothing else is loaded.
-    for l in &out.loads {
-        let k = points
-            .iter()
-            .position(|p| p.element == l.element && p.role == l.role)
-            .unwrap();
-        assert_eq!(forces[k], l.force);
-        assert_eq!((points[k].body, points[k].point), (l.body, l.point));
-    }
-    let loaded = forces.iter().filter(|f| f.norm() > 0.0).count();
-    assert_eq!(loaded, out.loads.iter().filter(|l| l.force.norm() > 0.0).count());
-}
-
 mod random_poses {
     use super::*;
     use proptest::prelude::*;

@@ -51,6 +51,7 @@ fn wrapped_path(rule: WrapRule) -> Path {
                 point: Vector3::new(-0.05, -0.05, -0.05),
             },
             rule,
+            axis: None,
         }),
     }
 }
@@ -168,6 +169,7 @@ fn normal_rule_engages_when_the_line_passes_behind_the_via_point() {
                 point: Vector3::new(vx, 0.0, 0.0),
             },
             rule: WrapRule::Behind(Vector3::from(n)),
+            axis: None,
         }),
     };
     assert!(mk(0.01, [1.0, 0.0, 0.0]).state(&s).wrapped);
@@ -186,6 +188,89 @@ fn normal_rule_engages_when_the_line_passes_behind_the_via_point() {
         2.0 * (0.05f64.powi(2) + 0.01f64.powi(2)).sqrt(),
         epsilon = 1e-15
     );
+}
+
+/// The path of `wrapped_path` over the line through its via point along
+/// `axis` (the via body's frame).
+fn over_a_line(rule: WrapRule, axis: [f64; 3]) -> Path {
+    let mut path = wrapped_path(rule);
+    if let Some(v) = path.via.as_mut() {
+        v.axis = Some(Vector3::from(axis).normalize());
+    }
+    path
+}
+
+#[test]
+fn a_via_line_is_crossed_where_the_path_is_shortest() {
+    let s = states();
+    let path = over_a_line(WrapRule::Always, [0.3, -0.2, 1.0]);
+    let st = path.state(&s);
+    assert!(st.wrapped);
+    let via = path.via.unwrap();
+    let (o, i, w) = (
+        s.position(path.origin),
+        s.position(path.insertion),
+        s.position(via.anchor),
+    );
+    let a = s.get(via.anchor.body).pose.rotation * via.axis.unwrap();
+    let through = |t: f64| (w + t * a - o).norm() + (i - w - t * a).norm();
+    // The shortest crossing, by golden-section search along the line.
+    let (mut lo, mut hi) = (-1.0, 1.0);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..200 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if through(x1) < through(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    assert_relative_eq!(st.length, through(0.5 * (lo + hi)), epsilon = 1e-12);
+    // Frictionless: the line takes no force along itself.
+    assert!(st.unit_forces[1].dot(&a).abs() < 1e-12, "{}", st.unit_forces[1].dot(&a));
+    // The load acts where the path crosses, which lies on the line.
+    let at = s.position(st.crossing.expect("wrapped"));
+    assert!((at - w).cross(&a).norm() < 1e-15);
+    check_forces_are_minus_gradient(&path, &s);
+    check_rate_is_time_derivative(&path, &s);
+}
+
+#[test]
+fn a_via_line_engages_without_a_jump() {
+    // The straight line from (0, 0.05, 0.01) to (0, -0.05, -0.01) and a via
+    // line along z at x = vx with outward normal +x: wrapped for vx > 0.
+    // Through a via point at (vx, 0, 0.004), off the line in z, the length
+    // would jump at vx = 0 by the detour to that point.
+    let s = BodyStates::at_rest([Isometry3::identity(); 4], 0.0);
+    let mk = |vx: f64, axis: Option<Vector3<f64>>| Path {
+        origin: Anchor {
+            body: Body::Femur,
+            point: Vector3::new(0.0, 0.05, 0.01),
+        },
+        insertion: Anchor {
+            body: Body::Tibia,
+            point: Vector3::new(0.0, -0.05, -0.01),
+        },
+        via: Some(Via {
+            anchor: Anchor {
+                body: Body::Femur,
+                point: Vector3::new(vx, 0.0, 0.004),
+            },
+            rule: WrapRule::Behind(Vector3::x()),
+            axis,
+        }),
+    };
+    let straight = mk(-1e-9, Some(Vector3::z())).state(&s);
+    assert!(!straight.wrapped);
+    let line = mk(1e-9, Some(Vector3::z())).state(&s);
+    assert!(line.wrapped);
+    assert!(
+        (line.length - straight.length).abs() < 1e-12,
+        "{:e}",
+        line.length - straight.length
+    );
+    let point = mk(1e-9, None).state(&s);
+    assert!(point.wrapped && point.length - straight.length > 1e-4);
 }
 
 #[test]

@@ -94,6 +94,10 @@ pub struct ViaSpec {
     /// Outward normal of the wrapped surface at the via point, in the via body's frame (rule `normal`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub normal: Option<[f64; 3]>,
+    /// A unit vector in the via body's frame: the via is then the line through
+    /// `point` along it (a wrapping cylinder's generator), crossed where the path is shortest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
 }
 
 /// A ligament bundle, modelled as `elements` equal spring-dampers in parallel.
@@ -273,6 +277,9 @@ fn check_via(c: &mut Checker, f: &TissueFile, key: KeyPath, v: &ViaSpec) {
             Some(n) => c.unit3(key.key("normal"), n),
             None => c.fail(key.key("normal"), "needed with engage = \"normal\""),
         },
+    }
+    if let Some(a) = v.axis {
+        c.unit3(key.key("axis"), a);
     }
 }
 

@@ -24,4 +24,4 @@ pub use ligament::{LigamentForce, LigamentLaw};
 pub use muscle::{CoContraction, QuadDrive};
 pub use path::{Anchor, Path, PathState, Role, Via, WrapRule};
 pub use preload::{PreloadError, PreloadSolution, solve_preloads};
-pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, LoadPoint, PointLoad, TissueLoads, TissueSet};
+pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, PointLoad, TissueLoads, TissueSet};

@@ -1,6 +1,7 @@
 //! Element paths: a straight line between two attachments, or through a
-//! frictionless via point, with length, lengthening rate and the forces a
-//! unit tension puts on each point.
+//! frictionless via point (or over a frictionless via line, an edge the path
+//! slides along), with length, lengthening rate and the forces a unit
+//! tension puts on each point.
 
 use nalgebra::Vector3;
 
@@ -38,6 +39,43 @@ pub struct Via {
     pub anchor: Anchor,
     /// When it is used.
     pub rule: WrapRule,
+    /// With an axis (a unit vector in the via body's frame) the via is the
+    /// whole line through `anchor` along it, and the path crosses it where
+    /// the path is shortest, as a cord slides along a frictionless edge. A
+    /// wrapping surface's generator line taken so engages without a jump
+    /// under [`WrapRule::Behind`]: the straight line meets it at the switch.
+    pub axis: Option<Vector3<f64>>,
+}
+
+impl Via {
+    /// Where the path from `o` to `i` (N positions) crosses the via, in N,
+    /// with the same point as an anchor in the via body.
+    fn touch(&self, states: &BodyStates, o: Vector3<f64>, i: Vector3<f64>) -> (Vector3<f64>, Anchor) {
+        let w = states.position(self.anchor);
+        let Some(axis) = self.axis else {
+            return (w, self.anchor);
+        };
+        let pose = &states.get(self.anchor.body).pose;
+        let a = pose.rotation * axis;
+        // Unfolded about the line, the shortest path is straight: it crosses
+        // the line at the point dividing the two ends' offsets along it in
+        // the ratio of their distances from it.
+        let (so, si) = ((o - w).dot(&a), (i - w).dot(&a));
+        let (ro, ri) = ((o - w - so * a).norm(), (i - w - si * a).norm());
+        let s = if ro + ri > 0.0 {
+            so + (si - so) * ro / (ro + ri)
+        } else {
+            so
+        };
+        let p = w + s * a;
+        (
+            p,
+            Anchor {
+                body: self.anchor.body,
+                point: self.anchor.point + s * axis,
+            },
+        )
+    }
 }
 
 /// A path from origin to insertion, optionally through a via point.
@@ -71,6 +109,8 @@ pub struct PathState {
     pub rate: f64,
     /// Whether the via point is in the path.
     pub wrapped: bool,
+    /// Where the path crosses the via, when wrapped (on a via line it moves).
+    pub crossing: Option<Anchor>,
     /// For origin, via and insertion: the force a unit tension applies there,
     /// in N (world) components. The via entry is zero when unwrapped.
     /// Each is −∂L/∂x of that point, so the three sum to zero.
@@ -102,7 +142,7 @@ impl Path {
             WrapRule::Behind(n) => {
                 let o = states.position(self.origin);
                 let i = states.position(self.insertion);
-                let w = states.position(via.anchor);
+                let (w, _) = via.touch(states, o, i);
                 let d = i - o;
                 let t = if d.norm_squared() > 0.0 {
                     ((w - o).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
@@ -129,18 +169,23 @@ impl Path {
                     length: (i - o).norm(),
                     rate: u.dot(&(vi - vo)),
                     wrapped: false,
+                    crossing: None,
                     unit_forces: [u, Vector3::zeros(), -u],
                 }
             }
             Some(via) => {
-                let w = states.position(via.anchor);
-                let vw = states.velocity(via.anchor);
+                // The crossing slides along a via line, but the path is
+                // shortest there, so its sliding does not change the length:
+                // the rate needs only the velocity of the material point.
+                let (w, at) = via.touch(states, o, i);
+                let vw = states.velocity(at);
                 let u_ow = unit(w - o);
                 let u_wi = unit(i - w);
                 PathState {
                     length: (w - o).norm() + (i - w).norm(),
                     rate: u_ow.dot(&(vw - vo)) + u_wi.dot(&(vi - vw)),
                     wrapped: true,
+                    crossing: Some(at),
                     // At W the pulls towards O and towards I add (seed Figure 15).
                     unit_forces: [u_ow, u_wi - u_ow, -u_wi],
                 }

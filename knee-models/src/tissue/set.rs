@@ -50,8 +50,8 @@ pub struct Element {
     pub kind: ElementKind,
 }
 
-/// A force at a point fixed in a body: the shape of a generated model's
-/// `input force F on P in N` (components F_x, F_y, F_z).
+/// A force at a point of a body (on a via line, where the path crosses it
+/// at this instant); the model takes the body resultants of these.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointLoad {
     /// Index of the element in [`TissueSet::elements`].
@@ -64,23 +64,6 @@ pub struct PointLoad {
     pub point: Vector3<f64>,
     /// The force, N components, N.
     pub force: Vector3<f64>,
-}
-
-/// A point where an element can load a body: one `input force NAME on P in N`
-/// of a generated model, with P fixed in `body` at `point`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LoadPoint {
-    /// A `.kane` identifier: the element name with `.` as `_`, then the role,
-    /// e.g. `sMCL_1_origin`, `VL_3_via`.
-    pub name: String,
-    /// Index of the element in [`TissueSet::elements`].
-    pub element: usize,
-    /// Which point of the element's path.
-    pub role: Role,
-    /// The body the point is fixed in.
-    pub body: Body,
-    /// The point, in the body's frame, m.
-    pub point: Vector3<f64>,
 }
 
 /// One element's state at an instant.
@@ -171,6 +154,7 @@ fn via(t: &TissueFile, v: &ViaSpec, set_scale: &str, units: f64, offset: Vector3
             point: Vector3::from(v.point) * s + offset,
         },
         rule,
+        axis: v.axis.map(Vector3::from),
     }
 }
 
@@ -297,56 +281,6 @@ impl TissueSet {
         })
     }
 
-    /// Every point an element can load, in element order: origin, via point
-    /// (for elements that have one), insertion. A model declares one input
-    /// force per entry; [`TissueSet::input_forces`] fills them in this order.
-    pub fn load_points(&self) -> Vec<LoadPoint> {
-        let mut out = Vec::new();
-        for (idx, e) in self.elements.iter().enumerate() {
-            for role in [Role::Origin, Role::Via, Role::Insertion] {
-                if let Some(a) = e.path.anchor(role) {
-                    let role_name = match role {
-                        Role::Origin => "origin",
-                        Role::Via => "via",
-                        Role::Insertion => "insertion",
-                    };
-                    out.push(LoadPoint {
-                        name: format!("{}_{role_name}", e.name.replace('.', "_")),
-                        element: idx,
-                        role,
-                        body: a.body,
-                        point: a.point,
-                    });
-                }
-            }
-        }
-        out
-    }
-
-    /// The N-frame force at each of [`TissueSet::load_points`], in that
-    /// order (zero where an element is slack or unwrapped): the `F_x, F_y, F_z`
-    /// of each `input force`.
-    pub fn input_forces(&self, loads: &TissueLoads) -> Vec<Vector3<f64>> {
-        let mut start = Vec::with_capacity(self.elements.len());
-        let mut n = 0;
-        for e in &self.elements {
-            start.push(n);
-            n += if e.path.via.is_some() { 3 } else { 2 };
-        }
-        let mut out = vec![Vector3::zeros(); n];
-        for l in &loads.loads {
-            let has_via = self.elements[l.element].path.via.is_some();
-            let slot = match (l.role, has_via) {
-                (Role::Origin, _) => 0,
-                (Role::Via, _) => 1,
-                (Role::Insertion, true) => 2,
-                (Role::Insertion, false) => 1,
-            };
-            out[start[l.element] + slot] += l.force;
-        }
-        out
-    }
-
     /// The element named `name`.
     pub fn element(&self, name: &str) -> Option<(usize, &Element)> {
         self.elements.iter().enumerate().find(|(_, e)| e.name == name)
@@ -388,10 +322,11 @@ impl TissueSet {
                 .into_iter()
                 .zip(p.unit_forces)
             {
-                if role == Role::Via && !p.wrapped {
-                    continue;
-                }
-                if let Some(a) = e.path.anchor(role) {
+                let at = match role {
+                    Role::Via => p.crossing,
+                    _ => e.path.anchor(role),
+                };
+                if let Some(a) = at {
                     out.loads.push(PointLoad {
                         element: idx,
                         role,
