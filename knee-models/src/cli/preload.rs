@@ -25,7 +25,7 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
     let knee = Knee::load(&files)?;
     let solution = preloads(&knee)?;
     println!(
-        "preloads at {:.1}° flexion, tibia at rest, patella held (N, as the model applies them):",
+        "preloads at {:.1}° flexion, the run's first pose, muscles off, patella held (N, as the model applies them):",
         knee.simulation.activity.start_flexion_deg
     );
     let ordered = GROUPS.iter().filter_map(|g| solution.preloads.get_key_value(*g));

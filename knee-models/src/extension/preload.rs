@@ -1,21 +1,22 @@
 //! The seed's ligament preloads (eqs 1.33-1.35) for a knee at the start of
 //! its extension run, and their writing into the tissue file.
 //!
-//! The tibia is placed at the run's first pose (the contacts closed, the
-//! patella settled on its groove and then held fixed), all its speeds zero,
-//! and the six group preloads (PCL, ACL, MCL, LCL, medial and lateral
-//! patellar ligament) are found that, with the ligaments' spring forces,
-//! hold it against gravity without the contact forces: the seed's "keep
-//! the tibia from falling off the femur". The solve itself is
-//! [`solve_preloads`].
+//! The tibia is placed at the run's first pose (its rest state, the patella
+//! then held fixed), all its speeds zero, and the six group preloads (PCL,
+//! ACL, MCL, LCL, medial and lateral patellar ligament) are found that, with
+//! the ligaments' spring forces, hold it against gravity without the contact
+//! forces: the seed's "keep the tibia from falling off the femur". The leg
+//! is passive for this (no quadriceps drive, no hamstring co-contraction):
+//! a preload is a property of the ligaments, and with the muscles pulling
+//! the tibia into the femur only the contacts, never a ligament, could hold
+//! it. The solve itself is [`solve_preloads`].
 
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
 
 use super::leg::drive_array;
-use super::pose::{PoseError, settle_patella, starting_guess};
-use super::run::EQUILIBRIUM_TOL;
+use super::run::{RunError, start};
 use super::setup::Knee;
 use crate::model::body_states;
 use crate::params::{Body, TissueFile};
@@ -29,7 +30,7 @@ pub const GROUPS: [&str; 6] = ["PCL", "ACL", "MCL", "LCL", "PT_medial", "PT_late
 pub enum PreloadRunError {
     /// No starting pose.
     #[error("no starting pose: {0}")]
-    Pose(#[from] PoseError),
+    Start(#[from] RunError),
     /// The tissues do not build without their preloads.
     #[error("{0}")]
     Build(#[from] BuildError),
@@ -49,12 +50,11 @@ pub enum PreloadRunError {
 /// The preloads of `knee`'s ligament groups at the start of its run. Groups
 /// the implant removes are not solved for.
 pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
-    let a = &knee.simulation.activity;
-    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
-    let mut x = starting_guess(knee, a.start_flexion_deg.to_radians())?;
-    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+    let x = start(knee)?.x;
+    let passive = drive_array(0.0, &knee.controller.quadriceps.factors);
     let mut unloaded = knee.tissue_file.clone();
     unloaded.preload.values_mut().for_each(|v| *v = 0.0);
+    unloaded.hamstrings.force_bw.iter_mut().for_each(|f| *f = 0.0);
     let set = TissueSet::build(&unloaded, &knee.subject)?;
     let states = body_states(&x, &set.reference);
     let p = &knee.params;
@@ -70,7 +70,7 @@ pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
     Ok(solve_preloads(
         &set,
         &states,
-        &super::leg::drive_of(&drive),
+        &super::leg::drive_of(&passive),
         Body::Tibia,
         &groups,
         weight,

@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::kinematics::BodyStates;
-use super::path::{Anchor, Role};
+use super::path::Role;
 use super::set::{Drive, ElementKind, TissueSet};
 use crate::params::Body;
 
@@ -66,18 +66,14 @@ fn unit_wrench(set: &TissueSet, states: &BodyStates, body: Body, group: &str) ->
             .into_iter()
             .zip(p.unit_forces)
         {
-            let Some(a) = e.path.anchor(role) else { continue };
-            if a.body != body || (role == Role::Via && !p.wrapped) {
-                continue;
-            }
+            let at = match role {
+                Role::Via => p.crossing,
+                _ => e.path.anchor(role),
+            };
+            let Some(a) = at.filter(|a| a.body == body) else { continue };
             let force = share * w * u;
             f += force;
-            m += states
-                .position(Anchor {
-                    body: a.body,
-                    point: a.point,
-                })
-                .cross(&force);
+            m += states.position(a).cross(&force);
         }
     }
     Some(DVector::from_iterator(6, f.iter().chain(m.iter()).copied()))
