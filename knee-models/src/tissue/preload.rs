@@ -70,7 +70,9 @@ fn unit_wrench(set: &TissueSet, states: &BodyStates, body: Body, group: &str) ->
                 Role::Via => p.crossing,
                 _ => e.path.anchor(role),
             };
-            let Some(a) = at.filter(|a| a.body == body) else { continue };
+            let Some(a) = at.filter(|a| a.body == body) else {
+                continue;
+            };
             let force = share * w * u;
             f += force;
             m += states.position(a).cross(&force);
