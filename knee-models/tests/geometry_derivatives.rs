@@ -431,3 +431,103 @@ fn height_gaps_match_their_heights_and_differences() {
         }
     }
 }
+
+fn check_sphere_gap(s: &SurfaceDef, r: f64, points: &[Vector3<f64>]) {
+    let gap = |p: &Vector3<f64>| s.sphere_gap(p, r).expect("a sphere gap");
+    for p in points {
+        let g = gap(p);
+        assert!((g.d.norm() - 1.0).abs() < 1e-12, "the gradient is a unit normal");
+        for k in 0..3 {
+            let e = Vector3::ith(k, H);
+            let (gp, gm) = (gap(&(p + e)), gap(&(p - e)));
+            close(&format!("∂g/∂{k}"), g.d[k], (gp.v - gm.v) / (2.0 * H));
+            for j in 0..3 {
+                close(&format!("∂²g/∂{k}∂{j}"), g.dd[(k, j)], (gp.d[j] - gm.d[j]) / (2.0 * H));
+            }
+        }
+        // The foot, back along the normal by the distance, is on the
+        // surface, and the normal there is the gradient.
+        let foot = p - g.d * (g.v + r);
+        let l = s.frame().to_local(&foot);
+        assert!(
+            (l.z - s.height(&[], l.x, l.y)).abs() < 1e-13,
+            "foot off the surface by {}",
+            l.z - s.height(&[], l.x, l.y)
+        );
+        let n = Vector3::from(s.normal(&[], l.x, l.y));
+        assert!((n - g.d).norm() < 1e-11, "normal {n} against gradient {}", g.d);
+    }
+}
+
+#[test]
+fn a_sphere_on_a_sloped_plane_is_its_distance_less_its_radius() {
+    let frame = tibia_frame();
+    // h = 0.2 u - 0.1 w: the distance is the height over the normal's length.
+    let plane = SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: Poly2::new(1, vec![0.0, 0.2, -0.1]).unwrap(),
+    });
+    let r = 0.02;
+    for (u, w, n) in [(0.0, 0.0, 0.02), (0.006, -0.004, 0.025), (-0.01, 0.003, 0.015)] {
+        let p = frame.point_to_body(&Vector3::new(u, w, n));
+        let want = (n - 0.2 * u + 0.1 * w) / (1.0f64 + 0.04 + 0.01).sqrt() - r;
+        let g = plane.sphere_gap(&p, r).unwrap();
+        assert!((g.v - want).abs() < 1e-15, "gap {} against {want}", g.v);
+        assert!(g.dd.norm() < 1e-12, "a plane has no curvature");
+    }
+}
+
+#[test]
+fn a_sphere_in_a_bowl_feels_the_bowls_curvature() {
+    // A paraboloid bowl of apex radius R: from a point on its axis at height
+    // z < R the nearest point is the apex, and moving off the axis by δ
+    // brings the wall nearer by δ² / (2 (R - z)), the distance's curvature.
+    let frame = tibia_frame();
+    let big_r = 0.08;
+    let bowl = SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: Poly2::new(2, vec![0.0, 0.0, 0.0, 0.5 / big_r, 0.0, 0.5 / big_r]).unwrap(),
+    });
+    let (r, z) = (0.02, 0.021);
+    let p = frame.point_to_body(&Vector3::new(0.0, 0.0, z));
+    let g = bowl.sphere_gap(&p, r).unwrap();
+    assert!((g.v - (z - r)).abs() < 1e-15);
+    let along = |a: Axis| a.vector();
+    for a in [Axis::X, Axis::Z] {
+        let e = along(a);
+        close("tangential curvature", e.dot(&(g.dd * e)), -1.0 / (big_r - z));
+    }
+    close("no curvature along the normal", g.dd[(1, 1)], 0.0);
+    check_sphere_gap(&bowl, r, &[p, frame.point_to_body(&Vector3::new(0.004, -0.003, 0.022))]);
+}
+
+#[test]
+fn sphere_gaps_on_a_plateau_and_a_grid_match_differences() {
+    let frame = tibia_frame();
+    let poly = SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: medial_poly3(),
+    });
+    let f = |u: f64, w: f64| 8.0 * u * u + 3.0 * w * w - 0.5 * u * w + 200.0 * u.powi(3);
+    let us: Vec<f64> = (0..9).map(|i| -0.012 + 0.003 * i as f64).collect();
+    let ws: Vec<f64> = (0..7).map(|j| -0.009 + 0.003 * j as f64).collect();
+    let heights: Vec<Vec<f64>> = ws.iter().map(|&w| us.iter().map(|&u| f(u, w)).collect()).collect();
+    let grid = SurfaceDef::Grid(BicubicHeight::new(frame.clone(), us, ws, &heights).unwrap());
+    // Centres 11-13 mm above points between the grid's knot lines, where
+    // the feet are too (a bicubic's second derivatives jump on the lines);
+    // the cubic plateau is concave across with radii down to 18 mm, so a
+    // 20 mm sphere would rest on two points rather than one there.
+    for s in [&poly, &grid] {
+        let centres: Vec<Vector3<f64>> = [
+            (0.0013, 0.0011, 0.011),
+            (-0.0041, 0.0043, 0.013),
+            (0.0052, -0.0047, 0.012),
+        ]
+        .iter()
+        .map(|&(u, w, n)| frame.point_to_body(&Vector3::new(u, w, s.height(&[], u, w) + n)))
+        .collect();
+        check_sphere_gap(s, 0.012, &centres);
+    }
+    // Polar surfaces have no sphere gap.
+    assert!(SurfaceDef::Polar(polar()).sphere_gap(&Vector3::zeros(), 0.02).is_none());
+}

@@ -140,6 +140,19 @@ fn other_bad_values_name_their_keys() {
             GOOD.replace("representation = \"polynomial\"", "representation = \"poly\""),
             "paths.medial.representation",
         ),
+        (
+            GOOD.replace("z = [-0.022]", "z = [-0.022]\ncondyle_radius = -0.02"),
+            "paths.medial.condyle_radius",
+        ),
+        (
+            GOOD.replace("z = [-0.022]", "z = [-0.022]\ncondyle_radius = 20.0"),
+            "paths.medial.condyle_radius",
+        ),
+        (
+            GOOD.replace("z = [-0.022]", "z = [-0.022]\ncondyle_radius = 0.02")
+                .replace("[paths.medial]\nbody = \"femur\"", "[paths.medial]\nbody = \"patella\""),
+            "paths.medial.condyle_radius",
+        ),
     ];
     for (text, key) in cases {
         let e = error_of(&text);
@@ -158,4 +171,43 @@ fn schema_errors_name_the_file_and_the_key() {
     assert!(e.starts_with("implant.toml:") && e.contains("reference"), "{e}");
     let missing = GeometryFile::load("/nonexistent/implant.toml").unwrap_err().to_string();
     assert!(missing.contains("/nonexistent/implant.toml"), "{missing}");
+}
+
+#[test]
+fn a_condyles_centre_stands_its_radius_above_the_path_along_the_tibias_up() {
+    let file = GeometryFile::parse(
+        &GOOD.replace("z = [-0.022]", "z = [-0.022]\ncondyle_radius = 0.02"),
+        "implant.toml",
+    )
+    .expect("loads");
+    let condyle = file.path("medial").expect("a path");
+    assert_eq!(condyle.condyle_radius, 0.02);
+    let h = 1e-6;
+    for theta in [0.0f64, 0.6, 1.5] {
+        let p = condyle.path.point(&[], theta);
+        let c = condyle.centre(&[], theta);
+        let up = [theta.sin(), theta.cos(), 0.0];
+        for k in 0..3 {
+            assert!((c[k] - p[k] - 0.02 * up[k]).abs() < 1e-15);
+        }
+        // The derivatives the equations of motion use, against differences.
+        for order in [&[0u8][..], &[0, 0]] {
+            let lower = &order[1..];
+            let (a, b) = (condyle.centre(lower, theta + h), condyle.centre(lower, theta - h));
+            let d = condyle.centre(order, theta);
+            for k in 0..3 {
+                let diff = (a[k] - b[k]) / (2.0 * h);
+                assert!(
+                    (d[k] - diff).abs() < 1e-8,
+                    "order {} at {theta}: {} against {diff}",
+                    order.len(),
+                    d[k]
+                );
+            }
+        }
+    }
+    // A path without a radius is its own contact.
+    let point = file.path("lateral").expect("a path");
+    assert_eq!(point.condyle_radius, 0.0);
+    assert_eq!(point.centre(&[], 0.7), point.path.point(&[], 0.7));
 }

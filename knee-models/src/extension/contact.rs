@@ -18,7 +18,8 @@ pub struct Contacts {
     pub pf: [f64; 2],
     /// The mediolateral constraint force on the tibia, N (along the femur's z).
     pub ml: f64,
-    /// Tibiofemoral contact points in the tibia frame relative to its origin, m: medial, lateral.
+    /// Where the femur touches each plateau, in the tibia frame relative to
+    /// TIBREF, m: medial, lateral.
     pub tf_points: [[f64; 3]; 2],
     /// Patellofemoral contact points in the femur frame, m: medial, lateral.
     pub pf_points: [[f64; 3]; 2],
@@ -42,9 +43,9 @@ impl Contacts {
     /// The contacts from the model's `outputs` and multipliers `lambda`.
     pub fn new(host: &ImplantHost, outputs: &[f64; NOUT], lambda: &[f64; NC]) -> Contacts {
         let point = |k: usize| [outputs[3 * k], outputs[3 * k + 1], outputs[3 * k + 2]];
-        let tf_points = [point(0), point(1)];
+        let [m, l] = [point(0), point(1)];
+        let tf_points = [host.tibia_touch(0, m), host.tibia_touch(1, l)];
         let pf_points = [point(2), point(3)];
-        let [m, l] = tf_points;
         let tf = [
             normal_force(lambda[TF_MEDIAL], |k, x, y, z| host.tibia_medial_gap(k, x, y, z), m),
             normal_force(lambda[TF_LATERAL], |k, x, y, z| host.tibia_lateral_gap(k, x, y, z), l),

@@ -20,5 +20,7 @@ pub mod statics;
 
 pub use contact::Contacts;
 pub use leg::{Leg, ND, drive_array, drive_of};
-pub use pose::{Equilibrium, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
+pub use pose::{
+    Equilibrium, Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess,
+};
 pub use setup::{Files, Knee, SetupError};

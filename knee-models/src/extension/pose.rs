@@ -88,22 +88,38 @@ const ASSEMBLY_TOL: f64 = 1e-15;
 /// Moves the dependent coordinates of `x` until every contact and the
 /// prescribed patella flexion hold at time `t`, keeping the rest.
 pub fn assemble(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
-    let dep = DEPENDENT.map(index);
+    close(knee, t, x, &DEPENDENT.map(index))
+}
+
+/// Newton's method for the position constraints at time `t`, moving the
+/// coordinates `free` of `x` by the least change at each step (for the
+/// dependent coordinates, the one change that closes the linearised
+/// constraints).
+fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), PoseError> {
     let mut residual = f64::INFINITY;
-    for _ in 0..50 {
+    for _ in 0..100 {
         let q: [f64; NQ] = std::array::from_fn(|i| x[i]);
         let (gv, jac) = g::position_constraints(&knee.params, &knee.host, t, &q);
         residual = gv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if residual <= ASSEMBLY_TOL {
             return Ok(());
         }
-        let jd = SMatrix::<f64, NH, NH>::from_fn(|r, c| jac[(r, dep[c])]);
-        let Some(dq) = jd.lu().solve(&-SVector::<f64, NH>::from(gv)) else {
+        if !residual.is_finite() {
+            break;
+        }
+        let j = DMatrix::from_fn(NH, free.len(), |r, c| jac[(r, free[c])]);
+        let Some(y) = (&j * j.transpose()).lu().solve(&-DVector::from_column_slice(&gv)) else {
             break;
         };
-        // Newton steps longer than a few millimetres leave the fitted surfaces.
-        let shrink = (0.005 / dq.amax()).min(1.0);
-        for (k, i) in dep.iter().enumerate() {
+        let dq = j.transpose() * y;
+        // Newton steps longer than a few millimetres (or a few degrees)
+        // leave the fitted surfaces.
+        let shrink = free
+            .iter()
+            .zip(dq.iter())
+            .map(|(i, d)| Unknown::Coordinate(*i).limit() * 2.5 / d.abs())
+            .fold(1.0f64, f64::min);
+        for (k, i) in free.iter().enumerate() {
             x[*i] += shrink * dq[k];
         }
     }
@@ -284,18 +300,16 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
 
 /// A first guess at flexion `flexion` (radians): the patella carried round
 /// the trochlea's axis (the femur's origin if the trochlea is not a polar
-/// surface) from its reference position by the angle (in
-/// steps of 0.05 rad) that leaves its patellar ligament nearest 2 %
-/// strain, each candidate moved by the least change
-/// onto the contacts (the tibia finds its place on the surfaces) with the
-/// flexion restored exactly. The patellar ligament is far stiffer than
-/// anything else on the patella, so a guess that stretches it is far from
-/// any rest state.
-pub fn starting_guess(knee: &Knee, flexion: f64) -> Result<[f64; NX], PoseError> {
+/// surface) from its reference position by the angle (in steps of
+/// 0.05 rad) that leaves its patellar ligament nearest 2 % strain, each
+/// candidate put onto the contacts as `placement` says with the flexion
+/// kept. The patellar ligament is far stiffer than anything else on the
+/// patella, so a guess that stretches it is far from any rest state.
+pub fn starting_guess(knee: &Knee, flexion: f64, placement: Placement) -> Result<[f64; NX], PoseError> {
     let mut best: Option<(f64, [f64; NX])> = None;
     let mut last_error = None;
     for k in 0..=GUESS_STEPS {
-        match guess_turned(knee, flexion, k as f64 * GUESS_STEP) {
+        match guess_turned(knee, flexion, k as f64 * GUESS_STEP, placement) {
             Ok(x) => {
                 let miss = (patellar_ligament_strain(knee, &x) - PATELLAR_LIGAMENT_STRAIN).abs();
                 if best.as_ref().is_none_or(|(m, _)| miss < *m) {
@@ -310,6 +324,24 @@ pub fn starting_guess(knee: &Knee, flexion: f64) -> Result<[f64; NX], PoseError>
         (None, Some(e)) => Err(e),
         (None, None) => unreachable!("at least one candidate is tried"),
     }
+}
+
+/// How a first guess is put onto the contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// By the dependent coordinates alone: the tibia at zero rotation and AP
+    /// offset, for the relaxation that follows to find their rest.
+    Dependent,
+    /// By the least change of every coordinate but flexion, which lets the
+    /// tibia turn and slide to where the surfaces meet; on the normal knee
+    /// that lands it 10-15 mm off, beyond the plateau's rim for a condyle
+    /// with a radius, while the Medial Pivot's socket needs it.
+    LeastChange,
+}
+
+impl Placement {
+    /// The placements a start tries, in order.
+    pub const ALL: [Placement; 2] = [Placement::Dependent, Placement::LeastChange];
 }
 
 /// The patella's turn about the trochlea's axis is tried from 0 to
@@ -342,7 +374,7 @@ fn patellar_ligament_strain(knee: &Knee, x: &[f64; NX]) -> f64 {
 }
 
 /// The guess with the patella turned by `turn` about the trochlea's axis.
-fn guess_turned(knee: &Knee, flexion: f64, turn: f64) -> Result<[f64; NX], PoseError> {
+fn guess_turned(knee: &Knee, flexion: f64, turn: f64, placement: Placement) -> Result<[f64; NX], PoseError> {
     let pat = knee.tissues.reference[crate::params::Body::Pat.index()]
         .translation
         .vector;
@@ -363,14 +395,12 @@ fn guess_turned(knee: &Knee, flexion: f64, turn: f64) -> Result<[f64; NX], PoseE
         ..Default::default()
     };
     let mut x = state.to_array();
-    let failed = |x: &[f64; NX], residual: f64| PoseError::NoAssembly {
-        flexion_deg: x[index("flexion")].to_degrees(),
-        residual,
-    };
-    knee.model()
-        .project(0.0, &mut x, &[0.0; g::NR], ASSEMBLY_TOL)
-        .map_err(|_| failed(&x, f64::NAN))?;
-    x[index("flexion")] = flexion;
-    assemble(knee, 0.0, &mut x)?;
+    match placement {
+        Placement::Dependent => assemble(knee, 0.0, &mut x)?,
+        Placement::LeastChange => {
+            let moved: Vec<usize> = (0..NQ).filter(|i| *i != index("flexion")).collect();
+            close(knee, 0.0, &mut x, &moved)?;
+        }
+    }
     Ok(x)
 }

@@ -7,7 +7,7 @@ use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
 use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
-use super::pose::{PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
+use super::pose::{Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
 use super::setup::Knee;
 use crate::model::extension::{self as g, NC, NQ, NX};
 use crate::params::simulation::{IntegratorSettings, Method};
@@ -84,7 +84,7 @@ pub fn start(knee: &Knee) -> Result<Start, RunError> {
 /// relaxing from `from` (another rest state, so that a sweep follows one
 /// branch of equilibria) or, without one, from the first guess.
 pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
-    let (x, drive) = match from {
+    match from {
         Some(s) => {
             // Walked there in small steps, each assembled from the last, as
             // the contacts' Newton solve converges only from nearby.
@@ -95,15 +95,35 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
                 x[0] = from + (flexion - from) * k as f64 / steps;
                 assemble(knee, 0.0, &mut x)?;
             }
-            (x, s.drive)
+            settle_from(knee, flexion, x, s.drive)
         }
         None => {
-            let mut x = starting_guess(knee, flexion)?;
-            let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
-            settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
-            (x, drive)
+            // Each placement of the first guess in turn; the first error is
+            // reported, the one from the simplest guess.
+            let mut first_error = None;
+            for placement in Placement::ALL {
+                let attempt = starting_guess(knee, flexion, placement)
+                    .map_err(RunError::from)
+                    .and_then(|mut x| {
+                        let drive =
+                            drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+                        settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+                        settle_from(knee, flexion, x, drive)
+                    });
+                match attempt {
+                    Ok(s) => return Ok(s),
+                    Err(e) => {
+                        first_error.get_or_insert(e);
+                    }
+                }
+            }
+            Err(first_error.expect("at least one placement is tried"))
         }
-    };
+    }
+}
+
+/// The rest state at `flexion` relaxed to from `(x, drive)`.
+fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<Start, RunError> {
     let (mut x, drive) = relax(knee, flexion, x, drive)?;
     // The controller holds the flexion only to within its error; the
     // equilibrium is wanted at the flexion asked for.

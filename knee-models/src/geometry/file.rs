@@ -39,10 +39,10 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::design::DesignDef;
-use super::gap::{Jet3, height_gap, polar_gap};
+use super::gap::{Jet3, height_gap, polar_gap, sphere_height_gap};
 use super::poly::{Poly1, Poly2, terms2};
 use super::{
-    Axis, BicubicHeight, NormalAngles, Path, PolarSurface, PolyHeight, PolyPath, Radius, SplinePath, Surface,
+    Axis, BicubicHeight, NormalAngles, Order, Path, PolarSurface, PolyHeight, PolyPath, Radius, SplinePath, Surface,
     SurfaceFrame,
 };
 
@@ -200,6 +200,11 @@ pub struct RawPath {
     /// Spline points, body frame (m), one per knot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<Vec<[f64; 3]>>,
+    /// For a femoral condyle's path: the radius (m) of the sphere that
+    /// stands for the condyle around the contact (see [`PathEntry::centre`]).
+    /// Absent, the contact is the path's point itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub condyle_radius: Option<f64>,
 }
 
 /// A geometry file as written.
@@ -252,6 +257,18 @@ impl SurfaceDef {
             SurfaceDef::Polar(s) => Some(polar_gap(s, p)),
         }
     }
+
+    /// The gap of a sphere of radius `r` (m) centred at body-frame point `p`
+    /// (see [`Jet3`]): its distance from the surface less `r`. Only height
+    /// fields have it (`None` for the other representations, and where the
+    /// closest surface point cannot be found).
+    pub fn sphere_gap(&self, p: &Vector3<f64>, r: f64) -> Option<Jet3> {
+        match self {
+            SurfaceDef::Height(s) => sphere_height_gap(&s.frame, p, r, |u, w| s.height.jet(u, w)),
+            SurfaceDef::Grid(s) => sphere_height_gap(&s.frame, p, r, |u, w| s.jet(u, w)),
+            SurfaceDef::Angles(_) | SurfaceDef::Polar(_) => None,
+        }
+    }
 }
 
 impl Surface for SurfaceDef {
@@ -294,6 +311,32 @@ pub struct PathEntry {
     pub body: String,
     /// The path.
     pub path: PathDef,
+    /// The condyle's radius (m), zero for a point contact.
+    pub condyle_radius: f64,
+}
+
+impl PathEntry {
+    /// The centre of the condyle's sphere at flexion `theta` (rad), or a
+    /// derivative in `theta`, femur frame: the path's point moved `r` along
+    /// the tibia's up direction, `(sin θ, cos θ, 0)` for flexion about the
+    /// femur's `+z` (the direction a femoral path's lowest points are
+    /// measured against). The sphere touches the plateau at the path's point
+    /// in pure flexion; when the tibia also rotates or tilts, the contact
+    /// moves over the condyle as on a real one, instead of staying at one
+    /// femoral point. With no radius, the path's point.
+    pub fn centre(&self, partials: &[u8], theta: f64) -> [f64; 3] {
+        let p = self.path.point(partials, theta);
+        let r = self.condyle_radius;
+        if r == 0.0 {
+            return p;
+        }
+        let Some(order) = Order::parse(partials, 1) else {
+            return [f64::NAN; 3];
+        };
+        // The n-th derivative of sin and cos is a quarter turn per order on.
+        let phase = theta + order.count() as f64 * std::f64::consts::FRAC_PI_2;
+        [p[0] + r * phase.sin(), p[1] + r * phase.cos(), p[2]]
+    }
 }
 
 /// A loaded, checked geometry file.
@@ -420,6 +463,16 @@ impl Checker<'_> {
             .ok_or_else(|| self.invalid(gk, "the knots must be strictly increasing, at least two of each"))
     }
 
+    fn condyle_radius(&self, name: &str, raw: &RawPath) -> Result<f64, GeometryError> {
+        let key = format!("paths.{name}.condyle_radius");
+        match raw.condyle_radius {
+            None => Ok(0.0),
+            Some(_) if raw.body != "femur" => Err(self.invalid(key, "only a femoral path has a condyle")),
+            Some(r) if r.is_finite() && r > 0.0 && r < 0.1 => Ok(r),
+            Some(r) => Err(self.invalid(key, format!("{r} is not a radius in metres (above 0, below 0.1)"))),
+        }
+    }
+
     fn path(&self, name: &str, raw: &RawPath) -> Result<PathDef, GeometryError> {
         let key = format!("paths.{name}");
         match raw.representation.as_str() {
@@ -509,6 +562,7 @@ impl GeometryFile {
                 PathEntry {
                     body: p.body.clone(),
                     path: check.path(name, p)?,
+                    condyle_radius: check.condyle_radius(name, p)?,
                 },
             );
         }

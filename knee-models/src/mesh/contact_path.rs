@@ -150,6 +150,7 @@ pub fn path_to_raw(body: &str, thetas: &[f64], points: &[Vector3<f64>], fits: &[
             z: None,
             thetas: Some(thetas.to_vec()),
             points: Some(points.iter().map(|p| [p.x, p.y, p.z]).collect()),
+            condyle_radius: None,
         }
     } else {
         let c = |k: usize| Some(fits[k].best().coefficients.clone());
@@ -161,6 +162,7 @@ pub fn path_to_raw(body: &str, thetas: &[f64], points: &[Vector3<f64>], fits: &[
             z: c(2),
             thetas: None,
             points: None,
+            condyle_radius: None,
         }
     }
 }

@@ -14,7 +14,7 @@ use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, Path, PathDef, SurfaceDef};
+use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, PathEntry, SurfaceDef};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -25,6 +25,9 @@ struct Placed {
     /// The model's reference point, body frame (m).
     reference: Vector3<f64>,
     scale: f64,
+    /// The radius of the condyle whose centre the model places on the
+    /// surface (m, the model's lengths), zero for a point contact.
+    sphere: f64,
     /// The last point asked for and its gap: the equations ask for the value
     /// and up to nine partials at one point in a row, and one evaluation
     /// gives them all.
@@ -33,12 +36,29 @@ struct Placed {
 
 impl Placed {
     /// `surface` from `file`, which must have a gap (a height field or a
-    /// polar surface; the angles representation has no position).
-    fn new(file: &GeometryFile, name: &str, reference: Vector3<f64>, scale: f64) -> Result<Placed, GeometryError> {
+    /// polar surface; the angles representation has no position), met by a
+    /// point (`sphere` zero) or by a sphere of radius `sphere` (m, the
+    /// file's lengths), which needs a height field.
+    fn new(
+        file: &GeometryFile,
+        name: &str,
+        reference: Vector3<f64>,
+        scale: f64,
+        sphere: f64,
+    ) -> Result<Placed, GeometryError> {
+        let surface = file.positioned_surface(name)?.clone();
+        if sphere > 0.0 && !matches!(surface, SurfaceDef::Height(_) | SurfaceDef::Grid(_)) {
+            return Err(GeometryError::Invalid {
+                file: file.file.clone(),
+                key: format!("surfaces.{name}.representation"),
+                message: "a condyle with a radius needs a height field (\"height\" or \"grid\")".into(),
+            });
+        }
         Ok(Placed {
-            surface: file.positioned_surface(name)?.clone(),
+            surface,
             reference,
             scale,
+            sphere: sphere * scale,
             last: Cell::new(None),
         })
     }
@@ -52,18 +72,34 @@ impl Placed {
             Some((at, jet)) if at == d => Some(jet),
             _ => {
                 let s = self.scale;
-                let jet = self
-                    .surface
-                    .gap(&((Vector3::from(d) + self.reference) / s))
-                    .map(|j| Jet3 {
-                        v: j.v * s,
-                        d: j.d,
-                        dd: j.dd / s,
-                    });
+                let p = (Vector3::from(d) + self.reference) / s;
+                let jet = if self.sphere > 0.0 {
+                    self.surface.sphere_gap(&p, self.sphere / s)
+                } else {
+                    self.surface.gap(&p)
+                };
+                let jet = jet.map(|j| Jet3 {
+                    v: j.v * s,
+                    d: j.d,
+                    dd: j.dd / s,
+                });
                 self.last.set(jet.map(|j| (d, j)));
                 jet
             }
         }
+    }
+
+    /// Where the contact at `d` touches the surface: `d` itself for a point
+    /// contact, the foot of the sphere centred at `d` otherwise (its gap's
+    /// gradient is the unit normal there). NaN where there is no gap.
+    fn touch(&self, d: [f64; 3]) -> [f64; 3] {
+        if self.sphere == 0.0 {
+            return d;
+        }
+        let Some(jet) = self.jet(d) else {
+            return [f64::NAN; 3];
+        };
+        (Vector3::from(d) - jet.d * (jet.v + self.sphere)).into()
     }
 
     /// The gap at `d`, or a partial derivative (see [`Jet3::select`]).
@@ -93,23 +129,29 @@ impl Placed {
     }
 }
 
-/// A contact path scaled by `scale`.
+/// A contact path scaled by `scale`: for a femoral condyle with a radius,
+/// the path of its sphere's centre.
 #[derive(Debug, Clone)]
 struct Scaled {
-    path: PathDef,
+    path: PathEntry,
     scale: f64,
 }
 
 impl Scaled {
     fn new(file: &GeometryFile, name: &str, scale: f64) -> Result<Scaled, GeometryError> {
         Ok(Scaled {
-            path: file.path(name)?.path.clone(),
+            path: file.path(name)?.clone(),
             scale,
         })
     }
 
     fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
-        self.path.point(partials, theta).map(|c| c * self.scale)
+        self.path.centre(partials, theta).map(|c| c * self.scale)
+    }
+
+    /// The condyle's radius in the file's lengths.
+    fn radius(&self) -> f64 {
+        self.path.condyle_radius
     }
 }
 
@@ -140,19 +182,20 @@ impl ImplantHost {
     ) -> Result<Self, GeometryError> {
         let tibref = Vector3::new(params.tibref_x, params.tibref_y, params.tibref_z);
         let femref = Vector3::new(params.femref_x, params.femref_y, params.femref_z);
+        let femur = [
+            Scaled::new(file, "femur_medial", scale)?,
+            Scaled::new(file, "femur_lateral", scale)?,
+        ];
         Ok(ImplantHost {
             tibia: [
-                Placed::new(file, "tibia_medial", tibref, scale)?,
-                Placed::new(file, "tibia_lateral", tibref, scale)?,
+                Placed::new(file, "tibia_medial", tibref, scale, femur[0].radius())?,
+                Placed::new(file, "tibia_lateral", tibref, scale, femur[1].radius())?,
             ],
             trochlea: [
-                Placed::new(file, "trochlea_medial", femref, scale)?,
-                Placed::new(file, "trochlea_lateral", femref, scale)?,
+                Placed::new(file, "trochlea_medial", femref, scale, 0.0)?,
+                Placed::new(file, "trochlea_lateral", femref, scale, 0.0)?,
             ],
-            femur: [
-                Scaled::new(file, "femur_medial", scale)?,
-                Scaled::new(file, "femur_lateral", scale)?,
-            ],
+            femur,
             patella: [
                 Scaled::new(file, "patella_medial", scale)?,
                 Scaled::new(file, "patella_lateral", scale)?,
@@ -171,6 +214,15 @@ impl ImplantHost {
         };
         let (m, l) = (axis(&self.trochlea[0])?, axis(&self.trochlea[1])?);
         Some([(m.x + l.x) / 2.0, (m.y + l.y) / 2.0])
+    }
+
+    /// Where tibiofemoral contact `k` (0 medial, 1 lateral) touches the
+    /// plateau, relative to TIBREF in the tibia frame (m), given the model's
+    /// contact point `d` (the output `tf_*_contact`): the same point for a
+    /// point contact, the foot of the condyle's sphere centred at `d`
+    /// otherwise.
+    pub fn tibia_touch(&self, k: usize, d: [f64; 3]) -> [f64; 3] {
+        self.tibia[k].touch(d)
     }
 
     /// The prescribed patella flexion at knee flexion `flexion` (radians).
