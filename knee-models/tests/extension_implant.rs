@@ -215,8 +215,8 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
 #[test]
 fn a_condyle_with_a_radius_meets_the_plateau_as_a_sphere() {
     // The normal knee's condyles are 20 mm spheres: a centre 20 mm (scaled)
-    // plus 1 mm out along the plateau's normal from a plateau point has a
-    // gap of 1 mm, and touches the plateau at that point.
+    // out along the plateau's normal from a plateau point has no gap, and
+    // touches the plateau at that point.
     let file = implant("normal");
     let p = params();
     let scale = 1.12;
@@ -229,10 +229,16 @@ fn a_condyle_with_a_radius_meets_the_plateau_as_a_sphere() {
         let frame = surface.frame();
         let on = frame.point_to_body(&Vector3::new(a, b, surface.height(&[], a, b))) * scale - tibref;
         let n = Vector3::from(surface.normal(&[], a, b));
-        let centre = on + n * (r * scale + 1e-3);
-        let gap = host.tibia_lateral_gap(&[], centre.x, centre.y, centre.z);
-        assert_relative_eq!(gap, 1e-3, epsilon = 1e-12);
+        let centre = on + n * r * scale;
+        let gap = |d: Vector3<f64>| host.tibia_lateral_gap(&[], d.x, d.y, d.z);
+        assert!(gap(centre).abs() < 1e-12, "gap {}", gap(centre));
         let touch = Vector3::from(host.tibia_touch(1, centre.into()));
+        assert!((touch - on).norm() < 1e-12, "touches {touch} not {on}");
+        // A millimetre higher, the gap is the millimetre (the height over
+        // the scaled offset surface), and the sphere still touches there.
+        let up = Vector3::new(0.0, 1e-3, 0.0);
+        assert_relative_eq!(gap(centre + up), 1e-3, epsilon = 1e-12);
+        let touch = Vector3::from(host.tibia_touch(1, (centre + up).into()));
         assert!((touch - on).norm() < 1e-12, "touches {touch} not {on}");
     }
     // The path the model sees is the centre's: the file's point moved the

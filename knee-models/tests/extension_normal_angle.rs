@@ -49,11 +49,12 @@ fn check_normal(normal: impl Fn(&[u8], [f64; 3]) -> [f64; 3], gap: impl Fn(&[u8]
 #[test]
 fn the_normals_are_the_unit_gap_gradients_and_their_partials_are_theirs() {
     let h = normal_knee().host;
-    // Near the medial plateau, and near the medial facet at mid-flexion.
+    // Where a medial condyle's centre stands (a sphere's radius above the
+    // plateau, scaled), and near the medial facet at mid-flexion.
     check_normal(
         |k, p| h.tibia_medial_normal(k, p[0], p[1], p[2]),
         |k, p| h.tibia_medial_gap(k, p[0], p[1], p[2]),
-        [0.0, -0.0236, -0.019],
+        [-0.004, -0.004, -0.0213],
     );
     check_normal(
         |k, p| h.trochlea_medial_normal(k, p[0], p[1], p[2]),

@@ -402,6 +402,15 @@ fn polar_gap_is_distance_from_axis_less_radius_and_its_derivatives_match() {
     }
 }
 
+/// A bicubic grid through a cubic with cross terms, 3 mm knots.
+fn cubic_grid(frame: &SurfaceFrame) -> BicubicHeight {
+    let f = |u: f64, w: f64| 8.0 * u * u + 3.0 * w * w - 0.5 * u * w + 200.0 * u.powi(3);
+    let us: Vec<f64> = (0..9).map(|i| -0.012 + 0.003 * i as f64).collect();
+    let ws: Vec<f64> = (0..7).map(|j| -0.009 + 0.003 * j as f64).collect();
+    let heights: Vec<Vec<f64>> = ws.iter().map(|&w| us.iter().map(|&u| f(u, w)).collect()).collect();
+    BicubicHeight::new(frame.clone(), us, ws, &heights).unwrap()
+}
+
 #[test]
 fn height_gaps_match_their_heights_and_differences() {
     let frame = SurfaceFrame::new(Vector3::new(0.004, -0.0236, -0.019), Axis::X, Axis::Z, Axis::Y).unwrap();
@@ -409,11 +418,7 @@ fn height_gaps_match_their_heights_and_differences() {
         frame: frame.clone(),
         height: radius_poly(),
     });
-    let f = |u: f64, w: f64| 8.0 * u * u + 3.0 * w * w - 0.5 * u * w + 200.0 * u.powi(3);
-    let us: Vec<f64> = (0..9).map(|i| -0.012 + 0.003 * i as f64).collect();
-    let ws: Vec<f64> = (0..7).map(|j| -0.009 + 0.003 * j as f64).collect();
-    let heights: Vec<Vec<f64>> = ws.iter().map(|&w| us.iter().map(|&u| f(u, w)).collect()).collect();
-    let grid = SurfaceDef::Grid(BicubicHeight::new(frame.clone(), us, ws, &heights).unwrap());
+    let grid = SurfaceDef::Grid(cubic_grid(&frame));
     // Off the grid's knot lines, where its second derivatives jump.
     let local = [
         (0.0013, 0.0011, 0.001),
@@ -436,7 +441,6 @@ fn check_sphere_gap(s: &SurfaceDef, r: f64, points: &[Vector3<f64>]) {
     let gap = |p: &Vector3<f64>| s.sphere_gap(p, r).expect("a sphere gap");
     for p in points {
         let g = gap(p);
-        assert!((g.d.norm() - 1.0).abs() < 1e-12, "the gradient is a unit normal");
         for k in 0..3 {
             let e = Vector3::ith(k, H);
             let (gp, gm) = (gap(&(p + e)), gap(&(p - e)));
@@ -445,32 +449,39 @@ fn check_sphere_gap(s: &SurfaceDef, r: f64, points: &[Vector3<f64>]) {
                 close(&format!("∂²g/∂{k}∂{j}"), g.dd[(k, j)], (gp.d[j] - gm.d[j]) / (2.0 * H));
             }
         }
-        // The foot, back along the normal by the distance, is on the
-        // surface, and the normal there is the gradient.
-        let foot = p - g.d * (g.v + r);
+        // Down by the gap to the offset surface, then back by the radius
+        // along the gradient: a point of the surface, whose normal is the
+        // gradient's direction.
+        let up = s.frame().n.vector();
+        let n = g.d.normalize();
+        let foot = p - up * g.v - n * r;
         let l = s.frame().to_local(&foot);
-        assert!(
-            (l.z - s.height(&[], l.x, l.y)).abs() < 1e-13,
-            "foot off the surface by {}",
-            l.z - s.height(&[], l.x, l.y)
-        );
-        let n = Vector3::from(s.normal(&[], l.x, l.y));
-        assert!((n - g.d).norm() < 1e-11, "normal {n} against gradient {}", g.d);
+        let off = l.z - s.height(&[], l.x, l.y);
+        assert!(off.abs() < 1e-13, "foot off the surface by {off}");
+        let normal = Vector3::from(s.normal(&[], l.x, l.y));
+        assert!((normal - n).norm() < 1e-11, "normal {normal} against gradient {n}");
     }
 }
 
 #[test]
-fn a_sphere_on_a_sloped_plane_is_its_distance_less_its_radius() {
+fn a_sphere_over_a_sloped_plane_is_its_height_over_the_offset_plane() {
     let frame = tibia_frame();
-    // h = 0.2 u - 0.1 w: the distance is the height over the normal's length.
+    // h = 0.2 u - 0.1 w: the plane offset by r along its normal is r |m|
+    // higher, m = (-0.2, 0.1, 1) its unnormalised normal.
     let plane = SurfaceDef::Height(PolyHeight {
         frame: frame.clone(),
         height: Poly2::new(1, vec![0.0, 0.2, -0.1]).unwrap(),
     });
     let r = 0.02;
-    for (u, w, n) in [(0.0, 0.0, 0.02), (0.006, -0.004, 0.025), (-0.01, 0.003, 0.015)] {
+    let m = (1.0f64 + 0.04 + 0.01).sqrt();
+    for (u, w, n) in [
+        (0.0, 0.0, 0.02),
+        (0.006, -0.004, 0.025),
+        (-0.01, 0.003, 0.015),
+        (0.0, 0.0, 0.2),
+    ] {
         let p = frame.point_to_body(&Vector3::new(u, w, n));
-        let want = (n - 0.2 * u + 0.1 * w) / (1.0f64 + 0.04 + 0.01).sqrt() - r;
+        let want = n - 0.2 * u + 0.1 * w - r * m;
         let g = plane.sphere_gap(&p, r).unwrap();
         assert!((g.v - want).abs() < 1e-15, "gap {} against {want}", g.v);
         assert!(g.dd.norm() < 1e-12, "a plane has no curvature");
@@ -478,10 +489,10 @@ fn a_sphere_on_a_sloped_plane_is_its_distance_less_its_radius() {
 }
 
 #[test]
-fn a_sphere_in_a_bowl_feels_the_bowls_curvature() {
-    // A paraboloid bowl of apex radius R: from a point on its axis at height
-    // z < R the nearest point is the apex, and moving off the axis by δ
-    // brings the wall nearer by δ² / (2 (R - z)), the distance's curvature.
+fn a_sphere_in_a_bowl_feels_the_bowls_curvature_less_its_own() {
+    // A paraboloid bowl of apex radius R: over the apex the gap is the
+    // height less r, and moving the centre off the axis by δ brings the
+    // offset bowl (apex radius R - r) up by δ² / (2 (R - r)).
     let frame = tibia_frame();
     let big_r = 0.08;
     let bowl = SurfaceDef::Height(PolyHeight {
@@ -492,13 +503,18 @@ fn a_sphere_in_a_bowl_feels_the_bowls_curvature() {
     let p = frame.point_to_body(&Vector3::new(0.0, 0.0, z));
     let g = bowl.sphere_gap(&p, r).unwrap();
     assert!((g.v - (z - r)).abs() < 1e-15);
-    let along = |a: Axis| a.vector();
     for a in [Axis::X, Axis::Z] {
-        let e = along(a);
-        close("tangential curvature", e.dot(&(g.dd * e)), -1.0 / (big_r - z));
+        let e = a.vector();
+        close("tangential curvature", e.dot(&(g.dd * e)), -1.0 / (big_r - r));
     }
     close("no curvature along the normal", g.dd[(1, 1)], 0.0);
     check_sphere_gap(&bowl, r, &[p, frame.point_to_body(&Vector3::new(0.004, -0.003, 0.022))]);
+    // Far above, where the distance's foot would be on the rim, the height
+    // over the offset surface is still defined.
+    assert!(
+        bowl.sphere_gap(&frame.point_to_body(&Vector3::new(0.001, 0.0, 0.5)), r)
+            .is_some()
+    );
 }
 
 #[test]
@@ -508,15 +524,11 @@ fn sphere_gaps_on_a_plateau_and_a_grid_match_differences() {
         frame: frame.clone(),
         height: medial_poly3(),
     });
-    let f = |u: f64, w: f64| 8.0 * u * u + 3.0 * w * w - 0.5 * u * w + 200.0 * u.powi(3);
-    let us: Vec<f64> = (0..9).map(|i| -0.012 + 0.003 * i as f64).collect();
-    let ws: Vec<f64> = (0..7).map(|j| -0.009 + 0.003 * j as f64).collect();
-    let heights: Vec<Vec<f64>> = ws.iter().map(|&w| us.iter().map(|&u| f(u, w)).collect()).collect();
-    let grid = SurfaceDef::Grid(BicubicHeight::new(frame.clone(), us, ws, &heights).unwrap());
+    let grid = SurfaceDef::Grid(cubic_grid(&frame));
     // Centres 11-13 mm above points between the grid's knot lines, where
     // the feet are too (a bicubic's second derivatives jump on the lines);
-    // the cubic plateau is concave across with radii down to 18 mm, so a
-    // 20 mm sphere would rest on two points rather than one there.
+    // the cubic plateau is concave across with radii down to 18 mm, where a
+    // 20 mm sphere would bridge the hollow.
     for s in [&poly, &grid] {
         let centres: Vec<Vector3<f64>> = [
             (0.0013, 0.0011, 0.011),

@@ -259,9 +259,9 @@ impl SurfaceDef {
     }
 
     /// The gap of a sphere of radius `r` (m) centred at body-frame point `p`
-    /// (see [`Jet3`]): its distance from the surface less `r`. Only height
-    /// fields have it (`None` for the other representations, and where the
-    /// closest surface point cannot be found).
+    /// (see [`Jet3`]): the height of `p` above the surface offset by `r`, zero
+    /// where the sphere touches. Only height fields have it (`None` for the
+    /// other representations, and where the offset surface folds under `p`).
     pub fn sphere_gap(&self, p: &Vector3<f64>, r: f64) -> Option<Jet3> {
         match self {
             SurfaceDef::Height(s) => sphere_height_gap(&s.frame, p, r, |u, w| s.height.jet(u, w)),

@@ -8,7 +8,7 @@
 //! axis less the radius, `r - R(φ, w)`. Both have `|∇gap| = 1` where the
 //! surface is flat in its own coordinates.
 
-use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use super::polar::PolarSurface;
 use super::poly::Jet2;
@@ -117,16 +117,21 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
 }
 
 /// The gap of a sphere of radius `r` centred at body-frame point `p` against
-/// a height field: the signed distance from `p` to the surface less `r`, so
-/// zero where the sphere touches it. `h` gives the height and its partials
-/// at local `(u, w)`. The foot point (the closest surface point) is found by
-/// Newton's method from straight below `p`; `None` if that fails, which on a
-/// smooth plateau means `p` is farther away than the surface's curvature
-/// radius.
+/// a height field: the height of `p` above the surface's offset by `r` (the
+/// surface every point of which is `r` from it along its normal), so zero
+/// where the sphere touches the surface. `h` gives the height and its
+/// partials at local `(u, w)`.
 ///
-/// The gradient is the unit normal at the foot, so a contact's multiplier is
-/// its normal force, and that force's line passes through both the foot and
-/// the centre: it has the same moment applied at either.
+/// The offset surface over `p` is found from its foot `(u, w)`, the surface
+/// point whose normal passes under `p`: `(u, w) + r n_uw(u, w) = (p_u, p_w)`,
+/// by damped Newton. The offset surface's slope is the surface's slope at
+/// the foot, so the gap's gradient is `(-h_u, -h_w, 1)` there, along the
+/// foot's normal, and its Hessian `-∇²h K⁻¹` with `K` the Jacobian of that
+/// equation: no third derivatives. Unlike the distance from `p`, the height
+/// is defined however far `p` is from the surface (an assembly's first
+/// Newton steps take it far); it fails only where the offset surface folds,
+/// where the surface is concave with a radius below `r` and the sphere would
+/// bridge the hollow. `None` there.
 pub(crate) fn sphere_height_gap(
     frame: &SurfaceFrame,
     p: &Vector3<f64>,
@@ -134,40 +139,26 @@ pub(crate) fn sphere_height_gap(
     h: impl Fn(f64, f64) -> Jet2,
 ) -> Option<Jet3> {
     let q = frame.to_local(p);
-    // Start from the point below q along the normal there, not straight
-    // below: on a sloped plateau that is within a slope's curvature of the
-    // foot.
-    let below = h(q.x, q.y);
-    let m = Vector3::new(-below.u, -below.w, 1.0);
-    let start = q - m * ((q.z - below.v) / m.norm_squared());
-    let (mut u, mut w) = (start.x, start.y);
+    let target = Vector2::new(q.x, q.y);
+    let (mut u, mut w) = (q.x, q.y);
     for _ in 0..100 {
-        let at = FootTerms::new(&q, u, w, &h);
-        let step = at.jacobian.try_inverse()? * at.gradient;
-        // Damped: a centre far off a fitted patch (an assembly's first
-        // Newton steps put it there) would otherwise send the search into
-        // the polynomial's wild extrapolation.
+        let at = OffsetFoot::new(u, w, r, &h);
+        let step = at.k.try_inverse()? * (at.over - target);
+        // Damped: off a fitted patch the polynomial's extrapolation is wild.
         let step = step * (MAX_FOOT_STEP / step.norm()).min(1.0);
         u -= step.x;
         w -= step.y;
         // Newton converges quadratically: once a step is below a picometre
         // the foot is exact to rounding.
         if step.norm() < 1e-12 {
-            let at = FootTerms::new(&q, u, w, &h);
-            let m = Vector3::new(-at.h.u, -at.h.w, 1.0);
-            let n = m / m.norm();
-            let dn = |dm: Vector3<f64>| (dm - n * n.dot(&dm)) / m.norm();
-            let shape = Matrix3x2::from_columns(&[
-                dn(Vector3::new(-at.h.uu, -at.h.uw, 0.0)),
-                dn(Vector3::new(-at.h.uw, -at.h.ww, 0.0)),
-            ]);
+            let at = OffsetFoot::new(u, w, r, &h);
+            let hess = Matrix2::new(at.h.uu, at.h.uw, at.h.uw, at.h.ww);
+            let dd = -hess * at.k.try_inverse()?;
             return Some(
                 Jet3 {
-                    v: at.offset.dot(&n) - r,
-                    d: n,
-                    // ∂n/∂p, through the foot's dependence on p: the
-                    // distance's Hessian.
-                    dd: shape * at.jacobian.try_inverse()? * at.tangents,
+                    v: q.z - at.height,
+                    d: Vector3::new(-at.h.u, -at.h.w, 1.0),
+                    dd: Matrix3::new(dd[(0, 0)], dd[(0, 1)], 0.0, dd[(1, 0)], dd[(1, 1)], 0.0, 0.0, 0.0, 0.0),
                 }
                 .to_body(frame),
             );
@@ -176,37 +167,34 @@ pub(crate) fn sphere_height_gap(
     None
 }
 
-/// The longest step of the foot-point search, m.
+/// The longest step of the foot search, m.
 const MAX_FOOT_STEP: f64 = 0.002;
 
-/// What the foot-point search needs at a trial foot `(u, w)` of local point
-/// `q`, from `D = ½|q - X(u, w)|²` with `X = (u, w, h(u, w))`.
-struct FootTerms {
+/// The offset surface's point from a trial foot `(u, w)` on the surface.
+struct OffsetFoot {
     h: Jet2,
-    /// `q - X`.
-    offset: Vector3<f64>,
-    /// `∂D/∂(u, w)`: zero at the foot.
-    gradient: Vector2<f64>,
-    /// `∂²D/∂(u, w)²`.
-    jacobian: Matrix2<f64>,
-    /// Rows `∂X/∂u`, `∂X/∂w`; the foot moves with `q` as `jacobian⁻¹ tangents`.
-    tangents: Matrix2x3<f64>,
+    /// Where the point is over the surface's plane, `(u, w) + r n_uw`.
+    over: Vector2<f64>,
+    /// Its height, `h + r n_n`.
+    height: f64,
+    /// `∂ over / ∂(u, w)`.
+    k: Matrix2<f64>,
 }
 
-impl FootTerms {
-    fn new(q: &Vector3<f64>, u: f64, w: f64, h: &impl Fn(f64, f64) -> Jet2) -> FootTerms {
+impl OffsetFoot {
+    fn new(u: f64, w: f64, r: f64, h: &impl Fn(f64, f64) -> Jet2) -> OffsetFoot {
         let h = h(u, w);
-        let offset = q - Vector3::new(u, w, h.v);
-        let xu = Vector3::new(1.0, 0.0, h.u);
-        let xw = Vector3::new(0.0, 1.0, h.w);
-        let c = offset.z;
-        let cross = h.u * h.w - c * h.uw;
-        FootTerms {
-            gradient: Vector2::new(-offset.dot(&xu), -offset.dot(&xw)),
-            jacobian: Matrix2::new(1.0 + h.u * h.u - c * h.uu, cross, cross, 1.0 + h.w * h.w - c * h.ww),
-            tangents: Matrix2x3::from_rows(&[xu.transpose(), xw.transpose()]),
+        let m = Vector3::new(-h.u, -h.w, 1.0);
+        let len = m.norm();
+        let n = m / len;
+        // ∂n/∂u and ∂n/∂w: the normalised gradient's derivatives.
+        let dn = |dm: Vector3<f64>| (dm - n * n.dot(&dm)) / len;
+        let (nu, nw) = (dn(Vector3::new(-h.uu, -h.uw, 0.0)), dn(Vector3::new(-h.uw, -h.ww, 0.0)));
+        OffsetFoot {
+            over: Vector2::new(u + r * n.x, w + r * n.y),
+            height: h.v + r * n.z,
+            k: Matrix2::new(1.0 + r * nu.x, r * nw.x, r * nu.y, 1.0 + r * nw.y),
             h,
-            offset,
         }
     }
 }

@@ -14,7 +14,7 @@ use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, PathEntry, SurfaceDef};
+use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -90,8 +90,9 @@ impl Placed {
     }
 
     /// Where the contact at `d` touches the surface: `d` itself for a point
-    /// contact, the foot of the sphere centred at `d` otherwise (its gap's
-    /// gradient is the unit normal there). NaN where there is no gap.
+    /// contact, otherwise the foot of the sphere centred at `d`: down by the
+    /// gap onto the offset surface, then the radius along its normal (the
+    /// gap's gradient). NaN where there is no gap.
     fn touch(&self, d: [f64; 3]) -> [f64; 3] {
         if self.sphere == 0.0 {
             return d;
@@ -99,7 +100,8 @@ impl Placed {
         let Some(jet) = self.jet(d) else {
             return [f64::NAN; 3];
         };
-        (Vector3::from(d) - jet.d * (jet.v + self.sphere)).into()
+        let up = self.surface.frame().n.vector();
+        (Vector3::from(d) - up * jet.v - jet.d.normalize() * self.sphere).into()
     }
 
     /// The gap at `d`, or a partial derivative (see [`Jet3::select`]).
