@@ -1,7 +1,8 @@
-//! The extension leg's right-hand side and its parts, at the static start
-//! of the Medial Pivot at 30° flexion: the tissue loads and their
-//! resultants, the generated equations' constrained solve, and the whole
-//! `Leg::rhs` the integrator calls. Time is the benchmark thread's CPU
+//! The extension leg's right-hand side and its parts, at the static starts
+//! of the Medial Pivot at 30° flexion (point contacts) and the normal knee
+//! at 90° (condyle spheres): the tissue loads and their resultants, the
+//! generated equations' constrained solve, and the whole `Leg::rhs` the
+//! integrator calls; and one tibial contact's gap, point and sphere. Time is the benchmark thread's CPU
 //! time (the machines are shared; see the root crate's `benches/rhs.rs`).
 
 use cpu_time::ThreadTime;
@@ -9,7 +10,9 @@ use criterion::Criterion;
 use kane_runtime::Dynamics;
 use knee_models::extension::run::start;
 use knee_models::extension::{Files, Knee, Leg};
+use knee_models::geometry::{GeometryFile, Surface};
 use knee_models::model::extension as g;
+use nalgebra::Vector3;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -22,17 +25,30 @@ fn cpu_time(iters: u64, mut f: impl FnMut()) -> Duration {
 }
 
 fn main() {
+    let mut c = Criterion::default().without_plots().configure_from_args();
+    for (label, implant, flexion) in [
+        ("Medial Pivot at 30°", "medial_pivot", 30.0),
+        ("normal knee at 90°", "normal", 90.0),
+    ] {
+        bench_leg(&mut c, label, implant, flexion);
+    }
+    bench_gaps(&mut c);
+    c.final_summary();
+}
+
+/// The leg's right-hand side and its parts at the static start of
+/// `implant` at `flexion` degrees.
+fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
     let files = Files {
-        implant: Files::implant_path("medial_pivot"),
+        implant: Files::implant_path(implant),
         ..Files::extension_defaults()
     };
     let mut knee = Knee::load(&files).expect("the shipped files load");
-    knee.simulation.activity.start_flexion_deg = 30.0;
+    knee.simulation.activity.start_flexion_deg = flexion;
     let s = start(&knee).expect("a static start");
     let leg = Leg::new(&knee);
     let (_, _, r) = leg.tissue_loads(&s.x, &s.drive);
-    let mut c = Criterion::default().without_plots().configure_from_args();
-    let mut group = c.benchmark_group("extension leg");
+    let mut group = c.benchmark_group(format!("extension leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.tissue_loads(black_box(&s.x), &s.drive)))))
     });
@@ -47,5 +63,33 @@ fn main() {
         b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.rhs(0.0, black_box(&s.x), &s.drive)))))
     });
     group.finish();
-    c.final_summary();
+}
+
+/// One tibial contact's gap with its gradient and Hessian, uncached: the
+/// point contact's height field against the condyle sphere's offset surface
+/// (the foot found by Newton), on the normal knee's lateral plateau.
+fn bench_gaps(c: &mut Criterion) {
+    let file = GeometryFile::load(Files::implant_path("normal")).expect("the normal knee loads");
+    let plateau = file.surface("tibia_lateral").expect("a plateau").clone();
+    let r = file.path("femur_lateral").expect("a condyle").condyle_radius;
+    let on = plateau
+        .frame()
+        .point_to_body(&Vector3::new(-0.004, 0.002, plateau.height(&[], -0.004, 0.002)));
+    let centre = on + Vector3::from(plateau.normal(&[], -0.004, 0.002)) * r;
+    let mut group = c.benchmark_group("tibial contact gap");
+    group.bench_function("point on the height field", |b| {
+        b.iter_custom(|n| {
+            cpu_time(n, || {
+                black_box(plateau.gap(black_box(&on)));
+            })
+        })
+    });
+    group.bench_function("sphere on the offset surface", |b| {
+        b.iter_custom(|n| {
+            cpu_time(n, || {
+                black_box(plateau.sphere_gap(black_box(&centre), r));
+            })
+        })
+    });
+    group.finish();
 }

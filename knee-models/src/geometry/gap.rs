@@ -140,7 +140,11 @@ pub(crate) fn sphere_height_gap(
 ) -> Option<Jet3> {
     let q = frame.to_local(p);
     let target = Vector2::new(q.x, q.y);
-    let (mut u, mut w) = (q.x, q.y);
+    // From the foot the surface's normal below the centre points to: within
+    // the slope's change over that offset of the true one.
+    let below = OffsetFoot::new(q.x, q.y, r, &h);
+    let start = 2.0 * target - below.over;
+    let (mut u, mut w) = (start.x, start.y);
     for _ in 0..100 {
         let at = OffsetFoot::new(u, w, r, &h);
         let step = at.k.try_inverse()? * (at.over - target);
