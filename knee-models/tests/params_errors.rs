@@ -162,7 +162,7 @@ fn controller_and_simulation_rules_are_checked() {
     let cases = [
         ("VI = 4.0", "VI = 7.0", "quadriceps.factors.VI", "must lie in [0.1, 6]"),
         ("VL = 0.5, ", "", "quadriceps.factors.VL", "missing muscle factor"),
-        ("kp = 2.2e5", "kp = -2.2e5", "flexion.kp", "must not be negative"),
+        ("kp = 5832.0", "kp = -5832.0", "flexion.kp", "must not be negative"),
     ];
     for (from, to, key, msg) in cases {
         assert!(ctrl.contains(from));

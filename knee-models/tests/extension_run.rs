@@ -1,0 +1,100 @@
+//! The normal knee's whole extension, 90° to 0°, with the shipped files:
+//! what issue §5 asks of it that the model now does. One run, written to a
+//! folder as `knee simulate extension` writes it, and read back from there.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use knee_models::extension::output::{RunSummary, simulate};
+use knee_models::extension::{Files, Knee};
+use knee_models::report::TIMESERIES_FILE;
+
+struct Run {
+    summary: RunSummary,
+    /// The time series' columns by name, one value per sample.
+    columns: Vec<(String, Vec<f64>)>,
+}
+
+impl Run {
+    fn column(&self, name: &str) -> &[f64] {
+        &self
+            .columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("a column {name}"))
+            .1
+    }
+
+    /// The sample nearest `degrees` of flexion.
+    fn at(&self, name: &str, degrees: f64) -> f64 {
+        let flexion = self.column("flexion_deg");
+        let k = (0..flexion.len())
+            .min_by(|&a, &b| (flexion[a] - degrees).abs().total_cmp(&(flexion[b] - degrees).abs()))
+            .expect("samples");
+        self.column(name)[k]
+    }
+}
+
+fn normal_run() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+        let dir: PathBuf = std::env::temp_dir().join(format!("knee-run-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
+        let mut reader = csv::Reader::from_path(dir.join(TIMESERIES_FILE)).expect("a CSV");
+        let names: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
+        let mut columns: Vec<(String, Vec<f64>)> = names.into_iter().map(|n| (n, Vec::new())).collect();
+        for record in reader.records() {
+            for (value, (_, column)) in record.expect("a complete row").iter().zip(columns.iter_mut()) {
+                column.push(value.parse().expect("a number"));
+            }
+        }
+        Run { summary, columns }
+    })
+}
+
+#[test]
+fn the_normal_knee_extends_from_90_to_0_degrees_within_the_flexion_error_bounds() {
+    let run = normal_run();
+    let s = &run.summary;
+    assert!(s.completed, "{:?}", s.failure);
+    assert!(s.final_flexion_deg.abs() < 1e-6, "ends at {}°", s.final_flexion_deg);
+    assert!((run.column("flexion_deg")[0] - 90.0).abs() < 1e-9, "starts at 90°");
+    assert!(
+        s.mean_abs_flexion_error_deg < 0.5,
+        "mean |error| {}°",
+        s.mean_abs_flexion_error_deg
+    );
+    assert!(
+        s.max_abs_flexion_error_deg < 1.0,
+        "max |error| {}°",
+        s.max_abs_flexion_error_deg
+    );
+    // The contacts are held at position level the whole way.
+    assert!(
+        s.max_position_residual_m < 1e-9,
+        "residual {} m",
+        s.max_position_residual_m
+    );
+}
+
+#[test]
+fn every_contact_pushes_throughout() {
+    let run = normal_run();
+    for name in ["tf_medial_bw", "tf_lateral_bw", "pf_medial_bw", "pf_lateral_bw"] {
+        let least = run.column(name).iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(least > 0.0, "{name} down to {least} BW");
+    }
+}
+
+#[test]
+fn the_medial_contact_moves_anterior_as_the_knee_extends_and_more_than_the_lateral() {
+    let run = normal_run();
+    let medial = run.at("ap_medial_mm", 0.0) - run.at("ap_medial_mm", 90.0);
+    let lateral = run.at("ap_lateral_mm", 0.0) - run.at("ap_lateral_mm", 90.0);
+    // The seed's Figures 43-44: both anterior, the medial more. Ours: the
+    // medial 20 mm; the lateral runs 9 mm back and returns to where it was.
+    assert!(medial > 5.0, "the medial contact moved {medial:.1} mm");
+    assert!(medial > lateral, "medial {medial:.1} mm, lateral {lateral:.1} mm");
+}
