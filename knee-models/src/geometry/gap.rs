@@ -140,8 +140,8 @@ pub(crate) fn sphere_height_gap(
 ) -> Option<Jet3> {
     let q = frame.to_local(p);
     let target = Vector2::new(q.x, q.y);
-    // From the foot the surface's normal below the centre points to: within
-    // the slope's change over that offset of the true one.
+    // Start back along the normal of the point straight below, by the
+    // radius: off the foot only as far as the normal turns over that span.
     let below = OffsetFoot::new(q.x, q.y, r, &h);
     let start = 2.0 * target - below.over;
     let (mut u, mut w) = (start.x, start.y);
