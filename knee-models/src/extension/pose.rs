@@ -85,6 +85,11 @@ pub enum PoseError {
 /// How closely the contacts are closed, m.
 const ASSEMBLY_TOL: f64 = 1e-15;
 
+/// An assembly's Newton step is at most this many settling steps
+/// ([`Unknown::limit`]): 5 mm, 0.05 rad. Longer ones leave the fitted
+/// surfaces.
+const ASSEMBLY_STEP: f64 = 2.5;
+
 /// Moves the dependent coordinates of `x` until every contact and the
 /// prescribed patella flexion hold at time `t`, keeping the rest.
 pub fn assemble(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
@@ -112,12 +117,10 @@ fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), P
             break;
         };
         let dq = j.transpose() * y;
-        // Newton steps longer than a few millimetres (or a few degrees)
-        // leave the fitted surfaces.
         let shrink = free
             .iter()
             .zip(dq.iter())
-            .map(|(i, d)| Unknown::Coordinate(*i).limit() * 2.5 / d.abs())
+            .map(|(i, d)| Unknown::Coordinate(*i).limit() * ASSEMBLY_STEP / d.abs())
             .fold(1.0f64, f64::min);
         for (k, i) in free.iter().enumerate() {
             x[*i] += shrink * dq[k];
