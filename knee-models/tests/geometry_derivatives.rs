@@ -3,8 +3,8 @@
 
 use knee_models::geometry::poly::{Poly1, Poly2};
 use knee_models::geometry::{
-    Axis, BicubicHeight, NormalAngles, Path, PolarSurface, PolyHeight, PolyPath, Radius, SplinePath, Surface,
-    SurfaceDef, SurfaceFrame,
+    Axis, BicubicHeight, Edge, LEVELLING_ANGLE, NormalAngles, Path, PolarSurface, PolyHeight, PolyPath, Radius, Span,
+    SplinePath, Surface, SurfaceDef, SurfaceFrame,
 };
 use nalgebra::Vector3;
 
@@ -297,6 +297,20 @@ fn polar() -> PolarSurface {
     PolarSurface {
         frame: femur_frame(),
         radius: Radius::Poly(radius_poly()),
+        span: None,
+    }
+}
+
+/// The same radius held only between slanted edges, so that the first and
+/// the last of [`POLAR_POINTS`] lie past them: `(0.3, 0.004)` above the upper
+/// edge (0.14 rad there), `(-2.2, 0.002)` below the lower (-2.09 rad).
+fn spanned() -> PolarSurface {
+    PolarSurface {
+        span: Some(Span {
+            lower: Edge { phi: -2.1, slope: 5.0 },
+            upper: Edge { phi: 0.1, slope: 10.0 },
+        }),
+        ..polar()
     }
 }
 
@@ -311,9 +325,11 @@ const POLAR_POINTS: [(f64, f64); 5] = [
 
 #[test]
 fn polar_normal_and_radius_derivatives_match_differences() {
-    let s = polar();
     let d: [&[u8]; 2] = [&[0], &[1]];
-    for (a, b) in POLAR_POINTS {
+    for (s, (a, b)) in [polar(), spanned()]
+        .into_iter()
+        .flat_map(|s| POLAR_POINTS.map(|p| (s.clone(), p)))
+    {
         let at = |k: usize, e: f64| if k == 0 { (a + e, b) } else { (a, b + e) };
         close("unit normal", Vector3::from(s.normal(&[], a, b)).norm(), 1.0);
         for k in 0..2 {
@@ -346,8 +362,10 @@ fn polar_normal_and_radius_derivatives_match_differences() {
 
 #[test]
 fn polar_normal_is_outward_and_normal_to_the_surface() {
-    let s = polar();
-    for (a, b) in POLAR_POINTS {
+    for (s, (a, b)) in [polar(), spanned()]
+        .into_iter()
+        .flat_map(|s| POLAR_POINTS.map(|p| (s.clone(), p)))
+    {
         let n = Vector3::from(s.normal(&[], a, b));
         let tangent_phi = (s.point(a + H, b) - s.point(a - H, b)) / (2.0 * H);
         let tangent_w = (s.point(a, b + H) - s.point(a, b - H)) / (2.0 * H);
@@ -383,22 +401,78 @@ fn check_gap(s: &SurfaceDef, points: &[Vector3<f64>]) {
 
 #[test]
 fn polar_gap_is_distance_from_axis_less_radius_and_its_derivatives_match() {
-    let s = SurfaceDef::Polar(polar());
+    for surface in [polar(), spanned()] {
+        check_polar_gap(&surface);
+    }
+}
+
+fn check_polar_gap(surface: &PolarSurface) {
+    let s = SurfaceDef::Polar(surface.clone());
     let pts: Vec<Vector3<f64>> = POLAR_POINTS
         .iter()
-        .map(|&(a, b)| polar().point(a, b) + Vector3::new(0.0004, -0.0007, 0.0002))
+        .map(|&(a, b)| surface.point(a, b) + Vector3::new(0.0004, -0.0007, 0.0002))
         .collect();
     check_gap(&s, &pts);
     for (a, b) in POLAR_POINTS {
-        let on = polar().point(a, b);
+        let on = surface.point(a, b);
         assert!(s.gap(&on).unwrap().v.abs() < 1e-15);
         // The gradient is along the normal, and 0.1 mm out along it is 0.1 mm
         // times |∇g| of gap, to first order.
-        let n = Vector3::from(polar().normal(&[], a, b));
+        let n = Vector3::from(surface.normal(&[], a, b));
         let at = s.gap(&on).unwrap();
         assert!((at.d.normalize() - n).norm() < 1e-12);
         let g = s.gap(&(on + n * 1e-4)).unwrap();
         assert!((g.v / at.d.norm() - 1e-4).abs() < 1e-6, "gap {} at ({a}, {b})", g.v);
+    }
+}
+
+/// A radius that falls as fast past its data as the fitted medial
+/// trochlea's does: 21 mm, less 50 mm/rad² φ² above φ = 0.
+fn falling() -> PolarSurface {
+    PolarSurface {
+        frame: femur_frame(),
+        radius: Radius::Poly(Poly2::new(2, vec![0.021, 0.0, 0.05, -0.05, 0.0, 6.0]).unwrap()),
+        span: Some(Span {
+            lower: Edge { phi: -2.2, slope: 0.0 },
+            upper: Edge { phi: 0.1, slope: 20.0 },
+        }),
+    }
+}
+
+#[test]
+fn a_polar_radius_levels_off_past_its_span_continuously() {
+    let s = falling();
+    let raw = polar_of(&s);
+    for w in [-0.006, 0.0, 0.004] {
+        let edge = 0.1 + 20.0 * w;
+        // Value and slopes agree across the edge (the surface and its normal are continuous).
+        for d in [&[][..], &[0], &[1]] {
+            let (inside, outside) = (s.height(d, edge - 1e-9, w), s.height(d, edge + 1e-9, w));
+            close(&format!("∂{d:?}R across the edge at w = {w}"), outside, inside);
+        }
+        // Far past it the slope along the sheared angle ψ = φ - b w is gone
+        // and the radius has moved by at most |R_ψ| τ, where the polynomial
+        // would have fallen by millimetres.
+        let far = edge + 20.0 * LEVELLING_ANGLE;
+        let slope_psi = raw.height(&[0], edge, w);
+        let r_far = s.height(&[], far, w);
+        assert!(s.height(&[0], far, w).abs() < 1e-8, "R_φ far past the edge");
+        close(
+            "levelled radius",
+            r_far,
+            s.height(&[], edge, w) + slope_psi * LEVELLING_ANGLE,
+        );
+        assert!(raw.height(&[], far, w) < r_far - 0.005, "the polynomial falls away");
+        // Within the span the radius is the polynomial's.
+        assert_eq!(s.height(&[], edge - 0.05, w), raw.height(&[], edge - 0.05, w));
+    }
+}
+
+/// The surface without its span.
+fn polar_of(s: &PolarSurface) -> PolarSurface {
+    PolarSurface {
+        span: None,
+        ..s.clone()
     }
 }
 

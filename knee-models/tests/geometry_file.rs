@@ -211,3 +211,74 @@ fn a_condyles_centre_stands_its_radius_above_the_path_along_the_tibias_up() {
     assert_eq!(point.condyle_radius, 0.0);
     assert_eq!(point.centre(&[], 0.7), point.path.point(&[], 0.7));
 }
+
+/// A polar facet fitted over -130° to +10°, its radius falling above 0.
+const POLAR: &str = r#"
+[surfaces.troch]
+body = "femur"
+reference = [0.0152, 0.0087, 0.003]
+u = "x"
+w = "z"
+normal = "y"
+representation = "polar"
+height = { degree = 2, coefficients = [0.021, 0.0, 0.05, -0.05, 0.0, 6.0] }
+source = { region = [-2.2689, 0.1745, -0.019, 0.0] }
+"#;
+
+#[test]
+fn a_polar_surface_levels_off_past_its_span_written_or_fitted() {
+    let radius = |text: &str, phi: f64, w: f64| {
+        let g = GeometryFile::parse(text, "implant.toml").unwrap();
+        g.surface("troch").unwrap().height(&[], phi, w)
+    };
+    let polynomial = |phi: f64, w: f64| 0.021 + 0.05 * w - 0.05 * phi * phi + 6.0 * w * w;
+    // Within the fit's region the radius is the polynomial's; past its
+    // +10° it levels off, where the polynomial keeps falling.
+    assert_eq!(radius(POLAR, 0.1, -0.005), polynomial(0.1, -0.005));
+    let past = radius(POLAR, 0.6, -0.005);
+    assert!(
+        past > polynomial(0.6, -0.005) + 0.005 && past < polynomial(0.1745, -0.005),
+        "{past}"
+    );
+    // A written span overrides the region: here its upper edge slants
+    // down towards the medial side (w < 0), so at w = -10 mm the radius is
+    // levelled from 0.1745 - 0.35 = -0.175 rad.
+    let slanted = POLAR.replace(
+        "source = {",
+        "span = { lower = [-2.2689, 0.0], upper = [0.1745, 35.0] }\nsource = {",
+    );
+    assert_eq!(radius(&slanted, -0.2, -0.01), polynomial(-0.2, -0.01));
+    assert!(radius(&slanted, 0.3, -0.01) > polynomial(0.3, -0.01) + 0.004);
+    assert_eq!(radius(&slanted, 0.0, 0.0), polynomial(0.0, 0.0));
+    // Without either it is the polynomial everywhere.
+    let bare = POLAR.replace("source = { region = [-2.2689, 0.1745, -0.019, 0.0] }\n", "");
+    assert_eq!(radius(&bare, 0.6, -0.005), polynomial(0.6, -0.005));
+}
+
+#[test]
+fn a_bad_span_names_its_key() {
+    let cases = [
+        (
+            POLAR.replace(
+                "source = {",
+                "span = { lower = [0.2, 0.0], upper = [0.1745, 0.0] }\nsource = {",
+            ),
+            "surfaces.troch.span",
+        ),
+        (
+            POLAR.replace(
+                "source = {",
+                "span = { lower = [nan, 0.0], upper = [0.1745, 0.0] }\nsource = {",
+            ),
+            "surfaces.troch.span.lower",
+        ),
+        (
+            POLAR.replace("[-2.2689, 0.1745,", "[0.1745, -2.2689,"),
+            "surfaces.troch.source.region",
+        ),
+    ];
+    for (text, key) in cases {
+        let e = error_of(&text);
+        assert!(e.contains(&format!("`{key}`")), "expected `{key}` in: {e}");
+    }
+}

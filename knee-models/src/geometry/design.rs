@@ -445,6 +445,7 @@ fn grid_surface(
             heights,
         }),
         source: None,
+        span: None,
     }
 }
 

@@ -22,7 +22,12 @@
 //! A polar surface (`"polar"`, `"polar_grid"`; see [`super::PolarSurface`]) is a
 //! radius `R(φ, w)` about the axis through `reference` along `w`, with the angle
 //! `φ` (rad) measured from `u` towards `normal`: its `height` block (or its
-//! `grid`, whose `u` knots are then angles) gives the radius.
+//! `grid`, whose `u` knots are then angles) gives the radius. The radius
+//! is taken as written only within its span and levels off past it (see
+//! [`super::polar`]), since a fit says nothing beyond its data: the span is
+//! `span = { lower = [φ, dφ/dw], upper = [φ, dφ/dw] }` (rad at w = 0, rad/m),
+//! edges that may slant across the surface, or else the angles of its
+//! `source.region`, or else everywhere.
 //!
 //! Polynomial coefficients of `u^i w^j` are ordered by total degree, and within a
 //! degree from the highest power of `u`: `1, u, w, u², u w, w², u³, u² w, ...`
@@ -42,8 +47,8 @@ use super::design::DesignDef;
 use super::gap::{Jet3, height_gap, polar_gap, sphere_height_gap};
 use super::poly::{Poly1, Poly2, terms2};
 use super::{
-    Axis, BicubicHeight, NormalAngles, Order, Path, PolarSurface, PolyHeight, PolyPath, Radius, SplinePath, Surface,
-    SurfaceFrame,
+    Axis, BicubicHeight, Edge, NormalAngles, Order, Path, PolarSurface, PolyHeight, PolyPath, Radius, Span, SplinePath,
+    Surface, SurfaceFrame,
 };
 
 /// Why a geometry file could not be used. Every variant names the file.
@@ -175,6 +180,21 @@ pub struct RawSurface {
     /// How it was fitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<SourceDef>,
+    /// A polar surface's span, where its radius holds (by default its fit's
+    /// region of angles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span: Option<SpanDef>,
+}
+
+/// A polar surface's span as written: each edge is `[φ at w = 0 (rad), dφ/dw
+/// (rad/m)]`, the line in `(φ, w)` past which the radius levels off.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpanDef {
+    /// The edge towards negative `φ`.
+    pub lower: [f64; 2],
+    /// The edge towards positive `φ`.
+    pub upper: [f64; 2],
 }
 
 /// A path as written.
@@ -424,16 +444,45 @@ impl Checker<'_> {
             "polar" => Ok(SurfaceDef::Polar(PolarSurface {
                 radius: Radius::Poly(self.poly2(format!("{key}.height"), &raw.height)?),
                 frame,
+                span: self.span(&key, raw)?,
             })),
             "polar_grid" => Ok(SurfaceDef::Polar(PolarSurface {
                 radius: Radius::Grid(self.grid(&key, raw, frame.clone())?),
                 frame,
+                span: self.span(&key, raw)?,
             })),
             other => Err(self.invalid(
                 format!("{key}.representation"),
                 format!("`{other}` is not one of \"angles\", \"height\", \"grid\", \"polar\", \"polar_grid\""),
             )),
         }
+    }
+
+    /// A polar surface's span: as written, or else its fit's region of angles.
+    fn span(&self, key: &str, raw: &RawSurface) -> Result<Option<Span>, GeometryError> {
+        let edges = match (&raw.span, raw.source.as_ref().and_then(|s| s.region)) {
+            (Some(d), _) => {
+                let sk = format!("{key}.span");
+                self.finite(&format!("{sk}.lower"), &d.lower)?;
+                self.finite(&format!("{sk}.upper"), &d.upper)?;
+                (sk, d.lower, d.upper)
+            }
+            (None, Some(region)) => {
+                let rk = format!("{key}.source.region");
+                self.finite(&rk, &region)?;
+                (rk, [region[0], 0.0], [region[1], 0.0])
+            }
+            (None, None) => return Ok(None),
+        };
+        let (k, lower, upper) = edges;
+        if lower[0] >= upper[0] {
+            return Err(self.invalid(k, "the lower edge's angle must be below the upper's at w = 0"));
+        }
+        let edge = |e: [f64; 2]| Edge { phi: e[0], slope: e[1] };
+        Ok(Some(Span {
+            lower: edge(lower),
+            upper: edge(upper),
+        }))
     }
 
     fn grid(&self, key: &str, raw: &RawSurface, frame: SurfaceFrame) -> Result<BicubicHeight, GeometryError> {

@@ -74,7 +74,7 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
     let (x, w, y) = (l.x, l.y, l.z);
     let r2 = x * x + y * y;
     let r = r2.sqrt();
-    let big_r = s.radius.jet(y.atan2(x), w);
+    let big_r = s.radius_jet(y.atan2(x), w);
     // Local order (u, w, n) = (x, w, y); r and φ depend on x and y only.
     let r_d = Vector3::new(x / r, 0.0, y / r);
     let p_d = Vector3::new(-y / r2, 0.0, x / r2);

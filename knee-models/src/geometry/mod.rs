@@ -91,7 +91,7 @@ pub use frame::{Axis, SurfaceFrame};
 pub use gap::Jet3;
 pub use height::{BicubicHeight, PolyHeight};
 pub use path::{PolyPath, Spline1, SplinePath};
-pub use polar::{PolarSurface, Radius, polar_coordinates};
+pub use polar::{Edge, LEVELLING_ANGLE, PolarSurface, Radius, Span, polar_coordinates};
 
 use nalgebra::Vector3;
 

@@ -10,6 +10,17 @@
 //! from the axis, `r = |(p - ref) - ((p - ref)·e_w) e_w|`. With `u = x`,
 //! `w = z`, `normal = y` on the femur, `φ = 0` is anterior, `φ = 90°`
 //! superior and `φ = -90°` distal.
+//!
+//! A radius fitted to a mesh is unsupported past the data's edges, where a
+//! polynomial's extrapolation can fall steeply (the fitted medial
+//! trochlea's drops by 19 mm within 20° above its data) and leave a hollow
+//! that traps whatever rides there. A surface's [`Span`] marks those edges,
+//! as lines `φ = φ_e + b w` since a facet's edge slants across it, and past
+//! them the radius levels off: in the sheared angle `ψ = φ - b w`, along
+//! which the edge is straight, `R = R_e + R_ψ,e τ (1 - e^{-|ψ - ψ_e|/τ})`
+//! (sign-adjusted) with `τ` = [`LEVELLING_ANGLE`]. The surface and its
+//! normal stay continuous at the edge and the radius changes by at most
+//! `|R_ψ| τ` beyond it.
 
 use nalgebra::Vector3;
 
@@ -49,6 +60,38 @@ impl Radius {
     }
 }
 
+/// The angle over which the radius's slope in `ψ` fades to zero past an
+/// edge of a surface's span, rad (5°): short enough that the radius changes
+/// little beyond the data (under 2 mm at the fitted trochleae's slopes of
+/// at most 20 mm/rad), long enough that the normal turns gradually, over
+/// a few millimetres of travel, rather than at a crease.
+pub const LEVELLING_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// An edge of a span: the line `φ = phi + slope w` in `(φ, w)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edge {
+    /// The edge's angle at `w = 0`, rad.
+    pub phi: f64,
+    /// How the edge's angle changes across the surface, rad/m.
+    pub slope: f64,
+}
+
+impl Edge {
+    /// The edge's angle at `w`.
+    pub fn at(&self, w: f64) -> f64 {
+        self.phi + self.slope * w
+    }
+}
+
+/// Where a polar surface's radius holds: between two edges in `φ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    /// The edge below which the radius levels off (towards negative `φ`).
+    pub lower: Edge,
+    /// The edge above which it levels off.
+    pub upper: Edge,
+}
+
 /// A surface `r = R(φ, w)` in polar coordinates about the frame's `e_w` axis.
 /// As a [`Surface`] its two coordinates are `(φ, w)` and its height is the radius.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,9 +101,76 @@ pub struct PolarSurface {
     pub frame: SurfaceFrame,
     /// The radius.
     pub radius: Radius,
+    /// Where `radius` holds, such as a fit's data; past its edges the radius
+    /// levels off (see the module documentation). `None` takes `radius` everywhere.
+    pub span: Option<Span>,
 }
 
 impl PolarSurface {
+    /// `∂^(i+j) R / ∂φ^i ∂w^j` at `(φ, w)`, levelled off past the span.
+    pub fn radius_partial(&self, phi: f64, w: f64, i: usize, j: usize) -> f64 {
+        let Some(b) = self.beyond_span(phi, w) else {
+            return self.radius.eval(phi, w, i, j);
+        };
+        // ∂_w at fixed φ is ∂_w - b ∂_ψ at fixed ψ.
+        (0..=j)
+            .map(|k| binomial(j, k) * (-b.edge.slope).powi(k as i32) * self.levelled(&b, w, i + k, j - k))
+            .sum()
+    }
+
+    /// `∂^(a+c) / ∂ψ^a ∂w^c` of the levelled radius in `(ψ, w)`, past edge `b`.
+    fn levelled(&self, b: &Beyond, w: f64, a: usize, c: usize) -> f64 {
+        let slope = self.sheared(b.edge, w, 1, c);
+        match a {
+            0 => self.sheared(b.edge, w, 0, c) + slope * b.rise,
+            _ => slope * b.fade * (-b.side / LEVELLING_ANGLE).powi(a as i32 - 1),
+        }
+    }
+
+    /// `∂^(a+c) / ∂ψ^a ∂w^c` of `R(ψ + b w, w)` on the edge `ψ = ψ_e`, where
+    /// `∂_w` at fixed `ψ` is `∂_w + b ∂_φ`.
+    fn sheared(&self, edge: Edge, w: f64, a: usize, c: usize) -> f64 {
+        let phi = edge.at(w);
+        (0..=c)
+            .map(|m| binomial(c, m) * edge.slope.powi(m as i32) * self.radius.eval(phi, w, a + m, c - m))
+            .sum()
+    }
+
+    /// The radius and its first and second partials at `(φ, w)`, levelled off past the span.
+    pub(crate) fn radius_jet(&self, phi: f64, w: f64) -> Jet2 {
+        if self.beyond_span(phi, w).is_none() {
+            return self.radius.jet(phi, w);
+        }
+        let r = |i, j| self.radius_partial(phi, w, i, j);
+        Jet2 {
+            v: r(0, 0),
+            u: r(1, 0),
+            w: r(0, 1),
+            uu: r(2, 0),
+            uw: r(1, 1),
+            ww: r(0, 2),
+        }
+    }
+
+    /// Where `(φ, w)` lies past the span, if it does.
+    fn beyond_span(&self, phi: f64, w: f64) -> Option<Beyond> {
+        let span = self.span?;
+        let (edge, side) = if phi > span.upper.at(w) {
+            (span.upper, 1.0)
+        } else if phi < span.lower.at(w) {
+            (span.lower, -1.0)
+        } else {
+            return None;
+        };
+        let fade = (-(phi - edge.at(w)).abs() / LEVELLING_ANGLE).exp();
+        Some(Beyond {
+            edge,
+            side,
+            fade,
+            rise: side * LEVELLING_ANGLE * (1.0 - fade),
+        })
+    }
+
     /// `(φ, w, r)` of a body-frame point.
     pub fn coordinates(&self, p: &Vector3<f64>) -> Vector3<f64> {
         polar_coordinates(&self.frame, p)
@@ -68,7 +178,7 @@ impl PolarSurface {
 
     /// The body-frame surface point at `(φ, w)`.
     pub fn point(&self, phi: f64, w: f64) -> Vector3<f64> {
-        let r = self.radius.eval(phi, w, 0, 0);
+        let r = self.radius_partial(phi, w, 0, 0);
         self.frame.point_to_body(&Vector3::new(r * phi.cos(), w, r * phi.sin()))
     }
 }
@@ -81,7 +191,7 @@ impl Surface for PolarSurface {
     /// The outward normal at `(φ, w)`, along `∂s/∂φ × ∂s/∂w = R e_r - R_φ e_φ - R R_w e_w`.
     fn normal(&self, partials: &[u8], phi: f64, w: f64) -> [f64; 3] {
         normal_call(&self.frame, partials, || {
-            let r = |i, j| self.radius.eval(phi, w, i, j);
+            let r = |i, j| self.radius_partial(phi, w, i, j);
             // Local components are (e_u, e_w, e_n); e_r and e_φ turn in the (e_u, e_n) plane.
             let (s, c) = phi.sin_cos();
             let er = Vector3::new(c, 0.0, s);
@@ -105,10 +215,25 @@ impl Surface for PolarSurface {
 
     /// The radius at `(φ, w)`, or one of its partials.
     fn height(&self, partials: &[u8], phi: f64, w: f64) -> f64 {
-        super::height::height_call(partials, phi, w, |p, w, i, j| self.radius.eval(p, w, i, j))
+        super::height::height_call(partials, phi, w, |p, w, i, j| self.radius_partial(p, w, i, j))
     }
 
     fn has_height(&self) -> bool {
         true
     }
+}
+
+/// A point past an edge of a span: the edge, which one (+1 the upper, -1
+/// the lower), the slope's remaining fraction `e^{-|ψ - ψ_e|/τ}` and the
+/// levelled offset `∫ fraction dψ` from the edge.
+struct Beyond {
+    edge: Edge,
+    side: f64,
+    fade: f64,
+    rise: f64,
+}
+
+/// `n` choose `k`, for the few orders a surface's partials reach.
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }

@@ -293,6 +293,7 @@ impl SurfaceFit {
                 h_range: self.region.h,
                 offset: (self.offset != 0.0).then_some(self.offset),
             }),
+            span: None,
         }
     }
 
