@@ -86,6 +86,37 @@ fn the_tracking_does_not_depend_on_the_period() {
 }
 
 #[test]
+fn the_fed_back_acceleration_lags_by_the_filters_time_constant() {
+    let mut file = ControllerFile::load(data_dir().join("controller/extension.toml")).expect("controller file");
+    let tau = 0.02;
+    file.flexion.acceleration_filter = tau;
+    let motion = Motion {
+        start: 1.0,
+        rate: 0.0,
+        hold: 0.0,
+    };
+    let factors = [(knee_models::params::Muscle::VI, 1.0)].into();
+    let mut c = FlexionController::new(&file, motion, drive_array(100.0, &factors), 900.0);
+    // On the motion and at rest, Q_T changes only by h Kfa times the
+    // filtered acceleration: a step of 1 rad/s² reaches 1 - (τ/(τ + h))^n
+    // of itself after n updates, 63 % after about τ.
+    let mut x = [0.0; NX];
+    x[0] = 1.0;
+    let mut dx = [0.0; NX];
+    let h = 1e-3;
+    c.update(0.0, &x, &dx).expect("first update");
+    dx[NQ] = 1.0;
+    let mut qt = c.drive[0];
+    for n in 1..=40 {
+        let next = c.update(n as f64 * h, &x, &dx).expect("update")[0];
+        let filtered = (next - qt) / (h * file.flexion.kfa);
+        let want = 1.0 - (tau / (tau + h)).powi(n);
+        assert!((filtered - want).abs() < 1e-9, "update {n}: {filtered} against {want}");
+        qt = next;
+    }
+}
+
+#[test]
 fn a_saturated_quadriceps_fails_with_the_flexion() {
     let file = ControllerFile::load(data_dir().join("controller/extension.toml")).expect("controller file");
     let motion = Motion {

@@ -98,3 +98,29 @@ fn the_medial_contact_moves_anterior_as_the_knee_extends_and_more_than_the_later
     assert!(medial > 5.0, "the medial contact moved {medial:.1} mm");
     assert!(medial > lateral, "medial {medial:.1} mm, lateral {lateral:.1} mm");
 }
+
+#[test]
+fn the_quadriceps_force_rises_smoothly_to_its_greatest_at_full_extension() {
+    let run = normal_run();
+    let quad = run.column("quad_total_bw");
+    let flexion = run.column("flexion_deg");
+    // §5: rising toward full extension. With the fed-back acceleration
+    // filtered, no ringing in the last degree: the greatest force of the
+    // last 30° is at the end, and every millisecond's change there is small.
+    let last = *quad.last().expect("samples");
+    let tail: Vec<(f64, f64)> = flexion
+        .iter()
+        .copied()
+        .zip(quad.iter().copied())
+        .filter(|(f, _)| *f < 30.0)
+        .collect();
+    let most = tail.iter().map(|(_, q)| *q).fold(0.0, f64::max);
+    assert!(last >= most - 1e-9, "{last} BW at 0°, {most} BW before");
+    assert!(
+        last > run.at("quad_total_bw", 30.0) + 0.05,
+        "from {} to {last} BW",
+        run.at("quad_total_bw", 30.0)
+    );
+    let jump = tail.windows(2).map(|w| (w[1].1 - w[0].1).abs()).fold(0.0, f64::max);
+    assert!(jump < 0.02, "the quadriceps force jumped by {jump} BW in a millisecond");
+}

@@ -8,7 +8,11 @@
 //! rates (N/s per rad, ...) so that changing the period does not retune them.
 //! The error rate is the state's own `θ' - θ'_des`, not a difference of
 //! samples, and `θ''` is the right-hand side's, as the seed's
-//! flexion-acceleration feedback uses the femur's angular acceleration.
+//! flexion-acceleration feedback uses the femur's angular acceleration,
+//! passed through a first-order low-pass filter (`acceleration_filter`):
+//! the instantaneous acceleration carries the fast, lightly damped modes of
+//! the leg's stiff tissues (the cruciates taking up load at terminal
+//! extension ring at some 50 Hz), which the feedback would otherwise excite.
 
 use super::leg::ND;
 use crate::model::extension::{NQ, State};
@@ -55,6 +59,8 @@ pub struct FlexionController {
     last_t: Option<f64>,
     tilt: [Option<f64>; 2],
     body_weight: f64,
+    /// The filtered flexion acceleration, rad/s².
+    acceleration: Option<f64>,
 }
 
 /// Where VL and VM are in the drive array.
@@ -75,6 +81,7 @@ impl FlexionController {
             last_t: None,
             tilt: [None; 2],
             body_weight,
+            acceleration: None,
         }
     }
 
@@ -90,11 +97,11 @@ impl FlexionController {
         let (desired, desired_rate) = self.motion.at(t);
         let e = s.flexion - desired;
         let rate_error = s.flexion_rate - desired_rate;
-        let acceleration_error = dx[NQ];
         let h = match self.last_t.replace(t) {
             Some(last) => t - last,
             None => 0.0,
         };
+        let acceleration_error = self.filter_acceleration(dx[NQ], h);
         self.integral += e * h;
         let g = &self.gains;
         self.drive[0] += h * (g.kp * e + g.ki * self.integral + g.kd * rate_error + g.kfa * acceleration_error);
@@ -114,6 +121,19 @@ impl FlexionController {
         }
         self.stabilise(s.patella_tilt);
         Ok(self.drive)
+    }
+
+    /// The flexion acceleration `a` through the low-pass filter, `h` after
+    /// its last input (backward Euler, stable for any period); the first
+    /// input passes unchanged.
+    fn filter_acceleration(&mut self, a: f64, h: f64) -> f64 {
+        let tau = self.gains.acceleration_filter;
+        let filtered = match self.acceleration {
+            Some(last) if tau > 0.0 => last + (a - last) * h / (tau + h),
+            _ => a,
+        };
+        self.acceleration = Some(filtered);
+        filtered
     }
 
     /// Eq 1.26: the tilt change since the last update shifts force

@@ -37,6 +37,11 @@ pub struct FlexionGains {
     pub kd: f64,
     /// N s² per rad.
     pub kfa: f64,
+    /// Time constant of the first-order low-pass filter the flexion
+    /// acceleration passes through before `kfa` multiplies it, s; 0 feeds
+    /// it back unfiltered.
+    #[serde(default)]
+    pub acceleration_filter: f64,
     /// Q_T at the start, N.
     pub initial_qt: f64,
 }
@@ -89,6 +94,7 @@ impl Validate for ControllerFile {
             // The seed's gains are all positive so that a lagging flexion raises Q_T.
             c.non_negative(f.key(k), v);
         }
+        c.non_negative(f.key("acceleration_filter"), self.flexion.acceleration_filter);
         c.non_negative(f.key("initial_qt"), self.flexion.initial_qt);
         let q = KeyPath::root().key("quadriceps");
         c.positive(q.key("min"), self.quadriceps.min);
