@@ -3,8 +3,8 @@
 //! constant rate from 90° to 0° with the seed's zero-order hold. The gains
 //! of the shipped file place the error dynamics' poles at -9 rad/s for
 //! `b = r / J = 0.5`, so the ramp is followed to a fraction of a degree
-//! (0.35°), and with gains that are rates the tracking does not depend on
-//! the control period.
+//! (0.33°, with the shipped acceleration filter), and with gains that are
+//! rates the tracking does not depend on the control period.
 
 use knee_models::extension::flexion_control::{FlexionController, Motion};
 use knee_models::extension::{ND, drive_array};
@@ -69,7 +69,7 @@ fn track(period: f64) -> (f64, f64) {
 fn the_ramp_is_followed_closely() {
     let (worst, qt) = track(1e-3);
     // Within the bound on the mean error, here on the largest
-    // (0.35° measured; the poles at -30 rad/s gave 0.05°).
+    // (0.33° measured; the poles at -30 rad/s gave 0.05°).
     assert!(worst < 0.5, "largest error {worst}°");
     // At full extension Q_T holds the whole gravity moment.
     assert!((qt - GRAVITY_MOMENT / R).abs() < 0.5, "final Q_T {qt}");
