@@ -488,13 +488,17 @@ fn normal_knee_trochlea_wraps_the_distal_femur_with_the_groove_between_its_facet
     assert_eq!(region(&g, "trochlea_medial")[3], 0.0);
     assert_eq!(region(&g, "trochlea_lateral")[2], 0.0);
     assert!((m.frame().reference.z - 0.003).abs() < 1e-12);
+    // The medial data's lower edge beside the groove, -97°: below it the
+    // medial radius there is levelled, not fitted.
+    let medial_lower = g.raw.surfaces["trochlea_medial"].span.expect("a span").lower[0];
+    assert!(((-100f64).to_radians()..(-95f64).to_radians()).contains(&medial_lower));
     // Every 10° from 0° to -110°, the last above the intercondylar notch.
     for k in 0..=11 {
         let phi = (-10.0 * k as f64).to_radians();
         let at = format!("φ {}°", -10 * k);
-        // The two fits meet at the groove within 0.5 mm.
+        // The two fits meet at the groove within 0.5 mm, where both have data.
         let (gm, gl) = (m.height(&[], phi, 0.0), l.height(&[], phi, 0.0));
-        assert!((gm - gl).abs() < 5e-4, "{at}: seam {gm} vs {gl}");
+        assert!(phi < medial_lower || (gm - gl).abs() < 5e-4, "{at}: seam {gm} vs {gl}");
         assert!((0.018..=0.028).contains(&gm), "{at}: groove R {gm}");
         // Each facet's crest stands above the groove.
         let crest = |s: &SurfaceDef, a: f64, b: f64| {

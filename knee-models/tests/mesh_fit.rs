@@ -332,3 +332,45 @@ fn a_polar_facet_across_the_back_of_the_axis_keeps_its_vertices_together() {
         assert!(f.normal.z > 0.99 && f.normal.x.abs() < 0.1, "{f:?}");
     }
 }
+
+#[test]
+fn a_polar_fit_writes_the_span_its_data_covers_and_levels_off_past_it() {
+    // The facet's data ends along a slanted line, φ = 0.1 + 20 w (rad, m), as
+    // the trochlea's medial facet does; the box runs on to 0.4 rad.
+    let edge = |w: f64| 0.1 + 20.0 * w;
+    let mut mesh = polar_mesh([-2.4, 0.5], 0.011, 80, polar_radius);
+    let frame = polar_frame();
+    mesh.triangles.retain(|t| {
+        let c = knee_models::geometry::polar_coordinates(&frame, &((t[0] + t[1] + t[2]) / 3.0));
+        c.x < edge(c.y)
+    });
+    let fit = fit_surface(&mesh, &polar_region([-2.3, 0.4])).unwrap();
+    let span = fit.span.expect("a span");
+    // Within a few facets (0.036 rad a square) of the line, along it.
+    assert!((span.upper[1] - 20.0).abs() < 1.0, "{span:?}");
+    assert!((span.upper[0] - 0.1).abs() < 0.04, "{span:?}");
+    assert!(
+        (span.lower[0] - (-2.3)).abs() < 0.04 && span.lower[1].abs() < 1.0,
+        "{span:?}"
+    );
+    assert!(fit.report("polar", "# ").contains("the data's span"));
+    // Written and read back, the radius past the edge levels off.
+    let mut raw = RawGeometry::default();
+    raw.surfaces.insert(
+        "polar".into(),
+        fit.to_raw("femur", "polar", None, &Placement::default()),
+    );
+    let g = GeometryFile::from_raw(raw, "polar.toml").unwrap();
+    let s = g.surface("polar").unwrap();
+    let w = -0.008;
+    let at_edge = span.upper[0] + span.upper[1] * w;
+    let inside = s.height(&[], at_edge - 0.01, w);
+    assert!(
+        (inside - polar_radius(at_edge - 0.01, w)).abs() < 1e-9,
+        "R {inside} within the span"
+    );
+    assert!(
+        s.height(&[0], at_edge + 2.0, w).abs() < 1e-9,
+        "levelled far past the edge"
+    );
+}

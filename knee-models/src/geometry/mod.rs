@@ -85,7 +85,7 @@ pub mod poly;
 pub use angles::{NormalAngles, angles_of};
 pub use file::{
     GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface, SourceDef,
-    SurfaceDef,
+    SpanDef, SurfaceDef,
 };
 pub use frame::{Axis, SurfaceFrame};
 pub use gap::Jet3;

@@ -7,10 +7,11 @@ use std::fmt::Write;
 
 use nalgebra::Vector3;
 
+use super::data_span::data_span;
 use super::lsq::{FitTable, Sample, fit2};
 use super::{Mesh, Placement};
 use crate::geometry::poly::Poly2;
-use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SurfaceFrame, angles_of, polar_coordinates};
+use crate::geometry::{GridDef, PolyDef, RawSurface, SourceDef, SpanDef, SurfaceFrame, angles_of, polar_coordinates};
 
 /// The part of a mesh (already in the body frame) a surface is fitted to.
 #[derive(Debug, Clone, PartialEq)]
@@ -113,6 +114,9 @@ pub struct SurfaceFit {
     /// the mesh does not hold, such as the cartilage over a bone mesh; 0 as fitted.
     /// The figures in [`SurfaceFit::report`] are the mesh's.
     pub offset: f64,
+    /// A polar fit's span, where its facets lie (see [`super::data_span`]);
+    /// `None` for a height field, or where the facets are too few to say.
+    pub span: Option<SpanDef>,
 }
 
 /// Why a fit could not be made.
@@ -258,6 +262,7 @@ pub fn fit_surface(mesh: &Mesh, region: &Region) -> Result<SurfaceFit, FitError>
         beta,
         height,
         offset: 0.0,
+        span: region.polar.then(|| data_span(&facets, region.w)).flatten(),
     })
 }
 
@@ -293,7 +298,7 @@ impl SurfaceFit {
                 h_range: self.region.h,
                 offset: (self.offset != 0.0).then_some(self.offset),
             }),
-            span: None,
+            span: self.span,
         }
     }
 
@@ -363,6 +368,15 @@ impl SurfaceFit {
                     radius(h.eval(0.0, 0.0, 0, 1), h.eval(0.0, 0.0, 0, 2))
                 );
             }
+        }
+        if let Some(span) = &self.span {
+            let line = |e: [f64; 2]| format!("{:.1}° {:+.2}°/mm", e[0] * deg, e[1] * deg / 1e3);
+            let _ = writeln!(
+                s,
+                "{prefix}  the data's span, where the radius holds: lower edge {}, upper edge {} (angle at w = 0, change per mm of w)",
+                line(span.lower),
+                line(span.upper)
+            );
         }
         if self.offset != 0.0 {
             let _ = writeln!(
