@@ -24,7 +24,7 @@
 //! `φ` (rad) measured from `u` towards `normal`: its `height` block (or its
 //! `grid`, whose `u` knots are then angles) gives the radius. The radius
 //! is taken as written only within its span and levels off past it (see
-//! [`super::polar`]), since a fit says nothing beyond its data: the span is
+//! [`super::PolarSurface`]), since a fit says nothing beyond its data: the span is
 //! `span = { lower = [φ, dφ/dw], upper = [φ, dφ/dw] }` (rad at w = 0, rad/m),
 //! edges that may slant across the surface, or else the angles of its
 //! `source.region`, or else everywhere.

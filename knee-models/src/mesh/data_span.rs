@@ -1,6 +1,6 @@
 //! Where a polar fit's data lies: the span of angles, as two lines across
 //! the surface, past which the fitted radius is extrapolation (see
-//! [`crate::geometry::polar`]). A facet's articular edge slants across it
+//! [`crate::geometry::PolarSurface`]). A facet's articular edge slants across it
 //! (the trochlea's medial facet ends 35° lower at 18 mm from the groove than
 //! beside it), so a straight edge at the fit box's angle leaves part of the
 //! box without data.
