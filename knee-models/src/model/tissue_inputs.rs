@@ -7,21 +7,23 @@
 //! on that resultant, and six inputs per body stay six whatever the tissue
 //! topology, so adding a ligament changes no equation.
 
+use std::sync::LazyLock;
+
 use super::extension::{INPUTS, NR, NX, State};
 use crate::params::Body;
 use crate::tissue::{BodyState, BodyStates, PointLoad};
-use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// The tibia's and the patella's orientation and angular velocity in N from
 /// the model's `body_zxy` sequences (the tibia's `(-flexion, adduction,
 /// rotation)`, the patella's `(-patella_flexion, patella_spin, patella_tilt)`) and their
 /// rates: `R = Rz(a) Rx(b) Ry(c)` and `ω = a' z + Rz(a) b' x + Rz(a) Rx(b) c' y`.
-fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (UnitQuaternion<f64>, Vector3<f64>) {
+fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (Rotation3<f64>, Vector3<f64>) {
     let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), angles[0]);
     let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), angles[1]);
     let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), angles[2]);
     let omega = Vector3::z() * rates[0] + rz * Vector3::x() * rates[1] + rz * rx * Vector3::y() * rates[2];
-    (UnitQuaternion::from_rotation_matrix(&(rz * rx * ry)), omega)
+    (rz * rx * ry, omega)
 }
 
 /// The body states of model state `x`: the femur and pelvis fixed at their
@@ -32,12 +34,15 @@ pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates
     let s = State::from_array(x);
     let mut states = BodyStates::at_rest(*reference, s.flexion);
     // The origin is at `R l` for the body-frame components `l`, so it moves
-    // at `ω × R l + R l'`.
+    // at `ω × R l + R l'`. The matrix rotates them; the pose keeps a quaternion.
     let moving = |angles: [f64; 3], rates: [f64; 3], at: [f64; 3], velocity: [f64; 3]| {
         let (rotation, angular_velocity) = zxy(angles, rates);
         let origin = rotation * Vector3::from(at);
         BodyState {
-            pose: Isometry3::from_parts(Translation3::from(origin), rotation),
+            pose: Isometry3::from_parts(
+                Translation3::from(origin),
+                UnitQuaternion::from_rotation_matrix(&rotation),
+            ),
             velocity: angular_velocity.cross(&origin) + rotation * Vector3::from(velocity),
             angular_velocity,
         }
@@ -57,10 +62,10 @@ pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates
     states
 }
 
-/// The model's inputs from tissue `loads` at `states`: the resultant force
-/// and torque about the origin of the tibia (`F_tibia`, `M_tibia`) and of
-/// the patella (`F_patella`, `M_patella`). Loads on the fixed femur and
-/// pelvis do no work and are left out.
+/// The model's inputs from tissue `loads` evaluated at `states`: the
+/// resultant force and torque about the origin of the tibia (`F_tibia`,
+/// `M_tibia`) and of the patella (`F_patella`, `M_patella`). Loads on the
+/// fixed femur and pelvis do no work and are left out.
 pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
     let mut wrench = [[Vector3::zeros(); 2]; 2];
     for l in loads {
@@ -69,21 +74,14 @@ pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
             Body::Pat => 1,
             Body::Femur | Body::Pelvis => continue,
         };
-        let pose = states.get(l.body).pose;
-        let arm = pose * Point3::from(l.point) - Point3::from(pose.translation.vector);
+        let arm = l.position - states.get(l.body).pose.translation.vector;
         wrench[k][0] += l.force;
         wrench[k][1] += arm.cross(&l.force);
     }
     let mut r = [0.0; NR];
-    for (k, body) in RESULTANTS.iter().enumerate() {
+    for (k, body) in RESULTANT_SLOTS.iter().enumerate() {
         for (j, kind) in body.iter().enumerate() {
-            for (a, name) in kind.iter().enumerate() {
-                // The model file declares these inputs; a rename there is a
-                // programming error, not bad input.
-                let i = INPUTS
-                    .iter()
-                    .position(|n| n == name)
-                    .expect("extension.kane declares the resultant inputs");
+            for (a, &i) in kind.iter().enumerate() {
                 r[i] = wrench[k][j][a];
             }
         }
@@ -103,3 +101,20 @@ const RESULTANTS: [[[&str; 3]; 2]; 2] = [
         ["M_patella_x", "M_patella_y", "M_patella_z"],
     ],
 ];
+
+/// Where each of [`RESULTANTS`] sits in [`INPUTS`], looked up by name once
+/// rather than at every right-hand side.
+static RESULTANT_SLOTS: LazyLock<[[[usize; 3]; 2]; 2]> = LazyLock::new(|| {
+    RESULTANTS.map(|body| {
+        body.map(|kind| {
+            kind.map(|name| {
+                // The model file declares these inputs; a rename there is a
+                // programming error, not bad input.
+                INPUTS
+                    .iter()
+                    .position(|n| *n == name)
+                    .expect("extension.kane declares the resultant inputs")
+            })
+        })
+    })
+});

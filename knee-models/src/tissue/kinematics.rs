@@ -1,6 +1,6 @@
 //! Body poses and velocities in N: what the tissue forces depend on.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Vector3};
 
 use super::path::Anchor;
 use crate::params::Body;
@@ -64,5 +64,66 @@ impl BodyStates {
     pub fn velocity(&self, a: Anchor) -> Vector3<f64> {
         let s = self.get(a.body);
         s.velocity + s.angular_velocity.cross(&(s.pose.rotation * a.point))
+    }
+}
+
+/// A body point placed in N at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Placed {
+    /// The body it is fixed in.
+    pub body: Body,
+    /// From the body's origin to the point, N components, m.
+    pub arm: Vector3<f64>,
+    /// Its N position, m.
+    pub position: Vector3<f64>,
+}
+
+/// [`BodyStates`] with every body's rotation as a matrix. A tissue
+/// evaluation places hundreds of points in a few bodies, and a matrix
+/// rotates a vector in half the operations of a quaternion, so the
+/// conversion is paid once per body rather than per point.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frames<'a> {
+    states: &'a BodyStates,
+    rotations: [Matrix3<f64>; 4],
+}
+
+impl<'a> Frames<'a> {
+    /// The frames of `states`.
+    pub fn new(states: &'a BodyStates) -> Self {
+        Self {
+            states,
+            rotations: states.bodies.map(|b| *b.pose.rotation.to_rotation_matrix().matrix()),
+        }
+    }
+
+    /// The states these frames are of.
+    pub fn states(&self) -> &'a BodyStates {
+        self.states
+    }
+
+    /// `v`, body-frame components of `body`, in N components.
+    pub fn rotate(&self, body: Body, v: Vector3<f64>) -> Vector3<f64> {
+        self.rotations[body.index()] * v
+    }
+
+    /// The point at `arm` (N components) from the origin of `body`.
+    pub fn at_arm(&self, body: Body, arm: Vector3<f64>) -> Placed {
+        Placed {
+            body,
+            arm,
+            position: self.states.get(body).pose.translation.vector + arm,
+        }
+    }
+
+    /// An anchor placed in N.
+    pub fn place(&self, a: Anchor) -> Placed {
+        self.at_arm(a.body, self.rotate(a.body, a.point))
+    }
+
+    /// N velocity of a placed point, m/s.
+    pub fn velocity(&self, p: &Placed) -> Vector3<f64> {
+        let s = self.states.get(p.body);
+        s.velocity + s.angular_velocity.cross(&p.arm)
     }
 }

@@ -5,7 +5,7 @@
 
 use nalgebra::Vector3;
 
-use super::kinematics::BodyStates;
+use super::kinematics::{BodyStates, Frames, Placed};
 use crate::params::Body;
 
 /// A point fixed in a body.
@@ -48,28 +48,27 @@ pub struct Via {
 }
 
 impl Via {
-    /// Where the path from `o` to `i` (N positions) crosses the via, in N,
-    /// with the same point as an anchor in the via body.
-    fn touch(&self, states: &BodyStates, o: Vector3<f64>, i: Vector3<f64>) -> (Vector3<f64>, Anchor) {
-        let w = states.position(self.anchor);
+    /// Where the path from `o` to `i` (N positions) crosses the via, placed
+    /// in N, with the same point as an anchor in the via body.
+    fn touch(&self, frames: &Frames, o: Vector3<f64>, i: Vector3<f64>) -> (Placed, Anchor) {
+        let w = frames.place(self.anchor);
         let Some(axis) = self.axis else {
             return (w, self.anchor);
         };
-        let pose = &states.get(self.anchor.body).pose;
-        let a = pose.rotation * axis;
+        let a = frames.rotate(self.anchor.body, axis);
         // Unfolded about the line, the shortest path is straight: it crosses
         // the line at the point dividing the two ends' offsets along it in
         // the ratio of their distances from it.
-        let (so, si) = ((o - w).dot(&a), (i - w).dot(&a));
-        let (ro, ri) = ((o - w - so * a).norm(), (i - w - si * a).norm());
+        let (wo, wi) = (o - w.position, i - w.position);
+        let (so, si) = (wo.dot(&a), wi.dot(&a));
+        let (ro, ri) = ((wo - so * a).norm(), (wi - si * a).norm());
         let s = if ro + ri > 0.0 {
             so + (si - so) * ro / (ro + ri)
         } else {
             so
         };
-        let p = w + s * a;
         (
-            p,
+            frames.at_arm(self.anchor.body, w.arm + s * a),
             Anchor {
                 body: self.anchor.body,
                 point: self.anchor.point + s * axis,
@@ -115,12 +114,29 @@ pub struct PathState {
     /// in N (world) components. The via entry is zero when unwrapped.
     /// Each is −∂L/∂x of that point, so the three sum to zero.
     pub unit_forces: [Vector3<f64>; 3],
+    /// For origin, via and insertion: where that force acts, N position, m
+    /// (the via entry is zero when unwrapped).
+    pub positions: [Vector3<f64>; 3],
 }
 
-fn unit(v: Vector3<f64>) -> Vector3<f64> {
+/// The unit vector along `v` and the length of `v`.
+fn direction(v: Vector3<f64>) -> (Vector3<f64>, f64) {
     let n = v.norm();
     // Coincident points give no direction; no force is better than a NaN in the equations.
-    if n > 0.0 { v / n } else { Vector3::zeros() }
+    (if n > 0.0 { v / n } else { Vector3::zeros() }, n)
+}
+
+/// Whether the straight line from `o` to `i` passes behind `w`: its point
+/// closest to `w` lies on the inner side of the outward normal `n` (all N).
+fn passes_behind(o: Vector3<f64>, i: Vector3<f64>, w: Vector3<f64>, n: Vector3<f64>) -> bool {
+    let d = i - o;
+    let dd = d.norm_squared();
+    let t = if dd > 0.0 {
+        ((w - o).dot(&d) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (o + t * d - w).dot(&n) < 0.0
 }
 
 impl Path {
@@ -135,59 +151,63 @@ impl Path {
 
     /// Whether the via point engages in `states`.
     pub fn engaged(&self, states: &BodyStates) -> bool {
-        let Some(via) = &self.via else { return false };
+        let frames = Frames::new(states);
+        let (o, i) = (frames.place(self.origin), frames.place(self.insertion));
+        self.crossing(&frames, o.position, i.position).is_some()
+    }
+
+    /// Where the path from `o` to `i` (N positions) crosses its via, if the
+    /// via engages: the rule [`WrapRule::Behind`] tests the crossing itself,
+    /// so it is found once for the rule and the path.
+    fn crossing(&self, frames: &Frames, o: Vector3<f64>, i: Vector3<f64>) -> Option<(Placed, Anchor)> {
+        let via = self.via.as_ref()?;
         match via.rule {
-            WrapRule::Always => true,
-            WrapRule::FlexionAbove(t) => states.flexion > t,
+            WrapRule::Always => Some(via.touch(frames, o, i)),
+            WrapRule::FlexionAbove(t) => (frames.states().flexion > t).then(|| via.touch(frames, o, i)),
             WrapRule::Behind(n) => {
-                let o = states.position(self.origin);
-                let i = states.position(self.insertion);
-                let (w, _) = via.touch(states, o, i);
-                let d = i - o;
-                let t = if d.norm_squared() > 0.0 {
-                    ((w - o).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let closest = o + t * d;
-                let n_world = states.get(via.anchor.body).pose.rotation * n;
-                (closest - w).dot(&n_world) < 0.0
+                let crossing = via.touch(frames, o, i);
+                let outward = frames.rotate(via.anchor.body, n);
+                passes_behind(o, i, crossing.0.position, outward).then_some(crossing)
             }
         }
     }
 
     /// Length, rate and unit-tension forces in `states`.
     pub fn state(&self, states: &BodyStates) -> PathState {
-        let o = states.position(self.origin);
-        let i = states.position(self.insertion);
-        let vo = states.velocity(self.origin);
-        let vi = states.velocity(self.insertion);
-        match self.via.filter(|_| self.engaged(states)) {
+        self.state_in(&Frames::new(states))
+    }
+
+    /// [`Path::state`] in frames built once for many paths.
+    pub(crate) fn state_in(&self, frames: &Frames) -> PathState {
+        let (o, i) = (frames.place(self.origin), frames.place(self.insertion));
+        let (vo, vi) = (frames.velocity(&o), frames.velocity(&i));
+        match self.crossing(frames, o.position, i.position) {
             None => {
-                let u = unit(i - o);
+                let (u, length) = direction(i.position - o.position);
                 PathState {
-                    length: (i - o).norm(),
+                    length,
                     rate: u.dot(&(vi - vo)),
                     wrapped: false,
                     crossing: None,
                     unit_forces: [u, Vector3::zeros(), -u],
+                    positions: [o.position, Vector3::zeros(), i.position],
                 }
             }
-            Some(via) => {
+            Some((w, at)) => {
                 // The crossing slides along a via line, but the path is
                 // shortest there, so its sliding does not change the length:
                 // the rate needs only the velocity of the material point.
-                let (w, at) = via.touch(states, o, i);
-                let vw = states.velocity(at);
-                let u_ow = unit(w - o);
-                let u_wi = unit(i - w);
+                let vw = frames.velocity(&w);
+                let (u_ow, l_ow) = direction(w.position - o.position);
+                let (u_wi, l_wi) = direction(i.position - w.position);
                 PathState {
-                    length: (w - o).norm() + (i - w).norm(),
+                    length: l_ow + l_wi,
                     rate: u_ow.dot(&(vw - vo)) + u_wi.dot(&(vi - vw)),
                     wrapped: true,
                     crossing: Some(at),
                     // At W the pulls towards O and towards I add (seed Figure 15).
                     unit_forces: [u_ow, u_wi - u_ow, -u_wi],
+                    positions: [o.position, w.position, i.position],
                 }
             }
         }

@@ -15,8 +15,7 @@ use std::collections::BTreeMap;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::kinematics::BodyStates;
-use super::path::Role;
-use super::set::{Drive, ElementKind, TissueSet};
+use super::set::{Drive, ElementKind, TissueSet, unit_loads};
 use crate::params::Body;
 
 /// The preloads found.
@@ -62,21 +61,13 @@ fn unit_wrench(set: &TissueSet, states: &BodyStates, body: Body, group: &str) ->
         };
         let p = e.path.state(states);
         let w = law.taut_weight((p.length - law.slack_length) / law.slack_length);
-        for (role, u) in [Role::Origin, Role::Via, Role::Insertion]
-            .into_iter()
-            .zip(p.unit_forces)
-        {
-            let at = match role {
-                Role::Via => p.crossing,
-                _ => e.path.anchor(role),
-            };
-            let Some(a) = at.filter(|a| a.body == body) else {
-                continue;
-            };
-            let force = share * w * u;
-            f += force;
-            m += states.position(a).cross(&force);
-        }
+        unit_loads(i, &e.path, &p, |l| {
+            if l.body == body {
+                let force = share * w * l.force;
+                f += force;
+                m += l.position.cross(&force);
+            }
+        });
     }
     Some(DVector::from_iterator(6, f.iter().chain(m.iter()).copied()))
 }

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::kinematics::BodyStates;
+use super::kinematics::{BodyStates, Frames};
 use super::ligament::{LigamentForce, LigamentLaw};
 use super::muscle::{CoContraction, QuadDrive};
 use super::path::{Anchor, Path, PathState, Role, Via, WrapRule};
@@ -62,6 +62,8 @@ pub struct PointLoad {
     pub body: Body,
     /// The point, in the body's frame, m.
     pub point: Vector3<f64>,
+    /// Where the point is at this instant, N position, m.
+    pub position: Vector3<f64>,
     /// The force, N components, N.
     pub force: Vector3<f64>,
 }
@@ -288,24 +290,23 @@ impl TissueSet {
 
     /// Every element's tension and loads in `states` under `drive`.
     pub fn evaluate(&self, states: &BodyStates, drive: &Drive) -> TissueLoads {
-        let n_ham = self
-            .elements
-            .iter()
-            .filter(|e| matches!(e.kind, ElementKind::Hamstring { .. }))
-            .count();
+        let frames = Frames::new(states);
+        let n = self.elements.len();
+        let hamstring = self.hamstring_tension(states.flexion);
         let mut out = TissueLoads {
-            reports: Vec::with_capacity(self.elements.len()),
-            loads: Vec::new(),
+            reports: Vec::with_capacity(n),
+            // At most three loads per element: never a reallocation.
+            loads: Vec::with_capacity(3 * n),
         };
         for (idx, e) in self.elements.iter().enumerate() {
-            let p: PathState = e.path.state(states);
+            let p = e.path.state_in(&frames);
             let (tension, ligament) = match &e.kind {
                 ElementKind::Ligament { law, .. } => {
                     let f = law.force(p.length, p.rate);
                     (f.force, Some(f))
                 }
                 ElementKind::Quadriceps { muscle, of } => (drive.quadriceps.element_force(*muscle, *of), None),
-                ElementKind::Hamstring { .. } => (self.hamstrings.total(states.flexion) / n_ham as f64, None),
+                ElementKind::Hamstring { .. } => (hamstring, None),
             };
             out.reports.push(ElementReport {
                 tension,
@@ -318,26 +319,44 @@ impl TissueSet {
             if tension == 0.0 {
                 continue;
             }
-            for (role, u) in [Role::Origin, Role::Via, Role::Insertion]
-                .into_iter()
-                .zip(p.unit_forces)
-            {
-                let at = match role {
-                    Role::Via => p.crossing,
-                    _ => e.path.anchor(role),
-                };
-                if let Some(a) = at {
-                    out.loads.push(PointLoad {
-                        element: idx,
-                        role,
-                        body: a.body,
-                        point: a.point,
-                        force: tension * u,
-                    });
-                }
-            }
+            unit_loads(idx, &e.path, &p, |l| {
+                out.loads.push(PointLoad {
+                    force: tension * l.force,
+                    ..l
+                })
+            });
         }
         out
+    }
+
+    /// Each hamstring element's tension at `flexion`: an equal share of the
+    /// co-contraction (unused, and not finite, when there are none).
+    fn hamstring_tension(&self, flexion: f64) -> f64 {
+        let n = self
+            .elements
+            .iter()
+            .filter(|e| matches!(e.kind, ElementKind::Hamstring { .. }))
+            .count();
+        self.hamstrings.total(flexion) / n as f64
+    }
+}
+
+/// Hands `sink` each load a unit tension in element `element` with `path`
+/// puts on the bodies in path state `p`: at the origin and the insertion,
+/// and where the path crosses its via when wrapped.
+pub(crate) fn unit_loads(element: usize, path: &Path, p: &PathState, mut sink: impl FnMut(PointLoad)) {
+    let at = [Some(path.origin), p.crossing, Some(path.insertion)];
+    for (k, role) in [Role::Origin, Role::Via, Role::Insertion].into_iter().enumerate() {
+        if let Some(a) = at[k] {
+            sink(PointLoad {
+                element,
+                role,
+                body: a.body,
+                point: a.point,
+                position: p.positions[k],
+                force: p.unit_forces[k],
+            });
+        }
     }
 }
 
