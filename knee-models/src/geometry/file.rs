@@ -460,7 +460,7 @@ impl Checker<'_> {
 
     /// A polar surface's span: as written, or else its fit's region of angles.
     fn span(&self, key: &str, raw: &RawSurface) -> Result<Option<Span>, GeometryError> {
-        let edges = match (&raw.span, raw.source.as_ref().and_then(|s| s.region)) {
+        let (k, lower, upper) = match (&raw.span, raw.source.as_ref().and_then(|s| s.region)) {
             (Some(d), _) => {
                 let sk = format!("{key}.span");
                 self.finite(&format!("{sk}.lower"), &d.lower)?;
@@ -474,7 +474,6 @@ impl Checker<'_> {
             }
             (None, None) => return Ok(None),
         };
-        let (k, lower, upper) = edges;
         if lower[0] >= upper[0] {
             return Err(self.invalid(k, "the lower edge's angle must be below the upper's at w = 0"));
         }

@@ -109,12 +109,17 @@ pub struct PolarSurface {
 impl PolarSurface {
     /// `∂^(i+j) R / ∂φ^i ∂w^j` at `(φ, w)`, levelled off past the span.
     pub fn radius_partial(&self, phi: f64, w: f64, i: usize, j: usize) -> f64 {
-        let Some(b) = self.beyond_span(phi, w) else {
-            return self.radius.eval(phi, w, i, j);
-        };
+        match self.beyond_span(phi, w) {
+            None => self.radius.eval(phi, w, i, j),
+            Some(b) => self.partial_beyond(&b, w, i, j),
+        }
+    }
+
+    /// `∂^(i+j) R / ∂φ^i ∂w^j` at `w` past edge `b`.
+    fn partial_beyond(&self, b: &Beyond, w: f64, i: usize, j: usize) -> f64 {
         // ∂_w at fixed φ is ∂_w - b ∂_ψ at fixed ψ.
         (0..=j)
-            .map(|k| binomial(j, k) * (-b.edge.slope).powi(k as i32) * self.levelled(&b, w, i + k, j - k))
+            .map(|k| binomial(j, k) * (-b.edge.slope).powi(k as i32) * self.levelled(b, w, i + k, j - k))
             .sum()
     }
 
@@ -138,10 +143,10 @@ impl PolarSurface {
 
     /// The radius and its first and second partials at `(φ, w)`, levelled off past the span.
     pub(crate) fn radius_jet(&self, phi: f64, w: f64) -> Jet2 {
-        if self.beyond_span(phi, w).is_none() {
+        let Some(b) = self.beyond_span(phi, w) else {
             return self.radius.jet(phi, w);
-        }
-        let r = |i, j| self.radius_partial(phi, w, i, j);
+        };
+        let r = |i, j| self.partial_beyond(&b, w, i, j);
         Jet2 {
             v: r(0, 0),
             u: r(1, 0),
