@@ -52,6 +52,16 @@ impl Radius {
         }
     }
 
+    /// Every partial `∂^(a+m) R / ∂φ^a ∂w^m` with `a + m ≤ 3` at `(φ, w)`, as `table[a][m]`.
+    fn partials3(&self, phi: f64, w: f64) -> [[f64; 4]; 4] {
+        match self {
+            Radius::Poly(p) => p.partials::<4>(phi, w),
+            Radius::Grid(g) => {
+                std::array::from_fn(|a| std::array::from_fn(|m| if a + m <= 3 { g.eval(phi, w, a, m) } else { 0.0 }))
+            }
+        }
+    }
+
     fn eval(&self, phi: f64, w: f64, nphi: usize, nw: usize) -> f64 {
         match self {
             Radius::Poly(p) => p.eval(phi, w, nphi, nw),
@@ -111,34 +121,11 @@ impl PolarSurface {
     pub fn radius_partial(&self, phi: f64, w: f64, i: usize, j: usize) -> f64 {
         match self.beyond_span(phi, w) {
             None => self.radius.eval(phi, w, i, j),
-            Some(b) => self.partial_beyond(&b, w, i, j),
+            Some(b) => {
+                let phi_e = b.edge.at(w);
+                partial_beyond(&b, i, j, &|a, m| self.radius.eval(phi_e, w, a, m))
+            }
         }
-    }
-
-    /// `∂^(i+j) R / ∂φ^i ∂w^j` at `w` past edge `b`.
-    fn partial_beyond(&self, b: &Beyond, w: f64, i: usize, j: usize) -> f64 {
-        // ∂_w at fixed φ is ∂_w - b ∂_ψ at fixed ψ.
-        (0..=j)
-            .map(|k| binomial(j, k) * (-b.edge.slope).powi(k as i32) * self.levelled(b, w, i + k, j - k))
-            .sum()
-    }
-
-    /// `∂^(a+c) / ∂ψ^a ∂w^c` of the levelled radius in `(ψ, w)`, past edge `b`.
-    fn levelled(&self, b: &Beyond, w: f64, a: usize, c: usize) -> f64 {
-        let slope = self.sheared(b.edge, w, 1, c);
-        match a {
-            0 => self.sheared(b.edge, w, 0, c) + slope * b.rise,
-            _ => slope * b.fade * (-b.side / LEVELLING_ANGLE).powi(a as i32 - 1),
-        }
-    }
-
-    /// `∂^(a+c) / ∂ψ^a ∂w^c` of `R(ψ + b w, w)` on the edge `ψ = ψ_e`, where
-    /// `∂_w` at fixed `ψ` is `∂_w + b ∂_φ`.
-    fn sheared(&self, edge: Edge, w: f64, a: usize, c: usize) -> f64 {
-        let phi = edge.at(w);
-        (0..=c)
-            .map(|m| binomial(c, m) * edge.slope.powi(m as i32) * self.radius.eval(phi, w, a + m, c - m))
-            .sum()
     }
 
     /// The radius and its first and second partials at `(φ, w)`, levelled off past the span.
@@ -146,7 +133,10 @@ impl PolarSurface {
         let Some(b) = self.beyond_span(phi, w) else {
             return self.radius.jet(phi, w);
         };
-        let r = |i, j| self.partial_beyond(&b, w, i, j);
+        // A second partial past the edge takes the radius's partials on the
+        // edge to third order: found once, not once per term.
+        let edge = self.radius.partials3(b.edge.at(w), w);
+        let r = |i, j| partial_beyond(&b, i, j, &|a, m| edge[a][m]);
         Jet2 {
             v: r(0, 0),
             u: r(1, 0),
@@ -236,6 +226,32 @@ struct Beyond {
     side: f64,
     fade: f64,
     rise: f64,
+}
+
+/// `∂^(i+j) R / ∂φ^i ∂w^j` past edge `b`, from `edge(a, m)`, the radius's
+/// `∂^(a+m) R / ∂φ^a ∂w^m` on the edge at the same `w`.
+fn partial_beyond(b: &Beyond, i: usize, j: usize, edge: &impl Fn(usize, usize) -> f64) -> f64 {
+    // ∂_w at fixed φ is ∂_w - b ∂_ψ at fixed ψ.
+    (0..=j)
+        .map(|k| binomial(j, k) * (-b.edge.slope).powi(k as i32) * levelled(b, i + k, j - k, edge))
+        .sum()
+}
+
+/// `∂^(a+c) / ∂ψ^a ∂w^c` of the levelled radius in `(ψ, w)`, past edge `b`.
+fn levelled(b: &Beyond, a: usize, c: usize, edge: &impl Fn(usize, usize) -> f64) -> f64 {
+    let slope = sheared(b.edge, 1, c, edge);
+    match a {
+        0 => sheared(b.edge, 0, c, edge) + slope * b.rise,
+        _ => slope * b.fade * (-b.side / LEVELLING_ANGLE).powi(a as i32 - 1),
+    }
+}
+
+/// `∂^(a+c) / ∂ψ^a ∂w^c` of `R(ψ + b w, w)` on the edge `ψ = ψ_e`, where
+/// `∂_w` at fixed `ψ` is `∂_w + b ∂_φ`.
+fn sheared(edge_line: Edge, a: usize, c: usize, edge: &impl Fn(usize, usize) -> f64) -> f64 {
+    (0..=c)
+        .map(|m| binomial(c, m) * edge_line.slope.powi(m as i32) * edge(a + m, c - m))
+        .sum()
 }
 
 /// `n` choose `k`, for the few orders a surface's partials reach.

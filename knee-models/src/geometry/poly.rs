@@ -85,28 +85,58 @@ impl Poly2 {
             .sum()
     }
 
-    /// The value and the first and second partial derivatives at `(u, w)`, in one
-    /// pass over the coefficients (a contact's gap needs all six at every step).
-    pub fn jet(&self, u: f64, w: f64) -> Jet2 {
-        let mut pu = [1.0; 6];
-        let mut pw = [1.0; 6];
-        for k in 1..=self.degree {
-            pu[k] = pu[k - 1] * u;
-            pw[k] = pw[k - 1] * w;
-        }
-        // x^(k-n) and its falling factor, zero where k < n.
-        let d = |p: &[f64; 6], k: usize, n: usize| if k < n { 0.0 } else { falling(k, n) * p[k - n] };
-        let mut jet = Jet2::default();
+    /// Every partial `∂^(a+b) / ∂u^a ∂w^b` with `a + b < N` at `(u, w)`, as
+    /// `table[a][b]` (zero where `a + b ≥ N`), in one pass over the
+    /// coefficients: a contact's gap needs the jet at every step, and a
+    /// levelled polar surface its partials to third order at the span's edge.
+    pub fn partials<const N: usize>(&self, u: f64, w: f64) -> [[f64; N]; N] {
+        let du = power_derivatives::<N>(u, self.degree);
+        let dw = power_derivatives::<N>(w, self.degree);
+        let mut table = [[0.0; N]; N];
+        // Fixed trip counts, so the loops unroll; a derivative past a power is a zero in the tables.
         for ((i, j), c) in exponents2(self.degree).zip(&self.coefficients) {
-            jet.v += c * pu[i] * pw[j];
-            jet.u += c * d(&pu, i, 1) * pw[j];
-            jet.w += c * pu[i] * d(&pw, j, 1);
-            jet.uu += c * d(&pu, i, 2) * pw[j];
-            jet.uw += c * d(&pu, i, 1) * d(&pw, j, 1);
-            jet.ww += c * pu[i] * d(&pw, j, 2);
+            for a in 0..N {
+                let cu = c * du[a][i];
+                for b in 0..N - a {
+                    table[a][b] += cu * dw[b][j];
+                }
+            }
         }
-        jet
+        table
     }
+
+    /// The value and the first and second partial derivatives at `(u, w)`.
+    pub fn jet(&self, u: f64, w: f64) -> Jet2 {
+        let t = self.partials::<3>(u, w);
+        Jet2 {
+            v: t[0][0],
+            u: t[1][0],
+            w: t[0][1],
+            uu: t[2][0],
+            uw: t[1][1],
+            ww: t[0][2],
+        }
+    }
+}
+
+/// `d^n/dx^n x^k` at `x` as `table[n][k]`, for `n < N` and `k ≤ degree`
+/// (at most 5).
+fn power_derivatives<const N: usize>(x: f64, degree: usize) -> [[f64; 6]; N] {
+    let mut powers = [1.0; 6];
+    for k in 1..=degree {
+        powers[k] = powers[k - 1] * x;
+    }
+    let mut table = [[0.0; 6]; N];
+    if N > 0 {
+        table[0] = powers;
+    }
+    // d^n/dx^n x^k = k d^(n-1)/dx^(n-1) x^(k-1).
+    for n in 1..N {
+        for k in n..=degree {
+            table[n][k] = k as f64 * table[n - 1][k - 1];
+        }
+    }
+    table
 }
 
 /// A scalar function of `(u, w)` with its first and second partial derivatives.
