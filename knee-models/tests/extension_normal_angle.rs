@@ -155,10 +155,12 @@ fn knee_drift_tabulates_both_forms_and_writes_them() {
         [
             (Some("gap"), Some("rk4")),
             (Some("normal_angle"), Some("rk4")),
-            (Some("gap"), Some("dopri5")),
-            (Some("normal_angle"), Some("dopri5")),
+            (Some("gap"), Some("adaptive")),
+            (Some("normal_angle"), Some("adaptive")),
         ]
     );
+    // The adaptive rows run the integrator the simulation file names.
+    assert!(runs[2..].iter().all(|r| r["stepping"]["integrator"] == "radau5"));
     let o = knee(&["--step", "0"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--step 0"));

@@ -186,7 +186,7 @@ fn controller_and_simulation_rules_are_checked() {
     )
     .unwrap_err();
     assert_eq!(e.key.to_string(), "integrator.max_time");
-    let e = parse::<SimulationFile>("simulation/bad.toml", &sim.replacen("\"dopri5\"", "\"euler\"", 1)).unwrap_err();
+    let e = parse::<SimulationFile>("simulation/bad.toml", &sim.replacen("\"radau5\"", "\"euler\"", 1)).unwrap_err();
     assert!(e.message().contains("euler"), "{e}");
     assert_eq!(e.key.to_string(), "integrator.method");
 }

@@ -8,6 +8,7 @@ use clap::Args;
 use knee_models::extension::Knee;
 use knee_models::extension::drift::{ContactForm, Drift, Stepping, measure};
 use knee_models::extension::run::start;
+use knee_models::extension::stepper::adaptive_method;
 
 use super::CliError;
 use super::args::KneeFiles;
@@ -39,7 +40,9 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
         .step
         .iter()
         .map(|&step| Stepping::Rk4 { step })
-        .chain([Stepping::Dopri5]);
+        .chain([Stepping::Adaptive {
+            integrator: adaptive_method(&knee.simulation.integrator),
+        }]);
     let mut runs = Vec::new();
     println!(
         "{:<24} {:<12} {:>7} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7}",
@@ -76,7 +79,7 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
 fn print_row(d: &Drift) {
     let integrator = match d.stepping {
         Stepping::Rk4 { step } => format!("rk4 {step:e}"),
-        Stepping::Dopri5 => "dopri5".to_owned(),
+        Stepping::Adaptive { integrator } => integrator.name().to_owned(),
     };
     let [tm, tl, pm, pl] = d.gap;
     println!(

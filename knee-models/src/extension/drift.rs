@@ -21,10 +21,12 @@ use super::contact::{ML, PF_LATERAL, PF_MEDIAL, TF_LATERAL, TF_MEDIAL};
 use super::flexion_control::FlexionController;
 use super::leg::{Leg, ND};
 use super::pose::constrain_speeds;
-use super::run::{RunError, Start, dopri5, motion};
+use super::run::{RunError, Start, motion};
 use super::setup::Knee;
+use super::stepper::Stepper;
 use crate::model::extension::{self as g, NC, NQ, NX};
 use crate::model::{ImplantHost, extension_normal_angle as v};
+use crate::params::simulation::Method;
 
 /// The leg with the seed's velocity-level contacts: the same tissues,
 /// inputs and host as [`Leg`], the equations of `extension_normal_angle`.
@@ -108,8 +110,12 @@ pub enum Stepping {
         /// The step, s.
         step: f64,
     },
-    /// The adaptive Dormand-Prince at the simulation file's tolerances.
-    Dopri5,
+    /// The simulation file's adaptive integrator at its tolerances (the
+    /// one a run takes, or Dormand-Prince if the file names RK4).
+    Adaptive {
+        /// Which.
+        integrator: Method,
+    },
 }
 
 /// What one drift run measured, every step from the start to its end.
@@ -209,7 +215,11 @@ impl Run<'_> {
     fn with(&self, leg: &impl Dynamics<NX, NC, ND>, project: Option<f64>) -> Result<Drift, RunError> {
         match self.stepping {
             Stepping::Rk4 { step } => self.integrate(leg, project, &mut Rk4 { h: step }),
-            Stepping::Dopri5 => self.integrate(leg, project, &mut dopri5(&self.knee.simulation.integrator)),
+            Stepping::Adaptive { integrator } => self.integrate(
+                leg,
+                project,
+                &mut Stepper::with(integrator, &self.knee.simulation.integrator),
+            ),
         }
     }
 

@@ -3,7 +3,8 @@
 //! integrates ([`leg`]), consistent starting states ([`pose`]), the contact
 //! forces read from the multipliers ([`contact`]), the flexion controller
 //! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]) and its quasi-static
-//! counterpart ([`statics`]), the reported columns ([`record`]) and the folder a run writes ([`output`]);
+//! counterpart ([`statics`]), the reported columns ([`record`]) and the folder a run writes ([`output`]), the
+//! integrator the simulation file names ([`stepper`]);
 //! and the seed's velocity-level contacts with the drift they leave ([`drift`]).
 
 pub mod contact;
@@ -17,6 +18,7 @@ pub mod record;
 pub mod run;
 pub mod setup;
 pub mod statics;
+pub mod stepper;
 
 pub use contact::Contacts;
 pub use leg::{Leg, ND, drive_array, drive_of};

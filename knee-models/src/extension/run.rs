@@ -1,7 +1,7 @@
 //! One extension run: from the resting start to full extension under the
 //! flexion controller, every sample handed to the caller as it comes.
 
-use kane_runtime::integrate::{Dopri5, Integrator, Rk4, Tolerance};
+use kane_runtime::integrate::Integrator;
 use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
 
 use super::contact::Contacts;
@@ -9,8 +9,8 @@ use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
 use super::pose::{Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
 use super::setup::Knee;
+use super::stepper::Stepper;
 use crate::model::extension::{self as g, NC, NQ, NX};
-use crate::params::simulation::{IntegratorSettings, Method};
 
 /// A sample of the run.
 pub type LegSample = Sample<NX, NC, ND>;
@@ -169,18 +169,9 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
     Simulation::until(RELAX_TIME)
         .project(i.project_tol)
         .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
-        .run(&leg, &mut dopri5(i), 0.0, x, drive, |s| last = (s.x, s.r))
+        .run(&leg, &mut Stepper::adaptive(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing to rest", &e))?;
     Ok(last)
-}
-
-/// The adaptive integrator of the simulation file's settings.
-pub fn dopri5(i: &IntegratorSettings) -> Dopri5 {
-    Dopri5::new(Tolerance {
-        rtol: i.rtol,
-        atol: i.atol,
-        min_step: i.min_step,
-    })
 }
 
 /// A simulation error as a run error.
@@ -207,11 +198,7 @@ pub fn motion(knee: &Knee) -> Motion {
 /// Runs the extension from `start`, handing every sample to `observe`,
 /// until the flexion reaches the activity's end.
 pub fn run(knee: &Knee, start: &Start, observe: impl FnMut(&LegSample)) -> Result<Summary, RunError> {
-    let i = &knee.simulation.integrator;
-    match i.method {
-        Method::Rk4 => drive(knee, start, &mut Rk4 { h: i.step }, observe),
-        Method::Dopri5 => drive(knee, start, &mut dopri5(i), observe),
-    }
+    drive(knee, start, &mut Stepper::of(&knee.simulation.integrator), observe)
 }
 
 fn drive(

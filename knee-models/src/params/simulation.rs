@@ -26,6 +26,20 @@ pub enum Method {
     Rk4,
     /// Dormand-Prince 5(4) with `rtol`, `atol`, `min_step`.
     Dopri5,
+    /// Radau IIA of order 5 (implicit, for stiff models) with `rtol`,
+    /// `atol`, `min_step`.
+    Radau5,
+}
+
+impl Method {
+    /// The name a simulation file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rk4 => "rk4",
+            Method::Dopri5 => "dopri5",
+            Method::Radau5 => "radau5",
+        }
+    }
 }
 
 /// A simulation parameter file (`data/simulation/*.toml`).
@@ -62,11 +76,11 @@ pub struct IntegratorSettings {
     pub method: Method,
     /// RK4 step, s.
     pub step: f64,
-    /// Dopri5 relative tolerance.
+    /// Relative tolerance of the adaptive methods.
     pub rtol: f64,
-    /// Dopri5 absolute tolerance.
+    /// Absolute tolerance of the adaptive methods.
     pub atol: f64,
-    /// Dopri5 smallest step, s.
+    /// Smallest step of the adaptive methods, s.
     pub min_step: f64,
     /// Sampling interval of the output, s.
     pub sample_every: f64,

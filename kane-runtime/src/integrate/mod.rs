@@ -1,7 +1,12 @@
-//! Integrators behind one trait: fixed-step RK4 and adaptive
-//! Dormand-Prince 5(4) with error control, on fixed-size states.
+//! Integrators behind one trait: fixed-step RK4, adaptive Dormand-Prince
+//! 5(4) with error control, and the implicit Radau IIA method [`Radau5`]
+//! for stiff models, on fixed-size states.
 
 use std::fmt;
+
+mod radau;
+
+pub use radau::Radau5;
 
 /// Why an integration stopped early. Each carries the time and the state
 /// reached, so that a caller can report and keep what it already has.
@@ -158,6 +163,19 @@ pub struct Tolerance {
     pub min_step: f64,
 }
 
+/// A first step from the sizes of the state and its derivative (Hairer,
+/// Nørsett & Wanner, Solving ODEs I, II.4).
+fn first_step<const N: usize>(tol: &Tolerance, x: &[f64; N], dx: &[f64; N]) -> f64 {
+    let norm = |v: &[f64; N]| {
+        let s: f64 = (0..N)
+            .map(|i| (v[i] / (tol.atol + tol.rtol * x[i].abs())).powi(2))
+            .sum();
+        (s / N.max(1) as f64).sqrt()
+    };
+    let (d0, d1) = (norm(x), norm(dx));
+    if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }
+}
+
 // Dormand-Prince 5(4) tableau.
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
 const A2: [f64; 1] = [1.0 / 5.0];
@@ -215,19 +233,6 @@ impl Dopri5 {
         }
     }
 
-    /// A first step from the sizes of the state and its derivative (Hairer,
-    /// Nørsett & Wanner, Solving ODEs I, II.4).
-    fn first_step<const N: usize>(&self, x: &[f64; N], dx: &[f64; N]) -> f64 {
-        let norm = |v: &[f64; N]| {
-            let s: f64 = (0..N)
-                .map(|i| (v[i] / (self.tol.atol + self.tol.rtol * x[i].abs())).powi(2))
-                .sum();
-            (s / N.max(1) as f64).sqrt()
-        };
-        let (d0, d1) = (norm(x), norm(dx));
-        if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }
-    }
-
     /// The fifth-order solution after `h` and the scaled error estimate.
     fn attempt<const N: usize, E2>(
         &self,
@@ -277,7 +282,7 @@ impl<const N: usize> Integrator<N> for Dopri5 {
         dx: &[f64; N],
         t_max: f64,
     ) -> Result<(f64, [f64; N]), StepError<E2>> {
-        let mut proposal = self.h.unwrap_or_else(|| self.first_step(x, dx));
+        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
         loop {
             let cut = proposal >= t_max - t;
             let h = if cut { t_max - t } else { proposal };

@@ -1,0 +1,640 @@
+//! Radau IIA of order 5: the three-stage implicit collocation method of
+//! Hairer and Wanner's RADAU5 (Solving ODEs II, IV.8), with step-size
+//! control, a simplified Newton iteration and a finite-difference
+//! Jacobian kept across steps while the iteration still contracts fast.
+//!
+//! A light body held by stiff, damped tissues has fast decaying modes that
+//! bound an explicit method's step by stability rather than accuracy. Radau
+//! IIA is L-stable, so those modes are damped at any step, and being of
+//! order 5 it needs no more steps than Dormand-Prince where accuracy, not
+//! stability, sets them. Its cost per step is three right-hand sides per
+//! Newton iteration and two LU factorisations, one real and one complex, of
+//! `N × N` matrices whenever the step or the Jacobian changes.
+//!
+//! The stages `Z_k = y(t + c_k h) - y(t)` solve `Z = h (A ⊗ I) F(Z)`. In the
+//! variables `W = (T⁻¹ ⊗ I) Z`, where `T⁻¹ A⁻¹ T` is `γ` and the 2 × 2 block
+//! `[[α, -β], [β, α]]`, the Newton matrix splits into `γ/h - J` (real) and
+//! `(α + iβ)/h - J` (complex).
+
+use nalgebra::{Complex, Const, DimMin, SMatrix, SVector, linalg::LU};
+
+use super::{Integrator, StepError, Tolerance, checked, first_step};
+
+/// The collocation nodes `c₁`, `c₂` (`c₃ = 1`): `(4 ∓ √6)/10`.
+const C1: f64 = 0.155_051_025_721_682_2;
+const C2: f64 = 0.644_948_974_278_317_8;
+/// The real eigenvalue `γ` of `A⁻¹` and its complex pair `α ± iβ`.
+const GAMMA: f64 = 3.637_834_252_744_496;
+const ALPHA: f64 = 2.681_082_873_627_752;
+const BETA: f64 = 3.050_430_199_247_410_6;
+/// `T` (its last row is `(t31, 1, 0)`) and `T⁻¹`.
+const T: [[f64; 3]; 3] = [
+    [
+        9.123_239_487_089_294e-2,
+        -1.412_552_950_209_542e-1,
+        -3.002_919_410_514_742_4e-2,
+    ],
+    [
+        2.417_179_327_071_07e-1,
+        2.041_293_522_937_999_3e-1,
+        3.829_421_127_572_619e-1,
+    ],
+    [9.660_481_826_150_93e-1, 1.0, 0.0],
+];
+const TI: [[f64; 3]; 3] = [
+    [
+        4.325_579_890_063_155,
+        3.391_992_518_158_098_7e-1,
+        5.417_705_399_358_749e-1,
+    ],
+    [
+        -4.178_718_591_551_905,
+        -3.276_828_207_610_624e-1,
+        4.766_235_545_005_504_5e-1,
+    ],
+    [
+        -5.028_726_349_457_869e-1,
+        2.571_926_949_855_605,
+        -5.960_392_048_282_249e-1,
+    ],
+];
+/// The error estimate's weights: `-(13 + 7√6)/3`, `(-13 + 7√6)/3`, `-1/3`.
+const DD: [f64; 3] = [-10.048_809_399_827_416, 1.382_142_733_160_749, -1.0 / 3.0];
+
+/// Newton iterations before a step is given up as not converging.
+const NEWTON_ITERATIONS: usize = 7;
+/// The step-size controller's safety factor and its bounds on `h_new / h`.
+const SAFETY: f64 = 0.9;
+const GROW_MAX: f64 = 8.0;
+const SHRINK_MAX: f64 = 0.2;
+/// A new step within this factor above the old keeps the old one, and with
+/// it the factorisations.
+const KEEP_STEP: f64 = 1.2;
+
+/// The Radau IIA method of order 5 with error control on `N` states.
+#[derive(Clone, Debug)]
+pub struct Radau5<const N: usize>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    /// The tolerances, as for [`super::Dopri5`] (converted internally, as
+    /// RADAU5 does, so that they mean about the same accuracy).
+    pub tol: Tolerance,
+    /// The Jacobian is kept for the next step while the Newton iteration
+    /// contracts by this factor or better (RADAU5's `θ`; 0.001 there, larger
+    /// where a Jacobian costs many right-hand sides).
+    pub keep_jacobian: f64,
+    /// The next step to try (chosen from the first derivative if `None`).
+    pub h: Option<f64>,
+    jacobian: Option<SMatrix<f64, N, N>>,
+    factors: Option<Factors<N>>,
+    last: Option<Accepted<N>>,
+    contraction: f64,
+    rejected: usize,
+    jacobians: usize,
+}
+
+/// The Newton matrices' LU factorisations for step `h`.
+#[derive(Clone, Debug)]
+struct Factors<const N: usize>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    h: f64,
+    real: LU<f64, Const<N>, Const<N>>,
+    complex: LU<Complex<f64>, Const<N>, Const<N>>,
+}
+
+/// What the last accepted step leaves for the next: its length, the
+/// collocation polynomial's coefficients (for the next Newton iteration's
+/// starting values), and its error (for the predictive step control).
+#[derive(Clone, Debug)]
+struct Accepted<const N: usize> {
+    h: f64,
+    polynomial: [[f64; N]; 3],
+    error: f64,
+}
+
+/// How a Newton iteration ended.
+enum Newton<const N: usize> {
+    /// The stages, the iterations taken and the last contraction factor.
+    Converged {
+        z: [[f64; N]; 3],
+        iterations: usize,
+        contraction: f64,
+    },
+    /// Converging too slowly for the step: retry with the step times this.
+    Slow(f64),
+    /// Diverging, or a singular matrix: retry with half the step.
+    Diverged,
+}
+
+/// A step being tried: from `(t, x)`, where the derivative is `dx`, over
+/// `h`, with errors measured against `scale` and the Newton iteration
+/// stopped at `fnewt`.
+struct Try<'a, const N: usize> {
+    t: f64,
+    x: &'a [f64; N],
+    dx: &'a [f64; N],
+    h: f64,
+    scale: [f64; N],
+    fnewt: f64,
+    /// Whether an earlier try of this step failed.
+    retried: bool,
+}
+
+impl<const N: usize> Radau5<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    /// The method with tolerances `tol`, keeping its Jacobian while the
+    /// Newton iteration contracts by `keep_jacobian` or better.
+    pub fn new(tol: Tolerance, keep_jacobian: f64) -> Self {
+        Radau5 {
+            tol,
+            keep_jacobian,
+            h: None,
+            jacobian: None,
+            factors: None,
+            last: None,
+            contraction: 1.0,
+            rejected: 0,
+            jacobians: 0,
+        }
+    }
+
+    /// How many Jacobians have been evaluated (each costs `N` right-hand sides).
+    pub fn jacobians(&self) -> usize {
+        self.jacobians
+    }
+
+    /// RADAU5's tolerances `(rtol, atol)`: `0.1 rtol^(2/3)`, the absolute
+    /// one in the same ratio to it, since its error estimate is of a
+    /// lower order than the solution.
+    fn tolerances(&self) -> (f64, f64) {
+        let rtol = 0.1 * self.tol.rtol.powf(2.0 / 3.0);
+        (rtol, rtol * self.tol.atol / self.tol.rtol)
+    }
+
+    /// The Jacobian at `(t, x)`, where `f` is `dx`, by forward differences
+    /// (RADAU5's increments, `√(ε max(10⁻⁵, |x_j|))`).
+    fn evaluate<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+    ) -> Result<(), StepError<E>> {
+        let mut jacobian = SMatrix::<f64, N, N>::zeros();
+        for j in 0..N {
+            let d = (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
+            let mut y = *x;
+            y[j] += d;
+            let fy = checked(f, t, &y)?;
+            for i in 0..N {
+                jacobian[(i, j)] = (fy[i] - dx[i]) / d;
+            }
+        }
+        self.jacobian = Some(jacobian);
+        self.factors = None;
+        self.jacobians += 1;
+        Ok(())
+    }
+
+    /// The factorisations for step `h`, reused when they were made for it
+    /// (to rounding: a step cut to land on a control instant differs from
+    /// the last such step in its last bits).
+    fn factorise(&mut self, h: f64) {
+        if self.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-9 * h) {
+            return;
+        }
+        let j = self.jacobian.as_ref().expect("a Jacobian before the factorisations");
+        let real = (SMatrix::<f64, N, N>::identity() * (GAMMA / h) - j).lu();
+        let shift = Complex::new(ALPHA / h, BETA / h);
+        let complex = SMatrix::<Complex<f64>, N, N>::from_fn(|r, c| {
+            let diagonal = if r == c { shift } else { Complex::new(0.0, 0.0) };
+            diagonal - Complex::new(j[(r, c)], 0.0)
+        })
+        .lu();
+        self.factors = Some(Factors { h, real, complex });
+    }
+
+    /// The simplified Newton iteration for the stages of step `s`.
+    fn newton<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        s: &Try<'_, N>,
+    ) -> Result<Newton<N>, StepError<E>> {
+        let (t, x, h) = (s.t, s.x, s.h);
+        let mut z = self.starting_stages(h);
+        let mut w = transform(&TI, &z);
+        let factors = self.factors.as_ref().expect("factorised before the iteration");
+        let (fac1, shift) = (GAMMA / h, Complex::new(ALPHA / h, BETA / h));
+        self.contraction = self.contraction.max(f64::EPSILON).powf(0.8);
+        let mut contraction = self.keep_jacobian;
+        let (mut previous, mut previous_ratio) = (0.0, 0.0);
+        for iteration in 1..=NEWTON_ITERATIONS {
+            let mut stage_rates = [[0.0; N]; 3];
+            for (k, c) in [C1, C2, 1.0].into_iter().enumerate() {
+                let y: [f64; N] = std::array::from_fn(|i| x[i] + z[k][i]);
+                stage_rates[k] = checked(f, t + c * h, &y)?;
+            }
+            let g = transform(&TI, &stage_rates);
+            let real = SVector::<f64, N>::from_fn(|i, _| g[0][i] - fac1 * w[0][i]);
+            let complex = SVector::<Complex<f64>, N>::from_fn(|i, _| {
+                Complex::new(g[1][i], g[2][i]) - shift * Complex::new(w[1][i], w[2][i])
+            });
+            let (Some(d_real), Some(d_complex)) = (factors.real.solve(&real), factors.complex.solve(&complex)) else {
+                return Ok(Newton::Diverged);
+            };
+            let size = (0..N)
+                .map(|i| (d_real[i].powi(2) + d_complex[i].re.powi(2) + d_complex[i].im.powi(2)) / s.scale[i].powi(2))
+                .sum::<f64>();
+            let size = (size / (3 * N) as f64).sqrt();
+            if iteration > 1 && iteration < NEWTON_ITERATIONS {
+                let ratio = size / previous;
+                contraction = if iteration == 2 {
+                    ratio
+                } else {
+                    (ratio * previous_ratio).sqrt()
+                };
+                previous_ratio = ratio;
+                if contraction >= 0.99 {
+                    return Ok(Newton::Diverged);
+                }
+                // The error left after the iterations still allowed.
+                self.contraction = contraction / (1.0 - contraction);
+                let left = NEWTON_ITERATIONS - 1 - iteration;
+                let predicted = self.contraction * size * contraction.powi(left as i32) / s.fnewt;
+                if predicted >= 1.0 {
+                    let q = predicted.clamp(1e-4, 20.0);
+                    return Ok(Newton::Slow(0.8 * q.powf(-1.0 / (4.0 + left as f64))));
+                }
+            }
+            previous = size.max(f64::EPSILON);
+            for i in 0..N {
+                w[0][i] += d_real[i];
+                w[1][i] += d_complex[i].re;
+                w[2][i] += d_complex[i].im;
+            }
+            z = transform(&T, &w);
+            if self.contraction * size <= s.fnewt {
+                return Ok(Newton::Converged {
+                    z,
+                    iterations: iteration,
+                    contraction,
+                });
+            }
+        }
+        Ok(Newton::Diverged)
+    }
+
+    /// The stages' starting values: the last step's collocation polynomial
+    /// continued over the new step, or zero on the first.
+    fn starting_stages(&self, h: f64) -> [[f64; N]; 3] {
+        let Some(last) = &self.last else {
+            return [[0.0; N]; 3];
+        };
+        let p = &last.polynomial;
+        let q = h / last.h;
+        [C1 * q, C2 * q, q]
+            .map(|s| std::array::from_fn(|i| s * (p[0][i] + (s - (C2 - 1.0)) * (p[1][i] + (s - (C1 - 1.0)) * p[2][i]))))
+    }
+
+    /// The scaled error of step `s` with stages `z`, which RADAU5 filters
+    /// through the real Newton matrix so that stiff components do not
+    /// inflate it; estimated again through one more right-hand side when
+    /// that fails on a first or a retried step.
+    fn error<E>(
+        &self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        s: &Try<'_, N>,
+        z: &[[f64; N]; 3],
+    ) -> Result<f64, StepError<E>> {
+        let factors = self.factors.as_ref().expect("factorised before the estimate");
+        let weighted: [f64; N] = std::array::from_fn(|i| (DD[0] * z[0][i] + DD[1] * z[1][i] + DD[2] * z[2][i]) / s.h);
+        let filtered = |rate: &[f64; N]| {
+            factors
+                .real
+                .solve(&SVector::<f64, N>::from_fn(|i, _| rate[i] + weighted[i]))
+        };
+        let norm = |e: &SVector<f64, N>| {
+            let sum = (0..N).map(|i| (e[i] / s.scale[i]).powi(2)).sum::<f64>();
+            (sum / N.max(1) as f64).sqrt().max(1e-10)
+        };
+        let Some(e) = filtered(s.dx) else {
+            return Ok(f64::INFINITY);
+        };
+        let err = norm(&e);
+        if err < 1.0 || !(s.retried || self.last.is_none()) {
+            return Ok(err);
+        }
+        let y: [f64; N] = std::array::from_fn(|i| s.x[i] + e[i]);
+        Ok(filtered(&checked(f, s.t, &y)?).map_or(f64::INFINITY, |e| norm(&e)))
+    }
+}
+
+/// `(M ⊗ I) v` for the three stage vectors `v`.
+fn transform<const N: usize>(m: &[[f64; 3]; 3], v: &[[f64; N]; 3]) -> [[f64; N]; 3] {
+    std::array::from_fn(|r| std::array::from_fn(|i| m[r][0] * v[0][i] + m[r][1] * v[1][i] + m[r][2] * v[2][i]))
+}
+
+/// The collocation polynomial's coefficients from accepted stages `z`
+/// (RADAU5's continuous output, used here for the next starting values).
+fn polynomial<const N: usize>(z: &[[f64; N]; 3]) -> [[f64; N]; 3] {
+    let mut p = [[0.0; N]; 3];
+    for i in 0..N {
+        p[0][i] = (z[1][i] - z[2][i]) / (C2 - 1.0);
+        let ak = (z[0][i] - z[1][i]) / (C1 - C2);
+        let third = (ak - z[0][i] / C1) / C2;
+        p[1][i] = (ak - p[0][i]) / (C1 - 1.0);
+        p[2][i] = p[1][i] - third;
+    }
+    p
+}
+
+impl<const N: usize> Integrator<N> for Radau5<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E>> {
+        let (rtol, atol) = self.tolerances();
+        let fnewt = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
+        let scale: [f64; N] = std::array::from_fn(|i| atol + rtol * x[i].abs());
+        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
+        let (mut fresh, mut retried) = (false, false);
+        loop {
+            if proposal < self.tol.min_step {
+                return Err(StepError::StepUnderflow {
+                    t,
+                    state: x.to_vec(),
+                    h: proposal,
+                });
+            }
+            // The span to t_max in equal steps no longer than the proposal,
+            // rather than full steps and then a sliver.
+            let pieces = ((t_max - t) / proposal).ceil().max(1.0);
+            let cut = pieces == 1.0;
+            let h = (t_max - t) / pieces;
+            if self.jacobian.is_none() {
+                self.evaluate(f, t, x, dx)?;
+                fresh = true;
+            }
+            self.factorise(h);
+            let attempt = Try {
+                t,
+                x,
+                dx,
+                h,
+                scale,
+                fnewt,
+                retried,
+            };
+            let retry = |this: &mut Self, factor: f64| {
+                this.rejected += 1;
+                // A failure with an old Jacobian may be the Jacobian's.
+                if !fresh {
+                    this.jacobian = None;
+                }
+                h * factor
+            };
+            let (z, iterations, contraction) = match self.newton(f, &attempt)? {
+                Newton::Converged {
+                    z,
+                    iterations,
+                    contraction,
+                } => (z, iterations, contraction),
+                Newton::Slow(factor) => {
+                    proposal = retry(self, factor);
+                    retried = true;
+                    continue;
+                }
+                Newton::Diverged => {
+                    proposal = retry(self, 0.5);
+                    retried = true;
+                    continue;
+                }
+            };
+            let err = self.error(f, &attempt, &z)?;
+            let safety =
+                SAFETY.min(SAFETY * (1 + 2 * NEWTON_ITERATIONS) as f64 / (iterations + 2 * NEWTON_ITERATIONS) as f64);
+            let mut shrink = (err.powf(0.25) / safety).clamp(1.0 / GROW_MAX, 1.0 / SHRINK_MAX);
+            if err >= 1.0 {
+                proposal = if self.last.is_none() { h * 0.1 } else { h / shrink };
+                // The Jacobian costs N right-hand sides and only filters the
+                // estimate, so it is kept (RADAU5 renews it here).
+                self.rejected += 1;
+                retried = true;
+                continue;
+            }
+            // Gustafsson's predictive control, from the last accepted step.
+            if let Some(last) = &self.last {
+                let predicted = (last.h / h) * (err * err / last.error).powf(0.25) / SAFETY;
+                shrink = shrink.max(predicted.clamp(1.0 / GROW_MAX, 1.0 / SHRINK_MAX));
+            }
+            let mut next = h / shrink;
+            if retried {
+                next = next.min(h);
+            }
+            let keep = contraction <= self.keep_jacobian;
+            if keep && (1.0..=KEEP_STEP).contains(&(next / h)) {
+                next = h;
+            }
+            if !keep {
+                self.jacobian = None;
+            }
+            // A step cut short to land on t_max says little about the step
+            // the solution allows: keep the larger proposal.
+            self.h = Some(if cut { next.max(proposal) } else { next });
+            self.last = Some(Accepted {
+                h,
+                polynomial: polynomial(&z),
+                error: err.max(1e-2),
+            });
+            let y = std::array::from_fn(|i| x[i] + z[2][i]);
+            return Ok((if cut { t_max } else { t + h }, y));
+        }
+    }
+
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E>> {
+        // An implicit step is only as good as its Newton iteration, so the
+        // span is covered by controlled steps, leaving the method as it was.
+        let saved = self.clone();
+        let (mut s, mut y, mut dy) = (t, *x, *dx);
+        let result = loop {
+            match self.step(f, s, &y, &dy, t + h) {
+                Ok((next, z)) if next >= t + h => break Ok(z),
+                Ok((next, z)) => match checked(f, next, &z) {
+                    Ok(rate) => (s, y, dy) = (next, z, rate),
+                    Err(e) => break Err(e),
+                },
+                Err(e) => break Err(e),
+            }
+        };
+        *self = saved;
+        result
+    }
+
+    fn rejected(&self) -> usize {
+        self.rejected
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Dopri5;
+
+    fn tol(rtol: f64) -> Tolerance {
+        Tolerance {
+            rtol,
+            atol: rtol * 1e-2,
+            min_step: 1e-12,
+        }
+    }
+
+    #[test]
+    fn the_constants_diagonalise_the_inverse_of_radau_iia_5() {
+        let s6 = 6f64.sqrt();
+        let a = nalgebra::Matrix3::new(
+            (88.0 - 7.0 * s6) / 360.0,
+            (296.0 - 169.0 * s6) / 1800.0,
+            (-2.0 + 3.0 * s6) / 225.0,
+            (296.0 + 169.0 * s6) / 1800.0,
+            (88.0 + 7.0 * s6) / 360.0,
+            (-2.0 - 3.0 * s6) / 225.0,
+            (16.0 - s6) / 36.0,
+            (16.0 + s6) / 36.0,
+            1.0 / 9.0,
+        );
+        let t = nalgebra::Matrix3::from_fn(|r, c| T[r][c]);
+        let ti = nalgebra::Matrix3::from_fn(|r, c| TI[r][c]);
+        let block = nalgebra::Matrix3::new(GAMMA, 0.0, 0.0, 0.0, ALPHA, -BETA, 0.0, BETA, ALPHA);
+        assert!((ti * t - nalgebra::Matrix3::identity()).amax() < 1e-14);
+        assert!((ti * a.try_inverse().expect("invertible") * t - block).amax() < 1e-12);
+        assert!((C1 - (4.0 - s6) / 10.0).abs() < 1e-16 && (C2 - (4.0 + s6) / 10.0).abs() < 1e-16);
+        assert!((DD[0] + (13.0 + 7.0 * s6) / 3.0).abs() < 1e-14 && (DD[1] - (-13.0 + 7.0 * s6) / 3.0).abs() < 1e-14);
+    }
+
+    /// A nonlinear, non-autonomous pair: `y₀' = -y₀² + sin 3t`, `y₁' = y₀ - y₁ cos t`.
+    fn forced(t: f64, y: &[f64; 2]) -> Result<[f64; 2], ()> {
+        Ok([-y[0] * y[0] + (3.0 * t).sin(), y[0] - y[1] * t.cos()])
+    }
+
+    fn integrate<const N: usize>(
+        method: &mut impl Integrator<N>,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], ()>,
+        y0: [f64; N],
+        t_end: f64,
+    ) -> ([f64; N], usize) {
+        let (mut t, mut y, mut steps) = (0.0, y0, 0);
+        while t < t_end {
+            let dy = f(t, &y).expect("finite");
+            (t, y) = method.step(f, t, &y, &dy, t_end).expect("steps");
+            steps += 1;
+        }
+        (y, steps)
+    }
+
+    #[test]
+    fn meets_its_tolerance_on_a_smooth_problem() {
+        let (exact, _) = integrate(&mut Dopri5::new(tol(1e-12)), &mut forced, [1.0, 0.0], 3.0);
+        for rtol in [1e-4, 1e-6, 1e-8] {
+            let (y, _) = integrate(&mut Radau5::new(tol(rtol), 0.001), &mut forced, [1.0, 0.0], 3.0);
+            let err = (y[0] - exact[0]).hypot(y[1] - exact[1]);
+            assert!(err < rtol, "rtol {rtol}: error {err}");
+        }
+    }
+
+    #[test]
+    fn one_step_has_fifth_order_accuracy() {
+        // Radau IIA's local error is O(h⁶) for the solution (order 5): one
+        // step, its stages solved to rounding, without error control.
+        let one = |h: f64| {
+            let mut f = |_: f64, y: &[f64; 2]| Ok::<_, ()>([y[1], -y[0]]);
+            let (x, dx) = ([1.0, 0.0], [0.0, -1.0]);
+            let mut method = Radau5::new(tol(1e-13), 0.001);
+            method.evaluate(&mut f, 0.0, &x, &dx).expect("finite");
+            method.factorise(h);
+            let attempt = Try {
+                t: 0.0,
+                x: &x,
+                dx: &dx,
+                h,
+                scale: [1e-15; 2],
+                fnewt: 1e-3,
+                retried: false,
+            };
+            let Ok(Newton::Converged { z, .. }) = method.newton(&mut f, &attempt) else {
+                panic!("the iteration converges on a linear problem");
+            };
+            (x[0] + z[2][0] - h.cos()).abs()
+        };
+        let ratio = one(0.2) / one(0.1);
+        assert!((ratio - 64.0).abs() < 10.0, "local error ratio {ratio}");
+    }
+
+    /// Prothero-Robinson: `y' = λ (y - cos t) - sin t`, solution `cos t`,
+    /// with `λ = -10⁶`, far stiffer than the solution's own time scale.
+    fn stiff(t: f64, y: &[f64; 1]) -> Result<[f64; 1], ()> {
+        Ok([-1e6 * (y[0] - t.cos()) - t.sin()])
+    }
+
+    #[test]
+    fn a_stiff_problem_takes_steps_set_by_accuracy_not_stability() {
+        let mut method = Radau5::new(tol(1e-6), 0.001);
+        let (y, steps) = integrate(&mut method, &mut stiff, [1.0], 2.0);
+        assert!((y[0] - 2f64.cos()).abs() < 1e-6, "error {}", y[0] - 2f64.cos());
+        // An explicit method needs steps below 3.3e-6 here: 600,000 of them.
+        assert!(steps < 40, "{steps} steps");
+    }
+
+    /// Van der Pol with `μ = 1000` (Hairer and Wanner's stiff test): the
+    /// solution jumps between slow branches in relaxation oscillations.
+    fn van_der_pol(_: f64, y: &[f64; 2]) -> Result<[f64; 2], ()> {
+        Ok([y[1], ((1.0 - y[0] * y[0]) * y[1] - y[0]) * 1e6])
+    }
+
+    #[test]
+    fn van_der_pol_agrees_with_a_tight_run_in_few_steps() {
+        // y₁ here is μ times the usual, so the problem is the scaled
+        // y₀' = y₁, ε y₁' = (1 - y₀²) y₁ - y₀ with ε = 10⁻⁶.
+        let y0 = [2.0, -0.66];
+        let (reference, _) = integrate(&mut Radau5::new(tol(1e-11), 0.001), &mut van_der_pol, y0, 0.5);
+        let mut method = Radau5::new(tol(1e-5), 0.1);
+        let (y, steps) = integrate(&mut method, &mut van_der_pol, y0, 0.5);
+        assert!((y[0] - reference[0]).abs() < 1e-4, "{y:?} against {reference:?}");
+        assert!(steps < 60, "{steps} steps");
+        assert!(
+            method.jacobians() < steps,
+            "{} Jacobians in {steps} steps",
+            method.jacobians()
+        );
+    }
+
+    #[test]
+    fn steps_land_on_t_max_and_exact_steps_leave_the_method_unchanged() {
+        let mut method = Radau5::new(tol(1e-6), 0.001);
+        let (y, _) = integrate(&mut method, &mut forced, [1.0, 0.0], 0.37);
+        let before = method.h;
+        let dy = forced(0.37, &y).expect("finite");
+        let z = method.step_exact(&mut forced, 0.37, &y, &dy, 0.05).expect("steps");
+        assert_eq!(method.h, before);
+        let (reference, _) = integrate(&mut Dopri5::new(tol(1e-12)), &mut forced, [1.0, 0.0], 0.42);
+        assert!((z[0] - reference[0]).abs() < 1e-5, "{z:?} against {reference:?}");
+    }
+}

@@ -1,0 +1,110 @@
+//! The integrator a simulation file names, as one type the run, the
+//! relaxation to rest and the drift comparison can each be handed.
+
+use kane_runtime::integrate::{Dopri5, Integrator, Radau5, Rk4, StepError, Tolerance};
+
+use crate::model::extension::NX;
+use crate::params::simulation::{IntegratorSettings, Method};
+
+/// Radau IIA keeps its finite-difference Jacobian (24 right-hand sides)
+/// while its Newton iteration contracts by this or better. On the normal
+/// knee's run it is renewed about 35 times whatever the threshold from
+/// 0.1 to 0.9 (a Newton failure renews it too), so the value matters
+/// little; 0.1 is RADAU5's advice for costly Jacobians.
+const KEEP_JACOBIAN: f64 = 0.1;
+
+/// One of the runtime's integrators.
+#[derive(Clone, Debug)]
+pub enum Stepper {
+    /// Fixed-step RK4.
+    Rk4(Rk4),
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5(Dopri5),
+    /// Adaptive, implicit Radau IIA of order 5.
+    Radau5(Box<Radau5<NX>>),
+}
+
+impl Stepper {
+    /// The integrator the settings name.
+    pub fn of(i: &IntegratorSettings) -> Stepper {
+        Stepper::with(i.method, i)
+    }
+
+    /// Integrator `method` with the settings' step or tolerances.
+    pub fn with(method: Method, i: &IntegratorSettings) -> Stepper {
+        match method {
+            Method::Rk4 => Stepper::Rk4(Rk4 { h: i.step }),
+            Method::Dopri5 => Stepper::Dopri5(dopri5(i)),
+            Method::Radau5 => Stepper::Radau5(Box::new(Radau5::new(tolerance(i), KEEP_JACOBIAN))),
+        }
+    }
+
+    /// An adaptive integrator for the settings: the one they name, or
+    /// Dormand-Prince in place of the fixed-step RK4 (a relaxation to rest
+    /// runs for a second, ten thousand of the seed's steps).
+    pub fn adaptive(i: &IntegratorSettings) -> Stepper {
+        Stepper::with(adaptive_method(i), i)
+    }
+}
+
+/// The method [`Stepper::adaptive`] takes for the settings.
+pub fn adaptive_method(i: &IntegratorSettings) -> Method {
+    match i.method {
+        Method::Rk4 => Method::Dopri5,
+        m => m,
+    }
+}
+
+/// The settings' tolerances.
+fn tolerance(i: &IntegratorSettings) -> Tolerance {
+    Tolerance {
+        rtol: i.rtol,
+        atol: i.atol,
+        min_step: i.min_step,
+    }
+}
+
+/// Dormand-Prince with the settings' tolerances.
+fn dopri5(i: &IntegratorSettings) -> Dopri5 {
+    Dopri5::new(tolerance(i))
+}
+
+impl Integrator<NX> for Stepper {
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; NX]) -> Result<[f64; NX], E>,
+        t: f64,
+        x: &[f64; NX],
+        dx: &[f64; NX],
+        t_max: f64,
+    ) -> Result<(f64, [f64; NX]), StepError<E>> {
+        match self {
+            Stepper::Rk4(m) => m.step(f, t, x, dx, t_max),
+            Stepper::Dopri5(m) => m.step(f, t, x, dx, t_max),
+            Stepper::Radau5(m) => m.step(f, t, x, dx, t_max),
+        }
+    }
+
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; NX]) -> Result<[f64; NX], E>,
+        t: f64,
+        x: &[f64; NX],
+        dx: &[f64; NX],
+        h: f64,
+    ) -> Result<[f64; NX], StepError<E>> {
+        match self {
+            Stepper::Rk4(m) => m.step_exact(f, t, x, dx, h),
+            Stepper::Dopri5(m) => m.step_exact(f, t, x, dx, h),
+            Stepper::Radau5(m) => m.step_exact(f, t, x, dx, h),
+        }
+    }
+
+    fn rejected(&self) -> usize {
+        match self {
+            Stepper::Rk4(m) => Integrator::<NX>::rejected(m),
+            Stepper::Dopri5(m) => Integrator::<NX>::rejected(m),
+            Stepper::Radau5(m) => m.rejected(),
+        }
+    }
+}
