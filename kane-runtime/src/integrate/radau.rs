@@ -89,7 +89,9 @@ where
     jacobian: Option<SMatrix<f64, N, N>>,
     factors: Option<Factors<N>>,
     last: Option<Accepted<N>>,
-    contraction: f64,
+    /// `θ / (1 - θ)` of the last Newton iteration's contraction `θ`, which
+    /// bounds the error the iteration leaves (RADAU5's `faccon`).
+    convergence: f64,
     rejected: usize,
     jacobians: usize,
 }
@@ -157,7 +159,7 @@ where
             jacobian: None,
             factors: None,
             last: None,
-            contraction: 1.0,
+            convergence: 1.0,
             rejected: 0,
             jacobians: 0,
         }
@@ -230,7 +232,7 @@ where
         let mut w = transform(&TI, &z);
         let factors = self.factors.as_ref().expect("factorised before the iteration");
         let (fac1, shift) = (GAMMA / h, Complex::new(ALPHA / h, BETA / h));
-        self.contraction = self.contraction.max(f64::EPSILON).powf(0.8);
+        self.convergence = self.convergence.max(f64::EPSILON).powf(0.8);
         let mut contraction = self.keep_jacobian;
         let (mut previous, mut previous_ratio) = (0.0, 0.0);
         for iteration in 1..=NEWTON_ITERATIONS {
@@ -263,9 +265,9 @@ where
                     return Ok(Newton::Diverged);
                 }
                 // The error left after the iterations still allowed.
-                self.contraction = contraction / (1.0 - contraction);
+                self.convergence = contraction / (1.0 - contraction);
                 let left = NEWTON_ITERATIONS - 1 - iteration;
-                let predicted = self.contraction * size * contraction.powi(left as i32) / s.fnewt;
+                let predicted = self.convergence * size * contraction.powi(left as i32) / s.fnewt;
                 if predicted >= 1.0 {
                     let q = predicted.clamp(1e-4, 20.0);
                     return Ok(Newton::Slow(0.8 * q.powf(-1.0 / (4.0 + left as f64))));
@@ -278,7 +280,7 @@ where
                 w[2][i] += d_complex[i].im;
             }
             z = transform(&T, &w);
-            if self.contraction * size <= s.fnewt {
+            if self.convergence * size <= s.fnewt {
                 return Ok(Newton::Converged {
                     z,
                     iterations: iteration,
