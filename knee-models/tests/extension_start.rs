@@ -76,6 +76,14 @@ fn the_start_is_at_rest_with_compressive_contacts() {
 }
 
 #[test]
+fn a_start_is_found_where_the_relaxation_once_swung_away() {
+    // With the acceleration feedback on while relaxing, the Medial Pivot's
+    // first guess at 50° swung off and no rest state was found.
+    let qt = static_start(medial_pivot(), 50.0);
+    assert!(qt > 0.0, "the quadriceps pulls: Q_T {qt}");
+}
+
+#[test]
 fn a_start_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
     // The tissue file's hamstrings at 90° cut from 0.10 to 0.02 BW: the
     // ligaments then extend the hanging leg (the reason for 0.10 BW), and

@@ -163,7 +163,15 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
         rate: 0.0,
         hold: 0.0,
     };
-    let mut controller = FlexionController::new(&knee.controller, hold, drive, knee.body_weight());
+    // Without the acceleration feedback: it answers the first guess's
+    // transient (the normal knee's flexion accelerates at about 500 rad/s²
+    // there), which raised Q_T to 670 N within 20 ms and swung the knee from
+    // 90° to 46° before the relaxation brought it back; the Medial Pivot at
+    // 50° came to no rest at all. Holding the flexion while the rest settles
+    // needs only the PID terms (with them the knee stays within 3°).
+    let mut holding = knee.controller.clone();
+    holding.flexion.kfa = 0.0;
+    let mut controller = FlexionController::new(&holding, hold, drive, knee.body_weight());
     let i = &knee.simulation.integrator;
     let mut last = (x, drive);
     Simulation::until(RELAX_TIME)
