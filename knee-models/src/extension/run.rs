@@ -146,7 +146,11 @@ pub const EQUILIBRIUM_TOL: f64 = 1e-6;
 
 /// How long the start relaxes, s, and the time constant of the damping
 /// that relaxes it: ten time constants bring the slowest body to rest.
-const RELAX_TIME: f64 = 1.0;
+/// (It was 1 s while the relaxation's acceleration feedback swung the knee;
+/// over the eight designs at 90°, 60° and 30°, 0.2 s finds every rest
+/// state 1 s found, the same to the printed digit, and the normal knee's at
+/// 30°, which 1 s missed.)
+const RELAX_TIME: f64 = 0.2;
 const RELAX_TAU: f64 = 0.02;
 
 /// Lets the leg come to rest at `flexion` under the flexion
