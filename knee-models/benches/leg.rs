@@ -91,5 +91,15 @@ fn bench_gaps(c: &mut Criterion) {
             })
         })
     });
+    // As the equations ask: a Newton step (10 µm) from the last foot.
+    let (_, foot) = plateau.sphere_gap_near(&centre, r, None).expect("a foot");
+    let moved = centre + Vector3::new(1e-5, -1e-5, 0.0);
+    group.bench_function("sphere from a nearby foot", |b| {
+        b.iter_custom(|n| {
+            cpu_time(n, || {
+                black_box(plateau.sphere_gap_near(black_box(&moved), r, Some(&foot)));
+            })
+        })
+    });
     group.finish();
 }

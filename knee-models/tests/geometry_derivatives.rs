@@ -617,3 +617,24 @@ fn sphere_gaps_on_a_plateau_and_a_grid_match_differences() {
     // Polar surfaces have no sphere gap.
     assert!(SurfaceDef::Polar(polar()).sphere_gap(&Vector3::zeros(), 0.02).is_none());
 }
+
+#[test]
+fn a_sphere_gap_from_a_nearby_foot_is_the_cold_one() {
+    let frame = tibia_frame();
+    let plateau = SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: medial_poly3(),
+    });
+    let r = 0.012;
+    let at = |u: f64, w: f64| frame.point_to_body(&Vector3::new(u, w, plateau.height(&[], u, w) + 0.011));
+    let (_, hint) = plateau.sphere_gap_near(&at(0.0013, 0.0011), r, None).expect("a foot");
+    // A difference step away, a Newton step away, and across the plateau:
+    // each the same gap as a search from scratch, to rounding.
+    for (du, dw) in [(1e-8, 0.0), (2e-5, -3e-5), (-0.0054, 0.0032)] {
+        let p = at(0.0013 + du, 0.0011 + dw);
+        let (near, _) = plateau.sphere_gap_near(&p, r, Some(&hint)).expect("a foot");
+        let cold = plateau.sphere_gap(&p, r).expect("a foot");
+        assert!((near.v - cold.v).abs() < 1e-15, "gap {} against {}", near.v, cold.v);
+        assert!((near.d - cold.d).norm() < 1e-12 && (near.dd - cold.dd).norm() < 1e-9);
+    }
+}

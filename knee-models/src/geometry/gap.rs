@@ -132,44 +132,83 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
 /// Newton steps take it far); it fails only where the offset surface folds,
 /// where the surface is concave with a radius below `r` and the sphere would
 /// bridge the hollow. `None` there.
+///
+/// `hint`, the foot of a nearby earlier call, starts the search where that
+/// foot moves to first order: the equations evaluate the gap at points a
+/// Newton or difference step apart, and from there one iteration or two
+/// reach the foot, where a cold start takes five. A hinted search that
+/// fails is tried again cold.
 pub(crate) fn sphere_height_gap(
     frame: &SurfaceFrame,
     p: &Vector3<f64>,
     r: f64,
     h: impl Fn(f64, f64) -> Jet2,
-) -> Option<Jet3> {
+    hint: Option<&Foot>,
+) -> Option<(Jet3, Foot)> {
     let q = frame.to_local(p);
     let target = Vector2::new(q.x, q.y);
-    // Start back along the normal of the point straight below, by the
-    // radius: off the foot only as far as the normal turns over that span.
-    let below = OffsetFoot::new(q.x, q.y, r, &h);
-    let start = 2.0 * target - below.over;
+    let hinted = hint.and_then(|foot| foot_search(frame, &q, r, &h, foot.at + foot.k_inv * (target - foot.target)));
+    // Cold: back along the normal of the point straight below, by the
+    // radius, off the foot only as far as the normal turns over that span.
+    hinted.or_else(|| foot_search(frame, &q, r, &h, 2.0 * target - OffsetFoot::new(q.x, q.y, r, &h).over))
+}
+
+/// Newton's search for the foot under local point `q` from `start`.
+fn foot_search(
+    frame: &SurfaceFrame,
+    q: &Vector3<f64>,
+    r: f64,
+    h: &impl Fn(f64, f64) -> Jet2,
+    start: Vector2<f64>,
+) -> Option<(Jet3, Foot)> {
+    let target = Vector2::new(q.x, q.y);
     let (mut u, mut w) = (start.x, start.y);
     for _ in 0..100 {
-        let at = OffsetFoot::new(u, w, r, &h);
-        let step = at.k.try_inverse()? * (at.over - target);
+        let at = OffsetFoot::new(u, w, r, h);
+        let k_inv = at.k.try_inverse()?;
+        let miss = at.over - target;
+        if miss.norm() < FOOT_TOL {
+            let hess = Matrix2::new(at.h.uu, at.h.uw, at.h.uw, at.h.ww);
+            let dd = -hess * k_inv;
+            let jet = Jet3 {
+                v: q.z - at.height,
+                d: Vector3::new(-at.h.u, -at.h.w, 1.0),
+                dd: Matrix3::new(dd[(0, 0)], dd[(0, 1)], 0.0, dd[(1, 0)], dd[(1, 1)], 0.0, 0.0, 0.0, 0.0),
+            };
+            let foot = Foot {
+                at: Vector2::new(u, w),
+                target,
+                k_inv,
+            };
+            return Some((jet.to_body(frame), foot));
+        }
+        let step = k_inv * miss;
         // Damped: off a fitted patch the polynomial's extrapolation is wild.
         let step = step * (MAX_FOOT_STEP / step.norm()).min(1.0);
         u -= step.x;
         w -= step.y;
-        // Newton converges quadratically: once a step is below a picometre
-        // the foot is exact to rounding.
-        if step.norm() < 1e-12 {
-            let at = OffsetFoot::new(u, w, r, &h);
-            let hess = Matrix2::new(at.h.uu, at.h.uw, at.h.uw, at.h.ww);
-            let dd = -hess * at.k.try_inverse()?;
-            return Some(
-                Jet3 {
-                    v: q.z - at.height,
-                    d: Vector3::new(-at.h.u, -at.h.w, 1.0),
-                    dd: Matrix3::new(dd[(0, 0)], dd[(0, 1)], 0.0, dd[(1, 0)], dd[(1, 1)], 0.0, 0.0, 0.0, 0.0),
-                }
-                .to_body(frame),
-            );
-        }
     }
     None
 }
+
+/// Where a sphere's centre found its foot on a height field, for the next
+/// search nearby (see [`sphere_height_gap`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Foot {
+    /// The foot, local `(u, w)`.
+    at: Vector2<f64>,
+    /// The centre's local `(u, w)`.
+    target: Vector2<f64>,
+    /// How the foot moves with the centre there: the inverse of the offset
+    /// map's Jacobian `K`.
+    k_inv: Matrix2<f64>,
+}
+
+/// How far, m, the offset surface over the foot found may miss the centre:
+/// about a thousand times the rounding of a coordinate of a few centimetres.
+/// Newton's quadratic convergence takes a miss of a micrometre below it in
+/// one iteration more.
+const FOOT_TOL: f64 = 1e-14;
 
 /// The longest step of the foot search, m.
 const MAX_FOOT_STEP: f64 = 0.002;

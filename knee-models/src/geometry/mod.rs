@@ -88,7 +88,7 @@ pub use file::{
     SpanDef, SurfaceDef,
 };
 pub use frame::{Axis, SurfaceFrame};
-pub use gap::Jet3;
+pub use gap::{Foot, Jet3};
 pub use height::{BicubicHeight, PolyHeight};
 pub use path::{PolyPath, Spline1, SplinePath};
 pub use polar::{Edge, LEVELLING_ANGLE, PolarSurface, Radius, Span, polar_coordinates};

@@ -14,7 +14,7 @@ use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef};
+use crate::geometry::{Foot, GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -32,6 +32,8 @@ struct Placed {
     /// and up to nine partials at one point in a row, and one evaluation
     /// gives them all.
     last: Cell<Option<([f64; 3], Jet3)>>,
+    /// The last foot a condyle's sphere found, where the next search starts.
+    foot: Cell<Option<Foot>>,
 }
 
 impl Placed {
@@ -60,6 +62,7 @@ impl Placed {
             scale,
             sphere: sphere * scale,
             last: Cell::new(None),
+            foot: Cell::new(None),
         })
     }
 
@@ -74,7 +77,15 @@ impl Placed {
                 let s = self.scale;
                 let p = (Vector3::from(d) + self.reference) / s;
                 let jet = if self.sphere > 0.0 {
-                    self.surface.sphere_gap(&p, self.sphere / s)
+                    let found = self
+                        .surface
+                        .sphere_gap_near(&p, self.sphere / s, self.foot.get().as_ref());
+                    // A failed search keeps the last foot: the next point
+                    // may be back near it.
+                    if let Some((_, foot)) = found {
+                        self.foot.set(Some(foot));
+                    }
+                    found.map(|(jet, _)| jet)
                 } else {
                     self.surface.gap(&p)
                 };
