@@ -21,11 +21,7 @@ use kane_runtime::integrate::{Dopri5, Rk4, Tolerance};
 use kane_runtime::{Cause, Dynamics, Simulation};
 
 fn tight() -> Dopri5 {
-    Dopri5::new(Tolerance {
-        rtol: 1e-12,
-        atol: 1e-12,
-        min_step: 1e-10,
-    })
+    Dopri5::new(Tolerance::uniform(1e-12, 1e-12, 1e-10))
 }
 
 #[test]

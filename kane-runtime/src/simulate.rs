@@ -440,11 +440,7 @@ mod tests {
     }
 
     fn tight() -> Dopri5 {
-        Dopri5::new(Tolerance {
-            rtol: 1e-12,
-            atol: 1e-12,
-            min_step: 1e-12,
-        })
+        Dopri5::new(Tolerance::uniform(1e-12, 1e-12, 1e-12))
     }
 
     #[test]

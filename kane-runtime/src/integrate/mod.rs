@@ -157,19 +157,61 @@ impl<const N: usize> Integrator<N> for Rk4 {
 pub struct Tolerance {
     /// Relative tolerance per component.
     pub rtol: f64,
-    /// Absolute tolerance per component.
+    /// Absolute tolerance of each component before `speeds_from`.
     pub atol: f64,
+    /// Absolute tolerance of each component from `speeds_from` on.
+    pub speed_atol: f64,
+    /// The first of the components held to `speed_atol`: in a mechanical
+    /// state `[q, u]`, the first generalised speed. A light body on stiff,
+    /// damped tissues has speeds that ring far more than its coordinates
+    /// move, and one absolute tolerance in metres and metres per second
+    /// alike holds its steps to resolving the speeds' ringing.
+    pub speeds_from: usize,
     /// The smallest step allowed before giving up.
     pub min_step: f64,
+}
+
+impl Tolerance {
+    /// One absolute tolerance for every component.
+    pub fn uniform(rtol: f64, atol: f64, min_step: f64) -> Tolerance {
+        Tolerance {
+            rtol,
+            atol,
+            speed_atol: atol,
+            speeds_from: usize::MAX,
+            min_step,
+        }
+    }
+
+    /// The same, with the components from `speeds_from` on held to `speed_atol`.
+    pub fn with_speeds(self, speeds_from: usize, speed_atol: f64) -> Tolerance {
+        Tolerance {
+            speed_atol,
+            speeds_from,
+            ..self
+        }
+    }
+
+    /// The absolute tolerance of component `i`.
+    pub fn atol_of(&self, i: usize) -> f64 {
+        if i < self.speeds_from {
+            self.atol
+        } else {
+            self.speed_atol
+        }
+    }
+
+    /// The error scale of component `i` of size `x`: `atol + rtol |x|`.
+    fn scale(&self, i: usize, x: f64) -> f64 {
+        self.atol_of(i) + self.rtol * x.abs()
+    }
 }
 
 /// A first step from the sizes of the state and its derivative (Hairer,
 /// Nørsett & Wanner, Solving ODEs I, II.4).
 fn first_step<const N: usize>(tol: &Tolerance, x: &[f64; N], dx: &[f64; N]) -> f64 {
     let norm = |v: &[f64; N]| {
-        let s: f64 = (0..N)
-            .map(|i| (v[i] / (tol.atol + tol.rtol * x[i].abs())).powi(2))
-            .sum();
+        let s: f64 = (0..N).map(|i| (v[i] / tol.scale(i, x[i])).powi(2)).sum();
         (s / N.max(1) as f64).sqrt()
     };
     let (d0, d1) = (norm(x), norm(dx));
@@ -265,7 +307,7 @@ impl Dopri5 {
         let sum = (0..N)
             .map(|i| {
                 let e = h * (0..7).map(|s| E[s] * ks[s][i]).sum::<f64>();
-                let scale = self.tol.atol + self.tol.rtol * x[i].abs().max(next[i].abs());
+                let scale = self.tol.scale(i, x[i].abs().max(next[i].abs()));
                 (e / scale).powi(2)
             })
             .sum::<f64>();
@@ -358,11 +400,7 @@ mod tests {
         let dx = oscillator(0.0, &x).expect("finite");
         let (t, _) = Rk4 { h: 0.3 }.step(&mut oscillator, 0.0, &x, &dx, 0.1).expect("steps");
         assert_eq!(t, 0.1);
-        let mut method = Dopri5::new(Tolerance {
-            rtol: 1e-6,
-            atol: 1e-9,
-            min_step: 1e-12,
-        });
+        let mut method = Dopri5::new(Tolerance::uniform(1e-6, 1e-9, 1e-12));
         let (mut t, mut y) = (0.0, x);
         while t < 1e-2 {
             let dy = oscillator(t, &y).expect("finite");
@@ -373,11 +411,7 @@ mod tests {
 
     #[test]
     fn dopri5_meets_its_tolerance_and_has_fifth_order_steps() {
-        let tol = Tolerance {
-            rtol: 1e-10,
-            atol: 1e-12,
-            min_step: 1e-12,
-        };
+        let tol = Tolerance::uniform(1e-10, 1e-12, 1e-12);
         let x = run(&mut Dopri5::new(tol), 10.0).expect("runs");
         assert!((x[0] - 10f64.cos()).abs() < 1e-8 && (x[1] + 10f64.sin()).abs() < 1e-8);
         let one = |h: f64| {
@@ -417,11 +451,7 @@ mod tests {
     #[test]
     fn a_stiff_blow_up_underflows_the_step() {
         let mut f = |_: f64, x: &[f64; 1]| Ok::<_, ()>([x[0] * x[0]]);
-        let mut method = Dopri5::new(Tolerance {
-            rtol: 1e-8,
-            atol: 1e-8,
-            min_step: 1e-9,
-        });
+        let mut method = Dopri5::new(Tolerance::uniform(1e-8, 1e-8, 1e-9));
         // x' = x² from 1 blows up at t = 1.
         let (mut t, mut x) = (0.0, [1.0]);
         let err = loop {

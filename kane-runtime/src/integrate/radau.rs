@@ -170,12 +170,18 @@ where
         self.jacobians
     }
 
-    /// RADAU5's tolerances `(rtol, atol)`: `0.1 rtol^(2/3)`, the absolute
-    /// one in the same ratio to it, since its error estimate is of a
+    /// RADAU5's tolerances: the relative one `0.1 rtol^(2/3)`, the absolute
+    /// ones in the same ratio to it, since its error estimate is of a
     /// lower order than the solution.
-    fn tolerances(&self) -> (f64, f64) {
+    fn tolerances(&self) -> Tolerance {
         let rtol = 0.1 * self.tol.rtol.powf(2.0 / 3.0);
-        (rtol, rtol * self.tol.atol / self.tol.rtol)
+        let ratio = rtol / self.tol.rtol;
+        Tolerance {
+            rtol,
+            atol: self.tol.atol * ratio,
+            speed_atol: self.tol.speed_atol * ratio,
+            ..self.tol
+        }
     }
 
     /// The Jacobian at `(t, x)`, where `f` is `dx`, by forward differences
@@ -367,9 +373,9 @@ where
         dx: &[f64; N],
         t_max: f64,
     ) -> Result<(f64, [f64; N]), StepError<E>> {
-        let (rtol, atol) = self.tolerances();
-        let fnewt = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
-        let scale: [f64; N] = std::array::from_fn(|i| atol + rtol * x[i].abs());
+        let tol = self.tolerances();
+        let fnewt = (10.0 * f64::EPSILON / tol.rtol).max(0.03f64.min(tol.rtol.sqrt()));
+        let scale: [f64; N] = std::array::from_fn(|i| tol.scale(i, x[i]));
         let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
         let (mut fresh, mut retried) = (false, false);
         loop {
@@ -502,11 +508,7 @@ mod tests {
     use crate::integrate::Dopri5;
 
     fn tol(rtol: f64) -> Tolerance {
-        Tolerance {
-            rtol,
-            atol: rtol * 1e-2,
-            min_step: 1e-12,
-        }
+        Tolerance::uniform(rtol, rtol * 1e-2, 1e-12)
     }
 
     #[test]
@@ -626,6 +628,31 @@ mod tests {
             "{} Jacobians in {steps} steps",
             method.jacobians()
         );
+    }
+
+    /// A coordinate on a stiff, lightly damped spring (ω = 1000 rad/s,
+    /// ζ = 0.05) that follows `10⁻³ sin t`, started 10 µm off: its speed
+    /// rings a thousand times larger than its position does.
+    fn ringing(t: f64, y: &[f64; 2]) -> Result<[f64; 2], ()> {
+        Ok([y[1], -1e6 * (y[0] - 1e-3 * t.sin()) - 100.0 * y[1]])
+    }
+
+    #[test]
+    fn a_speed_tolerance_in_proportion_saves_steps_and_keeps_the_coordinate() {
+        let y0 = [1e-5, 0.0];
+        let (reference, _) = integrate(&mut Radau5::new(tol(1e-11), 0.001), &mut ringing, y0, 0.3);
+        let uniform = Tolerance::uniform(1e-6, 1e-8, 1e-12);
+        let (y, steps) = integrate(&mut Radau5::new(uniform, 0.001), &mut ringing, y0, 0.3);
+        // The speed held to ω times the coordinate's tolerance: the same
+        // accuracy in the spring's force as in its damper's.
+        let split = uniform.with_speeds(1, 1e-5);
+        assert_eq!((split.atol_of(0), split.atol_of(1)), (1e-8, 1e-5));
+        let (z, fewer) = integrate(&mut Radau5::new(split, 0.001), &mut ringing, y0, 0.3);
+        for (name, v) in [("uniform", y[0]), ("split", z[0])] {
+            // Both within 1e-12 of it; the tolerance is 1e-8.
+            assert!((v - reference[0]).abs() < 1e-10, "{name}: {v} against {}", reference[0]);
+        }
+        assert!(2 * fewer < steps, "{fewer} steps against {steps}");
     }
 
     #[test]

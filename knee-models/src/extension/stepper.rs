@@ -3,7 +3,7 @@
 
 use kane_runtime::integrate::{Dopri5, Integrator, Radau5, Rk4, StepError, Tolerance};
 
-use crate::model::extension::NX;
+use crate::model::extension::{NQ, NX};
 use crate::params::simulation::{IntegratorSettings, Method};
 
 /// Radau IIA keeps its finite-difference Jacobian (24 right-hand sides)
@@ -55,13 +55,10 @@ pub fn adaptive_method(i: &IntegratorSettings) -> Method {
     }
 }
 
-/// The settings' tolerances.
+/// The settings' tolerances, the speeds' (the state's second half) their own
+/// when the settings give them one.
 fn tolerance(i: &IntegratorSettings) -> Tolerance {
-    Tolerance {
-        rtol: i.rtol,
-        atol: i.atol,
-        min_step: i.min_step,
-    }
+    Tolerance::uniform(i.rtol, i.atol, i.min_step).with_speeds(NQ, i.speed_atol.unwrap_or(i.atol))
 }
 
 /// Dormand-Prince with the settings' tolerances.

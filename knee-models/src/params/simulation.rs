@@ -78,8 +78,11 @@ pub struct IntegratorSettings {
     pub step: f64,
     /// Relative tolerance of the adaptive methods.
     pub rtol: f64,
-    /// Absolute tolerance of the adaptive methods.
+    /// Absolute tolerance of the adaptive methods on the coordinates (m, rad).
     pub atol: f64,
+    /// Absolute tolerance on the speeds (m/s, rad/s); `atol` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_atol: Option<f64>,
     /// Smallest step of the adaptive methods, s.
     pub min_step: f64,
     /// Sampling interval of the output, s.
@@ -131,6 +134,9 @@ impl Validate for SimulationFile {
             ("max_time", s.max_time),
         ] {
             c.positive(i.key(k), v);
+        }
+        if let Some(v) = s.speed_atol {
+            c.positive(i.key("speed_atol"), v);
         }
         if self.integrator.max_time < self.motion_time() {
             c.fail(
