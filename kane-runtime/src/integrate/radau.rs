@@ -94,6 +94,7 @@ where
     convergence: f64,
     rejected: usize,
     jacobians: usize,
+    iterations: usize,
 }
 
 /// The Newton matrices' LU factorisations for step `h`.
@@ -162,12 +163,19 @@ where
             convergence: 1.0,
             rejected: 0,
             jacobians: 0,
+            iterations: 0,
         }
     }
 
     /// How many Jacobians have been evaluated (each costs `N` right-hand sides).
     pub fn jacobians(&self) -> usize {
         self.jacobians
+    }
+
+    /// How many Newton iterations have been taken (each costs three
+    /// right-hand sides), in accepted and rejected steps alike.
+    pub fn newton_iterations(&self) -> usize {
+        self.iterations
     }
 
     /// RADAU5's tolerances: the relative one `0.1 rtol^(2/3)`, the absolute
@@ -234,14 +242,17 @@ where
         s: &Try<'_, N>,
     ) -> Result<Newton<N>, StepError<E>> {
         let (t, x, h) = (s.t, s.x, s.h);
-        let mut z = self.starting_stages(h);
-        let mut w = transform(&TI, &z);
         let factors = self.factors.as_ref().expect("factorised before the iteration");
         let (fac1, shift) = (GAMMA / h, Complex::new(ALPHA / h, BETA / h));
+        let Some(mut w) = self.starting_values(s.dx, factors) else {
+            return Ok(Newton::Diverged);
+        };
+        let mut z = transform(&T, &w);
         self.convergence = self.convergence.max(f64::EPSILON).powf(0.8);
         let mut contraction = self.keep_jacobian;
         let (mut previous, mut previous_ratio) = (0.0, 0.0);
         for iteration in 1..=NEWTON_ITERATIONS {
+            self.iterations += 1;
             let mut stage_rates = [[0.0; N]; 3];
             for (k, c) in [C1, C2, 1.0].into_iter().enumerate() {
                 let y: [f64; N] = std::array::from_fn(|i| x[i] + z[k][i]);
@@ -297,16 +308,45 @@ where
         Ok(Newton::Diverged)
     }
 
-    /// The stages' starting values: the last step's collocation polynomial
-    /// continued over the new step, or zero on the first.
-    fn starting_stages(&self, h: f64) -> [[f64; N]; 3] {
+    /// The transformed stages' starting values for a step from a state
+    /// where the derivative is `dx`: the last step's collocation polynomial
+    /// continued over the new step (zero on the first), and the linear
+    /// response to a jump of the derivative where the step starts.
+    ///
+    /// The polynomial's slope at its end is the derivative there (its last
+    /// node is the step's end), so a difference from `dx` is a jump: an input
+    /// a controller changed between the steps. Extrapolated, the stages
+    /// miss it, and the Newton iteration takes one more round of three
+    /// right-hand sides to find it. With the jump `δ` taken as the same
+    /// at every stage, the stages' linearised equations
+    /// `(A⁻¹/h ⊗ I - I ⊗ J) δZ = 1 ⊗ δ` give its response through the Newton
+    /// matrices already factorised, at no right-hand side: the stiff
+    /// components settle towards their new rest, the others ramp. `None`
+    /// when a solve fails.
+    fn starting_values(&self, dx: &[f64; N], factors: &Factors<N>) -> Option<[[f64; N]; 3]> {
         let Some(last) = &self.last else {
-            return [[0.0; N]; 3];
+            return Some([[0.0; N]; 3]);
         };
         let p = &last.polynomial;
-        let q = h / last.h;
-        [C1 * q, C2 * q, q]
-            .map(|s| std::array::from_fn(|i| s * (p[0][i] + (s - (C2 - 1.0)) * (p[1][i] + (s - (C1 - 1.0)) * p[2][i]))))
+        let q = factors.h / last.h;
+        let continued = |s: f64, i: usize| s * (p[0][i] + (s - (C2 - 1.0)) * (p[1][i] + (s - (C1 - 1.0)) * p[2][i]));
+        let z: [[f64; N]; 3] = [C1 * q, C2 * q, q].map(|s| std::array::from_fn(|i| continued(s, i)));
+        let mut w = transform(&TI, &z);
+        let jump = SVector::<f64, N>::from_fn(|i, _| {
+            let slope = (p[0][i] - (C2 - 1.0) * (p[1][i] - (C1 - 1.0) * p[2][i])) / last.h;
+            dx[i] - slope
+        });
+        let weights = TI.map(|row| row.iter().sum::<f64>());
+        let real = factors.real.solve(&(jump * weights[0]))?;
+        let complex = factors
+            .complex
+            .solve(&jump.map(|d| Complex::new(weights[1] * d, weights[2] * d)))?;
+        for i in 0..N {
+            w[0][i] += real[i];
+            w[1][i] += complex[i].re;
+            w[2][i] += complex[i].im;
+        }
+        Some(w)
     }
 
     /// The scaled error of step `s` with stages `z`, which RADAU5 filters
@@ -653,6 +693,35 @@ mod tests {
             assert!((v - reference[0]).abs() < 1e-10, "{name}: {v} against {}", reference[0]);
         }
         assert!(2 * fewer < steps, "{fewer} steps against {steps}");
+    }
+
+    #[test]
+    fn a_jump_of_the_input_between_steps_costs_no_extra_newton_iteration() {
+        // A first-order lag driven by an input that a controller changes
+        // every millisecond, each step ending on an update (one step each).
+        // From starting values that answer the jump, one Newton iteration
+        // per step (223 in 204 steps); from the continued polynomial alone,
+        // the first iteration's correction is the jump's response, far
+        // above the tolerance, and a second is often needed (357).
+        let input = std::cell::Cell::new(0.0);
+        let mut f = |_: f64, y: &[f64; 2]| Ok::<_, ()>([-10.0 * y[0] + input.get(), y[0]]);
+        let mut method = Radau5::new(tol(1e-8), 0.1);
+        let (mut t, mut y) = (0.0, [0.0, 0.0]);
+        let mut steps = 0;
+        for k in 1..=200 {
+            input.set((k as f64).sin());
+            let t_max = k as f64 * 1e-3;
+            while t < t_max {
+                let dy = f(t, &y).expect("finite");
+                (t, y) = method.step(&mut f, t, &y, &dy, t_max).expect("steps");
+                steps += 1;
+            }
+        }
+        assert!(
+            method.newton_iterations() < steps + steps / 5,
+            "{} iterations in {steps} steps",
+            method.newton_iterations()
+        );
     }
 
     #[test]
