@@ -2,13 +2,16 @@
 //! of the Medial Pivot at 30° flexion (point contacts) and the normal knee
 //! at 90° (condyle spheres): the tissue loads and their resultants, the
 //! generated equations' constrained solve, and the whole `Leg::rhs` the
-//! integrator calls; and one tibial contact's gap, point and sphere. Time is the benchmark thread's CPU
-//! time (the machines are shared; see the root crate's `benches/rhs.rs`).
+//! integrator calls; one tibial contact's gap, point and sphere; and the
+//! normal knee's whole extension, its start and its motion (the run
+//! `knee simulate extension` times, less writing the record). Time is the
+//! benchmark thread's CPU time (the machines are shared; see the root
+//! crate's `benches/rhs.rs`).
 
 use cpu_time::ThreadTime;
 use criterion::Criterion;
 use kane_runtime::Dynamics;
-use knee_models::extension::run::start;
+use knee_models::extension::run::{run, start};
 use knee_models::extension::{Files, Knee, Leg};
 use knee_models::geometry::{GeometryFile, Surface};
 use knee_models::model::extension as g;
@@ -33,7 +36,24 @@ fn main() {
         bench_leg(&mut c, label, implant, flexion);
     }
     bench_gaps(&mut c);
+    bench_run(&mut c);
     c.final_summary();
+}
+
+/// The normal knee's extension from 90° with the shipped files: finding
+/// the resting start, and the motion from it to 0°.
+fn bench_run(c: &mut Criterion) {
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let s = start(&knee).expect("a static start");
+    let mut group = c.benchmark_group("extension run, normal knee");
+    group.sample_size(10);
+    group.bench_function("start", |b| {
+        b.iter_custom(|n| cpu_time(n, || drop(black_box(start(black_box(&knee))))))
+    });
+    group.bench_function("motion", |b| {
+        b.iter_custom(|n| cpu_time(n, || drop(black_box(run(&knee, black_box(&s), |_| ())))))
+    });
+    group.finish();
 }
 
 /// The leg's right-hand side and its parts at the static start of
