@@ -460,17 +460,29 @@ where
                     contraction,
                 } => (z, iterations, contraction),
                 Newton::Slow(factor) => {
+                    if std::env::var_os("RADAU_TRACE").is_some() {
+                        eprintln!("SLOW t={t:.6} h={h:.3e}");
+                    }
                     proposal = retry(self, factor);
                     retried = true;
                     continue;
                 }
                 Newton::Diverged => {
+                    if std::env::var_os("RADAU_TRACE").is_some() {
+                        eprintln!("DIV t={t:.6} h={h:.3e}");
+                    }
                     proposal = retry(self, 0.5);
                     retried = true;
                     continue;
                 }
             };
             let err = self.error(f, &attempt, &z)?;
+            if std::env::var_os("RADAU_TRACE").is_some() {
+                eprintln!(
+                    "TRACE t={t:.6} h={h:.3e} it={iterations} err={err:.3e} fresh={fresh} contr={contraction:.3e} tmax={t_max:.6} conv={:.3e}",
+                    self.convergence
+                );
+            }
             let safety =
                 SAFETY.min(SAFETY * (1 + 2 * NEWTON_ITERATIONS) as f64 / (iterations + 2 * NEWTON_ITERATIONS) as f64);
             let mut shrink = (err.powf(0.25) / safety).clamp(1.0 / GROW_MAX, 1.0 / SHRINK_MAX);
