@@ -192,7 +192,7 @@ fn foot_search(
 }
 
 /// Where a sphere's centre found its foot on a height field, for the next
-/// search nearby (see [`sphere_height_gap`]).
+/// search nearby (see [`SurfaceDef::sphere_gap_near`](super::SurfaceDef::sphere_gap_near)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Foot {
     /// The foot, local `(u, w)`.
