@@ -619,6 +619,26 @@ fn sphere_gaps_on_a_plateau_and_a_grid_match_differences() {
 }
 
 #[test]
+fn a_sphere_wider_than_a_hollow_has_no_gap_over_it() {
+    // A bowl of apex radius 15 mm under a 20 mm sphere: the offset surface
+    // folds inside out over the apex (K = (1 - r/R) I there, both
+    // eigenvalues negative, its determinant positive), and the foot right
+    // under the centre is on the folded branch.
+    let frame = tibia_frame();
+    let big_r = 0.015;
+    let bowl = SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: Poly2::new(2, vec![0.0, 0.0, 0.0, 0.5 / big_r, 0.0, 0.5 / big_r]).unwrap(),
+    });
+    let over_apex = frame.point_to_body(&Vector3::new(0.0, 0.0, 0.02));
+    assert!(bowl.sphere_gap(&over_apex, 0.02).is_none());
+    assert!(
+        bowl.sphere_gap(&over_apex, 0.012).is_some(),
+        "a sphere that fits has one"
+    );
+}
+
+#[test]
 fn a_sphere_gap_from_a_nearby_foot_is_the_cold_one() {
     let frame = tibia_frame();
     let plateau = SurfaceDef::Height(PolyHeight {
@@ -628,13 +648,14 @@ fn a_sphere_gap_from_a_nearby_foot_is_the_cold_one() {
     let r = 0.012;
     let at = |u: f64, w: f64| frame.point_to_body(&Vector3::new(u, w, plateau.height(&[], u, w) + 0.011));
     let (_, hint) = plateau.sphere_gap_near(&at(0.0013, 0.0011), r, None).expect("a foot");
-    // A difference step away, a Newton step away, and across the plateau:
-    // each the same gap as a search from scratch, to rounding.
+    // A difference step away, a Newton step away, and across the plateau
+    // (too far for the hint, so searched cold): each the same gap as a
+    // search from scratch, to within the searches' 1e-14 m.
     for (du, dw) in [(1e-8, 0.0), (2e-5, -3e-5), (-0.0054, 0.0032)] {
         let p = at(0.0013 + du, 0.0011 + dw);
         let (near, _) = plateau.sphere_gap_near(&p, r, Some(&hint)).expect("a foot");
         let cold = plateau.sphere_gap(&p, r).expect("a foot");
-        assert!((near.v - cold.v).abs() < 1e-15, "gap {} against {}", near.v, cold.v);
+        assert!((near.v - cold.v).abs() < 1e-13, "gap {} against {}", near.v, cold.v);
         assert!((near.d - cold.d).norm() < 1e-12 && (near.dd - cold.dd).norm() < 1e-9);
     }
 }

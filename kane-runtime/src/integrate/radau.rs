@@ -173,7 +173,8 @@ where
     }
 
     /// How many Newton iterations have been taken (each costs three
-    /// right-hand sides), in accepted and rejected steps alike.
+    /// right-hand sides), in accepted and rejected steps alike; not those
+    /// of exact steps, which leave the method as it was.
     pub fn newton_iterations(&self) -> usize {
         self.iterations
     }
@@ -244,7 +245,7 @@ where
         let (t, x, h) = (s.t, s.x, s.h);
         let factors = self.factors.as_ref().expect("factorised before the iteration");
         let (fac1, shift) = (GAMMA / h, Complex::new(ALPHA / h, BETA / h));
-        let Some(mut w) = self.starting_values(s.dx, factors) else {
+        let Some(mut w) = self.starting_values(h, s.dx, factors) else {
             return Ok(Newton::Diverged);
         };
         let mut z = transform(&T, &w);
@@ -323,12 +324,12 @@ where
     /// matrices already factorised, at no right-hand side: the stiff
     /// components settle towards their new rest, the others ramp. `None`
     /// when a solve fails.
-    fn starting_values(&self, dx: &[f64; N], factors: &Factors<N>) -> Option<[[f64; N]; 3]> {
+    fn starting_values(&self, h: f64, dx: &[f64; N], factors: &Factors<N>) -> Option<[[f64; N]; 3]> {
         let Some(last) = &self.last else {
             return Some([[0.0; N]; 3]);
         };
         let p = &last.polynomial;
-        let q = factors.h / last.h;
+        let q = h / last.h;
         let continued = |s: f64, i: usize| s * (p[0][i] + (s - (C2 - 1.0)) * (p[1][i] + (s - (C1 - 1.0)) * p[2][i]));
         let z: [[f64; N]; 3] = [C1 * q, C2 * q, q].map(|s| std::array::from_fn(|i| continued(s, i)));
         let mut w = transform(&TI, &z);
@@ -413,6 +414,10 @@ where
         dx: &[f64; N],
         t_max: f64,
     ) -> Result<(f64, [f64; N]), StepError<E>> {
+        debug_assert!(
+            self.tol.speeds_from == usize::MAX || self.tol.speeds_from <= N,
+            "the speeds start past the state"
+        );
         let tol = self.tolerances();
         let fnewt = (10.0 * f64::EPSILON / tol.rtol).max(0.03f64.min(tol.rtol.sqrt()));
         let scale: [f64; N] = std::array::from_fn(|i| tol.scale(i, x[i]));
@@ -460,29 +465,17 @@ where
                     contraction,
                 } => (z, iterations, contraction),
                 Newton::Slow(factor) => {
-                    if std::env::var_os("RADAU_TRACE").is_some() {
-                        eprintln!("SLOW t={t:.6} h={h:.3e}");
-                    }
                     proposal = retry(self, factor);
                     retried = true;
                     continue;
                 }
                 Newton::Diverged => {
-                    if std::env::var_os("RADAU_TRACE").is_some() {
-                        eprintln!("DIV t={t:.6} h={h:.3e}");
-                    }
                     proposal = retry(self, 0.5);
                     retried = true;
                     continue;
                 }
             };
             let err = self.error(f, &attempt, &z)?;
-            if std::env::var_os("RADAU_TRACE").is_some() {
-                eprintln!(
-                    "TRACE t={t:.6} h={h:.3e} it={iterations} err={err:.3e} fresh={fresh} contr={contraction:.3e} tmax={t_max:.6} conv={:.3e}",
-                    self.convergence
-                );
-            }
             let safety =
                 SAFETY.min(SAFETY * (1 + 2 * NEWTON_ITERATIONS) as f64 / (iterations + 2 * NEWTON_ITERATIONS) as f64);
             let mut shrink = (err.powf(0.25) / safety).clamp(1.0 / GROW_MAX, 1.0 / SHRINK_MAX);
@@ -701,10 +694,17 @@ mod tests {
         assert_eq!((split.atol_of(0), split.atol_of(1)), (1e-8, 1e-5));
         let (z, fewer) = integrate(&mut Radau5::new(split, 0.001), &mut ringing, y0, 0.3);
         for (name, v) in [("uniform", y[0]), ("split", z[0])] {
-            // Both within 1e-12 of it; the tolerance is 1e-8.
+            // Both within 1.4e-12 of it; the tolerance is 1e-8.
             assert!((v - reference[0]).abs() < 1e-10, "{name}: {v} against {}", reference[0]);
         }
         assert!(2 * fewer < steps, "{fewer} steps against {steps}");
+        // Dormand-Prince reads the same tolerances: 153 steps instead of
+        // 365, the coordinate's global error 3.4e-8 (1.0e-10 with one
+        // tolerance), its local error held to the 1e-8.
+        let (_, steps) = integrate(&mut Dopri5::new(uniform), &mut ringing, y0, 0.3);
+        let (z, fewer) = integrate(&mut Dopri5::new(split), &mut ringing, y0, 0.3);
+        assert!((z[0] - reference[0]).abs() < 1e-7, "{} against {}", z[0], reference[0]);
+        assert!(2 * fewer < steps, "Dormand-Prince: {fewer} steps against {steps}");
     }
 
     #[test]

@@ -7,10 +7,11 @@ use crate::model::extension::{NQ, NX};
 use crate::params::simulation::{IntegratorSettings, Method};
 
 /// Radau IIA keeps its finite-difference Jacobian (24 right-hand sides)
-/// while its Newton iteration contracts by this or better. On the normal
-/// knee's run it is renewed about 35 times whatever the threshold from
-/// 0.1 to 0.9 (a Newton failure renews it too), so the value matters
-/// little; 0.1 is RADAU5's advice for costly Jacobians.
+/// while its Newton iteration contracts by this or better (RADAU5's advice
+/// for costly Jacobians). On the normal knee's run it is renewed 47 times,
+/// and the run takes 15,044 right-hand sides; keeping it to a contraction
+/// of 0.03 takes 16,914, and to 0.2, 0.3 or 0.5 from 16,328 to 17,829, the
+/// extra Newton iterations costing more than the Jacobians saved.
 const KEEP_JACOBIAN: f64 = 0.1;
 
 /// One of the runtime's integrators.

@@ -147,7 +147,13 @@ pub(crate) fn sphere_height_gap(
 ) -> Option<(Jet3, Foot)> {
     let q = frame.to_local(p);
     let target = Vector2::new(q.x, q.y);
-    let hinted = hint.and_then(|foot| foot_search(frame, &q, r, &h, foot.at + foot.k_inv * (target - foot.target)));
+    // Only from nearby: the first-order move is good for a Newton or a
+    // difference step, and from millimetres away, where `K⁻¹` can be large
+    // near a fold, it may start the search in another foot's basin.
+    let hinted = hint
+        .map(|foot| (foot.at, foot.k_inv * (target - foot.target)))
+        .filter(|(_, moved)| moved.norm() <= MAX_HINT_MOVE)
+        .and_then(|(at, moved)| foot_search(frame, &q, r, &h, at + moved));
     // Cold: back along the normal of the point straight below, by the
     // radius, off the foot only as far as the normal turns over that span.
     hinted.or_else(|| foot_search(frame, &q, r, &h, 2.0 * target - OffsetFoot::new(q.x, q.y, r, &h).over))
@@ -168,6 +174,14 @@ fn foot_search(
         let k_inv = at.k.try_inverse()?;
         let miss = at.over - target;
         if miss.norm() < FOOT_TOL {
+            // The offset surface folded over itself where `K` is not
+            // positive (an eigenvalue at or below zero: the determinant, or
+            // with both negative the trace): the sphere would bridge a
+            // hollow narrower than itself, and this foot is on the
+            // inside-out branch.
+            if at.k.determinant() <= 0.0 || at.k.trace() <= 0.0 {
+                return None;
+            }
             let hess = Matrix2::new(at.h.uu, at.h.uw, at.h.uw, at.h.ww);
             let dd = -hess * k_inv;
             let jet = Jet3 {
@@ -205,10 +219,14 @@ pub struct Foot {
 }
 
 /// How far, m, the offset surface over the foot found may miss the centre:
-/// about a thousand times the rounding of a coordinate of a few centimetres.
-/// Newton's quadratic convergence takes a miss of a micrometre below it in
-/// one iteration more.
+/// about a thousand times the rounding of a coordinate of a few centimetres,
+/// and a hundredth of the contacts' projection tolerance. Newton's quadratic
+/// convergence takes a miss of a micrometre below it in two iterations
+/// (1e-6, about 5e-12, then rounding).
 const FOOT_TOL: f64 = 1e-14;
+
+/// The farthest, m, a hint moves the foot before the search starts there.
+const MAX_HINT_MOVE: f64 = 5e-4;
 
 /// The longest step of the foot search, m.
 const MAX_FOOT_STEP: f64 = 0.002;
