@@ -562,6 +562,14 @@ fn a_sphere_over_a_sloped_plane_is_its_height_over_the_offset_plane() {
     }
 }
 
+/// A paraboloid bowl `h = (u² + w²) / 2R` of apex radius `big_r` in `frame`.
+fn bowl(frame: &SurfaceFrame, big_r: f64) -> SurfaceDef {
+    SurfaceDef::Height(PolyHeight {
+        frame: frame.clone(),
+        height: Poly2::new(2, vec![0.0, 0.0, 0.0, 0.5 / big_r, 0.0, 0.5 / big_r]).unwrap(),
+    })
+}
+
 #[test]
 fn a_sphere_in_a_bowl_feels_the_bowls_curvature_less_its_own() {
     // A paraboloid bowl of apex radius R: over the apex the gap is the
@@ -569,10 +577,7 @@ fn a_sphere_in_a_bowl_feels_the_bowls_curvature_less_its_own() {
     // offset bowl (apex radius R - r) up by δ² / (2 (R - r)).
     let frame = tibia_frame();
     let big_r = 0.08;
-    let bowl = SurfaceDef::Height(PolyHeight {
-        frame: frame.clone(),
-        height: Poly2::new(2, vec![0.0, 0.0, 0.0, 0.5 / big_r, 0.0, 0.5 / big_r]).unwrap(),
-    });
+    let bowl = bowl(&frame, big_r);
     let (r, z) = (0.02, 0.021);
     let p = frame.point_to_body(&Vector3::new(0.0, 0.0, z));
     let g = bowl.sphere_gap(&p, r).unwrap();
@@ -625,11 +630,7 @@ fn a_sphere_wider_than_a_hollow_has_no_gap_over_it() {
     // eigenvalues negative, its determinant positive), and the foot right
     // under the centre is on the folded branch.
     let frame = tibia_frame();
-    let big_r = 0.015;
-    let bowl = SurfaceDef::Height(PolyHeight {
-        frame: frame.clone(),
-        height: Poly2::new(2, vec![0.0, 0.0, 0.0, 0.5 / big_r, 0.0, 0.5 / big_r]).unwrap(),
-    });
+    let bowl = bowl(&frame, 0.015);
     let over_apex = frame.point_to_body(&Vector3::new(0.0, 0.0, 0.02));
     assert!(bowl.sphere_gap(&over_apex, 0.02).is_none());
     assert!(
