@@ -116,16 +116,45 @@ pub struct Summary {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub rhs_evaluations: usize,
+    /// Wall time spent inside them, s: with `rhs_evaluations`, the cost of
+    /// one, apart from the integrator's linear algebra, the projection, the
+    /// events, the controller and the observer.
+    pub rhs_seconds: f64,
     /// Controller updates.
     pub control_updates: usize,
     /// The largest constraint residuals seen after each step.
     pub worst_residuals: Residuals,
 }
 
-/// A model whose right-hand-side evaluations are counted.
+/// A model whose right-hand-side evaluations are counted and timed.
 struct Counted<'m, D> {
     model: &'m D,
     calls: std::cell::Cell<usize>,
+    seconds: std::cell::Cell<f64>,
+}
+
+impl<D> Counted<'_, D> {
+    /// The model's right-hand side at `(t, x)` under `r`, counted and timed.
+    fn rhs<const NX: usize, const NC: usize, const NR: usize>(
+        &self,
+        t: f64,
+        x: &[f64; NX],
+        r: &[f64; NR],
+    ) -> Result<([f64; NX], [f64; NC]), SolveError>
+    where
+        D: Dynamics<NX, NC, NR>,
+    {
+        self.calls.set(self.calls.get() + 1);
+        let clock = std::time::Instant::now();
+        let result = self.model.rhs(t, x, r);
+        self.seconds.set(self.seconds.get() + clock.elapsed().as_secs_f64());
+        result
+    }
+
+    /// The evaluations so far and the seconds they took.
+    fn cost(&self) -> (usize, f64) {
+        (self.calls.get(), self.seconds.get())
+    }
 }
 
 impl<D> Counted<'_, D> {
@@ -139,8 +168,7 @@ impl<D> Counted<'_, D> {
     where
         D: Dynamics<NX, NC, NR>,
     {
-        self.calls.set(self.calls.get() + 1);
-        self.model.rhs(t, x, r).map(|(dx, _)| dx)
+        self.rhs(t, x, r).map(|(dx, _)| dx)
     }
 
     /// The full sample at `(t, x)`, failing on a non-finite result.
@@ -153,13 +181,12 @@ impl<D> Counted<'_, D> {
     where
         D: Dynamics<NX, NC, NR>,
     {
-        self.calls.set(self.calls.get() + 1);
         let fail = |cause| SimError {
             t,
             state: x.to_vec(),
             cause,
         };
-        let (dx, lambda) = self.model.rhs(t, &x, &r).map_err(|e| fail(Cause::Solve(e)))?;
+        let (dx, lambda) = self.rhs(t, &x, &r).map_err(|e| fail(Cause::Solve(e)))?;
         if dx.iter().chain(&lambda).all(|v| v.is_finite()) {
             Ok(Sample { t, x, dx, lambda, r })
         } else {
@@ -262,6 +289,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         let counted = Counted {
             model,
             calls: std::cell::Cell::new(0),
+            seconds: std::cell::Cell::new(0.0),
         };
         let eval = |t: f64, x: [f64; NX], r: [f64; NR]| counted.sample(t, x, r);
         let mut summary = Summary {
@@ -270,6 +298,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             steps: 0,
             rejected: 0,
             rhs_evaluations: 0,
+            rhs_seconds: 0.0,
             control_updates: 0,
             worst_residuals: Residuals::default(),
         };
@@ -289,7 +318,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         observe(&s);
         let mut observed = true;
         if let Some(k) = self.fired(&s) {
-            return Ok(self.finish(summary, &s, Some(k), counted.calls.get(), integrator));
+            return Ok(self.finish(summary, &s, Some(k), counted.cost(), integrator));
         }
         while s.t < self.t_end {
             let t_max = self.t_end.min(next_control).min(next_sample);
@@ -302,7 +331,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             if let Some(k) = self.fired(&next) {
                 next = self.locate(k, &counted, integrator, &s, next, &mut summary)?;
                 observe(&next);
-                return Ok(self.finish(summary, &next, Some(k), counted.calls.get(), integrator));
+                return Ok(self.finish(summary, &next, Some(k), counted.cost(), integrator));
             }
             s = next;
             observed = false;
@@ -327,7 +356,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         if !observed {
             observe(&s);
         }
-        Ok(self.finish(summary, &s, None, counted.calls.get(), integrator))
+        Ok(self.finish(summary, &s, None, counted.cost(), integrator))
     }
 
     /// Projects (if asked) and checks the residual limit (if set).
@@ -397,12 +426,13 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         mut summary: Summary,
         s: &Sample<NX, NC, NR>,
         event: Option<usize>,
-        evaluations: usize,
+        (evaluations, seconds): (usize, f64),
         integrator: &impl Integrator<NX>,
     ) -> Summary {
         summary.t = s.t;
         summary.stopped_by = event.map(|k| self.events[k].0.clone());
         summary.rhs_evaluations = evaluations;
+        summary.rhs_seconds = seconds;
         summary.rejected = integrator.rejected();
         summary
     }
@@ -468,6 +498,7 @@ mod tests {
         }
         assert_eq!(samples.len(), 41);
         assert_eq!(summary.control_updates, 41);
+        assert!(summary.rhs_seconds > 0.0 && summary.rhs_evaluations > 0);
         assert_eq!(summary.stopped_by, None);
     }
 

@@ -61,6 +61,18 @@ fn a_failed_run_keeps_what_it_wrote_and_says_why() {
     let steps = json["steps"].as_u64().expect("steps");
     let rhs = json["rhs_evaluations"].as_u64().expect("right-hand sides");
     assert!(steps >= 50 && rhs > steps, "{steps} steps, {rhs} right-hand sides");
+    // The time per right-hand side is the time spent inside them, part of
+    // the run's.
+    let (inside, wall) = (
+        json["rhs_time_s"].as_f64().expect("seconds"),
+        json["wall_time_s"].as_f64().expect("seconds"),
+    );
+    assert!(
+        inside > 0.0 && inside < wall,
+        "{inside} s of right-hand sides in {wall} s"
+    );
+    let per = json["time_per_rhs_us"].as_f64().expect("µs");
+    assert!((per - 1e6 * inside / rhs as f64).abs() < 1e-6 * per, "{per} µs");
     assert!(json["maxima"]["tf_total_bw"]["flexion_deg"].as_f64().is_some());
     for stem in ["forces", "tibiofemoral", "contact_ap", "flexion_error"] {
         for ext in ["png", "svg"] {

@@ -62,11 +62,12 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     match summary.failure {
         None => {
             println!(
-                "completed: mean |flexion error| {:.3}°, max {:.3}°; {:.3} s wall, {} right-hand sides",
+                "completed: mean |flexion error| {:.3}°, max {:.3}°; {:.3} s wall, {} right-hand sides of {:.1} µs",
                 summary.mean_abs_flexion_error_deg,
                 summary.max_abs_flexion_error_deg,
                 summary.wall_time_s,
-                summary.rhs_evaluations.unwrap_or(0)
+                summary.rhs_evaluations.unwrap_or(0),
+                summary.time_per_rhs_us.unwrap_or(f64::NAN)
             );
             Ok(())
         }

@@ -45,7 +45,12 @@ pub struct RunSummary {
     pub steps: Option<usize>,
     /// Right-hand-side evaluations.
     pub rhs_evaluations: Option<usize>,
-    /// Wall time per right-hand-side evaluation, µs.
+    /// Wall time spent inside the right-hand side, s.
+    pub rhs_time_s: Option<f64>,
+    /// Wall time per right-hand-side evaluation, µs: `rhs_time_s` over
+    /// `rhs_evaluations` (the rest of `wall_time_s` is the integrator's
+    /// linear algebra, the projection, the events, the controller and the
+    /// record).
     pub time_per_rhs_us: Option<f64>,
     /// Controller updates.
     pub control_updates: Option<usize>,
@@ -277,9 +282,10 @@ fn summarise(
         start_wall_time_s,
         steps: stats.as_ref().map(|s| s.steps),
         rhs_evaluations: stats.as_ref().map(|s| s.rhs_evaluations),
+        rhs_time_s: stats.as_ref().map(|s| s.rhs_seconds),
         time_per_rhs_us: stats
             .as_ref()
-            .map(|s| 1e6 * wall_time_s / s.rhs_evaluations.max(1) as f64),
+            .map(|s| 1e6 * s.rhs_seconds / s.rhs_evaluations.max(1) as f64),
         control_updates: stats.as_ref().map(|s| s.control_updates),
         samples: table.len(),
         final_flexion_deg: flexion.last().copied().unwrap_or(f64::NAN),
