@@ -189,6 +189,20 @@ fn controller_and_simulation_rules_are_checked() {
     let e = parse::<SimulationFile>("simulation/bad.toml", &sim.replacen("\"radau5\"", "\"euler\"", 1)).unwrap_err();
     assert!(e.message().contains("euler"), "{e}");
     assert_eq!(e.key.to_string(), "integrator.method");
+    // The speeds' tolerance is optional, and positive when given.
+    let line = sim
+        .lines()
+        .find(|l| l.starts_with("speed_atol"))
+        .expect("a speed tolerance");
+    let e = parse::<SimulationFile>(
+        "simulation/bad.toml",
+        &sim.replacen("speed_atol = 1e-3", "speed_atol = -1e-3", 1),
+    )
+    .unwrap_err();
+    assert_eq!(e.key.to_string(), "integrator.speed_atol", "{e}");
+    assert!(e.line_col.is_some(), "{e}");
+    let without = parse::<SimulationFile>("simulation/ok.toml", &sim.replacen(line, "", 1)).expect("parses");
+    assert_eq!(without.integrator.speed_atol, None);
 }
 
 #[test]
