@@ -155,9 +155,7 @@ impl<D> Counted<'_, D> {
     fn cost(&self) -> (usize, f64) {
         (self.calls.get(), self.seconds.get())
     }
-}
 
-impl<D> Counted<'_, D> {
     /// `x'` alone, for the integrator's stages.
     fn derivative<const NX: usize, const NC: usize, const NR: usize>(
         &self,
