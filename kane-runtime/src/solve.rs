@@ -68,20 +68,74 @@ where
 
 /// `u' = M⁻¹ (f + Aᵀ λ)` with `(A M⁻¹ Aᵀ) λ = c - A M⁻¹ f`, or `None` if
 /// `M` or the Schur complement is not positive definite.
+///
+/// With `M = L Lᵀ`, `B = L⁻¹ Aᵀ` and `y = L⁻¹ f`, the Schur complement is
+/// `Bᵀ B`, its right-hand side `c - Bᵀ y`, and `u' = L⁻ᵀ (y + B λ)`: one
+/// forward solve per column of `Aᵀ` and a single backward solve, where
+/// solving with `M` itself would take both for every column.
 fn range_space<const NU: usize, const NC: usize>(
     m: &SMatrix<f64, NU, NU>,
     f: &SVector<f64, NU>,
     a: &SMatrix<f64, NC, NU>,
     c: &SVector<f64, NC>,
 ) -> Option<(SVector<f64, NU>, SVector<f64, NC>)> {
-    let chol = m.cholesky()?;
-    let free = chol.solve(f);
+    let l = cholesky(m)?;
+    let mut y = *f;
+    forward(&l, &mut y);
     if NC == 0 {
-        return Some((free, SVector::zeros()));
+        backward(&l, &mut y);
+        return Some((y, SVector::zeros()));
     }
-    let minv_at = chol.solve(&a.transpose());
-    let lambda = (a * minv_at).cholesky()?.solve(&(c - a * free));
-    Some((free + minv_at * lambda, lambda))
+    let mut b = a.transpose();
+    forward(&l, &mut b);
+    let bt = b.transpose();
+    let schur = cholesky(&(bt * b))?;
+    let mut lambda = c - bt * y;
+    forward(&schur, &mut lambda);
+    backward(&schur, &mut lambda);
+    let mut ud = y + b * lambda;
+    backward(&l, &mut ud);
+    Some((ud, lambda))
+}
+
+// The factorisation and the triangular solves are written out for fixed
+// sizes: nalgebra's go through dynamically sized views, which on the knee's
+// 12 speeds and 6 constraints took a third of the whole right-hand side.
+
+/// The lower Cholesky factor `L` of `m = L Lᵀ` (only `m`'s lower triangle
+/// is read), or `None` if `m` is not positive definite.
+fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    let mut l = SMatrix::<f64, N, N>::zeros();
+    for j in 0..N {
+        let d = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
+        // `!(d > 0)` also refuses a NaN.
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..N {
+            l[(i, j)] = (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) / d;
+        }
+    }
+    Some(l)
+}
+
+/// `b ← L⁻¹ b`, column by column, for a lower triangular `L` with a
+/// non-zero diagonal.
+fn forward<const N: usize, const K: usize>(l: &SMatrix<f64, N, N>, b: &mut SMatrix<f64, N, K>) {
+    for col in 0..K {
+        for i in 0..N {
+            b[(i, col)] = (b[(i, col)] - (0..i).map(|k| l[(i, k)] * b[(k, col)]).sum::<f64>()) / l[(i, i)];
+        }
+    }
+}
+
+/// `y ← L⁻ᵀ y` for a lower triangular `L` with a non-zero diagonal.
+fn backward<const N: usize>(l: &SMatrix<f64, N, N>, y: &mut SVector<f64, N>) {
+    for i in (0..N).rev() {
+        y[i] = (y[i] - (i + 1..N).map(|k| l[(k, i)] * y[k]).sum::<f64>()) / l[(i, i)];
+    }
 }
 
 /// The augmented system `[M -Aᵀ; A 0] (u', λ) = (f, c)` by LU.
@@ -155,6 +209,39 @@ mod tests {
         let (u1, l1) = range_space(&m, &f, &a, &c).expect("positive definite");
         let (u2, l2) = augmented::<3, 2, 5>(&m, &f, &a, &c).expect("regular");
         assert!((u1 - u2).amax() < 1e-14 && (l1 - l2).amax() < 1e-14);
+    }
+
+    #[test]
+    fn the_range_space_solve_matches_lu_at_the_knees_size() {
+        // 12 speeds and 6 constraints, as the extension leg has; M = GᵀG + I
+        // is positive definite with entries of mixed sign and size.
+        let mut seed = 12345u64;
+        let mut entry = |_: usize, _: usize| {
+            // A linear congruential generator: uniform on [-1, 1).
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let g = SMatrix::<f64, 12, 12>::from_fn(&mut entry);
+        let m = g.transpose() * g + SMatrix::<f64, 12, 12>::identity();
+        let f = SVector::<f64, 12>::from_fn(&mut entry) * 3.0;
+        let a = SMatrix::<f64, 6, 12>::from_fn(&mut entry);
+        let c = SVector::<f64, 6>::from_fn(&mut entry);
+        let (u1, l1) = range_space(&m, &f, &a, &c).expect("positive definite");
+        let (u2, l2) = augmented::<12, 6, 18>(&m, &f, &a, &c).expect("regular");
+        assert!((u1 - u2).amax() < 1e-10 * u2.amax(), "{u1} {u2}");
+        assert!((l1 - l2).amax() < 1e-10 * l2.amax(), "{l1} {l2}");
+        // And it solves the system it was given.
+        assert!((m * u1 - f - a.transpose() * l1).amax() < 1e-11 * f.amax());
+        assert!((a * u1 - c).amax() < 1e-12);
+        let l = cholesky(&m).expect("positive definite");
+        assert!((l * l.transpose() - m).amax() < 1e-13 * m.amax());
+    }
+
+    #[test]
+    fn an_indefinite_mass_matrix_has_no_cholesky_factor() {
+        let m = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
+        assert!(cholesky(&m).is_none());
+        assert!(cholesky(&SMatrix::<f64, 1, 1>::new(f64::NAN)).is_none());
     }
 
     #[test]
