@@ -67,10 +67,10 @@ fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
     knee.simulation.activity.start_flexion_deg = flexion;
     let s = start(&knee).expect("a static start");
     let leg = Leg::new(&knee);
-    let (_, _, r) = leg.tissue_loads(&s.x, &s.drive);
+    let r = leg.inputs(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("extension leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
-        b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.tissue_loads(black_box(&s.x), &s.drive)))))
+        b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.inputs(black_box(&s.x), &s.drive)))))
     });
     group.bench_function("generated rhs", |b| {
         b.iter_custom(|n| {

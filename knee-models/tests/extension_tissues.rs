@@ -6,7 +6,7 @@
 //! differences of the body poses, since `q' = u`).
 
 use knee_models::model::extension as g;
-use knee_models::model::{ImplantHost, body_states, resultant_inputs};
+use knee_models::model::{ImplantHost, Resultants, body_states, resultant_inputs};
 use knee_models::params::{Muscle, Subject, TissueFile, data_dir};
 use knee_models::tissue::{Drive, QuadDrive, TissueSet};
 use nalgebra::Point3;
@@ -28,16 +28,16 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
     )
     .expect("host");
     let drive = Drive {
-        quadriceps: QuadDrive {
-            qt: 120.0,
-            factors: [
+        quadriceps: QuadDrive::new(
+            120.0,
+            &[
                 (Muscle::VL, 0.5),
                 (Muscle::VI, 4.0),
                 (Muscle::RF, 0.9),
                 (Muscle::VM, 0.5),
             ]
             .into(),
-        },
+        ),
     };
     let pat = set.reference[knee_models::params::Body::Pat.index()].translation.vector;
     for degrees in [10.0f64, 45.0, 85.0] {
@@ -61,6 +61,13 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
         let loads = set.evaluate(&states, &drive);
         assert!(loads.loads.len() > 20, "{degrees}°: most elements pull");
         let r = resultant_inputs(&loads.loads, &states);
+        // The leg's right-hand side gathers the same loads without the vectors.
+        let mut gathered = Vec::new();
+        set.each_load(&states, &drive, |l| gathered.push(l));
+        assert_eq!(gathered, loads.loads, "{degrees}°");
+        let mut resultants = Resultants::new(&states);
+        gathered.iter().for_each(|l| resultants.add(l));
+        assert_eq!(resultants.inputs(), r, "{degrees}°");
         let (q, u) = g::split(&x);
         let (_, with) = g::mass_forcing(&p, &host, 0.0, &q, &u, &r);
         let (_, without) = g::mass_forcing(&p, &host, 0.0, &q, &u, &[0.0; g::NR]);

@@ -36,15 +36,15 @@ fn flexed(set: &TissueSet, deg: f64) -> BodyStates {
 
 #[test]
 fn quadriceps_forces_add_up_to_q_tot() {
-    let drive = QuadDrive {
-        qt: 50.0,
-        factors: BTreeMap::from([
+    let drive = QuadDrive::new(
+        50.0,
+        &BTreeMap::from([
             (Muscle::VL, 0.5),
             (Muscle::VI, 4.0),
             (Muscle::RF, 0.9),
             (Muscle::VM, 0.5),
         ]),
-    };
+    );
     // Eq 1.21.
     assert_relative_eq!(drive.total(), 50.0 * 5.9, epsilon = 1e-12);
     assert_relative_eq!(drive.muscle_force(Muscle::VI), 200.0, epsilon = 1e-12);

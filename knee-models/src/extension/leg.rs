@@ -13,7 +13,7 @@ use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
 
 use super::setup::Knee;
 use crate::model::extension::{self as g, NC, NX};
-use crate::model::{body_states, resultant_inputs};
+use crate::model::{Resultants, body_states, resultant_inputs};
 use crate::params::{Body, Muscle};
 use crate::tissue::{BodyStates, Drive, QuadDrive, TissueLoads};
 
@@ -22,11 +22,8 @@ pub const ND: usize = 5;
 
 /// The drive array from a Q_T and the factors of `Muscle::ALL`.
 pub fn drive_array(qt: f64, factors: &BTreeMap<Muscle, f64>) -> [f64; ND] {
-    let mut d = [qt, 0.0, 0.0, 0.0, 0.0];
-    for (k, m) in Muscle::ALL.iter().enumerate() {
-        d[1 + k] = factors.get(m).copied().unwrap_or(0.0);
-    }
-    d
+    let f = QuadDrive::new(qt, factors).factors;
+    [qt, f[0], f[1], f[2], f[3]]
 }
 
 /// The tissues' drive of a held drive array.
@@ -34,7 +31,7 @@ pub fn drive_of(d: &[f64; ND]) -> Drive {
     Drive {
         quadriceps: QuadDrive {
             qt: d[0],
-            factors: Muscle::ALL.iter().enumerate().map(|(k, m)| (*m, d[1 + k])).collect(),
+            factors: [d[1], d[2], d[3], d[4]],
         },
     }
 }
@@ -73,7 +70,12 @@ impl Leg<'_> {
     /// resultants, less the settling damping when there is one. Both
     /// contact forms take the same inputs.
     pub fn inputs(&self, x: &[f64; NX], drive: &[f64; ND]) -> [f64; g::NR] {
-        let (states, _, mut r) = self.tissue_loads(x, drive);
+        let states = body_states(x, &self.knee.tissues.reference);
+        let mut resultants = Resultants::new(&states);
+        self.knee
+            .tissues
+            .each_load(&states, &drive_of(drive), |l| resultants.add(&l));
+        let mut r = resultants.inputs();
         if let Some(tau) = self.settling {
             let p = &self.knee.params;
             let bodies = [

@@ -21,4 +21,4 @@ mod implant_host;
 mod tissue_inputs;
 
 pub use implant_host::ImplantHost;
-pub use tissue_inputs::{body_states, resultant_inputs};
+pub use tissue_inputs::{Resultants, body_states, resultant_inputs};

@@ -67,26 +67,53 @@ pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates
 /// `M_tibia`) and of the patella (`F_patella`, `M_patella`). Loads on the
 /// fixed femur and pelvis do no work and are left out.
 pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
-    let mut wrench = [[Vector3::zeros(); 2]; 2];
-    for l in loads {
+    let mut resultants = Resultants::new(states);
+    loads.iter().for_each(|l| resultants.add(l));
+    resultants.inputs()
+}
+
+/// [`resultant_inputs`] gathered one load at a time, for loads that are
+/// never collected (the leg's, at every right-hand side).
+#[derive(Debug, Clone, Copy)]
+pub struct Resultants<'s> {
+    states: &'s BodyStates,
+    /// Force and torque on the tibia, then on the patella.
+    wrench: [[Vector3<f64>; 2]; 2],
+}
+
+impl<'s> Resultants<'s> {
+    /// No load yet, on bodies in `states`.
+    pub fn new(states: &'s BodyStates) -> Self {
+        Resultants {
+            states,
+            wrench: [[Vector3::zeros(); 2]; 2],
+        }
+    }
+
+    /// Adds load `l`.
+    pub fn add(&mut self, l: &PointLoad) {
         let k = match l.body {
             Body::Tibia => 0,
             Body::Pat => 1,
-            Body::Femur | Body::Pelvis => continue,
+            Body::Femur | Body::Pelvis => return,
         };
-        let arm = l.position - states.get(l.body).pose.translation.vector;
-        wrench[k][0] += l.force;
-        wrench[k][1] += arm.cross(&l.force);
+        let arm = l.position - self.states.get(l.body).pose.translation.vector;
+        self.wrench[k][0] += l.force;
+        self.wrench[k][1] += arm.cross(&l.force);
     }
-    let mut r = [0.0; NR];
-    for (k, body) in RESULTANT_SLOTS.iter().enumerate() {
-        for (j, kind) in body.iter().enumerate() {
-            for (a, &i) in kind.iter().enumerate() {
-                r[i] = wrench[k][j][a];
+
+    /// The model's inputs of the loads added.
+    pub fn inputs(&self) -> [f64; NR] {
+        let mut r = [0.0; NR];
+        for (k, body) in RESULTANT_SLOTS.iter().enumerate() {
+            for (j, kind) in body.iter().enumerate() {
+                for (a, &i) in kind.iter().enumerate() {
+                    r[i] = self.wrench[k][j][a];
+                }
             }
         }
+        r
     }
-    r
 }
 
 /// The resultant inputs' names: per body (tibia, patella), force then

@@ -164,6 +164,16 @@ pub enum Muscle {
 impl Muscle {
     /// All four, in the order of eq 1.21.
     pub const ALL: [Muscle; 4] = [Muscle::VL, Muscle::VI, Muscle::RF, Muscle::VM];
+
+    /// Its place in [`Muscle::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            Muscle::VL => 0,
+            Muscle::VI => 1,
+            Muscle::RF => 2,
+            Muscle::VM => 3,
+        }
+    }
 }
 
 impl fmt::Display for Muscle {

@@ -6,18 +6,28 @@ use std::collections::BTreeMap;
 use crate::params::Muscle;
 
 /// The quadriceps drive: Q_T and the four factors.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuadDrive {
     /// Q_T, N.
     pub qt: f64,
-    /// Factor of each muscle (a missing muscle carries no force).
-    pub factors: BTreeMap<Muscle, f64>,
+    /// Each muscle's factor, in the order of [`Muscle::ALL`] (an array, not
+    /// a map: the leg builds a drive at every right-hand side).
+    pub factors: [f64; 4],
 }
 
 impl QuadDrive {
+    /// The drive of `qt` with the factors of `factors` (a missing muscle
+    /// carries no force).
+    pub fn new(qt: f64, factors: &BTreeMap<Muscle, f64>) -> Self {
+        QuadDrive {
+            qt,
+            factors: Muscle::ALL.map(|m| factors.get(&m).copied().unwrap_or(0.0)),
+        }
+    }
+
     /// Muscle force = factor × Q_T, N.
     pub fn muscle_force(&self, m: Muscle) -> f64 {
-        self.factors.get(&m).copied().unwrap_or(0.0) * self.qt
+        self.factors[m.index()] * self.qt
     }
 
     /// Q_TOT = Q_T (Q_VL + Q_VI + Q_RF + Q_VM), N.

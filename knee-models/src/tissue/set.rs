@@ -68,6 +68,16 @@ pub struct PointLoad {
     pub force: Vector3<f64>,
 }
 
+impl PointLoad {
+    /// The same load with its force times `tension`.
+    pub fn scaled(self, tension: f64) -> PointLoad {
+        PointLoad {
+            force: tension * self.force,
+            ..self
+        }
+    }
+}
+
 /// One element's state at an instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElementReport {
@@ -105,10 +115,7 @@ impl Drive {
     /// The starting drive from a controller file.
     pub fn from_controller(c: &ControllerFile) -> Self {
         Self {
-            quadriceps: QuadDrive {
-                qt: c.flexion.initial_qt,
-                factors: c.quadriceps.factors.clone(),
-            },
+            quadriceps: QuadDrive::new(c.flexion.initial_qt, &c.quadriceps.factors),
         }
     }
 }
@@ -290,14 +297,49 @@ impl TissueSet {
 
     /// Every element's tension and loads in `states` under `drive`.
     pub fn evaluate(&self, states: &BodyStates, drive: &Drive) -> TissueLoads {
-        let frames = Frames::new(states);
         let n = self.elements.len();
-        let hamstring = self.hamstring_tension(states.flexion);
         let mut out = TissueLoads {
             reports: Vec::with_capacity(n),
             // At most three loads per element: never a reallocation.
             loads: Vec::with_capacity(3 * n),
         };
+        self.each_element(states, drive, |idx, e, p, tension, ligament| {
+            out.reports.push(ElementReport {
+                tension,
+                length: p.length,
+                rate: p.rate,
+                strain: ligament.map(|f| f.strain),
+                ligament,
+                wrapped: p.wrapped,
+            });
+            if tension != 0.0 {
+                unit_loads(idx, &e.path, p, |l| out.loads.push(l.scaled(tension)));
+            }
+        });
+        out
+    }
+
+    /// The loads of [`evaluate`](Self::evaluate) alone, without its reports
+    /// or its vectors: what the equations of motion need at every
+    /// right-hand side.
+    pub fn each_load(&self, states: &BodyStates, drive: &Drive, mut sink: impl FnMut(PointLoad)) {
+        self.each_element(states, drive, |idx, e, p, tension, _| {
+            if tension != 0.0 {
+                unit_loads(idx, &e.path, p, |l| sink(l.scaled(tension)));
+            }
+        });
+    }
+
+    /// Each element's index, path state, tension and (for a ligament) the
+    /// parts of its force, in `states` under `drive`.
+    fn each_element(
+        &self,
+        states: &BodyStates,
+        drive: &Drive,
+        mut visit: impl FnMut(usize, &Element, &PathState, f64, Option<LigamentForce>),
+    ) {
+        let frames = Frames::new(states);
+        let hamstring = self.hamstring_tension(states.flexion);
         for (idx, e) in self.elements.iter().enumerate() {
             let p = e.path.state_in(&frames);
             let (tension, ligament) = match &e.kind {
@@ -308,25 +350,8 @@ impl TissueSet {
                 ElementKind::Quadriceps { muscle, of } => (drive.quadriceps.element_force(*muscle, *of), None),
                 ElementKind::Hamstring { .. } => (hamstring, None),
             };
-            out.reports.push(ElementReport {
-                tension,
-                length: p.length,
-                rate: p.rate,
-                strain: ligament.map(|f| f.strain),
-                ligament,
-                wrapped: p.wrapped,
-            });
-            if tension == 0.0 {
-                continue;
-            }
-            unit_loads(idx, &e.path, &p, |l| {
-                out.loads.push(PointLoad {
-                    force: tension * l.force,
-                    ..l
-                })
-            });
+            visit(idx, e, &p, tension, ligament);
         }
-        out
     }
 
     /// Each hamstring element's tension at `flexion`: an equal share of the
