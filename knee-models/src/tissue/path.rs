@@ -123,7 +123,7 @@ pub struct PathState {
 fn direction(v: Vector3<f64>) -> (Vector3<f64>, f64) {
     let n = v.norm();
     // Coincident points give no direction; no force is better than a NaN in the equations.
-    (if n > 0.0 { v / n } else { Vector3::zeros() }, n)
+    (if n > 0.0 { v * n.recip() } else { Vector3::zeros() }, n)
 }
 
 /// Whether the straight line from `o` to `i` passes behind `w`: its point
