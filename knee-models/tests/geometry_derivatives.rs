@@ -227,6 +227,19 @@ fn check_path(p: &dyn Path, thetas: &[f64]) {
         }
         assert!(p.point(&[0, 0, 0], t).iter().all(|v| v.is_nan()));
         assert!(p.point(&[1], t).iter().all(|v| v.is_nan()));
+        // The three at once are the three asked for one by one.
+        let jet = p.jet(t);
+        for (n, partials) in [&[][..], &[0], &[0, 0]].into_iter().enumerate() {
+            let one = p.point(partials, t);
+            for c in 0..3 {
+                assert!(
+                    (jet[n][c] - one[c]).abs() <= 1e-14 * one[c].abs().max(1e-3),
+                    "order {n}, component {c} at {t}: {} against {}",
+                    jet[n][c],
+                    one[c]
+                );
+            }
+        }
     }
 }
 

@@ -329,6 +329,13 @@ impl Path for PathDef {
             PathDef::Spline(p) => p.point(partials, theta),
         }
     }
+
+    fn jet(&self, theta: f64) -> [[f64; 3]; 3] {
+        match self {
+            PathDef::Poly(p) => p.jet(theta),
+            PathDef::Spline(p) => p.jet(theta),
+        }
+    }
 }
 
 /// A checked path with the body it is fixed in.
@@ -352,17 +359,25 @@ impl PathEntry {
     /// moves over the condyle as on a real one, instead of staying at one
     /// femoral point. With no radius, the path's point.
     pub fn centre(&self, partials: &[u8], theta: f64) -> [f64; 3] {
-        let p = self.path.point(partials, theta);
-        let r = self.condyle_radius;
-        if r == 0.0 {
-            return p;
+        match Order::parse(partials, 1) {
+            Some(order) => self.centre_jet(theta)[order.count()],
+            None => [f64::NAN; 3],
         }
-        let Some(order) = Order::parse(partials, 1) else {
-            return [f64::NAN; 3];
-        };
-        // The n-th derivative of sin and cos is a quarter turn per order on.
-        let phase = theta + order.count() as f64 * std::f64::consts::FRAC_PI_2;
-        [p[0] + r * phase.sin(), p[1] + r * phase.cos(), p[2]]
+    }
+
+    /// [`centre`](Self::centre) and its first and second derivatives in `θ`.
+    pub fn centre_jet(&self, theta: f64) -> [[f64; 3]; 3] {
+        let mut jet = self.path.jet(theta);
+        let r = self.condyle_radius;
+        if r != 0.0 {
+            let (sin, cos) = theta.sin_cos();
+            // Each derivative of (sin θ, cos θ) turns it a quarter on.
+            for (p, (s, c)) in jet.iter_mut().zip([(sin, cos), (cos, -sin), (-sin, -cos)]) {
+                p[0] += r * s;
+                p[1] += r * c;
+            }
+        }
+        jet
     }
 }
 

@@ -161,6 +161,15 @@ pub trait Surface {
 pub trait Path {
     /// The point, or its first or second derivative in `θ`.
     fn point(&self, partials: &[u8], theta: f64) -> [f64; 3];
+
+    /// The point and its first and second derivatives in `θ`, together.
+    fn jet(&self, theta: f64) -> [[f64; 3]; 3] {
+        [
+            self.point(&[], theta),
+            self.point(&[0], theta),
+            self.point(&[0, 0], theta),
+        ]
+    }
 }
 
 /// A unit vector field on the `(u, w)` plane with its first and second partials,

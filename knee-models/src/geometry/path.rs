@@ -125,6 +125,11 @@ impl Path for PolyPath {
             None => [f64::NAN; 3],
         }
     }
+
+    fn jet(&self, theta: f64) -> [[f64; 3]; 3] {
+        let [x, y, z] = [0, 1, 2].map(|k| self.components[k].jet(theta));
+        [0, 1, 2].map(|n| [x[n], y[n], z[n]])
+    }
 }
 
 /// A path through body-frame points at given flexion angles, each component a

@@ -47,6 +47,19 @@ impl Poly1 {
             .fold(0.0, |acc, (k, c)| acc * x + c * falling(k, n))
     }
 
+    /// The value and the first two derivatives at `x`, in one Horner pass
+    /// that carries the derivatives along (a path's contact needs all three
+    /// at every right-hand side).
+    pub fn jet(&self, x: f64) -> [f64; 3] {
+        let (mut v, mut d, mut half_dd) = (0.0, 0.0, 0.0);
+        for c in self.coefficients.iter().rev() {
+            half_dd = half_dd * x + d;
+            d = d * x + v;
+            v = v * x + c;
+        }
+        [v, d, 2.0 * half_dd]
+    }
+
     /// The degree (the number of coefficients less one).
     pub fn degree(&self) -> usize {
         self.coefficients.len().saturating_sub(1)

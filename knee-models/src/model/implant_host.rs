@@ -144,10 +144,14 @@ impl Placed {
 
 /// A contact path scaled by `scale`: for a femoral condyle with a radius,
 /// the path of its sphere's centre.
+///
+/// The equations ask for the point and its two derivatives at the same
+/// flexion one after another, so the last flexion's three are kept.
 #[derive(Debug, Clone)]
 struct Scaled {
     path: PathEntry,
     scale: f64,
+    last: Cell<Option<(f64, [[f64; 3]; 3])>>,
 }
 
 impl Scaled {
@@ -155,11 +159,23 @@ impl Scaled {
         Ok(Scaled {
             path: file.path(name)?.clone(),
             scale,
+            last: Cell::new(None),
         })
     }
 
     fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
-        self.path.centre(partials, theta).map(|c| c * self.scale)
+        let Some(order) = Order::parse(partials, 1) else {
+            return [f64::NAN; 3];
+        };
+        let jet = match self.last.get() {
+            Some((at, jet)) if at == theta => jet,
+            _ => {
+                let jet = self.path.centre_jet(theta).map(|p| p.map(|c| c * self.scale));
+                self.last.set(Some((theta, jet)));
+                jet
+            }
+        };
+        jet[order.count()]
     }
 
     /// The condyle's radius in the file's lengths.
