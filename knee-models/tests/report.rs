@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use knee_models::report::{Figure, ReportError, Series, TIMESERIES_FILE, Timeseries};
+use knee_models::report::{Figure, ReportError, Series, TIMESERIES_FILE, Timeseries, WRITE_INTERVAL};
 
 /// A fresh directory per test (and per process, so parallel runs don't meet),
 /// removed when the test passes and kept for a look when it fails.
@@ -76,6 +76,7 @@ fn rows_round_trip_exactly_through_the_csv_file() {
     for row in &rows {
         series.push(row).unwrap();
     }
+    series.flush().unwrap();
     let text = std::fs::read_to_string(dir.join(TIMESERIES_FILE)).unwrap();
     assert!(
         text.contains("\n0.0001,12.857142857142858,3.141592653589793,"),
@@ -122,6 +123,7 @@ fn a_row_of_the_wrong_length_is_refused_with_both_counts() {
     // The refused row left no trace, and the writer carries on.
     series.push(&[1.0; 4]).unwrap();
     assert_eq!(series.table().len(), 2);
+    series.flush().unwrap();
     assert_eq!(read_back(&dir).1, vec![vec![0.0; 4], vec![1.0; 4]]);
 }
 
@@ -143,11 +145,17 @@ fn a_run_that_stops_without_finishing_leaves_every_row_on_disk() {
     let rows = awkward_rows();
     {
         let mut series = Timeseries::create(&dir, COLUMNS).unwrap();
-        for row in &rows {
+        for row in &rows[..rows.len() - 1] {
             series.push(row).unwrap();
         }
-        // The file is complete before the writer goes away, as it would be
-        // when the process is killed here.
+        // Whatever is in the file so far is whole rows.
+        let early = std::fs::read_to_string(dir.join(TIMESERIES_FILE)).unwrap();
+        assert!(early.ends_with('\n') && early.lines().count() <= rows.len(), "{early}");
+        // A row pushed after the interval takes every waiting row to the
+        // file with it, before the writer goes away as it would when the
+        // process is killed here.
+        std::thread::sleep(WRITE_INTERVAL + std::time::Duration::from_millis(20));
+        series.push(rows.last().unwrap()).unwrap();
         let (_, read) = read_back(&dir);
         assert_eq!(read.len(), rows.len());
         std::mem::forget(series);

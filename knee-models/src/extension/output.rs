@@ -185,10 +185,12 @@ pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Resul
             progress(((s.x[0] - motion.start) / span).clamp(0.0, 1.0));
         })
     });
+    let flushed = series.flush();
     let wall_time_s = clock.elapsed().as_secs_f64();
     if let Some(e) = write_error {
         return Err(e.into());
     }
+    flushed?;
     for figure in &FIGURES {
         if series.table().len() > 1 {
             figure.write(series.table(), dir)?;

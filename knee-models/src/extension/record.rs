@@ -1,14 +1,12 @@
 //! What a run reports at each sample (KNEE-SPEC "What a run reports"), as
 //! named columns in mm, degrees and body weights.
 
-use kane_runtime::Dynamics;
-
 use super::contact::Contacts;
 use super::flexion_control::Motion;
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
-use crate::model::extension::State;
+use crate::model::extension::{self as g, State};
 use crate::params::Body;
 use crate::tissue::ElementKind;
 
@@ -131,10 +129,10 @@ impl<'a> Recorder<'a> {
             .sum();
         let ratio = |a: f64| if quad_total > 0.0 { a / quad_total } else { f64::NAN };
         let (tf, pf) = (c.tf.map(|f| f / bw), c.pf.map(|f| f / bw));
-        let residual = knee
-            .model()
-            .residuals(s.t, &s.x, &[0.0; crate::model::extension::NR])
-            .position;
+        // The position level alone: the velocity level would cost the whole constraint system.
+        let (q, _) = g::split(&s.x);
+        let (gaps, _) = g::position_constraints(&knee.params, &knee.host, s.t, &q);
+        let residual = gaps.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut row = vec![
             s.t,
             st.flexion.to_degrees(),

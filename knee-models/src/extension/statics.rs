@@ -79,6 +79,7 @@ pub fn sweep(
         each(deg, &state);
         states.push(state);
     }
+    table.flush()?;
     Ok(states)
 }
 

@@ -15,4 +15,4 @@ mod timeseries;
 pub use error::ReportError;
 pub use plot::{Figure, FigureFiles, Series};
 pub use table::Table;
-pub use timeseries::{TIMESERIES_FILE, Timeseries};
+pub use timeseries::{TIMESERIES_FILE, Timeseries, WRITE_INTERVAL};

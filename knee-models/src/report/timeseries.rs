@@ -2,7 +2,9 @@
 
 use std::fmt::Write as _;
 use std::fs::File;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use super::{ReportError, Table};
 
@@ -11,10 +13,14 @@ pub const TIMESERIES_FILE: &str = "timeseries.csv";
 
 /// The run's time series: `DIR/timeseries.csv` on disk and the same rows in memory.
 ///
-/// Every row is flushed to the operating system as it is pushed, so a run that
-/// fails or is killed leaves a file holding the header and every complete row
-/// pushed before that; there is nothing to finish. (The rows are not synced to
-/// the disk itself, which a power cut could still lose.)
+/// Rows go to the operating system whole, never part of one, and at most
+/// [`WRITE_INTERVAL`] after they are pushed (at once when 64 KiB are waiting,
+/// and when the table is dropped). So a run that fails leaves a file holding
+/// the header and every row pushed, and one that is killed every row but
+/// those of its last [`WRITE_INTERVAL`]; there is nothing to finish. (The
+/// rows are not synced to the disk itself, which a power cut could still
+/// lose.) Writing each row as it came cost a system call per row, an eighth
+/// of the extension run's motion.
 ///
 /// Values are written with the fewest digits that parse back to the same
 /// `f64`, so the file round-trips exactly (`NaN`, `inf` and `-inf` included)
@@ -24,12 +30,13 @@ pub const TIMESERIES_FILE: &str = "timeseries.csv";
 #[derive(Debug)]
 pub struct Timeseries {
     path: PathBuf,
-    writer: csv::Writer<File>,
+    file: File,
+    // Whole rows of text not yet written to the file, and when it last was.
+    pending: String,
+    written: Instant,
     table: Table,
-    // Reused for each value's text, so a push allocates nothing once warm.
-    field: String,
-    // Set by a failed write, after which the writer may hold part of a row that
-    // the next push would extend into a malformed one.
+    // Set by a failed write, after which the file may end in part of a row
+    // that the next push would extend into a malformed one.
     failed: bool,
 }
 
@@ -64,28 +71,35 @@ impl Timeseries {
             action: "create the file",
             source,
         })?;
-        let mut writer = csv::Writer::from_writer(file);
-        // Flushed at once so that a run failing before its first sample still
-        // leaves a file saying what the columns were.
-        writer
+        // The csv crate quotes the names that need it; the values never do.
+        let mut header = csv::Writer::from_writer(Vec::new());
+        let header = header
             .write_record(&columns)
-            .and_then(|()| writer.flush().map_err(csv::Error::from))
+            .and_then(|()| header.into_inner().map_err(|e| e.into_error().into()))
             .map_err(|source| ReportError::Csv {
                 path: path.clone(),
                 what: "the header".into(),
                 source,
             })?;
-        Ok(Self {
+        let mut series = Self {
             path,
-            writer,
+            file,
+            pending: String::from_utf8(header).expect("the header is the columns' UTF-8"),
+            written: Instant::now(),
             table: Table::new(columns),
-            field: String::new(),
             failed: false,
-        })
+        };
+        // Written at once so that a run failing before its first sample still
+        // leaves a file saying what the columns were.
+        series.write_out().map_err(|source| ReportError::Csv {
+            path: series.path.clone(),
+            what: "the header".into(),
+            source: source.into(),
+        })?;
+        Ok(series)
     }
 
-    /// Writes one row, one value per column in the header's order, and flushes
-    /// it. A row of the wrong length is refused and nothing is written. After a
+    /// Writes one row, one value per column in the header's order. A row of the wrong length is refused and nothing is written. After a
     /// failed write every later push is refused: the file then ends at the last
     /// complete row, possibly followed by part of the failed one.
     pub fn push(&mut self, row: &[f64]) -> Result<(), ReportError> {
@@ -109,28 +123,58 @@ impl Timeseries {
             ReportError::Csv {
                 path: self.path.clone(),
                 what: format!("row {number}"),
-                source,
+                source: source.into(),
             }
         })?;
         self.table.push(row);
         Ok(())
     }
 
-    fn write(&mut self, row: &[f64]) -> Result<(), csv::Error> {
-        for value in row {
-            self.field.clear();
+    fn write(&mut self, row: &[f64]) -> std::io::Result<()> {
+        for (k, value) in row.iter().enumerate() {
+            if k > 0 {
+                self.pending.push(',');
+            }
             // Both forms are Rust's shortest round-trip digits; the exponent
             // keeps a residual of 1e-300 from taking 300 characters.
             // Writing to a `String` cannot fail.
             let _ = if value.is_finite() && *value != 0.0 && !(1e-4..1e15).contains(&value.abs()) {
-                write!(self.field, "{value:e}")
+                write!(self.pending, "{value:e}")
             } else {
-                write!(self.field, "{value}")
+                write!(self.pending, "{value}")
             };
-            self.writer.write_field(&self.field)?;
         }
-        self.writer.write_record(None::<&[u8]>)?;
-        Ok(self.writer.flush()?)
+        self.pending.push('\n');
+        if self.written.elapsed() >= WRITE_INTERVAL || self.pending.len() >= WRITE_SIZE {
+            self.write_out()?;
+        }
+        Ok(())
+    }
+
+    /// Hands every pushed row to the operating system now, rather than
+    /// within [`WRITE_INTERVAL`].
+    pub fn flush(&mut self) -> Result<(), ReportError> {
+        if self.failed {
+            return Err(ReportError::Failed {
+                path: self.path.clone(),
+            });
+        }
+        self.write_out().map_err(|source| {
+            self.failed = true;
+            ReportError::Csv {
+                path: self.path.clone(),
+                what: "the rows".into(),
+                source: source.into(),
+            }
+        })
+    }
+
+    /// Hands the whole rows waiting in memory to the operating system.
+    fn write_out(&mut self) -> std::io::Result<()> {
+        self.file.write_all(self.pending.as_bytes())?;
+        self.pending.clear();
+        self.written = Instant::now();
+        Ok(())
     }
 
     /// The file being written.
@@ -143,6 +187,22 @@ impl Timeseries {
         &self.table
     }
 }
+
+impl Drop for Timeseries {
+    fn drop(&mut self) {
+        // A failed write may have left part of a row waiting; the file then
+        // ends at the last whole row instead.
+        if !self.failed {
+            let _ = self.write_out();
+        }
+    }
+}
+
+/// The longest a pushed row waits in memory before it is written to the file.
+pub const WRITE_INTERVAL: Duration = Duration::from_millis(50);
+
+/// The most text that waits in memory, bytes.
+const WRITE_SIZE: usize = 64 * 1024;
 
 fn check_columns(path: &Path, columns: &[String]) -> Result<(), ReportError> {
     if columns.is_empty() {
