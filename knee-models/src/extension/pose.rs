@@ -308,22 +308,42 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
 /// candidate put onto the contacts as `placement` says with the flexion
 /// kept. The patellar ligament is far stiffer than anything else on the
 /// patella, so a guess that stretches it is far from any rest state.
+///
+/// Every [`GUESS_COARSE`]-th angle is tried first, then the angles between
+/// the best of those and its neighbours (all of them if none of the first
+/// could be placed). The strain falls steadily as the patella turns down
+/// the trochlea, so that finds the best angle of all at well under half the
+/// placements, and most of the angles that cannot be placed, each of which
+/// costs a failed Newton iteration, are never tried.
 pub fn starting_guess(knee: &Knee, flexion: f64, placement: Placement) -> Result<[f64; NX], PoseError> {
-    let mut best: Option<(f64, [f64; NX])> = None;
+    let mut best: Option<(usize, f64, [f64; NX])> = None;
     let mut last_error = None;
-    for k in 0..=GUESS_STEPS {
-        match guess_turned(knee, flexion, k as f64 * GUESS_STEP, placement) {
-            Ok(x) => {
-                let miss = (patellar_ligament_strain(knee, &x) - PATELLAR_LIGAMENT_STRAIN).abs();
-                if best.as_ref().is_none_or(|(m, _)| miss < *m) {
-                    best = Some((miss, x));
-                }
+    let mut try_turn = |k: usize, best: &mut Option<(usize, f64, [f64; NX])>| match guess_turned(
+        knee,
+        flexion,
+        k as f64 * GUESS_STEP,
+        placement,
+    ) {
+        Ok(x) => {
+            let miss = (patellar_ligament_strain(knee, &x) - PATELLAR_LIGAMENT_STRAIN).abs();
+            if best.as_ref().is_none_or(|(_, m, _)| miss < *m) {
+                *best = Some((k, miss, x));
             }
-            Err(e) => last_error = Some(e),
         }
+        Err(e) => last_error = Some(e),
+    };
+    for k in (0..=GUESS_STEPS).step_by(GUESS_COARSE) {
+        try_turn(k, &mut best);
+    }
+    let between = match &best {
+        Some((k, ..)) => k.saturating_sub(GUESS_COARSE - 1)..=(k + GUESS_COARSE - 1).min(GUESS_STEPS),
+        None => 0..=GUESS_STEPS,
+    };
+    for k in between.filter(|k| k % GUESS_COARSE != 0) {
+        try_turn(k, &mut best);
     }
     match (best, last_error) {
-        (Some((_, x)), _) => Ok(x),
+        (Some((_, _, x)), _) => Ok(x),
         (None, Some(e)) => Err(e),
         (None, None) => unreachable!("at least one candidate is tried"),
     }
@@ -351,6 +371,9 @@ impl Placement {
 /// `GUESS_STEPS × GUESS_STEP` radians.
 const GUESS_STEP: f64 = 0.05;
 const GUESS_STEPS: usize = 40;
+
+/// [`starting_guess`] tries every this many steps first.
+const GUESS_COARSE: usize = 4;
 
 /// The patellar ligament's strain a first guess aims at: taut, in its toe region.
 const PATELLAR_LIGAMENT_STRAIN: f64 = 0.02;
