@@ -108,8 +108,8 @@ fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>
     let mut l = SMatrix::<f64, N, N>::zeros();
     for j in 0..N {
         let d = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
-        // `!(d > 0)` also refuses a NaN.
-        if !(d > 0.0) {
+        // A NaN is refused with the non-positive.
+        if d.is_nan() || d <= 0.0 {
             return None;
         }
         let d = d.sqrt();
