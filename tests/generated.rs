@@ -64,10 +64,15 @@ impl Env for NoHost {
 }
 
 fn agree(what: &str, generated: &[f64], interpreted: &[f64]) {
+    agree_to(what, generated, interpreted, 1e-12);
+}
+
+/// [`agree`] to a relative `tol`.
+fn agree_to(what: &str, generated: &[f64], interpreted: &[f64], tol: f64) {
     assert_eq!(generated.len(), interpreted.len(), "{what}: sizes");
     for (k, (g, i)) in generated.iter().zip(interpreted).enumerate() {
         assert!(
-            (g - i).abs() <= 1e-12 * i.abs().max(1.0),
+            (g - i).abs() <= tol * i.abs().max(1.0),
             "{what}[{k}]: generated {g}, interpreted {i}"
         );
     }
@@ -172,8 +177,20 @@ macro_rules! check_model {
                 let x: [f64; g::NX] = std::array::from_fn(|i| if i < g::NQ { q[i] } else { u[i - g::NQ] });
                 let (dx, lambda) = g::rhs(&params, &host, t, &x, &r).expect("solves");
                 let ev = eq.evaluate(&v).expect("the interpreter solves");
-                agree("u'", &dx[g::NQ..], ev.udot.as_slice());
-                agree("λ", &lambda, ev.multipliers.as_slice());
+                // Two implementations of the solve round differently, and the
+                // difference grows with the mass matrix's condition (about
+                // 1e-12 relative on the sixteen links): the answers agree to
+                // 1e-9, and the runtime's solves its system to rounding.
+                agree_to("u'", &dx[g::NQ..], ev.udot.as_slice(), 1e-9);
+                agree_to("λ", &lambda, ev.multipliers.as_slice(), 1e-9);
+                let ud = kane_runtime::nalgebra::SVector::<f64, { g::NU }>::from_fn(|i, _| dx[g::NQ + i]);
+                let l = kane_runtime::nalgebra::SVector::<f64, { g::NC }>::from_column_slice(&lambda);
+                let scale = m.amax() * ud.amax() + f.amax() + a.amax() * l.amax() + rhs.amax();
+                let balance = (m * ud - f - a.transpose() * l).amax().max((a * ud - rhs).amax());
+                assert!(
+                    balance <= 1e-13 * scale.max(1.0),
+                    "M u' = f + Aᵀλ, A u' = c: off by {balance:e} of {scale:e}"
+                );
                 let state = g::State::from_array(&x);
                 assert_eq!(state.to_array(), x, "the named state round-trips");
 
