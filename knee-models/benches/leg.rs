@@ -70,7 +70,11 @@ fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
     let r = leg.inputs(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("extension leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
-        b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.inputs(black_box(&s.x), &s.drive)))))
+        b.iter_custom(|n| {
+            cpu_time(n, || {
+                black_box(leg.inputs(black_box(&s.x), &s.drive));
+            })
+        })
     });
     group.bench_function("generated rhs", |b| {
         b.iter_custom(|n| {
