@@ -6,7 +6,10 @@
 //! normal knee's whole extension, its start and its motion (the run
 //! `knee simulate extension` times, less writing the record). Time is the
 //! benchmark thread's CPU time (the machines are shared; see the root
-//! crate's `benches/rhs.rs`).
+//! crate's `benches/rhs.rs`). The leg's rows alternate between the start and
+//! the start a nanoradian further flexed: the leg and its contacts keep
+//! their last state's results, which a run's stages, each at a new state,
+//! never reuse.
 
 use cpu_time::ThreadTime;
 use criterion::Criterion;
@@ -25,6 +28,15 @@ fn cpu_time(iters: u64, mut f: impl FnMut()) -> Duration {
         f();
     }
     clock.elapsed()
+}
+
+/// [`cpu_time`] of `f` at each of `xs` in turn.
+fn alternating(iters: u64, xs: &[[f64; g::NX]; 2], mut f: impl FnMut(&[f64; g::NX])) -> Duration {
+    let mut k = 0;
+    cpu_time(iters, || {
+        k ^= 1;
+        f(black_box(&xs[k]));
+    })
 }
 
 fn main() {
@@ -67,24 +79,27 @@ fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
     knee.simulation.activity.start_flexion_deg = flexion;
     let s = start(&knee).expect("a static start");
     let leg = Leg::new(&knee);
+    let mut nudged = s.x;
+    nudged[0] += 1e-9;
+    let xs = [s.x, nudged];
     let r = leg.inputs(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("extension leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| {
-            cpu_time(n, || {
-                black_box(leg.inputs(black_box(&s.x), &s.drive));
+            alternating(n, &xs, |x| {
+                black_box(leg.inputs(x, &s.drive));
             })
         })
     });
     group.bench_function("generated rhs", |b| {
         b.iter_custom(|n| {
-            cpu_time(n, || {
-                black_box(g::rhs(&knee.params, &knee.host, 0.0, black_box(&s.x), &r).ok());
+            alternating(n, &xs, |x| {
+                black_box(g::rhs(&knee.params, &knee.host, 0.0, x, &r).ok());
             })
         })
     });
     group.bench_function("Leg::rhs", |b| {
-        b.iter_custom(|n| cpu_time(n, || drop(black_box(leg.rhs(0.0, black_box(&s.x), &s.drive)))))
+        b.iter_custom(|n| alternating(n, &xs, |x| drop(black_box(leg.rhs(0.0, x, &s.drive)))))
     });
     group.finish();
 }

@@ -7,6 +7,7 @@
 //! factors); the ligament forces depend on the state and are recomputed at
 //! every stage, so they are not inputs of the leg but of the equations.
 
+use std::cell::Cell;
 use std::collections::BTreeMap;
 
 use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
@@ -15,7 +16,7 @@ use super::setup::Knee;
 use crate::model::extension::{self as g, NC, NX};
 use crate::model::{Resultants, body_states, resultant_inputs};
 use crate::params::{Body, Muscle};
-use crate::tissue::{BodyStates, Drive, QuadDrive, TissueLoads};
+use crate::tissue::{BodyStates, Drive, ElementKind, QuadDrive, TissueLoads};
 
 /// The held drive: Q_T (N), then the factors of VL, VI, RF and VM.
 pub const ND: usize = 5;
@@ -38,7 +39,14 @@ pub fn drive_of(d: &[f64; ND]) -> Drive {
 
 /// The knee's leg: `Dynamics` over the extension model's state, driven by
 /// the muscle drive.
-#[derive(Debug, Clone, Copy)]
+///
+/// The inputs are linear in the drive: the ligaments and hamstrings do not
+/// depend on it, and each quadriceps muscle pulls with Q_T times its factor.
+/// So the leg keeps the last state's tissue resultants split that way, and
+/// the right-hand side after a control update, at the same state under the
+/// new drive, needs no tissue evaluation (nor, with the contacts' own
+/// caches, any contact geometry).
+#[derive(Debug, Clone)]
 pub struct Leg<'a> {
     /// The knee.
     pub knee: &'a Knee,
@@ -46,12 +54,35 @@ pub struct Leg<'a> {
     /// state only: each body's velocity and angular velocity decay with
     /// this time constant (s) under forces `-m v / τ` and torques `-I ω / τ`.
     pub settling: Option<f64>,
+    last: Cell<Option<([f64; NX], TissueParts)>>,
+}
+
+/// The model's inputs at one state, split by what the drive scales.
+#[derive(Debug, Clone, Copy)]
+struct TissueParts {
+    /// Of the ligaments and hamstrings, less any settling damping.
+    passive: [f64; g::NR],
+    /// Of each quadriceps muscle (in the order of `Muscle::ALL`) per newton
+    /// of Q_T times its factor.
+    muscles: [[f64; g::NR]; 4],
 }
 
 impl<'a> Leg<'a> {
     /// The leg of `knee`, with no artificial damping.
     pub fn new(knee: &'a Knee) -> Self {
-        Leg { knee, settling: None }
+        Leg {
+            knee,
+            settling: None,
+            last: Cell::new(None),
+        }
+    }
+
+    /// The leg of `knee` damped with time constant `tau` (s), for settling.
+    pub fn settling(knee: &'a Knee, tau: f64) -> Self {
+        Leg {
+            settling: Some(tau),
+            ..Leg::new(knee)
+        }
     }
 }
 
@@ -70,12 +101,39 @@ impl Leg<'_> {
     /// resultants, less the settling damping when there is one. Both
     /// contact forms take the same inputs.
     pub fn inputs(&self, x: &[f64; NX], drive: &[f64; ND]) -> [f64; g::NR] {
-        let states = body_states(x, &self.knee.tissues.reference);
-        let mut resultants = Resultants::new(&states);
-        self.knee
-            .tissues
-            .each_load(&states, &drive_of(drive), |l| resultants.add(&l));
-        let mut r = resultants.inputs();
+        let parts = match self.last.get() {
+            Some((at, parts)) if at == *x => parts,
+            _ => {
+                let parts = self.tissue_parts(x);
+                self.last.set(Some((*x, parts)));
+                parts
+            }
+        };
+        let mut r = parts.passive;
+        for (k, unit) in parts.muscles.iter().enumerate() {
+            let pull = drive[0] * drive[1 + k];
+            r.iter_mut().zip(unit).for_each(|(r, u)| *r += pull * u);
+        }
+        r
+    }
+
+    /// The inputs at `x`, split by what the drive scales.
+    fn tissue_parts(&self, x: &[f64; NX]) -> TissueParts {
+        let tissues = &self.knee.tissues;
+        let states = body_states(x, &tissues.reference);
+        let unit = Drive {
+            quadriceps: QuadDrive {
+                qt: 1.0,
+                factors: [1.0; 4],
+            },
+        };
+        let mut passive = Resultants::new(&states);
+        let mut muscles = [passive; 4];
+        tissues.each_load(&states, &unit, |l| match tissues.elements[l.element].kind {
+            ElementKind::Quadriceps { muscle, .. } => muscles[muscle.index()].add(&l),
+            _ => passive.add(&l),
+        });
+        let mut r = passive.inputs();
         if let Some(tau) = self.settling {
             let p = &self.knee.params;
             let bodies = [
@@ -94,7 +152,10 @@ impl Leg<'_> {
                 }
             }
         }
-        r
+        TissueParts {
+            passive: r,
+            muscles: muscles.map(|m| m.inputs()),
+        }
     }
 }
 

@@ -158,10 +158,7 @@ const RELAX_TAU: f64 = 0.02;
 /// stable rest state from guesses too far for Newton's method: the tibia's
 /// rotation and AP position are held only by ligaments that may be slack.
 fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([f64; NX], [f64; ND]), RunError> {
-    let leg = Leg {
-        knee,
-        settling: Some(RELAX_TAU),
-    };
+    let leg = Leg::settling(knee, RELAX_TAU);
     let hold = Motion {
         start: flexion,
         rate: 0.0,

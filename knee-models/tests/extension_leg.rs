@@ -1,0 +1,66 @@
+//! The leg's inputs: it keeps the last state's tissue resultants split by
+//! what the drive scales, so a new drive at the same state (the sample after
+//! a control update) must give what the tissues themselves give.
+
+use knee_models::extension::ND;
+use knee_models::extension::run::start;
+use knee_models::extension::{Files, Knee, Leg, drive_of};
+use knee_models::model::extension::{NQ, NX};
+use knee_models::model::{body_states, resultant_inputs};
+
+/// The normal knee's rest state at 90°, set moving (every speed 0.05 m/s
+/// or rad/s, so the ligaments' damping is in the passive part too), and its
+/// drive.
+fn moving_start(knee: &Knee) -> ([f64; NX], [f64; ND]) {
+    let s = start(knee).expect("a rest state");
+    let mut x = s.x;
+    x[NQ..].iter_mut().for_each(|v| *v += 0.05);
+    (x, s.drive)
+}
+
+fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn a_new_drive_at_the_same_state_gives_the_tissues_own_resultants() {
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let (x, drive) = moving_start(&knee);
+    let mut changed = drive;
+    changed[0] *= 1.7;
+    changed[2] += 0.3;
+    let leg = Leg::new(&knee);
+    let first = leg.inputs(&x, &drive);
+    let reused = leg.inputs(&x, &changed);
+    let fresh = Leg::new(&knee).inputs(&x, &changed);
+    let states = body_states(&x, &knee.tissues.reference);
+    let expected = resultant_inputs(&knee.tissues.evaluate(&states, &drive_of(&changed)).loads, &states);
+    let scale = expected.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    assert!(scale > 10.0, "the tissues load the leg: {scale}");
+    assert!(largest_difference(&reused, &fresh) <= 1e-12 * scale);
+    assert!(largest_difference(&reused, &expected) <= 1e-12 * scale);
+    // The drive matters: Q_T rose by 70 %, so the inputs moved.
+    assert!(largest_difference(&first, &reused) > 1e-3 * scale);
+    // Back at the first drive after another state, the cache has moved on.
+    let mut y = x;
+    y[0] += 1e-3;
+    let other = leg.inputs(&y, &drive);
+    assert!(largest_difference(&other, &Leg::new(&knee).inputs(&y, &drive)) <= 1e-12 * scale);
+}
+
+#[test]
+fn the_settling_leg_damps_with_either_drive() {
+    let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let (x, drive) = moving_start(&knee);
+    let mut changed = drive;
+    changed[0] *= 0.5;
+    let settling = Leg::settling(&knee, 0.02);
+    settling.inputs(&x, &drive);
+    let damped = settling.inputs(&x, &changed);
+    let free = Leg::new(&knee).inputs(&x, &changed);
+    let fresh = Leg::settling(&knee, 0.02).inputs(&x, &changed);
+    let scale = free.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    assert!(largest_difference(&damped, &fresh) <= 1e-12 * scale);
+    // 0.05 m/s and rad/s over 20 ms on the tibia's kilograms: newtons of damping.
+    assert!(largest_difference(&damped, &free) > 1e-2);
+}
