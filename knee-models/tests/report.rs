@@ -82,7 +82,7 @@ fn rows_round_trip_exactly_through_the_csv_file() {
         text.contains("\n0.0001,12.857142857142858,3.141592653589793,"),
         "{text}"
     );
-    assert!(text.contains(",1e-300,5e-324,1.7976931348623157e308\n"), "{text}");
+    assert!(text.contains(",1e-300,5e-324,1.7976931348623157e+308\n"), "{text}");
     let (header, read) = read_back(&dir);
     assert_eq!(header, COLUMNS);
     assert_eq!(read.len(), rows.len());

@@ -1,6 +1,5 @@
 //! `timeseries.csv`: one row per sample, written as the run goes.
 
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -131,18 +130,15 @@ impl Timeseries {
     }
 
     fn write(&mut self, row: &[f64]) -> std::io::Result<()> {
+        let mut digits = zmij::Buffer::new();
         for (k, value) in row.iter().enumerate() {
             if k > 0 {
                 self.pending.push(',');
             }
-            // Both forms are Rust's shortest round-trip digits; the exponent
-            // keeps a residual of 1e-300 from taking 300 characters.
-            // Writing to a `String` cannot fail.
-            let _ = if value.is_finite() && *value != 0.0 && !(1e-4..1e15).contains(&value.abs()) {
-                write!(self.pending, "{value:e}")
-            } else {
-                write!(self.pending, "{value}")
-            };
+            // The shortest digits that read back to the same value, with an
+            // exponent for the very small and the very large (a residual of
+            // 1e-300 would otherwise take 300 characters).
+            self.pending.push_str(digits.format(*value));
         }
         self.pending.push('\n');
         if self.written.elapsed() >= WRITE_INTERVAL || self.pending.len() >= WRITE_SIZE {
