@@ -4,6 +4,7 @@
 
 use std::fmt;
 
+mod lu;
 mod radau;
 
 pub use radau::Radau5;

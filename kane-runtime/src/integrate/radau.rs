@@ -16,7 +16,9 @@
 //! `[[α, -β], [β, α]]`, the Newton matrix splits into `γ/h - J` (real) and
 //! `(α + iβ)/h - J` (complex).
 
-use nalgebra::{Complex, Const, DimMin, SMatrix, SVector, linalg::LU};
+use nalgebra::{Complex, SMatrix, SVector};
+
+use super::lu::Lu;
 
 use super::{Integrator, StepError, Tolerance, checked, first_step};
 
@@ -73,10 +75,7 @@ const KEEP_STEP: f64 = 1.2;
 
 /// The Radau IIA method of order 5 with error control on `N` states.
 #[derive(Clone, Debug)]
-pub struct Radau5<const N: usize>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
+pub struct Radau5<const N: usize> {
     /// The tolerances, as for [`super::Dopri5`] (converted internally, as
     /// RADAU5 does, so that they mean about the same accuracy).
     pub tol: Tolerance,
@@ -99,13 +98,10 @@ where
 
 /// The Newton matrices' LU factorisations for step `h`.
 #[derive(Clone, Debug)]
-struct Factors<const N: usize>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
+struct Factors<const N: usize> {
     h: f64,
-    real: LU<f64, Const<N>, Const<N>>,
-    complex: LU<Complex<f64>, Const<N>, Const<N>>,
+    real: Lu<f64, N>,
+    complex: Lu<Complex<f64>, N>,
 }
 
 /// What the last accepted step leaves for the next: its length, the
@@ -146,10 +142,7 @@ struct Try<'a, const N: usize> {
     retried: bool,
 }
 
-impl<const N: usize> Radau5<N>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
+impl<const N: usize> Radau5<N> {
     /// The method with tolerances `tol`, keeping its Jacobian while the
     /// Newton iteration contracts by `keep_jacobian` or better.
     pub fn new(tol: Tolerance, keep_jacobian: f64) -> Self {
@@ -226,13 +219,12 @@ where
             return;
         }
         let j = self.jacobian.as_ref().expect("a Jacobian before the factorisations");
-        let real = (SMatrix::<f64, N, N>::identity() * (GAMMA / h) - j).lu();
+        let real = Lu::new(SMatrix::<f64, N, N>::identity() * (GAMMA / h) - j);
         let shift = Complex::new(ALPHA / h, BETA / h);
-        let complex = SMatrix::<Complex<f64>, N, N>::from_fn(|r, c| {
+        let complex = Lu::new(SMatrix::<Complex<f64>, N, N>::from_fn(|r, c| {
             let diagonal = if r == c { shift } else { Complex::new(0.0, 0.0) };
             diagonal - Complex::new(j[(r, c)], 0.0)
-        })
-        .lu();
+        }));
         self.factors = Some(Factors { h, real, complex });
     }
 
@@ -402,10 +394,7 @@ fn polynomial<const N: usize>(z: &[[f64; N]; 3]) -> [[f64; N]; 3] {
     p
 }
 
-impl<const N: usize> Integrator<N> for Radau5<N>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
+impl<const N: usize> Integrator<N> for Radau5<N> {
     fn step<E>(
         &mut self,
         f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,

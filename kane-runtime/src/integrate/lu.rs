@@ -1,0 +1,136 @@
+//! LU factorisation with partial pivoting, written out for fixed sizes: the
+//! implicit integrator solves with its two Newton matrices several times a
+//! step, and nalgebra's triangular solves go through dynamically sized views
+//! (see `solve.rs` for the same finding on the Cholesky factor).
+
+use nalgebra::{ComplexField, SMatrix, SVector};
+
+/// `P A = L U` of a square matrix, real or complex.
+#[derive(Clone, Debug)]
+pub(crate) struct Lu<T: ComplexField<RealField = f64> + Copy, const N: usize> {
+    /// `L` strictly below the diagonal (its diagonal is ones), `U` on and
+    /// above it.
+    lu: SMatrix<T, N, N>,
+    /// Row `k` of `P A` is row `rows[k]` of `A`.
+    rows: [usize; N],
+}
+
+impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
+    /// The factors of `a`, pivoting on the entry of largest |re| + |im| in
+    /// each column, as LAPACK and nalgebra do. A singular `a` still has
+    /// factors, with a zero on `U`'s diagonal that [`Lu::solve`] refuses.
+    pub(crate) fn new(mut a: SMatrix<T, N, N>) -> Self {
+        let mut rows = std::array::from_fn(|i| i);
+        for k in 0..N {
+            let mut p = k;
+            for i in k + 1..N {
+                if a[(i, k)].norm1() > a[(p, k)].norm1() {
+                    p = i;
+                }
+            }
+            if p != k {
+                a.swap_rows(k, p);
+                rows.swap(k, p);
+            }
+            let pivot = a[(k, k)];
+            if pivot == T::zero() {
+                continue;
+            }
+            let inverse = T::one() / pivot;
+            for i in k + 1..N {
+                a[(i, k)] *= inverse;
+            }
+            // Column by column: nalgebra stores columns contiguously.
+            for j in k + 1..N {
+                let akj = a[(k, j)];
+                for i in k + 1..N {
+                    let lik = a[(i, k)];
+                    a[(i, j)] -= lik * akj;
+                }
+            }
+        }
+        Lu { lu: a, rows }
+    }
+
+    /// `x` with `A x = b`, or `None` if `A` is singular.
+    pub(crate) fn solve(&self, b: &SVector<T, N>) -> Option<SVector<T, N>> {
+        let lu = &self.lu;
+        let mut x = SVector::<T, N>::from_fn(|i, _| b[self.rows[i]]);
+        for j in 0..N {
+            let xj = x[j];
+            for i in j + 1..N {
+                x[i] -= lu[(i, j)] * xj;
+            }
+        }
+        for j in (0..N).rev() {
+            let d = lu[(j, j)];
+            if d == T::zero() {
+                return None;
+            }
+            x[j] /= d;
+            let xj = x[j];
+            for i in 0..j {
+                x[i] -= lu[(i, j)] * xj;
+            }
+        }
+        Some(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Complex;
+
+    /// Entries in [-1, 1) from a linear congruential sequence: random
+    /// enough to need pivoting, the same on every machine.
+    fn entries(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    #[test]
+    fn a_real_solve_matches_nalgebras_and_its_residual_is_rounding() {
+        let mut next = entries(7);
+        let a = SMatrix::<f64, 24, 24>::from_fn(|_, _| next());
+        let b = SVector::<f64, 24>::from_fn(|_, _| next());
+        let x = Lu::new(a).solve(&b).expect("a random matrix is regular");
+        let reference = a.lu().solve(&b).expect("regular");
+        assert!(
+            (x - reference).amax() <= 1e-12 * reference.amax(),
+            "{}",
+            (x - reference).amax()
+        );
+        assert!((a * x - b).amax() <= 1e-13 * a.amax() * x.amax());
+    }
+
+    #[test]
+    fn a_complex_solve_matches_nalgebras_and_its_residual_is_rounding() {
+        let mut next = entries(11);
+        let a = SMatrix::<Complex<f64>, 24, 24>::from_fn(|_, _| Complex::new(next(), next()));
+        let b = SVector::<Complex<f64>, 24>::from_fn(|_, _| Complex::new(next(), next()));
+        let x = Lu::new(a).solve(&b).expect("a random matrix is regular");
+        let reference = a.lu().solve(&b).expect("regular");
+        let size = |v: &SVector<Complex<f64>, 24>| v.iter().map(|c| c.norm()).fold(0.0, f64::max);
+        assert!(size(&(x - reference)) <= 1e-12 * size(&reference));
+        assert!(size(&(a * x - b)) <= 1e-13 * 24.0 * size(&x));
+    }
+
+    #[test]
+    fn a_row_exchange_is_needed_and_made() {
+        // A zero in the first pivot position: without pivoting, a division by zero.
+        let a = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0);
+        let b = SVector::<f64, 3>::new(3.0, 2.0, 4.0);
+        let x = Lu::new(a).solve(&b).expect("regular");
+        assert!((x - SVector::<f64, 3>::new(1.0, 1.0, 1.0)).amax() <= 1e-15);
+    }
+
+    #[test]
+    fn a_singular_matrix_has_no_solution() {
+        let a = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(Lu::new(a).solve(&SVector::<f64, 3>::new(1.0, 2.0, 3.0)).is_none());
+    }
+}
