@@ -71,13 +71,26 @@ impl Poly1 {
 pub struct Poly2 {
     degree: usize,
     coefficients: Vec<f64>,
+    /// The coefficient of `u^i w^j` at `[i][j]` (zero past the degree),
+    /// for [`Poly2::jet`]'s nested Horner scheme.
+    grid: [[f64; 6]; 6],
 }
 
 impl Poly2 {
     /// A polynomial from its coefficients in the order of [`exponents2`]; `None` if
     /// their number is not [`terms2`]`(degree)` or the degree is above 5.
     pub fn new(degree: usize, coefficients: Vec<f64>) -> Option<Self> {
-        (degree <= 5 && coefficients.len() == terms2(degree)).then_some(Self { degree, coefficients })
+        (degree <= 5 && coefficients.len() == terms2(degree)).then(|| {
+            let mut grid = [[0.0; 6]; 6];
+            for ((i, j), c) in exponents2(degree).zip(&coefficients) {
+                grid[i][j] = *c;
+            }
+            Self {
+                degree,
+                coefficients,
+                grid,
+            }
+        })
     }
 
     /// The total degree.
@@ -118,16 +131,37 @@ impl Poly2 {
         table
     }
 
-    /// The value and the first and second partial derivatives at `(u, w)`.
+    /// The value and the first and second partial derivatives at `(u, w)`:
+    /// Horner's scheme in `w` for each power of `u`, carrying two
+    /// derivatives, then in `u` over those (a contact's gap needs the jet at
+    /// every step; this is a third of [`Poly2::partials`]'s work).
     pub fn jet(&self, u: f64, w: f64) -> Jet2 {
-        let t = self.partials::<3>(u, w);
+        let d = self.degree;
+        // Σ_i u^i P_i(w), with u-derivatives carried as in `Poly1::jet`.
+        let (mut v, mut vu, mut half_vuu) = (0.0, 0.0, 0.0);
+        // Σ_i u^i P_i'(w) and its u-derivative; Σ_i u^i P_i''(w).
+        let (mut vw, mut vuw, mut half_vww) = (0.0, 0.0, 0.0);
+        for row in self.grid[..=d].iter().rev() {
+            let (mut p, mut dp, mut half_ddp) = (0.0, 0.0, 0.0);
+            for c in row[..=d].iter().rev() {
+                half_ddp = half_ddp * w + dp;
+                dp = dp * w + p;
+                p = p * w + c;
+            }
+            half_vuu = half_vuu * u + vu;
+            vu = vu * u + v;
+            v = v * u + p;
+            vuw = vuw * u + vw;
+            vw = vw * u + dp;
+            half_vww = half_vww * u + half_ddp;
+        }
         Jet2 {
-            v: t[0][0],
-            u: t[1][0],
-            w: t[0][1],
-            uu: t[2][0],
-            uw: t[1][1],
-            ww: t[0][2],
+            v,
+            u: vu,
+            w: vw,
+            uu: 2.0 * half_vuu,
+            uw: vuw,
+            ww: 2.0 * half_vww,
         }
     }
 }
