@@ -674,27 +674,38 @@ fn a_sphere_gap_from_a_nearby_foot_is_the_cold_one() {
     }
 }
 
-/// The nested Horner jet against the term-by-term derivatives, for every
-/// degree the files may hold, at points inside and well outside a patch.
+/// The nested Horner partials against the term-by-term derivatives, to
+/// third order and as the jet, for every degree the files may hold, at
+/// points inside and well outside a patch.
 #[test]
-fn a_two_variable_jet_is_the_term_by_term_derivatives() {
+fn two_variable_partials_are_the_term_by_term_derivatives() {
     let mut s = 3u64;
     let mut next = move || {
         s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     };
+    let close = |got: f64, want: f64, what: &str| {
+        assert!(
+            (got - want).abs() <= 1e-13 * want.abs().max(1.0),
+            "{what}: {got} vs {want}"
+        );
+    };
     for degree in 0..=5 {
         let n = (degree + 1) * (degree + 2) / 2;
         let p = Poly2::new(degree, (0..n).map(|k| 50.0 * next() / (1 + k) as f64).collect()).unwrap();
         for (u, w) in [(0.0, 0.0), (0.013, -0.021), (-0.4, 0.7), (2.5, -1.5)] {
+            let table = p.partials::<4>(u, w);
+            for (a, row) in table.iter().enumerate() {
+                for (b, got) in row.iter().enumerate() {
+                    let want = if a + b < 4 { p.eval(u, w, a, b) } else { 0.0 };
+                    close(*got, want, &format!("degree {degree}, ∂{a},{b} at ({u}, {w})"));
+                }
+            }
             let jet = p.jet(u, w);
             let got = [jet.v, jet.u, jet.w, jet.uu, jet.uw, jet.ww];
             let want = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)].map(|(a, b)| p.eval(u, w, a, b));
             for (g, e) in got.iter().zip(want) {
-                assert!(
-                    (g - e).abs() <= 1e-13 * e.abs().max(1.0),
-                    "degree {degree} at ({u}, {w}): {g} vs {e}"
-                );
+                close(*g, e, &format!("degree {degree}, jet at ({u}, {w})"));
             }
         }
     }

@@ -72,8 +72,9 @@ pub struct Poly2 {
     degree: usize,
     coefficients: Vec<f64>,
     /// The coefficient of `u^i w^j` at `[i][j]` (zero past the degree),
-    /// for [`Poly2::jet`]'s nested Horner scheme.
-    grid: [[f64; 6]; 6],
+    /// for [`Poly2::partials`]'s nested Horner scheme (boxed: surfaces
+    /// hold several polynomials by value).
+    grid: Box<[[f64; 6]; 6]>,
 }
 
 impl Poly2 {
@@ -81,7 +82,7 @@ impl Poly2 {
     /// their number is not [`terms2`]`(degree)` or the degree is above 5.
     pub fn new(degree: usize, coefficients: Vec<f64>) -> Option<Self> {
         (degree <= 5 && coefficients.len() == terms2(degree)).then(|| {
-            let mut grid = [[0.0; 6]; 6];
+            let mut grid = Box::new([[0.0; 6]; 6]);
             for ((i, j), c) in exponents2(degree).zip(&coefficients) {
                 grid[i][j] = *c;
             }
@@ -112,78 +113,47 @@ impl Poly2 {
     }
 
     /// Every partial `∂^(a+b) / ∂u^a ∂w^b` with `a + b < N` at `(u, w)`, as
-    /// `table[a][b]` (zero where `a + b ≥ N`), in one pass over the
-    /// coefficients: a contact's gap needs the jet at every step, and a
-    /// levelled polar surface its partials to third order at the span's edge.
+    /// `table[a][b]` (zero where `a + b ≥ N`): a contact's gap needs the jet
+    /// at every right-hand side, and a levelled polar surface its partials
+    /// to third order at the span's edge.
+    ///
+    /// Horner's scheme in `w` for each power of `u`, carrying the Taylor
+    /// coefficients `P_i^(b)(w) / b!`, then in `u` over those, carrying
+    /// `∂^a_u / a!`; the factorials go back on at the end.
     pub fn partials<const N: usize>(&self, u: f64, w: f64) -> [[f64; N]; N] {
-        let du = power_derivatives::<N>(u, self.degree);
-        let dw = power_derivatives::<N>(w, self.degree);
-        let mut table = [[0.0; N]; N];
-        // Fixed trip counts, so the loops unroll; a derivative past a power is a zero in the tables.
-        for ((i, j), c) in exponents2(self.degree).zip(&self.coefficients) {
-            for a in 0..N {
-                let cu = c * du[a][i];
-                for b in 0..N - a {
-                    table[a][b] += cu * dw[b][j];
-                }
-            }
-        }
-        table
-    }
-
-    /// The value and the first and second partial derivatives at `(u, w)`:
-    /// Horner's scheme in `w` for each power of `u`, carrying two
-    /// derivatives, then in `u` over those (a contact's gap needs the jet at
-    /// every step; this is a third of [`Poly2::partials`]'s work).
-    pub fn jet(&self, u: f64, w: f64) -> Jet2 {
         let d = self.degree;
-        // Σ_i u^i P_i(w), with u-derivatives carried as in `Poly1::jet`.
-        let (mut v, mut vu, mut half_vuu) = (0.0, 0.0, 0.0);
-        // Σ_i u^i P_i'(w) and its u-derivative; Σ_i u^i P_i''(w).
-        let (mut vw, mut vuw, mut half_vww) = (0.0, 0.0, 0.0);
-        for row in self.grid[..=d].iter().rev() {
-            let (mut p, mut dp, mut half_ddp) = (0.0, 0.0, 0.0);
-            for c in row[..=d].iter().rev() {
-                half_ddp = half_ddp * w + dp;
-                dp = dp * w + p;
-                p = p * w + c;
+        let mut taylor = [[0.0; N]; N];
+        for (i, row) in self.grid[..=d].iter().enumerate().rev() {
+            let mut in_w = [0.0; N];
+            for c in row[..=d - i].iter().rev() {
+                for m in (1..N).rev() {
+                    in_w[m] = in_w[m] * w + in_w[m - 1];
+                }
+                in_w[0] = in_w[0] * w + c;
             }
-            half_vuu = half_vuu * u + vu;
-            vu = vu * u + v;
-            v = v * u + p;
-            vuw = vuw * u + vw;
-            vw = vw * u + dp;
-            half_vww = half_vww * u + half_ddp;
+            for (b, p) in in_w.iter().enumerate() {
+                for a in (1..N - b).rev() {
+                    taylor[a][b] = taylor[a][b] * u + taylor[a - 1][b];
+                }
+                taylor[0][b] = taylor[0][b] * u + p;
+            }
         }
-        Jet2 {
-            v,
-            u: vu,
-            w: vw,
-            uu: 2.0 * half_vuu,
-            uw: vuw,
-            ww: 2.0 * half_vww,
-        }
+        let factorial = |n: usize| (1..=n).map(|k| k as f64).product::<f64>();
+        std::array::from_fn(|a| std::array::from_fn(|b| taylor[a][b] * factorial(a) * factorial(b)))
     }
-}
 
-/// `d^n/dx^n x^k` at `x` as `table[n][k]`, for `n < N` and `k ≤ degree`
-/// (at most 5).
-fn power_derivatives<const N: usize>(x: f64, degree: usize) -> [[f64; 6]; N] {
-    let mut powers = [1.0; 6];
-    for k in 1..=degree {
-        powers[k] = powers[k - 1] * x;
-    }
-    let mut table = [[0.0; 6]; N];
-    if N > 0 {
-        table[0] = powers;
-    }
-    // d^n/dx^n x^k = k d^(n-1)/dx^(n-1) x^(k-1).
-    for n in 1..N {
-        for k in n..=degree {
-            table[n][k] = k as f64 * table[n - 1][k - 1];
+    /// The value and the first and second partial derivatives at `(u, w)`.
+    pub fn jet(&self, u: f64, w: f64) -> Jet2 {
+        let t = self.partials::<3>(u, w);
+        Jet2 {
+            v: t[0][0],
+            u: t[1][0],
+            w: t[0][1],
+            uu: t[2][0],
+            uw: t[1][1],
+            ww: t[0][2],
         }
     }
-    table
 }
 
 /// A scalar function of `(u, w)` with its first and second partial derivatives.
