@@ -14,7 +14,7 @@ use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
 
 use super::setup::Knee;
 use crate::model::extension::{self as g, NC, NX};
-use crate::model::{Resultants, body_states, resultant_inputs};
+use crate::model::{Resultants, body_states};
 use crate::params::{Body, Muscle};
 use crate::tissue::{BodyStates, Drive, ElementKind, QuadDrive, TissueLoads};
 
@@ -87,12 +87,13 @@ impl<'a> Leg<'a> {
 }
 
 impl Leg<'_> {
-    /// The body states, tissue loads and the generated model's inputs at `x` under `drive`.
-    pub fn tissue_loads(&self, x: &[f64; NX], drive: &[f64; ND]) -> (BodyStates, TissueLoads, [f64; g::NR]) {
+    /// The body states and every element's report and loads at `x` under
+    /// `drive` (what a record reports; the right-hand side needs only
+    /// [`Leg::inputs`]).
+    pub fn tissue_loads(&self, x: &[f64; NX], drive: &[f64; ND]) -> (BodyStates, TissueLoads) {
         let states = body_states(x, &self.knee.tissues.reference);
         let loads = self.knee.tissues.evaluate(&states, &drive_of(drive));
-        let r = resultant_inputs(&loads.loads, &states);
-        (states, loads, r)
+        (states, loads)
     }
 }
 

@@ -103,7 +103,7 @@ impl<'a> Recorder<'a> {
         let knee = self.knee;
         let bw = knee.body_weight();
         let st = State::from_array(&s.x);
-        let (states, loads, _) = Leg::new(knee).tissue_loads(&s.x, &s.r);
+        let (states, loads) = Leg::new(knee).tissue_loads(&s.x, &s.r);
         let c: Contacts = contacts(knee, s);
         let (desired, _) = self.motion.at(s.t);
         // The drive holds the factors in the order of `Muscle::ALL`: VL, VI, RF, VM.
