@@ -104,15 +104,18 @@ impl BicubicHeight {
         })
     }
 
-    /// The height and its first and second partials at `(u, w)`.
+    /// The height and its first and second partials at `(u, w)`, from
+    /// three splines along `w`, one per derivative in `u`.
     pub(crate) fn jet(&self, u: f64, w: f64) -> Jet2 {
+        let (d0, d1, d2) = (self.along_w(u, 0), self.along_w(u, 1), self.along_w(u, 2));
+        let at = |knots: &Knots, nw| knots.eval(&self.ws, w, nw);
         Jet2 {
-            v: self.eval(u, w, 0, 0),
-            u: self.eval(u, w, 1, 0),
-            w: self.eval(u, w, 0, 1),
-            uu: self.eval(u, w, 2, 0),
-            uw: self.eval(u, w, 1, 1),
-            ww: self.eval(u, w, 0, 2),
+            v: at(&d0, 0),
+            u: at(&d1, 0),
+            w: at(&d0, 1),
+            uu: at(&d2, 0),
+            uw: at(&d1, 1),
+            ww: at(&d0, 2),
         }
     }
 
@@ -122,12 +125,33 @@ impl BicubicHeight {
     }
 
     pub(crate) fn eval(&self, u: f64, w: f64, nu: usize, nw: usize) -> f64 {
-        // The natural spline along w through the u-splines' values (or u-derivatives)
-        // on the grid lines; its knot curvatures come from the shared operator, so
-        // an evaluation allocates nothing and solves nothing.
-        let column = |j: usize| self.rows[j].eval(u, nu);
-        let curvature = |j: usize| self.w_operator[j].iter().enumerate().map(|(k, l)| l * column(k)).sum();
-        super::path::eval_natural(&self.ws, column, curvature, w, nw)
+        self.along_w(u, nu).eval(&self.ws, w, nw)
+    }
+
+    /// The natural spline along `w` through the `u`-splines' `nu`-th
+    /// derivatives at `u`: each `u`-spline is evaluated once, and the knot
+    /// curvatures come from the shared operator, so nothing is solved.
+    fn along_w(&self, u: f64, nu: usize) -> Knots {
+        let values: Vec<f64> = self.rows.iter().map(|row| row.eval(u, nu)).collect();
+        let curvatures = self
+            .w_operator
+            .iter()
+            .map(|weights| weights.iter().zip(&values).map(|(l, c)| l * c).sum())
+            .collect();
+        Knots { values, curvatures }
+    }
+}
+
+/// A natural spline's values and second derivatives at its knots.
+struct Knots {
+    values: Vec<f64>,
+    curvatures: Vec<f64>,
+}
+
+impl Knots {
+    /// The `n`-th derivative at `x` of the spline on knots `xs`.
+    fn eval(&self, xs: &[f64], x: f64, n: usize) -> f64 {
+        super::path::eval_natural(xs, |j| self.values[j], |j| self.curvatures[j], x, n)
     }
 }
 
