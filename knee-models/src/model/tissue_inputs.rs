@@ -12,18 +12,28 @@ use std::sync::LazyLock;
 use super::extension::{INPUTS, NR, NX, State};
 use crate::params::Body;
 use crate::tissue::{BodyState, BodyStates, PointLoad};
-use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// The tibia's and the patella's orientation and angular velocity in N from
 /// the model's `body_zxy` sequences (the tibia's `(-flexion, adduction,
 /// rotation)`, the patella's `(-patella_flexion, patella_spin, patella_tilt)`) and their
 /// rates: `R = Rz(a) Rx(b) Ry(c)` and `ω = a' z + Rz(a) b' x + Rz(a) Rx(b) c' y`.
 fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (Rotation3<f64>, Vector3<f64>) {
-    let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), angles[0]);
-    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), angles[1]);
-    let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), angles[2]);
-    let omega = Vector3::z() * rates[0] + rz * Vector3::x() * rates[1] + rz * rx * Vector3::y() * rates[2];
-    (rz * rx * ry, omega)
+    let [(sa, ca), (sb, cb), (sc, cc)] = angles.map(f64::sin_cos);
+    // Rz(a) Rx(b) Ry(c) multiplied out; its middle column is Rz(a) Rx(b) y.
+    let rotation = Matrix3::new(
+        ca * cc - sa * sb * sc,
+        -sa * cb,
+        ca * sc + sa * sb * cc,
+        sa * cc + ca * sb * sc,
+        ca * cb,
+        sa * sc - ca * sb * cc,
+        -cb * sc,
+        sb,
+        cb * cc,
+    );
+    let omega = Vector3::new(0.0, 0.0, rates[0]) + Vector3::new(ca, sa, 0.0) * rates[1] + rotation.column(1) * rates[2];
+    (Rotation3::from_matrix_unchecked(rotation), omega)
 }
 
 /// The body states of model state `x`: the femur and pelvis fixed at their
