@@ -309,7 +309,7 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
 /// kept. The patellar ligament is far stiffer than anything else on the
 /// patella, so a guess that stretches it is far from any rest state.
 ///
-/// Every [`GUESS_COARSE`]-th angle is tried first, then the angles between
+/// Every fourth angle is tried first, then the angles between
 /// the best of those and its neighbours (all of them if none of the first
 /// could be placed). The strain falls steadily as the patella turns down
 /// the trochlea, so that finds the best angle of all at well under half the
