@@ -41,7 +41,7 @@ fn a_new_drive_at_the_same_state_gives_the_tissues_own_resultants() {
     assert!(largest_difference(&reused, &expected) <= 1e-12 * scale);
     // The drive matters: Q_T rose by 70 %, so the inputs moved.
     assert!(largest_difference(&first, &reused) > 1e-3 * scale);
-    // Back at the first drive after another state, the cache has moved on.
+    // At another state the leg evaluates its tissues afresh.
     let mut y = x;
     y[0] += 1e-3;
     let other = leg.inputs(&y, &drive);

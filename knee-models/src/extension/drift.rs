@@ -58,14 +58,14 @@ impl<'a> NormalAngleLeg<'a> {
     pub fn model(&self) -> v::Model<'_, ImplantHost> {
         v::Model {
             params: &self.params,
-            host: &self.leg.knee.host,
+            host: &self.leg.knee().host,
         }
     }
 }
 
 impl Dynamics<NX, NC, ND> for NormalAngleLeg<'_> {
     fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
-        v::rhs(&self.params, &self.leg.knee.host, t, x, &self.leg.inputs(x, drive))
+        v::rhs(&self.params, &self.leg.knee().host, t, x, &self.leg.inputs(x, drive))
     }
 
     fn residuals(&self, t: f64, x: &[f64; NX], _: &[f64; ND]) -> Residuals {

@@ -45,15 +45,15 @@ pub fn drive_of(d: &[f64; ND]) -> Drive {
 /// So the leg keeps the last state's tissue resultants split that way, and
 /// the right-hand side after a control update, at the same state under the
 /// new drive, needs no tissue evaluation (nor, with the contacts' own
-/// caches, any contact geometry).
+/// caches, any contact geometry). Its fields are private because they
+/// key that memory: a leg is made for one knee and one damping.
 #[derive(Debug, Clone)]
 pub struct Leg<'a> {
-    /// The knee.
-    pub knee: &'a Knee,
+    knee: &'a Knee,
     /// Artificial damping of the moving bodies, for settling into a rest
     /// state only: each body's velocity and angular velocity decay with
     /// this time constant (s) under forces `-m v / τ` and torques `-I ω / τ`.
-    pub settling: Option<f64>,
+    settling: Option<f64>,
     last: Cell<Option<([f64; NX], TissueParts)>>,
 }
 
@@ -75,6 +75,11 @@ impl<'a> Leg<'a> {
             settling: None,
             last: Cell::new(None),
         }
+    }
+
+    /// The knee.
+    pub fn knee(&self) -> &'a Knee {
+        self.knee
     }
 
     /// The leg of `knee` damped with time constant `tau` (s), for settling.
