@@ -9,6 +9,8 @@ pub mod integrate;
 mod project;
 pub mod simulate;
 mod solve;
+#[cfg(test)]
+mod test_random;
 
 pub use dynamics::{Dynamics, Residuals};
 pub use nalgebra;

@@ -215,12 +215,8 @@ mod tests {
     fn the_range_space_solve_matches_lu_at_the_knees_size() {
         // 12 speeds and 6 constraints, as the extension leg has; M = GᵀG + I
         // is positive definite with entries of mixed sign and size.
-        let mut seed = 12345u64;
-        let mut entry = |_: usize, _: usize| {
-            // A linear congruential generator: uniform on [-1, 1).
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
+        let mut next = crate::test_random::uniform(12345);
+        let mut entry = |_: usize, _: usize| next();
         let g = SMatrix::<f64, 12, 12>::from_fn(&mut entry);
         let m = g.transpose() * g + SMatrix::<f64, 12, 12>::identity();
         let f = SVector::<f64, 12>::from_fn(&mut entry) * 3.0;

@@ -80,17 +80,8 @@ impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_random::uniform as entries;
     use nalgebra::Complex;
-
-    /// Entries in [-1, 1) from a linear congruential sequence: random
-    /// enough to need pivoting, the same on every machine.
-    fn entries(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
 
     #[test]
     fn a_real_solve_matches_nalgebras_and_its_residual_is_rounding() {

@@ -98,8 +98,9 @@ impl Timeseries {
         Ok(series)
     }
 
-    /// Writes one row, one value per column in the header's order. A row of the wrong length is refused and nothing is written. After a
-    /// failed write every later push is refused: the file then ends at the last
+    /// Writes one row, one value per column in the header's order. A row of
+    /// the wrong length is refused and nothing is written. After a failed
+    /// write every later push is refused: the file then ends at the last
     /// complete row, possibly followed by part of the failed one.
     pub fn push(&mut self, row: &[f64]) -> Result<(), ReportError> {
         if self.failed {
@@ -117,14 +118,8 @@ impl Timeseries {
                 found: row.len(),
             });
         }
-        self.write(row).map_err(|source| {
-            self.failed = true;
-            ReportError::Csv {
-                path: self.path.clone(),
-                what: format!("row {number}"),
-                source: source.into(),
-            }
-        })?;
+        self.write(row)
+            .map_err(|source| self.failure(format!("row {number}"), source))?;
         self.table.push(row);
         Ok(())
     }
@@ -155,14 +150,18 @@ impl Timeseries {
                 path: self.path.clone(),
             });
         }
-        self.write_out().map_err(|source| {
-            self.failed = true;
-            ReportError::Csv {
-                path: self.path.clone(),
-                what: "the rows".into(),
-                source: source.into(),
-            }
-        })
+        self.write_out()
+            .map_err(|source| self.failure("the rows".into(), source))
+    }
+
+    /// A failed write of `what`, after which every push is refused.
+    fn failure(&mut self, what: String, source: std::io::Error) -> ReportError {
+        self.failed = true;
+        ReportError::Csv {
+            path: self.path.clone(),
+            what,
+            source: source.into(),
+        }
     }
 
     /// Hands the whole rows waiting in memory to the operating system.
