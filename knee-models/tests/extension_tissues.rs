@@ -61,7 +61,12 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
         let loads = set.evaluate(&states, &drive);
         assert!(loads.loads.len() > 20, "{degrees}°: most elements pull");
         let r = resultant_inputs(&loads.loads, &states);
-        // The leg's right-hand side gathers the same loads without the vectors.
+        // The leg's right-hand side gathers the same loads without the
+        // vectors, and without the slack ligaments' velocities.
+        assert!(
+            loads.reports.iter().any(|r| r.strain.is_some_and(|e| e < 0.0)),
+            "{degrees}°: a ligament is slack"
+        );
         let mut gathered = Vec::new();
         set.each_load(&states, &drive, |l| gathered.push(l));
         assert_eq!(gathered, loads.loads, "{degrees}°");

@@ -119,6 +119,56 @@ pub struct PathState {
     pub positions: [Vector3<f64>; 3],
 }
 
+/// A path's course at one instant, before its velocities: the placed ends,
+/// the crossing of its via when wrapped, the unit vectors of its one or two
+/// straight runs and the length.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PathShape {
+    o: Placed,
+    i: Placed,
+    /// Path length, m.
+    pub length: f64,
+    via: Option<(Placed, Anchor)>,
+    /// From the origin towards the via (or the insertion), and from the via
+    /// towards the insertion (the same when unwrapped).
+    directions: [Vector3<f64>; 2],
+}
+
+impl PathShape {
+    /// The path's state, its velocities taken from `frames` (those the
+    /// shape was found in).
+    #[inline(always)]
+    pub(crate) fn state(&self, frames: &Frames) -> PathState {
+        let (vo, vi) = (frames.velocity(&self.o), frames.velocity(&self.i));
+        let [u_o, u_i] = self.directions;
+        match &self.via {
+            None => PathState {
+                length: self.length,
+                rate: u_o.dot(&(vi - vo)),
+                wrapped: false,
+                crossing: None,
+                unit_forces: [u_o, Vector3::zeros(), -u_o],
+                positions: [self.o.position, Vector3::zeros(), self.i.position],
+            },
+            Some((w, at)) => {
+                // The crossing slides along a via line, but the path is
+                // shortest there, so its sliding does not change the length:
+                // the rate needs only the velocity of the material point.
+                let vw = frames.velocity(w);
+                PathState {
+                    length: self.length,
+                    rate: u_o.dot(&(vw - vo)) + u_i.dot(&(vi - vw)),
+                    wrapped: true,
+                    crossing: Some(*at),
+                    // At W the pulls towards O and towards I add (seed Figure 15).
+                    unit_forces: [u_o, u_i - u_o, -u_i],
+                    positions: [self.o.position, w.position, self.i.position],
+                }
+            }
+        }
+    }
+}
+
 /// The unit vector along `v` and the length of `v`.
 fn direction(v: Vector3<f64>) -> (Vector3<f64>, f64) {
     let n = v.norm();
@@ -179,40 +229,41 @@ impl Path {
 
     /// [`Path::state`] in frames built once for many paths.
     pub(crate) fn state_in(&self, frames: &Frames) -> PathState {
+        self.shape_in(frames).state(frames)
+    }
+
+    /// Where the path runs in `frames`, and its length, without the
+    /// velocities: all a slack ligament's force needs.
+    // Inlined with `PathShape::state`: called apart, the two passed the
+    // shape through memory, and the right-hand side ran 2 % more
+    // instructions than before the split instead of 2 % fewer.
+    #[inline(always)]
+    pub(crate) fn shape_in(&self, frames: &Frames) -> PathShape {
         let (o, i) = (frames.place(self.origin), frames.place(self.insertion));
-        let (vo, vi) = (frames.velocity(&o), frames.velocity(&i));
         match self.crossing(frames, o.position, i.position) {
             None => {
                 let (u, length) = direction(i.position - o.position);
-                PathState {
+                PathShape {
+                    o,
+                    i,
                     length,
-                    rate: u.dot(&(vi - vo)),
-                    wrapped: false,
-                    crossing: None,
-                    unit_forces: [u, Vector3::zeros(), -u],
-                    positions: [o.position, Vector3::zeros(), i.position],
+                    via: None,
+                    directions: [u, u],
                 }
             }
             Some((w, at)) => {
-                // The crossing slides along a via line, but the path is
-                // shortest there, so its sliding does not change the length:
-                // the rate needs only the velocity of the material point.
-                let vw = frames.velocity(&w);
                 let (u_ow, l_ow) = direction(w.position - o.position);
                 let (u_wi, l_wi) = direction(i.position - w.position);
-                PathState {
+                PathShape {
+                    o,
+                    i,
                     length: l_ow + l_wi,
-                    rate: u_ow.dot(&(vw - vo)) + u_wi.dot(&(vi - vw)),
-                    wrapped: true,
-                    crossing: Some(at),
-                    // At W the pulls towards O and towards I add (seed Figure 15).
-                    unit_forces: [u_ow, u_wi - u_ow, -u_wi],
-                    positions: [o.position, w.position, i.position],
+                    via: Some((w, at)),
+                    directions: [u_ow, u_wi],
                 }
             }
         }
     }
-
     /// The anchor of `role` (the via anchor even when unwrapped).
     pub fn anchor(&self, role: Role) -> Option<Anchor> {
         match role {

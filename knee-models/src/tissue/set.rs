@@ -303,7 +303,7 @@ impl TissueSet {
             // At most three loads per element: never a reallocation.
             loads: Vec::with_capacity(3 * n),
         };
-        self.each_element(states, drive, |idx, e, p, tension, ligament| {
+        self.each_element(states, drive, Slack::Visited, |idx, e, p, tension, ligament| {
             out.reports.push(ElementReport {
                 tension,
                 length: p.length,
@@ -323,7 +323,7 @@ impl TissueSet {
     /// or its vectors: what the equations of motion need at every
     /// right-hand side.
     pub fn each_load(&self, states: &BodyStates, drive: &Drive, mut sink: impl FnMut(PointLoad)) {
-        self.each_element(states, drive, |idx, e, p, tension, _| {
+        self.each_element(states, drive, Slack::Skipped, |idx, e, p, tension, _| {
             if tension != 0.0 {
                 unit_loads(idx, &e.path, p, |l| sink(l.scaled(tension)));
             }
@@ -331,17 +331,25 @@ impl TissueSet {
     }
 
     /// Each element's index, path state, tension and (for a ligament) the
-    /// parts of its force, in `states` under `drive`.
+    /// parts of its force, in `states` under `drive`; the ligaments shorter
+    /// than their slack length only when `slack` asks for them.
     fn each_element(
         &self,
         states: &BodyStates,
         drive: &Drive,
+        slack: Slack,
         mut visit: impl FnMut(usize, &Element, &PathState, f64, Option<LigamentForce>),
     ) {
         let frames = Frames::new(states);
         let hamstring = self.hamstring_tension(states.flexion);
         for (idx, e) in self.elements.iter().enumerate() {
-            let p = e.path.state_in(&frames);
+            let shape = e.path.shape_in(&frames);
+            if let (Slack::Skipped, ElementKind::Ligament { law, .. }) = (slack, &e.kind)
+                && shape.length <= law.slack_length
+            {
+                continue;
+            }
+            let p = shape.state(&frames);
             let (tension, ligament) = match &e.kind {
                 ElementKind::Ligament { law, .. } => {
                     let f = law.force(p.length, p.rate);
@@ -364,6 +372,16 @@ impl TissueSet {
             .count();
         self.hamstrings.total(flexion) / n as f64
     }
+}
+
+/// Whether [`TissueSet::each_element`] visits the slack ligaments, whose
+/// tension is zero whatever their rate: a right-hand side, which needs only
+/// the loads, skips their velocities (about a quarter of the elements in a
+/// run are slack at any instant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slack {
+    Visited,
+    Skipped,
 }
 
 /// Hands `sink` each load a unit tension in element `element` with `path`
