@@ -64,12 +64,12 @@ fn compartment(lateral: bool, radii: (f64, f64, Option<f64>), dwell_mm: f64, hal
 }
 
 /// A condyle whose lowest point at full extension is over its compartment's AP centre
-/// on the joint line: the femoral component is placed on the tibia, not on a
+/// on the joint line (the compartment's reference may stand above it: a thicker insert): the femoral component is placed on the tibia, not on a
 /// particular insert, so two inserts under one femur (CPE, UCPE) share its paths and
 /// the insert's dwell point decides where the femur settles.
 fn condyle(c: &Compartment, distal_mm: f64, posterior_mm: f64, transition_deg: f64) -> Condyle {
     Condyle {
-        start: c.reference,
+        start: [c.reference[0], JOINT_LINE, c.reference[2]],
         distal_radius: distal_mm * 1e-3,
         posterior_radius: posterior_mm * 1e-3,
         transition_deg,
@@ -83,12 +83,17 @@ fn condyle(c: &Compartment, distal_mm: f64, posterior_mm: f64, transition_deg: f
 fn trochlea() -> Trochlea {
     // The floor is highest about 10 mm above K (35.8 mm at y = +10, 33.8 at 0, 27.3 at -8
     // in bone): a circle centred 12 mm above K through 36.3 mm at y = 0.
+    trochlea_about([0.0, 0.012])
+}
+
+/// The representative trochlea's floor through the same point (36.3 mm anterior of K at
+/// y = 0) on a circle about `centre` (m, femoral frame), the facets as in [`trochlea`].
+fn trochlea_about(centre: [f64; 2]) -> Trochlea {
     let floor = 0.0363;
-    let centre_y = 0.012;
     Trochlea {
         groove_z: 0.003,
-        centre: [0.0, centre_y],
-        radius: (floor * floor + centre_y * centre_y).sqrt(),
+        centre,
+        radius: ((floor - centre[0]).powi(2) + centre[1] * centre[1]).sqrt(),
         medial_deg: 18.0,
         lateral_deg: 24.0,
         facet_offset: 0.012,
@@ -104,8 +109,17 @@ fn button(thickness: f64) -> Button {
         dome_radius: 0.020,
         contact_offset: 0.011,
         axis_z: -0.001,
+        migration: 0.0,
     }
 }
+
+/// The normal knee's trochlear axis (normal.toml: the least-squares circle through the
+/// groove floor of the Lenhart femur, (15.2, 8.7) mm in K).
+const NORMAL_TROCHLEA_AXIS: [f64; 2] = [0.0152, 0.0087];
+
+/// The normal knee's patellar contact migration (normal.toml: 10 mm per radian of
+/// knee flexion, proximally on the patella).
+const NORMAL_PATELLA_MIGRATION: f64 = 0.010;
 
 struct Entry {
     file: &'static str,
@@ -146,12 +160,25 @@ fn representative() -> Vec<Entry> {
 
     // Medial Pivot: a ball-in-socket medial compartment (sphere-like, insert/femur
     // ratio 1.06, inside the 1.0-1.1 the note gives for medial-pivot designs) and a
-    // nearly flat lateral one, against a single-radius femur (20-25 mm range).
-    let m = compartment(false, (25.5, 25.5, Some(25.5)), -3.0, 0.016);
-    let l = compartment(true, (150.0, 150.0, None), 0.0, 0.018);
-    out.push(entry(
+    // flatter lateral one, against a single-radius femur (20-25 mm range).
+    //
+    // Chosen so that the seated extension runs from 90 deg (docs/validation.md, Medial
+    // Pivot): a 20 mm femur (the low end of the range; with a 24 mm one the flexion gap
+    // is too tight at 70-90 deg, the ligaments extending the knee against the
+    // quadriceps), in a 21.25 mm socket (the same 1.06 ratio); the insert 2 mm thicker
+    // than the joint line (the reference 2 mm above the femur's lowest point at 0 deg)
+    // to take up the extension gap the smaller radius leaves in mid-flexion; a lateral
+    // sagittal radius of 32 mm (ratio 1.6: flatter than the socket, but enough to
+    // steady the tibia's rotation about the pivot in the run); the trochlea on the
+    // normal knee's circle, with the button's contacts migrating as the normal
+    // patella's, so the patella rides in deep flexion where the normal one does.
+    let mut m = compartment(false, (21.25, 21.25, Some(21.25)), -3.0, 0.016);
+    let mut l = compartment(true, (32.0, 32.0, None), 0.0, 0.018);
+    m.reference[1] += 0.002;
+    l.reference[1] += 0.002;
+    let mut mp = entry(
         "medial_pivot.toml",
-        "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flat lateral; single-radius femur.\n\
+        "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flatter lateral; single-radius femur.\n\
          # PCL kept (the seed's extension run reports its force), ACL resected.",
         "Medial Pivot",
         "the design principle (ball-in-socket medial, flatter lateral; the seed gives no dimensions, only \
@@ -159,8 +186,13 @@ fn representative() -> Vec<Entry> {
         &["ACL"],
         m,
         l,
-        |c| condyle(c, 24.0, 24.0, 30.0),
-    ));
+        |c| condyle(c, 20.0, 20.0, 30.0),
+    );
+    mp.design.trochlea = Some(trochlea_about(NORMAL_TROCHLEA_AXIS));
+    if let Some(b) = mp.design.button.as_mut() {
+        b.migration = NORMAL_PATELLA_MIGRATION;
+    }
+    out.push(mp);
 
     // Natural Knee II: one J-curve femur (distal 40, posterior 21 mm) with two inserts.
     // CPE: a symmetric 60 mm dish (ratio 1.5 distally) dwelling at the AP centre.
@@ -363,6 +395,7 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         dome_radius: 0.0195,
         contact_offset: 0.011,
         axis_z: -0.001,
+        migration: 0.0,
     };
     raw.paths.insert("patella_medial".into(), b.to_raw(false));
     raw.paths.insert("patella_lateral".into(), b.to_raw(true));

@@ -309,6 +309,12 @@ pub struct Button {
     pub contact_offset: f64,
     /// The dome axis's ML position in the patellar frame (m).
     pub axis_z: f64,
+    /// How far the contact points move proximally on the button per radian of knee
+    /// flexion (m/rad); zero for fixed points. A dome's contact is where its normal
+    /// meets the trochlea's, so it climbs the dome when the contact turns round the
+    /// trochlear axis faster than the patella flexes (0.8 x the knee in the subject
+    /// file): by the dome's radius times the difference of the two rates.
+    pub migration: f64,
 }
 
 impl Button {
@@ -324,9 +330,14 @@ impl Button {
         ]
     }
 
-    /// The contact point as a constant path (a dome's contact moves little with flexion).
+    /// The contact point as a path: constant, or moving proximally (`+y`) by
+    /// `migration` per radian of knee flexion.
     pub fn to_raw(&self, lateral: bool) -> RawPath {
-        constant_path("patella", self.contact(lateral).map(round))
+        let mut path = constant_path("patella", self.contact(lateral).map(round));
+        if self.migration != 0.0 {
+            path.y = Some(vec![0.0, round(self.migration)]);
+        }
+        path
     }
 }
 
