@@ -176,6 +176,7 @@ fn representative() -> Vec<Entry> {
     let mut l = compartment(true, (32.0, 32.0, None), 0.0, 0.018);
     m.reference[1] += 0.002;
     l.reference[1] += 0.002;
+    m.u_range[1] = 0.012;
     let mut mp = entry(
         "medial_pivot.toml",
         "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flatter lateral; single-radius femur.\n\

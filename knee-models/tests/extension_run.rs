@@ -35,23 +35,34 @@ impl Run {
     }
 }
 
+/// The run with `files`, written to a folder and read back.
+fn run_of(files: &Files, tag: &str) -> Run {
+    let knee = Knee::load(files).expect("the shipped files load");
+    let dir: PathBuf = std::env::temp_dir().join(format!("knee-run-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
+    let mut reader = csv::Reader::from_path(dir.join(TIMESERIES_FILE)).expect("a CSV");
+    let names: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
+    let mut columns: Vec<(String, Vec<f64>)> = names.into_iter().map(|n| (n, Vec::new())).collect();
+    for record in reader.records() {
+        for (value, (_, column)) in record.expect("a complete row").iter().zip(columns.iter_mut()) {
+            column.push(value.parse().expect("a number"));
+        }
+    }
+    Run { summary, columns }
+}
+
 fn normal_run() -> &'static Run {
     static RUN: OnceLock<Run> = OnceLock::new();
-    RUN.get_or_init(|| {
-        let knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
-        let dir: PathBuf = std::env::temp_dir().join(format!("knee-run-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
-        let mut reader = csv::Reader::from_path(dir.join(TIMESERIES_FILE)).expect("a CSV");
-        let names: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
-        let mut columns: Vec<(String, Vec<f64>)> = names.into_iter().map(|n| (n, Vec::new())).collect();
-        for record in reader.records() {
-            for (value, (_, column)) in record.expect("a complete row").iter().zip(columns.iter_mut()) {
-                column.push(value.parse().expect("a number"));
-            }
-        }
-        Run { summary, columns }
-    })
+    RUN.get_or_init(|| run_of(&Files::extension_defaults(), "normal"))
+}
+
+/// The least value of each contact force's column over `run`.
+fn least_contacts(run: &Run) -> Vec<(&'static str, f64)> {
+    ["tf_medial_bw", "tf_lateral_bw", "pf_medial_bw", "pf_lateral_bw"]
+        .into_iter()
+        .map(|name| (name, run.column(name).iter().copied().fold(f64::INFINITY, f64::min)))
+        .collect()
 }
 
 #[test]
@@ -81,9 +92,26 @@ fn the_normal_knee_extends_from_90_to_0_degrees_within_the_flexion_error_bounds(
 
 #[test]
 fn every_contact_pushes_throughout() {
-    let run = normal_run();
-    for name in ["tf_medial_bw", "tf_lateral_bw", "pf_medial_bw", "pf_lateral_bw"] {
-        let least = run.column(name).iter().copied().fold(f64::INFINITY, f64::min);
+    for (name, least) in least_contacts(normal_run()) {
+        assert!(least > 0.0, "{name} down to {least} BW");
+    }
+}
+
+#[test]
+fn the_medial_pivot_extends_from_90_degrees_too() {
+    // The seed's Chapter 5 runs its implants through the same extension.
+    let files = Files {
+        implant: Files::implant_path("medial_pivot"),
+        ..Files::extension_defaults()
+    };
+    let run = run_of(&files, "medial-pivot");
+    let s = &run.summary;
+    assert!(s.completed, "{:?}", s.failure);
+    assert!((run.column("flexion_deg")[0] - 90.0).abs() < 1e-9, "starts at 90°");
+    assert!(s.mean_abs_flexion_error_deg < 0.5 && s.max_abs_flexion_error_deg < 1.0);
+    // At 90° the quadriceps holds the leg: it pulls, not pushes.
+    assert!(run.column("qt_n")[0] > 0.0, "Q_T {} N at 90°", run.column("qt_n")[0]);
+    for (name, least) in least_contacts(&run) {
         assert!(least > 0.0, "{name} down to {least} BW");
     }
 }

@@ -3,6 +3,7 @@
 //! physical properties its design is chosen for. Uses only committed files.
 
 use std::collections::BTreeSet;
+use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 use knee_models::geometry::design::{Compartment, Condyle, DesignDef, TROCHLEA_PHI, Trochlea};
@@ -258,11 +259,14 @@ fn each_condyle_meets_its_compartment_at_full_extension() {
     // at 0° must lie on the tibial surface: for a generated design over the
     // compartment's AP centre, so off the dwell point by the dish's rise there (at most
     // 0.35 mm, the UCPE's 4 mm offset); for the fitted normal knee within the
-    // cartilage estimate's error.
+    // cartilage estimate's error. The Medial Pivot's insert stands 2 mm proud of the
+    // joint line its femur is placed on (a thicker insert), so its condyles sink 2 mm
+    // into it there and the tibia settles that much lower.
     for (name, tol) in FILES
         .iter()
         .map(|&n| (n, if n == "normal.toml" { 1.5e-3 } else { 3.5e-4 }))
     {
+        let proud = if name == "medial_pivot.toml" { 2e-3 } else { 0.0 };
         if name == "teletibia.toml" {
             continue; // DM's components settle at nonzero knee coordinates; see the next test.
         }
@@ -272,7 +276,7 @@ fn each_condyle_meets_its_compartment_at_full_extension() {
             let p = g.path(&format!("femur_{side}")).unwrap().path.point(&[], 0.0);
             let local = s.frame().to_local(&p.into());
             let gap = local.z - s.height(&[], local.x, local.y);
-            assert!(gap.abs() < tol, "{name} {side}: gap {:.3} mm", gap * 1e3);
+            assert!((gap + proud).abs() < tol, "{name} {side}: gap {:.3} mm", gap * 1e3);
         }
     }
 }
@@ -330,15 +334,20 @@ fn teletibia_dm_reproduces_the_measured_sagittal_radii() {
 fn medial_pivot_medial_compartment_is_the_more_conforming() {
     let g = load("medial_pivot.toml");
     let (m, l) = (g.surface("tibia_medial").unwrap(), g.surface("tibia_lateral").unwrap());
-    let (um, _) = dwell(m, -0.016, 0.016);
+    let (um, _) = dwell(m, -0.016, 0.012);
     let (ul, _) = dwell(l, -0.018, 0.018);
     let (rm, rl) = (sagittal_radius(m, um), sagittal_radius(l, ul));
-    // A 25.5 mm socket against a 24 mm condyle (ratio 1.06), lateral nearly flat.
-    assert!((rm - 0.0255).abs() < 5e-4, "medial R {:.1} mm", rm * 1e3);
-    assert!(rl > 5.0 * rm, "lateral R {:.1} mm", rl * 1e3);
+    // A 21.25 mm socket against a 20 mm condyle (ratio 1.06); the lateral dish's
+    // 32 mm is half as conforming again.
+    assert!((rm - 0.02125).abs() < 5e-4, "medial R {:.1} mm", rm * 1e3);
+    assert!(
+        (rl - 0.032).abs() < 1e-3 && rl > 1.4 * rm,
+        "lateral R {:.1} mm",
+        rl * 1e3
+    );
     let (hm, hl) = (rise_10mm(m, um), rise_10mm(l, ul));
     assert!(
-        hm > 2.0e-3 && hl < 0.5e-3,
+        hm > 2.0e-3 && hl < 0.7 * hm,
         "rise over ±10 mm: medial {:.2}, lateral {:.2} mm",
         hm * 1e3,
         hl * 1e3
@@ -384,7 +393,7 @@ fn ucpe_dwells_more_posterior_and_has_the_steeper_anterior_lip() {
 fn representative_femoral_paths_have_their_design_radii() {
     // Distal and posterior radii (mm) of each generated design's J-curve.
     for (name, distal, posterior) in [
-        ("medial_pivot.toml", 24.0, 24.0),
+        ("medial_pivot.toml", 20.0, 20.0),
         ("nkii_cpe.toml", 40.0, 21.0),
         ("axiom_aclr.toml", 38.0, 20.0),
         ("hermes_aclr.toml", 36.0, 19.0),
@@ -565,21 +574,41 @@ fn patella_rides_on_the_trochlea_of_the_generated_designs_from_extension_to_120_
     // the facet must push the button back along about the dome's normal there (12.5°
     // and 17.6° apart: the dome leans 33° off the sagittal plane at its contacts, the
     // facets 18° and 24°, and the contacts sit 10° below the groove's centre).
+    //
+    // The Medial Pivot's trochlea turns about the normal knee's axis instead, and its
+    // contacts climb the dome by 10 mm per radian of flexion, as the normal patella's
+    // do; the dome keeps its centre, so the facet still pushes along its normal.
     let t = representative_trochlea();
-    let axis = Vector3::new(t.centre[0], t.centre[1], 0.0);
     // The button of `examples/implant_library.rs`: apex at x = -14.4 mm, a 20 mm dome
     // whose axis is at z = -1 mm.
     let dome_centre = Vector3::new(-0.0144 + 0.020, 0.0, -0.001);
     for name in generated() {
         let g = load(name);
+        let (axis, migration) = if name == "medial_pivot.toml" {
+            (Vector3::new(0.0152, 0.0087, 0.0), 0.010)
+        } else {
+            (Vector3::new(t.centre[0], t.centre[1], 0.0), 0.0)
+        };
         for side in ["medial", "lateral"] {
             let s = facet(&g, &format!("trochlea_{side}"));
             assert!(
                 (s.frame().reference.xy() - axis.xy()).norm() < 1e-9,
                 "{name} {side}: axis"
             );
-            let q = Vector3::from(g.path(&format!("patella_{side}")).unwrap().path.point(&[], 0.0));
-            for knee_deg in [0.0f64, 30.0, 60.0, 90.0, 120.0] {
+            let contact = &g.path(&format!("patella_{side}")).unwrap().path;
+            let q0 = Vector3::from(contact.point(&[], 0.0));
+            let climbed = Vector3::from(contact.point(&[], FRAC_PI_2)) - q0 - Vector3::y() * migration * FRAC_PI_2;
+            assert!(climbed.norm() < 1e-9, "{name} {side}: contact moved {climbed:?} by 90°");
+            // A climbing contact does not glide round the axis as the patella
+            // turns, so the Medial Pivot is checked at full extension only; its
+            // runs from 90° (tests/extension_run.rs) hold its contacts closed.
+            let flexions: &[f64] = if migration == 0.0 {
+                &[0.0, 30.0, 60.0, 90.0, 120.0]
+            } else {
+                &[0.0]
+            };
+            for &knee_deg in flexions {
+                let q = Vector3::from(contact.point(&[], knee_deg.to_radians()));
                 // Flexion turns the patella about -z (its distal end posteriorly).
                 let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), -(0.65 * knee_deg).to_radians());
                 let p = axis + turn * (Vector3::new(0.053, 0.005, 0.004) + q - axis);
