@@ -153,6 +153,14 @@ pub const EQUILIBRIUM_TOL: f64 = 1e-6;
 const RELAX_TIME: f64 = 0.2;
 const RELAX_TAU: f64 = 0.02;
 
+/// The shortest control period of the relaxation, s. Only its end is
+/// kept, so it need not follow the run's period: at 2 ms (the run's 1 ms
+/// before) the start costs a quarter less, and over the eight designs at
+/// 90°, 60° and 30° it finds every rest state the 1 ms relaxation found
+/// and no other, with the same Q_T to 1e-6 N (2026-12-17; 4 ms does too,
+/// at more right-hand sides).
+const RELAX_PERIOD: f64 = 2e-3;
+
 /// Lets the leg come to rest at `flexion` under the flexion
 /// controller and artificial damping (dynamic relaxation), which finds the
 /// stable rest state from guesses too far for Newton's method: the tibia's
@@ -177,7 +185,9 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
     let mut last = (x, drive);
     Simulation::until(RELAX_TIME)
         .project(i.project_tol)
-        .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
+        .control(knee.controller.flexion.period.max(RELAX_PERIOD), |s| {
+            controller.update(s.t, &s.x, &s.dx)
+        })
         .run(&leg, &mut Stepper::adaptive(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing to rest", &e))?;
     Ok(last)
