@@ -64,9 +64,10 @@ fn compartment(lateral: bool, radii: (f64, f64, Option<f64>), dwell_mm: f64, hal
 }
 
 /// A condyle whose lowest point at full extension is over its compartment's AP centre
-/// on the joint line (the compartment's reference may stand above it: a thicker insert): the femoral component is placed on the tibia, not on a
-/// particular insert, so two inserts under one femur (CPE, UCPE) share its paths and
-/// the insert's dwell point decides where the femur settles.
+/// on the joint line (a thicker insert's reference stands above it): the femoral
+/// component is placed on the tibia, not on a particular insert, so two inserts under
+/// one femur (CPE, UCPE) share its paths and the insert's dwell point decides where
+/// the femur settles.
 fn condyle(c: &Compartment, distal_mm: f64, posterior_mm: f64, transition_deg: f64) -> Condyle {
     Condyle {
         start: [c.reference[0], JOINT_LINE, c.reference[2]],
