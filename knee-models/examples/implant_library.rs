@@ -172,7 +172,9 @@ fn representative() -> Vec<Entry> {
     // sagittal radius of 32 mm (ratio 1.6: flatter than the socket, but enough to
     // steady the tibia's rotation about the pivot in the run); the trochlea on the
     // normal knee's circle, with the button's contacts migrating as the normal
-    // patella's, so the patella rides in deep flexion where the normal one does.
+    // patella's (without the migration the patella tilts -64 deg at 90 deg). The
+    // trochlear axis and the migration are normal.toml's, derived from the Lenhart
+    // 2015 meshes of OpenSim-JAM.
     let mut m = compartment(false, (21.25, 21.25, Some(21.25)), -3.0, 0.016);
     let mut l = compartment(true, (32.0, 32.0, None), 0.0, 0.018);
     m.reference[1] += 0.002;
@@ -181,10 +183,14 @@ fn representative() -> Vec<Entry> {
     let mut mp = entry(
         "medial_pivot.toml",
         "Medial Pivot (Wright Medical). Ball-in-socket medial compartment, flatter lateral; single-radius femur.\n\
-         # PCL kept (the seed's extension run reports its force), ACL resected.",
+         # PCL kept (the seed's extension run reports its force), ACL resected.\n\
+         # Its trochlear axis and patellar contact migration are derived from OpenSim-JAM data\n\
+         # (opensim-jam-org/jam-resources, Copyright Colin Smith et al., Apache License 2.0), through\n\
+         # normal.toml.",
         "Medial Pivot",
         "the design principle (ball-in-socket medial, flatter lateral; the seed gives no dimensions, only \
-         its Figs. 8-9 of the insert); knee-data.md §7.2 ranges (medial conformity 1.0-1.1)",
+         its Figs. 8-9 of the insert); knee-data.md §7.2 ranges (medial conformity 1.0-1.1); the trochlear \
+         axis and the patellar contacts' migration of normal.toml (Lenhart 2015, OpenSim-JAM)",
         &["ACL"],
         m,
         l,

@@ -1,6 +1,7 @@
 //! The normal knee's whole extension, 90° to 0°, with the shipped files:
-//! what issue §5 asks of it that the model now does. One run, written to a
-//! folder as `knee simulate extension` writes it, and read back from there.
+//! what issue §5 asks of it that the model now does, and the Medial Pivot's
+//! run through the same extension. Each run is written to a folder as
+//! `knee simulate extension` writes it, and read back from there.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -65,9 +66,9 @@ fn least_contacts(run: &Run) -> Vec<(&'static str, f64)> {
         .collect()
 }
 
-#[test]
-fn the_normal_knee_extends_from_90_to_0_degrees_within_the_flexion_error_bounds() {
-    let run = normal_run();
+/// What §5 asks of a whole run: from 90° to 0°, the flexion error within its
+/// bounds, the contacts held at position level the whole way.
+fn assert_whole_extension(run: &Run) {
     let s = &run.summary;
     assert!(s.completed, "{:?}", s.failure);
     assert!(s.final_flexion_deg.abs() < 1e-6, "ends at {}°", s.final_flexion_deg);
@@ -91,6 +92,11 @@ fn the_normal_knee_extends_from_90_to_0_degrees_within_the_flexion_error_bounds(
 }
 
 #[test]
+fn the_normal_knee_extends_from_90_to_0_degrees_within_the_flexion_error_bounds() {
+    assert_whole_extension(normal_run());
+}
+
+#[test]
 fn every_contact_pushes_throughout() {
     for (name, least) in least_contacts(normal_run()) {
         assert!(least > 0.0, "{name} down to {least} BW");
@@ -105,10 +111,7 @@ fn the_medial_pivot_extends_from_90_degrees_too() {
         ..Files::extension_defaults()
     };
     let run = run_of(&files, "medial-pivot");
-    let s = &run.summary;
-    assert!(s.completed, "{:?}", s.failure);
-    assert!((run.column("flexion_deg")[0] - 90.0).abs() < 1e-9, "starts at 90°");
-    assert!(s.mean_abs_flexion_error_deg < 0.5 && s.max_abs_flexion_error_deg < 1.0);
+    assert_whole_extension(&run);
     // At 90° the quadriceps holds the leg: it pulls, not pushes.
     assert!(run.column("qt_n")[0] > 0.0, "Q_T {} N at 90°", run.column("qt_n")[0]);
     for (name, least) in least_contacts(&run) {

@@ -78,7 +78,9 @@ fn the_start_is_at_rest_with_compressive_contacts() {
 #[test]
 fn a_start_is_found_where_the_relaxation_once_swung_away() {
     // With the acceleration feedback on while relaxing, the Medial Pivot's
-    // first guess at 50° swung off and no rest state was found.
+    // first guess at 50° swung off and no rest state was found. That was its
+    // earlier geometry (docs/validation.md); with the present one this is a
+    // start at 50° of a design whose rest there needs little Q_T.
     let qt = static_start(medial_pivot(), 50.0);
     assert!(qt > 0.0, "the quadriceps pulls: Q_T {qt}");
 }

@@ -54,6 +54,12 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
             patella_x: pat.x,
             patella_y: pat.y - 0.01,
             patella_z: pat.z,
+            // Moving, so that the ligaments' damping is in the loads and a
+            // slack one's rate is not zero.
+            flexion_rate: -0.8,
+            rotation_rate: 0.3,
+            tibia_y_rate: 0.01,
+            patella_tilt_rate: -0.4,
             ..Default::default()
         };
         let x = s.to_array();

@@ -337,8 +337,8 @@ fn medial_pivot_medial_compartment_is_the_more_conforming() {
     let (um, _) = dwell(m, -0.016, 0.012);
     let (ul, _) = dwell(l, -0.018, 0.018);
     let (rm, rl) = (sagittal_radius(m, um), sagittal_radius(l, ul));
-    // A 21.25 mm socket against a 20 mm condyle (ratio 1.06); the lateral dish's
-    // 32 mm is half as conforming again.
+    // A 21.25 mm socket against a 20 mm condyle (ratio 1.06); the lateral dish, 32 mm
+    // (ratio 1.6), conforms less.
     assert!((rm - 0.02125).abs() < 5e-4, "medial R {:.1} mm", rm * 1e3);
     assert!(
         (rl - 0.032).abs() < 1e-3 && rl > 1.4 * rm,
@@ -529,7 +529,8 @@ fn normal_knee_trochlea_wraps_the_distal_femur_with_the_groove_between_its_facet
     }
 }
 
-/// The generated designs, which share the representative trochlea and button.
+/// The generated designs: each has the representative button; all but the Medial
+/// Pivot have the representative trochlea.
 fn generated() -> impl Iterator<Item = &'static str> {
     FILES
         .into_iter()
@@ -564,20 +565,24 @@ fn radial(s: &SurfaceDef, phi: f64) -> Vector3<f64> {
 }
 
 #[test]
-fn patella_rides_on_the_trochlea_of_the_generated_designs_from_extension_to_120_degrees() {
+fn patella_rides_on_the_trochlea_of_the_generated_designs() {
     // At the reference pose the patellar frame's origin is at (53, 5, 4) mm in K
     // (knee-data.md §0) with parallel axes. In flexion θ the extension model turns the
     // patella by 0.65 θ; here it is carried round the groove's axis by that turn, as
     // a patella gliding in its groove is, and a dome's contact points stay where they
-    // are on the button. Each must then lie on its facet (0.65-0.67 mm off, the same at
-    // every flexion: the button's contacts are not placed at the facets' angles), and
+    // are on the button. Each must then lie on its facet from extension to 120° (within
+    // 1 mm; 0.65-0.67 mm off on the representative trochlea, the same at every flexion:
+    // the button's contacts are not placed at the facets' angles), and
     // the facet must push the button back along about the dome's normal there (12.5°
     // and 17.6° apart: the dome leans 33° off the sagittal plane at its contacts, the
     // facets 18° and 24°, and the contacts sit 10° below the groove's centre).
     //
     // The Medial Pivot's trochlea turns about the normal knee's axis instead, and its
-    // contacts climb the dome by 10 mm per radian of flexion, as the normal patella's
-    // do; the dome keeps its centre, so the facet still pushes along its normal.
+    // contacts climb the button by 10 mm per radian of flexion, as the normal
+    // patella's do. That is not this rigid glide round the axis (carried so, a
+    // climbing contact moves about 2 mm off the facet by 90°), and past about 25° it
+    // is not where a dome's normal meets the facet either, so the Medial Pivot is
+    // checked here at full extension only, and its migration exactly.
     let t = representative_trochlea();
     // The button of `examples/implant_library.rs`: apex at x = -14.4 mm, a 20 mm dome
     // whose axis is at z = -1 mm.

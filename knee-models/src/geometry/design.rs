@@ -312,8 +312,10 @@ pub struct Button {
     /// How far the contact points move proximally on the button per radian of knee
     /// flexion (m/rad); zero for fixed points. A dome's contact is where its normal
     /// meets the trochlea's, so it climbs the dome when the contact turns round the
-    /// trochlear axis faster than the patella flexes (0.8 x the knee in the subject
-    /// file): by the dome's radius times the difference of the two rates.
+    /// trochlear axis faster than the patella flexes, by the dome's radius times the
+    /// difference of the two rates. A design may instead take a measured migration
+    /// (the Medial Pivot takes the normal patella's), which the dome's own contact
+    /// then follows only approximately.
     pub migration: f64,
 }
 
@@ -335,7 +337,8 @@ impl Button {
     pub fn to_raw(&self, lateral: bool) -> RawPath {
         let mut path = constant_path("patella", self.contact(lateral).map(round));
         if self.migration != 0.0 {
-            path.y = Some(vec![0.0, round(self.migration)]);
+            let y = self.contact(lateral)[1];
+            path.y = Some(vec![round(y), round(self.migration)]);
         }
         path
     }

@@ -85,7 +85,9 @@ impl LigamentLaw {
         }
     }
 
-    /// The force at length `l` (m) lengthening at `rate` (m/s).
+    /// The force at length `l` (m) lengthening at `rate` (m/s): zero, whatever
+    /// the rate, at or below the slack length (the right-hand side skips slack
+    /// elements on that account, `TissueSet::each_load`).
     pub fn force(&self, l: f64, rate: f64) -> LigamentForce {
         let strain = (l - self.slack_length) / self.slack_length;
         let w = self.taut_weight(strain);

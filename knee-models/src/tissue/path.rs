@@ -264,6 +264,7 @@ impl Path {
             }
         }
     }
+
     /// The anchor of `role` (the via anchor even when unwrapped).
     pub fn anchor(&self, role: Role) -> Option<Anchor> {
         match role {

@@ -331,7 +331,7 @@ impl TissueSet {
     }
 
     /// Each element's index, path state, tension and (for a ligament) the
-    /// parts of its force, in `states` under `drive`; the ligaments shorter
+    /// parts of its force, in `states` under `drive`; the ligaments no longer
     /// than their slack length only when `slack` asks for them.
     fn each_element(
         &self,
@@ -375,7 +375,7 @@ impl TissueSet {
 }
 
 /// Whether [`TissueSet::each_element`] visits the slack ligaments, whose
-/// tension is zero whatever their rate: a right-hand side, which needs only
+/// tension is zero whatever their rate ([`LigamentLaw::force`]): a right-hand side, which needs only
 /// the loads, skips their velocities (about a quarter of the elements in a
 /// run are slack at any instant).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
