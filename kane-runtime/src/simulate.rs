@@ -260,8 +260,9 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     }
 
     /// Stops the run where `g` first becomes non-negative (at the start,
-    /// or inside a step, located by bisection to about 1e-12 s); the
-    /// summary names the event.
+    /// inside a step, located by bisection to about 1e-12 s, or at a
+    /// control update whose new inputs make it so); the summary names the
+    /// event.
     pub fn stop_when(mut self, name: &str, g: impl FnMut(&Sample<NX, NC, NR>) -> f64 + 'a) -> Self {
         self.events.push((name.to_owned(), Box::new(g)));
         self
@@ -341,6 +342,12 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
                 s = eval(s.t, s.x, r)?;
                 control_k += 1;
                 next_control = t0 + control_k as f64 * *period;
+                // New inputs can fire an event at once: the run stops at
+                // the update, not a step later.
+                if let Some(k) = self.fired(&s) {
+                    observe(&s);
+                    return Ok(self.finish(summary, &s, Some(k), counted.cost(), integrator));
+                }
             }
             if self.sample.is_none() || s.t >= next_sample {
                 observe(&s);
@@ -511,6 +518,25 @@ mod tests {
         assert_eq!(summary.stopped_by.as_deref(), Some("half"));
         assert!((summary.t - 0.5f64.sqrt()).abs() < 1e-11, "stopped at {}", summary.t);
         assert_eq!(last.map(|s| s.t), Some(summary.t), "the stopping state is reported");
+    }
+
+    #[test]
+    fn an_event_the_controller_fires_stops_the_run_at_the_update() {
+        // The event watches the input itself: the update at t = 0.3 sets it
+        // to 1, and the run stops there with that input, not a step later.
+        let mut last = None;
+        let summary = Simulation::until(1.0)
+            .control(0.1, |s| Ok([if s.t > 0.25 { 1.0 } else { 0.0 }]))
+            .stop_when("pushed", |s| s.r[0] - 0.5)
+            .run(&Cart, &mut tight(), 0.0, [0.0, 0.0], [0.0], |s| last = Some(*s))
+            .expect("runs");
+        assert_eq!(summary.stopped_by.as_deref(), Some("pushed"));
+        // At the update instant itself; found inside the next step it
+        // would be up to the bisection's 1e-12 s after it.
+        assert_eq!(summary.t, 3.0 * 0.1, "stopped at {}", summary.t);
+        let last = last.expect("samples");
+        assert_eq!((last.t, last.r), (summary.t, [1.0]), "the stopping state is reported");
+        assert_eq!(summary.control_updates, 4);
     }
 
     #[test]

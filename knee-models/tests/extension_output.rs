@@ -1,10 +1,11 @@
 //! A run's folder: the time series is on disk row by row, so a run that
 //! fails keeps every sample it reached, and the summary says how and when
-//! it ended. The failure here is the time limit, cut to 50 ms so that the
-//! run stops long before full extension.
+//! it ended. The failures here are the time limit, cut to 50 ms so that the
+//! run stops long before full extension, and a contact opening.
 
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
 use knee_models::extension::record::FIXED_COLUMNS;
+use knee_models::extension::run::TENSILE_TOLERANCE_BW;
 use knee_models::extension::{Files, Knee};
 use knee_models::report::TIMESERIES_FILE;
 
@@ -81,5 +82,60 @@ fn a_failed_run_keeps_what_it_wrote_and_says_why() {
                 .len();
             assert!(len > 1000, "{stem}.{ext} is {len} bytes");
         }
+    }
+}
+
+#[test]
+fn a_contact_turning_tensile_stops_the_run_where_it_does() {
+    // The Teletibia from 30°: its medial patellofemoral contact opens on
+    // the way (docs/validation.md). Should the design ever run through, this
+    // test needs another contact that opens.
+    let files = Files {
+        implant: Files::implant_path("teletibia"),
+        ..Files::extension_defaults()
+    };
+    let mut knee = Knee::load(&files).expect("the shipped files load");
+    knee.simulation.activity.start_flexion_deg = 30.0;
+    let dir = std::env::temp_dir().join(format!("knee-tensile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
+    assert!(!summary.completed);
+    let why = summary.failure.clone().expect("a failure");
+    let stop = summary.final_flexion_deg;
+    assert!(
+        why.contains(&format!("{stop:.2}° flexion")) && why.contains("turned tensile beyond 0.01 BW"),
+        "{why}"
+    );
+    assert!(stop > 0.0 && stop < 30.0, "stopped at {stop}°");
+
+    let mut reader = csv::Reader::from_path(dir.join(TIMESERIES_FILE)).expect("a CSV");
+    let header: Vec<String> = reader.headers().expect("a header").iter().map(str::to_owned).collect();
+    let contacts: Vec<usize> = ["tf_medial_bw", "tf_lateral_bw", "pf_medial_bw", "pf_lateral_bw"]
+        .iter()
+        .map(|c| header.iter().position(|h| h == c).expect("a contact column"))
+        .collect();
+    let least: Vec<(f64, f64)> = reader
+        .records()
+        .map(|r| {
+            let r = r.expect("a complete row");
+            let v = |k: usize| r[k].parse::<f64>().expect("a number");
+            (v(1), contacts.iter().map(|&k| v(k)).fold(f64::INFINITY, f64::min))
+        })
+        .collect();
+    assert_eq!(least.len(), summary.samples);
+    // Every row before the last is a state the run accepted; the last is
+    // where the least contact force crossed the tolerance: inside a step,
+    // found by bisection, or as here at a control update, whose new drive
+    // takes the medial patellofemoral contact, easing off by 0.003 BW a
+    // millisecond, from above the tolerance to 0.0112 BW tensile at once.
+    let (last, rest) = least.split_last().expect("rows");
+    assert!((last.0 - stop).abs() < 1e-9, "the last row at {}°", last.0);
+    assert!(
+        last.1 <= -TENSILE_TOLERANCE_BW && last.1 > -1.5 * TENSILE_TOLERANCE_BW,
+        "least contact {} BW",
+        last.1
+    );
+    for (flexion, f) in rest {
+        assert!(*f > -TENSILE_TOLERANCE_BW, "{f} BW at {flexion}°");
     }
 }
