@@ -3,23 +3,32 @@
 //! it ended. The failures here are the time limit, cut to 50 ms so that the
 //! run stops long before full extension, and a contact opening.
 
+use std::path::PathBuf;
+
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
 use knee_models::extension::record::FIXED_COLUMNS;
 use knee_models::extension::run::TENSILE_TOLERANCE_BW;
 use knee_models::extension::{Files, Knee};
 use knee_models::report::TIMESERIES_FILE;
 
-#[test]
-fn a_failed_run_keeps_what_it_wrote_and_says_why() {
+/// The shipped files with `implant`, started at 30°, and an empty folder
+/// named for `tag` to write the run to.
+fn from_30_degrees(implant: &str, tag: &str) -> (Knee, PathBuf) {
     let files = Files {
-        implant: Files::implant_path("medial_pivot"),
+        implant: Files::implant_path(implant),
         ..Files::extension_defaults()
     };
     let mut knee = Knee::load(&files).expect("the shipped files load");
     knee.simulation.activity.start_flexion_deg = 30.0;
-    knee.simulation.integrator.max_time = 0.05;
-    let dir = std::env::temp_dir().join(format!("knee-output-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("knee-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
+    (knee, dir)
+}
+
+#[test]
+fn a_failed_run_keeps_what_it_wrote_and_says_why() {
+    let (mut knee, dir) = from_30_degrees("medial_pivot", "output");
+    knee.simulation.integrator.max_time = 0.05;
     let mut last_progress = 0.0;
     let summary = simulate(&knee, &dir, |p| last_progress = p).expect("the folder is written");
     assert!(!summary.completed);
@@ -90,14 +99,7 @@ fn a_contact_turning_tensile_stops_the_run_where_it_does() {
     // The Teletibia from 30°: its medial patellofemoral contact opens on
     // the way (docs/validation.md). Should the design ever run through, this
     // test needs another contact that opens.
-    let files = Files {
-        implant: Files::implant_path("teletibia"),
-        ..Files::extension_defaults()
-    };
-    let mut knee = Knee::load(&files).expect("the shipped files load");
-    knee.simulation.activity.start_flexion_deg = 30.0;
-    let dir = std::env::temp_dir().join(format!("knee-tensile-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let (knee, dir) = from_30_degrees("teletibia", "tensile");
     let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
     assert!(!summary.completed);
     let why = summary.failure.clone().expect("a failure");
