@@ -146,11 +146,11 @@ macro_rules! check_model {
                     host: &host,
                 };
                 let interpret = |es: &[kane::codegen::Expr]| eval_many(es, &v).expect("evaluates");
-                agree(
-                    "q'",
-                    &g::kinematics(&params, &host, t, &q, &u, &r),
-                    &interpret(&eq.kinematics),
-                );
+                let rates = g::kinematics(&params, &host, t, &q, &u, &r);
+                agree("q'", &rates, &interpret(&eq.kinematics));
+                // What an implicit integrator's second-order solve relies on.
+                assert!(g::SECOND_ORDER == 0 || g::SECOND_ORDER == g::NQ);
+                assert_eq!(rates[..g::SECOND_ORDER], u[..g::SECOND_ORDER], "q' = u exactly");
                 let (m, f) = g::mass_forcing(&params, &host, t, &q, &u, &r);
                 let m_ref: Vec<_> = eq.mass_matrix.iter().flatten().copied().collect();
                 agree("M", &rows(&m), &interpret(&m_ref));

@@ -133,6 +133,22 @@ gravity = -g*N.y
 }
 
 #[test]
+fn the_generated_code_says_whether_each_rate_is_its_speed() {
+    // An implicit integrator solves its Newton systems on the speeds alone
+    // when q' = u; with u = 2 q' it must not.
+    let emitted = |text: &str| {
+        let checked = kane::dsl::check_text("inline.kane", text);
+        let b = build(checked.model.as_ref().expect("no errors")).expect("builds");
+        kane::codegen::emit::emit(&b, &checked.sources).expect("emits")
+    };
+    let tail = "newtonian N\nframe A = rotate(N, z, q)\npoint P = No - A.y\nparticle P mass 1\ngravity = -9.81*N.y\n";
+    let plain = emitted(&format!("coordinate q\nspeed u\n{tail}"));
+    assert!(plain.contains("pub const SECOND_ORDER: usize = 1;"), "{plain}");
+    let scaled = emitted(&format!("coordinate q\nspeed u\nkinematics u = 2*q'\n{tail}"));
+    assert!(scaled.contains("pub const SECOND_ORDER: usize = 0;"), "{scaled}");
+}
+
+#[test]
 fn include_adds_a_body_without_copying() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("kane-dsl/tests/fixtures/foot.kane");
     let checked = kane::dsl::check_file(&root).expect("the fixture exists");

@@ -217,6 +217,13 @@ fn layout(b: &Built, map: &SourceMap) -> TokenStream {
     );
     let nh = holonomic(b).len();
     let nout: usize = b.outputs.iter().map(|o| o.values.len()).sum();
+    let rates_are_speeds = nq == nu
+        && eq
+            .kinematics
+            .iter()
+            .zip(&eq.speeds)
+            .all(|(k, u)| k.as_symbol() == Some(*u));
+    let second_order = size(if rates_are_speeds { nq } else { 0 });
     let (nq, nu, nx, nc, nh, nr, nout) = (
         size(nq),
         size(nu),
@@ -273,6 +280,10 @@ fn layout(b: &Built, map: &SourceMap) -> TokenStream {
         pub const NR: usize = #nr;
         /// Number of output values.
         pub const NOUT: usize = #nout;
+        /// `NQ` when every coordinate's rate is its own speed (`q' = u`, the
+        /// state's first half rating as its second), else 0: what an
+        /// implicit integrator's second-order solve needs to know.
+        pub const SECOND_ORDER: usize = #second_order;
         /// The coordinates' names, in the order of `q`.
         pub const COORDINATES: [&str; NQ] = [#(#coordinate_names),*];
         /// The speeds' names, in the order of `u`.

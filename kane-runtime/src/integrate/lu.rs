@@ -5,7 +5,10 @@
 
 use nalgebra::{ComplexField, SMatrix, SVector};
 
-/// `P A = L U` of a square matrix, real or complex.
+/// `P A = L U` of a square matrix, real or complex: of the leading `n × n`
+/// block of its `N × N` storage, so that a system reduced to fewer
+/// unknowns than the integrator's states (see `radau.rs`) keeps the same
+/// fixed-size storage.
 #[derive(Clone, Debug)]
 pub(crate) struct Lu<T: ComplexField<RealField = f64> + Copy, const N: usize> {
     /// `L` strictly below the diagonal (its diagonal is ones), `U` on and
@@ -13,17 +16,21 @@ pub(crate) struct Lu<T: ComplexField<RealField = f64> + Copy, const N: usize> {
     lu: SMatrix<T, N, N>,
     /// Row `k` of `P A` is row `rows[k]` of `A`.
     rows: [usize; N],
+    /// The size of the factorised block.
+    n: usize,
 }
 
 impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
-    /// The factors of `a`, pivoting on the entry of largest |re| + |im| in
-    /// each column, as LAPACK and nalgebra do. A singular `a` still has
+    /// The factors of `a`'s leading `n × n` block (the rest of `a` is
+    /// ignored), pivoting on the entry of largest |re| + |im| in each
+    /// column, as LAPACK and nalgebra do. A singular block still has
     /// factors, with a zero on `U`'s diagonal that [`Lu::solve`] refuses.
-    pub(crate) fn new(mut a: SMatrix<T, N, N>) -> Self {
+    pub(crate) fn new(mut a: SMatrix<T, N, N>, n: usize) -> Self {
+        assert!(n <= N, "a block of {n} rows in a matrix of {N}");
         let mut rows = std::array::from_fn(|i| i);
-        for k in 0..N {
+        for k in 0..n {
             let mut p = k;
-            for i in k + 1..N {
+            for i in k + 1..n {
                 if a[(i, k)].norm1() > a[(p, k)].norm1() {
                     p = i;
                 }
@@ -37,32 +44,33 @@ impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
                 continue;
             }
             let inverse = T::one() / pivot;
-            for i in k + 1..N {
+            for i in k + 1..n {
                 a[(i, k)] *= inverse;
             }
             // Column by column: nalgebra stores columns contiguously.
-            for j in k + 1..N {
+            for j in k + 1..n {
                 let akj = a[(k, j)];
-                for i in k + 1..N {
+                for i in k + 1..n {
                     let lik = a[(i, k)];
                     a[(i, j)] -= lik * akj;
                 }
             }
         }
-        Lu { lu: a, rows }
+        Lu { lu: a, rows, n }
     }
 
-    /// `x` with `A x = b`, or `None` if `A` is singular.
+    /// `x` with `A x = b`, or `None` if `A` is singular (for a leading
+    /// block, `b`'s and `x`'s first `n` entries; `x`'s others are zero).
     pub(crate) fn solve(&self, b: &SVector<T, N>) -> Option<SVector<T, N>> {
-        let lu = &self.lu;
-        let mut x = SVector::<T, N>::from_fn(|i, _| b[self.rows[i]]);
-        for j in 0..N {
+        let (lu, n) = (&self.lu, self.n);
+        let mut x = SVector::<T, N>::from_fn(|i, _| if i < n { b[self.rows[i]] } else { T::zero() });
+        for j in 0..n {
             let xj = x[j];
-            for i in j + 1..N {
+            for i in j + 1..n {
                 x[i] -= lu[(i, j)] * xj;
             }
         }
-        for j in (0..N).rev() {
+        for j in (0..n).rev() {
             let d = lu[(j, j)];
             if d == T::zero() {
                 return None;
@@ -88,7 +96,7 @@ mod tests {
         let mut next = entries(7);
         let a = SMatrix::<f64, 24, 24>::from_fn(|_, _| next());
         let b = SVector::<f64, 24>::from_fn(|_, _| next());
-        let x = Lu::new(a).solve(&b).expect("a random matrix is regular");
+        let x = Lu::new(a, 24).solve(&b).expect("a random matrix is regular");
         let reference = a.lu().solve(&b).expect("regular");
         assert!(
             (x - reference).amax() <= 1e-12 * reference.amax(),
@@ -103,7 +111,7 @@ mod tests {
         let mut next = entries(11);
         let a = SMatrix::<Complex<f64>, 24, 24>::from_fn(|_, _| Complex::new(next(), next()));
         let b = SVector::<Complex<f64>, 24>::from_fn(|_, _| Complex::new(next(), next()));
-        let x = Lu::new(a).solve(&b).expect("a random matrix is regular");
+        let x = Lu::new(a, 24).solve(&b).expect("a random matrix is regular");
         let reference = a.lu().solve(&b).expect("regular");
         let size = |v: &SVector<Complex<f64>, 24>| v.iter().map(|c| c.norm()).fold(0.0, f64::max);
         assert!(size(&(x - reference)) <= 1e-12 * size(&reference));
@@ -111,17 +119,30 @@ mod tests {
     }
 
     #[test]
+    fn a_leading_block_is_solved_as_if_alone() {
+        // Garbage outside the 10 × 10 block, which a solve must not read.
+        let mut next = entries(13);
+        let a = SMatrix::<f64, 24, 24>::from_fn(|_, _| next());
+        let b = SVector::<f64, 24>::from_fn(|_, _| next());
+        let x = Lu::new(a, 10).solve(&b).expect("a random block is regular");
+        let block = a.fixed_view::<10, 10>(0, 0).into_owned();
+        let reference = block.lu().solve(&b.fixed_rows::<10>(0).into_owned()).expect("regular");
+        assert!((x.fixed_rows::<10>(0) - reference).amax() <= 1e-12 * reference.amax());
+        assert!(x.rows(10, 14).iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
     fn a_row_exchange_is_needed_and_made() {
         // A zero in the first pivot position: without pivoting, a division by zero.
         let a = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0);
         let b = SVector::<f64, 3>::new(3.0, 2.0, 4.0);
-        let x = Lu::new(a).solve(&b).expect("regular");
+        let x = Lu::new(a, 3).solve(&b).expect("regular");
         assert!((x - SVector::<f64, 3>::new(1.0, 1.0, 1.0)).amax() <= 1e-15);
     }
 
     #[test]
     fn a_singular_matrix_has_no_solution() {
         let a = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
-        assert!(Lu::new(a).solve(&SVector::<f64, 3>::new(1.0, 2.0, 3.0)).is_none());
+        assert!(Lu::new(a, 3).solve(&SVector::<f64, 3>::new(1.0, 2.0, 3.0)).is_none());
     }
 }

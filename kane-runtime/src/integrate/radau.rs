@@ -15,8 +15,18 @@
 //! variables `W = (T⁻¹ ⊗ I) Z`, where `T⁻¹ A⁻¹ T` is `γ` and the 2 × 2 block
 //! `[[α, -β], [β, α]]`, the Newton matrix splits into `γ/h - J` (real) and
 //! `(α + iβ)/h - J` (complex).
+//!
+//! A mechanical system's first rates are often its speeds (`q' = u`), so
+//! those rows of `J` are known, and each Newton system can be solved on the
+//! speeds (and any further states) alone, as RADAU5 does for its "special
+//! structure" (`M1`, `M2`): with the shift `s`, `(s I - J) d = r` gives
+//! `d_q = (r_q + d_u) / s` and, for the other rows `o`,
+//! `(s I - J_oo - J_oq P / s) d_o = r_o + J_oq r_q / s`, where `P` takes
+//! `d_o` to its speeds. For the leg's 12 coordinates and 12 speeds that is
+//! a 12 × 12 system in place of 24 × 24: a quarter of the work per solve,
+//! an eighth per factorisation. The solution is the same to rounding.
 
-use nalgebra::{Complex, SMatrix, SVector};
+use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
 use super::lu::Lu;
 
@@ -85,6 +95,9 @@ pub struct Radau5<const N: usize> {
     pub keep_jacobian: f64,
     /// The next step to try (chosen from the first derivative if `None`).
     pub h: Option<f64>,
+    /// The number `m` of leading states whose rates are the `m` states after
+    /// them (`q' = u`); zero when the system has no such structure.
+    second_order: usize,
     jacobian: Option<SMatrix<f64, N, N>>,
     factors: Option<Factors<N>>,
     last: Option<Accepted<N>>,
@@ -96,12 +109,90 @@ pub struct Radau5<const N: usize> {
     iterations: usize,
 }
 
-/// The Newton matrices' LU factorisations for step `h`.
+/// The Newton matrices' LU factorisations for step `h`: of the whole
+/// matrices, or, for a second-order system, of the reduced ones (module
+/// docs).
 #[derive(Clone, Debug)]
 struct Factors<const N: usize> {
     h: f64,
     real: Lu<f64, N>,
     complex: Lu<Complex<f64>, N>,
+    /// The leading states whose rates are the next ones (none: zero).
+    m: usize,
+    /// The Jacobian, whose columns of those states couple them into the
+    /// other rows.
+    jacobian: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Factors<N> {
+    /// `d` with `(γ/h - J) d = r`.
+    fn solve_real(&self, r: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+        self.solve(&self.real, GAMMA / self.h, r)
+    }
+
+    /// `d` with `((α + iβ)/h - J) d = r`.
+    fn solve_complex(&self, r: &SVector<Complex<f64>, N>) -> Option<SVector<Complex<f64>, N>> {
+        self.solve(&self.complex, Complex::new(ALPHA / self.h, BETA / self.h), r)
+    }
+
+    /// `d` with `(s - J) d = r`, where `lu` factorises that matrix, or its
+    /// reduction for a second-order system.
+    fn solve<T: ComplexField<RealField = f64> + Copy>(
+        &self,
+        lu: &Lu<T, N>,
+        s: T,
+        r: &SVector<T, N>,
+    ) -> Option<SVector<T, N>> {
+        let m = self.m;
+        if m == 0 {
+            return lu.solve(r);
+        }
+        let (n, inverse) = (N - m, T::one() / s);
+        // `J_oq r_q`, a column of J at a time (nalgebra stores columns).
+        let mut coupled = [T::zero(); N];
+        let columns = self.jacobian.as_slice();
+        for k in 0..m {
+            let rk = r[k];
+            let column = &columns[k * N + m..(k + 1) * N];
+            for (c, j) in coupled.iter_mut().zip(column) {
+                *c += rk.scale(*j);
+            }
+        }
+        let mut reduced = SVector::<T, N>::zeros();
+        for i in 0..n {
+            reduced[i] = r[m + i] + coupled[i] * inverse;
+        }
+        let y = lu.solve(&reduced)?;
+        Some(SVector::<T, N>::from_fn(|i, _| {
+            if i < m { (r[i] + y[i]) * inverse } else { y[i - m] }
+        }))
+    }
+}
+
+/// `s - J` for the shift `s`, or its reduction to the states after the
+/// first `m` (in the leading `N - m` rows and columns).
+fn newton_matrix<T: ComplexField<RealField = f64> + Copy, const N: usize>(
+    jacobian: &SMatrix<f64, N, N>,
+    s: T,
+    m: usize,
+) -> SMatrix<T, N, N> {
+    let inverse = T::one() / s;
+    SMatrix::<T, N, N>::from_fn(|r, c| {
+        if m == 0 {
+            let diagonal = if r == c { s } else { T::zero() };
+            return diagonal - T::from_real(jacobian[(r, c)]);
+        }
+        if r >= N - m || c >= N - m {
+            return T::zero();
+        }
+        let diagonal = if r == c { s } else { T::zero() };
+        let coupled = if c < m {
+            T::from_real(jacobian[(m + r, c)]) * inverse
+        } else {
+            T::zero()
+        };
+        diagonal - T::from_real(jacobian[(m + r, m + c)]) - coupled
+    })
 }
 
 /// What the last accepted step leaves for the next: its length, the
@@ -150,6 +241,7 @@ impl<const N: usize> Radau5<N> {
             tol,
             keep_jacobian,
             h: None,
+            second_order: 0,
             jacobian: None,
             factors: None,
             last: None,
@@ -158,6 +250,20 @@ impl<const N: usize> Radau5<N> {
             jacobians: 0,
             iterations: 0,
         }
+    }
+
+    /// The method for a system whose first `m` rates are its next `m`
+    /// states, `x_i' = x_(m+i)` (a mechanical system's `q' = u`): its Newton
+    /// systems are solved on the last `N - m` unknowns (module docs). The
+    /// rates must be exactly those states; the method does not check.
+    ///
+    /// # Panics
+    ///
+    /// If `2 m > N`.
+    pub fn second_order(mut self, m: usize) -> Self {
+        assert!(2 * m <= N, "{m} coordinates and {m} speeds in {N} states");
+        self.second_order = m;
+        self
     }
 
     /// How many Jacobians have been evaluated (each costs `N` right-hand sides).
@@ -218,14 +324,17 @@ impl<const N: usize> Radau5<N> {
         if self.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-9 * h) {
             return;
         }
-        let j = self.jacobian.as_ref().expect("a Jacobian before the factorisations");
-        let real = Lu::new(SMatrix::<f64, N, N>::identity() * (GAMMA / h) - j);
-        let shift = Complex::new(ALPHA / h, BETA / h);
-        let complex = Lu::new(SMatrix::<Complex<f64>, N, N>::from_fn(|r, c| {
-            let diagonal = if r == c { shift } else { Complex::new(0.0, 0.0) };
-            diagonal - Complex::new(j[(r, c)], 0.0)
-        }));
-        self.factors = Some(Factors { h, real, complex });
+        let j = self.jacobian.expect("a Jacobian before the factorisations");
+        let (m, n) = (self.second_order, N - self.second_order);
+        let real = Lu::new(newton_matrix(&j, GAMMA / h, m), n);
+        let complex = Lu::new(newton_matrix(&j, Complex::new(ALPHA / h, BETA / h), m), n);
+        self.factors = Some(Factors {
+            h,
+            real,
+            complex,
+            m,
+            jacobian: j,
+        });
     }
 
     /// The simplified Newton iteration for the stages of step `s`.
@@ -256,7 +365,7 @@ impl<const N: usize> Radau5<N> {
             let complex = SVector::<Complex<f64>, N>::from_fn(|i, _| {
                 Complex::new(g[1][i], g[2][i]) - shift * Complex::new(w[1][i], w[2][i])
             });
-            let (Some(d_real), Some(d_complex)) = (factors.real.solve(&real), factors.complex.solve(&complex)) else {
+            let (Some(d_real), Some(d_complex)) = (factors.solve_real(&real), factors.solve_complex(&complex)) else {
                 return Ok(Newton::Diverged);
             };
             let size = (0..N)
@@ -330,10 +439,8 @@ impl<const N: usize> Radau5<N> {
             dx[i] - slope
         });
         let weights = TI.map(|row| row.iter().sum::<f64>());
-        let real = factors.real.solve(&(jump * weights[0]))?;
-        let complex = factors
-            .complex
-            .solve(&jump.map(|d| Complex::new(weights[1] * d, weights[2] * d)))?;
+        let real = factors.solve_real(&(jump * weights[0]))?;
+        let complex = factors.solve_complex(&jump.map(|d| Complex::new(weights[1] * d, weights[2] * d)))?;
         for i in 0..N {
             w[0][i] += real[i];
             w[1][i] += complex[i].re;
@@ -354,11 +461,7 @@ impl<const N: usize> Radau5<N> {
     ) -> Result<f64, StepError<E>> {
         let factors = self.factors.as_ref().expect("factorised before the estimate");
         let weighted: [f64; N] = std::array::from_fn(|i| (DD[0] * z[0][i] + DD[1] * z[1][i] + DD[2] * z[2][i]) / s.h);
-        let filtered = |rate: &[f64; N]| {
-            factors
-                .real
-                .solve(&SVector::<f64, N>::from_fn(|i, _| rate[i] + weighted[i]))
-        };
+        let filtered = |rate: &[f64; N]| factors.solve_real(&SVector::<f64, N>::from_fn(|i, _| rate[i] + weighted[i]));
         let norm = |e: &SVector<f64, N>| {
             let sum = (0..N).map(|i| (e[i] / s.scale[i]).powi(2)).sum::<f64>();
             (sum / N.max(1) as f64).sqrt().max(1e-10)
@@ -723,6 +826,48 @@ mod tests {
             "{} iterations in {steps} steps",
             method.newton_iterations()
         );
+    }
+
+    /// A stiff oscillator (ω = 1000 rad/s) driven through a first-order
+    /// lag: `x' = v`, `v' = -10⁶ x - 50 v + w`, `w' = -20 (w - sin 5t)`, so
+    /// one coordinate, one speed and one further state.
+    fn lagged(t: f64, y: &[f64; 3]) -> Result<[f64; 3], ()> {
+        Ok([y[1], -1e6 * y[0] - 50.0 * y[1] + y[2], -20.0 * (y[2] - (5.0 * t).sin())])
+    }
+
+    #[test]
+    fn a_second_order_system_solved_on_its_speeds_takes_the_same_steps_to_rounding() {
+        fn both<const N: usize>(
+            f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], ()>,
+            m: usize,
+            y0: [f64; N],
+            t_end: f64,
+        ) {
+            let mut full = Radau5::new(tol(1e-6), 0.1);
+            let mut reduced = Radau5::new(tol(1e-6), 0.1).second_order(m);
+            let (y, steps) = integrate(&mut full, f, y0, t_end);
+            let (z, reduced_steps) = integrate(&mut reduced, f, y0, t_end);
+            assert_eq!(steps, reduced_steps);
+            assert_eq!(full.newton_iterations(), reduced.newton_iterations());
+            assert_eq!(full.jacobians(), reduced.jacobians());
+            for i in 0..N {
+                assert!(
+                    (y[i] - z[i]).abs() <= 1e-9 * y[i].abs().max(1e-6),
+                    "state {i}: {} against {}",
+                    z[i],
+                    y[i]
+                );
+            }
+        }
+        both(&mut van_der_pol, 1, [2.0, -0.66], 0.5);
+        both(&mut ringing, 1, [1e-5, 0.0], 0.3);
+        both(&mut lagged, 1, [1e-6, 0.0, 0.0], 0.5);
+    }
+
+    #[test]
+    #[should_panic(expected = "2 coordinates and 2 speeds in 3 states")]
+    fn a_second_order_split_wider_than_the_state_is_refused() {
+        let _ = Radau5::<3>::new(tol(1e-6), 0.1).second_order(2);
     }
 
     #[test]

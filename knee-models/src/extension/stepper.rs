@@ -3,7 +3,7 @@
 
 use kane_runtime::integrate::{Dopri5, Integrator, Radau5, Rk4, StepError, Tolerance};
 
-use crate::model::extension::{NQ, NX};
+use crate::model::extension::{NQ, NX, SECOND_ORDER};
 use crate::params::simulation::{IntegratorSettings, Method};
 
 /// Radau IIA keeps its finite-difference Jacobian (24 right-hand sides)
@@ -13,6 +13,10 @@ use crate::params::simulation::{IntegratorSettings, Method};
 /// of 0.03 takes 16,914, and to 0.2, 0.3 or 0.5 from 16,328 to 17,829, the
 /// extra Newton iterations costing more than the Jacobians saved.
 const KEEP_JACOBIAN: f64 = 0.1;
+
+// Both extension models take their coordinates and speeds from
+// `extension_leg.kane`, so Radau's second-order solve fits either.
+const _: () = assert!(crate::model::extension_normal_angle::SECOND_ORDER == SECOND_ORDER);
 
 /// One of the runtime's integrators.
 #[derive(Clone, Debug)]
@@ -36,7 +40,9 @@ impl Stepper {
         match method {
             Method::Rk4 => Stepper::Rk4(Rk4 { h: i.step }),
             Method::Dopri5 => Stepper::Dopri5(dopri5(i)),
-            Method::Radau5 => Stepper::Radau5(Box::new(Radau5::new(tolerance(i), KEEP_JACOBIAN))),
+            Method::Radau5 => Stepper::Radau5(Box::new(
+                Radau5::new(tolerance(i), KEEP_JACOBIAN).second_order(SECOND_ORDER),
+            )),
         }
     }
 
