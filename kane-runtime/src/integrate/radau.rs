@@ -9,7 +9,8 @@
 //! order 5 it needs no more steps than Dormand-Prince where accuracy, not
 //! stability, sets them. Its cost per step is three right-hand sides per
 //! Newton iteration and two LU factorisations, one real and one complex, of
-//! `N × N` matrices whenever the step or the Jacobian changes.
+//! `N × N` matrices (smaller for a second-order system, below) whenever the
+//! step or the Jacobian changes.
 //!
 //! The stages `Z_k = y(t + c_k h) - y(t)` solve `Z = h (A ⊗ I) F(Z)`. In the
 //! variables `W = (T⁻¹ ⊗ I) Z`, where `T⁻¹ A⁻¹ T` is `γ` and the 2 × 2 block
