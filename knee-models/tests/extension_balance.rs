@@ -78,8 +78,9 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     // Seated, the thigh horizontal: gravity runs along the femur's -x.
     let weight = Vector3::new(-knee.params.g * knee.params.m_patella, 0.0, 0.0);
 
-    // Near full extension the patella rings from side to side (about
-    // 1.4 mm at 45 Hz), so its inertia is not negligible.
+    // Near full extension the patella still rings from side to side after
+    // snapping laterally at 9.7° (±1.4 mm at about 25 Hz), so its inertia
+    // is not negligible.
     let inertia = knee.params.m_patella * patella_acceleration(&knee, &s);
     let residual = (on_patella + tissues + weight - inertia).norm();
     assert!(
