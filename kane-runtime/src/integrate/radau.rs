@@ -179,10 +179,6 @@ fn newton_matrix<T: ComplexField<RealField = f64> + Copy, const N: usize>(
 ) -> SMatrix<T, N, N> {
     let inverse = T::one() / s;
     SMatrix::<T, N, N>::from_fn(|r, c| {
-        if m == 0 {
-            let diagonal = if r == c { s } else { T::zero() };
-            return diagonal - T::from_real(jacobian[(r, c)]);
-        }
         if r >= N - m || c >= N - m {
             return T::zero();
         }
