@@ -25,7 +25,9 @@
 //! `(s I - J_oo - J_oq P / s) d_o = r_o + J_oq r_q / s`, where `P` takes
 //! `d_o` to its speeds. For the leg's 12 coordinates and 12 speeds that is
 //! a 12 × 12 system in place of 24 × 24: a quarter of the work per solve,
-//! an eighth per factorisation. The solution is the same to rounding.
+//! an eighth per factorisation. The solution is the same up to the Newton
+//! tolerance: the reduced solve takes the `q` rows exactly, where the full
+//! one takes them from finite differences, a few parts in 10⁸ off.
 
 use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
