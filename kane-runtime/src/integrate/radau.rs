@@ -834,8 +834,21 @@ mod tests {
         Ok([y[1], -1e6 * y[0] - 50.0 * y[1] + y[2], -20.0 * (y[2] - (5.0 * t).sin())])
     }
 
+    /// Two coordinates on stiff, coupled, asymmetric springs, the first
+    /// driven through the lag of `lagged`: two coordinates, two speeds, one
+    /// further state.
+    fn coupled(t: f64, y: &[f64; 5]) -> Result<[f64; 5], ()> {
+        Ok([
+            y[2],
+            y[3],
+            -1e6 * y[0] + 2e5 * y[1] - 40.0 * y[2] + y[4],
+            3e5 * y[0] - 5e5 * y[1] - 30.0 * y[3],
+            -20.0 * (y[4] - (5.0 * t).sin()),
+        ])
+    }
+
     #[test]
-    fn a_second_order_system_solved_on_its_speeds_takes_the_same_steps_to_rounding() {
+    fn a_second_order_system_solved_on_its_speeds_takes_the_same_steps() {
         fn both<const N: usize>(
             f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], ()>,
             m: usize,
@@ -861,6 +874,7 @@ mod tests {
         both(&mut van_der_pol, 1, [2.0, -0.66], 0.5);
         both(&mut ringing, 1, [1e-5, 0.0], 0.3);
         both(&mut lagged, 1, [1e-6, 0.0, 0.0], 0.5);
+        both(&mut coupled, 2, [1e-6, -2e-6, 0.0, 0.0, 0.0], 0.5);
     }
 
     #[test]
