@@ -9,6 +9,7 @@ fn main() {
         "models/double_pendulum.kane",
         "models/spherical_pendulum.kane",
         "models/rolling_disk.kane",
+        "models/free_body.kane",
         "models/n_link_pendulum_2.kane",
         "models/n_link_pendulum_4.kane",
         "models/n_link_pendulum_8.kane",

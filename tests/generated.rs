@@ -21,6 +21,7 @@ generated!(
     double_pendulum,
     spherical_pendulum,
     rolling_disk,
+    free_body,
     n_link_pendulum_2,
     n_link_pendulum_4,
     n_link_pendulum_8,
@@ -227,6 +228,7 @@ check_model!(pendulum_agrees, pendulum);
 check_model!(double_pendulum_agrees, double_pendulum);
 check_model!(spherical_pendulum_agrees, spherical_pendulum);
 check_model!(rolling_disk_agrees, rolling_disk);
+check_model!(free_body_agrees, free_body);
 check_model!(two_links_agree, n_link_pendulum_2);
 check_model!(four_links_agree, n_link_pendulum_4);
 check_model!(eight_links_agree, n_link_pendulum_8);

@@ -45,6 +45,19 @@ pub enum Error {
     /// A symbol whose time derivative is unknown.
     #[error("cannot differentiate `{0}` with respect to time: {1}")]
     NoRate(String, &'static str),
+    /// The speeds' definitions `u = W(q) q' + b` cannot be solved for `q'`
+    /// at the evaluated state: a diagonal block of `W` is singular there.
+    #[error(
+        "the kinematical equations are singular at this state: the definitions of {} do not determine the coordinates' rates (|det W| relative to its entries: {ratio:.1e})",
+        speeds.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+    )]
+    SingularKinematics {
+        /// The speeds whose definitions form the singular block.
+        speeds: Vec<String>,
+        /// `|det B|` relative to its bound from the block's rows of `W`
+        /// (see [`crate::mech::linsolve::Check`]).
+        ratio: f64,
+    },
     /// A mechanics-level error: an inconsistent model.
     #[error("{0}")]
     Model(String),

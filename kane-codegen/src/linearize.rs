@@ -136,6 +136,7 @@ fn null_basis(j: &DMatrix<f64>, ind: &[usize], dep: &[usize]) -> Result<DMatrix<
 /// Linearizes `eq` about the operating point `env` with respect to the
 /// independent states and the `inputs`.
 pub fn linearize(eq: &Equations, env: &dyn Env, inputs: &[Symbol], part: &Partition) -> Result<Linearization, Error> {
+    eq.check_kinematics(env)?;
     let (nq, nu, nr) = (eq.coordinates.len(), eq.speeds.len(), inputs.len());
     let holo: Vec<usize> = (0..eq.constraints.len())
         .filter(|&i| eq.constraints[i].kind == ConstraintKind::Configuration)

@@ -12,6 +12,9 @@ pub enum SolveError {
     /// `NA` is not `NU + NC` (a generated-code bug, reported rather than
     /// trusted).
     Size,
+    /// The speeds' definitions `u = W(q) q' + b` do not determine `q'`
+    /// here: the named block of `W` is singular to working precision.
+    SingularKinematics(&'static str),
 }
 
 impl fmt::Display for SolveError {
@@ -24,6 +27,10 @@ impl fmt::Display for SolveError {
                 )
             }
             SolveError::Size => write!(f, "the augmented system's size is not NU + NC"),
+            SolveError::SingularKinematics(block) => write!(
+                f,
+                "the kinematical equations are singular at this state: {block} do not determine the coordinates' rates"
+            ),
         }
     }
 }

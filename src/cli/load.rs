@@ -33,3 +33,18 @@ pub fn built_with_sources(file: &Path, err: &mut dyn Write) -> Result<(Built, So
     })?;
     Ok((built, checked.sources))
 }
+
+/// `f`, or, if it is an engine error that a statement of the model causes,
+/// that error rendered at the statement (and then already printed).
+pub fn located(f: Failure, built: &Built, sources: &SourceMap, err: &mut dyn Write) -> Failure {
+    match &f {
+        Failure::Engine(e) => match built.locate(e) {
+            Some(d) => {
+                let _ = write!(err, "{}", render_all(&[d], sources));
+                Failure::Model(String::new())
+            }
+            None => f,
+        },
+        _ => f,
+    }
+}

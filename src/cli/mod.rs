@@ -29,11 +29,14 @@ pub enum Failure {
     /// A model or evaluation error (exit 1); diagnostics already printed
     /// are not repeated.
     Model(String),
+    /// An error from the engine (exit 1), kept whole so that one a model
+    /// statement causes can be shown at that statement.
+    Engine(kane_codegen::Error),
 }
 
 impl From<kane_codegen::Error> for Failure {
     fn from(e: kane_codegen::Error) -> Failure {
-        Failure::Model(e.to_string())
+        Failure::Engine(e)
     }
 }
 
@@ -57,16 +60,21 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Eom { file } => load::built(file, err).and_then(|b| report::eom(&b, out)),
         Command::Gen { file, out: path } => load::built_with_sources(file, err)
             .and_then(|(b, sources)| report::generate(&b, &sources, path.as_deref(), out)),
-        Command::Eval { file, point } => load::built(file, err).and_then(|b| report::eval(&b, point, out)),
-        Command::Lin { file, point, states } => {
-            load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out))
-        }
+        Command::Eval { file, point } => load::built_with_sources(file, err)
+            .and_then(|(b, s)| report::eval(&b, point, out).map_err(|f| load::located(f, &b, &s, err))),
+        Command::Lin { file, point, states } => load::built_with_sources(file, err).and_then(|(b, s)| {
+            report::lin(&b, point, states.as_deref(), out).map_err(|f| load::located(f, &b, &s, err))
+        }),
     };
     match result {
         Ok(()) => OK,
         Err(Failure::Usage(m)) => {
             let _ = writeln!(err, "error: {m}");
             USAGE_ERROR
+        }
+        Err(Failure::Engine(e)) => {
+            let _ = writeln!(err, "error: {e}");
+            MODEL_ERROR
         }
         Err(Failure::Model(m)) => {
             if !m.is_empty() {

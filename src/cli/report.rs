@@ -59,7 +59,7 @@ fn matrix(m: &DMatrix<f64>) -> Value {
         .collect()
 }
 
-/// `kane eval`: M, f, u', multipliers and outputs at one state.
+/// `kane eval`: M, f, q', u', multipliers and outputs at one state.
 pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure> {
     let (values, part) = state(b, point)?;
     let eq = &b.equations;
@@ -102,6 +102,7 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
     obj.insert("state".into(), Value::Object(state_values));
     obj.insert("mass_matrix".into(), matrix(&ev.mass_matrix));
     obj.insert("forcing".into(), json!(ev.forcing.as_slice()));
+    obj.insert("qdot".into(), json!(ev.qdot.as_slice()));
     obj.insert("udot".into(), json!(udot));
     obj.insert("multipliers".into(), Value::Object(multipliers));
     obj.insert("outputs".into(), Value::Object(outputs));
@@ -117,6 +118,10 @@ pub fn eval(b: &Built, point: &Point, out: &mut dyn Write) -> Result<(), Failure
     text.push_str("forcing:\n");
     for (u, f) in eq.speeds.iter().zip(ev.forcing.iter()) {
         text.push_str(&format!("  f[{u}] = {f}\n"));
+    }
+    text.push_str("rates:\n");
+    for (q, r) in eq.coordinates.iter().zip(ev.qdot.iter()) {
+        text.push_str(&format!("  {q}' = {r}\n"));
     }
     text.push_str("accelerations:\n");
     for (u, a) in shown.iter().zip(&udot) {

@@ -48,8 +48,9 @@ pub(super) fn state(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     })
 }
 
-/// `split`, `rhs`, and `Model` with its `kane_runtime::Dynamics` impl.
-pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize) -> TokenStream {
+/// `split`, `rhs`, and `Model` with its `kane_runtime::Dynamics` impl;
+/// `guard` starts `rhs`, with `q` in scope.
+pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize, guard: TokenStream) -> TokenStream {
     let na = Literal::usize_unsuffixed(nu + nc);
     let nqh = Literal::usize_unsuffixed(nq + nh);
     quote! {
@@ -69,6 +70,7 @@ pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize) -> TokenStrea
             r: &[f64; NR],
         ) -> Result<([f64; NX], [f64; NC]), ::kane_runtime::SolveError> {
             let (q, u) = split(x);
+            #guard
             let qd = kinematics(p, h, t, &q, &u, r);
             let (m, f) = mass_forcing(p, h, t, &q, &u, r);
             let (a, _, c) = constraints(p, h, t, &q, &u, r);

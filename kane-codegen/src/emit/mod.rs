@@ -13,6 +13,7 @@ mod cite;
 mod dynamics;
 mod host;
 mod program;
+mod regularity;
 
 use crate::Error;
 use crate::cse::Program;
@@ -446,15 +447,17 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         |o| quote!((#(#o),*)),
     )?;
 
+    let checks = regularity::checks(b, &mut fns)?;
     let host = host::host_trait(b, &fns.used, map)?;
     let state = dynamics::state(b, map)?;
-    let dynamics = dynamics::dynamics(nq, nu, nc, nh);
+    let dynamics = dynamics::dynamics(nq, nu, nc, nh, regularity::guard(b));
     Ok(quote! {
         #params
         #layout
         #state
         #host
         #kinematics
+        #checks
         #mass_forcing
         #constraints
         #position_constraints

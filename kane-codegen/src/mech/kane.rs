@@ -16,6 +16,7 @@
 //! needed, come from [`crate::linearize`].
 
 use super::body::{Load, Particle, RigidBody};
+use super::linsolve::Check;
 use super::system::System;
 use super::vector::{Components, Vector, add3, cross3, dot3};
 use crate::Error;
@@ -67,6 +68,9 @@ pub struct Equations {
     pub speeds: Vec<Symbol>,
     /// `q'` for each coordinate, in terms of `q`, `u`, `t`.
     pub kinematics: Vec<Expr>,
+    /// Where `q'` is solved from general speeds `u = W(q) q' + b`: the test
+    /// of each symbolic block of `W`, to apply before trusting `q'`.
+    pub kinematic_checks: Vec<Check>,
     /// Generalized active forces `F_r`.
     pub fr: Vec<Expr>,
     /// Generalized inertia forces `F_r*` (containing `u'`).
@@ -104,6 +108,8 @@ pub struct Evaluated {
     pub udot: DVector<f64>,
     /// `λ`, one per constraint row.
     pub multipliers: DVector<f64>,
+    /// `q'`, the coordinates' rates.
+    pub qdot: DVector<f64>,
 }
 
 fn speed_zero(speeds: &[Symbol], rates: bool) -> Substitution {
@@ -292,6 +298,7 @@ impl<'s> KanesMethod<'s> {
             coordinates: self.coordinates.clone(),
             speeds: self.speeds.clone(),
             kinematics,
+            kinematic_checks: self.sys.kinematic_checks().to_vec(),
             fr,
             fr_star,
             mass_matrix: mass,
@@ -357,8 +364,24 @@ impl Equations {
         v
     }
 
+    /// Fails with [`Error::SingularKinematics`] if a block of `W` in the
+    /// speeds' definitions is singular (to working precision) at `env`.
+    pub fn check_kinematics(&self, env: &dyn Env) -> Result<(), Error> {
+        for check in &self.kinematic_checks {
+            let v = eval_many(&[check.det, check.scale], env)?;
+            if !check.regular(v[0], v[1]) {
+                return Err(Error::SingularKinematics {
+                    speeds: check.rows.iter().map(|&r| self.speeds[r].name()).collect(),
+                    ratio: if v[0] == 0.0 { 0.0 } else { (v[0] * v[0] / v[1]).sqrt() },
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Evaluates the equations at a state and solves for `u'` and `λ`.
     pub fn evaluate(&self, env: &dyn Env) -> Result<Evaluated, Error> {
+        self.check_kinematics(env)?;
         let (n, m) = (self.speeds.len(), self.constraints.len());
         let vals = eval_many(&self.outputs(), env)?;
         let mut it = vals.into_iter();
@@ -367,6 +390,7 @@ impl Equations {
         let forcing = DVector::from_vec(take(n));
         let constraint_matrix = DMatrix::from_row_slice(m, n, &take(m * n));
         let constraint_rhs = DVector::from_vec(take(m));
+        let qdot = DVector::from_vec(take(self.kinematics.len()));
         let (udot, multipliers) = solve_augmented(&mass_matrix, &forcing, &constraint_matrix, &constraint_rhs)?;
         Ok(Evaluated {
             mass_matrix,
@@ -375,6 +399,7 @@ impl Equations {
             constraint_rhs,
             udot,
             multipliers,
+            qdot,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! The kinematic system: frames, their orientations and angular velocities,
 //! points and their velocities, all relative to one Newtonian frame.
 
+use super::linsolve::Check;
 use super::rotation::{self, Mat3};
 use super::vector::{Components, Vector, add3, cross3};
 use crate::Error;
@@ -62,6 +63,7 @@ pub struct System {
     dcm_cache: RefCell<FxHashMap<(FrameId, FrameId), Mat3>>,
     omega_cache: RefCell<FxHashMap<FrameId, Vector>>,
     velocity_cache: RefCell<FxHashMap<PointId, Vector>>,
+    kinematic_checks: Vec<Check>,
 }
 
 impl Default for System {
@@ -88,6 +90,7 @@ impl System {
             dcm_cache: RefCell::default(),
             omega_cache: RefCell::default(),
             velocity_cache: RefCell::default(),
+            kinematic_checks: Vec::new(),
         }
     }
 
@@ -115,8 +118,9 @@ impl System {
     /// Declares general generalized speeds: `speeds[i] = defs[i]`, where
     /// each definition is linear in the coordinate rates `q'` (symbols of
     /// kind [`crate::SymKind::CoordinateRate`]), `u = W(q) q' + b(q, t)`.
-    /// Solves for `q'` symbolically and declares the resulting kinematical
-    /// differential equations.
+    /// Solves for `q'` symbolically, exactly wherever `W` is regular, and
+    /// declares the resulting kinematical differential equations; the
+    /// [`System::kinematic_checks`] say at run time whether `W` is regular.
     pub fn speeds_from_rates(&mut self, coordinates: &[Symbol], speeds: &[Symbol], defs: &[Expr]) -> Result<(), Error> {
         if coordinates.len() != speeds.len() || speeds.len() != defs.len() {
             return Err(Error::Model(format!(
@@ -153,11 +157,19 @@ impl System {
                 )));
             }
         }
-        let qdot = super::linsolve::solve(w, rhs)?;
-        for (&q, r) in coordinates.iter().zip(qdot) {
+        let solution = super::linsolve::solve(w, rhs)?;
+        for (&q, r) in coordinates.iter().zip(solution.x) {
             self.set_rate(q, r);
         }
+        self.kinematic_checks = solution.checks;
         Ok(())
+    }
+
+    /// The regularity checks of the speeds' definitions `u = W(q) q' + b`:
+    /// one for each diagonal block of `W` whose determinant depends on the
+    /// state or the constants.
+    pub fn kinematic_checks(&self) -> &[Check] {
+        &self.kinematic_checks
     }
 
     /// The declared rate of a symbol, if any.

@@ -103,7 +103,6 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         frames: Vec::new(),
         points: Vec::new(),
     };
-    b.kinematics(model)?;
     b.frames.push(b.system.newtonian());
     b.points.push(b.system.origin());
     for ext in &model.externals {
@@ -133,6 +132,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
             b.system.set_velocity(id, v);
         }
     }
+    b.kinematics(model)?;
     let equations = b.equations(model)?;
     let outputs = model
         .outputs
@@ -204,11 +204,28 @@ impl Builder {
             }
             return Ok(());
         }
+        // Speed definitions may use `omega` and `vel`, which differentiate
+        // orientations and positions in time: until `q'` is solved for, each
+        // coordinate's rate is its own symbol, so they come out in `q'`.
+        for &q in &self.coordinates {
+            self.system
+                .set_rate(q, Expr::sym(q.rate().expect("coordinates have rates")));
+        }
         let mut defs = vec![None; self.speeds.len()];
         for (k, span) in &model.kinematics {
             match k {
                 Kinematic::Rate(i, e) => {
                     let rhs = self.scalar(e)?;
+                    if self.coordinates.iter().any(|&q| {
+                        let rate = q.rate().expect("coordinates have rates");
+                        !crate::diff::diff(rhs, rate).is_zero()
+                    }) {
+                        return Err(Box::new(
+                            Diagnostic::error("model", *span, "this rate is defined in terms of coordinate rates")
+                                .label("`omega` or `vel` here differentiates the coordinates")
+                                .help("write `q' = ...` in speeds, or define the speeds instead: `u = dot(omega(B), B.x)`"),
+                        ));
+                    }
                     self.system.set_rate(self.coordinates[*i], rhs);
                 }
                 Kinematic::Speed(i, e) => defs[*i] = Some((self.scalar(e)?, *span)),
@@ -434,5 +451,29 @@ impl Builder {
                 }
             }
         })
+    }
+}
+
+impl Built {
+    /// A diagnostic at the model's source for an evaluation error that a
+    /// statement of the model causes, if it is one: a singular block of the
+    /// speeds' definitions points at their `kinematics` lines.
+    pub fn locate(&self, e: &crate::Error) -> Option<Diagnostic> {
+        let crate::Error::SingularKinematics { speeds, .. } = e else {
+            return None;
+        };
+        let index = |name: &String| self.declared.speeds.iter().position(|s| s.name == *name);
+        let mut spans = self.declared.kinematics.iter().filter_map(|(k, span)| match k {
+            Kinematic::Speed(i, _) if speeds.iter().any(|n| index(n) == Some(*i)) => Some(*span),
+            _ => None,
+        });
+        let first = spans.next()?;
+        let d = Diagnostic::error("singular-kinematics", first, e.to_string())
+            .label("W is singular at the evaluated state in these definitions");
+        Some(
+            spans
+                .fold(d, |d, s| d.also(s, "and this one"))
+                .help("the coordinates' rates are not determined here (a gimbal lock of the angles, say): evaluate at another state or choose other speeds"),
+        )
     }
 }
