@@ -161,6 +161,9 @@ macro_rules! check_model {
                 agree("A", &rows(&a), &interpret(&a_ref));
                 agree("b", bias.as_slice(), &interpret(&eq.constraint_bias));
                 agree("c", rhs.as_slice(), &interpret(&eq.constraint_rhs));
+                let (a_acc, c_acc) = g::acceleration_constraints(&params, &host, t, &q, &u, &r);
+                agree("A (acceleration level)", &rows(&a_acc), &rows(&a));
+                agree("c (acceleration level)", c_acc.as_slice(), rhs.as_slice());
                 let outs: Vec<_> = b.outputs.iter().flat_map(|o| o.values.iter().copied()).collect();
                 agree(
                     "outputs",

@@ -73,7 +73,7 @@ pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize, guard: TokenS
             #guard
             let qd = kinematics(p, h, t, &q, &u, r);
             let (m, f) = mass_forcing(p, h, t, &q, &u, r);
-            let (a, _, c) = constraints(p, h, t, &q, &u, r);
+            let (a, c) = acceleration_constraints(p, h, t, &q, &u, r);
             let (ud, lambda) = ::kane_runtime::solve::<NU, NC, #na>(&m, &f, &a, &c)?;
             let mut dx = [0.0; NX];
             dx[..NQ].copy_from_slice(&qd);

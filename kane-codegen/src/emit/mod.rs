@@ -400,6 +400,26 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         },
     )?;
 
+    let mut accel: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
+    accel.extend(&eq.constraint_rhs);
+    let acceleration_constraints = fns.function(
+        "acceleration_constraints",
+        "The constraints at acceleration level alone, `A` and `c` of `A u' = c`: what `rhs` needs, without \
+         the velocity-level `b` that `constraints` also forms.",
+        constraint_spans.clone(),
+        Args::State,
+        quote!((
+            ::kane_runtime::nalgebra::SMatrix<f64, NC, NU>,
+            ::kane_runtime::nalgebra::SVector<f64, NC>
+        )),
+        &accel,
+        |o| {
+            let (a, rhs) = o.split_at(nc * nu);
+            let (a, rhs) = (matrix(quote!(NC), quote!(NU), a), vector(quote!(NC), rhs));
+            quote!((#a, #rhs))
+        },
+    )?;
+
     let g = holonomic(b);
     let nh = g.len();
     let mut pos: Vec<Expr> = g.clone();
@@ -460,6 +480,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         #checks
         #mass_forcing
         #constraints
+        #acceleration_constraints
         #position_constraints
         #outputs
         #energy
