@@ -265,3 +265,29 @@ fn gen_emits_a_module_with_host_functions() {
         "{out}"
     );
 }
+
+/// General speeds: `eval` prints the rates solved from them, and `eval` and
+/// `lin` stop at a gimbal lock with the `kinematics` lines that cause it.
+#[test]
+fn eval_and_lin_show_rates_and_locate_a_singular_w() {
+    let v = json(&["eval", &model("free_body"), "--set", "q3=1.5707963267948966", "--set", "w1=2", "--json"]);
+    // q3 = π/2, q2 = 0.5: ω·b1 = q1' sin q2 sin q3 + q2' cos q3 = 2 with w2 = w3 = 0.
+    let qdot: Vec<f64> = v["qdot"]
+        .as_array()
+        .expect("qdot")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect();
+    let s2 = 0.5f64.sin();
+    let expected = [0.0, 0.0, 0.0, 2.0 / s2, 0.0, -2.0 * 0.5f64.cos() / s2];
+    for (a, b) in qdot.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-12, "{qdot:?} vs {expected:?}");
+    }
+    for command in ["eval", "lin"] {
+        let (code, _, err) = kane(&[command, &model("free_body"), "--set", "q2=0"]);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("error[singular-kinematics]"), "{err}");
+        assert!(err.contains("free_body.kane:21:1"), "{err}");
+        assert!(err.contains("kinematics w2 = dot(omega(B), B.y)"), "{err}");
+    }
+}
