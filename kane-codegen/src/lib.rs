@@ -7,11 +7,12 @@
 //! * [`mech`]: frames, vectors, points, bodies, and Kane's method with
 //!   constraints and their multipliers.
 //! * [`linearize`]: Jacobians of the constrained equations about an
-//!   operating point.
+//!   operating point, and [`eigen`]: their eigenvalues.
 
 pub mod compile;
 pub mod cse;
 pub mod diff;
+pub mod eigen;
 pub mod emit;
 pub mod eval;
 pub mod expr;
