@@ -383,13 +383,20 @@ impl Equations {
 /// runtime does (`kane_runtime::solve`), so that the two agree to rounding
 /// even where `M` is ill-conditioned: by Cholesky factorisations of `M` and
 /// of `A M⁻¹ Aᵀ` where both are positive definite, else by a dense LU of
-/// the augmented matrix.
+/// the augmented matrix. Rows of `A` that are numerically dependent
+/// (redundant or tangent constraints, see [`super::rank`]) are an error
+/// naming them by number (`#1` for the first row), not a solve with
+/// meaningless multipliers; callers that know the constraints' names check
+/// first with [`super::rank::check`].
 pub fn solve_augmented(
     m: &DMatrix<f64>,
     f: &DVector<f64>,
     a: &DMatrix<f64>,
     c: &DVector<f64>,
 ) -> Result<(DVector<f64>, DVector<f64>), Error> {
+    let rows: Vec<String> = (1..=a.nrows()).map(|r| format!("#{r}")).collect();
+    let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+    super::rank::check(a, &rows, "the constraint matrix A")?;
     let finite = |x: &DVector<f64>, l: &DVector<f64>| x.iter().chain(l.iter()).all(|v| v.is_finite());
     if let Some(chol) = m.clone().cholesky() {
         let free = chol.solve(f);

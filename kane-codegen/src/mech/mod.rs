@@ -4,6 +4,7 @@ mod body;
 mod kane;
 pub mod linsolve;
 mod listing;
+pub mod rank;
 pub mod rotation;
 mod system;
 mod vector;
