@@ -17,7 +17,12 @@ const STATES: &[&str] = &["lean", "steer", "lean_rate", "steer_rate"];
 /// Eigenvalues of the lean-steer system at speed `v`, sorted by (re, im).
 fn eigenvalues(b: &Built, v: f64) -> Vec<(f64, f64)> {
     let l = lin(b, &[("v", v)], Some(STATES));
-    let mut e: Vec<(f64, f64)> = l.eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    let mut e: Vec<(f64, f64)> = l
+        .eigenvalues()
+        .expect("eigenvalues")
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
     e.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     e
 }

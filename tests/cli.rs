@@ -265,3 +265,86 @@ fn gen_emits_a_module_with_host_functions() {
         "{out}"
     );
 }
+
+#[test]
+fn lin_keeps_every_scale_of_g_and_stops_on_overflow() {
+    // ±i√g for the unit pendulum, from 1e-300 to 1e300: the state matrix
+    // is balanced before the eigenvalue solve.
+    for g in [1e-300f64, 1e300] {
+        let v = json(&["lin", &model("pendulum"), "--set", &format!("g={g}"), "--json"]);
+        common::close(v["eigenvalues"][1][1].as_f64().expect("im"), g.sqrt(), 1e-12, "√g");
+    }
+    // The double pendulum's A overflows at g = 1e308: an error naming the
+    // entries, where the eigenvalue solve used not to return.
+    let (code, _, err) = kane(&["lin", &model("double_pendulum"), "--set", "g=1e308"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("the linearization is not finite: A[u1, q1] = NaN"),
+        "{err}"
+    );
+}
+
+#[test]
+fn lin_of_a_model_without_independent_states_is_empty() {
+    let p = scratch(
+        "prescribed.kane",
+        "constant l = 1, g = 9.81\ncoordinate q\nspeed u\nnewtonian N\nframe A = rotate(N, z, q)\npoint P = No - l*A.y\nparticle P mass 1\ngravity = -g*N.y\nprescribe drive: q = 0.3\n",
+    );
+    let v = json(&["lin", p.to_str().expect("utf-8"), "--json"]);
+    assert_eq!(v["states"], serde_json::json!([]));
+    assert_eq!(v["eigenvalues"], serde_json::json!([]));
+    let (code, out, err) = kane(&["lin", p.to_str().expect("utf-8")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("eigenvalues: none (the model has no independent states)"),
+        "{out}"
+    );
+}
+
+#[test]
+fn lin_warns_away_from_an_equilibrium() {
+    let (code, _, err) = kane(&["lin", &model("pendulum"), "--set", "q=0.5"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: the operating point is not an equilibrium"),
+        "{err}"
+    );
+    assert!(err.contains("u' = -4.703e0"), "{err}");
+    // Hanging down, and the bicycle rolling upright at 5 m/s: no warning.
+    for args in [
+        vec!["lin", &model("pendulum")],
+        vec!["lin", &model("whipple_bicycle"), "--set", "v=5"],
+    ] {
+        let (code, _, err) = kane(&args);
+        assert_eq!((code, err.as_str()), (0, ""), "{args:?}");
+    }
+}
+
+#[test]
+fn tangent_and_redundant_constraints_are_named_errors() {
+    let particle = "constant R = 1, g = 9.81\ncoordinate x, y, z\nspeed vx, vy, vz\nnewtonian N\npoint P = No + x*N.x + y*N.y + z*N.z\nparticle P mass 1\ngravity = -g*N.x\n";
+    // Two circles that touch at (0, R): used to exit 0 with λ = 5.2e7.
+    let tangent = scratch(
+        "tangent.kane",
+        &format!(
+            "{particle}point C = No + 2*R*N.y\nconstraint lower: mag(pos(P, No)) = R\nconstraint upper: mag(pos(P, C)) = R\ndependent x, y, vx, vy\ninitial x = 0.1\ninitial y = 1.01\n"
+        ),
+    );
+    let redundant = scratch(
+        "redundant.kane",
+        &format!("{particle}constraint floor: y = 0\nconstraint floor_again: 2*y = 0\n"),
+    );
+    for (file, names) in [
+        (&tangent, "`lower` and `upper`"),
+        (&redundant, "`floor` and `floor_again`"),
+    ] {
+        for cmd in ["eval", "lin"] {
+            let (code, out, err) = kane(&[cmd, file.to_str().expect("utf-8")]);
+            assert_eq!((code, out.as_str()), (1, ""), "{cmd} {file:?}");
+            assert!(
+                err.contains(&format!("{names} are redundant or tangent")),
+                "{cmd}: {err}"
+            );
+        }
+    }
+}

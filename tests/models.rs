@@ -153,7 +153,11 @@ fn rolling_disk_is_stable_above_the_critical_speed() {
             &[("spin_rate", v / r)],
             Some(&["lean", "yaw_rate", "lean_rate", "spin_rate"]),
         );
-        l.eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+        l.eigenvalues()
+            .expect("eigenvalues")
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
     };
     assert!(growth(0.8 * critical) > 1e-3, "slow rolling must be unstable");
     assert!(growth(1.2 * critical).abs() < 1e-9, "fast rolling is neutrally stable");

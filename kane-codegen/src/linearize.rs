@@ -12,8 +12,8 @@
 use crate::Error;
 use crate::diff::diff;
 use crate::eval::{Env, eval_many};
-use crate::expr::{Expr, Symbol};
-use crate::mech::{ConstraintKind, Equations, solve_augmented};
+use crate::expr::{Expr, SymKind, Symbol};
+use crate::mech::{ConstraintKind, Equations, rank, solve_augmented};
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector};
 
@@ -38,12 +38,42 @@ pub struct Linearization {
     pub a: DMatrix<f64>,
     /// The input matrix.
     pub b: DMatrix<f64>,
+    /// The states' derivatives at the operating point, `x'`: zero at an
+    /// equilibrium, non-zero coordinates' rates in a steady motion.
+    pub rates: DVector<f64>,
 }
 
+/// An acceleration is taken as zero when it is at most this fraction of the
+/// size of the terms it balances (see [`Linearization::unbalanced`]).
+const EQUILIBRIUM_TOLERANCE: f64 = 1e-8;
+
 impl Linearization {
-    /// The eigenvalues of `A`.
-    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        self.a.clone().complex_eigenvalues().iter().copied().collect()
+    /// The eigenvalues of `A` (none for a model without independent
+    /// states); see [`crate::eigen::eigenvalues`].
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
+        crate::eigen::eigenvalues(&self.a)
+    }
+
+    /// The independent speeds whose acceleration is not zero at the
+    /// operating point `values`, with it: the linearization is then about a
+    /// state the system is leaving, not an equilibrium or a steady motion.
+    /// Zero is relative to the size of the terms in play, `|A_ij| max(|x_j|,
+    /// 1)` over all of `A` (a speed's own row can be all but zero, as a
+    /// bicycle's rolling wheel's is, leaving nothing to compare its rounding
+    /// with), so that the rounding in `g sin π` is not motion however large
+    /// `g` is.
+    pub fn unbalanced(&self, values: &dyn Env) -> Vec<(Symbol, f64)> {
+        let size: Vec<f64> = self
+            .states
+            .iter()
+            .map(|&s| values.symbol(s).unwrap_or(0.0).abs().max(1.0))
+            .collect();
+        let n = size.len();
+        let terms = (0..n * n).fold(0.0f64, |m, k| m.max(self.a[(k / n, k % n)].abs() * size[k % n]));
+        (0..n)
+            .filter(|&i| self.states[i].kind() == SymKind::Speed && self.rates[i].abs() > EQUILIBRIUM_TOLERANCE * terms)
+            .map(|i| (self.states[i], self.rates[i]))
+            .collect()
     }
 
     /// The sub-system of the named states only (rows and columns of `A`,
@@ -65,6 +95,7 @@ impl Linearization {
             inputs: self.inputs.clone(),
             a: DMatrix::from_fn(k, k, |i, j| self.a[(idx[i], idx[j])]),
             b: DMatrix::from_fn(k, self.b.ncols(), |i, j| self.b[(idx[i], j)]),
+            rates: DVector::from_fn(k, |i, _| self.rates[idx[i]]),
         })
     }
 }
@@ -188,6 +219,8 @@ pub fn linearize(eq: &Equations, env: &dyn Env, inputs: &[Symbol], part: &Partit
     };
     let p0 = unpack(block(0));
     let dp: Vec<Parts> = (0..nv).map(|k| unpack(block(k + 1))).collect();
+    let multipliers: Vec<&str> = eq.constraints.iter().map(|c| c.multiplier.as_str()).collect();
+    rank::check(&p0.a, &multipliers, "the constraint matrix A")?;
     let (udot, lambda) = solve_augmented(&p0.mm, &p0.f, &p0.a, &p0.c)?;
     let u0 = DVector::from_iterator(nu, eq.speeds.iter().map(|&u| env.symbol(u).unwrap_or(0.0)));
 
@@ -214,6 +247,8 @@ pub fn linearize(eq: &Equations, env: &dyn Env, inputs: &[Symbol], part: &Partit
 
     // Configuration constraints: δq = Pq δq_i.
     let gq = DMatrix::from_fn(holo.len(), nq, |r, c| dp[c].g[r]);
+    let holo_names: Vec<&str> = holo.iter().map(|&i| multipliers[i]).collect();
+    rank::check(&gq, &holo_names, "the configuration constraints' Jacobian ∂g/∂q")?;
     let dep_q = if part.dependent_coordinates.is_empty() {
         pick_dependent(&gq, holo.len())?
     } else {
@@ -280,15 +315,105 @@ pub fn linearize(eq: &Equations, env: &dyn Env, inputs: &[Symbol], part: &Partit
     a.view_mut((ni, ni), (nui, nui)).copy_from(&bot_u);
     let mut b = DMatrix::zeros(ni + nui, nr);
     b.view_mut((ni, 0), (nui, nr)).copy_from(&rows(phir, &ind_u));
-    let states = ind_q
+    let states: Vec<Symbol> = ind_q
         .iter()
         .map(|&i| eq.coordinates[i])
         .chain(ind_u.iter().map(|&i| eq.speeds[i]))
         .collect();
+    finite("A", &a, &states, &states)?;
+    finite("B", &b, &states, inputs)?;
+    let rates = DVector::from_iterator(
+        ni + nui,
+        ind_q.iter().map(|&i| p0.k[i]).chain(ind_u.iter().map(|&i| udot[i])),
+    );
     Ok(Linearization {
         states,
         inputs: inputs.to_vec(),
         a,
         b,
+        rates,
     })
+}
+
+/// Fails, naming the entries (by state and input), if `m` has a
+/// non-finite one: the model overflows `f64` at the operating point, and an
+/// eigenvalue solve would only spread the NaN.
+fn finite(what: &str, m: &DMatrix<f64>, rows: &[Symbol], cols: &[Symbol]) -> Result<(), Error> {
+    /// Entries named in the message; the rest are counted.
+    const SHOWN: usize = 6;
+    let bad: Vec<String> = (0..m.nrows())
+        .flat_map(|r| (0..m.ncols()).map(move |c| (r, c)))
+        .filter(|&(r, c)| !m[(r, c)].is_finite())
+        .map(|(r, c)| format!("{what}[{}, {}] = {}", rows[r], cols[c], m[(r, c)]))
+        .collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    let more = bad.len().saturating_sub(SHOWN);
+    let tail = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    Err(Error::Model(format!(
+        "the linearization is not finite: {}{tail} (the model overflows f64 at this operating point)",
+        bad[..bad.len().min(SHOWN)].join(", ")
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::linearize;
+    use crate::eval::Values;
+    use crate::model::{Built, build};
+
+    /// A pendulum of length `l` under `g`, with `rest` appended.
+    fn pendulum(rest: &str) -> Built {
+        let text = format!(
+            "constant l = 1, g = 9.81\ncoordinate q\nspeed u\nnewtonian N\nframe A = rotate(N, z, q)\n\
+             point P = No - l*A.y\nparticle P mass 1\ngravity = -g*N.y\n{rest}"
+        );
+        let checked = kane_dsl::check_text("pendulum.kane", &text);
+        assert_eq!(checked.errors().count(), 0, "{}", checked.render());
+        build(checked.model.as_ref().expect("a model")).expect("builds")
+    }
+
+    fn at(b: &Built, set: &[(&str, f64)]) -> (Values, Result<super::Linearization, crate::Error>) {
+        let set: Vec<(String, f64)> = set.iter().map(|&(n, x)| (n.to_owned(), x)).collect();
+        let (v, part) = b.state(&set, &Values::new()).expect("a state");
+        let l = linearize(&b.equations, &v, &b.inputs, &part);
+        (v, l)
+    }
+
+    #[test]
+    fn accelerating_speeds_are_reported_with_their_acceleration() {
+        let b = pendulum("");
+        let (v, l) = at(&b, &[("q", 0.5)]);
+        let bad = l.expect("linearizes").unbalanced(&v);
+        assert_eq!(bad.len(), 1);
+        assert_eq!(bad[0].0.name(), "u");
+        assert!((bad[0].1 + 9.81 * 0.5f64.sin()).abs() < 1e-12, "{bad:?}");
+        // Hanging down, or balanced on top with a huge g: rounding only.
+        for set in [vec![("q", 0.0)], vec![("q", std::f64::consts::PI), ("g", 1e300)]] {
+            let (v, l) = at(&b, &set);
+            assert!(l.expect("linearizes").unbalanced(&v).is_empty(), "{set:?}");
+        }
+    }
+
+    #[test]
+    fn an_overflowing_state_matrix_names_its_entries() {
+        // −g/l overflows f64.
+        let (_, l) = at(&pendulum(""), &[("g", 1e308), ("l", 0.01)]);
+        let e = l.expect_err("not finite").to_string();
+        assert!(e.contains("A[u, q] = -inf"), "{e}");
+    }
+
+    #[test]
+    fn a_model_without_independent_states_has_an_empty_linearization() {
+        let (_, l) = at(&pendulum("prescribe drive: q = 0.3\n"), &[]);
+        let l = l.expect("linearizes");
+        assert!(l.states.is_empty());
+        assert_eq!(l.a.shape(), (0, 0));
+        assert!(l.eigenvalues().expect("none").is_empty());
+    }
 }

@@ -31,7 +31,7 @@ fn pendulum_frequencies_hanging_and_inverted() {
             .with(u, 0.0);
         let lin = linearize(&eq, &vals, &[], &Partition::default()).unwrap();
         let w = (9.81f64 / 0.7).sqrt();
-        let mut eig = lin.eigenvalues();
+        let mut eig = lin.eigenvalues().expect("eigenvalues");
         eig.sort_by(|a, b| (a.re, a.im).partial_cmp(&(b.re, b.im)).unwrap());
         if stable {
             close(eig[0].re, 0.0, 1e-12, "re");
@@ -72,7 +72,7 @@ fn cartesian_pendulum_with_a_dependent_coordinate() {
     ] {
         let lin = linearize(&eq, &vals, &[], &part).unwrap();
         assert_eq!(lin.states, vec![x, ux]);
-        let eig = lin.eigenvalues();
+        let eig = lin.eigenvalues().expect("eigenvalues");
         let w = (9.81f64 / 0.7).sqrt();
         for e in &eig {
             close(e.re, 0.0, 1e-12, "re");
@@ -159,7 +159,7 @@ fn rolling_disk_critical_speed() {
             .with(us[3], speed);
         let lin = linearize(&eq, &vals, &[], &part).unwrap();
         let lean = lin.keep(&[qs[1], us[0], us[1], us[2]]).unwrap();
-        max_real(&lean.eigenvalues())
+        max_real(&lean.eigenvalues().expect("eigenvalues"))
     };
     let critical = (vg * vr / 3.0f64).sqrt();
     assert!(growth(0.5 * critical) > 1e-3, "slow rolling must be unstable");

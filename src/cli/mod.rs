@@ -59,7 +59,7 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             .and_then(|(b, sources)| report::generate(&b, &sources, path.as_deref(), out)),
         Command::Eval { file, point } => load::built(file, err).and_then(|b| report::eval(&b, point, out)),
         Command::Lin { file, point, states } => {
-            load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out))
+            load::built(file, err).and_then(|b| report::lin(&b, point, states.as_deref(), out, err))
         }
     };
     match result {

@@ -144,10 +144,18 @@ fn indent(s: &str) -> String {
         .collect()
 }
 
-/// `kane lin`: A, B and the eigenvalues about an operating point.
-pub fn lin(b: &Built, point: &Point, states: Option<&[String]>, out: &mut dyn Write) -> Result<(), Failure> {
+/// `kane lin`: A, B and the eigenvalues about an operating point, with a
+/// warning on `err` if the point is not an equilibrium.
+pub fn lin(
+    b: &Built,
+    point: &Point,
+    states: Option<&[String]>,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<(), Failure> {
     let (values, part) = state(b, point)?;
     let mut l = linearize(&b.equations, &values, &b.inputs, &part)?;
+    warn_unbalanced(&l.unbalanced(&values), err);
     if let Some(keep) = states {
         let all: Vec<String> = l.states.iter().map(|s| s.name()).collect();
         let chosen: Vec<Symbol> = keep
@@ -163,7 +171,7 @@ pub fn lin(b: &Built, point: &Point, states: Option<&[String]>, out: &mut dyn Wr
             .collect::<Result<_, _>>()?;
         l = l.keep(&chosen)?;
     }
-    let mut eig: Vec<(f64, f64)> = l.eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    let mut eig: Vec<(f64, f64)> = l.eigenvalues()?.iter().map(|z| (z.re, z.im)).collect();
     eig.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     if point.json {
         let mut obj = Map::new();
@@ -190,9 +198,30 @@ pub fn lin(b: &Built, point: &Point, states: Option<&[String]>, out: &mut dyn Wr
             indent(&format!("{:.9}", l.b))
         ));
     }
-    text.push_str("eigenvalues:\n");
+    if eig.is_empty() {
+        text.push_str("eigenvalues: none (the model has no independent states)\n");
+    } else {
+        text.push_str("eigenvalues:\n");
+    }
     for (r, i) in &eig {
         text.push_str(&format!("  {r:+.14} {i:+.14}i\n"));
     }
     emit(out, &text)
+}
+
+/// Warns that the operating point is not an equilibrium: `A` is then the
+/// Jacobian at a state the system is leaving, and its eigenvalues are not
+/// the stability of anything. The result is still printed (a Jacobian at a
+/// moving state has its uses); the exit code is unchanged.
+fn warn_unbalanced(accelerating: &[(Symbol, f64)], err: &mut dyn Write) {
+    let Some(largest) = accelerating.iter().map(|(_, a)| a.abs()).reduce(f64::max) else {
+        return;
+    };
+    let list: Vec<String> = accelerating.iter().map(|(u, a)| format!("{u}' = {a:.3e}")).collect();
+    let _ = writeln!(
+        err,
+        "warning: the operating point is not an equilibrium: the accelerations are not zero \
+         (largest |u'| = {largest:.3e}: {}); A and the eigenvalues describe a state the system is leaving",
+        list.join(", ")
+    );
 }

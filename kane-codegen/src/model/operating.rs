@@ -9,11 +9,24 @@ use crate::diff::diff;
 use crate::eval::{Env, Values, WithHost, eval, eval_many};
 use crate::expr::{Expr, Symbol};
 use crate::linearize::{Partition, pick_dependent};
-use crate::mech::ConstraintKind;
+use crate::mech::{ConstraintKind, rank};
 use nalgebra::{DMatrix, DVector};
 
 /// Newton iterations allowed for the configuration constraints.
 const MAX_NEWTON: usize = 50;
+
+/// A last Newton step at least this fraction of the one before is linear
+/// convergence. At a regular root the ratio falls quadratically (1e-3,
+/// then 1e-7...); at a root where the Jacobian is singular (a constraint
+/// whose gradient vanishes where it holds) it stays near 1/2.
+const LINEAR_CONVERGENCE: f64 = 0.25;
+
+/// Steps below this (relative to the coordinates, or to 1) are rounding,
+/// whose ratios mean nothing.
+const ROUNDING_STEP: f64 = 1e-12;
+
+const CONFIGURATION_JACOBIAN: &str = "the configuration constraints' Jacobian ∂g/∂q";
+const CONSTRAINT_MATRIX: &str = "the constraint matrix A";
 
 impl Built {
     /// Every named symbol of the model: constants, coordinates, speeds,
@@ -101,6 +114,7 @@ impl Built {
         let mut part = self.partition.clone();
         if part.dependent_coordinates.is_empty() && !holo.is_empty() {
             let jac = self.jacobian(&holo, &eq.coordinates, values)?;
+            rank::check(&jac, &self.configuration_names(), CONFIGURATION_JACOBIAN)?;
             part.dependent_coordinates = pick_dependent(&jac, holo.len())?
                 .into_iter()
                 .map(|i| eq.coordinates[i])
@@ -108,6 +122,7 @@ impl Built {
         }
         if part.dependent_speeds.is_empty() && !eq.constraints.is_empty() {
             let a = self.constraint_matrix(values)?;
+            rank::check(&a, &self.multipliers(), CONSTRAINT_MATRIX)?;
             part.dependent_speeds = pick_dependent(&a, eq.constraints.len())?
                 .into_iter()
                 .map(|i| eq.speeds[i])
@@ -123,6 +138,93 @@ impl Built {
             .iter()
             .copied()
             .filter(|u| !part.dependent_speeds.contains(u))
+            .collect()
+    }
+
+    /// Newton's method on the configuration constraints `holo` for the
+    /// dependent coordinates. A root reached only linearly is one where the
+    /// Jacobian is singular, however small the residual: the error names
+    /// the constraints along its weakest direction.
+    fn solve_configuration(
+        &self,
+        holo: &[Expr],
+        values: &mut Values,
+        part: &Partition,
+        host: &dyn Env,
+    ) -> Result<(), Error> {
+        let dq = &part.dependent_coordinates;
+        let mut residual = f64::INFINITY;
+        let mut steps: Vec<f64> = Vec::new();
+        for _ in 0..MAX_NEWTON {
+            let g = DVector::from_vec(eval_many(holo, &WithHost { values, host })?);
+            residual = g.amax();
+            if residual < 1e-14 {
+                if let [.., before, last] = steps[..] {
+                    let size = dq.iter().map(|q| values.0[q].abs()).fold(1.0, f64::max);
+                    if last > ROUNDING_STEP * size && last > LINEAR_CONVERGENCE * before {
+                        let j = self.jacobian(holo, dq, &WithHost { values, host })?;
+                        let names = self.configuration_names();
+                        let weak: Vec<&str> = rank::weakest_rows(&j).into_iter().map(|r| names[r]).collect();
+                        let what = if weak.len() == 1 {
+                            format!(
+                                "constraint {} has a vanishing gradient where it holds",
+                                rank::listed(&weak)
+                            )
+                        } else {
+                            format!(
+                                "constraints {} are redundant or tangent where they hold",
+                                rank::listed(&weak)
+                            )
+                        };
+                        return Err(Error::Model(format!(
+                            "the configuration {what}: the Jacobian is singular there \
+                             (Newton's method converged only linearly, by steps of {before:.1e} then {last:.1e})"
+                        )));
+                    }
+                }
+                return Ok(());
+            }
+            let j = self.jacobian(holo, dq, &WithHost { values, host })?;
+            let step = j.clone().lu().solve(&(-g)).ok_or_else(|| {
+                let names = self.configuration_names();
+                let weak: Vec<&str> = rank::weakest_rows(&j).into_iter().map(|r| names[r]).collect();
+                Error::Model(format!(
+                    "the configuration constraints are singular in the dependent coordinates at the given \
+                     coordinates, along {}; set the coordinates elsewhere or declare other dependent ones",
+                    rank::listed(&weak)
+                ))
+            })?;
+            for (k, &q) in dq.iter().enumerate() {
+                let x = values.0[&q] + step[k];
+                values.set(q, x);
+            }
+            steps.push(step.amax());
+            if step.amax() < 1e-15 {
+                return Ok(());
+            }
+        }
+        Err(Error::Model(format!(
+            "the configuration constraints have no solution near the given coordinates (residual {residual:e}); set the dependent coordinates closer to a solution"
+        )))
+    }
+
+    /// The multipliers' names, one per constraint row.
+    fn multipliers(&self) -> Vec<&str> {
+        self.equations
+            .constraints
+            .iter()
+            .map(|c| c.multiplier.as_str())
+            .collect()
+    }
+
+    /// The configuration constraints' multipliers, in the order of
+    /// [`Built::configuration_constraints`].
+    fn configuration_names(&self) -> Vec<&str> {
+        self.equations
+            .constraints
+            .iter()
+            .filter(|c| c.kind == ConstraintKind::Configuration)
+            .map(|c| c.multiplier.as_str())
             .collect()
     }
 
@@ -153,39 +255,15 @@ impl Built {
     /// Makes `values` satisfy the constraints: solves the configuration
     /// constraints for the dependent coordinates by Newton's method from
     /// their current values, then the velocity constraints `A u + b = 0`
-    /// for the dependent speeds.
+    /// for the dependent speeds. Fails, naming the constraints, where their
+    /// Jacobian is rank-deficient at the solution (see [`rank`]).
     pub fn make_consistent(&self, values: &mut Values, part: &Partition, host: &dyn Env) -> Result<(), Error> {
         let eq = &self.equations;
         let holo = self.configuration_constraints();
-        let dq = &part.dependent_coordinates;
         if !holo.is_empty() {
-            let mut converged = false;
-            let mut residual = f64::INFINITY;
-            for _ in 0..MAX_NEWTON {
-                let g = DVector::from_vec(eval_many(&holo, &WithHost { values, host })?);
-                residual = g.amax();
-                if residual < 1e-14 {
-                    converged = true;
-                    break;
-                }
-                let j = self.jacobian(&holo, dq, &WithHost { values, host })?;
-                let step = j.lu().solve(&(-g)).ok_or_else(|| {
-                    Error::Model("the configuration constraints are singular in the dependent coordinates".into())
-                })?;
-                for (k, &q) in dq.iter().enumerate() {
-                    let x = values.0[&q] + step[k];
-                    values.set(q, x);
-                }
-                if step.amax() < 1e-15 {
-                    converged = true;
-                    break;
-                }
-            }
-            if !converged {
-                return Err(Error::Model(format!(
-                    "the configuration constraints have no solution near the given coordinates (residual {residual:e}); set the dependent coordinates closer to a solution"
-                )));
-            }
+            self.solve_configuration(&holo, values, part, host)?;
+            let jac = self.jacobian(&holo, &eq.coordinates, &WithHost { values, host })?;
+            rank::check(&jac, &self.configuration_names(), CONFIGURATION_JACOBIAN)?;
         }
         let m = eq.constraints.len();
         if m == 0 {
@@ -193,6 +271,7 @@ impl Built {
         }
         let env = WithHost { values, host };
         let a = self.constraint_matrix(&env)?;
+        rank::check(&a, &self.multipliers(), CONSTRAINT_MATRIX)?;
         let b = DVector::from_vec(eval_many(&eq.constraint_bias, &env)?);
         let dep: Vec<usize> = part
             .dependent_speeds
@@ -219,5 +298,74 @@ impl Built {
             values.set(eq.speeds[j], sol[k]);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::eval::Values;
+    use crate::model::{Built, build};
+
+    /// A particle at `(x, y, z)` under gravity along `-N.y`, with `rest`
+    /// (constraints, `dependent`, `initial`) appended.
+    fn particle(rest: &str) -> Built {
+        let text = format!(
+            "constant R = 1, g = 9.81\ncoordinate x, y, z\nspeed vx, vy, vz\nnewtonian N\n\
+             point P = No + x*N.x + y*N.y + z*N.z\nparticle P mass 1\ngravity = -g*N.y\n{rest}"
+        );
+        let checked = kane_dsl::check_text("particle.kane", &text);
+        assert_eq!(checked.errors().count(), 0, "{}", checked.render());
+        build(checked.model.as_ref().expect("a model")).expect("builds")
+    }
+
+    fn state_error(b: &Built) -> String {
+        b.state(&[], &Values::new())
+            .map(|_| ())
+            .expect_err("rank-deficient")
+            .to_string()
+    }
+
+    #[test]
+    fn tangent_circles_are_named_not_solved_with_huge_multipliers() {
+        // Circles about (0, 0) and (0, 2R) touch at (0, R). Newton's method
+        // creeps towards the touching point only linearly.
+        let b = particle(
+            "point C = No + 2*R*N.y\nconstraint lower: mag(pos(P, No)) = R\nconstraint upper: mag(pos(P, C)) = R\n\
+             dependent x, y, vx, vy\ninitial x = 0.1\ninitial y = 1.01\n",
+        );
+        let e = state_error(&b);
+        assert!(e.contains("`lower` and `upper` are redundant or tangent"), "{e}");
+        assert!(e.contains("converged only linearly"), "{e}");
+    }
+
+    #[test]
+    fn a_vanishing_gradient_is_named() {
+        let b =
+            particle("constraint ring: (dot(pos(P, No), pos(P, No)) - R^2)^2 = 0\ndependent y, vy\ninitial y = -1.1\n");
+        let e = state_error(&b);
+        assert!(e.contains("constraint `ring` has a vanishing gradient"), "{e}");
+    }
+
+    #[test]
+    fn a_repeated_constraint_is_named_by_the_rank_test() {
+        let b = particle(
+            "constraint floor: dot(pos(P, No), N.y) = 0\nconstraint floor_again: 2*dot(pos(P, No), N.y) = 0\n",
+        );
+        let e = state_error(&b);
+        assert!(e.contains("`floor` and `floor_again` are redundant or tangent"), "{e}");
+        assert!(e.contains("rank-deficient at relative tolerance"), "{e}");
+    }
+
+    #[test]
+    fn crossing_constraints_are_regular() {
+        // The same circles moved apart cross at 60 degrees: a consistent
+        // state, with a finite normal force.
+        let b = particle(
+            "point C = No + R*N.y\nconstraint lower: mag(pos(P, No)) = R\nconstraint upper: mag(pos(P, C)) = R\n\
+             dependent x, y, vx, vy\ninitial x = 0.8\ninitial y = 0.6\n",
+        );
+        let (v, _) = b.state(&[], &Values::new()).expect("a consistent state");
+        let ev = b.equations.evaluate(&v).expect("evaluates");
+        assert!(ev.multipliers.amax() < 100.0, "{}", ev.multipliers);
     }
 }
