@@ -348,3 +348,31 @@ fn tangent_and_redundant_constraints_are_named_errors() {
         }
     }
 }
+
+#[test]
+fn gen_errors_say_where() {
+    let chain = "newtonian N\ncoordinate q\nspeed u\nframe A = rotate(N, z, q)\n";
+    let cases = [
+        // A name Rust cannot take, even raw: its declaration.
+        (
+            "self.kane",
+            format!("{chain}constant self = 1\n"),
+            ":5:10: `self` cannot be a Rust field name",
+        ),
+        // A literal folded out of f64: the expression (for every command).
+        ("folded.kane", format!("{chain}constant a = 1e308*10\n"), ":5:14\n"),
+        // A coefficient that overflows as the equations are formed: the
+        // function and the declarations it comes from.
+        (
+            "coefficient.kane",
+            format!("{chain}point P = No + 1e200*q*A.x\nparticle P mass 1\n"),
+            ":6:10: a coefficient of the equations is inf, out of the range of f64, in `mass_forcing`",
+        ),
+    ];
+    for (name, text, place) in cases {
+        let p = scratch(name, &text);
+        let (code, out, err) = kane(&["gen", p.to_str().expect("utf-8")]);
+        assert_eq!((code, out.as_str()), (1, ""), "{name}");
+        assert!(err.contains(&format!("{name}{place}")), "{name}: {err}");
+    }
+}

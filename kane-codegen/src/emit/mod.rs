@@ -12,6 +12,7 @@
 mod cite;
 mod dynamics;
 mod host;
+mod names;
 mod program;
 
 use crate::Error;
@@ -97,7 +98,18 @@ impl Functions<'_> {
     ) -> Result<TokenStream, Error> {
         let prog = Program::new(exprs);
         self.used.record(&prog);
-        let (stmts, outs) = lower(&prog, &self.access)?;
+        let spans: Vec<kane_dsl::Span> = spans.into_iter().collect();
+        // A coefficient that overflowed while the equations were formed has
+        // no declaration of its own: the function's sources are the place.
+        let (stmts, outs) = lower(&prog, &self.access).map_err(|e| {
+            let at = spans
+                .first()
+                .map_or(String::new(), |&s| format!("{}: ", names::location(self.map, s)));
+            Error::Model(format!(
+                "{at}{e}, in `{name}` (from {})",
+                cite::cite(self.map, spans.iter().copied())
+            ))
+        })?;
         let name = format_ident!("{}", name);
         let body = wrap(outs);
         let args = match args {
@@ -107,7 +119,7 @@ impl Functions<'_> {
         };
         let doc = format!(
             "{doc}{} ({} operations after common-subexpression elimination.)",
-            cite::from(self.map, spans),
+            cite::from(self.map, spans.iter().copied()),
             prog.op_count()
         );
         Ok(quote! {
@@ -138,6 +150,7 @@ fn vector(n: TokenStream, entries: &[TokenStream]) -> TokenStream {
 /// The generated module for `b` as formatted Rust source; `sources` (the
 /// files the model was read from) give the documentation's citations.
 pub fn emit(b: &Built, sources: &SourceMap) -> Result<String, Error> {
+    names::check(b, sources)?;
     let tokens = module(b, sources)?;
     let file: syn::File =
         syn::parse2(tokens).map_err(|e| Error::Model(format!("internal: the generated code does not parse: {e}")))?;

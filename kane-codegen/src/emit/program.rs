@@ -23,7 +23,9 @@ fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
         Operand::Num(n) => {
             let x = n.to_f64();
             if !x.is_finite() {
-                return Err(Error::Model(format!("the number {x} cannot be emitted")));
+                return Err(Error::Model(format!(
+                    "a coefficient of the equations is {x}, out of the range of f64"
+                )));
             }
             let lit = Literal::f64_unsuffixed(x.abs());
             if x < 0.0 { quote!(-#lit) } else { quote!(#lit) }

@@ -50,7 +50,30 @@ impl Builder {
             .ok_or_else(|| self.fail(e, "a point is used before it is defined"))
     }
 
+    /// [`Builder::lower`], refusing a number folded out of the range of
+    /// `f64` (`1e308*10`): reported here, where it is written, rather than
+    /// by `kane gen` with no place, or as a NaN in `kane eval`. The
+    /// innermost offending expression is reported, since its operands are
+    /// lowered (and checked) first.
     pub(super) fn value(&self, e: &m::Expr) -> Result<Value, Box<Diagnostic>> {
+        let v = self.lower(e)?;
+        if let Value::Scalar(x) = &v
+            && let Some(n) = x.as_number()
+            && !n.to_f64().is_finite()
+        {
+            return Err(Box::new(
+                Diagnostic::error(
+                    "model",
+                    e.span,
+                    format!("this evaluates to {}, out of the range of f64", n.to_f64()),
+                )
+                .label("folded from numbers here"),
+            ));
+        }
+        Ok(v)
+    }
+
+    fn lower(&self, e: &m::Expr) -> Result<Value, Box<Diagnostic>> {
         use Value::{Scalar as S, Vector as V};
         let sys = &self.system;
         let err = |x: crate::Error| self.fail(e, x);
