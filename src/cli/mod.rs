@@ -63,7 +63,7 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Eval { file, point } => load::built_with_sources(file, err)
             .and_then(|(b, s)| report::eval(&b, point, out).map_err(|f| load::located(f, &b, &s, err))),
         Command::Lin { file, point, states } => load::built_with_sources(file, err).and_then(|(b, s)| {
-            report::lin(&b, point, states.as_deref(), out).map_err(|f| load::located(f, &b, &s, err))
+            report::lin(&b, point, states.as_deref(), out, err).map_err(|f| load::located(f, &b, &s, err))
         }),
     };
     match result {
