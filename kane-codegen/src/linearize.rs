@@ -101,17 +101,20 @@ impl Linearization {
 }
 
 /// Columns of `m` (rows × cols) to treat as dependent: `count` of them by
-/// greedy pivoting on the largest remaining entry, skipping `avoid` where it
-/// can.
+/// greedy pivoting on the largest remaining entry. A pivot is judged
+/// against its row as given, so a constraint's units (metres or
+/// millimetres) do not decide it.
 pub(crate) fn pick_dependent(m: &DMatrix<f64>, count: usize) -> Result<Vec<usize>, Error> {
     let mut work = m.clone();
     let mut chosen = Vec::new();
     for row in 0..count {
+        let scale = m.row(row).amax();
         let (col, val) = (0..work.ncols())
             .filter(|c| !chosen.contains(c))
             .map(|c| (c, work[(row, c)].abs()))
             .fold((usize::MAX, 0.0), |best, x| if x.1 > best.1 { x } else { best });
-        if col == usize::MAX || val < 1e-12 {
+        let pivots = val > 1e-12 * scale;
+        if col == usize::MAX || !pivots {
             return Err(Error::Model(
                 "the constraints are redundant at the operating point".into(),
             ));
@@ -364,7 +367,18 @@ fn finite(what: &str, m: &DMatrix<f64>, rows: &[Symbol], cols: &[Symbol]) -> Res
 
 #[cfg(test)]
 mod tests {
-    use super::linearize;
+    use super::{linearize, pick_dependent};
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn dependent_columns_are_picked_whatever_the_rows_scale() {
+        for scale in [1e-20, 1.0, 1e20] {
+            let m = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.0, 0.0, 1.0, 3.0]) * scale;
+            assert_eq!(pick_dependent(&m, 2).expect("independent rows"), vec![1, 2], "{scale}");
+            let dup = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.0, 2.0, 4.0, 0.0]) * scale;
+            assert!(pick_dependent(&dup, 2).is_err(), "{scale}");
+        }
+    }
     use crate::eval::Values;
     use crate::model::{Built, build};
 
