@@ -1,10 +1,10 @@
 //! The `kane` command on the gallery, as a user runs it: `check` and `eom`
 //! of the 32-link chain, `eval` and `lin` of the Whipple bicycle.
 //!
-//! Each run happens in a fresh thread, as in a fresh process: the
-//! expression arena is thread-local and memoises derivatives, so a second
-//! run in the same thread would reuse the first one's work. Only the run is
-//! timed (wall time), not the thread's spawn and join.
+//! Each run has a fresh expression arena (`kane::codegen::scoped`), as in a
+//! fresh process: the arena memoises derivatives, so a second run in the
+//! same one would reuse the first one's work. The run is timed in wall
+//! time.
 
 use criterion::{Criterion, SamplingMode};
 use std::time::{Duration, Instant};
@@ -13,23 +13,17 @@ fn model(name: &str) -> String {
     format!("{}/models/{name}.kane", env!("CARGO_MANIFEST_DIR"))
 }
 
-/// One command line, run in a fresh thread; returns its wall time.
+/// One command line, run in a fresh arena; returns its wall time.
 fn run_once(args: Vec<String>) -> Duration {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(move || {
-            let argv: Vec<std::ffi::OsString> =
-                std::iter::once("kane".to_owned()).chain(args).map(Into::into).collect();
-            let (mut out, mut err) = (Vec::new(), Vec::new());
-            let t0 = Instant::now();
-            let code = kane::cli::run(&argv, &mut out, &mut err);
-            let dt = t0.elapsed();
-            assert_eq!(code, 0, "{}", String::from_utf8_lossy(&err));
-            dt
-        })
-        .expect("spawn")
-        .join()
-        .expect("the command does not panic")
+    kane::codegen::scoped(move || {
+        let argv: Vec<std::ffi::OsString> = std::iter::once("kane".to_owned()).chain(args).map(Into::into).collect();
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let t0 = Instant::now();
+        let code = kane::cli::run(&argv, &mut out, &mut err);
+        let dt = t0.elapsed();
+        assert_eq!(code, 0, "{}", String::from_utf8_lossy(&err));
+        dt
+    })
 }
 
 fn bench(c: &mut Criterion) {

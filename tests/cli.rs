@@ -217,12 +217,7 @@ fn eom_listing() {
 /// takes 20 s to compile in release), so its listing is taken from `kane eom`.
 #[test]
 fn eom_listing_of_the_32_link_chain() {
-    let out = std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(|| kane(&["eom", &model("n_link_pendulum_32")]))
-        .expect("spawn")
-        .join()
-        .expect("no panic");
+    let out = kane(&["eom", &model("n_link_pendulum_32")]);
     assert_eq!(out.0, 0, "{}", out.2);
     insta::assert_snapshot!(out.1);
 }

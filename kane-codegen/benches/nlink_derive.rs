@@ -2,10 +2,9 @@
 //! (`KanesMethod::equations`) plus CSE (`Program::new` over
 //! `Equations::outputs`), for n = 2 ... 32.
 //!
-//! The expression arena is thread-local and memoises derivatives, so every
-//! measured derivation runs in a fresh thread; only the work inside that
-//! thread is timed (not the spawn or join), and in that thread's CPU time
-//! on Linux (`CLOCK_THREAD_CPUTIME_ID`; wall time elsewhere), since the
+//! The expression arena memoises derivatives, so every measured derivation
+//! runs in a fresh arena of its own (`kane_codegen::scoped`), timed in the
+//! thread's CPU time on Linux (`CLOCK_THREAD_CPUTIME_ID`; wall time elsewhere), since the
 //! 2-core machines this runs on are often shared with other builds.
 //!
 //! Before the timings, a report per n on stderr: op counts of the CSE'd mass
@@ -23,16 +22,6 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 const SIZES: [usize; 5] = [2, 4, 8, 16, 32];
-
-/// Runs `f` in a fresh thread (with a fresh arena) and returns its result.
-fn in_fresh_thread<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(f)
-        .expect("spawn a derivation thread")
-        .join()
-        .expect("the derivation thread panicked")
-}
 
 /// The whole derivation: equations and one CSE program over all outputs.
 fn derive(n: usize) -> usize {
@@ -97,7 +86,7 @@ fn dag_size(es: &[Expr]) -> usize {
     seen.len()
 }
 
-/// The number of nodes in this thread's arena: a new node takes the next
+/// The number of nodes in the arena: a new node takes the next
 /// index.
 fn arena_nodes() -> usize {
     let probe = Symbol::new("__arena_probe__", SymKind::Free);
@@ -117,7 +106,7 @@ struct Report {
     all_ops: usize,
 }
 
-/// One derivation, phase by phase, with its sizes (call in a fresh thread).
+/// One derivation, phase by phase, with its sizes (call in a fresh arena).
 fn report(n: usize) -> Report {
     let wall = Instant::now();
     let (model, kinematics) = timed(|| {
@@ -183,7 +172,7 @@ fn print_reports() {
         "RSS MiB"
     );
     for n in SIZES {
-        let r = in_fresh_thread(move || report(n));
+        let r = kane_codegen::scoped(move || report(n));
         eprintln!(
             "{n:>3} {:>10.3?} {:>10.3?} {:>10.3?} {:>10.3?} {:>10.3?} {:>11} {:>10} {:>10} {:>8} {:>8} {:>8} {:>9.1}",
             r.kinematics,
@@ -220,7 +209,7 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
             b.iter_custom(|iters| {
                 (0..iters)
-                    .map(|_| in_fresh_thread(move || timed(|| black_box(derive(black_box(n)))).1))
+                    .map(|_| kane_codegen::scoped(move || timed(|| black_box(derive(black_box(n)))).1))
                     .sum()
             })
         });

@@ -32,23 +32,16 @@ pub fn model(path: &Path) -> Result<(String, String, Vec<PathBuf>), String> {
 /// For `build.rs`: compiles each model to `OUT_DIR/NAME.rs` (and its
 /// listing to `OUT_DIR/NAME.eom.txt`), asks Cargo to rerun when any file
 /// read changes, and on an error prints the diagnostics and fails the build.
-/// Each model is derived in its own thread, so that one model's expressions
-/// do not stay in memory while the next is derived.
+/// Each model is derived in its own [`crate::scoped`] arena, so that one
+/// model's expressions do not stay in memory while the next is derived.
 pub fn models<P: AsRef<Path>>(paths: &[P]) {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR is set by Cargo for build scripts"));
     let mut failed = false;
     for p in paths {
         let path = p.as_ref().to_owned();
         println!("cargo:rerun-if-changed={}", path.display());
-        let result = std::thread::Builder::new()
-            .stack_size(256 << 20)
-            .spawn({
-                let path = path.clone();
-                move || model(&path)
-            })
-            .and_then(|h| h.join().map_err(|_| std::io::Error::other("the derivation panicked")));
-        match result {
-            Ok(Ok((code, listing, files))) => {
+        match crate::scoped(|| model(&path)) {
+            Ok((code, listing, files)) => {
                 for f in files {
                     println!("cargo:rerun-if-changed={}", f.display());
                 }
@@ -61,12 +54,8 @@ pub fn models<P: AsRef<Path>>(paths: &[P]) {
                 write(format!("{stem}.rs"), &code);
                 write(format!("{stem}.eom.txt"), &listing);
             }
-            Ok(Err(diagnostics)) => {
+            Err(diagnostics) => {
                 eprintln!("{diagnostics}");
-                failed = true;
-            }
-            Err(e) => {
-                eprintln!("error: {}: {e}", path.display());
                 failed = true;
             }
         }

@@ -21,7 +21,7 @@ pub mod mech;
 pub mod model;
 pub mod subs;
 
-pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol};
+pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol, scoped};
 
 /// Errors from building, differentiating or evaluating expressions and from
 /// forming equations of motion.

@@ -38,17 +38,57 @@ pub(crate) struct Arena {
     pub(crate) diff_cache: FxHashMap<(Expr, Symbol), Expr>,
 }
 
+impl Arena {
+    fn new() -> Arena {
+        Arena {
+            nodes: Vec::new(),
+            keys: Vec::new(),
+            masks: Vec::new(),
+            map: FxHashMap::default(),
+            symbols: Vec::new(),
+            symbol_map: FxHashMap::default(),
+            ext_fns: Vec::new(),
+            diff_cache: FxHashMap::default(),
+        }
+    }
+}
+
 thread_local! {
-    static ARENA: RefCell<Arena> = RefCell::new(Arena {
-        nodes: Vec::new(),
-        keys: Vec::new(),
-        masks: Vec::new(),
-        map: FxHashMap::default(),
-        symbols: Vec::new(),
-        symbol_map: FxHashMap::default(),
-        ext_fns: Vec::new(),
-        diff_cache: FxHashMap::default(),
-    });
+    static ARENA: RefCell<Arena> = RefCell::new(Arena::new());
+}
+
+/// Runs `f` with an arena of its own, empty at the start and freed, with
+/// every expression and memoised derivative in it, when `f` returns (or
+/// panics); the thread's arena before is then in use again. A derivation
+/// run so leaves nothing behind and starts as in a fresh process.
+///
+/// `f` and its result must be `Send`, which no [`Expr`], [`Symbol`] or
+/// [`ExtFn`] is: so no handle, which means something in one arena only,
+/// can be carried into the scope or out of it.
+///
+/// ```
+/// let text = kane_codegen::scoped(|| {
+///     let q = kane_codegen::Expr::sym(kane_codegen::Symbol::new("q", kane_codegen::SymKind::Coordinate));
+///     (q.sin() * q.cos()).to_string()
+/// });
+/// assert_eq!(text, "sin(q)*cos(q)");
+/// ```
+///
+/// ```compile_fail
+/// let q = kane_codegen::scoped(|| kane_codegen::Expr::int(2));
+/// ```
+pub fn scoped<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    struct Restore(Option<Arena>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            if let Some(outer) = self.0.take() {
+                ARENA.with(|a| *a.borrow_mut() = outer);
+            }
+        }
+    }
+    let outer = ARENA.with(|a| std::mem::replace(&mut *a.borrow_mut(), Arena::new()));
+    let _restore = Restore(Some(outer));
+    f()
 }
 
 /// Runs `f` with the arena borrowed. `f` must not build expressions.
@@ -69,7 +109,7 @@ impl Arena {
         if let Some(&s) = self.symbol_map.get(&(name.to_owned(), kind)) {
             return s;
         }
-        let s = Symbol(self.symbols.len() as u32);
+        let s = Symbol(self.symbols.len() as u32, PhantomData);
         self.symbols.push((name.to_owned(), kind));
         self.symbol_map.insert((name.to_owned(), kind), s);
         s
@@ -94,7 +134,7 @@ impl Arena {
         if let Some(i) = self.ext_fns.iter().position(|(n, _)| n == name) {
             let found = self.ext_fns[i].1;
             return if found == arity {
-                Ok(ExtFn(i as u32))
+                Ok(ExtFn(i as u32, PhantomData))
             } else {
                 Err(crate::Error::Arity {
                     name: name.to_owned(),
@@ -104,7 +144,7 @@ impl Arena {
             };
         }
         self.ext_fns.push((name.to_owned(), arity));
-        Ok(ExtFn(self.ext_fns.len() as u32 - 1))
+        Ok(ExtFn(self.ext_fns.len() as u32 - 1, PhantomData))
     }
 
     pub(crate) fn ext_fn_info(&self, f: ExtFn) -> (&str, usize) {

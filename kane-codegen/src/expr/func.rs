@@ -1,6 +1,7 @@
 //! Elementary and external functions.
 
 use super::arena::with_arena;
+use std::marker::PhantomData;
 
 /// Elementary functions of one argument. Square roots are powers (`x^(1/2)`)
 /// so that they combine with other powers.
@@ -86,7 +87,7 @@ impl Func {
 /// normal, ...). The engine knows only its name and arity; derivatives are
 /// new symbolic nodes whose values the host also supplies.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
-pub struct ExtFn(pub(crate) u32);
+pub struct ExtFn(pub(crate) u32, pub(crate) PhantomData<*const ()>);
 
 impl ExtFn {
     /// The external function `name` taking `arity` arguments. Declaring the

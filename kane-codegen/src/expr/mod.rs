@@ -18,7 +18,7 @@ mod number;
 mod ops;
 mod symbol;
 
-pub use arena::Expr;
+pub use arena::{Expr, scoped};
 pub use func::{ExtFn, Func};
 pub use number::Number;
 pub use symbol::{SymKind, Symbol};

@@ -2,6 +2,7 @@
 
 use super::arena::with_arena;
 use std::fmt;
+use std::marker::PhantomData;
 
 /// What a symbol stands for; it decides how time differentiation treats it
 /// and where generated code reads its value from.
@@ -26,9 +27,10 @@ pub enum SymKind {
 }
 
 /// An interned symbol: a name and a kind. Two symbols are equal exactly when
-/// both name and kind are.
+/// both name and kind are. Like [`super::Expr`], it means something only in
+/// the arena that made it, so it is not `Send`.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
-pub struct Symbol(pub(crate) u32);
+pub struct Symbol(pub(crate) u32, pub(crate) PhantomData<*const ()>);
 
 impl Symbol {
     /// The symbol `name` of kind `kind`, created on first use.

@@ -67,3 +67,24 @@ fn order_is_independent_of_creation_order() {
     };
     assert_eq!(keys(["c1", "a1", "b1"]), keys(["b1", "c1", "a1"]));
 }
+
+#[test]
+fn a_scoped_arena_is_freed_and_the_outer_one_restored() {
+    let (x, y) = (s("x"), s("y"));
+    let outer = (x + y).sin();
+    let next = s("probe_before").index();
+    let (first, text) = scoped(|| {
+        // A fresh arena: its first node is numbered 0.
+        let z = s("z");
+        let e = (0..1000).fold(z, |acc, k| (acc * k + z).cos());
+        (z.index(), e.to_string().len())
+    });
+    assert_eq!(first, 0, "a fresh arena numbers from zero");
+    assert!(text > 1000);
+    // Nothing the scope built is left: the next node takes the next index.
+    assert_eq!(s("probe_after").index(), next + 1);
+    assert_eq!(outer.to_string(), "sin(x + y)");
+    let unwound = std::panic::catch_unwind(|| scoped(|| panic!("inside")));
+    assert!(unwound.is_err());
+    assert_eq!(outer, (y + x).sin(), "restored after a panic too");
+}
