@@ -32,7 +32,7 @@ pub struct Name {
     pub span: Span,
 }
 
-/// Binary operators.
+/// The operators of a [`ExprKind::Chain`]: `+ -` or `* /`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BinOp {
     /// `+`
@@ -43,8 +43,6 @@ pub enum BinOp {
     Mul,
     /// `/`
     Div,
-    /// `^`
-    Pow,
 }
 
 /// An expression.
@@ -67,8 +65,12 @@ pub enum ExprKind {
     Rate(Name),
     /// `-e`
     Neg(Box<Expr>),
-    /// `a op b`
-    Bin(BinOp, Box<Expr>, Box<Expr>),
+    /// `a op b op c ...`: a left-associative run of `+ -` or of `* /`,
+    /// kept flat so that a long sum is a list rather than a deep tree
+    /// (which every walk would recurse through, once per term).
+    Chain(Box<Expr>, Vec<(BinOp, Expr)>),
+    /// `a ^ b`
+    Pow(Box<Expr>, Box<Expr>),
     /// `f(args)`
     Call(Name, Vec<Expr>),
     /// `F.x`: a basis vector (or a component, where allowed).

@@ -3,10 +3,11 @@
 
 use crate::ast::{self, BinOp, Clause, Index, Name};
 use crate::diag::Diagnostic;
+use crate::limits::{MAX_FAMILY, MAX_ITERATIONS, MAX_NODES};
 use crate::model::*;
 use crate::source::{FileId, Span};
 use crate::suggest::closest;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 mod expr;
 mod finish;
@@ -52,9 +53,10 @@ const RESERVED: &[&str] = &[
     "cross", "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
 ];
 
-/// Largest family or loop, to keep a typo like `q{1:100000000}` from
-/// exhausting memory.
-const MAX_FAMILY: i64 = 10_000;
+/// Comparisons of names that "did you mean" may make in a whole model:
+/// a file of many unknown names among many names would otherwise take
+/// their product. Past it, errors come without the hint.
+const MAX_HINT_COMPARISONS: usize = 2_000_000;
 
 struct Def {
     entity: Entity,
@@ -72,6 +74,16 @@ pub(crate) struct Checker {
     allow_rates: bool,
     diags: Vec<Diagnostic>,
     model_name: Option<(String, Span)>,
+    /// Expression nodes and declared names so far, for [`MAX_NODES`].
+    nodes: u64,
+    /// Loop iterations so far, for [`MAX_ITERATIONS`].
+    iterations: u64,
+    /// Set when a limit is reached: checking stops there.
+    exhausted: bool,
+    /// Spans already reported as not whole numbers (a loop repeats them).
+    not_integer: HashSet<Span>,
+    /// What is left of [`MAX_HINT_COMPARISONS`].
+    hint_comparisons: usize,
 }
 
 /// Checks the statements of a model (includes already spliced in).
@@ -85,6 +97,11 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         allow_rates: false,
         diags: Vec::new(),
         model_name: None,
+        nodes: 0,
+        iterations: 0,
+        exhausted: false,
+        not_integer: HashSet::new(),
+        hint_comparisons: MAX_HINT_COMPARISONS,
     };
     for s in stmts {
         c.statement(s);
@@ -96,6 +113,56 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
 impl Checker {
     fn error(&mut self, d: Diagnostic) {
         self.diags.push(d);
+    }
+
+    /// Counts `n` nodes (expression nodes or declared names) against
+    /// [`MAX_NODES`]; false, once reported at `at`, when the limit is passed.
+    fn spend_nodes(&mut self, n: u64, at: Span) -> bool {
+        if self.exhausted {
+            return false;
+        }
+        self.nodes += n;
+        if self.nodes <= MAX_NODES {
+            return true;
+        }
+        self.exhausted = true;
+        self.error(
+            Diagnostic::error(
+                "too-large",
+                at,
+                format!("the model has more than {MAX_NODES} expression nodes and names"),
+            )
+            .label("the limit is reached here")
+            .help("loops repeat their statements once per iteration; shorten the expressions or the loops"),
+        );
+        false
+    }
+
+    fn spend_node(&mut self, at: Span) -> bool {
+        self.spend_nodes(1, at)
+    }
+
+    /// Counts one loop iteration against [`MAX_ITERATIONS`], all loops
+    /// together; false, once reported at `at`, when the limit is passed.
+    fn spend_iteration(&mut self, at: Span) -> bool {
+        if self.exhausted {
+            return false;
+        }
+        self.iterations += 1;
+        if self.iterations <= MAX_ITERATIONS {
+            return true;
+        }
+        self.exhausted = true;
+        self.error(
+            Diagnostic::error(
+                "too-many-iterations",
+                at,
+                format!("the loops run more than {MAX_ITERATIONS} iterations in total"),
+            )
+            .label("the limit is reached in this loop")
+            .help("every iteration of every loop counts, those of nested loops too"),
+        );
+        false
     }
 
     /// Marks a name whose definition failed, so that its uses are quiet.
@@ -148,20 +215,27 @@ impl Checker {
                 .rev()
                 .find(|(v, _)| *v == n.base.text)
                 .map(|(_, x)| *x),
-            K::Neg(a) => self.integer(a).map(|a| -a),
-            K::Bin(op, a, b) => {
-                let (a, b) = (self.integer(a)?, self.integer(b)?);
-                match op {
-                    BinOp::Add => a.checked_add(b),
-                    BinOp::Sub => a.checked_sub(b),
-                    BinOp::Mul => a.checked_mul(b),
-                    BinOp::Div => (b != 0 && a % b == 0).then(|| a / b),
-                    BinOp::Pow => u32::try_from(b).ok().and_then(|b| a.checked_pow(b)),
+            K::Neg(a) => self.integer(a)?.checked_neg(),
+            K::Chain(first, rest) => {
+                let mut acc = Some(self.integer(first)?);
+                for (op, x) in rest {
+                    let (a, b) = (acc?, self.integer(x)?);
+                    acc = match op {
+                        BinOp::Add => a.checked_add(b),
+                        BinOp::Sub => a.checked_sub(b),
+                        BinOp::Mul => a.checked_mul(b),
+                        BinOp::Div => (b != 0 && a % b == 0).then(|| a / b),
+                    };
                 }
+                acc
+            }
+            K::Pow(a, b) => {
+                let (a, b) = (self.integer(a)?, self.integer(b)?);
+                u32::try_from(b).ok().and_then(|b| a.checked_pow(b))
             }
             _ => None,
         };
-        if v.is_none() && !self.diags.iter().any(|d| d.primary.0 == e.span) {
+        if v.is_none() && self.not_integer.insert(e.span) {
             self.error(
                 Diagnostic::error("not-integer", e.span, "expected a whole number")
                     .label("indices and loop bounds are whole numbers")
@@ -229,6 +303,9 @@ impl Checker {
             );
             return Vec::new();
         }
+        if !self.spend_nodes((b - a + 1) as u64, n.span) {
+            return Vec::new();
+        }
         (a..=b).map(|i| (format!("{}{i}", n.base.text), n.span)).collect()
     }
 
@@ -240,7 +317,10 @@ impl Checker {
         }
         let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
         let known = self.order.iter().map(String::as_str).chain(RESERVED.iter().copied());
-        if let Some(s) = closest(name, known) {
+        let count = self.order.len() + RESERVED.len();
+        let affordable = count <= self.hint_comparisons;
+        self.hint_comparisons = self.hint_comparisons.saturating_sub(count);
+        if let Some(s) = affordable.then(|| closest(name, known)).flatten() {
             d = d.help(format!("did you mean `{s}`?"));
         } else {
             d = d.help("names must be declared before they are used");

@@ -93,12 +93,25 @@ impl Diagnostic {
         }
         let snippets = files.iter().map(|&f| {
             let file = sources.file(f);
+            let here = || spans.iter().filter(move |x| x.0.file == f);
+            // Only the lines shown are handed to the renderer, which walks
+            // all it is given: a whole file per diagnostic would make a
+            // file with an error on every line quadratic.
+            let lo = here().map(|x| x.0.start as usize).min().unwrap_or(0);
+            let hi = here().map(|x| x.0.end as usize).max().unwrap_or(0);
+            let (lines, first_line) = sources.lines_around(f, lo, hi);
             // An empty file still shows where: on a blank first line.
-            let text = if file.text.is_empty() { " " } else { file.text.as_str() };
-            let mut snippet = Snippet::source(text).line_start(1).origin(&file.name).fold(true);
-            for (s, label, primary) in spans.iter().filter(|x| x.0.file == f) {
+            let text = match &file.text[lines.clone()] {
+                "" => " ",
+                t => t,
+            };
+            let mut snippet = Snippet::source(text)
+                .line_start(first_line)
+                .origin(&file.name)
+                .fold(true);
+            for (s, label, primary) in here() {
                 let ann_level = if *primary { level } else { Level::Info };
-                snippet = snippet.annotation(ann_level.span(visible(text, *s)).label(label));
+                snippet = snippet.annotation(ann_level.span(visible(text, lines.start, *s)).label(label));
             }
             snippet
         });
@@ -110,13 +123,14 @@ impl Diagnostic {
     }
 }
 
-/// A span's byte range made drawable: inside the text, on character
-/// boundaries, and at least one character wide (a missing token at the end
-/// of the file is drawn under the last character).
-fn visible(text: &str, s: Span) -> std::ops::Range<usize> {
+/// A span's byte range made drawable in `text`, the lines from byte
+/// `offset` of the file: inside the text, on character boundaries, and at
+/// least one character wide (a missing token at the end of the file is
+/// drawn under the last character).
+fn visible(text: &str, offset: usize, s: Span) -> std::ops::Range<usize> {
     let len = text.len();
-    let mut start = (s.start as usize).min(len);
-    let mut end = (s.end as usize).clamp(start, len);
+    let mut start = (s.start as usize).saturating_sub(offset).min(len);
+    let mut end = (s.end as usize).saturating_sub(offset).clamp(start, len);
     while !text.is_char_boundary(start) {
         start -= 1;
     }

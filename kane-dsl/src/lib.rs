@@ -26,9 +26,11 @@ pub mod ast;
 mod check;
 pub mod diag;
 pub mod lexer;
+pub mod limits;
 mod load;
 pub mod model;
 pub mod parser;
+mod read;
 pub mod source;
 mod suggest;
 
@@ -83,14 +85,31 @@ fn finish(loaded: Loaded, path: &Path) -> Checked {
     } = loaded;
     let syntax_ok = !diagnostics.iter().any(Diagnostic::is_error);
     let (model, more) = check::check(FileId(0), &stem, &stmts);
+    // A file that is not text was not parsed: checking the rest would only
+    // report what it lacks.
+    let all_read = !diagnostics.iter().any(|d| d.code == "not-utf8");
     // After a syntax error, name errors are often its echo (a definition
     // that failed to parse is then "unknown"), so only real checks of what
     // parsed are kept, and warnings about unused names are dropped.
-    diagnostics.extend(more.into_iter().filter(|d| syntax_ok || d.is_error()));
+    diagnostics.extend(more.into_iter().filter(|d| all_read && (syntax_ok || d.is_error())));
     diagnostics.sort_by_key(|d| (!d.is_error(), d.primary.0.file, d.primary.0.start));
     // A loop repeats its body's errors once per iteration; say each once.
     let mut seen = std::collections::HashSet::new();
     diagnostics.retain(|d| seen.insert((d.code, d.primary.0, d.message.clone())));
+    if diagnostics.len() > limits::MAX_DIAGNOSTICS {
+        let dropped = diagnostics.len() - limits::MAX_DIAGNOSTICS;
+        let at = diagnostics[limits::MAX_DIAGNOSTICS].primary.0;
+        diagnostics.truncate(limits::MAX_DIAGNOSTICS);
+        diagnostics.push(
+            Diagnostic::warning(
+                "too-many-diagnostics",
+                at,
+                format!("{dropped} more errors or warnings not shown"),
+            )
+            .label("the first one not shown")
+            .help("fix the errors above and check again"),
+        );
+    }
     let model = (!diagnostics.iter().any(Diagnostic::is_error)).then_some(model);
     Checked {
         sources,

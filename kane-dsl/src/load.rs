@@ -1,9 +1,12 @@
 //! Reading a model's files: the root file and, recursively, the files it
-//! includes, spliced in place.
+//! includes, spliced in place. A UTF-8 byte-order mark at the start of a
+//! file is skipped (editors on Windows write one).
 
 use crate::ast::{Stmt, StmtKind};
 use crate::diag::Diagnostic;
+use crate::limits::MAX_INCLUDE_DEPTH;
 use crate::parser::parse;
+use crate::read::{Text, read};
 use crate::source::{FileId, SourceMap, Span};
 use std::path::{Path, PathBuf};
 
@@ -17,22 +20,28 @@ pub struct Loaded {
     pub diagnostics: Vec<Diagnostic>,
 }
 
-/// Loads `path` and everything it includes.
+/// Loads `path` and everything it includes. A file that cannot be read,
+/// is not a regular file or is too large is an error; one that is not
+/// UTF-8 is loaded with a diagnostic.
 pub fn load_file(path: &Path) -> Result<Loaded, std::io::Error> {
-    let text = std::fs::read_to_string(path)?;
-    Ok(load_text(&path.display().to_string(), path, text))
+    Ok(load(&path.display().to_string(), path, read(path)?))
 }
 
 /// Loads a model from text; `path` locates relative includes.
 pub fn load_text(name: &str, path: &Path, text: String) -> Loaded {
-    let mut sources = SourceMap::new();
-    let root = sources.add(name, &canonical(path), text);
+    load(name, path, Text { text, invalid_at: None })
+}
+
+fn load(name: &str, path: &Path, text: Text) -> Loaded {
     let mut loader = Loader {
-        sources,
+        sources: SourceMap::new(),
         diagnostics: Vec::new(),
         stack: Vec::new(),
     };
-    let stmts = loader.file(root);
+    let stmts = match loader.add(name, &canonical(path), text) {
+        Some(root) => loader.file(root),
+        None => Vec::new(),
+    };
     Loaded {
         sources: loader.sources,
         stmts,
@@ -52,6 +61,30 @@ struct Loader {
 }
 
 impl Loader {
+    /// Adds a file, without its byte-order mark; `None` if it is not UTF-8
+    /// (reported at its first bad byte; it is not parsed).
+    fn add(&mut self, name: &str, path: &Path, text: Text) -> Option<FileId> {
+        let Text { mut text, invalid_at } = text;
+        let bom = if text.starts_with('\u{feff}') {
+            '\u{feff}'.len_utf8()
+        } else {
+            0
+        };
+        text.drain(..bom);
+        let id = self.sources.add(name, path, text);
+        let Some(at) = invalid_at else {
+            return Some(id);
+        };
+        // The lossy text keeps the valid prefix, so the offset stands.
+        let at = at - bom;
+        self.diagnostics.push(
+            Diagnostic::error("not-utf8", Span::new(id, at..at + 1), "this file is not UTF-8 text")
+                .label("the first byte that is not UTF-8")
+                .help("save the file as UTF-8"),
+        );
+        None
+    }
+
     fn file(&mut self, id: FileId) -> Vec<Stmt> {
         let (stmts, diags) = parse(id, &self.sources.file(id).text);
         self.diagnostics.extend(diags);
@@ -93,7 +126,18 @@ impl Loader {
             // A file already read (a diamond) contributes its statements once.
             return Vec::new();
         }
-        let text = match std::fs::read_to_string(&path) {
+        if self.stack.len() >= MAX_INCLUDE_DEPTH {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    "include-depth",
+                    span,
+                    format!("includes nest more than {MAX_INCLUDE_DEPTH} files deep"),
+                )
+                .label("one file too many"),
+            );
+            return Vec::new();
+        }
+        let text = match read(&path) {
             Ok(t) => t,
             Err(e) => {
                 // The folder as the user named it, not its absolute path.
@@ -115,7 +159,9 @@ impl Loader {
         let shown = Path::new(&self.sources.file(from).name)
             .parent()
             .map_or_else(|| PathBuf::from(rel), |p| p.join(rel));
-        let id = self.sources.add(&shown.display().to_string(), &path, text);
+        let Some(id) = self.add(&shown.display().to_string(), &path, text) else {
+            return Vec::new();
+        };
         self.stack.push((id, span));
         let stmts = self.file(id);
         self.stack.pop();

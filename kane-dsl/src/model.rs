@@ -90,8 +90,11 @@ pub enum ExprKind {
     Rate(usize),
     /// `-e`
     Neg(Box<Expr>),
-    /// `a op b`
-    Bin(BinOp, Box<Expr>, Box<Expr>),
+    /// `a op b op c ...`, left to right: a run of `+ -` or of `* /`, flat
+    /// so that a long sum is a list rather than a deep tree.
+    Chain(Box<Expr>, Vec<(BinOp, Expr)>),
+    /// `a ^ b`
+    Pow(Box<Expr>, Box<Expr>),
     /// `sin(x)` and friends.
     Builtin(Builtin, Vec<Expr>),
     /// An external function: scalar, or a vector in its frame.

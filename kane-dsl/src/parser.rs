@@ -6,10 +6,17 @@
 //! happened instead of swallowing the rest of the file). After an error the
 //! parser skips to the next line, so one run reports every broken
 //! statement.
+//!
+//! Nesting (brackets, operators that nest, `for` loops) is limited to
+//! [`MAX_NESTING`] levels, reported where the limit is passed: each level
+//! costs stack here and in every later walk of the tree. Runs of `+ -` and
+//! `* /` are parsed in a loop into flat [`ExprKind::Chain`]s, so a long
+//! sum nests nothing.
 
 use crate::ast::*;
 use crate::diag::Diagnostic;
 use crate::lexer::{Tok, Token, lex};
+use crate::limits::MAX_NESTING;
 use crate::source::{FileId, Span};
 
 /// Words that start a statement.
@@ -52,7 +59,10 @@ struct Parser<'a> {
     text: &'a str,
     toks: Vec<Token>,
     pos: usize,
+    /// Open brackets (line breaks inside them are skipped).
     depth: usize,
+    /// Levels of nesting entered, for [`MAX_NESTING`].
+    nesting: usize,
     diags: Vec<Diagnostic>,
 }
 
@@ -64,18 +74,20 @@ pub fn parse(file: FileId, text: &str) -> (Vec<Stmt>, Vec<Diagnostic>) {
         toks,
         pos: 0,
         depth: 0,
+        nesting: 0,
         diags: Vec::new(),
     };
     let stmts = p.block(false);
     // A bad character or string usually makes the rest of its line
     // unparsable; the syntax error that follows it says nothing new.
-    let line = |d: &Diagnostic| {
-        text[..(d.primary.0.start as usize).min(text.len())]
-            .matches('\n')
-            .count()
-    };
-    let bad_lines: Vec<(usize, u32)> = lex_diags.iter().map(|d| (line(d), d.primary.0.start)).collect();
-    let echo = |d: &Diagnostic| bad_lines.iter().any(|&(l, at)| l == line(d) && d.primary.0.start >= at);
+    // Lines by binary search: a file can have a bad character on every line.
+    let line_starts: Vec<u32> = text.match_indices('\n').map(|(i, _)| i as u32).collect();
+    let line = |d: &Diagnostic| line_starts.partition_point(|&nl| nl < d.primary.0.start);
+    let mut first_bad = std::collections::HashMap::new();
+    for d in &lex_diags {
+        first_bad.entry(line(d)).or_insert(d.primary.0.start);
+    }
+    let echo = |d: &Diagnostic| first_bad.get(&line(d)).is_some_and(|&at| d.primary.0.start >= at);
     let mut diags = lex_diags;
     diags.extend(p.diags.into_iter().filter(|d| !echo(d)));
     (stmts, diags)
@@ -179,6 +191,27 @@ impl<'a> Parser<'a> {
             }),
             None => self.fail(what),
         }
+    }
+
+    /// Parses something one level deeper, or reports that it is one level
+    /// too deep (at `at`, the token that opens the level).
+    fn nested<T>(&mut self, at: Span, f: impl FnOnce(&mut Self) -> PResult<T>) -> PResult<T> {
+        if self.nesting >= MAX_NESTING {
+            self.too_deep(at);
+            return Err(Fail);
+        }
+        self.nesting += 1;
+        let r = f(self);
+        self.nesting -= 1;
+        r
+    }
+
+    fn too_deep(&mut self, at: Span) {
+        self.diags.push(
+            Diagnostic::error("too-deep", at, format!("nested more than {MAX_NESTING} levels deep"))
+                .label("one level too many")
+                .help("brackets, `-`, `^`, calls, indices and `for` loops nest; name a part with `constant` or split the loop"),
+        );
     }
 
     /// Skips the rest of a broken statement.
@@ -328,7 +361,7 @@ impl<'a> Parser<'a> {
                 StmtKind::Prescribe(n, q, self.expr()?)
             }
             "dependent" => StmtKind::Dependent(self.comma_list(Self::name)?),
-            "for" => self.for_loop()?,
+            "for" => self.nested(start.span, Self::for_loop)?,
             _ => unreachable!("every keyword in STATEMENT_KEYWORDS is handled"),
         };
         let end = self.toks[self.pos.saturating_sub(1)].span;
@@ -505,14 +538,16 @@ impl<'a> Parser<'a> {
                 index: None,
             });
         }
-        self.bump();
-        let first = self.expr()?;
-        let index = if self.eat(Tok::Colon).is_some() {
-            Index::Range(Box::new(first), Box::new(self.expr()?))
-        } else {
-            Index::One(Box::new(first))
-        };
-        let close = self.expect(Tok::RBrace)?;
+        let open = self.bump();
+        let (index, close) = self.nested(open.span, |p| {
+            let first = p.expr()?;
+            let index = if p.eat(Tok::Colon).is_some() {
+                Index::Range(Box::new(first), Box::new(p.expr()?))
+            } else {
+                Index::One(Box::new(first))
+            };
+            Ok((index, p.expect(Tok::RBrace)?))
+        })?;
         Ok(Name {
             span: base.span.to(close.span),
             base,
@@ -524,62 +559,78 @@ impl<'a> Parser<'a> {
     /// `^` (right-associative, so `-x^2` is `-(x^2)`), then postfix call,
     /// `.x` and `'`.
     pub(crate) fn expr(&mut self) -> PResult<Expr> {
-        let mut lhs = self.term()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Plus => BinOp::Add,
-                Tok::Minus => BinOp::Sub,
-                _ => return Ok(lhs),
-            };
-            self.bump();
-            let rhs = self.term()?;
-            lhs = bin(op, lhs, rhs);
-        }
+        self.chain(Self::term, |t| match t {
+            Tok::Plus => Some(BinOp::Add),
+            Tok::Minus => Some(BinOp::Sub),
+            _ => None,
+        })
     }
 
     fn term(&mut self) -> PResult<Expr> {
-        let mut lhs = self.unary()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Star => BinOp::Mul,
-                Tok::Slash => BinOp::Div,
-                _ => return Ok(lhs),
-            };
+        self.chain(Self::unary, |t| match t {
+            Tok::Star => Some(BinOp::Mul),
+            Tok::Slash => Some(BinOp::Div),
+            _ => None,
+        })
+    }
+
+    /// `operand (op operand)*`, flat.
+    fn chain(&mut self, operand: fn(&mut Self) -> PResult<Expr>, op: fn(Tok) -> Option<BinOp>) -> PResult<Expr> {
+        let first = operand(self)?;
+        let mut rest = Vec::new();
+        while let Some(o) = op(self.peek().tok) {
             self.bump();
-            let rhs = self.unary()?;
-            lhs = bin(op, lhs, rhs);
+            rest.push((o, operand(self)?));
         }
+        let Some((_, last)) = rest.last() else {
+            return Ok(first);
+        };
+        let span = first.span.to(last.span);
+        Ok(Expr {
+            kind: ExprKind::Chain(Box::new(first), rest),
+            span,
+        })
     }
 
     fn unary(&mut self) -> PResult<Expr> {
+        // A `+` leaves no node, so any number of them costs no depth.
+        while self.eat(Tok::Plus).is_some() {}
         if let Some(t) = self.eat(Tok::Minus) {
-            let e = self.unary()?;
+            let e = self.nested(t.span, Self::unary)?;
             let span = t.span.to(e.span);
             return Ok(Expr {
                 kind: ExprKind::Neg(Box::new(e)),
                 span,
             });
         }
-        if self.eat(Tok::Plus).is_some() {
-            return self.unary();
-        }
         self.power()
     }
 
     fn power(&mut self) -> PResult<Expr> {
         let base = self.postfix()?;
-        if self.eat(Tok::Caret).is_some() {
-            let exp = self.unary()?;
-            return Ok(bin(BinOp::Pow, base, exp));
+        if let Some(t) = self.eat(Tok::Caret) {
+            let exp = self.nested(t.span, Self::unary)?;
+            let span = base.span.to(exp.span);
+            return Ok(Expr {
+                kind: ExprKind::Pow(Box::new(base), Box::new(exp)),
+                span,
+            });
         }
         Ok(base)
     }
 
     fn postfix(&mut self) -> PResult<Expr> {
         let mut e = self.primary()?;
+        // Each `.x` wraps what came before, a level deeper.
+        let mut levels = 0;
         loop {
             if self.at(Tok::Dot) {
-                self.bump();
+                let dot = self.bump();
+                levels += 1;
+                if self.nesting + levels > MAX_NESTING {
+                    self.too_deep(dot.span);
+                    return Err(Fail);
+                }
                 let field = self.ident("`x`, `y` or `z` after `.`")?;
                 let span = e.span.to(field.span);
                 e = Expr {
@@ -621,13 +672,15 @@ impl<'a> Parser<'a> {
                 let base = self.ident("a name")?;
                 let name = self.name_rest(base)?;
                 if self.at(Tok::LParen) {
-                    self.bump();
-                    let args = if self.at(Tok::RParen) {
-                        Vec::new()
-                    } else {
-                        self.comma_list(Self::expr)?
-                    };
-                    let close = self.expect(Tok::RParen)?;
+                    let open = self.bump();
+                    let (args, close) = self.nested(open.span, |p| {
+                        let args = if p.at(Tok::RParen) {
+                            Vec::new()
+                        } else {
+                            p.comma_list(Self::expr)?
+                        };
+                        Ok((args, p.expect(Tok::RParen)?))
+                    })?;
                     let span = name.span.to(close.span);
                     return Ok(Expr {
                         kind: ExprKind::Call(name, args),
@@ -641,8 +694,8 @@ impl<'a> Parser<'a> {
             }
             Tok::LParen => {
                 self.bump();
-                let mut items = self.comma_list(Self::expr)?;
-                let close = self.expect(Tok::RParen)?;
+                let (mut items, close) =
+                    self.nested(t.span, |p| Ok((p.comma_list(Self::expr)?, p.expect(Tok::RParen)?)))?;
                 let span = t.span.to(close.span);
                 if items.len() == 1 {
                     let mut e = items.pop().expect("one item");
@@ -656,13 +709,5 @@ impl<'a> Parser<'a> {
             }
             _ => self.fail("an expression"),
         }
-    }
-}
-
-fn bin(op: BinOp, lhs: Expr, rhs: Expr) -> Expr {
-    let span = lhs.span.to(rhs.span);
-    Expr {
-        kind: ExprKind::Bin(op, Box::new(lhs), Box::new(rhs)),
-        span,
     }
 }

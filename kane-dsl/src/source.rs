@@ -109,6 +109,16 @@ impl SourceMap {
         (line + 1, col)
     }
 
+    /// The whole lines holding bytes `lo..hi` of a file, each with its
+    /// line break: their byte range and the first one's 1-based number.
+    pub fn lines_around(&self, file: FileId, lo: usize, hi: usize) -> (Range<usize>, usize) {
+        let f = self.file(file);
+        let first = f.line_starts.partition_point(|&s| s <= lo.min(f.text.len())) - 1;
+        let after = f.line_starts.partition_point(|&s| s <= hi.min(f.text.len()));
+        let end = f.line_starts.get(after).copied().unwrap_or(f.text.len());
+        (f.line_starts[first]..end, first + 1)
+    }
+
     /// `FILE:LINE:COL` of a span.
     pub fn locate(&self, span: Span) -> String {
         let (l, c) = self.line_col(span);

@@ -1,10 +1,15 @@
 //! Checked `.kane` expressions to engine expressions and vectors.
+//!
+//! A chain `a + b - c ...` or `a * b / c ...` is formed in one n-ary sum or
+//! product: adding its terms one at a time would rebuild (and intern) a
+//! growing sum per term, quadratic in the length of the chain.
 
 use super::Builder;
 use crate::expr::{Expr, Number, build};
-use crate::mech::Vector;
+use crate::mech::{FrameId, Vector};
 use kane_dsl::Diagnostic;
 use kane_dsl::model::{self as m, BinOp, Builtin, ExprKind, Quantity};
+use std::collections::BTreeMap;
 
 /// A lowered value.
 pub(super) enum Value {
@@ -71,28 +76,13 @@ impl Builder {
                 S(x) => S(-x),
                 V(v) => V(-v),
             },
-            ExprKind::Bin(op, a, b) => match (op, self.value(a)?, self.value(b)?) {
-                (BinOp::Add, S(x), S(y)) => S(x + y),
-                (BinOp::Sub, S(x), S(y)) => S(x - y),
-                (BinOp::Mul, S(x), S(y)) => S(x * y),
-                (BinOp::Div, S(x), S(y)) => {
-                    if y.is_zero() {
-                        return Err(self.fail(e, "division by zero"));
-                    }
-                    S(x / y)
-                }
-                (BinOp::Pow, S(x), S(y)) => S(x.pow(y)),
-                (BinOp::Add, V(x), V(y)) => V(x + y),
-                (BinOp::Sub, V(x), V(y)) => V(x - y),
-                (BinOp::Mul, S(x), V(v)) | (BinOp::Mul, V(v), S(x)) => V(v * x),
-                (BinOp::Div, V(v), S(x)) => {
-                    if x.is_zero() {
-                        return Err(self.fail(e, "division by zero"));
-                    }
-                    V(v * x.recip())
-                }
-                // A zero scalar is also the zero vector (`0` in `F = 0`).
-                (BinOp::Add | BinOp::Sub, V(v), S(x)) | (BinOp::Add, S(x), V(v)) if x.is_zero() => V(v),
+            ExprKind::Chain(first, rest) => match rest.first() {
+                None => self.value(first)?,
+                Some((BinOp::Add | BinOp::Sub, _)) => self.sum(e, first, rest)?,
+                Some((BinOp::Mul | BinOp::Div, _)) => self.product(e, first, rest)?,
+            },
+            ExprKind::Pow(a, b) => match (self.value(a)?, self.value(b)?) {
+                (S(x), S(y)) => S(x.pow(y)),
                 _ => return Err(self.fail(e, "operand types do not match")),
             },
             ExprKind::Builtin(f, args) => {
@@ -148,6 +138,70 @@ impl Builder {
                 .map_err(err)?),
             ExprKind::Dt(a, None) => S(sys.dt(self.scalar(a)?).map_err(err)?),
             ExprKind::Dt(a, Some(f)) => V(sys.dt_vector(&self.vector(a)?, self.frame_id(e, *f)?).map_err(err)?),
+        })
+    }
+
+    /// `first ± x ± y ...`: scalars in one sum, vectors in one sum per frame
+    /// and axis.
+    fn sum(&self, e: &m::Expr, first: &m::Expr, rest: &[(BinOp, m::Expr)]) -> Result<Value, Box<Diagnostic>> {
+        let mut scalars = Vec::new();
+        let mut axes: BTreeMap<FrameId, [Vec<Expr>; 3]> = BTreeMap::new();
+        let mut vectors = false;
+        for (op, x) in std::iter::once((BinOp::Add, first)).chain(rest.iter().map(|(op, x)| (*op, x))) {
+            let signed = match op {
+                BinOp::Add => |x: Expr| x,
+                BinOp::Sub => |x: Expr| -x,
+                _ => return Err(self.fail(e, "a chain mixes `+ -` with `* /`")),
+            };
+            match self.value(x)? {
+                Value::Scalar(s) => scalars.push(signed(s)),
+                Value::Vector(v) => {
+                    vectors = true;
+                    for (f, c) in v.terms() {
+                        let slot = axes.entry(*f).or_default();
+                        for (k, ck) in c.iter().enumerate() {
+                            slot[k].push(signed(*ck));
+                        }
+                    }
+                }
+            }
+        }
+        if !vectors {
+            return Ok(Value::Scalar(build::add(scalars)));
+        }
+        // A zero scalar is also the zero vector (`0` in `F = 0`).
+        if scalars.iter().any(|s| !s.is_zero()) {
+            return Err(self.fail(e, "operand types do not match"));
+        }
+        Ok(Value::Vector(
+            axes.into_iter()
+                .map(|(f, [x, y, z])| Vector::new(f, [build::add(x), build::add(y), build::add(z)]))
+                .sum(),
+        ))
+    }
+
+    /// `first * x / y ...`: the scalar factors in one product, times at
+    /// most one vector.
+    fn product(&self, e: &m::Expr, first: &m::Expr, rest: &[(BinOp, m::Expr)]) -> Result<Value, Box<Diagnostic>> {
+        let mut factors = Vec::new();
+        let mut vector = None;
+        for (op, x) in std::iter::once((BinOp::Mul, first)).chain(rest.iter().map(|(op, x)| (*op, x))) {
+            match (op, self.value(x)?) {
+                (BinOp::Mul, Value::Scalar(y)) => factors.push(y),
+                (BinOp::Mul, Value::Vector(v)) if vector.is_none() => vector = Some(v),
+                (BinOp::Div, Value::Scalar(y)) => {
+                    if y.is_zero() {
+                        return Err(self.fail(e, "division by zero"));
+                    }
+                    factors.push(y.recip());
+                }
+                _ => return Err(self.fail(e, "operand types do not match")),
+            }
+        }
+        let k = build::mul(factors);
+        Ok(match vector {
+            None => Value::Scalar(k),
+            Some(v) => Value::Vector(v * k),
         })
     }
 }

@@ -45,9 +45,15 @@ impl Checker {
     pub(super) fn expr(&mut self, e: &ast::Expr) -> Option<Expr> {
         use ast::ExprKind as K;
         let span = e.span;
+        if !self.spend_node(span) {
+            return None;
+        }
         match &e.kind {
             K::Error => None,
-            K::Num(s) => Some(mk(ExprKind::Num(s.clone()), Ty::Scalar, span)),
+            K::Num(s) => {
+                self.literal(s, span)?;
+                Some(mk(ExprKind::Num(s.clone()), Ty::Scalar, span))
+            }
             K::Name(n) => self.name_expr(n),
             K::Rate(n) => self.rate(n, span),
             K::Neg(a) => {
@@ -55,9 +61,25 @@ impl Checker {
                 let ty = a.ty;
                 Some(mk(ExprKind::Neg(Box::new(a)), ty, span))
             }
-            K::Bin(op, a, b) => {
+            K::Chain(first, rest) => {
+                let first = self.expr(first);
+                let rest: Vec<(BinOp, Option<Expr>)> = rest.iter().map(|(op, x)| (*op, self.expr(x))).collect();
+                self.chain(first?, rest, span)
+            }
+            K::Pow(a, b) => {
                 let (a, b) = (self.expr(a), self.expr(b));
-                self.binary(*op, a?, b?, span)
+                let (a, b) = (a?, b?);
+                if (a.ty, b.ty) != (Ty::Scalar, Ty::Scalar) {
+                    self.type_mismatch(
+                        span,
+                        "a power needs scalars",
+                        "use `dot(v, v)` for a vector's squared length",
+                        a.ty,
+                        b.ty,
+                    );
+                    return None;
+                }
+                Some(mk(ExprKind::Pow(Box::new(a), Box::new(b)), Ty::Scalar, span))
             }
             K::Call(n, args) => self.call(n, args, span),
             K::Field(base, field) => self.field(base, field, span),
@@ -173,37 +195,72 @@ impl Checker {
         Some(mk(ExprKind::Rate(i), Ty::Scalar, span))
     }
 
-    fn binary(&mut self, op: BinOp, a: Expr, b: Expr, span: Span) -> Option<Expr> {
+    /// Types `first op x op y ...` left to right, as if it were nested
+    /// `((first op x) op y)`: a mismatch is reported on the part of the
+    /// chain up to the operand that does not fit.
+    fn chain(&mut self, first: Expr, rest: Vec<(BinOp, Option<Expr>)>, span: Span) -> Option<Expr> {
         use Ty::{Scalar as S, Vector as V};
-        let (arith, ty) = match (op, a.ty, b.ty) {
-            (BinOp::Add, x, y) if x == y => (BinOp::Add, x),
-            (BinOp::Sub, x, y) if x == y => (BinOp::Sub, x),
-            (BinOp::Mul, S, S) => (BinOp::Mul, S),
-            (BinOp::Mul, S, V) | (BinOp::Mul, V, S) => (BinOp::Mul, V),
-            (BinOp::Div, x, S) => (BinOp::Div, x),
-            (BinOp::Pow, S, S) => (BinOp::Pow, S),
-            (op, x, y) => {
-                let (msg, help) = match (op, x, y) {
-                    (BinOp::Add | BinOp::Sub, _, _) => (
-                        "cannot add a scalar and a vector",
-                        "both sides of `+` or `-` must be scalars, or both vectors",
-                    ),
-                    (BinOp::Mul, _, _) => (
-                        "cannot multiply two vectors with `*`",
-                        "use `dot(a, b)` or `cross(a, b)`",
-                    ),
-                    (BinOp::Div, _, _) => ("cannot divide by a vector", "divide by a scalar, such as `mag(v)`"),
-                    _ => ("a power needs scalars", "use `dot(v, v)` for a vector's squared length"),
-                };
-                self.error(
-                    Diagnostic::error("type-mismatch", span, msg)
-                        .label(format!("{} on the left, {} on the right", ty_name(x), ty_name(y)))
-                        .help(help),
-                );
-                return None;
-            }
+        let mut ty = first.ty;
+        let mut items = Vec::with_capacity(rest.len());
+        for (op, x) in rest {
+            let x = x?;
+            ty = match (op, ty, x.ty) {
+                (BinOp::Add | BinOp::Sub, a, b) if a == b => a,
+                (BinOp::Mul, S, S) => S,
+                (BinOp::Mul, S, V) | (BinOp::Mul, V, S) => V,
+                (BinOp::Div, a, S) => a,
+                (op, a, b) => {
+                    let (msg, help) = match op {
+                        BinOp::Add | BinOp::Sub => (
+                            "cannot add a scalar and a vector",
+                            "both sides of `+` or `-` must be scalars, or both vectors",
+                        ),
+                        BinOp::Mul => (
+                            "cannot multiply two vectors with `*`",
+                            "use `dot(a, b)` or `cross(a, b)`",
+                        ),
+                        BinOp::Div => ("cannot divide by a vector", "divide by a scalar, such as `mag(v)`"),
+                    };
+                    self.type_mismatch(first.span.to(x.span), msg, help, a, b);
+                    return None;
+                }
+            };
+            items.push((op, x));
+        }
+        Some(mk(ExprKind::Chain(Box::new(first), items), ty, span))
+    }
+
+    fn type_mismatch(&mut self, span: Span, msg: &str, help: &str, left: Ty, right: Ty) {
+        self.error(
+            Diagnostic::error("type-mismatch", span, msg)
+                .label(format!(
+                    "{} on the left, {} on the right",
+                    ty_name(left),
+                    ty_name(right)
+                ))
+                .help(help),
+        );
+    }
+
+    /// A number must be a finite, non-zero-if-written-non-zero `f64`: the
+    /// equations are evaluated in `f64`, and `1e400` would be infinity.
+    fn literal(&mut self, text: &str, span: Span) -> Option<()> {
+        let x: f64 = text.parse().ok()?;
+        let mantissa = text.split(['e', 'E']).next().unwrap_or(text);
+        let written_nonzero = mantissa.bytes().any(|b| matches!(b, b'1'..=b'9'));
+        let why = if x.is_infinite() {
+            "is too large"
+        } else if x == 0.0 && written_nonzero {
+            "is too small"
+        } else {
+            return Some(());
         };
-        Some(mk(ExprKind::Bin(arith, Box::new(a), Box::new(b)), ty, span))
+        self.error(
+            Diagnostic::error("number-range", span, format!("the number `{text}` {why}"))
+                .label("outside the range of a 64-bit float")
+                .help("numbers are between about 5e-324 and 1.8e308 in size; rescale the units"),
+        );
+        None
     }
 
     fn field(&mut self, base: &ast::Expr, field: &ast::Ident, span: Span) -> Option<Expr> {
@@ -434,9 +491,8 @@ pub(super) fn involves_motion(e: &Expr) -> bool {
         | ExprKind::Basis(..)
         | ExprKind::Pos(..) => false,
         ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_motion(a),
-        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
-            involves_motion(a) || involves_motion(b)
-        }
+        ExprKind::Chain(a, rest) => involves_motion(a) || rest.iter().any(|(_, x)| involves_motion(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_motion(a) || involves_motion(b),
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_motion),
     }
 }
@@ -447,7 +503,8 @@ pub(super) fn involves_acceleration(e: &Expr) -> bool {
         ExprKind::Acc(..) | ExprKind::Alpha(..) => true,
         ExprKind::Dt(a, _) => involves_motion(a),
         ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_acceleration(a),
-        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
+        ExprKind::Chain(a, rest) => involves_acceleration(a) || rest.iter().any(|(_, x)| involves_acceleration(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
             involves_acceleration(a) || involves_acceleration(b)
         }
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_acceleration),
@@ -461,7 +518,8 @@ pub(super) fn constant_only(e: &Expr) -> bool {
     match &e.kind {
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Quantity(Quantity::Constant(_)) => true,
         ExprKind::Neg(a) => constant_only(a),
-        ExprKind::Bin(_, a, b) => constant_only(a) && constant_only(b),
+        ExprKind::Chain(a, rest) => constant_only(a) && rest.iter().all(|(_, x)| constant_only(x)),
+        ExprKind::Pow(a, b) => constant_only(a) && constant_only(b),
         ExprKind::Builtin(_, xs) => xs.iter().all(constant_only),
         _ => false,
     }

@@ -1,9 +1,10 @@
 //! Statements: declarations, definitions, loads, constraints.
 
 use super::expr::{constant_only, involves_acceleration, involves_motion};
-use super::{Checker, Entity, MAX_FAMILY};
+use super::{Checker, Entity};
 use crate::ast::{self, BinOp, InputKind, StmtKind, Target};
 use crate::diag::Diagnostic;
+use crate::limits::MAX_FAMILY;
 use crate::model::*;
 use crate::source::Span;
 
@@ -13,6 +14,9 @@ const SEQUENCES: &[&str] = &[
 
 impl Checker {
     pub(super) fn statement(&mut self, s: &ast::Stmt) {
+        if self.exhausted {
+            return;
+        }
         match &s.kind {
             StmtKind::Model(id) => {
                 if id.span.file == self.root {
@@ -237,15 +241,19 @@ impl Checker {
                 let (Some(a), Some(b)) = (self.integer(from), self.integer(to)) else {
                     return;
                 };
-                if b - a >= MAX_FAMILY {
+                let bounds = from.span.to(to.span);
+                if b.saturating_sub(a) >= MAX_FAMILY {
                     self.error(
-                        Diagnostic::error("bad-range", from.span.to(to.span), "this loop is too long")
-                            .label(format!("{} iterations", b - a + 1))
+                        Diagnostic::error("bad-range", bounds, "this loop is too long")
+                            .label(format!("{} iterations", i128::from(b) - i128::from(a) + 1))
                             .help(format!("loops run at most {MAX_FAMILY} times")),
                     );
                     return;
                 }
                 for i in a..=b {
+                    if !self.spend_iteration(bounds) {
+                        return;
+                    }
                     self.loop_vars.push((var.text.clone(), i));
                     for s in body {
                         self.statement(s);
@@ -401,7 +409,7 @@ impl Checker {
                     self.frame_ref(at).map(Err)
                 };
                 let (Some(f), Some(target)) = (f, target) else { return };
-                let mut value: Option<Expr> = None;
+                let mut terms = Vec::new();
                 for (axis, suffix) in ["x", "y", "z"].iter().enumerate() {
                     let n = format!("{base}_{suffix}");
                     let i = self.model.inputs.len();
@@ -415,33 +423,31 @@ impl Checker {
                         unit: unit.clone(),
                         span: name.span,
                     });
-                    let term = Expr {
-                        kind: ExprKind::Bin(
-                            BinOp::Mul,
-                            Box::new(Expr {
-                                kind: ExprKind::Quantity(Quantity::Input(i)),
-                                ty: Ty::Scalar,
-                                span,
-                            }),
-                            Box::new(Expr {
-                                kind: ExprKind::Basis(f, axis),
-                                ty: Ty::Vector,
-                                span,
-                            }),
-                        ),
+                    let component = Expr {
+                        kind: ExprKind::Quantity(Quantity::Input(i)),
+                        ty: Ty::Scalar,
+                        span,
+                    };
+                    let basis = Expr {
+                        kind: ExprKind::Basis(f, axis),
                         ty: Ty::Vector,
                         span,
                     };
-                    value = Some(match value {
-                        None => term,
-                        Some(v) => Expr {
-                            kind: ExprKind::Bin(BinOp::Add, Box::new(v), Box::new(term)),
+                    terms.push((
+                        BinOp::Add,
+                        Expr {
+                            kind: ExprKind::Chain(Box::new(component), vec![(BinOp::Mul, basis)]),
                             ty: Ty::Vector,
                             span,
                         },
-                    });
+                    ));
                 }
-                let value = value.expect("three components");
+                let first = terms.remove(0).1;
+                let value = Expr {
+                    kind: ExprKind::Chain(Box::new(first), terms),
+                    ty: Ty::Vector,
+                    span,
+                };
                 self.model.loads.push(match target {
                     Ok(on) => Load::Force {
                         on,
@@ -659,25 +665,36 @@ impl Checker {
     fn position(&mut self, e: &ast::Expr) -> Option<(PointRef, Option<Expr>)> {
         match &e.kind {
             ast::ExprKind::Name(n) => Some((self.point_ref(n)?, None)),
-            ast::ExprKind::Bin(op @ (BinOp::Add | BinOp::Sub), a, b) => {
+            ast::ExprKind::Chain(a, rest) if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
+                // `(Q + r) + s` nests; `Q + r + s` is one chain.
                 let (base, off) = self.position(a)?;
-                let r = self.vector(b)?;
-                let r = if *op == BinOp::Sub {
-                    Expr {
-                        span: r.span,
-                        ty: Ty::Vector,
-                        kind: ExprKind::Neg(Box::new(r)),
+                let mut terms = Vec::with_capacity(rest.len());
+                for (op, b) in rest {
+                    terms.push((*op, self.vector(b)?));
+                }
+                let (first, rest) = match off {
+                    Some(o) => (o, terms),
+                    None => {
+                        let (op, r) = terms.remove(0);
+                        let r = if op == BinOp::Sub {
+                            Expr {
+                                span: r.span,
+                                ty: Ty::Vector,
+                                kind: ExprKind::Neg(Box::new(r)),
+                            }
+                        } else {
+                            r
+                        };
+                        (r, terms)
                     }
-                } else {
-                    r
                 };
-                let sum = match off {
-                    None => r,
-                    Some(o) => Expr {
-                        span: o.span.to(r.span),
-                        ty: Ty::Vector,
-                        kind: ExprKind::Bin(BinOp::Add, Box::new(o), Box::new(r)),
-                    },
+                let Some((_, last)) = rest.last() else {
+                    return Some((base, Some(first)));
+                };
+                let sum = Expr {
+                    span: first.span.to(last.span),
+                    ty: Ty::Vector,
+                    kind: ExprKind::Chain(Box::new(first), rest),
                 };
                 Some((base, Some(sum)))
             }
@@ -780,7 +797,7 @@ impl Checker {
             Expr {
                 span: l.span.to(r.span),
                 ty: Ty::Scalar,
-                kind: ExprKind::Bin(BinOp::Sub, Box::new(l), Box::new(r)),
+                kind: ExprKind::Chain(Box::new(l), vec![(BinOp::Sub, r)]),
             }
         };
         if involves_acceleration(&expr) {
@@ -859,7 +876,8 @@ fn involves_rates(e: &Expr) -> bool {
     match &e.kind {
         ExprKind::Rate(_) => true,
         ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => involves_rates(a),
-        ExprKind::Bin(_, a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_rates(a) || involves_rates(b),
+        ExprKind::Chain(a, rest) => involves_rates(a) || rest.iter().any(|(_, x)| involves_rates(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_rates(a) || involves_rates(b),
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_rates),
         _ => false,
     }
