@@ -3,7 +3,7 @@
 
 use crate::ast::{self, BinOp, Clause, Index, Name};
 use crate::diag::Diagnostic;
-use crate::limits::{MAX_FAMILY, MAX_ITERATIONS, MAX_NODES};
+use crate::limits::{MAX_ERRORS, MAX_FAMILY, MAX_ITERATIONS, MAX_NODES};
 use crate::model::*;
 use crate::source::{FileId, Span};
 use crate::suggest::closest;
@@ -82,6 +82,8 @@ pub(crate) struct Checker {
     exhausted: bool,
     /// Spans already reported as not whole numbers (a loop repeats them).
     not_integer: HashSet<Span>,
+    /// What has been reported, to say it once.
+    reported: HashSet<(&'static str, Span, String)>,
     /// What is left of [`MAX_HINT_COMPARISONS`].
     hint_comparisons: usize,
 }
@@ -101,6 +103,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         iterations: 0,
         exhausted: false,
         not_integer: HashSet::new(),
+        reported: HashSet::new(),
         hint_comparisons: MAX_HINT_COMPARISONS,
     };
     for s in stmts {
@@ -111,8 +114,15 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
 }
 
 impl Checker {
+    /// Records an error once (a loop repeats its body's), and stops the
+    /// check after [`MAX_ERRORS`] of them.
     fn error(&mut self, d: Diagnostic) {
-        self.diags.push(d);
+        if self.reported.insert((d.code, d.primary.0, d.message.clone())) {
+            self.diags.push(d);
+        }
+        if self.diags.len() >= MAX_ERRORS {
+            self.exhausted = true;
+        }
     }
 
     /// Counts `n` nodes (expression nodes or declared names) against

@@ -16,11 +16,15 @@ pub const MAX_FAMILY: i64 = 10_000;
 /// the per-loop limit alone lets two nested loops run 10⁸ times.
 pub const MAX_ITERATIONS: u64 = 100_000;
 
-/// Expression nodes the checker may produce for a whole model, loops
-/// unrolled: bounds memory (to some hundreds of MB) when a loop repeats a
-/// long expression. A file of the largest size holds more, but no model
-/// written to be read does.
-pub const MAX_NODES: u64 = 5_000_000;
+/// Expression nodes and declared names the checker may produce for a
+/// whole model, loops unrolled: bounds time and memory (to some tens of
+/// MB) when a loop repeats a long expression. A file of the largest size
+/// can hold more, but no model written to be read does.
+pub const MAX_NODES: u64 = 1_000_000;
+
+/// Distinct errors after which the checker stops: a loop that repeats a
+/// wrong declaration would otherwise make one error per name it makes.
+pub const MAX_ERRORS: usize = 10_000;
 
 /// Largest model or included file, in bytes.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;

@@ -289,15 +289,7 @@ impl Checker {
     }
 
     fn arity(&mut self, span: Span, name: &str, usage: &str, got: usize) {
-        self.error(
-            Diagnostic::error(
-                "arity",
-                span,
-                format!("`{name}` called with {got} argument{}", plural(got)),
-            )
-            .label("wrong number of arguments")
-            .help(format!("it is used as `{usage}`")),
-        );
+        self.error(arity_error(span, name, usage, got));
     }
 
     fn call(&mut self, n: &ast::Name, args: &[ast::Expr], span: Span) -> Option<Expr> {
@@ -350,10 +342,7 @@ impl Checker {
         if args.len() != ext.params.len() {
             let usage = format!("{}({})", ext.name, ext.params.join(", "));
             let decl = ext.span;
-            self.arity(span, &name, &usage, args.len());
-            if let Some(d) = self.diags.last_mut() {
-                d.secondary.push((decl, "declared here".to_owned()));
-            }
+            self.error(arity_error(span, &name, &usage, args.len()).also(decl, "declared here"));
             return None;
         }
         let ty = if ext.vector_in.is_some() {
@@ -460,6 +449,16 @@ impl Checker {
             }
         }
     }
+}
+
+fn arity_error(span: Span, name: &str, usage: &str, got: usize) -> Diagnostic {
+    Diagnostic::error(
+        "arity",
+        span,
+        format!("`{name}` called with {got} argument{}", plural(got)),
+    )
+    .label("wrong number of arguments")
+    .help(format!("it is used as `{usage}`"))
 }
 
 fn ty_name(t: Ty) -> &'static str {
