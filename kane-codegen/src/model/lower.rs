@@ -5,7 +5,7 @@
 //! growing sum per term, quadratic in the length of the chain.
 
 use super::Builder;
-use crate::expr::{Expr, Number, build};
+use crate::expr::{Expr, Node, Number, build};
 use crate::mech::{FrameId, Vector};
 use kane_dsl::Diagnostic;
 use kane_dsl::model::{self as m, BinOp, Builtin, ExprKind, Quantity};
@@ -55,7 +55,22 @@ impl Builder {
             .ok_or_else(|| self.fail(e, "a point is used before it is defined"))
     }
 
+    /// An expression's value; an error where numbers folded into one
+    /// that is not a finite `f64` (`2^2000`, or thousands of `2*2*...`),
+    /// which nothing downstream could evaluate or emit.
     pub(super) fn value(&self, e: &m::Expr) -> Result<Value, Box<Diagnostic>> {
+        let v = self.form(e)?;
+        let overflowed = match &v {
+            Value::Scalar(x) => overflowed(*x),
+            Value::Vector(v) => v.scalars().any(overflowed),
+        };
+        if overflowed {
+            return Err(self.fail(e, "a number here is too large for a 64-bit float"));
+        }
+        Ok(v)
+    }
+
+    fn form(&self, e: &m::Expr) -> Result<Value, Box<Diagnostic>> {
         use Value::{Scalar as S, Vector as V};
         let sys = &self.system;
         let err = |x: crate::Error| self.fail(e, x);
@@ -203,5 +218,19 @@ impl Builder {
             None => Value::Scalar(k),
             Some(v) => Value::Vector(v * k),
         })
+    }
+}
+
+/// Whether `x` is, or has as a term or coefficient, a number that is
+/// infinite or NaN.
+fn overflowed(x: Expr) -> bool {
+    let bad = |t: Expr| t.as_number().is_some_and(|n| !n.to_f64().is_finite());
+    let coefficient_bad = |t: Expr| match &*t.node() {
+        Node::Mul(fs) => bad(fs[0]),
+        _ => bad(t),
+    };
+    match &*x.node() {
+        Node::Add(ts) => ts.iter().any(|&t| coefficient_bad(t)),
+        _ => coefficient_bad(x),
     }
 }
