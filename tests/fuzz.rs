@@ -1,21 +1,33 @@
-//! Mutation fuzzing: the example models with bytes flipped, ranges deleted,
-//! tokens swapped, lines duplicated and files truncated. Parsing, checking,
-//! building, evaluating and the command line must return errors on every
-//! case, never panic.
+//! Grammar-aware fuzzing of the `kane` command: the gallery models with
+//! tokens deleted, repeated, replaced and swapped, expressions nested past
+//! the nesting limit, lines thousands of terms long, odd Unicode and bytes
+//! that are not UTF-8. Every case runs `check`, `eom`, `gen`, `eval` and
+//! `lin` in-process on a thread with the 8 MiB stack of a program's main
+//! thread, so a stack overflow aborts the test as it would abort `kane`.
+//! Each case must finish within [`CASE_LIMIT`], never panic, and exit 0, or
+//! 1 with a diagnostic at `FILE:LINE:COL`. The one exception: `eval` and
+//! `lin` may fail on numbers rather than the source (a singular mass
+//! matrix), with `error: ...` and no location.
 //!
-//! `KANE_FUZZ_CASES` sets the number of cases (default 3,000; the issue's
-//! 100,000 run is `KANE_FUZZ_CASES=100000 cargo test --release --test fuzz`).
+//! `KANE_FUZZ_CASES` sets the number of cases (default 150, about 30 s in a
+//! debug build; the long run is `KANE_FUZZ_CASES=20000 cargo test
+//! --release --test fuzz`).
 
 mod common;
 
 use common::Rng;
-use kane::codegen::eval::Values;
-use kane::codegen::model::build;
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use kane::dsl::lexer::{Tok, lex};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Duration;
 
-/// The seed corpus: every example small enough to build quickly.
+/// The time one case may take for all five commands.
+const CASE_LIMIT: Duration = Duration::from_secs(10);
+
+/// The seed corpus: every gallery model small enough to build quickly.
 fn corpus() -> Vec<(String, String)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let mut out: Vec<(String, String)> = std::fs::read_dir(&dir)
         .expect("models/")
         .filter_map(|e| {
@@ -29,172 +41,295 @@ fn corpus() -> Vec<(String, String)> {
     out
 }
 
-const SNIPPETS: &[&str] = &[
+/// Tokens that replace or join the file's own.
+const TOKENS: &[&str] = &[
     "(",
     ")",
     "{",
     "}",
+    "[",
+    "]",
     "'",
     ",",
     ":",
     "=",
-    "*",
-    "^",
+    "+",
     "-",
+    "*",
+    "/",
+    "^",
     ".",
     "\n",
-    "for i in 1:3\n",
-    "end\n",
-    "q{",
+    "x",
+    "N",
     "N.x",
-    "pos(",
-    "vel(P)",
-    "constraint c: ",
-    "1e308",
+    "q",
+    "u",
     "0",
-    "/0",
-    "dependent ",
-    "include \"x.kane\"\n",
-    "\"",
+    "1",
+    "1e400",
+    "1e-400",
+    "99999999999999999999",
+    "0.5",
+    "for",
+    "end",
+    "in",
+    "model",
+    "point",
+    "frame",
+    "constant",
+    "output",
+    "dependent",
+    "constraint",
+    "include",
+    "\"x.kane\"",
+    "sin",
+    "dt",
+    "pos",
+    "vel",
     "#",
-    "\u{e9}",
 ];
 
-fn mutate(rng: &mut Rng, text: &str) -> String {
+/// Characters and bytes a lexer meets in the wild.
+const ODD: &[&[u8]] = &[
+    "\u{feff}".as_bytes(),
+    "\u{200b}".as_bytes(),
+    "\u{202e}".as_bytes(),
+    "e\u{301}".as_bytes(),
+    "\u{1F600}".as_bytes(),
+    "\u{2028}".as_bytes(),
+    "\u{85}".as_bytes(),
+    "\u{fffd}".as_bytes(),
+    b"\0",
+    b"\r",
+    b"\t",
+    b"\x0b",
+    b"\xff",
+    b"\xc3",
+    b"\xed\xa0\x80",
+    b"\xf4\x90\x80\x80",
+];
+
+/// The byte ranges of the tokens of `text`, line breaks and all.
+fn tokens(text: &str) -> Vec<std::ops::Range<usize>> {
+    let (toks, _) = lex(kane::dsl::FileId(0), text);
+    toks.iter()
+        .filter(|t| t.tok != Tok::Eof)
+        .map(|t| t.span.range())
+        .collect()
+}
+
+/// `open` repeated `n` times around `x`, closed by `close`.
+fn nest(open: &str, x: &str, close: &str, n: usize) -> String {
+    format!("{}{x}{}", open.repeat(n), close.repeat(n))
+}
+
+/// Around the nesting limit (256), often past it.
+fn depth(rng: &mut Rng) -> usize {
+    [1, 200, 256, 257, 300, 5_000][rng.below(6)]
+}
+
+fn mutate(rng: &mut Rng, text: &str) -> Vec<u8> {
     let mut bytes = text.as_bytes().to_vec();
     for _ in 0..1 + rng.below(3) {
         let n = bytes.len().max(1);
-        match rng.below(6) {
-            0 => {
-                let i = rng.below(n);
-                if let Some(b) = bytes.get_mut(i) {
+        let at = rng.below(n + 1).min(bytes.len());
+        match rng.below(10) {
+            // Token-level edits, while the text is still UTF-8.
+            0..=3 if std::str::from_utf8(&bytes).is_ok() => {
+                let s = String::from_utf8(bytes).expect("checked");
+                bytes = mutate_tokens(rng, &s).into_bytes();
+            }
+            4 => {
+                let x = ["l", "q", "N.x", "sin(q)", "q{1}"][rng.below(5)];
+                let d = depth(rng);
+                let e = match rng.below(5) {
+                    0 => nest("(", x, ")", d),
+                    1 => nest("-", x, "", d),
+                    2 => format!("{}{x}", "q^".repeat(d)),
+                    3 => nest("sin(", x, ")", d),
+                    _ => format!("N{}", ".x".repeat(d)),
+                };
+                bytes.extend(format!("\noutput deep = {e}\n").bytes());
+            }
+            5 => {
+                // A long line: a sum, a product or a vector sum.
+                let terms = 1 + rng.below(3_000);
+                let term = ["l*q", "q", "2", "N.x", "sin(q)"][rng.below(5)];
+                let op = [" + ", " - ", "*", "/"][rng.below(4)];
+                bytes.extend(format!("\noutput long = {}\n", vec![term; terms].join(op)).bytes());
+            }
+            6 => {
+                let odd = ODD[rng.below(ODD.len())];
+                bytes.splice(at..at, odd.iter().copied());
+            }
+            7 => {
+                let d = [2, 257, 1_000][rng.below(3)];
+                let body = ["", "constant k{i} = i\n", "output o = q\n"][rng.below(3)];
+                let bounds = ["1:3", "1:10000", "-9223372036854775807:9223372036854775807"][rng.below(3)];
+                let loops = nest(&format!("for i in {bounds}\n"), body, "end\n", d);
+                bytes.splice(at..at, loops.bytes());
+            }
+            8 => bytes.truncate(at),
+            _ => {
+                if let Some(b) = bytes.get_mut(at) {
                     *b = (rng.next_u64() & 0xff) as u8;
                 }
             }
-            1 => {
-                let i = rng.below(n);
-                let len = 1 + rng.below(12);
-                bytes.drain(i.min(bytes.len())..(i + len).min(bytes.len()));
-            }
-            2 => bytes.truncate(rng.below(n)),
-            3 => {
-                let i = rng.below(n).min(bytes.len());
-                let s = SNIPPETS[rng.below(SNIPPETS.len())].as_bytes();
-                bytes.splice(i..i, s.iter().copied());
-            }
-            4 => {
-                // Swap two whitespace-separated tokens.
-                let s = String::from_utf8_lossy(&bytes).into_owned();
-                let mut toks: Vec<&str> = s.split(' ').collect();
-                let (a, b) = (rng.below(toks.len()), rng.below(toks.len()));
-                toks.swap(a, b);
-                bytes = toks.join(" ").into_bytes();
-            }
-            _ => {
-                // Duplicate or drop a line.
-                let s = String::from_utf8_lossy(&bytes).into_owned();
-                let mut lines: Vec<&str> = s.lines().collect();
-                if !lines.is_empty() {
-                    let i = rng.below(lines.len());
-                    if rng.below(2) == 0 {
-                        let l = lines[i];
-                        lines.insert(i, l);
-                    } else {
-                        lines.remove(i);
-                    }
-                }
-                bytes = lines.join("\n").into_bytes();
+        }
+    }
+    bytes
+}
+
+fn mutate_tokens(rng: &mut Rng, text: &str) -> String {
+    let toks = tokens(text);
+    if toks.is_empty() {
+        return text.to_owned();
+    }
+    let pick = |rng: &mut Rng| toks[rng.below(toks.len())].clone();
+    let t = pick(rng);
+    let mut s = text.to_owned();
+    match rng.below(5) {
+        0 => s.replace_range(t, ""),
+        1 => {
+            let copy = s[t.clone()].to_owned();
+            s.insert_str(t.start, &format!("{copy} "));
+        }
+        2 => s.replace_range(t, TOKENS[rng.below(TOKENS.len())]),
+        3 => s.insert_str(t.start, &format!("{} ", TOKENS[rng.below(TOKENS.len())])),
+        _ => {
+            let u = pick(rng);
+            let (a, b) = if t.start <= u.start { (t, u) } else { (u, t) };
+            if a.end <= b.start {
+                let (x, y) = (s[a.clone()].to_owned(), s[b.clone()].to_owned());
+                s.replace_range(b, &x);
+                s.replace_range(a, &y);
             }
         }
     }
-    String::from_utf8_lossy(&bytes).into_owned()
+    s
 }
 
-/// Everything a user can do with a file, short of the command line.
-fn exercise(text: &str) {
-    let checked = kane::dsl::check_text("fuzz.kane", text);
-    let _ = checked.render();
-    let Some(model) = &checked.model else { return };
-    let Ok(built) = build(model) else { return };
-    let _ = built.equations.to_string();
-    let Ok((values, part)) = built.state(&[], &Values::new()) else {
-        return;
+/// One command's exit code and standard error.
+struct Outcome {
+    command: &'static str,
+    code: i32,
+    stderr: String,
+}
+
+fn run_all(path: &Path) -> Vec<Outcome> {
+    let p = path.as_os_str();
+    let commands: [(&'static str, &[&str]); 5] = [
+        ("check", &[]),
+        ("eom", &[]),
+        ("gen", &[]),
+        ("eval", &["--json"]),
+        ("lin", &["--json"]),
+    ];
+    commands
+        .iter()
+        .map(|(command, extra)| {
+            let mut argv: Vec<OsString> = vec!["kane".into(), (*command).into(), p.to_owned()];
+            argv.extend(extra.iter().map(OsString::from));
+            let mut err = Vec::new();
+            let code = kane::cli::run(&argv, &mut std::io::sink(), &mut err);
+            Outcome {
+                command,
+                code,
+                stderr: String::from_utf8_lossy(&err).into_owned(),
+            }
+        })
+        .collect()
+}
+
+/// Whether `stderr` points into the file at `name:LINE:COL`.
+fn located(stderr: &str, name: &str) -> bool {
+    stderr.lines().filter_map(|l| l.split_once("--> ")).any(|(_, at)| {
+        let mut parts = at.rsplitn(3, ':');
+        let (col, line, file) = (parts.next(), parts.next(), parts.next());
+        let number = |x: Option<&str>| x.is_some_and(|x| !x.is_empty() && x.bytes().all(|b| b.is_ascii_digit()));
+        number(col) && number(line) && file.is_some_and(|f| f.ends_with(name))
+    })
+}
+
+/// What is wrong with a case's outcomes, if anything.
+fn judge(outcomes: &[Outcome], name: &str) -> Option<String> {
+    outcomes.iter().find_map(|o| {
+        let why = match o.code {
+            0 => return None,
+            1 if located(&o.stderr, name) => return None,
+            // Numbers, not the source: a singular matrix, a failed solve.
+            1 if matches!(o.command, "eval" | "lin") && o.stderr.starts_with("error: ") => return None,
+            1 => "exit 1 without FILE:LINE:COL",
+            _ => "an exit code other than 0 or 1",
+        };
+        Some(format!("`kane {}`: {why} (exit {}):\n{}", o.command, o.code, o.stderr))
+    })
+}
+
+/// Runs one case on a thread of its own, with a main thread's stack,
+/// within [`CASE_LIMIT`].
+fn run_case(dir: &Path, case: usize, bytes: Vec<u8>) -> Result<(), String> {
+    let path: PathBuf = dir.join(format!("case{case}.kane"));
+    std::fs::write(&path, &bytes).expect("write");
+    let (send, receive) = mpsc::channel();
+    let name = path.file_name().and_then(|n| n.to_str()).expect("utf-8").to_owned();
+    let worker_path = path.clone();
+    std::thread::Builder::new()
+        .stack_size(8 << 20)
+        .spawn(move || {
+            let outcome = std::panic::catch_unwind(|| run_all(&worker_path));
+            let _ = send.send(outcome);
+        })
+        .expect("thread");
+    let verdict = match receive.recv_timeout(CASE_LIMIT) {
+        Ok(Ok(outcomes)) => judge(&outcomes, &name).map_or(Ok(()), Err),
+        Ok(Err(payload)) => Err(format!(
+            "panicked: {}",
+            payload
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+                .unwrap_or_default()
+        )),
+        // The thread is left running; the test fails anyway.
+        Err(_) => Err(format!("took more than {CASE_LIMIT:?}")),
     };
-    if let Ok(ev) = built.equations.evaluate(&values) {
-        let _ = built.evaluate_outputs(&values, ev.udot.as_slice(), &values);
-    }
-    let _ = kane::codegen::linearize::linearize(&built.equations, &values, &built.inputs, &part);
-}
-
-fn cli(path: &std::path::Path) {
-    let p = path.to_str().expect("utf-8");
-    for args in [
-        vec!["kane", "check", p],
-        vec!["kane", "eval", p, "--json"],
-        vec!["kane", "lin", p, "--json"],
-    ] {
-        let argv: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
-        let code = kane::cli::run(&argv, &mut Vec::new(), &mut Vec::new());
-        assert!((0..=2).contains(&code), "exit code {code}");
-    }
+    let _ = std::fs::remove_file(&path);
+    verdict
 }
 
 #[test]
-fn mutated_models_never_panic() {
+fn mutated_models_fail_cleanly() {
     let cases: usize = std::env::var("KANE_FUZZ_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(3000);
+        .unwrap_or(150);
     let corpus = corpus();
     let dir = std::env::temp_dir().join(format!("kane-fuzz-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     // Quiet the default hook: a panic is reported below with its input.
     std::panic::set_hook(Box::new(|_| {}));
     let mut failures = Vec::new();
-    let batch = 250;
-    for start in (0..cases).step_by(batch) {
-        let corpus = corpus.clone();
-        let dir = dir.clone();
-        // A fresh thread per batch, so that each batch's expressions are freed.
-        let found = std::thread::spawn(move || {
-            let mut found = Vec::new();
-            for case in start..(start + batch).min(cases) {
-                let mut rng = Rng((case as u64).wrapping_mul(0x2545_F491_4F6C_DD1D) ^ 0x5eed);
-                let (name, text) = &corpus[rng.below(corpus.len())];
-                let mutated = mutate(&mut rng, text);
-                let run_cli = case % 40 == 0;
-                let result = catch_unwind(AssertUnwindSafe(|| {
-                    exercise(&mutated);
-                    if run_cli {
-                        let p = dir.join(format!("case{case}.kane"));
-                        std::fs::write(&p, &mutated).expect("write");
-                        cli(&p);
-                        let _ = std::fs::remove_file(&p);
-                    }
-                }));
-                if let Err(payload) = result {
-                    let why = payload
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_owned()))
-                        .unwrap_or_default();
-                    found.push((case, name.clone(), why, mutated));
-                }
+    for case in 0..cases {
+        let mut rng = Rng((case as u64).wrapping_mul(0x2545_F491_4F6C_DD1D) ^ 0x5eed);
+        let (name, text) = &corpus[rng.below(corpus.len())];
+        let bytes = mutate(&mut rng, text);
+        if let Err(why) = run_case(&dir, case, bytes.clone()) {
+            let shown = String::from_utf8_lossy(&bytes);
+            let shown: String = shown.chars().take(2_000).collect();
+            failures.push(format!("case {case}, from {name}: {why}\n{shown:?}"));
+            if why.starts_with("took") {
+                break;
             }
-            found
-        })
-        .join()
-        .expect("the batch thread itself does not panic");
-        failures.extend(found);
+        }
     }
     let _ = std::panic::take_hook();
     let _ = std::fs::remove_dir_all(&dir);
-    if !failures.is_empty() {
-        let shown: Vec<String> = failures
-            .iter()
-            .take(5)
-            .map(|(case, name, why, text)| format!("case {case}, from {name}: {why}\n{text:?}"))
-            .collect();
-        panic!("{} of {cases} cases panicked:\n{}", failures.len(), shown.join("\n\n"));
-    }
+    assert!(
+        failures.is_empty(),
+        "{} of {cases} cases failed:\n{}",
+        failures.len(),
+        failures.iter().take(5).cloned().collect::<Vec<_>>().join("\n\n")
+    );
 }
