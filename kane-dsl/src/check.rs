@@ -53,6 +53,10 @@ const RESERVED: &[&str] = &[
     "cross", "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
 ];
 
+/// Names that generated Rust cannot spell, not even as raw identifiers
+/// (`r#self` is not one): `kane gen` would fail on them without a place.
+const NOT_RUST: &[&str] = &["self", "Self", "super", "crate", "_"];
+
 /// Comparisons of names that "did you mean" may make in a whole model:
 /// a file of many unknown names among many names would otherwise take
 /// their product. Past it, errors come without the hint.
@@ -188,6 +192,14 @@ impl Checker {
             self.error(
                 Diagnostic::error("reserved-name", span, format!("`{name}` is a built-in name"))
                     .label("cannot be redefined")
+                    .help("choose another name"),
+            );
+            return false;
+        }
+        if NOT_RUST.contains(&name) {
+            self.error(
+                Diagnostic::error("reserved-name", span, format!("`{name}` cannot be a name"))
+                    .label("generated Rust code cannot use it")
                     .help("choose another name"),
             );
             return false;

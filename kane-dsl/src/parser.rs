@@ -16,7 +16,7 @@
 use crate::ast::*;
 use crate::diag::Diagnostic;
 use crate::lexer::{Tok, Token, lex};
-use crate::limits::MAX_NESTING;
+use crate::limits::{MAX_NESTING, MAX_NODES};
 use crate::source::{FileId, Span};
 
 /// Words that start a statement.
@@ -63,6 +63,11 @@ struct Parser<'a> {
     depth: usize,
     /// Levels of nesting entered, for [`MAX_NESTING`].
     nesting: usize,
+    /// Operands parsed, for [`MAX_NODES`]: a file of the largest size
+    /// could otherwise hold a tree of gigabytes.
+    operands: u64,
+    /// Set when [`MAX_NODES`] is passed: parsing stops there.
+    exhausted: bool,
     diags: Vec<Diagnostic>,
 }
 
@@ -75,6 +80,8 @@ pub fn parse(file: FileId, text: &str) -> (Vec<Stmt>, Vec<Diagnostic>) {
         pos: 0,
         depth: 0,
         nesting: 0,
+        operands: 0,
+        exhausted: false,
         diags: Vec::new(),
     };
     let stmts = p.block(false);
@@ -227,7 +234,7 @@ impl<'a> Parser<'a> {
         let mut out = Vec::new();
         loop {
             while self.eat(Tok::Newline).is_some() {}
-            if self.at(Tok::Eof) || (in_loop && self.at_word("end")) {
+            if self.exhausted || self.at(Tok::Eof) || (in_loop && self.at_word("end")) {
                 return out;
             }
             match self.statement() {
@@ -381,6 +388,9 @@ impl<'a> Parser<'a> {
             return self.fail("the end of the line (the loop body starts on the next line)");
         }
         let body = self.block(true);
+        if self.exhausted {
+            return Err(Fail);
+        }
         if self.eat_word("end").is_none() {
             let span = var.span;
             let at = self.peek().span;
@@ -660,6 +670,20 @@ impl<'a> Parser<'a> {
 
     fn primary(&mut self) -> PResult<Expr> {
         let t = self.peek();
+        self.operands += 1;
+        if self.operands > MAX_NODES {
+            self.exhausted = true;
+            self.diags.push(
+                Diagnostic::error(
+                    "too-large",
+                    t.span,
+                    format!("the file has more than {MAX_NODES} operands"),
+                )
+                .label("the limit is reached here")
+                .help("split the expression into named constants or outputs"),
+            );
+            return Err(Fail);
+        }
         match t.tok {
             Tok::Number => {
                 self.bump();

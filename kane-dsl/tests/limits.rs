@@ -181,6 +181,28 @@ fn a_loop_cannot_multiply_an_expression_into_gigabytes() {
 }
 
 #[test]
+fn a_file_cannot_hold_a_tree_of_gigabytes() {
+    // One line of 1,000,001 operands: stopped while parsing, not after.
+    let sum = vec!["l"; 1_000_001].join("+");
+    let c = check_within(format!("{BASE}output o = {sum}\n"), Duration::from_secs(30));
+    // The limit is per file, so it is reached a few operands early.
+    let e = errors(&c);
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert_eq!(e[0].0, "too-large");
+    let col: usize = e[0].1.strip_prefix(&format!("{LINE}:")).expect("the line").parse().expect("a column");
+    assert!((12 + 2 * 999_900..12 + 2 * 1_000_000).contains(&col), "{col}");
+}
+
+#[test]
+fn names_generated_rust_cannot_spell_are_refused() {
+    for name in ["self", "Self", "super", "crate", "_"] {
+        let c = check(&format!("constant {name} = 1\n"));
+        assert_eq!(errors(&c), [("reserved-name", format!("{LINE}:10"))], "{name}");
+    }
+    assert_clean(&check("constant _a = 1, type = 2, fn = 3\noutput o = _a*type*fn*q\n"));
+}
+
+#[test]
 fn a_byte_order_mark_is_skipped() {
     let c = check_text("bom.kane", &format!("\u{feff}{BASE}"));
     assert_clean(&c);
