@@ -189,7 +189,12 @@ fn a_file_cannot_hold_a_tree_of_gigabytes() {
     let e = errors(&c);
     assert_eq!(e.len(), 1, "{e:?}");
     assert_eq!(e[0].0, "too-large");
-    let col: usize = e[0].1.strip_prefix(&format!("{LINE}:")).expect("the line").parse().expect("a column");
+    let col: usize = e[0]
+        .1
+        .strip_prefix(&format!("{LINE}:"))
+        .expect("the line")
+        .parse()
+        .expect("a column");
     assert!((12 + 2 * 999_900..12 + 2 * 1_000_000).contains(&col), "{col}");
 }
 
