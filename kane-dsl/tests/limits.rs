@@ -311,3 +311,31 @@ fn a_file_that_is_not_utf8_is_one_located_error() {
     assert_eq!(c.diagnostics.len(), 1, "{}", c.render());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn includes_nest_at_most_the_limit() {
+    let dir = temp_dir("includes");
+    let depth = kane_dsl::limits::MAX_INCLUDE_DEPTH;
+    // f0 includes f1, which includes f2, ...: one file more than allowed.
+    for i in 0..=depth + 1 {
+        let body = if i <= depth {
+            format!("include \"f{}.kane\"\n", i + 1)
+        } else {
+            String::new()
+        };
+        std::fs::write(dir.join(format!("f{i}.kane")), body).expect("write");
+    }
+    std::fs::write(dir.join("root.kane"), format!("{BASE}include \"f0.kane\"\n")).expect("write");
+    let c = check_file(&dir.join("root.kane")).expect("readable");
+    let e: Vec<_> = c.errors().collect();
+    assert_eq!(e.len(), 1, "{}", c.render());
+    assert_eq!(e[0].code, "include-depth");
+    assert!(
+        c.sources
+            .locate(e[0].primary.0)
+            .ends_with(&format!("f{}.kane:1:9", depth - 1)),
+        "{}",
+        c.render()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
