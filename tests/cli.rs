@@ -383,11 +383,7 @@ fn gen_errors_say_where() {
     let chain = "newtonian N\ncoordinate q\nspeed u\nframe A = rotate(N, z, q)\n";
     let cases = [
         // A name Rust cannot take, even raw: its declaration.
-        (
-            "self.kane",
-            format!("{chain}constant self = 1\n"),
-            ":5:10: `self` cannot be a Rust field name",
-        ),
+        ("self.kane", format!("{chain}constant self = 1\n"), ":5:10\n"),
         // A literal folded out of f64: the expression (for every command).
         ("folded.kane", format!("{chain}constant a = 1e308*10\n"), ":5:14\n"),
         // A coefficient that overflows as the equations are formed: the

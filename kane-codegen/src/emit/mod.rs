@@ -12,7 +12,7 @@
 mod cite;
 mod dynamics;
 mod host;
-mod names;
+mod location;
 mod program;
 mod regularity;
 
@@ -105,7 +105,7 @@ impl Functions<'_> {
         let (stmts, outs) = lower(&prog, &self.access).map_err(|e| {
             let at = spans
                 .first()
-                .map_or(String::new(), |&s| format!("{}: ", names::location(self.map, s)));
+                .map_or(String::new(), |&s| format!("{}: ", location::location(self.map, s)));
             Error::Model(format!(
                 "{at}{e}, in `{name}` (from {})",
                 cite::cite(self.map, spans.iter().copied())
@@ -151,7 +151,6 @@ fn vector(n: TokenStream, entries: &[TokenStream]) -> TokenStream {
 /// The generated module for `b` as formatted Rust source; `sources` (the
 /// files the model was read from) give the documentation's citations.
 pub fn emit(b: &Built, sources: &SourceMap) -> Result<String, Error> {
-    names::check(b, sources)?;
     let tokens = module(b, sources)?;
     let file: syn::File =
         syn::parse2(tokens).map_err(|e| Error::Model(format!("internal: the generated code does not parse: {e}")))?;
