@@ -4,18 +4,9 @@
 use kane_dsl::{Checked, check_file, check_text};
 use std::path::Path;
 
-/// A valid preamble the cases build on.
-const BASE: &str = "model m
-constant k = 2 [N/m], l = 1 [m], g = 9.81
-coordinate q
-speed u
-newtonian N
-frame A = rotate(N, z, q)
-point P = No - l*A.y
-particle P mass 1
-gravity = -g*N.y
-force on P = -k*q*N.x
-";
+#[path = "support/base.rs"]
+mod base;
+use base::BASE;
 
 fn render(c: &Checked) -> String {
     c.render()

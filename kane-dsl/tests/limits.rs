@@ -6,19 +6,9 @@ use kane_dsl::limits::{MAX_DIAGNOSTICS, MAX_ERRORS, MAX_NESTING};
 use kane_dsl::{Checked, check_file, check_text};
 use std::time::{Duration, Instant};
 
-const BASE: &str = "model m
-constant l = 1 [m], g = 9.81
-coordinate q
-speed u
-newtonian N
-frame A = rotate(N, z, q)
-point P = No - l*A.y
-particle P mass 1
-gravity = -g*N.y
-";
-
-/// The line of `extra` in `BASE + extra`.
-const LINE: usize = 10;
+#[path = "support/base.rs"]
+mod base;
+use base::{BASE, LINE};
 
 /// Checks on a thread with the 8 MiB stack of a program's main thread
 /// (test threads have 2 MiB), failing if it takes longer than `limit`.
@@ -213,7 +203,7 @@ fn a_byte_order_mark_is_skipped() {
     assert_clean(&c);
     let c = check_text("bom.kane", &format!("\u{feff}{BASE}output o = zz\n"));
     assert_eq!(errors(&c), [("unknown-name", format!("{LINE}:12"))]);
-    assert!(c.render().contains("bom.kane:10:12"), "{}", c.render());
+    assert!(c.render().contains("bom.kane:11:12"), "{}", c.render());
 }
 
 #[test]
@@ -227,7 +217,7 @@ fn out_of_range_numbers_are_errors_at_the_literal() {
         ]
     );
     let c = check_text("inf.kane", &BASE.replace("l = 1 [m]", "l = 1e400 [m]"));
-    assert_eq!(errors(&c), [("number-range", "2:14".to_owned())]);
+    assert_eq!(errors(&c), [("number-range", "2:27".to_owned())]);
 }
 
 #[test]
