@@ -148,6 +148,52 @@ fn vector(n: TokenStream, entries: &[TokenStream]) -> TokenStream {
     quote!(::kane_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#entries),*]))
 }
 
+/// The `(R, C)` shape of a matrix in generated code: the size constants'
+/// names and the number of rows and columns.
+struct Shape {
+    rows: TokenStream,
+    cols: TokenStream,
+    nr: usize,
+    nc: usize,
+}
+
+impl Functions<'_> {
+    /// A function returning a matrix of shape `shape` (row-major `entries`)
+    /// and column vectors of its row count, one per slice of `vectors`.
+    fn matrix_and_vectors(
+        &mut self,
+        name: &str,
+        doc: &str,
+        spans: impl IntoIterator<Item = kane_dsl::Span>,
+        shape: &Shape,
+        entries: &[Expr],
+        vectors: &[&[Expr]],
+    ) -> Result<TokenStream, Error> {
+        let (rows, cols) = (&shape.rows, &shape.cols);
+        let mut exprs = entries.to_vec();
+        for v in vectors {
+            exprs.extend(*v);
+        }
+        let types = vectors
+            .iter()
+            .map(|_| quote!(::kane_runtime::nalgebra::SVector<f64, #rows>));
+        let ret = quote!((::kane_runtime::nalgebra::SMatrix<f64, #rows, #cols>, #(#types),*));
+        self.function(name, doc, spans, Args::State, ret, &exprs, |o| {
+            let (m, mut rest) = o.split_at(shape.nr * shape.nc);
+            let m = matrix(rows.clone(), cols.clone(), m);
+            let vs: Vec<TokenStream> = vectors
+                .iter()
+                .map(|_| {
+                    let (v, tail) = rest.split_at(shape.nr);
+                    rest = tail;
+                    vector(rows.clone(), v)
+                })
+                .collect();
+            quote!((#m, #(#vs),*))
+        })
+    }
+}
+
 /// The generated module for `b` as formatted Rust source; `sources` (the
 /// files the model was read from) give the documentation's citations.
 pub fn emit(b: &Built, sources: &SourceMap) -> Result<String, Error> {
@@ -349,8 +395,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         |o| quote!([#(#o),*]),
     )?;
 
-    let mut mf: Vec<Expr> = eq.mass_matrix.iter().flatten().copied().collect();
-    mf.extend(&eq.forcing);
+    let mass: Vec<Expr> = eq.mass_matrix.iter().flatten().copied().collect();
     let load_spans = d.loads.iter().map(|l| match l {
         m::Load::Force { value, .. } | m::Load::Torque { value, .. } => value.span,
         m::Load::Spring { stiffness, .. } => stiffness.span,
@@ -362,21 +407,19 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         .map(|b| b.span)
         .chain(d.particles.iter().map(|p| p.span));
     let gravity_span = d.gravity.iter().map(|g| g.span);
-    let mass_forcing = fns.function(
+    let by_speeds = Shape {
+        rows: quote!(NU),
+        cols: quote!(NU),
+        nr: nu,
+        nc: nu,
+    };
+    let mass_forcing = fns.matrix_and_vectors(
         "mass_forcing",
         "The mass matrix `M` and forcing `f` of `M u' = f + Aᵀ λ`.",
         body_spans.clone().chain(gravity_span.clone()).chain(load_spans),
-        Args::State,
-        quote!((
-            ::kane_runtime::nalgebra::SMatrix<f64, NU, NU>,
-            ::kane_runtime::nalgebra::SVector<f64, NU>
-        )),
-        &mf,
-        |o| {
-            let (m, f) = o.split_at(nu * nu);
-            let (m, f) = (matrix(quote!(NU), quote!(NU), m), vector(quote!(NU), f));
-            quote!((#m, #f))
-        },
+        &by_speeds,
+        &mass,
+        &[&eq.forcing],
     )?;
 
     let constraint_spans: Vec<_> = d
@@ -385,51 +428,30 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         .map(|c| c.span)
         .chain(d.prescribed.iter().map(|p| p.span))
         .collect();
-    let mut cons: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-    cons.extend(&eq.constraint_bias);
-    cons.extend(&eq.constraint_rhs);
-    let constraints = fns.function(
+    let a: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
+    let by_constraints = Shape {
+        rows: quote!(NC),
+        cols: quote!(NU),
+        nr: nc,
+        nc: nu,
+    };
+    let constraints = fns.matrix_and_vectors(
         "constraints",
         "The constraints at velocity and acceleration level: `A` and `b` of `A u + b = 0`, and `c` of \
          `A u' = c`, one row per multiplier.",
         constraint_spans.clone(),
-        Args::State,
-        quote!((
-            ::kane_runtime::nalgebra::SMatrix<f64, NC, NU>,
-            ::kane_runtime::nalgebra::SVector<f64, NC>,
-            ::kane_runtime::nalgebra::SVector<f64, NC>
-        )),
-        &cons,
-        |o| {
-            let (a, rest) = o.split_at(nc * nu);
-            let (bias, rhs) = rest.split_at(nc);
-            let (a, bias, rhs) = (
-                matrix(quote!(NC), quote!(NU), a),
-                vector(quote!(NC), bias),
-                vector(quote!(NC), rhs),
-            );
-            quote!((#a, #bias, #rhs))
-        },
+        &by_constraints,
+        &a,
+        &[&eq.constraint_bias, &eq.constraint_rhs],
     )?;
-
-    let mut accel: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-    accel.extend(&eq.constraint_rhs);
-    let acceleration_constraints = fns.function(
+    let acceleration_constraints = fns.matrix_and_vectors(
         "acceleration_constraints",
         "The constraints at acceleration level alone, `A` and `c` of `A u' = c`: what `rhs` needs, without \
          the velocity-level `b` that `constraints` also forms.",
         constraint_spans.clone(),
-        Args::State,
-        quote!((
-            ::kane_runtime::nalgebra::SMatrix<f64, NC, NU>,
-            ::kane_runtime::nalgebra::SVector<f64, NC>
-        )),
-        &accel,
-        |o| {
-            let (a, rhs) = o.split_at(nc * nu);
-            let (a, rhs) = (matrix(quote!(NC), quote!(NU), a), vector(quote!(NC), rhs));
-            quote!((#a, #rhs))
-        },
+        &by_constraints,
+        &a,
+        &[&eq.constraint_rhs],
     )?;
 
     let g = holonomic(b);
