@@ -92,6 +92,59 @@ impl Lowering {
         o
     }
 
+    /// What [`Lowering::lower`] lowers before `e` itself: its operands,
+    /// written as `lower` asks for them (a negated term of a sum, the base
+    /// of a reciprocal). Lowering these first, bottom-up, keeps `lower`'s
+    /// own recursion one level deep.
+    fn operands(e: Expr) -> Vec<Expr> {
+        match &*e.node() {
+            Node::Num(_) | Node::Sym(_) => Vec::new(),
+            Node::Add(xs) => {
+                let first = xs.iter().position(|&x| !split_coeff(x).0.is_negative()).unwrap_or(0);
+                let term = |&x: &Expr| if split_coeff(x).0.is_negative() { -x } else { x };
+                let rest = xs.iter().enumerate().filter(|&(i, _)| i != first).map(|(_, x)| term(x));
+                std::iter::once(xs[first]).chain(rest).collect()
+            }
+            Node::Mul(_) => {
+                let (_, rest) = split_coeff(e);
+                let factors: Vec<Expr> = match &*rest.node() {
+                    Node::Mul(fs) => fs.to_vec(),
+                    _ => vec![rest],
+                };
+                let factor = |f: Expr| match &*f.node() {
+                    Node::Pow([b, p]) if p.as_number().is_some_and(Number::is_negative) => b.pow(-*p),
+                    _ => f,
+                };
+                factors.into_iter().map(factor).collect()
+            }
+            Node::Pow([b, p]) => vec![*b, *p],
+            node => node.children().to_vec(),
+        }
+    }
+
+    /// [`Lowering::lower`] with an explicit stack for the depth.
+    fn lower_deep(&mut self, e: Expr) -> Operand {
+        let mut stack = vec![(e, false)];
+        while let Some((x, ready)) = stack.pop() {
+            if self.memo.contains_key(&x) {
+                continue;
+            }
+            if ready {
+                self.lower(x);
+            } else {
+                stack.push((x, true));
+                // Reversed, so the first operand is lowered first, as the
+                // recursion would: the temporaries keep their numbers.
+                let pending: Vec<Expr> = Self::operands(x)
+                    .into_iter()
+                    .filter(|o| !self.memo.contains_key(o))
+                    .collect();
+                stack.extend(pending.into_iter().rev().map(|o| (o, false)));
+            }
+        }
+        self.memo[&e]
+    }
+
     fn lower(&mut self, e: Expr) -> Operand {
         if let Some(&o) = self.memo.get(&e) {
             return o;
@@ -225,7 +278,7 @@ impl Program {
             numbered: FxHashMap::default(),
         };
         for &e in outputs {
-            let o = l.lower(e);
+            let o = l.lower_deep(e);
             l.prog.outputs.push(o);
         }
         l.prog

@@ -23,21 +23,52 @@ trait Rule {
     fn store(&mut self, e: Expr, d: Expr);
 }
 
-fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
+/// The derivative of `e`, known already: zero where the mask rules the
+/// variable out, else memoised.
+fn known(e: Expr, rule: &dyn Rule) -> Option<Expr> {
     if e.symbol_mask() & rule.mask() == 0 {
-        return Ok(Expr::zero());
+        return Some(Expr::zero());
     }
-    if let Some(d) = rule.cached(e) {
-        return Ok(d);
+    rule.cached(e)
+}
+
+/// Walks the DAG in post-order with an explicit stack, so that a node is
+/// differentiated once its children are and an expression's depth costs
+/// heap rather than call stack.
+fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
+    let mut stack = vec![(e, false)];
+    while let Some((x, ready)) = stack.pop() {
+        if known(x, rule).is_some() {
+            continue;
+        }
+        if !ready {
+            stack.push((x, true));
+            let node = x.node();
+            stack.extend(
+                node.children()
+                    .iter()
+                    .filter(|&&c| known(c, rule).is_none())
+                    .map(|&c| (c, false)),
+            );
+            continue;
+        }
+        let d = combine(x, rule)?;
+        rule.store(x, d);
     }
-    let d = match &*e.node() {
+    Ok(known(e, rule).expect("derived"))
+}
+
+/// The derivative of `e` from its children's, which are known.
+fn combine(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
+    let d = |x: Expr, rule: &dyn Rule| known(x, rule).expect("a child is derived first");
+    Ok(match &*e.node() {
         Node::Num(_) => Expr::zero(),
         Node::Sym(s) => rule.leaf(*s)?,
-        Node::Add(xs) => add(xs.iter().map(|&x| derive(x, rule)).collect::<Result<Vec<_>, _>>()?),
+        Node::Add(xs) => add(xs.iter().map(|&x| d(x, rule))),
         Node::Mul(xs) => {
             let mut terms = Vec::new();
             for (i, &x) in xs.iter().enumerate() {
-                let dx = derive(x, rule)?;
+                let dx = d(x, rule);
                 if !dx.is_zero() {
                     let others = xs.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &y)| y);
                     terms.push(mul(others.chain([dx])));
@@ -46,7 +77,7 @@ fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
             add(terms)
         }
         Node::Pow([b, p]) => {
-            let (db, dp) = (derive(*b, rule)?, derive(*p, rule)?);
+            let (db, dp) = (d(*b, rule), d(*p, rule));
             if dp.is_zero() {
                 mul([*p, pow(*b, *p - 1), db])
             } else {
@@ -54,7 +85,7 @@ fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
             }
         }
         Node::Func(f, [a]) => {
-            let da = derive(*a, rule)?;
+            let da = d(*a, rule);
             let outer = match f {
                 Func::Sin => a.cos(),
                 Func::Cos => -a.sin(),
@@ -70,13 +101,13 @@ fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
             outer * da
         }
         Node::Atan2([y, x]) => {
-            let (dy, dx) = (derive(*y, rule)?, derive(*x, rule)?);
+            let (dy, dx) = (d(*y, rule), d(*x, rule));
             (*x * dy - *y * dx) / (x.powi(2) + y.powi(2))
         }
         Node::Ext { f, partials, args } => {
             let mut terms = Vec::new();
             for (i, &a) in args.iter().enumerate() {
-                let da = derive(a, rule)?;
+                let da = d(a, rule);
                 if !da.is_zero() {
                     let mut p = partials.to_vec();
                     p.push(i as u8);
@@ -85,9 +116,7 @@ fn derive(e: Expr, rule: &mut dyn Rule) -> Result<Expr, Error> {
             }
             add(terms)
         }
-    };
-    rule.store(e, d);
-    Ok(d)
+    })
 }
 
 struct Partial(Symbol);

@@ -35,18 +35,37 @@ impl Substitution {
 
     /// `e` with the substitution applied.
     pub fn apply(&mut self, e: Expr) -> Expr {
-        if let Some(&r) = self.map.get(&e).or_else(|| self.memo.get(&e)) {
-            return r;
+        // Post-order with an explicit stack: a node is rebuilt once its
+        // children are, however deep the expression.
+        let mut stack = vec![(e, false)];
+        while let Some((x, ready)) = stack.pop() {
+            if self.done(x).is_some() {
+                continue;
+            }
+            let node = x.node();
+            if !ready {
+                stack.push((x, true));
+                let pending = node.children().iter().filter(|&&c| self.done(c).is_none());
+                stack.extend(pending.map(|&c| (c, false)));
+                continue;
+            }
+            let kids: Vec<Expr> = node
+                .children()
+                .iter()
+                .map(|&c| self.done(c).expect("a child first"))
+                .collect();
+            let r = if kids.as_slice() == node.children() {
+                x
+            } else {
+                rebuild(&node, &kids)
+            };
+            self.memo.insert(x, r);
         }
-        let node = e.node();
-        let kids: Vec<Expr> = node.children().iter().map(|&c| self.apply(c)).collect();
-        let r = if kids.as_slice() == node.children() {
-            e
-        } else {
-            rebuild(&node, &kids)
-        };
-        self.memo.insert(e, r);
-        r
+        self.done(e).expect("applied")
+    }
+
+    fn done(&self, e: Expr) -> Option<Expr> {
+        self.map.get(&e).or_else(|| self.memo.get(&e)).copied()
     }
 }
 

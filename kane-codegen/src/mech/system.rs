@@ -388,21 +388,31 @@ impl System {
     /// frame's expression is one rotation of its parent's and a chain of `n`
     /// frames costs O(n), not O(n²).
     pub fn omega(&self, f: FrameId) -> Result<Vector, Error> {
-        if let Some(w) = self.omega_cache.borrow().get(&f) {
-            return Ok(w.clone());
+        // From the nearest ancestor already known down to `f`, in a loop, so
+        // that a chain of frames of any length needs no recursion.
+        let mut path = vec![f];
+        while let Some((p, _)) = self.frames[path.last().expect("nonempty").0 as usize].parent
+            && !self.omega_cache.borrow().contains_key(path.last().expect("nonempty"))
+        {
+            path.push(p);
         }
-        let w = match self.frames[f.0 as usize].parent {
-            None => Vector::zero(),
-            Some((p, _)) => {
-                let sum = add3(
-                    &self.express(&self.omega(p)?, f),
-                    &self.express(&self.relative_omega(f)?, f),
-                );
-                Vector::new(f, sum)
+        for &g in path.iter().rev() {
+            if self.omega_cache.borrow().contains_key(&g) {
+                continue;
             }
-        };
-        self.omega_cache.borrow_mut().insert(f, w.clone());
-        Ok(w)
+            let w = match self.frames[g.0 as usize].parent {
+                None => Vector::zero(),
+                Some((p, _)) => {
+                    let wp = self.omega_cache.borrow()[&p].clone();
+                    Vector::new(
+                        g,
+                        add3(&self.express(&wp, g), &self.express(&self.relative_omega(g)?, g)),
+                    )
+                }
+            };
+            self.omega_cache.borrow_mut().insert(g, w);
+        }
+        Ok(self.omega_cache.borrow()[&f].clone())
     }
 
     /// The angular velocity of `b` in `a`.
@@ -490,25 +500,37 @@ impl System {
     /// and built recursively from the parent's, so that a chain's velocities
     /// share structure instead of re-expressing every link.
     pub fn velocity(&self, p: PointId) -> Result<Vector, Error> {
-        if let Some(v) = self.velocity_cache.borrow().get(&p) {
-            return Ok(v.clone());
+        // As for `omega`: from the nearest point whose velocity is known (or
+        // set) down to `p`, in a loop.
+        let known =
+            |q: PointId| self.points[q.0 as usize].velocity.is_some() || self.velocity_cache.borrow().contains_key(&q);
+        let mut path = vec![p];
+        while let Some((q, _)) = &self.points[path.last().expect("nonempty").0 as usize].parent
+            && !known(*path.last().expect("nonempty"))
+        {
+            path.push(*q);
         }
-        let data = &self.points[p.0 as usize];
-        let v = match (&data.velocity, &data.parent) {
-            (Some(v), _) => v.clone(),
-            (None, Some((q, r))) => {
-                let vq = self.velocity(*q)?;
-                let rate = self.dt_vector(r, self.newtonian())?;
-                let last = |v: &Vector| v.terms().last().map(|t| t.0);
-                match last(r).or_else(|| last(&vq)) {
-                    Some(f) => Vector::new(f, add3(&self.express(&vq, f), &self.express(&rate, f))),
-                    None => Vector::zero(),
-                }
+        for &g in path.iter().rev() {
+            if self.velocity_cache.borrow().contains_key(&g) {
+                continue;
             }
-            (None, None) => Vector::zero(),
-        };
-        self.velocity_cache.borrow_mut().insert(p, v.clone());
-        Ok(v)
+            let data = &self.points[g.0 as usize];
+            let v = match (&data.velocity, &data.parent) {
+                (Some(v), _) => v.clone(),
+                (None, Some((q, r))) => {
+                    let vq = self.velocity_cache.borrow()[q].clone();
+                    let rate = self.dt_vector(r, self.newtonian())?;
+                    let last = |v: &Vector| v.terms().last().map(|t| t.0);
+                    match last(r).or_else(|| last(&vq)) {
+                        Some(f) => Vector::new(f, add3(&self.express(&vq, f), &self.express(&rate, f))),
+                        None => Vector::zero(),
+                    }
+                }
+                (None, None) => Vector::zero(),
+            };
+            self.velocity_cache.borrow_mut().insert(g, v);
+        }
+        Ok(self.velocity_cache.borrow()[&p].clone())
     }
 
     /// The velocity of `p` in frame `a`, where `o` is any point fixed in
