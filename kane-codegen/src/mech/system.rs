@@ -41,6 +41,8 @@ enum Orientation {
 
 struct FrameData {
     name: String,
+    /// Frames between this one and the Newtonian frame.
+    depth: u32,
     /// The parent frame and `C` with `v_parent = C v_self`.
     parent: Option<(FrameId, Mat3)>,
     orientation: Orientation,
@@ -48,6 +50,8 @@ struct FrameData {
 
 struct PointData {
     name: String,
+    /// Points between this one and the origin.
+    depth: u32,
     /// The parent point and the position of this point from it.
     parent: Option<(PointId, Vector)>,
     /// A velocity in the Newtonian frame set explicitly.
@@ -78,11 +82,13 @@ impl System {
         System {
             frames: vec![FrameData {
                 name: newtonian.to_owned(),
+                depth: 0,
                 parent: None,
                 orientation: Orientation::Root,
             }],
             points: vec![PointData {
                 name: origin.to_owned(),
+                depth: 0,
                 parent: None,
                 velocity: Some(Vector::zero()),
             }],
@@ -193,8 +199,10 @@ impl System {
     }
 
     fn add_frame(&mut self, name: &str, parent: FrameId, dcm: Mat3, orientation: Orientation) -> FrameId {
+        let depth = self.frames[parent.0 as usize].depth + 1;
         self.frames.push(FrameData {
             name: name.to_owned(),
+            depth,
             parent: Some((parent, dcm)),
             orientation,
         });
@@ -298,12 +306,11 @@ impl System {
         })
     }
 
-    fn ancestry(&self, f: FrameId) -> Vec<FrameId> {
-        let mut chain = vec![f];
-        while let Some((p, _)) = self.frames[chain.last().expect("nonempty").0 as usize].parent {
-            chain.push(p);
-        }
-        chain
+    /// The frames from `a` and from `b` up to their lowest common
+    /// ancestor, which neither path holds.
+    fn frame_paths(&self, a: FrameId, b: FrameId) -> (Vec<FrameId>, Vec<FrameId>) {
+        let data = |f: FrameId| &self.frames[f.0 as usize];
+        paths(a, b, |f| data(f).parent.as_ref().map(|p| p.0), |f| data(f).depth)
     }
 
     /// `C` with `v_a = C v_b`: through the lowest common ancestor, so
@@ -315,14 +322,10 @@ impl System {
         if let Some(m) = self.dcm_cache.borrow().get(&(a, b)) {
             return *m;
         }
-        let (pa, pb) = (self.ancestry(a), self.ancestry(b));
-        let lca = *pa
-            .iter()
-            .find(|f| pb.contains(f))
-            .expect("all frames descend from the Newtonian frame");
+        let (pa, pb) = self.frame_paths(a, b);
         let down = |path: &[FrameId]| {
             let mut m = rotation::identity();
-            for f in path.iter().take_while(|&&f| f != lca) {
+            for f in path {
                 let (_, c) = self.frames[f.0 as usize].parent.as_ref().expect("below the ancestor");
                 m = rotation::matmul(c, &m);
             }
@@ -447,8 +450,10 @@ impl System {
 
     /// A point at `position` from `from`.
     pub fn point(&mut self, name: &str, from: PointId, position: Vector) -> PointId {
+        let depth = self.points[from.0 as usize].depth + 1;
         self.points.push(PointData {
             name: name.to_owned(),
+            depth,
             parent: Some((from, position)),
             velocity: None,
         });
@@ -462,24 +467,12 @@ impl System {
         self.velocity_cache.get_mut().clear();
     }
 
-    fn point_ancestry(&self, p: PointId) -> Vec<PointId> {
-        let mut chain = vec![p];
-        while let Some((q, _)) = &self.points[chain.last().expect("nonempty").0 as usize].parent {
-            chain.push(*q);
-        }
-        chain
-    }
-
     /// The position of `p` from `from`.
     pub fn position(&self, p: PointId, from: PointId) -> Vector {
-        let (pa, pb) = (self.point_ancestry(p), self.point_ancestry(from));
-        let lca = *pa
-            .iter()
-            .find(|q| pb.contains(q))
-            .expect("all points descend from the origin");
+        let data = |q: PointId| &self.points[q.0 as usize];
+        let (pa, pb) = paths(p, from, |q| data(q).parent.as_ref().map(|x| x.0), |q| data(q).depth);
         let up = |path: &[PointId]| -> Vector {
             path.iter()
-                .take_while(|&&q| q != lca)
                 .map(|q| {
                     self.points[q.0 as usize]
                         .parent
@@ -562,4 +555,31 @@ impl System {
         let w = self.omega(b)?;
         Ok(&(&self.acceleration(o)? + &self.cross(&self.alpha(b)?, &r)) + &self.cross(&w, &self.cross(&w, &r)))
     }
+}
+
+/// The nodes from `a` and from `b` up a tree to their lowest common
+/// ancestor (which neither path holds): the deeper climbs first, then both,
+/// so the cost is the distance between them, not their depths.
+fn paths<T: Copy + PartialEq>(
+    mut a: T,
+    mut b: T,
+    parent: impl Fn(T) -> Option<T>,
+    depth: impl Fn(T) -> u32,
+) -> (Vec<T>, Vec<T>) {
+    let (mut pa, mut pb) = (Vec::new(), Vec::new());
+    let up = |x: T| parent(x).expect("only the root has no parent, and it is the shallowest");
+    while depth(a) > depth(b) {
+        pa.push(a);
+        a = up(a);
+    }
+    while depth(b) > depth(a) {
+        pb.push(b);
+        b = up(b);
+    }
+    while a != b {
+        pa.push(a);
+        pb.push(b);
+        (a, b) = (up(a), up(b));
+    }
+    (pa, pb)
 }
