@@ -84,12 +84,12 @@ pub fn shared_listing(roots: &[Expr]) -> SharedListing {
     // pass finds the terms the text really refers to; the second names only
     // those.
     let (_, refs) = print_shared(roots, &candidates);
+    let index: FxHashMap<Expr, usize> = candidates.iter().enumerate().map(|(k, &c)| (c, k)).collect();
     let mut keep: FxHashSet<Expr> = FxHashSet::default();
     let mut todo: Vec<Expr> = refs.last().map(|r| r.iter().copied().collect()).unwrap_or_default();
     while let Some(e) = todo.pop() {
         if keep.insert(e) {
-            let k = candidates.iter().position(|&c| c == e).expect("a candidate");
-            todo.extend(refs[k].iter().copied());
+            todo.extend(refs[index[&e]].iter().copied());
         }
     }
     let named: Vec<Expr> = candidates.into_iter().filter(|e| keep.contains(e)).collect();
