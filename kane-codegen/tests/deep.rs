@@ -1,5 +1,7 @@
 //! Expressions and kinematic chains far deeper than any call stack: every
-//! pass walks them with explicit stacks, on a thread with a 2 MiB stack.
+//! pass (differentiation, substitution, CSE, evaluation, printing, the
+//! frames' kinematics) walks them with explicit stacks, on a thread with a
+//! 2 MiB stack.
 
 use kane_codegen::cse::Program;
 use kane_codegen::diff::{TimeDerivative, diff};
@@ -48,6 +50,13 @@ fn differentiation_substitution_cse_and_evaluation_of_a_deep_expression() {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
         assert_eq!(p, v, "the program and the interpreter agree exactly");
+        let printed = e.to_string();
+        assert_eq!(printed.matches("sin(").count(), DEPTH, "printed whole");
+        assert!(
+            printed.starts_with("x + sin(x + sin(") && printed.ends_with(")/2"),
+            "{}",
+            &printed[..40]
+        );
     });
 }
 

@@ -149,17 +149,21 @@ fn prec(e: Expr) -> Prec {
     }
 }
 
-fn write_at(f: &mut fmt::Formatter<'_>, e: Expr, min: Prec) -> fmt::Result {
-    if prec(e) < min {
-        write!(f, "({e})")
-    } else {
-        write!(f, "{e}")
-    }
+/// A piece of an expression's text: printed as is, an expression, or an
+/// expression in parentheses where it binds looser than `Prec`.
+enum Piece {
+    Text(String),
+    Show(Expr),
+    At(Expr, Prec),
 }
 
-/// Writes a product of factors with positive exponents over those with
-/// negative ones, with `coeff` in front.
-fn write_product(f: &mut fmt::Formatter<'_>, coeff: Number, factors: &[Expr]) -> fmt::Result {
+fn text(s: impl Into<String>) -> Piece {
+    Piece::Text(s.into())
+}
+
+/// A product of factors with positive exponents over those with negative
+/// ones, with `coeff` in front.
+fn product(coeff: Number, factors: &[Expr]) -> Vec<Piece> {
     let (mut num, mut den) = (Vec::new(), Vec::new());
     for &x in factors {
         match &*x.node() {
@@ -171,100 +175,116 @@ fn write_product(f: &mut fmt::Formatter<'_>, coeff: Number, factors: &[Expr]) ->
         Number::Rational(n, d) => (Number::int(n), d),
         real => (real, 1),
     };
-    let mut first = true;
+    let mut out = Vec::new();
     if !n.is_one() || num.is_empty() {
-        write!(f, "{n}")?;
-        first = false;
+        out.push(text(n.to_string()));
     }
     for x in num {
-        if !first {
-            f.write_str("*")?;
+        if !out.is_empty() {
+            out.push(text("*"));
         }
-        first = false;
-        write_at(f, x, Prec::Power)?;
+        out.push(Piece::At(x, Prec::Power));
     }
     if d != 1 || !den.is_empty() {
-        f.write_str("/")?;
-        let mut parts: Vec<String> = den
-            .iter()
-            .map(|&x| {
-                if prec(x) < Prec::Power {
-                    format!("({x})")
-                } else {
-                    x.to_string()
-                }
-            })
-            .collect();
+        out.push(text("/"));
+        let mut parts: Vec<Piece> = den.into_iter().map(|x| Piece::At(x, Prec::Power)).collect();
         if d != 1 {
-            parts.insert(0, d.to_string());
+            parts.insert(0, text(d.to_string()));
         }
-        if parts.len() == 1 {
-            f.write_str(&parts[0])?;
-        } else {
-            write!(f, "({})", parts.join("*"))?;
+        let grouped = parts.len() > 1;
+        if grouped {
+            out.push(text("("));
+        }
+        for (k, part) in parts.into_iter().enumerate() {
+            if k > 0 {
+                out.push(text("*"));
+            }
+            out.push(part);
+        }
+        if grouped {
+            out.push(text(")"));
         }
     }
-    Ok(())
+    out
+}
+
+/// The pieces `e` prints as, one level down.
+fn pieces(e: Expr) -> Vec<Piece> {
+    if let Some(name) = shared_name(e) {
+        return vec![text(name)];
+    }
+    match &*e.node() {
+        Node::Num(n) => vec![text(n.to_string())],
+        Node::Sym(s) => vec![text(s.to_string())],
+        Node::Add(xs) => {
+            let mut out = vec![Piece::Show(xs[0])];
+            for &x in &xs[1..] {
+                let negative = split_coeff(x).0.is_negative();
+                out.push(text(if negative { " - " } else { " + " }));
+                out.push(Piece::At(if negative { -x } else { x }, Prec::Product));
+            }
+            out
+        }
+        Node::Mul(_) => {
+            let (c, rest) = split_coeff(e);
+            let mut out = Vec::new();
+            if c.is_negative() {
+                out.push(text("-"));
+            }
+            let c = if c.is_negative() { -c } else { c };
+            let rest_node = rest.node();
+            let factors: &[Expr] = match &*rest_node {
+                Node::Mul(xs) => xs,
+                _ => std::slice::from_ref(&rest),
+            };
+            out.extend(product(c, factors));
+            out
+        }
+        Node::Pow([b, p]) => {
+            if p.as_number() == Some(Number::rational(1, 2)) {
+                return vec![text("sqrt("), Piece::Show(*b), text(")")];
+            }
+            if p.as_number().is_some_and(Number::is_negative) {
+                return product(Number::ONE, std::slice::from_ref(&e));
+            }
+            vec![Piece::At(*b, Prec::Atom), text("^"), Piece::At(*p, Prec::Atom)]
+        }
+        Node::Func(func, [a]) => vec![text(format!("{}(", func.name())), Piece::Show(*a), text(")")],
+        Node::Atan2([y, x]) => vec![text("atan2("), Piece::Show(*y), text(", "), Piece::Show(*x), text(")")],
+        Node::Ext { f: g, partials, args } => {
+            let head = if partials.is_empty() {
+                format!("{}(", g.name())
+            } else {
+                let idx: Vec<String> = partials.iter().map(|i| (i + 1).to_string()).collect();
+                format!("D{}_{}(", idx.join(""), g.name())
+            };
+            let mut out = vec![text(head)];
+            for (i, &a) in args.iter().enumerate() {
+                if i > 0 {
+                    out.push(text(", "));
+                }
+                out.push(Piece::Show(a));
+            }
+            out.push(text(")"));
+            out
+        }
+    }
 }
 
 impl fmt::Display for Expr {
+    /// With an explicit stack of pieces, so that printing costs heap, not
+    /// call stack, however deep the expression.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if let Some(name) = shared_name(*self) {
-            return f.write_str(&name);
-        }
-        match &*self.node() {
-            Node::Num(n) => write!(f, "{n}"),
-            Node::Sym(s) => write!(f, "{s}"),
-            Node::Add(xs) => {
-                write!(f, "{}", xs[0])?;
-                for &x in &xs[1..] {
-                    let negative = split_coeff(x).0.is_negative();
-                    f.write_str(if negative { " - " } else { " + " })?;
-                    write_at(f, if negative { -x } else { x }, Prec::Product)?;
+        let mut stack = vec![Piece::Show(*self)];
+        while let Some(piece) = stack.pop() {
+            match piece {
+                Piece::Text(s) => f.write_str(&s)?,
+                Piece::At(e, min) if prec(e) < min => {
+                    stack.extend([text(")"), Piece::Show(e), text("(")]);
                 }
-                Ok(())
-            }
-            Node::Mul(_) => {
-                let (c, rest) = split_coeff(*self);
-                if c.is_negative() {
-                    f.write_str("-")?;
-                }
-                let c = if c.is_negative() { -c } else { c };
-                let rest_node = rest.node();
-                let factors: &[Expr] = match &*rest_node {
-                    Node::Mul(xs) => xs,
-                    _ => std::slice::from_ref(&rest),
-                };
-                write_product(f, c, factors)
-            }
-            Node::Pow([b, e]) => {
-                if e.as_number() == Some(Number::rational(1, 2)) {
-                    return write!(f, "sqrt({b})");
-                }
-                if e.as_number().is_some_and(Number::is_negative) {
-                    return write_product(f, Number::ONE, std::slice::from_ref(self));
-                }
-                write_at(f, *b, Prec::Atom)?;
-                f.write_str("^")?;
-                write_at(f, *e, Prec::Atom)
-            }
-            Node::Func(func, [a]) => write!(f, "{}({a})", func.name()),
-            Node::Atan2([y, x]) => write!(f, "atan2({y}, {x})"),
-            Node::Ext { f: g, partials, args } => {
-                if partials.is_empty() {
-                    write!(f, "{}(", g.name())?;
-                } else {
-                    let idx: Vec<String> = partials.iter().map(|i| (i + 1).to_string()).collect();
-                    write!(f, "D{}_{}(", idx.join(""), g.name())?;
-                }
-                for (i, a) in args.iter().enumerate() {
-                    if i > 0 {
-                        f.write_str(", ")?;
-                    }
-                    write!(f, "{a}")?;
-                }
-                f.write_str(")")
+                Piece::At(e, _) | Piece::Show(e) => stack.extend(pieces(e).into_iter().rev()),
             }
         }
+        Ok(())
     }
 }
