@@ -10,8 +10,8 @@
 //! matrix), with `error: ...` and no location.
 //!
 //! `KANE_FUZZ_CASES` sets the number of cases (default 150, about 30 s in a
-//! debug build; the long run is `KANE_FUZZ_CASES=20000 cargo test
-//! --release --test fuzz`).
+//! debug build; the full run is `KANE_FUZZ_CASES=100000 cargo test
+//! --release --test fuzz`, 39 minutes on a 2-vCPU machine).
 
 mod common;
 
