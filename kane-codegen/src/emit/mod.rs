@@ -157,6 +157,19 @@ struct Shape {
     nc: usize,
 }
 
+impl Shape {
+    /// `rows × cols`, each a size constant's name and its value.
+    fn new((rows, nr): (&str, usize), (cols, nc): (&str, usize)) -> Shape {
+        let (rows, cols) = (format_ident!("{rows}"), format_ident!("{cols}"));
+        Shape {
+            rows: quote!(#rows),
+            cols: quote!(#cols),
+            nr,
+            nc,
+        }
+    }
+}
+
 impl Functions<'_> {
     /// A function returning a matrix of shape `shape` (row-major `entries`)
     /// and column vectors of its row count, one per slice of `vectors`.
@@ -407,12 +420,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         .map(|b| b.span)
         .chain(d.particles.iter().map(|p| p.span));
     let gravity_span = d.gravity.iter().map(|g| g.span);
-    let by_speeds = Shape {
-        rows: quote!(NU),
-        cols: quote!(NU),
-        nr: nu,
-        nc: nu,
-    };
+    let by_speeds = Shape::new(("NU", nu), ("NU", nu));
     let mass_forcing = fns.matrix_and_vectors(
         "mass_forcing",
         "The mass matrix `M` and forcing `f` of `M u' = f + Aᵀ λ`.",
@@ -429,12 +437,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         .chain(d.prescribed.iter().map(|p| p.span))
         .collect();
     let a: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-    let by_constraints = Shape {
-        rows: quote!(NC),
-        cols: quote!(NU),
-        nr: nc,
-        nc: nu,
-    };
+    let by_constraints = Shape::new(("NC", nc), ("NU", nu));
     let constraints = fns.matrix_and_vectors(
         "constraints",
         "The constraints at velocity and acceleration level: `A` and `b` of `A u + b = 0`, and `c` of \

@@ -391,21 +391,12 @@ impl System {
     /// frame's expression is one rotation of its parent's and a chain of `n`
     /// frames costs O(n), not O(n²).
     pub fn omega(&self, f: FrameId) -> Result<Vector, Error> {
-        // From the nearest ancestor already known down to `f`, in a loop, so
-        // that a chain of frames of any length needs no recursion.
-        let mut path = vec![f];
-        while let Some((p, _)) = self.frames[path.last().expect("nonempty").0 as usize].parent
-            && !self.omega_cache.borrow().contains_key(path.last().expect("nonempty"))
-        {
-            path.push(p);
-        }
-        for &g in path.iter().rev() {
-            if self.omega_cache.borrow().contains_key(&g) {
-                continue;
-            }
-            let w = match self.frames[g.0 as usize].parent {
+        let parent = |g: FrameId| self.frames[g.0 as usize].parent.as_ref().map(|p| p.0);
+        let cached = |g: FrameId| self.omega_cache.borrow().contains_key(&g);
+        for g in unknown_down(f, parent, cached, |_| false) {
+            let w = match parent(g) {
                 None => Vector::zero(),
-                Some((p, _)) => {
+                Some(p) => {
                     let wp = self.omega_cache.borrow()[&p].clone();
                     Vector::new(
                         g,
@@ -493,20 +484,10 @@ impl System {
     /// and built recursively from the parent's, so that a chain's velocities
     /// share structure instead of re-expressing every link.
     pub fn velocity(&self, p: PointId) -> Result<Vector, Error> {
-        // As for `omega`: from the nearest point whose velocity is known (or
-        // set) down to `p`, in a loop.
-        let known =
-            |q: PointId| self.points[q.0 as usize].velocity.is_some() || self.velocity_cache.borrow().contains_key(&q);
-        let mut path = vec![p];
-        while let Some((q, _)) = &self.points[path.last().expect("nonempty").0 as usize].parent
-            && !known(*path.last().expect("nonempty"))
-        {
-            path.push(*q);
-        }
-        for &g in path.iter().rev() {
-            if self.velocity_cache.borrow().contains_key(&g) {
-                continue;
-            }
+        let parent = |q: PointId| self.points[q.0 as usize].parent.as_ref().map(|x| x.0);
+        let cached = |q: PointId| self.velocity_cache.borrow().contains_key(&q);
+        let set = |q: PointId| self.points[q.0 as usize].velocity.is_some();
+        for g in unknown_down(p, parent, cached, set) {
             let data = &self.points[g.0 as usize];
             let v = match (&data.velocity, &data.parent) {
                 (Some(v), _) => v.clone(),
@@ -582,4 +563,25 @@ fn paths<T: Copy + PartialEq>(
         (a, b) = (up(a), up(b));
     }
     (pa, pb)
+}
+
+/// `start` and its ancestors that are not yet `done`, root-most first, so
+/// that each can be computed from its parent in a loop: the climb stops at
+/// a done node, or after a node that `stands_alone` (needs no parent).
+fn unknown_down<T: Copy>(
+    start: T,
+    parent: impl Fn(T) -> Option<T>,
+    done: impl Fn(T) -> bool,
+    stands_alone: impl Fn(T) -> bool,
+) -> Vec<T> {
+    let mut path = Vec::new();
+    let mut next = Some(start);
+    while let Some(x) = next
+        && !done(x)
+    {
+        path.push(x);
+        next = if stands_alone(x) { None } else { parent(x) };
+    }
+    path.reverse();
+    path
 }
