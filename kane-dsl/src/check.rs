@@ -132,24 +132,17 @@ impl Checker {
     /// Counts `n` nodes (expression nodes or declared names) against
     /// [`MAX_NODES`]; false, once reported at `at`, when the limit is passed.
     fn spend_nodes(&mut self, n: u64, at: Span) -> bool {
-        if self.exhausted {
-            return false;
-        }
         self.nodes += n;
-        if self.nodes <= MAX_NODES {
-            return true;
-        }
-        self.exhausted = true;
-        self.error(
+        let within = self.nodes <= MAX_NODES;
+        self.within_budget(within, || {
             Diagnostic::error(
                 "too-large",
                 at,
                 format!("the model has more than {MAX_NODES} expression nodes and names"),
             )
             .label("the limit is reached here")
-            .help("loops repeat their statements once per iteration; shorten the expressions or the loops"),
-        );
-        false
+            .help("loops repeat their statements once per iteration; shorten the expressions or the loops")
+        })
     }
 
     fn spend_node(&mut self, at: Span) -> bool {
@@ -159,24 +152,30 @@ impl Checker {
     /// Counts one loop iteration against [`MAX_ITERATIONS`], all loops
     /// together; false, once reported at `at`, when the limit is passed.
     fn spend_iteration(&mut self, at: Span) -> bool {
-        if self.exhausted {
-            return false;
-        }
         self.iterations += 1;
-        if self.iterations <= MAX_ITERATIONS {
-            return true;
-        }
-        self.exhausted = true;
-        self.error(
+        let within = self.iterations <= MAX_ITERATIONS;
+        self.within_budget(within, || {
             Diagnostic::error(
                 "too-many-iterations",
                 at,
                 format!("the loops run more than {MAX_ITERATIONS} iterations in total"),
             )
             .label("the limit is reached in this loop")
-            .help("every iteration of every loop counts, those of nested loops too"),
-        );
-        false
+            .help("every iteration of every loop counts, those of nested loops too")
+        })
+    }
+
+    /// False from the first budget passed on: that one is reported, once,
+    /// and the check stops growing the model.
+    fn within_budget(&mut self, within: bool, report: impl FnOnce() -> Diagnostic) -> bool {
+        if self.exhausted {
+            return false;
+        }
+        if !within {
+            self.exhausted = true;
+            self.error(report());
+        }
+        within
     }
 
     /// Marks a name whose definition failed, so that its uses are quiet.
