@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use knee_models::geometry::design::{Button, Compartment, Condyle, DesignDef, Representative, Trochlea};
+use knee_models::geometry::design::{Button, Compartment, Condyle, DesignDef, Representative, StartPose, Trochlea};
 use knee_models::geometry::{GeometryFile, RawGeometry};
 use knee_models::mesh::contact_path::{fit_path, path_to_raw};
 use nalgebra::Vector3;
@@ -46,6 +46,7 @@ fn design(name: &str, source: &str, removed: &[&str], button: Option<(f64, f64)>
         removed_ligaments: removed.iter().map(|g| g.to_string()).collect(),
         patella_button_thickness: button.map(|b| b.0),
         patella_button_diameter: button.map(|b| b.1),
+        extension_start: None,
     }
 }
 
@@ -197,6 +198,16 @@ fn representative() -> Vec<Entry> {
         |c| condyle(c, 20.0, 20.0, 30.0),
     );
     mp.design.trochlea = Some(trochlea_about(NORMAL_TROCHLEA_AXIS));
+    mp.design.design.extension_start = Some(StartPose {
+        flexion_deg: 90.0,
+        medial_ap_mm: -4.2,
+        lateral_ap_mm: Some(-3.5),
+        rotation_deg: None,
+        source: "seed, In Vivo Kinematics Medial Pivot TKA: the mean AP contact positions of 20 Medial Pivot \
+                 knees at the start of a seated extension (mean flexion 80.2 deg, 62-97), relative to the \
+                 component's midline; placed at the run's 90 deg"
+            .into(),
+    });
     if let Some(b) = mp.design.button.as_mut() {
         b.migration = NORMAL_PATELLA_MIGRATION;
     }
@@ -370,6 +381,15 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         removed_ligaments: vec![],
         patella_button_thickness: None,
         patella_button_diameter: None,
+        extension_start: Some(StartPose {
+            flexion_deg: 90.0,
+            medial_ap_mm: 11.3,
+            lateral_ap_mm: None,
+            rotation_deg: Some(15.0),
+            source: "Qi 2013, Johal 2005 (tibial internal rotation at 90 deg); Freeman & Pinskerova 2005 \
+                     (medial condyle fixed AP): knee-data.md §6.3"
+                .into(),
+        }),
     });
     // The natural patella's two contact points: the facet centroids.
     for (name, p) in [
@@ -427,6 +447,7 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         removed_ligaments: vec!["ACL".into(), "PCL".into()],
         patella_button_thickness: Some(0.0106),
         patella_button_diameter: Some(0.0381),
+        extension_start: None,
     });
     write(
         out,

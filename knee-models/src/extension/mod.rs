@@ -11,12 +11,14 @@ pub mod contact;
 pub mod drift;
 pub mod flexion_control;
 pub mod leg;
+mod load;
 pub mod output;
 pub mod pose;
 pub mod preload;
 pub mod record;
 pub mod run;
 pub mod setup;
+pub mod start_pose;
 pub mod statics;
 pub mod stepper;
 

@@ -34,7 +34,7 @@ const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "pa
 const TRANSLATIONS: [&str; 6] = ["tibia_x", "tibia_y", "tibia_z", "patella_x", "patella_y", "patella_z"];
 
 /// Where coordinate `name` is in `q` (and its speed in `u`).
-fn index(name: &str) -> usize {
+pub(super) fn index(name: &str) -> usize {
     // The names are the model file's; a mismatch is a programming error.
     g::COORDINATES
         .iter()
@@ -51,6 +51,16 @@ pub enum PoseError {
         /// The flexion, degrees.
         flexion_deg: f64,
         /// The largest constraint residual left.
+        residual: f64,
+    },
+    /// The tibia cannot be put at a pose's contact positions.
+    #[error(
+        "the tibia cannot be placed with its contacts at the pose's AP positions at {flexion_deg:.2}° flexion (missed by {residual:.3e} m)"
+    )]
+    NotPlaced {
+        /// The flexion, degrees.
+        flexion_deg: f64,
+        /// The largest AP miss left, m.
         residual: f64,
     },
     /// No static equilibrium was found near the starting guess.

@@ -20,7 +20,7 @@ use super::run::{RunError, start};
 use super::setup::Knee;
 use crate::model::body_states;
 use crate::params::{Body, TissueFile};
-use crate::tissue::{BuildError, PreloadError, PreloadSolution, TissueSet, solve_preloads};
+use crate::tissue::{BuildError, PreloadError, PreloadSolution, solve_preloads};
 
 /// The groups the seed solves for, in its order.
 pub const GROUPS: [&str; 6] = ["PCL", "ACL", "MCL", "LCL", "PT_medial", "PT_lateral"];
@@ -55,7 +55,7 @@ pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
     let mut unloaded = knee.tissue_file.clone();
     unloaded.preload.values_mut().for_each(|v| *v = 0.0);
     unloaded.hamstrings.force_bw.iter_mut().for_each(|f| *f = 0.0);
-    let set = TissueSet::build(&unloaded, &knee.subject)?;
+    let set = knee.build_tissues(&unloaded)?;
     let states = body_states(&x, &set.reference);
     let p = &knee.params;
     let gravity = -p.g * Vector3::new(p.thigh_angle.sin(), p.thigh_angle.cos(), 0.0) * p.m_tibia;

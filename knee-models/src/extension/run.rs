@@ -98,18 +98,20 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
             settle_from(knee, flexion, x, s.drive)
         }
         None => {
-            // Each placement of the first guess in turn; the first error is
-            // reported, the one from the simplest guess.
+            // The design's in vivo pose where it is at this flexion, then
+            // each placement of the first guess in turn; the first error is
+            // reported, the one from the most faithful guess.
+            let in_vivo = knee.start_pose.filter(|x| (x[0] - flexion).abs() < 1e-12).map(Ok);
+            let guesses = in_vivo
+                .into_iter()
+                .chain(Placement::ALL.into_iter().map(|p| starting_guess(knee, flexion, p)));
             let mut first_error = None;
-            for placement in Placement::ALL {
-                let attempt = starting_guess(knee, flexion, placement)
-                    .map_err(RunError::from)
-                    .and_then(|mut x| {
-                        let drive =
-                            drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
-                        settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
-                        settle_from(knee, flexion, x, drive)
-                    });
+            for guess in guesses {
+                let attempt = guess.map_err(RunError::from).and_then(|mut x| {
+                    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+                    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+                    settle_from(knee, flexion, x, drive)
+                });
                 match attempt {
                     Ok(s) => return Ok(s),
                     Err(e) => {

@@ -8,8 +8,10 @@ use std::path::{Path, PathBuf};
 use crate::geometry::poly::Poly1;
 use crate::geometry::{GeometryError, GeometryFile};
 use crate::model::ImplantHost;
+use crate::model::body_states;
 use crate::model::extension as g;
 use crate::params::simulation::Activity;
+use crate::params::tissues::StrainPose;
 use crate::params::{Body, ControllerFile, ParamError, SimulationFile, Subject, TissueFile, data_dir};
 use crate::tissue::{BuildError, TissueSet};
 
@@ -80,6 +82,15 @@ pub enum SetupError {
         /// What the file asks for.
         found: Activity,
     },
+    /// The tissue file measures its strains at the start pose, and the
+    /// design gives none or it cannot be reached.
+    #[error("{file}: the in vivo start pose {message}")]
+    StartPose {
+        /// The geometry file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
     /// The implant removes a ligament group the tissue file does not have.
     #[error("{file}: design.removed_ligaments names `{group}`, which is not a ligament group of {tissues}")]
     UnknownLigament {
@@ -113,11 +124,17 @@ pub struct Knee {
     pub host: ImplantHost,
     /// The tissue elements.
     pub tissues: TissueSet,
+    /// The design's in vivo start pose, at rest, if its file gives one:
+    /// where the start's relaxation begins.
+    pub start_pose: Option<[f64; g::NX]>,
 }
 
 impl Knee {
-    /// Loads and checks every file of `files` and assembles the knee.
-    pub fn load(files: &Files) -> Result<Knee, SetupError> {
+    /// Loads and checks every file of `files` and assembles the knee, its
+    /// slack lengths set at the subject's reference pose whatever the tissue
+    /// file's `strain_pose`, and without its start pose: the parts
+    /// [`Knee::load`] needs to place the start pose and finish the knee.
+    pub(super) fn read(files: &Files) -> Result<Knee, SetupError> {
         let subject = Subject::load(&files.subject)?;
         let mut tissue_file = TissueFile::load(&files.tissues)?;
         let controller = ControllerFile::load(&files.controller)?;
@@ -141,7 +158,10 @@ impl Knee {
             tissue_file.ligament.retain(|b| &b.group != group);
             tissue_file.preload.remove(group);
         }
-        let tissues = TissueSet::build(&tissue_file, &subject).map_err(|error| SetupError::Tissues {
+        // Placed at the reference pose until the start pose is known (`Knee::load`).
+        let mut provisional = tissue_file.clone();
+        provisional.strain_pose = StrainPose::Reference;
+        let tissues = TissueSet::build(&provisional, &subject).map_err(|error| SetupError::Tissues {
             file: files.tissues.display().to_string(),
             error,
         })?;
@@ -163,7 +183,21 @@ impl Knee {
             params,
             host,
             tissues,
+            start_pose: None,
         })
+    }
+
+    /// The tissue elements of `file` for this knee, their slack lengths set
+    /// where `file` measures its strains (the start pose must be placed when
+    /// that is the start).
+    pub fn build_tissues(&self, file: &TissueFile) -> Result<TissueSet, BuildError> {
+        match (file.strain_pose, &self.start_pose) {
+            (StrainPose::Reference, _) => TissueSet::build(file, &self.subject),
+            (StrainPose::Start, Some(x)) => {
+                TissueSet::build_at(file, &self.subject, &body_states(x, &self.tissues.reference))
+            }
+            (StrainPose::Start, None) => Err(BuildError::NeedsStartPose),
+        }
     }
 
     /// The generated model with this knee's constants and host.

@@ -66,6 +66,32 @@ pub struct DesignDef {
     /// The patellar button's diameter (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub patella_button_diameter: Option<f64>,
+    /// Where the tibia sits at the start of the seated extension, from in
+    /// vivo data: the pose the start's relaxation begins from and, where the
+    /// tissue file says so, the one its reference strains are measured at.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extension_start: Option<StartPose>,
+}
+
+/// A tibial pose at one flexion, as fluoroscopy reports it: the medial
+/// tibiofemoral contact's AP position on the tibia, and either the lateral
+/// contact's or the tibia's axial rotation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartPose {
+    /// Knee flexion, degrees.
+    pub flexion_deg: f64,
+    /// The medial contact's AP position on the tibia, mm (+ anterior), as a
+    /// run reports it (`ap_medial_mm`).
+    pub medial_ap_mm: f64,
+    /// The lateral contact's, likewise (`ap_lateral_mm`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_ap_mm: Option<f64>,
+    /// The tibia's internal rotation, degrees (`tibia_rotation_deg`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_deg: Option<f64>,
+    /// Where the numbers come from.
+    pub source: String,
 }
 
 /// The labels a design may carry.
@@ -102,6 +128,31 @@ impl DesignDef {
                 && !(v.is_finite() && v > 0.0)
             {
                 return Err((key.into(), format!("{v} is not a positive length (m)")));
+            }
+        }
+        if let Some(p) = &self.extension_start {
+            if p.lateral_ap_mm.is_some() == p.rotation_deg.is_some() {
+                return Err((
+                    "extension_start".into(),
+                    "needs exactly one of `lateral_ap_mm` and `rotation_deg`".into(),
+                ));
+            }
+            for (key, v) in [
+                ("flexion_deg", Some(p.flexion_deg)),
+                ("medial_ap_mm", Some(p.medial_ap_mm)),
+                ("lateral_ap_mm", p.lateral_ap_mm),
+                ("rotation_deg", p.rotation_deg),
+            ] {
+                let Some(v) = v else { continue };
+                if !v.is_finite() {
+                    return Err((format!("extension_start.{key}"), format!("{v} is not a finite number")));
+                }
+            }
+            if !(0.0..=150.0).contains(&p.flexion_deg) {
+                return Err((
+                    "extension_start.flexion_deg".into(),
+                    format!("{} is outside 0-150 degrees", p.flexion_deg),
+                ));
             }
         }
         Ok(())

@@ -27,6 +27,9 @@ pub struct TissueFile {
     pub stiffness_scale_exponent: f64,
     /// Constants of the ligament force law shared by every bundle.
     pub ligament_law: LigamentLaw,
+    /// The pose every `reference_strain` is measured at.
+    #[serde(default)]
+    pub strain_pose: StrainPose,
     /// Constant preload of each ligament group, N (before scaling).
     pub preload: BTreeMap<String, f64>,
     /// Ligament bundles.
@@ -35,6 +38,21 @@ pub struct TissueFile {
     pub quadriceps: Vec<QuadMuscle>,
     /// Hamstring co-contraction.
     pub hamstrings: Hamstrings,
+}
+
+/// Where the ligaments' reference strains are measured, and so where their
+/// slack lengths are set: L0 = L / (1 + ε_ref) with L the length there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StrainPose {
+    /// The subject's upright reference pose, knee extended (Lenhart 2015's).
+    #[default]
+    Reference,
+    /// The pose the activity starts from, as the implant file's design gives
+    /// it from in vivo data (the seed: "a slack length, determined using a
+    /// reference strain, is calculated using the initial length of the
+    /// ligament during a particular exercise").
+    Start,
 }
 
 /// Constants of the ligament force law.
@@ -112,7 +130,7 @@ pub struct LigamentBundle {
     pub elements: usize,
     /// Bundle stiffness k, N per unit strain, before scaling; each element gets k / elements.
     pub stiffness: f64,
-    /// Strain at the reference pose; gives L0 = L_ref / (1 + ε_ref).
+    /// Strain at the file's `strain_pose`; gives L0 = L / (1 + ε_ref).
     pub reference_strain: f64,
     /// Units of every point of this bundle.
     pub units: LengthUnit,
@@ -140,7 +158,7 @@ pub struct SubBundle {
     pub strands: String,
     /// Stiffness per unit strain, N, before scaling; the sub-bundles' sum is the bundle's.
     pub stiffness: f64,
-    /// Strain at the reference pose.
+    /// Strain at the file's `strain_pose`.
     pub reference_strain: f64,
     /// Origin point on the bundle's origin body, in the bundle's units.
     pub origin: [f64; 3],

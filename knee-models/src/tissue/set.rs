@@ -10,7 +10,7 @@ use super::kinematics::{BodyStates, Frames};
 use super::ligament::{LigamentForce, LigamentLaw};
 use super::muscle::{CoContraction, QuadDrive};
 use super::path::{Anchor, Path, PathState, Role, Via, WrapRule};
-use crate::params::tissues::{Attachment, Engage, Side, TissueFile, ViaSpec};
+use crate::params::tissues::{Attachment, Engage, Side, StrainPose, TissueFile, ViaSpec};
 use crate::params::{Body, ControllerFile, Muscle, Subject};
 
 /// What kind of element, and what sets its tension.
@@ -134,9 +134,14 @@ pub struct TissueSet {
 /// A tissue file that cannot be built into elements.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BuildError {
-    /// A ligament's reference length is zero, so it has no slack length.
-    #[error("ligament bundle `{0}` has zero length at the reference pose")]
+    /// A ligament has zero length where its strain is measured, so it has no slack length.
+    #[error("ligament bundle `{0}` has zero length in the pose its strains are measured at")]
     ZeroLength(String),
+    /// The strains are measured at the start pose, which only a model can place.
+    #[error(
+        "the reference strains are measured at the start pose (strain_pose = \"start\"), which only a model with its contact geometry can place"
+    )]
+    NeedsStartPose,
     /// The subject lacks a body the tissues need for the reference pose.
     #[error("the subject has no body {0}")]
     MissingBody(Body),
@@ -178,14 +183,25 @@ impl TissueSet {
         Ok(poses)
     }
 
+    /// Builds the elements of `tissues` for `subject` with the slack lengths
+    /// set at the subject's reference pose: [`build_at`](Self::build_at)
+    /// there. A file whose strains are measured at the start pose is refused:
+    /// only a model knows that pose.
+    pub fn build(tissues: &TissueFile, subject: &Subject) -> Result<Self, BuildError> {
+        if tissues.strain_pose != StrainPose::Reference {
+            return Err(BuildError::NeedsStartPose);
+        }
+        let reference = Self::reference_pose(subject)?;
+        Self::build_at(tissues, subject, &BodyStates::at_rest(reference, 0.0))
+    }
+
     /// Builds the elements of `tissues` for `subject`: points scaled, slack
-    /// lengths from the reference strains along each path at the reference
-    /// pose (wrapped if the via point engages there), each element's stiffness
+    /// lengths from the reference strains along each path in `strain_pose`
+    /// (wrapped if the via point engages there), each element's stiffness
     /// its sub-bundle's (or an equal share of the bundle's), each group's
     /// preload shared equally by the group's elements.
-    pub fn build(tissues: &TissueFile, subject: &Subject) -> Result<Self, BuildError> {
+    pub fn build_at(tissues: &TissueFile, subject: &Subject, strain_pose: &BodyStates) -> Result<Self, BuildError> {
         let reference = Self::reference_pose(subject)?;
-        let at_ref = BodyStates::at_rest(reference, 0.0);
         let law = &tissues.ligament_law;
         let mut group_elements: BTreeMap<&str, usize> = BTreeMap::new();
         for b in &tissues.ligament {
@@ -214,7 +230,7 @@ impl TissueSet {
                     }
                     None => (bundle_path, b.stiffness / b.elements as f64, b.reference_strain),
                 };
-                let l_ref = path.state(&at_ref).length;
+                let l_ref = path.state(strain_pose).length;
                 if l_ref <= 0.0 {
                     return Err(BuildError::ZeroLength(b.name.clone()));
                 }

@@ -1,0 +1,41 @@
+//! A knee ready to run: its files read ([`Knee::read`]), its start pose
+//! placed where its design gives one, and its slack lengths set where the
+//! tissue file measures its strains.
+
+use super::setup::{Files, Knee, SetupError};
+use super::start_pose::place;
+use crate::params::tissues::StrainPose;
+
+impl Knee {
+    /// Loads and checks every file of `files` and assembles the knee. With
+    /// `strain_pose = "start"` the slack lengths are set at the design's in
+    /// vivo start pose (placed by the geometry alone).
+    pub fn load(files: &Files) -> Result<Knee, SetupError> {
+        let mut knee = Knee::read(files)?;
+        let fail = |message: String| SetupError::StartPose {
+            file: files.implant.display().to_string(),
+            message,
+        };
+        let pose = knee.implant.raw.design.as_ref().and_then(|d| d.extension_start.clone());
+        let x = match &pose {
+            Some(p) => Some(place(&knee, p).map_err(|e| fail(format!("cannot be placed: {e}")))?),
+            None => None,
+        };
+        knee.start_pose = x;
+        if knee.tissue_file.strain_pose == StrainPose::Start {
+            if knee.start_pose.is_none() {
+                return Err(fail(format!(
+                    "is missing ([design.extension_start]), and {} measures its strains there",
+                    files.tissues.display()
+                )));
+            }
+            knee.tissues = knee
+                .build_tissues(&knee.tissue_file)
+                .map_err(|error| SetupError::Tissues {
+                    file: files.tissues.display().to_string(),
+                    error,
+                })?;
+        }
+        Ok(knee)
+    }
+}
