@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod args;
+mod calibrate;
 mod drift;
 mod geometry;
 mod preload;
@@ -22,6 +23,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Tune the tissue file's ligament reference strains inside their ranges against stated targets.
+    Calibrate(calibrate::CalibrateArgs),
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
@@ -50,6 +53,7 @@ impl<E: std::fmt::Display> From<E> for CliError {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Calibrate(args) => calibrate::run(args),
         Command::Geometry(cmd) => geometry::run(*cmd),
         Command::Drift(args) => drift::run(args),
         Command::Preload(args) => preload::run(args),

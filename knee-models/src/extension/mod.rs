@@ -7,6 +7,7 @@
 //! integrator the simulation file names ([`stepper`]);
 //! and the seed's velocity-level contacts with the drift they leave ([`drift`]).
 
+pub mod calibrate;
 pub mod contact;
 pub mod drift;
 pub mod flexion_control;

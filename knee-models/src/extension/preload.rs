@@ -19,6 +19,7 @@ use super::leg::drive_array;
 use super::run::{RunError, start};
 use super::setup::Knee;
 use crate::model::body_states;
+use crate::params::write::replace_file;
 use crate::params::{Body, TissueFile};
 use crate::tissue::{BuildError, PreloadError, PreloadSolution, solve_preloads};
 
@@ -106,5 +107,5 @@ pub fn write(path: &Path, tissues: &TissueFile, solution: &PreloadSolution) -> R
         }
         table.insert(group, item);
     }
-    std::fs::write(path, doc.to_string()).map_err(|e| fail(e.to_string()))
+    replace_file(path, &doc.to_string()).map_err(|e| fail(e.to_string()))
 }

@@ -66,6 +66,23 @@ pub fn sweep(
 ) -> Result<Vec<Start>, StaticsError> {
     let columns = Recorder::new(knee, hold(0.0)).columns();
     let mut table = Timeseries::create_named(dir, STATICS_FILE, columns)?;
+    let states = walk(knee, flexions_deg, |deg, state, row| {
+        table.push(&row)?;
+        each(deg, state);
+        Ok(())
+    })?;
+    table.flush()?;
+    Ok(states)
+}
+
+/// The rest states of [`sweep`] without a file: `each` hears every state
+/// with its row (in [`Recorder::columns`]' order) as it is found, and may
+/// stop the walk with an error.
+pub fn walk(
+    knee: &Knee,
+    flexions_deg: &[f64],
+    mut each: impl FnMut(f64, &Start, Vec<f64>) -> Result<(), StaticsError>,
+) -> Result<Vec<Start>, StaticsError> {
     let mut states: Vec<Start> = Vec::with_capacity(flexions_deg.len());
     for &deg in flexions_deg {
         let flexion = deg.to_radians();
@@ -75,11 +92,9 @@ pub fn sweep(
         };
         let state = rest_at(knee, flexion, states.last()).map_err(no_rest)?;
         let sample = state.sample(knee).map_err(|e| no_rest(RunError::Start(e.into())))?;
-        table.push(&Recorder::new(knee, hold(flexion)).row(&sample))?;
-        each(deg, &state);
+        each(deg, &state, Recorder::new(knee, hold(flexion)).row(&sample))?;
         states.push(state);
     }
-    table.flush()?;
     Ok(states)
 }
 

@@ -6,6 +6,8 @@
 //!   with attachment points in named body frames.
 //! * [`ControllerFile`]: flexion and patella controller gains, quadriceps factors.
 //! * [`SimulationFile`]: activity, flexion range and rate, integrator settings.
+//! * [`calibration::CalibrationFile`]: the reference strains a calibration may
+//!   move, with their ranges, and the targets it scores a sweep against.
 //!
 //! Every file states its units and the axis convention; serde refuses
 //! unknown keys and body names; [`Validate`] checks signs, ranges and unit
@@ -17,6 +19,7 @@
 //! length^`stiffness_scale_exponent`.
 
 mod body;
+pub mod calibration;
 mod check;
 pub mod controller;
 pub mod error;
@@ -26,6 +29,7 @@ pub mod simulation;
 pub mod subject;
 pub mod tissues;
 mod units;
+pub mod write;
 
 pub use body::Body;
 pub use controller::ControllerFile;
