@@ -25,8 +25,13 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
     let knee = Knee::load(&files)?;
     let solution = preloads(&knee)?;
     println!(
-        "preloads at {:.1}° flexion, the run's first pose, muscles off, patella held (N, as the model applies them):",
-        knee.simulation.activity.start_flexion_deg
+        "preloads at {:.1}° flexion, {}, muscles off, patella held (N, as the model applies them):",
+        knee.simulation.activity.start_flexion_deg,
+        if knee.start_pose.is_some() {
+            "the design's in vivo start pose"
+        } else {
+            "the run's first rest state"
+        }
     );
     let ordered = GROUPS.iter().filter_map(|g| solution.preloads.get_key_value(*g));
     for (group, value) in ordered {

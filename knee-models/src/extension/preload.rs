@@ -1,8 +1,10 @@
 //! The seed's ligament preloads (eqs 1.33-1.35) for a knee at the start of
 //! its extension run, and their writing into the tissue file.
 //!
-//! The tibia is placed at the run's first pose (its rest state, the patella
-//! then held fixed), all its speeds zero, and the six group preloads (PCL,
+//! The tibia is placed at its initial position, the design's in vivo start
+//! pose where its file gives one (as the seed placed its tibia at the
+//! fluoroscopic pose), otherwise the run's first rest state; the patella is
+//! held fixed, all the tibia's speeds zero, and the six group preloads (PCL,
 //! ACL, MCL, LCL, medial and lateral patellar ligament) are found that, with
 //! the ligaments' spring forces, hold it against gravity without the contact
 //! forces: the seed's "keep the tibia from falling off the femur". The leg
@@ -51,7 +53,10 @@ pub enum PreloadRunError {
 /// The preloads of `knee`'s ligament groups at the start of its run. Groups
 /// the implant removes are not solved for.
 pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
-    let x = start(knee)?.x;
+    let x = match knee.start_pose {
+        Some(x) => x,
+        None => start(knee)?.x,
+    };
     let passive = drive_array(0.0, &knee.controller.quadriceps.factors);
     let mut unloaded = knee.tissue_file.clone();
     unloaded.preload.values_mut().for_each(|v| *v = 0.0);
