@@ -84,7 +84,17 @@ fn a_failed_run_keeps_what_it_wrote_and_says_why() {
     let per = json["time_per_rhs_us"].as_f64().expect("µs");
     assert!((per - 1e6 * inside / rhs as f64).abs() < 1e-6 * per, "{per} µs");
     assert!(json["maxima"]["tf_total_bw"]["flexion_deg"].as_f64().is_some());
-    for stem in ["forces", "tibiofemoral", "contact_ap", "flexion_error"] {
+    for stem in [
+        "forces",
+        "ratios",
+        "tibiofemoral",
+        "contact_ap",
+        "tibia",
+        "patella_angles",
+        "patella_shift",
+        "flexion_error",
+        "ligaments",
+    ] {
         for ext in ["png", "svg"] {
             let len = std::fs::metadata(dir.join(format!("{stem}.{ext}")))
                 .expect("a figure")

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use knee_models::report::{Figure, ReportError, Series, TIMESERIES_FILE, Timeseries, WRITE_INTERVAL};
+use knee_models::report::{Figure, Marker, ReportError, Series, TIMESERIES_FILE, Table, Timeseries, WRITE_INTERVAL};
 
 /// A fresh directory per test (and per process, so parallel runs don't meet),
 /// removed when the test passes and kept for a look when it fails.
@@ -337,4 +337,79 @@ fn a_figure_of_extreme_values_is_still_drawn() {
             .write(series.table(), &dir)
             .unwrap_or_else(|e| panic!("{rows:?}: {e}"));
     }
+}
+
+#[test]
+fn a_table_reads_back_bit_for_bit_and_stops_at_a_cut_row() {
+    let dir = Scratch::new("read-table");
+    let rows = awkward_rows();
+    let mut series = Timeseries::create(&dir, COLUMNS).unwrap();
+    for row in &rows {
+        series.push(row).unwrap();
+    }
+    series.flush().unwrap();
+    let path = dir.join(TIMESERIES_FILE);
+    let table = Table::read(&path).unwrap();
+    assert_eq!(table.columns(), COLUMNS);
+    assert_eq!(table.len(), rows.len());
+    for (pushed, read) in rows.iter().zip(table.rows()) {
+        assert!(same_bits(pushed, read), "pushed {pushed:?}, read {read:?}");
+    }
+    // A run killed mid-write leaves part of a row: the table ends before it.
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str("0.9,1.0");
+    std::fs::write(&path, &text).unwrap();
+    assert_eq!(Table::read(&path).unwrap().len(), rows.len());
+    // Something that is not a number is named with its line and column.
+    std::fs::write(&path, text.replace("3.141592653589793", "pi")).unwrap();
+    let e = Table::read(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("line 3") && e.contains("tf_medial_bw") && e.contains("`pi`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn markers_are_drawn_in_their_curves_colour_with_one_legend_entry_per_label() {
+    let dir = Scratch::new("markers");
+    let series = sweep(&dir);
+    let marker = |x: Option<f64>, y: [f64; 2], label: &str, curve: usize| Marker {
+        x,
+        y,
+        label: label.into(),
+        curve,
+    };
+    let markers = vec![
+        marker(Some(10.0), [0.5, 0.5], "seed model: medial", 0),
+        marker(Some(20.0), [0.4, 0.4], "seed model: medial", 0),
+        marker(Some(30.0), [0.2, 0.6], "in vivo: lateral", 1),
+        marker(None, [0.8, 0.8], "seed model: lateral maximum", 1),
+    ];
+    let files = TF_FORCES.write_with(series.table(), &dir, markers).unwrap();
+    let svg = std::fs::read_to_string(&files.svg).unwrap();
+    for label in ["seed model: medial", "in vivo: lateral", "seed model: lateral maximum"] {
+        assert_eq!(svg.matches(label).count(), 1, "{label} in {svg}");
+    }
+    // The range is a bar with two caps (three lines) in the second colour.
+    let lines = |colour: &str| {
+        svg.lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains(colour))
+            .count()
+    };
+    assert!(lines("stroke=\"#FF7F0E\"") >= 1 + 1 + 3 + 30, "{svg}");
+    // A marker outside the curves widens the axes to show it.
+    let ticks = |svg: &str| -> Vec<f64> {
+        svg.split('>')
+            .filter_map(|t| t.split('<').next()?.trim().parse::<f64>().ok())
+            .collect()
+    };
+    let reaches = |svg: &str| {
+        let t = ticks(svg);
+        (t.iter().any(|v| (4.5..=5.5).contains(v)), t.iter().any(|v| *v >= 140.0))
+    };
+    assert_eq!(reaches(&svg), (false, false), "{:?}", ticks(&svg));
+    let far = vec![marker(Some(150.0), [5.0, 5.0], "far", 0)];
+    let files = TF_FORCES.write_with(series.table(), &dir, far).unwrap();
+    let svg = std::fs::read_to_string(&files.svg).unwrap();
+    assert_eq!(reaches(&svg), (true, true), "{:?}", ticks(&svg));
 }

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod args;
 mod calibrate;
+mod compare;
 mod drift;
 mod geometry;
 mod preload;
@@ -25,6 +26,8 @@ pub struct Cli {
 enum Command {
     /// Tune the tissue file's ligament reference strains inside their ranges against stated targets.
     Calibrate(calibrate::CalibrateArgs),
+    /// Overlay runs written by `knee simulate`, one figure per quantity, with their reference values.
+    Compare(compare::CompareArgs),
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
@@ -54,6 +57,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Calibrate(args) => calibrate::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Geometry(cmd) => geometry::run(*cmd),
         Command::Drift(args) => drift::run(args),
         Command::Preload(args) => preload::run(args),

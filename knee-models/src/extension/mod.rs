@@ -8,8 +8,10 @@
 //! and the seed's velocity-level contacts with the drift they leave ([`drift`]).
 
 pub mod calibrate;
+pub mod compare;
 pub mod contact;
 pub mod drift;
+pub mod figures;
 pub mod flexion_control;
 pub mod leg;
 mod load;

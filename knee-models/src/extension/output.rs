@@ -7,10 +7,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::figures::{references, write_figures};
 use super::record::Recorder;
 use super::run::{self, RunError};
 use super::setup::Knee;
-use crate::report::{Figure, ReportError, Series, Table, Timeseries};
+use crate::params::write::replace_file;
+use crate::report::{ReportError, Table, Timeseries};
 
 /// The summary file's name.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -76,6 +78,9 @@ pub enum OutputError {
     /// Writing a result failed.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// The reference values could not be read.
+    #[error(transparent)]
+    References(#[from] crate::params::ParamError),
     /// Writing the summary failed.
     #[error("{path}: {message}")]
     Summary {
@@ -85,80 +90,6 @@ pub enum OutputError {
         message: String,
     },
 }
-
-/// The figures of a run, against flexion.
-const FIGURES: [Figure<'static>; 4] = [
-    Figure {
-        file_stem: "forces",
-        title: "Muscle and joint forces",
-        x_column: "flexion_deg",
-        x_label: "knee flexion (deg)",
-        y_label: "force (BW)",
-        series: &[
-            Series {
-                column: "quad_total_bw",
-                legend: "quadriceps",
-            },
-            Series {
-                column: "patellar_ligament_bw",
-                legend: "patellar ligament",
-            },
-            Series {
-                column: "tf_total_bw",
-                legend: "tibiofemoral",
-            },
-            Series {
-                column: "pf_total_bw",
-                legend: "patellofemoral",
-            },
-        ],
-    },
-    Figure {
-        file_stem: "tibiofemoral",
-        title: "Tibiofemoral contact forces",
-        x_column: "flexion_deg",
-        x_label: "knee flexion (deg)",
-        y_label: "force (BW)",
-        series: &[
-            Series {
-                column: "tf_medial_bw",
-                legend: "medial",
-            },
-            Series {
-                column: "tf_lateral_bw",
-                legend: "lateral",
-            },
-        ],
-    },
-    Figure {
-        file_stem: "contact_ap",
-        title: "Tibiofemoral contact points",
-        x_column: "flexion_deg",
-        x_label: "knee flexion (deg)",
-        y_label: "anteroposterior position (mm, + anterior)",
-        series: &[
-            Series {
-                column: "ap_medial_mm",
-                legend: "medial",
-            },
-            Series {
-                column: "ap_lateral_mm",
-                legend: "lateral",
-            },
-        ],
-    },
-    Figure {
-        file_stem: "flexion_error",
-        title: "Flexion error",
-        x_column: "flexion_deg",
-        x_label: "knee flexion (deg)",
-        y_label: "flexion - desired (deg)",
-        series: &[Series {
-            column: "flexion_error_deg",
-            legend: "error",
-        }],
-    },
-];
 
 /// Runs `knee` from its resting start, writing into `dir` as it goes;
 /// `progress` hears the fraction of the motion done. The summary and the
@@ -191,10 +122,8 @@ pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Resul
         return Err(e.into());
     }
     flushed?;
-    for figure in &FIGURES {
-        if series.table().len() > 1 {
-            figure.write(series.table(), dir)?;
-        }
+    if series.table().len() > 1 {
+        write_figures(series.table(), dir, &references(knee)?)?;
     }
     let summary = summarise(knee, series.table(), outcome, wall_time_s, start_wall_time_s);
     let path = dir.join(SUMMARY_FILE);
@@ -202,7 +131,7 @@ pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Resul
         path: path.clone(),
         message: e.to_string(),
     })?;
-    std::fs::write(&path, text + "\n").map_err(|e| OutputError::Summary {
+    replace_file(&path, &(text + "\n")).map_err(|e| OutputError::Summary {
         path,
         message: e.to_string(),
     })?;

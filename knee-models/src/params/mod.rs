@@ -6,6 +6,8 @@
 //!   with attachment points in named body frames.
 //! * [`ControllerFile`]: flexion and patella controller gains, quadriceps factors.
 //! * [`SimulationFile`]: activity, flexion range and rate, integrator settings.
+//! * [`reference::ReferenceFile`]: published values (the seed's model, in
+//!   vivo and cadaver data) that figures are drawn against.
 //! * [`calibration::CalibrationFile`]: the reference strains a calibration may
 //!   move, with their ranges, and the targets it scores a sweep against.
 //!
@@ -24,6 +26,7 @@ mod check;
 pub mod controller;
 pub mod error;
 mod load;
+pub mod reference;
 pub mod scale;
 pub mod simulation;
 pub mod subject;

@@ -67,6 +67,18 @@ pub enum ReportError {
         /// The table's columns, comma-separated.
         known: String,
     },
+    /// A table read back holds something that is not a number.
+    #[error("{}: line {line}, column `{column}`: `{text}` is not a number", path.display())]
+    NotANumber {
+        /// The table file.
+        path: PathBuf,
+        /// The line, counting the header as 1.
+        line: usize,
+        /// The column's name.
+        column: String,
+        /// What the cell holds.
+        text: String,
+    },
     /// The drawing backend failed.
     #[error("{}: cannot draw the figure: {message}", path.display())]
     Draw {

@@ -4,7 +4,8 @@
 //!   sample, on disk row by row (so a failed run keeps what it had) and in
 //!   memory as a [`Table`].
 //! * [`Figure`]: chosen columns of the table against one column, as PNG and
-//!   SVG, with a font built into the library.
+//!   SVG, with a font built into the library; a [`Chart`] is one drawn
+//!   from curves of any tables, with reference values as [`Marker`]s.
 
 mod error;
 mod font;
@@ -13,6 +14,6 @@ mod table;
 mod timeseries;
 
 pub use error::ReportError;
-pub use plot::{Figure, FigureFiles, Series};
+pub use plot::{Chart, Figure, FigureFiles, Marker, Series};
 pub use table::Table;
 pub use timeseries::{TIMESERIES_FILE, Timeseries, WRITE_INTERVAL};

@@ -18,6 +18,39 @@ pub struct Series<'a> {
     pub legend: &'a str,
 }
 
+/// A reference value drawn over a figure's curves, in the colour of the
+/// curve it belongs to: at a given x, a cross (a single value) or a bar with
+/// end caps (a range); without an x (a value its source gives at no
+/// particular flexion, such as a maximum), a dashed line across the plot
+/// (at each end of a range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Where on the x axis, if anywhere.
+    pub x: Option<f64>,
+    /// The value's lowest and highest (equal for a single value).
+    pub y: [f64; 2],
+    /// The legend entry; markers with the same label share one.
+    pub label: String,
+    /// The curve whose colour it takes.
+    pub curve: usize,
+}
+
+/// A figure ready to draw: named curves of `(x, y)` points, with markers.
+/// Non-finite points leave gaps, as in [`Figure`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// The caption above the plot.
+    pub title: String,
+    /// The x axis' label.
+    pub x_label: String,
+    /// The y axis' label.
+    pub y_label: String,
+    /// Each curve's legend and points.
+    pub curves: Vec<(String, Vec<(f64, f64)>)>,
+    /// Reference values over the curves.
+    pub markers: Vec<Marker>,
+}
+
 /// A figure of some columns of a [`Table`] against one of its columns.
 ///
 /// Rows where the x value or a curve's value is not finite (`NaN`, `±inf`)
@@ -72,21 +105,68 @@ impl Figure<'_> {
     /// Fails naming the column when the x column or a curve's column is not in
     /// the table; nothing is written then.
     pub fn write(&self, table: &Table, dir: &Path) -> Result<FigureFiles, ReportError> {
-        let curves = self.curves(table, dir)?;
+        self.write_with(table, dir, Vec::new())
+    }
+
+    /// As [`write`](Self::write), with `markers` over the curves (a marker's
+    /// `curve` is the index of one of this figure's series).
+    pub fn write_with(&self, table: &Table, dir: &Path, markers: Vec<Marker>) -> Result<FigureFiles, ReportError> {
+        let find = |column: &str| {
+            table.index(column).ok_or_else(|| ReportError::UnknownColumn {
+                path: dir.join(self.file_stem),
+                column: column.into(),
+                known: table.columns().join(", "),
+            })
+        };
+        let x = find(self.x_column)?;
+        let curves = self
+            .series
+            .iter()
+            .map(|series| {
+                let y = find(series.column)?;
+                Ok((
+                    series.legend.to_owned(),
+                    table.rows().map(|row| (row[x], row[y])).collect(),
+                ))
+            })
+            .collect::<Result<_, ReportError>>()?;
+        Chart {
+            title: self.title.to_owned(),
+            x_label: self.x_label.to_owned(),
+            y_label: self.y_label.to_owned(),
+            curves,
+            markers,
+        }
+        .write(dir, self.file_stem)
+    }
+}
+
+impl Chart {
+    /// Draws the chart into `dir` (created if needed) as `{stem}.png` and `{stem}.svg`.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<FigureFiles, ReportError> {
         std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
             path: dir.to_path_buf(),
             action: "create the directory",
             source,
         })?;
         let files = FigureFiles {
-            png: dir.join(format!("{}.png", self.file_stem)),
-            svg: dir.join(format!("{}.svg", self.file_stem)),
+            png: dir.join(format!("{stem}.png")),
+            svg: dir.join(format!("{stem}.svg")),
         };
+        let curves: Vec<Curve<'_>> = self
+            .curves
+            .iter()
+            .map(|(legend, points)| Curve {
+                legend,
+                runs: finite_runs(points.iter().copied()),
+            })
+            .collect();
         let drawing = Drawing {
-            title: self.title,
-            x_label: self.x_label,
-            y_label: self.y_label,
+            title: &self.title,
+            x_label: &self.x_label,
+            y_label: &self.y_label,
             curves: &curves,
+            markers: &self.markers,
         };
         let failed = |path: &Path, message: String| ReportError::Draw {
             path: path.to_path_buf(),
@@ -102,28 +182,6 @@ impl Figure<'_> {
             .draw(SVGBackend::new(&files.svg, SIZE).into_drawing_area())
             .map_err(|message| failed(&files.svg, message))?;
         Ok(files)
-    }
-
-    /// Each series' finite stretches of `(x, y)`, or the first unknown column.
-    fn curves(&self, table: &Table, dir: &Path) -> Result<Vec<Curve<'_>>, ReportError> {
-        let find = |column: &str| {
-            table.index(column).ok_or_else(|| ReportError::UnknownColumn {
-                path: dir.join(self.file_stem),
-                column: column.into(),
-                known: table.columns().join(", "),
-            })
-        };
-        let x = find(self.x_column)?;
-        self.series
-            .iter()
-            .map(|series| {
-                let y = find(series.column)?;
-                Ok(Curve {
-                    legend: series.legend,
-                    runs: finite_runs(table.rows().map(|row| (row[x], row[y]))),
-                })
-            })
-            .collect()
     }
 }
 
@@ -183,6 +241,7 @@ struct Drawing<'a> {
     x_label: &'a str,
     y_label: &'a str,
     curves: &'a [Curve<'a>],
+    markers: &'a [Marker],
 }
 
 impl Drawing<'_> {
@@ -196,15 +255,22 @@ impl Drawing<'_> {
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let points = || self.curves.iter().flat_map(|c| c.runs.iter().flatten());
-        let x_range = axis_range(bounds(points().map(|p| p.0)), 0.0);
-        let y_range = axis_range(bounds(points().map(|p| p.1)), 0.05);
+        let marked = self.markers.iter().filter(|m| m.y.iter().all(|v| v.is_finite()));
+        let x_range = axis_range(
+            bounds(points().map(|p| p.0).chain(marked.clone().filter_map(|m| m.x))),
+            0.0,
+        );
+        let y_range = axis_range(
+            bounds(points().map(|p| p.1).chain(marked.clone().flat_map(|m| m.y))),
+            0.05,
+        );
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, (font::FAMILY, 24))
             .margin(16)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(x_range, y_range)?;
+            .build_cartesian_2d(x_range.clone(), y_range)?;
         chart
             .configure_mesh()
             .x_desc(self.x_label)
@@ -226,6 +292,48 @@ impl Drawing<'_> {
                 } else {
                     chart.draw_series(LineSeries::new(run.iter().copied(), line))?;
                 }
+            }
+        }
+        let mut labelled = Vec::new();
+        for m in marked {
+            let color = PALETTE[m.curve % PALETTE.len()];
+            let [lo, hi] = m.y;
+            match m.x {
+                Some(x) if lo == hi => {
+                    chart.draw_series(std::iter::once(Cross::new((x, lo), 6, color.stroke_width(2))))?;
+                }
+                Some(x) => {
+                    let cap = 0.006 * (x_range.end - x_range.start);
+                    let bar = [(x, lo), (x, hi)];
+                    chart.draw_series(LineSeries::new(bar, color.stroke_width(2)))?;
+                    for y in [lo, hi] {
+                        chart.draw_series(LineSeries::new([(x - cap, y), (x + cap, y)], color.stroke_width(2)))?;
+                    }
+                }
+                None => {
+                    let dash = (x_range.end - x_range.start) / 60.0;
+                    for y in if lo == hi { vec![lo] } else { vec![lo, hi] } {
+                        let dashes = (0..30).map(|k| {
+                            let a = x_range.start + 2.0 * k as f64 * dash;
+                            PathElement::new([(a, y), (a + dash, y)], color.stroke_width(1))
+                        });
+                        chart.draw_series(dashes)?;
+                    }
+                }
+            }
+            if !labelled.contains(&(&m.label, m.curve)) {
+                labelled.push((&m.label, m.curve));
+                let range = lo != hi;
+                chart
+                    .draw_series(std::iter::empty::<Cross<(f64, f64), i32>>())?
+                    .label(m.label.as_str())
+                    .legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+                        if range {
+                            PathElement::new([(x + 12, y - 6), (x + 12, y + 6)], color.stroke_width(2)).into_dyn()
+                        } else {
+                            Cross::new((x + 12, y), 5, color.stroke_width(2)).into_dyn()
+                        }
+                    });
             }
         }
         if !self.curves.is_empty() {

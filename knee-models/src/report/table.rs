@@ -1,5 +1,9 @@
 //! The rows of a run held in memory, for the figures and summaries drawn from it.
 
+use std::path::Path;
+
+use super::ReportError;
+
 /// Named columns of `f64`, one row per sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
@@ -19,6 +23,50 @@ impl Table {
             columns,
             values: Vec::new(),
         }
+    }
+
+    /// Reads a table a [`Timeseries`](super::Timeseries) wrote: its header,
+    /// then rows of numbers (`NaN` and `inf` included). A row cut short, as
+    /// a failed run's last may be, ends the table.
+    pub fn read(path: &Path) -> Result<Table, ReportError> {
+        let io = |source| ReportError::Io {
+            path: path.to_path_buf(),
+            action: "read the table",
+            source,
+        };
+        let csv_error = |what: String, source| ReportError::Csv {
+            path: path.to_path_buf(),
+            what,
+            source,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut reader = csv::ReaderBuilder::new().flexible(true).from_reader(file);
+        let columns: Vec<String> = reader
+            .headers()
+            .map_err(|e| csv_error("the header".into(), e))?
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        super::timeseries::check_columns(path, &columns)?;
+        let mut table = Table::new(columns);
+        for (k, record) in reader.records().enumerate() {
+            let record = record.map_err(|e| csv_error(format!("row {}", k + 1), e))?;
+            if record.len() != table.columns.len() {
+                break;
+            }
+            let mut row = Vec::with_capacity(record.len());
+            for (text, column) in record.iter().zip(&table.columns) {
+                let v = text.trim().parse::<f64>().map_err(|_| ReportError::NotANumber {
+                    path: path.to_path_buf(),
+                    line: k + 2,
+                    column: column.clone(),
+                    text: text.to_owned(),
+                })?;
+                row.push(v);
+            }
+            table.push(&row);
+        }
+        Ok(table)
     }
 
     /// Appends a row; the caller has checked its length.

@@ -199,7 +199,7 @@ pub const WRITE_INTERVAL: Duration = Duration::from_millis(50);
 /// The most text that waits in memory, bytes.
 const WRITE_SIZE: usize = 64 * 1024;
 
-fn check_columns(path: &Path, columns: &[String]) -> Result<(), ReportError> {
+pub(super) fn check_columns(path: &Path, columns: &[String]) -> Result<(), ReportError> {
     if columns.is_empty() {
         return Err(ReportError::NoColumns { path: path.into() });
     }

@@ -1,0 +1,165 @@
+//! A run's figures against flexion, each with the published values of its
+//! quantities for the run's design drawn over it (`data/reference/`), and
+//! the quantities `knee compare` draws one figure each of.
+
+use std::path::Path;
+
+use super::setup::Knee;
+use crate::params::reference::{ReferenceFile, ReferenceValue};
+use crate::params::{ParamError, data_dir, load};
+use crate::report::{Figure, Marker, ReportError, Series, Table};
+
+/// The reference values of the seated extension, shipped with the models.
+pub fn reference_file() -> std::path::PathBuf {
+    data_dir().join("reference/extension.toml")
+}
+
+/// The reference values for `knee`'s design: those whose `design` is its
+/// geometry file's name.
+pub fn references(knee: &Knee) -> Result<Vec<ReferenceValue>, ParamError> {
+    let design = design_name(&knee.files.implant);
+    let file: ReferenceFile = load(reference_file())?;
+    Ok(file.value.into_iter().filter(|v| v.design == design).collect())
+}
+
+/// The name reference values know a design by: its geometry file's stem.
+pub fn design_name(implant: &Path) -> String {
+    implant
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The markers of `references` for curves of the columns `columns` (the
+/// curve's index is the column's), labelled by their kind and `legend(i)`.
+pub fn markers<'a>(
+    references: impl IntoIterator<Item = &'a ReferenceValue>,
+    columns: &[&str],
+    legend: impl Fn(usize) -> String,
+) -> Vec<Marker> {
+    references
+        .into_iter()
+        .filter_map(|r| {
+            let curve = columns.iter().position(|c| *c == r.column)?;
+            Some(Marker {
+                x: r.flexion_deg,
+                y: r.bounds(),
+                label: format!("{}: {}", r.kind.label(), legend(curve)),
+                curve,
+            })
+        })
+        .collect()
+}
+
+const fn against_flexion<'a>(
+    file_stem: &'a str,
+    title: &'a str,
+    y_label: &'a str,
+    series: &'a [Series<'a>],
+) -> Figure<'a> {
+    Figure {
+        file_stem,
+        title,
+        x_column: "flexion_deg",
+        x_label: "knee flexion (deg)",
+        y_label,
+        series,
+    }
+}
+
+const fn series<'a>(column: &'a str, legend: &'a str) -> Series<'a> {
+    Series { column, legend }
+}
+
+/// The figures every run draws (the ligaments' is drawn from its table's columns).
+pub const FIGURES: [Figure<'static>; 8] = [
+    against_flexion(
+        "forces",
+        "Muscle and joint forces",
+        "force (BW)",
+        &[
+            series("quad_total_bw", "quadriceps"),
+            series("patellar_ligament_bw", "patellar ligament"),
+            series("tf_total_bw", "tibiofemoral"),
+            series("pf_total_bw", "patellofemoral"),
+        ],
+    ),
+    against_flexion(
+        "ratios",
+        "Force ratios to the quadriceps",
+        "ratio",
+        &[
+            series("pl_quad_ratio", "patellar ligament / quadriceps"),
+            series("pf_quad_ratio", "patellofemoral / quadriceps"),
+        ],
+    ),
+    against_flexion(
+        "tibiofemoral",
+        "Tibiofemoral contact forces",
+        "force (BW)",
+        &[series("tf_medial_bw", "medial"), series("tf_lateral_bw", "lateral")],
+    ),
+    against_flexion(
+        "contact_ap",
+        "Tibiofemoral contact points",
+        "anteroposterior position (mm, + anterior)",
+        &[series("ap_medial_mm", "medial"), series("ap_lateral_mm", "lateral")],
+    ),
+    against_flexion(
+        "tibia",
+        "Tibial rotation and adduction",
+        "angle (deg; rotation + internal)",
+        &[
+            series("tibia_rotation_deg", "rotation"),
+            series("tibia_adduction_deg", "adduction"),
+        ],
+    ),
+    against_flexion(
+        "patella_angles",
+        "Patellar tilt and spin",
+        "angle (deg)",
+        &[series("patella_tilt_deg", "tilt"), series("patella_spin_deg", "spin")],
+    ),
+    against_flexion(
+        "patella_shift",
+        "Patellar mediolateral shift",
+        "shift from its reference position (mm, + lateral)",
+        &[series("patella_ml_mm", "shift")],
+    ),
+    against_flexion(
+        "flexion_error",
+        "Flexion error",
+        "flexion - desired (deg)",
+        &[series("flexion_error_deg", "error")],
+    ),
+];
+
+/// The prefix of the ligament groups' force columns.
+const LIGAMENT_PREFIX: &str = "lig_";
+
+/// The ligament group of a force column (`lig_ACL_bw` -> `ACL`).
+pub fn ligament_group(column: &str) -> Option<&str> {
+    column.strip_prefix(LIGAMENT_PREFIX)?.strip_suffix("_bw")
+}
+
+/// Draws every figure of `table` into `dir`, each with the markers of
+/// `references` for its columns.
+pub fn write_figures(table: &Table, dir: &Path, references: &[ReferenceValue]) -> Result<(), ReportError> {
+    for figure in &FIGURES {
+        write_one(figure, table, dir, references)?;
+    }
+    let ligaments: Vec<(&str, &str)> = table
+        .columns()
+        .iter()
+        .filter_map(|c| Some((c.as_str(), ligament_group(c)?)))
+        .collect();
+    let series: Vec<Series<'_>> = ligaments.iter().map(|(c, g)| series(c, g)).collect();
+    let figure = against_flexion("ligaments", "Ligament forces", "force (BW)", &series);
+    write_one(&figure, table, dir, references)
+}
+
+fn write_one(figure: &Figure<'_>, table: &Table, dir: &Path, references: &[ReferenceValue]) -> Result<(), ReportError> {
+    let columns: Vec<&str> = figure.series.iter().map(|s| s.column).collect();
+    let marks = markers(references, &columns, |i| figure.series[i].legend.to_owned());
+    figure.write_with(table, dir, marks).map(|_| ())
+}
