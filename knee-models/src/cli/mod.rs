@@ -10,6 +10,7 @@ mod calibrate;
 mod compare;
 mod drift;
 mod geometry;
+mod moments;
 mod preload;
 mod simulate;
 mod statics;
@@ -33,6 +34,8 @@ enum Command {
     Geometry(Box<geometry::GeometryCommand>),
     /// How far the seed's velocity-level contacts drift from the surfaces, against the projected gaps.
     Drift(drift::DriftArgs),
+    /// The tibia's moment budget at rest across flexion: each tissue group, contact and the weight.
+    Moments(moments::MomentsArgs),
     /// Solve the ligament preloads that hold the tibia at the start of the extension run.
     Preload(preload::PreloadArgs),
     /// Run a model and write its time series, figures and summary.
@@ -60,6 +63,7 @@ pub fn main() -> ExitCode {
         Command::Compare(args) => compare::run(args),
         Command::Geometry(cmd) => geometry::run(*cmd),
         Command::Drift(args) => drift::run(args),
+        Command::Moments(args) => moments::run(args),
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
         Command::Statics(args) => statics::run(args),

@@ -31,6 +31,7 @@ pub(super) const TF_LATERAL: usize = 1;
 pub(super) const ML: usize = 2;
 pub(super) const PF_MEDIAL: usize = 3;
 pub(super) const PF_LATERAL: usize = 4;
+pub(super) const PATELLA_DRIVE: usize = 5;
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
 /// surface whose gap is `g` at `d`: `λ |∇g(d)|`.

@@ -15,6 +15,7 @@ pub mod figures;
 pub mod flexion_control;
 pub mod leg;
 mod load;
+pub mod moments;
 pub mod output;
 pub mod pose;
 pub mod preload;
