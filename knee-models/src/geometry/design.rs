@@ -1,5 +1,6 @@
 //! Implant designs: the `[design]` block of a geometry file, and a generator for
-//! the representative designs of `data/implants/`.
+//! the representative designs of `data/implants/` from their descriptions
+//! (`data/implants/designs/`, see [`Description`]).
 //!
 //! The `[design]` block says what a file is (a design fitted to real meshes, or a
 //! representative one built from published dimensions and descriptions), where
@@ -523,4 +524,373 @@ pub fn round(v: f64) -> f64 {
 /// Degrees to radians for the flexion range tests and tools use.
 pub fn flexion_range() -> [f64; 2] {
     [0.0, 140.0 * PI / 180.0]
+}
+
+/// A representative design as its author writes it (`data/implants/designs/*.toml`):
+/// dimensions in mm and degrees, as they are published, each with its source in a
+/// comment beside it. `knee implant build` turns it into the geometry file, so a new
+/// design is a new description, not new code.
+///
+/// ```toml
+/// header = """
+/// Natural Knee II (Zimmer), cruciate retaining, congruent insert (CPE). PCL kept, ACL resected."""
+///
+/// [design]                  # the geometry file's [design] block, as written there
+/// name = "Natural Knee II, congruent insert (CPE)"
+/// # ...
+///
+/// [tibia_medial]            # and [tibia_lateral]: see CompartmentDims
+/// reference_mm = [0.0, -22.0, -21.0]
+/// # ...
+///
+/// [femur_medial]            # and [femur_lateral]: see CondyleDims
+/// # ...
+///
+/// [trochlea]                # optional: see TrochleaDims
+/// [button]                  # optional: see ButtonDims
+/// ```
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Description {
+    /// The generated file's first comment lines (without `#`): what the design is and
+    /// what it keeps.
+    pub header: String,
+    /// The `[design]` block, copied to the geometry file.
+    pub design: DesignDef,
+    /// The medial tibial compartment.
+    pub tibia_medial: CompartmentDims,
+    /// The lateral tibial compartment.
+    pub tibia_lateral: CompartmentDims,
+    /// The medial femoral condyle.
+    pub femur_medial: CondyleDims,
+    /// The lateral femoral condyle.
+    pub femur_lateral: CondyleDims,
+    /// The trochlear groove, if the design describes one.
+    #[serde(default)]
+    pub trochlea: Option<TrochleaDims>,
+    /// The patellar button, if the design resurfaces the patella.
+    #[serde(default)]
+    pub button: Option<ButtonDims>,
+}
+
+/// A [`Compartment`] in mm.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompartmentDims {
+    /// The reference point (TIBREF), tibial frame.
+    pub reference_mm: [f64; 3],
+    /// The dwell point's AP position relative to the reference (+ anterior).
+    pub dwell_mm: f64,
+    /// The sagittal radius posterior of the dwell point.
+    pub posterior_radius_mm: f64,
+    /// The sagittal radius anterior of the dwell point.
+    pub anterior_radius_mm: f64,
+    /// The coronal radius; absent for a flat coronal trough.
+    #[serde(default)]
+    pub coronal_radius_mm: Option<f64>,
+    /// The grid's AP span relative to the reference.
+    pub u_range_mm: [f64; 2],
+    /// The grid's ML span relative to the reference.
+    pub w_range_mm: [f64; 2],
+}
+
+/// A [`Condyle`] in mm and degrees.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CondyleDims {
+    /// The lowest point at full extension, femoral frame.
+    pub start_mm: [f64; 3],
+    /// The distal sagittal radius.
+    pub distal_radius_mm: f64,
+    /// The posterior sagittal radius.
+    pub posterior_radius_mm: f64,
+    /// The flexion at which the radius changes.
+    pub transition_deg: f64,
+    /// Half the flexion range over which it changes.
+    pub blend_deg: f64,
+}
+
+/// A [`Trochlea`] in mm and degrees, its floor given by a point rather than a radius:
+/// the groove's depth at `y = 0` is what a mesh or a drawing gives.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrochleaDims {
+    /// The groove's ML position, femoral frame.
+    pub groove_z_mm: f64,
+    /// The centre `(x, y)` of the floor's sagittal circle, femoral frame.
+    pub centre_mm: [f64; 2],
+    /// The floor's distance anterior of the femoral origin at `y = 0`, which with the
+    /// centre gives the radius.
+    pub floor_x_mm: f64,
+    /// The medial facet's rise from the groove.
+    pub medial_deg: f64,
+    /// The lateral facet's rise.
+    pub lateral_deg: f64,
+    /// The facet reference points' ML distance from the groove.
+    pub facet_offset_mm: f64,
+}
+
+/// A [`Button`] in mm, placed by its apex rather than its back face: the apex is what
+/// restores the natural patella's ridge.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ButtonDims {
+    /// The apex's `x` in the patellar frame.
+    pub apex_x_mm: f64,
+    /// Back face to apex.
+    pub thickness_mm: f64,
+    /// The dome's radius.
+    pub dome_radius_mm: f64,
+    /// The contact points' ML distance from the dome's axis.
+    pub contact_offset_mm: f64,
+    /// The dome axis's ML position in the patellar frame.
+    pub axis_z_mm: f64,
+    /// How far the contact points move proximally per radian of knee flexion (mm/rad).
+    pub migration_mm_per_rad: f64,
+}
+
+/// mm to m: the division is correctly rounded, so `20.0` mm is exactly the `0.02` a
+/// file in metres would hold.
+fn m(mm: f64) -> f64 {
+    mm / 1000.0
+}
+
+impl Description {
+    /// Reads and checks a description; the error names the file, key and line.
+    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self, crate::params::ParamError> {
+        crate::params::load(path)
+    }
+
+    /// The design in metres, as [`Representative::to_raw`] takes it.
+    pub fn to_representative(&self) -> Representative {
+        let compartment = |c: &CompartmentDims| Compartment {
+            reference: c.reference_mm.map(m),
+            dwell: m(c.dwell_mm),
+            posterior_radius: m(c.posterior_radius_mm),
+            anterior_radius: m(c.anterior_radius_mm),
+            coronal_radius: c.coronal_radius_mm.map(m),
+            u_range: c.u_range_mm.map(m),
+            w_range: c.w_range_mm.map(m),
+        };
+        let condyle = |c: &CondyleDims| Condyle {
+            start: c.start_mm.map(m),
+            distal_radius: m(c.distal_radius_mm),
+            posterior_radius: m(c.posterior_radius_mm),
+            transition_deg: c.transition_deg,
+            blend_deg: c.blend_deg,
+        };
+        Representative {
+            design: self.design.clone(),
+            tibia_medial: compartment(&self.tibia_medial),
+            tibia_lateral: compartment(&self.tibia_lateral),
+            femur_medial: condyle(&self.femur_medial),
+            femur_lateral: condyle(&self.femur_lateral),
+            trochlea: self.trochlea.as_ref().map(|t| {
+                let centre = t.centre_mm.map(m);
+                let floor = m(t.floor_x_mm);
+                Trochlea {
+                    groove_z: m(t.groove_z_mm),
+                    centre,
+                    radius: ((floor - centre[0]).powi(2) + centre[1] * centre[1]).sqrt(),
+                    medial_deg: t.medial_deg,
+                    lateral_deg: t.lateral_deg,
+                    facet_offset: m(t.facet_offset_mm),
+                }
+            }),
+            button: self.button.as_ref().map(|b| Button {
+                back_x: m(b.apex_x_mm) + m(b.thickness_mm),
+                thickness: m(b.thickness_mm),
+                dome_radius: m(b.dome_radius_mm),
+                contact_offset: m(b.contact_offset_mm),
+                axis_z: m(b.axis_z_mm),
+                migration: m(b.migration_mm_per_rad),
+            }),
+        }
+    }
+
+    /// The geometry file's text: the description's header, the notice that the
+    /// geometry is representative and was built from `from` (the description as a
+    /// reader should find it), then the surfaces and paths.
+    pub fn geometry_text(&self, from: &str) -> String {
+        let header: String = self.header.trim().lines().map(|l| format!("# {l}\n")).collect();
+        let body = toml::to_string(&self.to_representative().to_raw()).expect("a geometry serialises");
+        format!(
+            "{header}# REPRESENTATIVE GEOMETRY, NOT THE MANUFACTURER'S CAD. Built by `knee implant build` from\n\
+             # {from}, whose comments give each dimension's source; every radius is a choice within\n\
+             # published ranges. Units: metres, radians.\n\n{body}"
+        )
+    }
+}
+
+impl crate::params::Validate for Description {
+    fn validate(&self) -> Vec<crate::params::Invalid> {
+        use crate::params::{Invalid, KeyPath};
+        let mut errors = Vec::new();
+        let root = KeyPath::root();
+        let mut fail = |key: KeyPath, message: String| errors.push(Invalid::new(key, message));
+        if self.header.trim().is_empty() {
+            fail(root.key("header"), "is empty: say what the design is".into());
+        }
+        if let Err((key, message)) = self.design.check() {
+            // `check` names keys as text (`removed_ligaments[1]`); as a path they locate the line.
+            let mut path = root.key("design");
+            for k in key.split('.') {
+                path = match k.split_once('[') {
+                    Some((name, i)) => path.key(name).index(i.trim_end_matches(']').parse().unwrap_or(0)),
+                    None => path.key(k),
+                };
+            }
+            fail(path, message);
+        }
+        if self.design.label != "representative" {
+            fail(
+                root.key("design").key("label"),
+                "must be \"representative\": a description gives dimensions, not a fit to meshes".into(),
+            );
+        }
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        for (name, c) in [
+            ("tibia_medial", &self.tibia_medial),
+            ("tibia_lateral", &self.tibia_lateral),
+        ] {
+            let k = root.key(name);
+            if c.reference_mm.iter().any(|v| !v.is_finite()) {
+                fail(
+                    k.key("reference_mm"),
+                    format!("components must be finite, got {:?}", c.reference_mm),
+                );
+            }
+            for (key, r) in [("u_range_mm", c.u_range_mm), ("w_range_mm", c.w_range_mm)] {
+                if !(r[0].is_finite() && r[1].is_finite() && r[0] < 0.0 && 0.0 < r[1]) {
+                    fail(k.key(key), format!("must run from below 0 to above 0 (mm), got {r:?}"));
+                }
+            }
+            if !(c.u_range_mm[0] < c.dwell_mm && c.dwell_mm < c.u_range_mm[1]) {
+                fail(
+                    k.key("dwell_mm"),
+                    format!("{} is outside u_range_mm {:?}", c.dwell_mm, c.u_range_mm),
+                );
+            }
+            // Each arc must reach the grid's edge: a radius shorter than the span
+            // from the dwell point has no height there.
+            let reach = [
+                (
+                    "posterior_radius_mm",
+                    Some(c.posterior_radius_mm),
+                    c.dwell_mm - c.u_range_mm[0],
+                ),
+                (
+                    "anterior_radius_mm",
+                    Some(c.anterior_radius_mm),
+                    c.u_range_mm[1] - c.dwell_mm,
+                ),
+                (
+                    "coronal_radius_mm",
+                    c.coronal_radius_mm,
+                    c.w_range_mm[0].abs().max(c.w_range_mm[1].abs()),
+                ),
+            ];
+            for (key, r, span) in reach {
+                let Some(r) = r else { continue };
+                if !(positive(r) && r > span) {
+                    fail(
+                        k.key(key),
+                        format!("{r} must be a radius (mm) above the grid's {span} mm from the dwell"),
+                    );
+                }
+            }
+        }
+        for (name, c) in [
+            ("femur_medial", &self.femur_medial),
+            ("femur_lateral", &self.femur_lateral),
+        ] {
+            let k = root.key(name);
+            if c.start_mm.iter().any(|v| !v.is_finite()) {
+                fail(
+                    k.key("start_mm"),
+                    format!("components must be finite, got {:?}", c.start_mm),
+                );
+            }
+            for (key, r) in [
+                ("distal_radius_mm", c.distal_radius_mm),
+                ("posterior_radius_mm", c.posterior_radius_mm),
+            ] {
+                if !positive(r) {
+                    fail(k.key(key), format!("{r} is not a positive radius (mm)"));
+                }
+            }
+            if !(0.0..=150.0).contains(&c.transition_deg) {
+                fail(
+                    k.key("transition_deg"),
+                    format!("{} is outside 0-150 degrees", c.transition_deg),
+                );
+            }
+            if !(c.blend_deg.is_finite() && c.blend_deg >= 0.0) {
+                fail(
+                    k.key("blend_deg"),
+                    format!("{} is not a non-negative angle", c.blend_deg),
+                );
+            }
+        }
+        if let Some(t) = &self.trochlea {
+            let k = root.key("trochlea");
+            for (key, v) in [
+                ("groove_z_mm", t.groove_z_mm),
+                ("centre_mm", t.centre_mm[0]),
+                ("centre_mm", t.centre_mm[1]),
+                ("floor_x_mm", t.floor_x_mm),
+            ] {
+                if !v.is_finite() {
+                    fail(k.key(key), format!("{v} is not a finite number"));
+                }
+            }
+            for (key, v) in [("medial_deg", t.medial_deg), ("lateral_deg", t.lateral_deg)] {
+                if !(v > 0.0 && v < 90.0) {
+                    fail(k.key(key), format!("{v} is not a facet angle in (0, 90) degrees"));
+                }
+            }
+            if !positive(t.facet_offset_mm) {
+                fail(
+                    k.key("facet_offset_mm"),
+                    format!("{} is not a positive distance", t.facet_offset_mm),
+                );
+            }
+        }
+        if let Some(b) = &self.button {
+            let k = root.key("button");
+            for (key, v) in [
+                ("apex_x_mm", b.apex_x_mm),
+                ("axis_z_mm", b.axis_z_mm),
+                ("migration_mm_per_rad", b.migration_mm_per_rad),
+            ] {
+                if !v.is_finite() {
+                    fail(k.key(key), format!("{v} is not a finite number"));
+                }
+            }
+            for (key, v) in [("thickness_mm", b.thickness_mm), ("dome_radius_mm", b.dome_radius_mm)] {
+                if !positive(v) {
+                    fail(k.key(key), format!("{v} is not a positive length (mm)"));
+                }
+            }
+            if !(positive(b.contact_offset_mm) && b.contact_offset_mm < b.dome_radius_mm) {
+                fail(
+                    k.key("contact_offset_mm"),
+                    format!("{} must be positive and inside the dome's radius", b.contact_offset_mm),
+                );
+            }
+            // The [design] block states the thickness too (in m); the two must agree.
+            if let Some(t) = self.design.patella_button_thickness
+                && (t - m(b.thickness_mm)).abs() > 1e-9
+            {
+                fail(
+                    k.key("thickness_mm"),
+                    format!(
+                        "{} mm differs from design.patella_button_thickness = {t} m",
+                        b.thickness_mm
+                    ),
+                );
+            }
+        }
+        errors
+    }
 }
