@@ -9,6 +9,7 @@ mod args;
 mod calibrate;
 mod drift;
 mod geometry;
+mod implant;
 mod preload;
 mod simulate;
 mod statics;
@@ -28,6 +29,9 @@ enum Command {
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
+    /// Implant designs: build a representative design's geometry file from its description.
+    #[command(subcommand)]
+    Implant(implant::ImplantCommand),
     /// How far the seed's velocity-level contacts drift from the surfaces, against the projected gaps.
     Drift(drift::DriftArgs),
     /// Solve the ligament preloads that hold the tibia at the start of the extension run.
@@ -55,6 +59,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Geometry(cmd) => geometry::run(*cmd),
+        Command::Implant(cmd) => implant::run(cmd),
         Command::Drift(args) => drift::run(args),
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
