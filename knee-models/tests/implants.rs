@@ -537,7 +537,7 @@ fn generated() -> impl Iterator<Item = &'static str> {
         .filter(|n| !["normal.toml", "teletibia.toml"].contains(n))
 }
 
-/// The representative trochlea of `examples/implant_library.rs`.
+/// The representative trochlea of `data/implants/designs/` (the Medial Pivot's aside).
 fn representative_trochlea() -> Trochlea {
     Trochlea {
         groove_z: 0.003,
@@ -584,7 +584,7 @@ fn patella_rides_on_the_trochlea_of_the_generated_designs() {
     // is not where a dome's normal meets the facet either, so the Medial Pivot is
     // checked here at full extension only, and its migration exactly.
     let t = representative_trochlea();
-    // The button of `examples/implant_library.rs`: apex at x = -14.4 mm, a 20 mm dome
+    // The button of `data/implants/designs/`: apex at x = -14.4 mm, a 20 mm dome
     // whose axis is at z = -1 mm.
     let dome_centre = Vector3::new(-0.0144 + 0.020, 0.0, -0.001);
     for name in generated() {

@@ -1,0 +1,141 @@
+//! The representative designs' descriptions, `data/implants/designs/*.toml`: each
+//! builds its shipped geometry file byte for byte (so the two cannot drift apart),
+//! every representative file has one, and a bad description names file, key and line.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::process::Command;
+
+use knee_models::geometry::GeometryFile;
+use knee_models::geometry::design::Description;
+use knee_models::params::{ParamErrorKind, data_dir, parse};
+
+fn library() -> PathBuf {
+    data_dir().join("implants")
+}
+
+/// The descriptions' stems (`medial_pivot`, ...).
+fn described() -> BTreeSet<String> {
+    std::fs::read_dir(library().join("designs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect()
+}
+
+#[test]
+fn every_description_builds_its_shipped_file_exactly() {
+    let names = described();
+    assert_eq!(names.len(), 6, "{names:?}");
+    for name in &names {
+        let d = Description::load(library().join(format!("designs/{name}.toml"))).unwrap();
+        let built = d.geometry_text(&format!("designs/{name}.toml"));
+        let shipped = std::fs::read_to_string(library().join(format!("{name}.toml"))).unwrap();
+        assert!(
+            built == shipped,
+            "data/implants/{name}.toml is not what designs/{name}.toml builds: run \
+             `knee implant build knee-models/data/implants/designs/{name}.toml`"
+        );
+    }
+}
+
+#[test]
+fn every_representative_file_has_a_description() {
+    let representative: BTreeSet<String> = std::fs::read_dir(library())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| GeometryFile::load(p).unwrap().raw.design.unwrap().label == "representative")
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(representative, described());
+}
+
+#[test]
+fn the_command_writes_what_the_library_builds() {
+    let dir = std::env::temp_dir().join(format!("knee-implant-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("nkii_ucpe.toml");
+    let description = library().join("designs/nkii_ucpe.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args([
+            "implant",
+            "build",
+            description.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let written = std::fs::read_to_string(&out).unwrap();
+    let shipped = std::fs::read_to_string(library().join("nkii_ucpe.toml")).unwrap();
+    assert!(written == shipped, "the command's file differs from the shipped one");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The Medial Pivot's description with the first `from` replaced by `to`.
+fn medial_pivot_with(from: &str, to: &str) -> String {
+    let src = std::fs::read_to_string(library().join("designs/medial_pivot.toml")).unwrap();
+    assert!(src.contains(from), "fixture text `{from}` not in the file");
+    src.replacen(from, to, 1)
+}
+
+fn line_of(src: &str, needle: &str) -> usize {
+    src[..src.find(needle).unwrap()].matches('\n').count() + 1
+}
+
+const FILE: &str = "designs/bad.toml";
+
+#[test]
+fn a_radius_too_short_for_its_grid_names_file_key_and_line() {
+    // The lateral dish's grid reaches 18 mm from the dwell point; a 15 mm arc ends first.
+    let src = medial_pivot_with("posterior_radius_mm = 32.0", "posterior_radius_mm = 15.0");
+    let e = parse::<Description>(FILE, &src).unwrap_err();
+    assert!(matches!(e.kind, ParamErrorKind::Invalid(_)), "{e}");
+    assert_eq!(e.key.to_string(), "tibia_lateral.posterior_radius_mm");
+    let line = line_of(&src, "posterior_radius_mm = 15.0");
+    assert_eq!(e.line_col.map(|l| l.0), Some(line), "{e}");
+    let shown = e.to_string();
+    assert!(shown.starts_with(&format!("{FILE}:{line}:")), "{shown}");
+    assert!(shown.contains("above the grid's 18 mm"), "{shown}");
+}
+
+#[test]
+fn an_unknown_key_names_file_key_and_line() {
+    // A radius in metres under the mm name's neighbour: refused, not ignored.
+    let src = medial_pivot_with("distal_radius_mm = 20.0", "distal_radius = 0.020");
+    let e = parse::<Description>(FILE, &src).unwrap_err();
+    assert!(matches!(e.kind, ParamErrorKind::Parse(_)), "{e}");
+    assert_eq!(e.key.to_string(), "femur_medial.distal_radius");
+    assert_eq!(
+        e.line_col.map(|l| l.0),
+        Some(line_of(&src, "distal_radius = 0.020")),
+        "{e}"
+    );
+    assert!(e.to_string().starts_with(FILE), "{e}");
+}
+
+#[test]
+fn a_button_thicker_than_the_design_says_is_refused() {
+    let src = medial_pivot_with("thickness_mm = 10.0", "thickness_mm = 12.0");
+    let e = parse::<Description>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "button.thickness_mm", "{e}");
+    assert!(e.to_string().contains("patella_button_thickness"), "{e}");
+}
+
+#[test]
+fn a_ligament_both_kept_and_removed_names_its_line() {
+    let src = medial_pivot_with(
+        r#"removed_ligaments = ["ACL"]"#,
+        r#"removed_ligaments = ["ACL", "PCL"]"#,
+    );
+    let e = parse::<Description>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "design.removed_ligaments[1]", "{e}");
+    assert_eq!(
+        e.line_col.map(|l| l.0),
+        Some(line_of(&src, "removed_ligaments = [")),
+        "{e}"
+    );
+}
