@@ -10,6 +10,7 @@ mod calibrate;
 mod compare;
 mod drift;
 mod geometry;
+mod implant;
 mod moments;
 mod preload;
 mod simulate;
@@ -32,6 +33,9 @@ enum Command {
     /// Contact geometry: fit surfaces and contact paths to meshes, and show them.
     #[command(subcommand)]
     Geometry(Box<geometry::GeometryCommand>),
+    /// Implant designs: build a representative design's geometry file from its description.
+    #[command(subcommand)]
+    Implant(implant::ImplantCommand),
     /// How far the seed's velocity-level contacts drift from the surfaces, against the projected gaps.
     Drift(drift::DriftArgs),
     /// The tibia's moment budget at rest across flexion: each tissue group, contact and the weight.
@@ -62,6 +66,7 @@ pub fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Geometry(cmd) => geometry::run(*cmd),
+        Command::Implant(cmd) => implant::run(cmd),
         Command::Drift(args) => drift::run(args),
         Command::Moments(args) => moments::run(args),
         Command::Preload(args) => preload::run(args),
