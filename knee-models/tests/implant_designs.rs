@@ -139,3 +139,22 @@ fn a_ligament_both_kept_and_removed_names_its_line() {
         "{e}"
     );
 }
+
+#[test]
+fn a_reader_that_stops_early_ends_the_command_quietly() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(["implant", "list"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the knee command starts");
+    // Hang up before the command has written anything (it reads its
+    // files first), as `knee implant list | true` does: its first line
+    // meets a closed pipe.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("it ends");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+}

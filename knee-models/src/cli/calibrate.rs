@@ -41,7 +41,7 @@ pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
         count += 1;
         if e.cost < best {
             best = e.cost;
-            println!(
+            say!(
                 "[{count:4}] cost {:10.4}, {} flexions reached, shifts {}",
                 e.cost,
                 e.reached,
@@ -56,7 +56,7 @@ pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
     let names: Vec<String> = calibration.names().iter().map(|n| (*n).to_owned()).collect();
     let start = calibration.evaluate(&vec![0.0; names.len()])?;
     let (found, log) = calibration.run()?;
-    println!("{} sweeps", log.len());
+    say!("{} sweeps", log.len());
     report(&file, &names, "the tissue file as it is", &start);
     report(&file, &names, "the best found", &found);
     if a.write {
@@ -67,16 +67,16 @@ pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
             .flat_map(|(p, s)| p.bundles.iter().map(move |b| (b.clone(), *s)))
             .collect();
         write_shifts(&files.tissues, &shifts)?;
-        println!("written to {}", files.tissues.display());
+        say!("written to {}", files.tissues.display());
     }
     Ok(())
 }
 
 /// Prints an evaluation: each parameter's shift, each target's value against its range.
 fn report(file: &CalibrationFile, names: &[String], what: &str, e: &Evaluation) {
-    println!("\n{what}: cost {:.4}, {} flexions reached", e.cost, e.reached);
+    say!("\n{what}: cost {:.4}, {} flexions reached", e.cost, e.reached);
     for (n, s) in names.iter().zip(&e.shifts) {
-        println!("  {n:<12} shift {s:+.4}");
+        say!("  {n:<12} shift {s:+.4}");
     }
     for (t, v) in file.target.iter().zip(&e.values) {
         let (shown, mark) = match v {
@@ -84,6 +84,6 @@ fn report(file: &CalibrationFile, names: &[String], what: &str, e: &Evaluation) 
             Some(v) => (format!("{v:9.3}"), "MISSED"),
             None => ("        -".to_owned(), "not reached"),
         };
-        println!("  {:<46} {shown}  in [{}, {}]  {mark}", t.name, t.range[0], t.range[1]);
+        say!("  {:<46} {shown}  in [{}, {}]  {mark}", t.name, t.range[0], t.range[1]);
     }
 }

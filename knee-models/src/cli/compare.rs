@@ -22,7 +22,7 @@ pub struct CompareArgs {
 /// Draws the comparison.
 pub fn run(a: CompareArgs) -> Result<(), CliError> {
     let written = compare(&a.runs, &a.out)?;
-    println!(
+    say!(
         "{} figures (PNG and SVG) in {}: {}",
         written.len(),
         a.out.display(),

@@ -44,7 +44,7 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
             integrator: adaptive_method(&knee.simulation.integrator),
         }]);
     let mut runs = Vec::new();
-    println!(
+    say!(
         "{:<24} {:<12} {:>7} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7}",
         "model",
         "integrator",
@@ -69,7 +69,7 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&runs)?;
         std::fs::write(path, text + "\n").map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-        println!("written to {}", path.display());
+        say!("written to {}", path.display());
     }
     Ok(())
 }
@@ -82,7 +82,7 @@ fn print_row(d: &Drift) {
         Stepping::Adaptive { integrator } => integrator.name().to_owned(),
     };
     let [tm, tl, pm, pl] = d.gap;
-    println!(
+    say!(
         "{:<24} {:<12} {:>7.4} {:>8.2} {tm:>10.2e} {tl:>10.2e} {pm:>10.2e} {pl:>10.2e} {:>10.2e} {:>10.2e} {:>7} {:>7.2}",
         d.form.model(),
         integrator,
@@ -94,6 +94,6 @@ fn print_row(d: &Drift) {
         d.wall_time_s
     );
     if let Some(why) = &d.failure {
-        println!("    stopped early: {why}");
+        say!("    stopped early: {why}");
     }
 }

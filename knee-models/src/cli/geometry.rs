@@ -306,7 +306,7 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
         Some(step) => {
             let mut grid = sample_grid(&mesh, &region, step).map_err(|e| CliError(format!("{mesh_name}: {e}")))?;
             grid.heights.iter_mut().flatten().for_each(|h| *h += a.offset);
-            println!("grid: {} × {} nodes, {step} m apart", grid.u.len(), grid.w.len());
+            say!("grid: {} × {} nodes, {step} m apart", grid.u.len(), grid.w.len());
             entry.grid = Some(grid);
         }
         None if a.representation == "grid" => {
@@ -321,7 +321,7 @@ fn fit(a: FitArgs) -> Result<(), CliError> {
         &format!("{NOTICE}# Fitted to {mesh_name}.\n{report}\n"),
         &raw,
     )?;
-    println!("wrote {}", a.output.display());
+    say!("wrote {}", a.output.display());
     Ok(())
 }
 
@@ -382,7 +382,7 @@ fn path(a: PathArgs) -> Result<(), CliError> {
             .insert(name.clone(), path_to_raw(&a.body, &thetas, points, &fits, a.spline));
     }
     write_geometry(&a.output, &format!("{header}\n"), &raw)?;
-    println!("wrote {}", a.output.display());
+    say!("wrote {}", a.output.display());
     Ok(())
 }
 
@@ -430,7 +430,7 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
         _ => CliError(format!("{}: {e}", a.mesh.display())),
     })?;
     if summary.height_residuals {
-        println!(
+        say!(
             "{name}: {} facets, {} residual rms {:.4} mm, max {:.4} mm; {} profile points",
             summary.facets,
             if polar { "radius" } else { "height" },
@@ -439,7 +439,7 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
             summary.slice_points
         );
     } else {
-        println!(
+        say!(
             "{name}: {} facets, normal angle error rms {:.3}°, max {:.3}°; {} profile points",
             summary.facets,
             summary.rms.to_degrees(),
@@ -447,6 +447,6 @@ fn show(a: ShowArgs) -> Result<(), CliError> {
             summary.slice_points
         );
     }
-    println!("wrote {}", a.output.display());
+    say!("wrote {}", a.output.display());
     Ok(())
 }

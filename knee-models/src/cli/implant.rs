@@ -53,7 +53,7 @@ fn build(a: BuildArgs) -> Result<(), CliError> {
     // The file must load as every geometry file does before it replaces anything.
     GeometryFile::parse(&text, &output.display().to_string())?;
     replace_file(&output, &text).map_err(|e| CliError(format!("{}: {e}", output.display())))?;
-    println!("wrote {}", output.display());
+    say!("wrote {}", output.display());
     Ok(())
 }
 
@@ -85,8 +85,8 @@ fn list() -> Result<(), CliError> {
         } else {
             "fitted to meshes (see README.md)".into()
         };
-        println!("{stem:<20} {:<15} {}  [{from}]", d.label, d.name);
-        println!("{:<20} source: {}", "", d.source);
+        say!("{stem:<20} {:<15} {}  [{from}]", d.label, d.name);
+        say!("{:<20} source: {}", "", d.source);
     }
     Ok(())
 }

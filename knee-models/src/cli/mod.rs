@@ -5,6 +5,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that ends the program quietly when the reader of standard
+/// output has gone (`knee ... | head`), where `println!` would panic.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::cli::print_line(format_args!($($arg)*))
+    };
+}
+
 mod args;
 mod calibrate;
 mod compare;
@@ -47,6 +55,19 @@ enum Command {
     Simulate(simulate::SimulateCommand),
     /// The leg's rest states across flexion (the quasi-static path a slow run follows), as a table.
     Statics(statics::StaticsArgs),
+}
+
+/// Writes one line to standard output: a closed pipe ends the program with
+/// success, as its reader asked for no more; any other failure with an error.
+pub(crate) fn print_line(line: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = writeln!(std::io::stdout(), "{line}") {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
 }
 
 /// A failure to report: the message names the file (and key) involved.

@@ -69,7 +69,7 @@ pub fn run(a: MomentsArgs) -> Result<(), CliError> {
         .position(|n| *n == "rotation")
         .ok_or_else(|| CliError("the model has no rotation coordinate".into()))?;
     let unit = if a.stiffness { "N m/deg" } else { "N m" };
-    println!(
+    say!(
         "{unit}; flexion rotation {} sum PT_arm_mm",
         GROUPS.map(|g| format!("{g:>6}")).join(" ")
     );
@@ -105,7 +105,7 @@ pub fn run(a: MomentsArgs) -> Result<(), CliError> {
             Axis::Flexion => format!("{:6.1}", 1e3 * at.patellar_ligament_arm()),
             Axis::Axial => "     -".to_owned(),
         };
-        println!(
+        say!(
             "{deg:6.1}° {:7.1}° {} {:6.2} {arm}",
             s.x[rotation].to_degrees(),
             cells.join(" "),

@@ -24,7 +24,7 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
     let files = a.files.files();
     let knee = Knee::load(&files)?;
     let solution = preloads(&knee)?;
-    println!(
+    say!(
         "preloads at {:.1}° flexion, {}, muscles off, patella held (N, as the model applies them):",
         knee.simulation.activity.start_flexion_deg,
         if knee.start_pose.is_some() {
@@ -40,15 +40,15 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
         } else {
             ""
         };
-        println!("  {group:<11} {value:10.3}{note}");
+        say!("  {group:<11} {value:10.3}{note}");
     }
-    println!(
+    say!(
         "equilibrium residual left: {:.4} (N and N m together)",
         solution.residual
     );
     if a.write {
         write(&files.tissues, &knee.tissue_file, &solution)?;
-        println!("written to {}", files.tissues.display());
+        say!("written to {}", files.tissues.display());
     }
     Ok(())
 }

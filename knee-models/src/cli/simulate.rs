@@ -52,7 +52,7 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         bar.set_position((1000.0 * done) as u64);
     })?;
     bar.finish_and_clear();
-    println!(
+    say!(
         "{}: {} samples in {}, summary in {}",
         summary.design,
         summary.samples,
@@ -61,7 +61,7 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     );
     match summary.failure {
         None => {
-            println!(
+            say!(
                 "completed: mean |flexion error| {:.3}°, max {:.3}°; {:.3} s wall, {} right-hand sides of {:.1} µs",
                 summary.mean_abs_flexion_error_deg,
                 summary.max_abs_flexion_error_deg,

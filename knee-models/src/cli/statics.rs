@@ -44,12 +44,12 @@ pub fn run(a: StaticsArgs) -> Result<(), CliError> {
             a.step
         )));
     };
-    println!("flexion  Q_T (N)  rotation  adduction  AP med/lat (mm)  TF med/lat (N)  PF med/lat (N)");
+    say!("flexion  Q_T (N)  rotation  adduction  AP med/lat (mm)  TF med/lat (N)  PF med/lat (N)");
     let result = sweep(&knee, &angles, &a.out, |deg, s| {
         let st = State::from_array(&s.x);
         let c = s.sample(&knee).map(|smp| contacts(&knee, &smp));
         if let Ok(Contacts { tf, pf, tf_points, .. }) = c {
-            println!(
+            say!(
                 "{deg:6.1}° {:8.1} {:8.1}° {:9.1}° {:7.1} {:6.1} {:8.0} {:6.0} {:8.0} {:6.0}",
                 s.drive[0],
                 st.rotation.to_degrees(),
@@ -66,7 +66,7 @@ pub fn run(a: StaticsArgs) -> Result<(), CliError> {
     let path = a.out.join(STATICS_FILE);
     match result {
         Ok(states) => {
-            println!("{} rest states in {}", states.len(), path.display());
+            say!("{} rest states in {}", states.len(), path.display());
             Ok(())
         }
         Err(e) => Err(CliError(format!("{e} (the rows before it are in {})", path.display()))),
