@@ -9,6 +9,7 @@ use crate::source::{FileId, Span};
 use crate::suggest::closest;
 use std::collections::{HashMap, HashSet};
 
+mod configuration;
 mod expr;
 mod finish;
 mod stmt;
@@ -90,6 +91,9 @@ pub(crate) struct Checker {
     reported: HashSet<(&'static str, Span, String)>,
     /// What is left of [`MAX_HINT_COMPARISONS`].
     hint_comparisons: usize,
+    /// A coordinate or speed was refused (a reserved name, a duplicate), so
+    /// the counts the kinematics check compares are not the ones written.
+    states_refused: bool,
 }
 
 /// Checks the statements of a model (includes already spliced in).
@@ -109,6 +113,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         not_integer: HashSet::new(),
         reported: HashSet::new(),
         hint_comparisons: MAX_HINT_COMPARISONS,
+        states_refused: false,
     };
     for s in stmts {
         c.statement(s);
@@ -337,6 +342,10 @@ impl Checker {
             return (d.entity != Entity::Poisoned).then_some(d.entity);
         }
         let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
+        if let Some(hint) = self.family_hint(name) {
+            self.error(d.help(hint));
+            return None;
+        }
         let known = self.order.iter().map(String::as_str).chain(RESERVED.iter().copied());
         let count = self.order.len() + RESERVED.len();
         let affordable = count <= self.hint_comparisons;
@@ -348,6 +357,25 @@ impl Checker {
         }
         self.error(d);
         None
+    }
+
+    /// For an unknown `Q1` beside a declared `Q2`: `Q{2}` declares one name,
+    /// where AUTOLEV's `Q{2}` declares `Q1` and `Q2`.
+    fn family_hint(&self, name: &str) -> Option<String> {
+        let base = name.trim_end_matches(|c: char| c.is_ascii_digit());
+        let wanted: u64 = name[base.len()..].parse().ok()?;
+        if base.is_empty() {
+            return None;
+        }
+        let last = self
+            .order
+            .iter()
+            .filter_map(|n| n.strip_prefix(base)?.parse::<u64>().ok())
+            .filter(|k| *k > wanted)
+            .max()?;
+        Some(format!(
+            "`{base}{last}` is declared but not `{name}`: `{base}{{{last}}}` declares only `{base}{last}`; `{base}{{1:{last}}}` declares `{base}1` to `{base}{last}` (AUTOLEV's `{base}{{{last}}}`)"
+        ))
     }
 
     fn mismatch(&mut self, span: Span, expected: &str, name: &str, found: Entity) {

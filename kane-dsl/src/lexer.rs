@@ -134,8 +134,13 @@ pub fn lex(file: FileId, text: &str) -> (Vec<Token>, Vec<Diagnostic>) {
                         .label("the string starts here")
                         .help("strings end on the same line")
                 } else {
-                    Diagnostic::error("unexpected-character", span, format!("unexpected character `{what}`"))
-                        .label("not part of the language")
+                    let d = Diagnostic::error("unexpected-character", span, format!("unexpected character `{what}`"))
+                        .label("not part of the language");
+                    if what.starts_with('%') {
+                        d.help(crate::autolev::COMMENT)
+                    } else {
+                        d
+                    }
                 };
                 diags.push(d);
             }

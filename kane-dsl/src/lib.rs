@@ -23,6 +23,7 @@
 //! ```
 
 pub mod ast;
+mod autolev;
 mod check;
 pub mod diag;
 pub mod lexer;

@@ -263,7 +263,13 @@ impl<'a> Parser<'a> {
         if !STATEMENT_KEYWORDS.contains(&word) || word == "end" {
             let mut d = Diagnostic::error("syntax", start.span, format!("expected a statement, found `{word}`"))
                 .label("not a statement keyword");
-            if let Some(s) = crate::suggest::closest(word, STATEMENT_KEYWORDS.iter().copied()) {
+            if self.toks.get(self.pos + 1).is_some_and(|t| t.tok == Tok::Prime) {
+                d = d.help(format!(
+                    "a kinematical equation is a statement: `kinematics {word}' = ...`"
+                ));
+            } else if let Some(hint) = crate::autolev::command(word) {
+                d = d.help(hint);
+            } else if let Some(s) = crate::suggest::closest(word, STATEMENT_KEYWORDS.iter().copied()) {
                 d = d.help(format!("did you mean `{s}`?"));
             } else if word == "end" {
                 d = d.help("`end` closes a `for` loop, and there is none open");
@@ -306,8 +312,18 @@ impl<'a> Parser<'a> {
                 StmtKind::AngularVelocity(n, e)
             }
             "point" => {
-                let (n, e) = self.definition()?;
-                StmtKind::Point(n, e)
+                let n = self.name()?;
+                if self.eat(Tok::Eq).is_none() {
+                    let _ = self.fail::<()>("`=` and the point's position");
+                    if let Some(d) = self.diags.last_mut() {
+                        d.help = Some(
+                            "a point is declared by its position: `point P1 = No + l*A.x` (AUTOLEV's `POINTS` lists names only)"
+                                .into(),
+                        );
+                    }
+                    return Err(Fail);
+                }
+                StmtKind::Point(n, self.expr()?)
             }
             "velocity" => {
                 let (n, e) = self.definition()?;

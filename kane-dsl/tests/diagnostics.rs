@@ -114,6 +114,39 @@ snap!(
 );
 snap!(loop_not_closed, "syntax", "for i in 1:3\n  constant c{i} = i\n");
 
+// AUTOLEV habits (issue 24 item 7): each answered with the `.kane` that says the same.
+snap!(
+    autolev_family_of_one,
+    "unknown-name",
+    "coordinate Q{2}\nspeed U{2}\noutput e = Q1\n"
+);
+snap!(autolev_axis_number, "scalar-as-vector", "frame B = rotate(A, 3, q)\n");
+snap!(autolev_bare_kinematics, "syntax", "q' = u\n");
+snap!(autolev_express, "unknown-name", "output e = express(A.x, N)\n");
+snap!(autolev_simprot, "syntax", "SIMPROT(A, B, 3, q)\n");
+snap!(autolev_frames, "syntax", "FRAMES B\n");
+snap!(autolev_mass, "syntax", "MASS P = 1\n");
+snap!(autolev_comment, "unexpected-character", "% a comment\n");
+snap!(autolev_points, "syntax", "point Q{1:2}\n");
+snap!(
+    speed_in_position,
+    "not-configuration",
+    "input F\npoint Q = P + u*N.x + F*N.y\nparticle Q mass 1\n"
+);
+snap!(
+    input_in_orientation,
+    "not-configuration",
+    "input T\nframe B = rotate(A, z, T)\n"
+);
+
+#[test]
+fn a_refused_speed_is_not_also_a_missing_one() {
+    // `omega` is refused; the count of speeds one short is its consequence.
+    let c = check_text("case.kane", "model m\ncoordinate q\nspeed omega\nnewtonian N\n");
+    let codes: Vec<&str> = c.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(codes, ["reserved-name"], "{}", render(&c));
+}
+
 #[test]
 fn no_newtonian() {
     let c = check_text("case.kane", "model m\nconstant a = 1\npoint P = No\n");

@@ -330,9 +330,13 @@ impl Checker {
                 .collect();
             let mut d =
                 Diagnostic::error("unknown-name", n.span, format!("unknown function `{name}`")).label("not defined");
-            d = match closest(&name, known.iter().map(String::as_str)) {
-                Some(s) => d.help(format!("did you mean `{s}`?")),
-                None => d.help("declare host-evaluated functions with `external name(args)`"),
+            d = match (
+                crate::autolev::function(&name),
+                closest(&name, known.iter().map(String::as_str)),
+            ) {
+                (Some(hint), _) => d.help(hint),
+                (None, Some(s)) => d.help(format!("did you mean `{s}`?")),
+                (None, None) => d.help("declare host-evaluated functions with `external name(args)`"),
             };
             self.error(d);
             return None;

@@ -35,7 +35,8 @@ impl Checker {
         let nu = self.model.speeds.len();
         let kin = std::mem::take(&mut self.model.kinematics);
         if kin.is_empty() {
-            if nq != nu {
+            // A refused declaration has its own error; a count off by it is a follow-on.
+            if nq != nu && !self.states_refused {
                 let (what, extra, span) = if nq > nu {
                     (
                         "coordinate",

@@ -280,6 +280,8 @@ impl Checker {
                     } else {
                         self.model.speeds.push(named);
                     }
+                } else {
+                    self.states_refused = true;
                 }
             }
         }
@@ -523,6 +525,9 @@ impl Checker {
         let Some(orientation) = self.orientation(def) else {
             return self.poison(&name, n.span);
         };
+        if !self.configuration_of(&orientation, &format!("the orientation of `{name}`")) {
+            return self.poison(&name, n.span);
+        }
         let i = self.model.frames.len();
         if self.define(&name, n.span, Entity::Frame(i)) {
             self.model.frames.push(Frame {
@@ -583,6 +588,20 @@ impl Checker {
                         ty: Ty::Vector,
                         span: args[1].span,
                     })
+                }
+                ast::ExprKind::Num(text) => {
+                    let parent_name = match &args[0].kind {
+                        ast::ExprKind::Name(n) => n.base.text.clone(),
+                        _ => "N".to_owned(),
+                    };
+                    let mut d = Diagnostic::error("scalar-as-vector", args[1].span, "expected an axis, found a number")
+                        .label("this is a scalar");
+                    d = match crate::autolev::axis_number(text, &parent_name) {
+                        Some(hint) => d.help(hint),
+                        None => d.help("the axis is a vector, such as `N.z`"),
+                    };
+                    self.error(d);
+                    None
                 }
                 _ => self.vector(&args[1]),
             };
@@ -650,6 +669,11 @@ impl Checker {
         let Some((base, offset)) = self.position(def) else {
             return self.poison(&name, n.span);
         };
+        if let Some(o) = &offset
+            && !self.configuration(o, &format!("the position of `{name}`"))
+        {
+            return self.poison(&name, n.span);
+        }
         let i = self.model.points.len();
         if self.define(&name, n.span, Entity::Point(i)) {
             self.model.points.push(Point {
