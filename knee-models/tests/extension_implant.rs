@@ -5,10 +5,12 @@
 
 use approx::assert_relative_eq;
 use kane_runtime::Dynamics;
+use knee_models::extension::Files;
 use knee_models::geometry::poly::Poly1;
 use knee_models::geometry::{GeometryFile, Surface, SurfaceDef};
 use knee_models::model::ImplantHost;
 use knee_models::model::extension::{self as g, Host};
+use knee_models::params::Subject;
 use nalgebra::{Rotation3, Vector3};
 
 fn implant(name: &str) -> GeometryFile {
@@ -119,10 +121,11 @@ fn a_pose_projects_onto_the_medial_pivot() {
 #[test]
 fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the_fitted_trochlea() {
     // The subject's scale (the tissue file's knee factor) and its patella at the
-    // reference pose, KD §0 x 1.12; the patella flexes 0.8 x the knee, as in the subject file.
+    // reference pose, KD §0 x 1.12; the patella flexes as in the subject file.
     let scale = 1.12;
     let p = params();
-    let ratio = 0.8;
+    let subject = Subject::load(Files::extension_defaults().subject).expect("the shipped subject");
+    let ratio = subject.kinematics.patella_flexion[1];
     let pf = Poly1 {
         coefficients: vec![0.0, ratio],
     };
@@ -170,8 +173,8 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
             * Rotation3::from_axis_angle(&Vector3::x_axis(), s.patella_spin)
             * Rotation3::from_axis_angle(&Vector3::y_axis(), s.patella_tilt)
             * Vector3::new(s.patella_x, s.patella_y, s.patella_z);
-        // The guess ignores the contacts' migration on the patella (16 mm
-        // proximal at 90°), so the projection moves the patella a few mm.
+        // The guess ignores the contacts' migration on the patella (19-23 mm
+        // proximal from 0° to 90°), so the projection moves the patella a few mm.
         let moved = (at - o).norm();
         assert!(moved < 0.007, "{degrees}°: the patella moved {:.1} mm", moved * 1e3);
         let q: [f64; g::NQ] = x[..g::NQ].try_into().unwrap();
@@ -204,11 +207,23 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
         }
     }
     // From extension to 90° the contacts slide distally on the femur: the
-    // patella's 72° turn at the trochlea's 25-30 mm radius, less the 16 mm its
-    // contacts climb on the patella: 12-20 mm (measured 15.7 and 17.0 mm).
-    for side in 0..2 {
+    // patella's turn (58.5° at 0.65) at the trochlea's 25-30 mm radius, less
+    // what its contacts climb on the patella (the paths' y from 0° to 90°),
+    // within 4 mm (with the old paths: 72° less 16 mm, 15-22 mm estimated,
+    // 15.7 and 17.0 mm measured).
+    for (side, name) in ["patella_medial", "patella_lateral"].iter().enumerate() {
+        let path = file.path(name).expect("a patella path");
+        let climb = path.centre(&[], std::f64::consts::FRAC_PI_2)[1] - path.centre(&[], 0.0)[1];
+        let turn = ratio * std::f64::consts::FRAC_PI_2;
+        let (lo, hi) = (turn * 0.025 - climb - 0.004, turn * 0.030 - climb + 0.004);
         let slide = ys[side] - ys[6 + side];
-        assert!((0.012..0.020).contains(&slide), "side {side}: {:.1} mm", slide * 1e3);
+        assert!(
+            (lo..hi).contains(&slide),
+            "{name}: {:.1} mm, not within {:.1}..{:.1} mm",
+            slide * 1e3,
+            lo * 1e3,
+            hi * 1e3
+        );
     }
 }
 
