@@ -162,10 +162,10 @@ fn controller_and_simulation_rules_are_checked() {
     let cases = [
         ("VI = 4.0", "VI = 7.0", "quadriceps.factors.VI", "must lie in [0.1, 6]"),
         ("VL = 0.5, ", "", "quadriceps.factors.VL", "missing muscle factor"),
-        ("kp = 5832.0", "kp = -5832.0", "flexion.kp", "must not be negative"),
+        ("kp = 4913.0", "kp = -4913.0", "flexion.kp", "must not be negative"),
         (
-            "acceleration_filter = 0.02",
-            "acceleration_filter = -0.02",
+            "acceleration_filter = 0.035",
+            "acceleration_filter = -0.035",
             "flexion.acceleration_filter",
             "must not be negative",
         ),
