@@ -29,8 +29,15 @@
 //!
 //! ```text
 //! cargo run --release --example patella_contact -- MESH IMPLANT CONTROLLER ITERATIONS [START_Y]
+//! cargo run --release --example patella_contact -- button:0.020:-0.0144:-0.001 \
+//!     data/implants/medial_pivot.toml data/controller/extension.toml 8 13
 //! ```
 //! With `START_Y` (mm) the paths start fixed at that height on the patella.
+//! `MESH` may instead be `button:RADIUS:APEX_X:AXIS_Z` (m, patellar
+//! frame), a domed button: its contact at each path's z is where the
+//! dome's normal, in the patella's sagittal plane, points at the trochlear
+//! axis, and its x is the dome's at `(y, z)`; a representative design's
+//! trochlea is used across its whole width.
 //! Run it from `knee-models` (it loads the shipped subject, tissue and
 //! simulation files). `PATELLA_FROM=statics` measures a sweep's rest states
 //! instead of a run's samples.
@@ -66,10 +73,21 @@ const TROCHLEA: [&str; 2] = ["trochlea_medial", "trochlea_lateral"];
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() < 5 {
-        eprintln!("usage: patella_contact MESH IMPLANT CONTROLLER ITERATIONS [START_Y]");
+        eprintln!("usage: patella_contact MESH|button:RADIUS:APEX_X:AXIS_Z IMPLANT CONTROLLER ITERATIONS [START_Y]");
         std::process::exit(2);
     }
-    let mesh = read_stl(&args[1]).expect("the patella mesh");
+    let patella = match args[1].strip_prefix("button:") {
+        Some(spec) => {
+            let v: Vec<f64> = spec.split(':').map(|x| x.parse().expect("a number")).collect();
+            assert_eq!(v.len(), 3, "button:RADIUS:APEX_X:AXIS_Z (m)");
+            Patella::Dome {
+                radius: v[0],
+                apex_x: v[1],
+                axis_z: v[2],
+            }
+        }
+        None => Patella::Mesh(facing_triangles(&read_stl(&args[1]).expect("the patella mesh"))),
+    };
     let mut files = Files::extension_defaults();
     files.implant = PathBuf::from(&args[2]);
     files.controller = PathBuf::from(&args[3]);
@@ -77,23 +95,13 @@ fn main() {
     let start_y: Option<f64> = args.get(5).map(|v| v.parse::<f64>().expect("a start y in mm") * 1e-3);
     let work = std::env::temp_dir().join(format!("patella-contact-{}", std::process::id()));
     std::fs::create_dir_all(&work).expect("a work folder");
-    // The articular side of the mesh: the triangles whose outward normal
-    // faces the femur (at least 0.3 posterior), as centroid and area.
-    let facing: Vec<(Vector3<f64>, f64)> = mesh
-        .triangles
-        .iter()
-        .filter_map(|t| {
-            let (n, area) = Mesh::normal_area(t);
-            (n.x < -0.3).then_some(((t[0] + t[1] + t[2]) / 3.0, area))
-        })
-        .collect();
     if let Some(y) = start_y {
         // Start from paths fixed at `y` on the patella, on its surface.
         let mut raw = GeometryFile::load(&files.implant).expect("the geometry").raw;
         for name in PATHS {
             let path = raw.paths.get_mut(name).expect("path");
             let z = path.z.as_ref().expect("z")[0];
-            path.x = Some(vec![surface_x(&facing, y, z).expect("y on the cartilage")]);
+            path.x = Some(vec![patella.x_at(y, z).expect("y on the cartilage")]);
             path.y = Some(vec![y]);
         }
         files.implant = work.join("implant-start.toml");
@@ -102,7 +110,7 @@ fn main() {
     for it in 0..=iterations {
         let knee = Knee::load(&files).expect("the knee");
         println!("iteration {it}, paths from {}", files.implant.display());
-        let rows = measure(&knee, &facing, &work);
+        let rows = measure(&knee, &patella, &work);
         let thetas: Vec<f64> = rows.iter().map(|r| r.0).collect();
         let mut raw = knee.implant.raw.clone();
         for (k, name) in PATHS.iter().enumerate() {
@@ -118,7 +126,7 @@ fn main() {
             let grid: Vec<f64> = (0..=18).map(|i| (5.0 * i as f64).to_radians()).collect();
             let xs: Vec<f64> = grid
                 .iter()
-                .map(|&t| surface_x(&facing, poly(&y, t), z).expect("the path leaves the cartilage"))
+                .map(|&t| patella.x_at(poly(&y, t), z).expect("the path leaves the cartilage"))
                 .collect();
             let (x, xrms) = fit(&grid, &xs, 3);
             let path = raw.paths.get_mut(*name).expect("path");
@@ -169,21 +177,21 @@ fn main() {
 /// The measured `y` of each contact (medial, lateral) at the states of a
 /// run (or, with `PATELLA_FROM=statics`, a sweep), with its knee flexion,
 /// for the states where both contacts push; every state is printed.
-fn measure(knee: &Knee, facing: &[(Vector3<f64>, f64)], work: &Path) -> Vec<(f64, [f64; 2])> {
+fn measure(knee: &Knee, patella: &Patella, work: &Path) -> Vec<(f64, [f64; 2])> {
     let scale = knee.tissue_file.factor(Some("knee"), "knee");
     let surfaces = TROCHLEA.map(|n| knee.implant.surface(n).expect("trochlea").clone());
     let frames = surfaces.clone().map(|s| match s {
         SurfaceDef::Polar(p) => p.frame,
         _ => panic!("the trochlea is not polar"),
     });
-    // Each trochlear facet holds across the band of w its fit covered.
+    // Each trochlear facet holds across the band of w its fit covered (a
+    // representative design's facet, not fitted, everywhere).
     let regions = TROCHLEA.map(|n| {
-        let r = knee.implant.raw.surfaces[n]
+        knee.implant.raw.surfaces[n]
             .source
             .as_ref()
             .and_then(|s| s.region)
-            .expect("region");
-        (r[2], r[3])
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |r| (r[2], r[3]))
     });
     let paths = PATHS.map(|n| knee.implant.path(n).expect("path").clone());
     let mut rows = Vec::new();
@@ -201,27 +209,45 @@ fn measure(knee: &Knee, facing: &[(Vector3<f64>, f64)], work: &Path) -> Vec<(f64
                 let w = polar_coordinates(&frames[k], &(place(v) / scale)).y;
                 w >= regions[k].0 && w <= regions[k].1
             };
-            let strip: Vec<(Vector3<f64>, f64, f64)> = facing
-                .iter()
-                .filter(|(p, _)| (p.z - model.z).abs() <= STRIP && over(p))
-                .map(|(p, a)| {
-                    (
-                        *p,
-                        *a,
-                        surfaces[k].gap(&(place(p) / scale)).map_or(f64::INFINITY, |j| j.v),
-                    )
-                })
-                .collect();
-            let least = strip.iter().map(|f| f.2).fold(f64::INFINITY, f64::min);
-            let (mut sum, mut wsum) = (Vector3::zeros(), 0.0);
-            for (p, a, g) in &strip {
-                if g - least <= BAND {
-                    let w = a * (BAND - (g - least) + 1e-3 * BAND);
-                    sum += p * w;
-                    wsum += w;
+            let (touch, least) = match patella {
+                Patella::Mesh(facing) => {
+                    let strip: Vec<(Vector3<f64>, f64, f64)> = facing
+                        .iter()
+                        .filter(|(p, _)| (p.z - model.z).abs() <= STRIP && over(p))
+                        .map(|(p, a)| {
+                            (
+                                *p,
+                                *a,
+                                surfaces[k].gap(&(place(p) / scale)).map_or(f64::INFINITY, |j| j.v),
+                            )
+                        })
+                        .collect();
+                    let least = strip.iter().map(|f| f.2).fold(f64::INFINITY, f64::min);
+                    let (mut sum, mut wsum) = (Vector3::zeros(), 0.0);
+                    for (p, a, g) in &strip {
+                        if g - least <= BAND {
+                            let w = a * (BAND - (g - least) + 1e-3 * BAND);
+                            sum += p * w;
+                            wsum += w;
+                        }
+                    }
+                    (sum / wsum, least)
                 }
-            }
-            let touch = sum / wsum;
+                Patella::Dome { radius, apex_x, axis_z } => {
+                    // The dome's slice at the contact's z, and where on it the
+                    // normal points at the trochlear axis (in the patella's
+                    // sagittal plane).
+                    let r = (radius * radius - (model.z - axis_z).powi(2)).sqrt();
+                    let c = Vector3::new(apex_x + radius, 0.0, model.z);
+                    let f = place(&c) / scale;
+                    let a = Vector3::new(frames[k].reference.x, frames[k].reference.y, f.z);
+                    let mut d = pat.rotation.inverse_transform_vector(&(a - f));
+                    d.z = 0.0;
+                    let touch = c + r * d.normalize();
+                    let gap = surfaces[k].gap(&(place(&touch) / scale)).map_or(f64::INFINITY, |j| j.v);
+                    (touch, gap)
+                }
+            };
             // Where on the trochlea the model's contact is: (φ, w).
             let on = polar_coordinates(&frames[k], &(Vector3::from(c.pf_points[k]) / scale));
             ys[k] = touch.y;
@@ -280,6 +306,38 @@ fn round6(v: f64) -> f64 {
 /// The polynomial `c` (constant term first) at `t`.
 fn poly(c: &[f64], t: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, v| acc * t + v)
+}
+
+/// The patella's articular surface: a cartilage mesh's facing triangles
+/// (centroid, area), or a domed button (m, patellar frame).
+enum Patella {
+    Mesh(Vec<(Vector3<f64>, f64)>),
+    Dome { radius: f64, apex_x: f64, axis_z: f64 },
+}
+
+impl Patella {
+    /// The articular surface's x at `(y, z)`.
+    fn x_at(&self, y: f64, z: f64) -> Option<f64> {
+        match self {
+            Patella::Mesh(facing) => surface_x(facing, y, z),
+            Patella::Dome { radius, apex_x, axis_z } => {
+                let r2 = radius * radius - (z - axis_z).powi(2) - y * y;
+                (r2 >= 0.0).then(|| apex_x + radius - r2.sqrt())
+            }
+        }
+    }
+}
+
+/// The articular side of the mesh: the triangles whose outward normal
+/// faces the femur (at least 0.3 posterior), as centroid and area.
+fn facing_triangles(mesh: &Mesh) -> Vec<(Vector3<f64>, f64)> {
+    mesh.triangles
+        .iter()
+        .filter_map(|t| {
+            let (n, area) = Mesh::normal_area(t);
+            (n.x < -0.3).then_some(((t[0] + t[1] + t[2]) / 3.0, area))
+        })
+        .collect()
 }
 
 /// The articular surface's x at `(y, z)`: the mean x of the facing
