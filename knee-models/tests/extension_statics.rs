@@ -36,8 +36,12 @@ fn each_row_is_a_rest_state_and_the_first_is_the_start() {
         let c = contacts(&knee, &sample);
         assert!(c.tf.iter().chain(&c.pf).all(|f| *f > 0.0), "{:?} {:?}", c.tf, c.pf);
     }
-    // The sweep's first state is the run's start: both relax from the first guess.
-    let first = start(&knee).expect("a start");
+    // The sweep's first state is the run's start: both relax from the first
+    // guess. A fresh knee's: the condyles' sphere searches start from the
+    // last foot found, and with the stabiliser on, the relaxation carries
+    // that last-digit difference to 6e-10 in the start's coordinates.
+    let fresh = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    let first = start(&fresh).expect("a start");
     let dq = first
         .x
         .iter()
