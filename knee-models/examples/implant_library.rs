@@ -11,13 +11,17 @@
 
 use std::path::{Path, PathBuf};
 
-use knee_models::geometry::design::{Button, DesignDef, StartPose};
+use knee_models::geometry::design::{Button, DesignDef, PatellaSettings, StartPose};
 use knee_models::geometry::{GeometryFile, RawGeometry};
 use knee_models::mesh::contact_path::{fit_path, path_to_raw};
 use nalgebra::Vector3;
 
 /// Every ligament group of `data/tissues/normal.toml`.
 const GROUPS: [&str; 8] = ["PT_lateral", "PT_medial", "MCL", "LCL", "ACL", "PCL", "MPFL", "LPFL"];
+
+/// Why the Teletibia's button runs with its own patellar and flexion settings.
+const BUTTON_SETTINGS: &str = "the settings the button's geometry was tuned with (patella flexion 0.8 x knee, \
+     stabiliser off), until a button's kinematics are derived";
 
 /// The normal knee's frames (the representative designs' descriptions name them too).
 const LENHART_FRAMES: &str = "femur_distal_r (K, femur) and tibia_proximal_r (T, tibia) of Lenhart 2015, \
@@ -111,6 +115,7 @@ fn assemble_fitted(out: &Path, fits: &Path) {
                      (medial condyle fixed AP): knee-data.md §6.3"
                 .into(),
         }),
+        patella: None,
     });
     // The natural patella's two contact points: the facet centroids.
     for (name, p) in [
@@ -169,6 +174,12 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         patella_button_thickness: Some(0.0106),
         patella_button_diameter: Some(0.0381),
         extension_start: None,
+        patella: Some(PatellaSettings {
+            source: BUTTON_SETTINGS.into(),
+            flexion: Some(vec![0.0, 0.8]),
+            stabiliser_gain: Some(0.0),
+            stabiliser_step: Some(0.0),
+        }),
     });
     write(
         out,

@@ -31,4 +31,4 @@ pub use leg::{Leg, ND, drive_array, drive_of};
 pub use pose::{
     Equilibrium, Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess,
 };
-pub use setup::{Files, Knee, SetupError};
+pub use setup::{Files, Knee, SetupError, apply_design_settings};

@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::geometry::design::DesignDef;
 use crate::geometry::poly::Poly1;
 use crate::geometry::{GeometryError, GeometryFile};
 use crate::model::ImplantHost;
@@ -135,9 +136,9 @@ impl Knee {
     /// file's `strain_pose`, and without its start pose: the parts
     /// [`Knee::load`] needs to place the start pose and finish the knee.
     pub(super) fn read(files: &Files) -> Result<Knee, SetupError> {
-        let subject = Subject::load(&files.subject)?;
+        let mut subject = Subject::load(&files.subject)?;
         let mut tissue_file = TissueFile::load(&files.tissues)?;
-        let controller = ControllerFile::load(&files.controller)?;
+        let mut controller = ControllerFile::load(&files.controller)?;
         let simulation = SimulationFile::load(&files.simulation)?;
         if simulation.activity.model != Activity::Extension {
             return Err(SetupError::WrongActivity {
@@ -147,6 +148,9 @@ impl Knee {
             });
         }
         let implant = GeometryFile::load(&files.implant)?;
+        if let Some(design) = &implant.raw.design {
+            apply_design_settings(design, &mut subject, &mut controller);
+        }
         for group in implant.raw.design.iter().flat_map(|d| &d.removed_ligaments) {
             if !tissue_file.ligament.iter().any(|b| &b.group == group) {
                 return Err(SetupError::UnknownLigament {
@@ -211,6 +215,23 @@ impl Knee {
     /// Body weight, N: the unit of the reported forces.
     pub fn body_weight(&self) -> f64 {
         self.subject.subject.body_weight
+    }
+}
+
+/// A design's own patellar settings (`[design.patella]`) in place of the
+/// subject's and controller's: the one place a run takes them, so that the
+/// host, the start and the controller all see the same.
+pub fn apply_design_settings(design: &DesignDef, subject: &mut Subject, controller: &mut ControllerFile) {
+    if let Some(p) = &design.patella {
+        if let Some(f) = &p.flexion {
+            subject.kinematics.patella_flexion = f.clone();
+        }
+        if let Some(g) = p.stabiliser_gain {
+            controller.patella.gain = g;
+        }
+        if let Some(s) = p.stabiliser_step {
+            controller.patella.step = s;
+        }
     }
 }
 

@@ -72,6 +72,29 @@ pub struct DesignDef {
     /// tissue file says so, the one its reference strains are measured at.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub extension_start: Option<StartPose>,
+    /// The patella's settings for this design, in place of the subject's and
+    /// the controller's (`[design.patella]`, see [`PatellaSettings`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patella: Option<PatellaSettings>,
+}
+
+/// A design's own patellar settings: each given key replaces the subject's
+/// (`kinematics.patella_flexion`) or the controller file's (`patella.gain`,
+/// `patella.step`) for runs of this design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatellaSettings {
+    /// Why the design does not take the subject's and controller's.
+    pub source: String,
+    /// Patella flexion as a polynomial in knee flexion (rad, constant term first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexion: Option<Vec<f64>>,
+    /// The tilt stabiliser's gain (factor change per rad of tilt change).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stabiliser_gain: Option<f64>,
+    /// The tilt stabiliser's constant step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stabiliser_step: Option<f64>,
 }
 
 /// A tibial pose at one flexion, as fluoroscopy reports it: the medial
@@ -154,6 +177,32 @@ impl DesignDef {
                     "extension_start.flexion_deg".into(),
                     format!("{} is outside 0-150 degrees", p.flexion_deg),
                 ));
+            }
+        }
+        if let Some(p) = &self.patella {
+            if p.source.trim().is_empty() {
+                return Err((
+                    "patella.source".into(),
+                    "is empty: say why the design has its own".into(),
+                ));
+            }
+            if let Some(f) = &p.flexion
+                && (f.is_empty() || f.iter().any(|v| !v.is_finite()))
+            {
+                return Err((
+                    "patella.flexion".into(),
+                    format!("{f:?} is not a polynomial's coefficients"),
+                ));
+            }
+            for (key, v) in [
+                ("stabiliser_gain", p.stabiliser_gain),
+                ("stabiliser_step", p.stabiliser_step),
+            ] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v >= 0.0)
+                {
+                    return Err((format!("patella.{key}"), format!("{v} must not be negative")));
+                }
             }
         }
         Ok(())
