@@ -106,7 +106,10 @@ fn velocity_contacts_drift_as_the_step_to_the_fourth_while_the_gaps_hold() {
     let s = start(&knee).expect("the normal knee starts");
     let until = 0.1;
     let run = |form, step| measure(&knee, &s, form, Stepping::Rk4 { step }, until).expect("runs");
-    let (fine, coarse) = (run(ContactForm::NormalAngle, 1e-4), run(ContactForm::NormalAngle, 5e-4));
+    // The seed's step and twice it: at five times it the patella's contact
+    // (its flexion lagging at 0.65) is no longer resolved, and the drift
+    // grows faster than h⁴ (3^4.8 from 1e-4 to 3e-4, measured).
+    let (fine, coarse) = (run(ContactForm::NormalAngle, 1e-4), run(ContactForm::NormalAngle, 2e-4));
     for d in [&fine, &coarse] {
         assert_eq!(d.failure, None);
         assert!((d.t - until).abs() < 1e-12);
@@ -114,9 +117,9 @@ fn velocity_contacts_drift_as_the_step_to_the_fourth_while_the_gaps_hold() {
         assert!(d.velocity < 1e-6, "{d:?}");
     }
     assert!(fine.max_gap() > 1e-14 && fine.max_gap() < 1e-10, "{fine:?}");
-    // RK4's global error goes as h⁴: 5⁴ = 625 for five times the step.
+    // RK4's global error goes as h⁴: 2⁴ = 16 for twice the step.
     let ratio = coarse.max_gap() / fine.max_gap();
-    assert!((125.0..3125.0).contains(&ratio), "{ratio}: {coarse:?} against {fine:?}");
+    assert!((8.0..32.0).contains(&ratio), "{ratio}: {coarse:?} against {fine:?}");
     let held = run(ContactForm::Gap, 5e-4);
     assert!(
         held.max_gap() <= knee.simulation.integrator.project_tol,
