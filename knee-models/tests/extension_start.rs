@@ -87,15 +87,16 @@ fn a_start_is_found_where_the_relaxation_once_swung_away() {
 
 #[test]
 fn a_start_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
-    // The tissue file's hamstrings at 90° cut from 0.10 to 0.02 BW: the
+    // The tissue file's hamstrings at 90° cut from 0.10 to 0.04 BW: the
     // ligaments then extend the hanging leg (the reason for 0.10 BW), and
-    // only a flexor could hold it at 90°.
+    // only a flexor could hold it at 90°. (At 0.02 BW the relaxation finds
+    // no equilibrium at all with the in vivo patella; 0.04-0.07 need a push.)
     let dir = std::env::temp_dir().join(format!("knee-push-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let src = std::fs::read_to_string(Files::extension_defaults().tissues).expect("reads");
     let weak = src.replace(
         "force_bw = [0.05, 0.05, 0.06, 0.10, 0.10]",
-        "force_bw = [0.05, 0.05, 0.06, 0.02, 0.02]",
+        "force_bw = [0.05, 0.05, 0.06, 0.04, 0.04]",
     );
     assert_ne!(src, weak, "the shipped hamstring curve");
     let tissues = dir.join("weak_hamstrings.toml");
