@@ -23,7 +23,8 @@ fn the_budget_balances_about_both_axes_at_rest() {
         for axis in [Axis::Flexion, Axis::Axial] {
             let b = budget(&knee, &sample, axis);
             let scale = b.moments.values().map(|v| v.abs()).fold(0.0, f64::max);
-            assert!(scale > 1.0, "{axis:?}: {:?}", b.moments);
+            // Something to balance: the axial moments are under 1 N m at 80 degrees.
+            assert!(scale > 0.1, "{axis:?}: {:?}", b.moments);
             // Accelerations of 1e-6 at rest leave about that much unbalanced.
             assert!(
                 b.sum().abs() < 1e-4 * scale,
