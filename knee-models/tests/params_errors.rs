@@ -235,3 +235,33 @@ fn a_split_must_match_its_bundle() {
     assert!(e.message().contains("add up to 2500"), "{e}");
     assert_eq!(e.line_col.unwrap().0, line_of(&src, "split = [\n  { strands = \"LCL1"));
 }
+
+#[test]
+fn a_nan_or_repeated_hamstring_breakpoint_is_refused() {
+    let table = "flexion_deg = [0.0, 30.0, 60.0, 90.0, 140.0]";
+    for (bad, key, says) in [
+        ("[0.0, nan, 60.0, 90.0, 140.0]", "hamstrings.flexion_deg[1]", "finite"),
+        ("[nan, 30.0, 60.0, 90.0, 140.0]", "hamstrings.flexion_deg[0]", "finite"),
+        (
+            "[0.0, 30.0, 30.0, 90.0, 140.0]",
+            "hamstrings.flexion_deg",
+            "must increase",
+        ),
+    ] {
+        let src = tissues_with(table, &format!("flexion_deg = {bad}"));
+        let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+        assert_eq!(e.key.to_string(), key, "{bad}: {e}");
+        assert!(e.message().contains(says), "{bad}: {e}");
+        assert_eq!(e.line_col.unwrap().0, line_of(&src, bad), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn a_damping_time_past_a_second_is_refused() {
+    for bad in ["1e300", "3000.0", "inf"] {
+        let src = tissues_with("damping_time = 0.003", &format!("damping_time = {bad}"));
+        let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+        assert_eq!(e.key.to_string(), "ligament_law.damping_time", "{bad}: {e}");
+        assert_eq!(e.line_col.unwrap().0, line_of(&src, "damping_time = "), "{bad}: {e}");
+    }
+}

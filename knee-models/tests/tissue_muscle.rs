@@ -134,6 +134,8 @@ fn hamstring_co_contraction_follows_its_table() {
     assert_eq!(c.total(1.0), 20.0);
     assert_relative_eq!(c.total(1.5), 25.0, epsilon = 1e-12);
     assert_eq!(c.total(3.0), 30.0);
+    // A diverged state's NaN flexion is passed on, not an index before the table.
+    assert!(c.total(f64::NAN).is_nan());
 
     let (set, subject, ctrl) = normal();
     let bw = subject.subject.body_weight;

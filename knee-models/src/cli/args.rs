@@ -5,6 +5,26 @@ use std::path::PathBuf;
 
 use knee_models::extension::Files;
 use knee_models::mesh::Placement;
+use knee_models::params::simulation::FLEXION_RANGE_DEG;
+
+/// A knee flexion, degrees, inside the range a motion may span.
+pub fn flexion_deg(s: &str) -> Result<f64, String> {
+    let [lo, hi] = FLEXION_RANGE_DEG;
+    let v = number(s)?;
+    if !(lo..=hi).contains(&v) {
+        return Err(format!("{}° is outside {lo}° to {hi}°", s.trim()));
+    }
+    Ok(v)
+}
+
+/// A positive finite number.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v = number(s)?;
+    if v <= 0.0 {
+        return Err(format!("{} is not positive", s.trim()));
+    }
+    Ok(v)
+}
 
 /// Three comma-separated numbers.
 pub fn vec3(s: &str) -> Result<[f64; 3], String> {
@@ -26,15 +46,15 @@ pub fn range(s: &str) -> Result<[f64; 2], String> {
 }
 
 fn numbers(s: &str) -> Result<Vec<f64>, String> {
-    s.split(',')
-        .map(|p| {
-            let p = p.trim();
-            p.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("`{p}` is not a finite number"))
-        })
-        .collect()
+    s.split(',').map(number).collect()
+}
+
+fn number(s: &str) -> Result<f64, String> {
+    let s = s.trim();
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| format!("`{s}` is not a finite number"))
 }
 
 /// Where the mesh sits in the body frame: `p_body = R p_mesh + t`.

@@ -11,7 +11,11 @@ use knee_models::extension::run::start;
 use knee_models::extension::stepper::adaptive_method;
 
 use super::CliError;
-use super::args::KneeFiles;
+use super::args::{KneeFiles, positive};
+
+/// The most fixed steps a run may take (the seed's 0.5 s at 1e-4 s is
+/// 5,000), so that a mistyped step fails at once rather than never ends.
+const MAX_STEPS: f64 = 1e6;
 
 /// Options of `knee drift`.
 #[derive(Debug, Args)]
@@ -19,10 +23,10 @@ pub struct DriftArgs {
     #[command(flatten)]
     files: KneeFiles,
     /// Fixed RK4 steps to run at, s, comma-separated (the seed's is 1e-4).
-    #[arg(long, value_delimiter = ',', default_value = "1e-4")]
+    #[arg(long, value_delimiter = ',', default_value = "1e-4", value_parser = positive)]
     step: Vec<f64>,
-    /// How long to run from the start, s.
-    #[arg(long, default_value_t = 0.5)]
+    /// How long to run from the start, s (at most the simulation file's `max_time`).
+    #[arg(long, default_value_t = 0.5, value_parser = positive)]
     until: f64,
     /// Also write the measurements to this JSON file.
     #[arg(long)]
@@ -31,10 +35,21 @@ pub struct DriftArgs {
 
 /// Runs `knee drift`: both contact forms at each RK4 step and adaptively.
 pub fn run(a: DriftArgs) -> Result<(), CliError> {
-    if let Some(bad) = a.step.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
-        return Err(CliError(format!("--step {bad} is not a positive time")));
+    if let Some(bad) = a.step.iter().find(|h| a.until / **h > MAX_STEPS) {
+        return Err(CliError(format!(
+            "--step {bad:e} takes {:.2e} steps to --until {} s, more than {MAX_STEPS:e}",
+            a.until / bad,
+            a.until
+        )));
     }
     let knee = Knee::load(&a.files.files())?;
+    let max_time = knee.simulation.integrator.max_time;
+    if a.until > max_time {
+        return Err(CliError(format!(
+            "--until {:e} s is beyond the simulation file's max_time, {max_time} s",
+            a.until
+        )));
+    }
     let start = start(&knee)?;
     let steppings = a
         .step

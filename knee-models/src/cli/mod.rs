@@ -2,11 +2,12 @@
 //! variant to [`Command`] and a module for a new one.
 
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
-/// `println!` that ends the program quietly when the reader of standard
-/// output has gone (`knee ... | head`), where `println!` would panic.
+/// `println!` that goes quiet when the reader of standard output has gone
+/// (`knee ... | head`), where `println!` would panic.
 macro_rules! say {
     ($($arg:tt)*) => {
         $crate::cli::print_line(format_args!($($arg)*))
@@ -57,13 +58,22 @@ enum Command {
     Statics(statics::StaticsArgs),
 }
 
-/// Writes one line to standard output: a closed pipe ends the program with
-/// success, as its reader asked for no more; any other failure with an error.
+/// Set once standard output's reader has gone.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Writes one line to standard output. A closed pipe silences the rest of
+/// the output but not the work: exiting there would cut the command's own
+/// files short (`knee statics | head -1` left one row in statics.csv). Any
+/// other failure ends the program with an error.
 pub(crate) fn print_line(line: std::fmt::Arguments<'_>) {
     use std::io::Write;
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
     if let Err(e) = writeln!(std::io::stdout(), "{line}") {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
+            STDOUT_CLOSED.store(true, Ordering::Relaxed);
+            return;
         }
         eprintln!("error: cannot write to standard output: {e}");
         std::process::exit(1);

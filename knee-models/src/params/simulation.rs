@@ -52,6 +52,10 @@ pub struct SimulationFile {
     pub integrator: IntegratorSettings,
 }
 
+/// The knee flexions a motion may start or end at, degrees: slight
+/// hyperextension to deep flexion.
+pub const FLEXION_RANGE_DEG: [f64; 2] = [-10.0, 160.0];
+
 /// The desired motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -112,13 +116,9 @@ impl Validate for SimulationFile {
     fn validate(&self) -> Vec<Invalid> {
         let mut c = Checker::default();
         let a = KeyPath::root().key("activity");
-        c.within(
-            a.key("start_flexion_deg"),
-            self.activity.start_flexion_deg,
-            -10.0,
-            160.0,
-        );
-        c.within(a.key("end_flexion_deg"), self.activity.end_flexion_deg, -10.0, 160.0);
+        let [lo, hi] = FLEXION_RANGE_DEG;
+        c.within(a.key("start_flexion_deg"), self.activity.start_flexion_deg, lo, hi);
+        c.within(a.key("end_flexion_deg"), self.activity.end_flexion_deg, lo, hi);
         c.positive(a.key("flexion_rate_deg_s"), self.activity.flexion_rate_deg_s);
         c.within(a.key("load_share"), self.activity.load_share, 0.0, 1.0);
         let i = KeyPath::root().key("integrator");

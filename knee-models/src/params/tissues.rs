@@ -332,7 +332,9 @@ impl Validate for TissueFile {
         );
         let law = root.key("ligament_law");
         c.positive(law.key("toe_strain"), self.ligament_law.toe_strain);
-        c.non_negative(law.key("damping_time"), self.ligament_law.damping_time);
+        // Ligament damping times are milliseconds; beyond a second the start
+        // search stalls and near 1e300 the forces overflow.
+        c.within(law.key("damping_time"), self.ligament_law.damping_time, 0.0, 1.0);
         c.non_negative(law.key("ramp_strain"), self.ligament_law.ramp_strain);
         for (g, p) in &self.preload {
             c.non_negative(root.key("preload").key(g), *p);
@@ -411,6 +413,10 @@ impl Validate for TissueFile {
                 "needs one value per `flexion_deg` breakpoint, at least one",
             );
         }
+        for (i, f) in h.flexion_deg.iter().enumerate() {
+            c.within(hk.key("flexion_deg").index(i), *f, -30.0, 180.0);
+        }
+        // A NaN compares false either way: the finite check above catches it.
         if h.flexion_deg.windows(2).any(|w| w[1] <= w[0]) {
             c.fail(hk.key("flexion_deg"), "breakpoints must increase");
         }

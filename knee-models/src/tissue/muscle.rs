@@ -60,6 +60,11 @@ impl CoContraction {
     /// The total force at flexion `theta` (rad), N.
     pub fn total(&self, theta: f64) -> f64 {
         let (x, y) = (&self.flexion, &self.force);
+        if theta.is_nan() {
+            // A diverged state: passed on for the integrator to report, where
+            // the search below would index before the first breakpoint.
+            return f64::NAN;
+        }
         match (x.first(), x.last()) {
             (Some(&x0), Some(&xn)) => {
                 if theta <= x0 {

@@ -1,0 +1,75 @@
+//! The `knee` command refuses arguments that would panic, exhaust memory or
+//! never end, naming the argument, and a closed standard output does not
+//! cut its files short.
+
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("knee-arguments-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn knee(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(args)
+        .output()
+        .expect("the knee command starts")
+}
+
+/// The command fails at once, not with a panic, and names `argument`.
+fn refused(args: &[&str], argument: &str) {
+    let out = knee(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert!(!out.status.success(), "{args:?} ran: {stderr}");
+    assert!(stderr.contains(argument), "{args:?} does not name {argument}: {stderr}");
+}
+
+#[test]
+fn statics_refuses_flexions_and_steps_out_of_range() {
+    let out = scratch("statics");
+    let dir = out.to_str().unwrap();
+    for (args, argument) in [
+        (&["--step", "1e-300"][..], "--step"),
+        (&["--from", "1e308"], "--from"),
+        (&["--step", "1e-7"], "--step"),
+        (&["--to", "-1e308", "--step", "1e300"], "--to"),
+        (&["--step", "0"], "--step"),
+    ] {
+        refused(&[&["statics", "--out", dir], args].concat(), argument);
+    }
+}
+
+#[test]
+fn drift_refuses_a_step_that_would_never_end() {
+    refused(&["drift", "--step", "1e-12"], "--step");
+    refused(&["drift", "--until", "1e300"], "--until");
+}
+
+#[test]
+fn a_closed_standard_output_leaves_the_statics_table_whole() {
+    let dir = scratch("pipe");
+    let args = ["statics", "--from", "90", "--to", "80", "--out"];
+    let table = |sub: &str| {
+        std::fs::read_to_string(dir.join(sub).join("statics.csv")).unwrap_or_else(|e| panic!("{sub}/statics.csv: {e}"))
+    };
+    let read = knee(&[&args[..], &[dir.join("read").to_str().unwrap()]].concat());
+    assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(args)
+        .arg(dir.join("closed"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the knee command starts");
+    // Hang up before its first line, as `knee statics | head -0` would.
+    drop(child.stdout.take());
+    let closed = child.wait_with_output().expect("it ends");
+    assert!(closed.status.success(), "{}", String::from_utf8_lossy(&closed.stderr));
+    assert_eq!(table("closed"), table("read"));
+    assert_eq!(table("read").lines().count(), 4, "a header and 90°, 85°, 80°");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
