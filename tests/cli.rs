@@ -251,6 +251,16 @@ fn gen_emits_a_module_with_host_functions() {
         out,
         "the same bytes each time"
     );
+    // `-o` replaces the file with a new one, never rewrites it in place (a
+    // full disk left a partial module): a hard link to the old keeps it.
+    let held = scratch("pendulum_held.rs", "");
+    std::fs::remove_file(&held).expect("a fresh name");
+    std::fs::write(&path, "// the old module\n").expect("written");
+    std::fs::hard_link(&path, &held).expect("linked");
+    let (code, _, _) = kane(&["gen", &model("pendulum"), "-o", path.to_str().expect("utf-8")]);
+    assert_eq!(code, 0);
+    assert_eq!(std::fs::read_to_string(&held).expect("kept"), "// the old module\n");
+    assert_eq!(std::fs::read_to_string(&path).expect("written"), out);
     // External functions become methods of a `Host` trait.
     let (code, out, err) = kane(&["gen", &model("planar_knee")]);
     assert_eq!(code, 0, "{err}");

@@ -2,9 +2,11 @@
 //! they implement, the constrained solve, projection onto the constraints,
 //! the integrators, the math helpers the generated code calls, and the
 //! crates it names (`nalgebra`, `serde`), re-exported so that a user's crate
-//! needs only this one dependency.
+//! needs only this one dependency; and [`fs::replace_file`], the atomic file
+//! rewrite that `kane gen -o` and the knee tools share.
 
 mod dynamics;
+pub mod fs;
 pub mod integrate;
 mod project;
 pub mod simulate;

@@ -101,6 +101,23 @@ fn fit_then_show_the_fixture() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("normal angle error rms"));
+
+    // `--merge -o` into the file replaces it with a new one rather than
+    // rewriting it in place (which a full disk cut at 4,096 bytes): a hard
+    // link to the old file keeps the old text whole.
+    let held = dir.join("held.toml");
+    let _ = std::fs::remove_file(&held);
+    std::fs::hard_link(&out, &held).unwrap();
+    let merged: Vec<&str> = args
+        .iter()
+        .map(|&a| if a == "dm_medial" { "dm_again" } else { a })
+        .chain(["--merge"])
+        .collect();
+    let o = knee(&merged);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&held).unwrap(), text);
+    let g = GeometryFile::load(&out).unwrap();
+    assert!(g.surface("dm_medial").is_ok() && g.surface("dm_again").is_ok());
 }
 
 #[test]

@@ -27,7 +27,8 @@ pub fn eom(b: &Built, out: &mut dyn Write) -> Result<(), Failure> {
 pub fn generate(b: &Built, sources: &SourceMap, path: Option<&Path>, out: &mut dyn Write) -> Result<(), Failure> {
     let code = kane_codegen::emit::emit(b, sources)?;
     match path {
-        Some(p) => std::fs::write(p, code).map_err(|e| Failure::Model(format!("cannot write {}: {e}", p.display()))),
+        Some(p) => kane_runtime::fs::replace_file(p, &code)
+            .map_err(|e| Failure::Model(format!("cannot write {}: {e}", p.display()))),
         None => emit(out, &code),
     }
 }

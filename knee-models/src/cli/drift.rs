@@ -9,6 +9,7 @@ use knee_models::extension::Knee;
 use knee_models::extension::drift::{ContactForm, Drift, Stepping, measure};
 use knee_models::extension::run::start;
 use knee_models::extension::stepper::adaptive_method;
+use knee_models::params::write::replace_file;
 
 use super::CliError;
 use super::args::{KneeFiles, positive};
@@ -83,7 +84,7 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
     }
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&runs)?;
-        std::fs::write(path, text + "\n").map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+        replace_file(path, &(text + "\n")).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
         say!("written to {}", path.display());
     }
     Ok(())

@@ -10,6 +10,7 @@ use knee_models::mesh::contact_path::{PathOptions, fit_path, lowest_points, path
 use knee_models::mesh::plot::{PlotError, ShowOptions, show_svg};
 use knee_models::mesh::surface_fit::{Region, fit_surface, sample_grid};
 use knee_models::mesh::{Mesh, Placement, read_stl};
+use knee_models::params::write::replace_file;
 use nalgebra::Vector3;
 
 use super::CliError;
@@ -268,7 +269,7 @@ fn write_geometry(output: &Path, header: &str, raw: &RawGeometry) -> Result<(), 
     let body = toml::to_string(raw).map_err(|e| CliError(format!("{}: {e}", output.display())))?;
     // The written file must load back; check before writing so a bad fit never lands.
     GeometryFile::parse(&body, &output.display().to_string())?;
-    std::fs::write(output, format!("{header}{body}")).map_err(|e| CliError(format!("{}: {e}", output.display())))
+    replace_file(output, &format!("{header}{body}")).map_err(|e| CliError(format!("{}: {e}", output.display())))
 }
 
 const NOTICE: &str = "# Units: metres and radians. Written by `knee geometry`.\n";
