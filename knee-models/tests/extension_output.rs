@@ -151,3 +151,120 @@ fn a_contact_turning_tensile_stops_the_run_where_it_does() {
         assert!(*f > -TENSILE_TOLERANCE_BW, "{f} BW at {flexion}°");
     }
 }
+
+/// An earlier complete result, as `knee simulate` leaves one.
+const OLD: [(&str, &str); 3] = [
+    ("summary.json", "{\"completed\": true, \"samples\": 2016}\n"),
+    ("timeseries.csv", "time_s\n0.0\n"),
+    ("forces.png", "an old figure"),
+];
+
+fn write_old(dir: &std::path::Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (name, text) in OLD {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+}
+
+fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_run_killed_over_an_old_result_leaves_the_old_result_whole() {
+    let (mut knee, dir) = from_30_degrees("medial_pivot", "killed");
+    knee.simulation.integrator.max_time = 0.05;
+    write_old(&dir);
+    // A panic part way stands in for a kill: the run stops with rows written.
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        simulate(&knee, &dir, |p| assert!(p < 0.01, "killed"))
+    }));
+    assert!(killed.is_err());
+    assert_eq!(names(&dir), ["forces.png", "summary.json", "timeseries.csv"]);
+    for (name, text) in OLD {
+        assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), text, "{name}");
+    }
+
+    // A run that fails before its second sample replaces the result whole,
+    // marked incomplete, with no figure of the old run beside it.
+    knee.simulation.integrator.max_time = 0.0;
+    let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
+    assert!(!summary.completed && summary.samples < 2, "{summary:?}");
+    assert_eq!(names(&dir), ["summary.json", "timeseries.csv"]);
+    let text = std::fs::read_to_string(dir.join(SUMMARY_FILE)).unwrap();
+    assert!(text.contains("\"completed\": false"), "{text}");
+    let rows = std::fs::read_to_string(dir.join(TIMESERIES_FILE))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows, summary.samples);
+    let parent = dir.parent().unwrap();
+    let hidden = format!(".{}.", dir.file_name().unwrap().to_str().unwrap());
+    let leftovers = names(parent).into_iter().filter(|n| n.starts_with(&hidden)).count();
+    assert_eq!(leftovers, 1, "only the killed run's own rows are left beside it");
+    for n in names(parent).into_iter().filter(|n| n.starts_with(&hidden)) {
+        std::fs::remove_dir_all(parent.join(n)).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_symlink_in_the_folder_is_not_written_through_and_other_files_are_kept() {
+    let (mut knee, dir) = from_30_degrees("medial_pivot", "symlink");
+    knee.simulation.integrator.max_time = 1e-3;
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.with_extension("target.csv");
+    std::fs::write(&target, "someone else's table\n").unwrap();
+    std::os::unix::fs::symlink(&target, dir.join(TIMESERIES_FILE)).unwrap();
+    simulate(&knee, &dir, |_| ()).expect("the folder is written");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "someone else's table\n");
+    assert!(
+        !std::fs::symlink_metadata(dir.join(TIMESERIES_FILE))
+            .unwrap()
+            .is_symlink()
+    );
+
+    // A file a run does not write would be lost with the folder: refused.
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let e = simulate(&knee, &dir, |_| ()).unwrap_err().to_string();
+    assert!(e.contains("notes.txt") && e.contains("not a file a run writes"), "{e}");
+    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_file(&target).unwrap();
+}
+
+#[test]
+fn two_runs_into_one_folder_leave_one_whole() {
+    let (mut knee, dir) = from_30_degrees("medial_pivot", "concurrent");
+    knee.simulation.integrator.max_time = 0.02;
+    let mut short = knee.clone();
+    short.simulation.integrator.max_time = 0.01;
+    write_old(&dir);
+    let samples = std::thread::scope(|s| {
+        let dir = &dir;
+        let a = s.spawn(move || simulate(&knee, dir, |_| ()));
+        let b = s.spawn(move || simulate(&short, dir, |_| ()));
+        [a, b].map(|h| h.join().unwrap().expect("both runs finish").samples)
+    });
+    let text = std::fs::read_to_string(dir.join(SUMMARY_FILE)).unwrap();
+    let rows = std::fs::read_to_string(dir.join(TIMESERIES_FILE))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(samples.contains(&rows), "{rows} rows from runs of {samples:?}");
+    assert!(text.contains(&format!("\"samples\": {rows},")), "{text}");
+    let parent = dir.parent().unwrap();
+    let hidden = format!(".{}.", dir.file_name().unwrap().to_str().unwrap());
+    assert!(
+        !names(parent).iter().any(|n| n.starts_with(&hidden)),
+        "nothing left beside it"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -71,6 +71,14 @@ const fn series<'a>(column: &'a str, legend: &'a str) -> Series<'a> {
     Series { column, legend }
 }
 
+/// The ligaments' figure's file stem: drawn from the table's columns, it is not in [`FIGURES`].
+pub const LIGAMENTS_STEM: &str = "ligaments";
+
+/// The file stems of every figure a run draws, each written as `.png` and `.svg`.
+pub fn figure_stems() -> impl Iterator<Item = &'static str> {
+    FIGURES.iter().map(|f| f.file_stem).chain([LIGAMENTS_STEM])
+}
+
 /// The figures every run draws (the ligaments' is drawn from its table's columns).
 pub const FIGURES: [Figure<'static>; 8] = [
     against_flexion(
@@ -154,7 +162,7 @@ pub fn write_figures(table: &Table, dir: &Path, references: &[ReferenceValue]) -
         .filter_map(|c| Some((c.as_str(), ligament_group(c)?)))
         .collect();
     let series: Vec<Series<'_>> = ligaments.iter().map(|(c, g)| series(c, g)).collect();
-    let figure = against_flexion("ligaments", "Ligament forces", "force (BW)", &series);
+    let figure = against_flexion(LIGAMENTS_STEM, "Ligament forces", "force (BW)", &series);
     write_one(&figure, table, dir, references)
 }
 

@@ -1,5 +1,12 @@
 //! A run written to a folder: `timeseries.csv` row by row as the run goes,
 //! then the figures and `summary.json`, whether the run finished or not.
+//!
+//! The run writes into a fresh hidden folder beside the one asked for and
+//! renames it into place at the end, so the folder holds one run's files,
+//! whole: a killed run leaves the earlier result as it was (and its own
+//! rows in the hidden folder), two runs into one folder never mix rows, a
+//! short run leaves no earlier figures, and a symlink in the old folder is
+//! never written through.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -7,12 +14,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::figures::{references, write_figures};
+use super::figures::{figure_stems, references, write_figures};
 use super::record::Recorder;
 use super::run::{self, RunError};
 use super::setup::Knee;
 use crate::params::write::replace_file;
-use crate::report::{ReportError, Table, Timeseries};
+use crate::report::{ReportError, TIMESERIES_FILE, Table, Timeseries};
 
 /// The summary file's name.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -89,13 +96,42 @@ pub enum OutputError {
         /// What failed.
         message: String,
     },
+    /// The output folder cannot be replaced.
+    #[error("{path}: {message}")]
+    Folder {
+        /// The folder, or the entry in it at fault.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
 }
 
-/// Runs `knee` from its resting start, writing into `dir` as it goes;
+/// Runs `knee` from its resting start, writing beside `dir` as it goes;
 /// `progress` hears the fraction of the motion done. The summary and the
 /// figures are written whatever happens to the run, and the run's own
 /// failure is in the summary, not an error.
-pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Result<RunSummary, OutputError> {
+///
+/// `dir` is replaced as a whole when the run ends; it must be a folder
+/// holding only a run's files (checked before the run and again before the
+/// replacement), so that nothing else in it is lost.
+pub fn simulate(knee: &Knee, dir: &Path, progress: impl FnMut(f64)) -> Result<RunSummary, OutputError> {
+    if dir.file_name().is_none() {
+        return Err(OutputError::Folder {
+            path: dir.to_path_buf(),
+            message: "name the output folder itself (it is replaced when the run ends)".into(),
+        });
+    }
+    check_replaceable(dir)?;
+    let staging = sibling(dir, "partial");
+    std::fs::create_dir(&staging).map_err(|e| folder_error(&staging, e))?;
+    let summary = write_run(knee, &staging, progress)?;
+    check_replaceable(dir)?;
+    put_in_place(&staging, dir).map_err(|e| folder_error(dir, e))?;
+    Ok(summary)
+}
+
+/// Runs `knee` and writes everything into `dir`, a fresh folder.
+fn write_run(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Result<RunSummary, OutputError> {
     let motion = run::motion(knee);
     let recorder = Recorder::new(knee, motion);
     let mut series = Timeseries::create(dir, recorder.columns())?;
@@ -136,6 +172,87 @@ pub fn simulate(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Resul
         message: e.to_string(),
     })?;
     Ok(summary)
+}
+
+fn folder_error(path: &Path, e: std::io::Error) -> OutputError {
+    OutputError::Folder {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Whether `name` is a file a run writes.
+fn is_run_file(name: &str) -> bool {
+    let figure = |ext: &str| {
+        name.strip_suffix(ext)
+            .is_some_and(|stem| figure_stems().any(|s| s == stem))
+    };
+    name == TIMESERIES_FILE || name == SUMMARY_FILE || figure(".png") || figure(".svg")
+}
+
+/// `dir` is absent, or a folder of a run's files only.
+fn check_replaceable(dir: &Path) -> Result<(), OutputError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(folder_error(dir, e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| folder_error(dir, e))?;
+        if !entry.file_name().to_str().is_some_and(is_run_file) {
+            return Err(OutputError::Folder {
+                path: entry.path(),
+                message: "not a file a run writes: the folder is replaced as a whole, so \
+                          move it or choose another folder"
+                    .into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A name beside `dir` (which has a file name) no other process uses:
+/// `.{dir}.{what}-{pid}-{n}`.
+fn sibling(dir: &Path, what: &str) -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let mut hidden = std::ffi::OsString::from(".");
+    hidden.push(dir.file_name().unwrap_or_default());
+    hidden.push(format!(
+        ".{what}-{}-{}",
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::Relaxed)
+    ));
+    dir.with_file_name(hidden)
+}
+
+/// Renames `staging` to `dir`, moving an earlier `dir` aside first (a
+/// folder cannot be renamed over one that has files) and then deleting it.
+/// Another run may put its folder in place between the two renames; that
+/// one is moved aside in turn, so the last run to finish wins, whole.
+fn put_in_place(staging: &Path, dir: &Path) -> std::io::Result<()> {
+    const ATTEMPTS: usize = 3;
+    let mut old = Vec::new();
+    let mut result = Ok(());
+    for _ in 0..ATTEMPTS {
+        let aside = sibling(dir, "old");
+        match std::fs::rename(dir, &aside) {
+            Ok(()) => old.push(aside),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e),
+        }
+        result = std::fs::rename(staging, dir);
+        if result.is_ok() {
+            break;
+        }
+    }
+    if result.is_ok() {
+        for aside in old {
+            // A symlink among its files is removed, never followed.
+            let _ = std::fs::remove_dir_all(aside);
+        }
+    }
+    result
 }
 
 /// The columns whose maxima the summary reports.
