@@ -282,3 +282,35 @@ fn a_bad_span_names_its_key() {
         assert!(e.contains(&format!("`{key}`")), "expected `{key}` in: {e}");
     }
 }
+
+#[test]
+fn a_reference_with_a_fourth_element_is_refused() {
+    let e = error_of(&GOOD.replacen(
+        "reference = [0.0, -0.0236, -0.019]",
+        "reference = [0.0, -0.0236, -0.019, 0.5]",
+        1,
+    ));
+    assert!(e.starts_with("implant.toml") && e.contains("reference"), "{e}");
+    assert!(e.contains("invalid length 4"), "{e}");
+}
+
+#[test]
+fn a_non_finite_source_field_is_refused() {
+    let source = "representation = \"height\"\nsource = { mesh = \"insert.stl\", rotation_deg = [0.0, 180.0, 0.0], translation = [0.0, 0.0, 0.0], min_normal = 0.5, offset = 0.0 }";
+    let good = GOOD.replacen("representation = \"height\"", source, 1);
+    GeometryFile::parse(&good, "implant.toml").expect("finite values load");
+    for (from, to, key) in [
+        ("180.0, 0.0]", "nan, 0.0]", "rotation_deg"),
+        (
+            "translation = [0.0, 0.0, 0.0]",
+            "translation = [0.0, inf, 0.0]",
+            "translation",
+        ),
+        ("min_normal = 0.5", "min_normal = nan", "min_normal"),
+        ("offset = 0.0", "offset = -inf", "offset"),
+    ] {
+        let e = error_of(&good.replacen(from, to, 1));
+        assert!(e.contains(&format!("surfaces.tibia_medial.source.{key}")), "{to}: {e}");
+        assert!(e.contains("not a finite number"), "{to}: {e}");
+    }
+}

@@ -265,3 +265,59 @@ fn a_damping_time_past_a_second_is_refused() {
         assert_eq!(e.line_col.unwrap().0, line_of(&src, "damping_time = "), "{bad}: {e}");
     }
 }
+
+#[test]
+fn a_three_vector_with_a_fourth_element_is_refused() {
+    use knee_models::params::Subject;
+    let subject = source("subjects/normal.toml");
+    let (from, to) = (
+        "com = [0.003823, 0.257728, 0.000806]",
+        "com = [0.003823, 0.257728, 0.000806, 1.0]",
+    );
+    let src = subject.replacen(from, to, 1);
+    let e = parse::<Subject>("subjects/bad.toml", &src).unwrap_err();
+    assert!(e.key.to_string().ends_with(".com"), "{e}");
+    assert!(
+        e.message().contains("invalid length 4") && e.message().contains("3 numbers"),
+        "{e}"
+    );
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, to), "{e}");
+
+    let from = "normal = [0.0, 0.0, -1.0] }  # Med_Lig_r\n";
+    let src = tissues_with(from, "normal = [0.0, 0.0, -1.0, 0.0] }  # Med_Lig_r\n");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "ligament[3].via.normal", "{e}");
+    assert!(e.message().contains("invalid length 4"), "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "-1.0, 0.0]"), "{e}");
+}
+
+#[test]
+fn a_preload_group_no_bundle_is_in_is_refused() {
+    let src = tissues_with("MPFL = 0.0", "MPFL = 0.0\nMFPL = 10.0");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "preload.MFPL", "{e}");
+    assert!(e.message().contains("no ligament bundle is in group `MFPL`"), "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "MFPL = 10.0"), "{e}");
+}
+
+#[test]
+fn a_non_finite_quadriceps_maximum_is_refused() {
+    use knee_models::params::ControllerFile;
+    let ctrl = source("controller/extension.toml");
+    let line = ctrl
+        .lines()
+        .find(|l| l.trim_start().starts_with("max = "))
+        .expect("a max")
+        .to_owned();
+    for bad in ["nan", "inf"] {
+        let src = ctrl.replacen(&line, &format!("max = {bad}"), 1);
+        let e = parse::<ControllerFile>("controller/bad.toml", &src).unwrap_err();
+        assert_eq!(e.key.to_string(), "quadriceps.max", "{bad}: {e}");
+        assert!(e.message().contains("finite"), "{bad}: {e}");
+        assert_eq!(
+            e.line_col.unwrap().0,
+            line_of(&src, &format!("max = {bad}")),
+            "{bad}: {e}"
+        );
+    }
+}

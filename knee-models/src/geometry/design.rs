@@ -578,6 +578,7 @@ pub struct Description {
 #[serde(deny_unknown_fields)]
 pub struct CompartmentDims {
     /// The reference point (TIBREF), tibial frame.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub reference_mm: [f64; 3],
     /// The dwell point's AP position relative to the reference (+ anterior).
     pub dwell_mm: f64,
@@ -589,8 +590,10 @@ pub struct CompartmentDims {
     #[serde(default)]
     pub coronal_radius_mm: Option<f64>,
     /// The grid's AP span relative to the reference.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub u_range_mm: [f64; 2],
     /// The grid's ML span relative to the reference.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub w_range_mm: [f64; 2],
 }
 
@@ -599,6 +602,7 @@ pub struct CompartmentDims {
 #[serde(deny_unknown_fields)]
 pub struct CondyleDims {
     /// The lowest point at full extension, femoral frame.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub start_mm: [f64; 3],
     /// The distal sagittal radius.
     pub distal_radius_mm: f64,

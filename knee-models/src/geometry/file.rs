@@ -125,14 +125,14 @@ pub struct SourceDef {
     #[serde(default)]
     pub mesh: Option<String>,
     /// Body-fixed X-Y-Z rotation angles (degrees) applied to the mesh.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::params::vector::exact")]
     pub rotation_deg: [f64; 3],
     /// The translation applied after the rotation (m).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::params::vector::exact")]
     pub translation: [f64; 3],
     /// The region's local bounds `[u_min, u_max, w_min, w_max]` (m; a polar surface's
     /// `u` is its angle, in rad).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::params::vector::exact_option")]
     pub region: Option<[f64; 4]>,
     /// The least `e_n` component (`e_r` for a polar surface) of a face normal kept by
     /// the fit.
@@ -140,7 +140,11 @@ pub struct SourceDef {
     pub min_normal: Option<f64>,
     /// The local bounds along `e_n` (the radius for a polar surface) of the facets
     /// kept (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::params::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub h_range: Option<[f64; 2]>,
     /// What was added to the fitted height (radius), m: the surface lies this far
     /// outside the mesh, for example by a cartilage layer over a bone mesh.
@@ -155,6 +159,7 @@ pub struct RawSurface {
     /// The body frame the surface is fixed in (documentation; the model decides).
     pub body: String,
     /// The reference point in the body frame (m).
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub reference: [f64; 3],
     /// The first in-plane axis.
     pub u: String,
@@ -440,6 +445,20 @@ impl Checker<'_> {
     fn surface(&self, name: &str, raw: &RawSurface) -> Result<SurfaceDef, GeometryError> {
         let key = format!("surfaces.{name}");
         self.finite(&format!("{key}.reference"), &raw.reference)?;
+        if let Some(source) = &raw.source {
+            // Read back by `knee geometry show` to place the mesh and choose its facets.
+            let fields: [(&str, &[f64]); 6] = [
+                ("rotation_deg", &source.rotation_deg),
+                ("translation", &source.translation),
+                ("region", source.region.as_ref().map_or(&[], |r| r)),
+                ("h_range", source.h_range.as_ref().map_or(&[], |r| r)),
+                ("min_normal", source.min_normal.as_slice()),
+                ("offset", source.offset.as_slice()),
+            ];
+            for (name, values) in fields {
+                self.finite(&format!("{key}.source.{name}"), values)?;
+            }
+        }
         let u = self.axis(format!("{key}.u"), &raw.u)?;
         let w = self.axis(format!("{key}.w"), &raw.w)?;
         let n = self.axis(format!("{key}.normal"), &raw.normal)?;

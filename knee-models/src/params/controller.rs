@@ -98,7 +98,7 @@ impl Validate for ControllerFile {
         c.non_negative(f.key("initial_qt"), self.flexion.initial_qt);
         let q = KeyPath::root().key("quadriceps");
         c.positive(q.key("min"), self.quadriceps.min);
-        if self.quadriceps.max < self.quadriceps.min {
+        if c.finite(q.key("max"), self.quadriceps.max) && self.quadriceps.max < self.quadriceps.min {
             c.fail(q.key("max"), format!("must be at least min = {}", self.quadriceps.min));
         }
         for m in Muscle::ALL {

@@ -32,6 +32,7 @@ pub mod simulation;
 pub mod subject;
 pub mod tissues;
 mod units;
+pub(crate) mod vector;
 pub mod write;
 
 pub use body::Body;

@@ -57,10 +57,12 @@ pub struct SubjectInfo {
 #[serde(deny_unknown_fields)]
 pub struct Segment {
     /// Where this body's frame origin is at the reference pose, in the FEMUR frame, m.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub origin_at_reference: [f64; 3],
     /// Mass, kg.
     pub mass: f64,
     /// Mass centre in this body's frame, m.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub com: [f64; 3],
     /// Which entry of `inertia` the model uses.
     pub inertia_use: String,

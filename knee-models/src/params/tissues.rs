@@ -74,6 +74,7 @@ pub struct Attachment {
     /// The body the point is fixed in; `point` is in that body's frame.
     pub body: Body,
     /// Coordinates in the set's `units`, before scaling.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub point: [f64; 3],
     /// A scale factor for this point other than the set's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -100,6 +101,7 @@ pub struct ViaSpec {
     /// The body the via point is fixed in.
     pub body: Body,
     /// Coordinates in the set's `units`, before scaling.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub point: [f64; 3],
     /// A scale factor other than the set's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -110,11 +112,19 @@ pub struct ViaSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexion_deg: Option<f64>,
     /// Outward normal of the wrapped surface at the via point, in the via body's frame (rule `normal`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub normal: Option<[f64; 3]>,
     /// A unit vector in the via body's frame: the via is then the line through
     /// `point` along it (a wrapping cylinder's generator), crossed where the path is shortest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub axis: Option<[f64; 3]>,
 }
 
@@ -161,8 +171,10 @@ pub struct SubBundle {
     /// Strain at the file's `strain_pose`.
     pub reference_strain: f64,
     /// Origin point on the bundle's origin body, in the bundle's units.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub origin: [f64; 3],
     /// Insertion point on the bundle's insertion body.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub insertion: [f64; 3],
 }
 
@@ -219,6 +231,7 @@ pub struct QuadMuscle {
     pub insertion: Attachment,
     /// Spacing between neighbouring elements' insertions and via points; the same
     /// offset is taken in each point's own body frame (they are parallel at the reference pose).
+    #[serde(deserialize_with = "super::vector::exact")]
     pub fan: [f64; 3],
     /// Wrapping over the femur.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -386,6 +399,16 @@ impl Validate for TissueFile {
                         format!("stiffnesses add up to {sum}, not the bundle's {}", b.stiffness),
                     );
                 }
+            }
+        }
+        // A misspelt group would otherwise be a preload nothing carries
+        // (checked after the bundles, whose own misspelt group says more).
+        for g in self.preload.keys() {
+            if !self.ligament.iter().any(|b| &b.group == g) {
+                c.fail(
+                    root.key("preload").key(g),
+                    format!("no ligament bundle is in group `{g}`"),
+                );
             }
         }
         let mut seen = BTreeSet::new();
