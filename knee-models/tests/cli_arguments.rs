@@ -73,3 +73,48 @@ fn a_closed_standard_output_leaves_the_statics_table_whole() {
     assert_eq!(table("read").lines().count(), 4, "a header and 90°, 85°, 80°");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_unknown_implant_name_lists_the_shipped_designs() {
+    let out = knee(&["statics", "--implant", "medial_pivt"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("--implant `medial_pivt` is not a shipped design"),
+        "{stderr}"
+    );
+    for design in ["medial_pivot", "normal", "teletibia"] {
+        assert!(stderr.contains(design), "{design} not listed: {stderr}");
+    }
+}
+
+#[test]
+fn file_options_show_their_defaults() {
+    let out = knee(&["statics", "--help"]);
+    let help = String::from_utf8_lossy(&out.stdout);
+    for option in ["--subject", "--tissues", "--controller", "--simulation"] {
+        let line = help.lines().find(|l| l.trim_start().starts_with(option)).expect(option);
+        assert!(line.contains("[default: ") && line.contains(".toml]"), "{line}");
+    }
+}
+
+#[test]
+fn preload_fails_when_no_group_holds_the_start() {
+    let out = knee(&["preload"]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    let groups: Vec<&str> = stdout.lines().filter(|l| l.starts_with("  ")).collect();
+    let residual: f64 = stdout
+        .split("equilibrium residual left: ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no residual in: {stdout}{stderr}"));
+    // Whichever way the shipped files solve, the exit status follows the rule.
+    let held = !groups.iter().all(|g| g.contains("(dropped")) || residual <= 1e-3;
+    assert_eq!(out.status.success(), held, "{stdout}{stderr}");
+    if !held {
+        assert!(stderr.contains("every ligament group was dropped"), "{stderr}");
+    }
+}

@@ -1,11 +1,13 @@
 //! Shared argument types.
 
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use knee_models::extension::Files;
 use knee_models::mesh::Placement;
 use knee_models::params::simulation::FLEXION_RANGE_DEG;
+
+use super::CliError;
 
 /// A knee flexion, degrees, inside the range a motion may span.
 pub fn flexion_deg(s: &str) -> Result<f64, String> {
@@ -83,32 +85,40 @@ impl PlacementArgs {
 #[derive(Debug, Clone, Args)]
 pub struct KneeFiles {
     /// The subject file.
-    #[arg(long)]
-    subject: Option<PathBuf>,
+    #[arg(long, default_value_os_t = Files::extension_defaults().subject)]
+    subject: PathBuf,
     /// The design: a shipped name (normal, medial_pivot, nkii_cpe, ...) or a geometry file.
     #[arg(long, default_value = "normal")]
     implant: String,
     /// The tissue file.
-    #[arg(long)]
-    tissues: Option<PathBuf>,
+    #[arg(long, default_value_os_t = Files::extension_defaults().tissues)]
+    tissues: PathBuf,
     /// The controller file.
-    #[arg(long)]
-    controller: Option<PathBuf>,
+    #[arg(long, default_value_os_t = Files::extension_defaults().controller)]
+    controller: PathBuf,
     /// The simulation file (activity and integrator).
-    #[arg(long)]
-    simulation: Option<PathBuf>,
+    #[arg(long, default_value_os_t = Files::extension_defaults().simulation)]
+    simulation: PathBuf,
 }
 
 impl KneeFiles {
-    /// The files named, the shipped ones for the rest.
-    pub fn files(&self) -> Files {
-        let d = Files::extension_defaults();
-        Files {
-            subject: self.subject.clone().unwrap_or(d.subject),
-            tissues: self.tissues.clone().unwrap_or(d.tissues),
-            controller: self.controller.clone().unwrap_or(d.controller),
-            simulation: self.simulation.clone().unwrap_or(d.simulation),
-            implant: Files::implant_path(&self.implant),
+    /// The files named; an `--implant` name that is no shipped design is an
+    /// error listing those that are.
+    pub fn files(&self) -> Result<Files, CliError> {
+        let implant = Files::implant_path(&self.implant);
+        if implant != Path::new(&self.implant) && !implant.exists() {
+            return Err(CliError(format!(
+                "--implant `{}` is not a shipped design ({}) nor a geometry file's path",
+                self.implant,
+                Files::shipped_designs().join(", ")
+            )));
         }
+        Ok(Files {
+            subject: self.subject.clone(),
+            tissues: self.tissues.clone(),
+            controller: self.controller.clone(),
+            simulation: self.simulation.clone(),
+            implant,
+        })
     }
 }

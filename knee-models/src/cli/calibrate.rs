@@ -19,9 +19,9 @@ use super::args::KneeFiles;
 pub struct CalibrateArgs {
     #[command(flatten)]
     files: KneeFiles,
-    /// The calibration file: parameters with their ranges, and targets [default: the shipped extension's].
-    #[arg(long)]
-    calibration: Option<PathBuf>,
+    /// The calibration file: parameters with their ranges, and targets.
+    #[arg(long, default_value_os_t = data_dir().join("calibration/extension.toml"))]
+    calibration: PathBuf,
     /// Write the best strains into the tissue file.
     #[arg(long)]
     write: bool,
@@ -29,11 +29,9 @@ pub struct CalibrateArgs {
 
 /// Runs the search and reports it.
 pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
-    let files = a.files.files();
+    let files = a.files.files()?;
     let knee = Knee::load(&files)?;
-    let path = a
-        .calibration
-        .unwrap_or_else(|| data_dir().join("calibration/extension.toml"));
+    let path = a.calibration;
     let file: CalibrationFile = load(&path)?;
     let mut best = f64::INFINITY;
     let mut count = 0usize;

@@ -43,7 +43,7 @@ pub fn run(a: DriftArgs) -> Result<(), CliError> {
             a.until
         )));
     }
-    let knee = Knee::load(&a.files.files())?;
+    let knee = Knee::load(&a.files.files()?)?;
     let max_time = knee.simulation.integrator.max_time;
     if a.until > max_time {
         return Err(CliError(format!(

@@ -47,7 +47,7 @@ pub struct MomentsArgs {
 
 /// Prints one row per rest state.
 pub fn run(a: MomentsArgs) -> Result<(), CliError> {
-    let knee = Knee::load(&a.files.files())?;
+    let knee = Knee::load(&a.files.files()?)?;
     let activity = &knee.simulation.activity;
     let (from, to) = (
         a.from.unwrap_or(activity.start_flexion_deg),

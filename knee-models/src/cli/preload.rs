@@ -9,6 +9,9 @@ use knee_models::extension::preload::{GROUPS, preloads, write};
 use super::CliError;
 use super::args::KneeFiles;
 
+/// The residual (N and N m together) below which a start needs no preloads.
+const RESIDUAL_HELD: f64 = 1e-3;
+
 /// Options of `knee preload`.
 #[derive(Debug, Args)]
 pub struct PreloadArgs {
@@ -21,7 +24,7 @@ pub struct PreloadArgs {
 
 /// Solves, prints and (with `--write`) writes the preloads.
 pub fn run(a: PreloadArgs) -> Result<(), CliError> {
-    let files = a.files.files();
+    let files = a.files.files()?;
     let knee = Knee::load(&files)?;
     let solution = preloads(&knee)?;
     say!(
@@ -46,6 +49,19 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
         "equilibrium residual left: {:.4} (N and N m together)",
         solution.residual
     );
+    let all_dropped = solution.preloads.keys().all(|g| solution.dropped.contains(g));
+    if all_dropped && solution.residual > RESIDUAL_HELD {
+        return Err(CliError(format!(
+            "every ligament group was dropped and {:.1} (N and N m) of the start's equilibrium is \
+             left: no preloads hold this start pose{}",
+            solution.residual,
+            if a.write {
+                "; the tissue file is not written"
+            } else {
+                ""
+            }
+        )));
+    }
     if a.write {
         write(&files.tissues, &knee.tissue_file, &solution)?;
         say!("written to {}", files.tissues.display());

@@ -35,7 +35,7 @@ pub struct ExtensionArgs {
 /// Runs a `simulate` subcommand.
 pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     let SimulateCommand::Extension(a) = cmd;
-    let knee = Knee::load(&a.files.files())?;
+    let knee = Knee::load(&a.files.files()?)?;
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {

@@ -36,7 +36,7 @@ pub struct StaticsArgs {
 
 /// Sweeps the rest states, printing a line per flexion.
 pub fn run(a: StaticsArgs) -> Result<(), CliError> {
-    let knee = Knee::load(&a.files.files())?;
+    let knee = Knee::load(&a.files.files()?)?;
     let activity = &knee.simulation.activity;
     let (from, to) = (
         a.from.unwrap_or(activity.start_flexion_deg),

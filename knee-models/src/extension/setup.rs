@@ -43,6 +43,21 @@ impl Files {
         }
     }
 
+    /// The names of the shipped designs, sorted (`medial_pivot`, ...).
+    pub fn shipped_designs() -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(data_dir().join("implants"))
+            .into_iter()
+            .flatten()
+            .filter_map(|e| {
+                let path = e.ok()?.path();
+                let toml = path.extension().is_some_and(|x| x == "toml");
+                toml.then(|| path.file_stem()?.to_str().map(str::to_owned))?
+            })
+            .collect();
+        names.sort();
+        names
+    }
+
     /// The geometry file of a shipped design by name (`medial_pivot`), or
     /// `name` itself when it is a path to a file.
     pub fn implant_path(name: &str) -> PathBuf {
