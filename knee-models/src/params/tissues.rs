@@ -74,6 +74,7 @@ pub struct Attachment {
     /// The body the point is fixed in; `point` is in that body's frame.
     pub body: Body,
     /// Coordinates in the set's `units`, before scaling.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub point: [f64; 3],
     /// A scale factor for this point other than the set's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -100,6 +101,7 @@ pub struct ViaSpec {
     /// The body the via point is fixed in.
     pub body: Body,
     /// Coordinates in the set's `units`, before scaling.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub point: [f64; 3],
     /// A scale factor other than the set's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -110,11 +112,19 @@ pub struct ViaSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexion_deg: Option<f64>,
     /// Outward normal of the wrapped surface at the via point, in the via body's frame (rule `normal`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub normal: Option<[f64; 3]>,
     /// A unit vector in the via body's frame: the via is then the line through
     /// `point` along it (a wrapping cylinder's generator), crossed where the path is shortest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub axis: Option<[f64; 3]>,
 }
 
@@ -161,8 +171,10 @@ pub struct SubBundle {
     /// Strain at the file's `strain_pose`.
     pub reference_strain: f64,
     /// Origin point on the bundle's origin body, in the bundle's units.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub origin: [f64; 3],
     /// Insertion point on the bundle's insertion body.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub insertion: [f64; 3],
 }
 
@@ -219,6 +231,7 @@ pub struct QuadMuscle {
     pub insertion: Attachment,
     /// Spacing between neighbouring elements' insertions and via points; the same
     /// offset is taken in each point's own body frame (they are parallel at the reference pose).
+    #[serde(deserialize_with = "super::vector::exact")]
     pub fan: [f64; 3],
     /// Wrapping over the femur.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -332,7 +345,9 @@ impl Validate for TissueFile {
         );
         let law = root.key("ligament_law");
         c.positive(law.key("toe_strain"), self.ligament_law.toe_strain);
-        c.non_negative(law.key("damping_time"), self.ligament_law.damping_time);
+        // Ligament damping times are milliseconds; beyond a second the start
+        // search stalls and near 1e300 the forces overflow.
+        c.within(law.key("damping_time"), self.ligament_law.damping_time, 0.0, 1.0);
         c.non_negative(law.key("ramp_strain"), self.ligament_law.ramp_strain);
         for (g, p) in &self.preload {
             c.non_negative(root.key("preload").key(g), *p);
@@ -386,6 +401,16 @@ impl Validate for TissueFile {
                 }
             }
         }
+        // A misspelt group would otherwise be a preload nothing carries
+        // (checked after the bundles, whose own misspelt group says more).
+        for g in self.preload.keys() {
+            if !self.ligament.iter().any(|b| &b.group == g) {
+                c.fail(
+                    root.key("preload").key(g),
+                    format!("no ligament bundle is in group `{g}`"),
+                );
+            }
+        }
         let mut seen = BTreeSet::new();
         for (i, q) in self.quadriceps.iter().enumerate() {
             let k = root.key("quadriceps").index(i);
@@ -411,6 +436,10 @@ impl Validate for TissueFile {
                 "needs one value per `flexion_deg` breakpoint, at least one",
             );
         }
+        for (i, f) in h.flexion_deg.iter().enumerate() {
+            c.within(hk.key("flexion_deg").index(i), *f, -30.0, 180.0);
+        }
+        // A NaN compares false either way: the finite check above catches it.
         if h.flexion_deg.windows(2).any(|w| w[1] <= w[0]) {
             c.fail(hk.key("flexion_deg"), "breakpoints must increase");
         }
