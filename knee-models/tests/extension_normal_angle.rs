@@ -164,7 +164,12 @@ fn knee_drift_tabulates_both_forms_and_writes_them() {
     );
     // The adaptive rows run the integrator the simulation file names.
     assert!(runs[2..].iter().all(|r| r["stepping"]["integrator"] == "radau5"));
+    // A step that is not positive is a usage error.
     let o = knee(&["--step", "0"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--step 0"));
+    assert_eq!(o.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        message.contains("--step") && message.contains("not positive"),
+        "{message}"
+    );
 }

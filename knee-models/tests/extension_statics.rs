@@ -75,5 +75,8 @@ fn a_step_that_is_not_positive_is_refused() {
     // A usage error, refused as the arguments are parsed.
     assert_eq!(o.status.code(), Some(2));
     let message = String::from_utf8_lossy(&o.stderr);
-    assert!(message.contains("--step") && message.contains("0 is not positive"), "{message}");
+    assert!(
+        message.contains("--step") && message.contains("0 is not positive"),
+        "{message}"
+    );
 }
