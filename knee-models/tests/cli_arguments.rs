@@ -39,6 +39,7 @@ fn statics_refuses_flexions_and_steps_out_of_range() {
         (&["--step", "0"], "--step"),
     ] {
         refused(&[&["statics", "--out", dir], args].concat(), argument);
+        refused(&[&["moments"], args].concat(), argument);
     }
 }
 

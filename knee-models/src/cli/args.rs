@@ -4,8 +4,9 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 use knee_models::extension::Files;
+use knee_models::extension::statics::flexions;
 use knee_models::mesh::Placement;
-use knee_models::params::simulation::FLEXION_RANGE_DEG;
+use knee_models::params::simulation::{ActivitySettings as Activity, FLEXION_RANGE_DEG};
 
 use super::CliError;
 
@@ -17,6 +18,42 @@ pub fn flexion_deg(s: &str) -> Result<f64, String> {
         return Err(format!("{}° is outside {lo}° to {hi}°", s.trim()));
     }
     Ok(v)
+}
+
+/// The flexions of a sweep of rest states (`knee statics`, `knee moments`).
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The first flexion, degrees (default: the activity's start).
+    #[arg(long, allow_hyphen_values = true, value_parser = flexion_deg)]
+    from: Option<f64>,
+    /// The last flexion, degrees (default: the activity's end).
+    #[arg(long, allow_hyphen_values = true, value_parser = flexion_deg)]
+    to: Option<f64>,
+    /// The flexion step, degrees.
+    #[arg(long, default_value_t = 5.0, value_parser = positive)]
+    step: f64,
+}
+
+/// The most rows a sweep may have: each is a rest search of its own, so a
+/// mistyped step would otherwise run for days or exhaust memory.
+const MAX_ROWS: f64 = 10_000.0;
+
+impl SweepArgs {
+    /// The flexions asked for, the activity's ends where none are given.
+    pub fn flexions(&self, activity: &Activity) -> Result<Vec<f64>, CliError> {
+        let (from, to) = (
+            self.from.unwrap_or(activity.start_flexion_deg),
+            self.to.unwrap_or(activity.end_flexion_deg),
+        );
+        let rows = (to - from).abs() / self.step;
+        if rows > MAX_ROWS {
+            return Err(CliError(format!(
+                "--step {:e}° gives {rows:.2e} rows from {from}° to {to}°, more than {MAX_ROWS}",
+                self.step
+            )));
+        }
+        Ok(flexions(from, to, self.step).expect("--step is positive and finite, the ends finite"))
+    }
 }
 
 /// A positive finite number.

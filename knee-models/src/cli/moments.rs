@@ -7,11 +7,11 @@ use knee_models::extension::Knee;
 use knee_models::extension::moments::{Axis, GROUPS, budget};
 use knee_models::extension::pose::{assemble, settle_patella};
 use knee_models::extension::run::LegSample;
-use knee_models::extension::statics::{StaticsError, flexions, walk};
+use knee_models::extension::statics::{StaticsError, walk};
 use knee_models::model::extension as g;
 
 use super::CliError;
-use super::args::KneeFiles;
+use super::args::{KneeFiles, SweepArgs};
 
 /// The axes on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -30,15 +30,8 @@ pub struct MomentsArgs {
     /// The axis.
     #[arg(long, value_enum, default_value = "flexion")]
     axis: AxisArg,
-    /// The first flexion, degrees (default: the activity's start).
-    #[arg(long, allow_hyphen_values = true)]
-    from: Option<f64>,
-    /// The last flexion, degrees (default: the activity's end).
-    #[arg(long, allow_hyphen_values = true)]
-    to: Option<f64>,
-    /// The flexion step, degrees.
-    #[arg(long, default_value_t = 10.0)]
-    step: f64,
+    #[command(flatten)]
+    sweep: SweepArgs,
     /// Each group's stiffness (N m per degree of the tibia's rotation, the
     /// contact forces held) instead of its moment; about the long axis only.
     #[arg(long)]
@@ -48,13 +41,7 @@ pub struct MomentsArgs {
 /// Prints one row per rest state.
 pub fn run(a: MomentsArgs) -> Result<(), CliError> {
     let knee = Knee::load(&a.files.files()?)?;
-    let activity = &knee.simulation.activity;
-    let (from, to) = (
-        a.from.unwrap_or(activity.start_flexion_deg),
-        a.to.unwrap_or(activity.end_flexion_deg),
-    );
-    let angles = flexions(from, to, a.step)
-        .ok_or_else(|| CliError(format!("--step {} must be a positive number of degrees", a.step)))?;
+    let angles = a.sweep.flexions(&knee.simulation.activity)?;
     let axis = match a.axis {
         AxisArg::Flexion => Axis::Flexion,
         AxisArg::Axial => Axis::Axial,
