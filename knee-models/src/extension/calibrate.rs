@@ -17,7 +17,7 @@ use super::setup::Knee;
 use super::statics::{StaticsError, flexions, walk};
 use crate::params::TissueFile;
 use crate::params::calibration::{CalibrationFile, Extreme, Target};
-use crate::params::write::replace_file;
+use crate::params::write::{edit_toml, set_number};
 
 /// The cost of a target the sweep did not reach: as if it were missed by
 /// two of its ranges' widths.
@@ -320,41 +320,37 @@ pub fn write_shifts(path: &Path, shifts: &[(String, f64)]) -> Result<(), Calibra
         path: path.display().to_string(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
-    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| fail(e.to_string()))?;
-    let bundles = doc
-        .get_mut("ligament")
-        .and_then(|l| l.as_array_of_tables_mut())
-        .ok_or_else(|| fail("has no [[ligament]] tables".into()))?;
-    for (name, shift) in shifts {
-        let table = bundles
-            .iter_mut()
-            .find(|t| t.get("name").and_then(|n| n.as_str()) == Some(name))
-            .ok_or_else(|| fail(format!("has no ligament bundle `{name}`")))?;
-        let bundle_strain = table
-            .get_mut("reference_strain")
-            .and_then(|v| v.as_value_mut())
-            .ok_or_else(|| fail(format!("bundle `{name}` has no reference_strain")))?;
-        shift_value(bundle_strain, *shift);
-        if let Some(split) = table.get_mut("split").and_then(|s| s.as_array_mut()) {
-            for element in split.iter_mut() {
-                if let Some(v) = element
-                    .as_inline_table_mut()
-                    .and_then(|t| t.get_mut("reference_strain"))
-                {
+    edit_toml(path, |doc| {
+        let bundles = doc
+            .get_mut("ligament")
+            .and_then(|l| l.as_array_of_tables_mut())
+            .ok_or("has no [[ligament]] tables")?;
+        for (name, shift) in shifts {
+            let table = bundles
+                .iter_mut()
+                .find(|t| t.get("name").and_then(|n| n.as_str()) == Some(name))
+                .ok_or_else(|| format!("has no ligament bundle `{name}`"))?;
+            let bundle_strain = table
+                .get_mut("reference_strain")
+                .and_then(|v| v.as_value_mut())
+                .ok_or_else(|| format!("bundle `{name}` has no reference_strain"))?;
+            shift_value(bundle_strain, *shift);
+            let split = table.get_mut("split").and_then(|s| s.as_array_mut());
+            let elements = split.into_iter().flat_map(|s| s.iter_mut());
+            for t in elements.filter_map(|e| e.as_inline_table_mut()) {
+                if let Some(v) = t.get_mut("reference_strain") {
                     shift_value(v, *shift);
                 }
             }
         }
-    }
-    replace_file(path, &doc.to_string()).map_err(|e| fail(e.to_string()))
+        Ok(())
+    })
+    .map_err(fail)
 }
 
 /// Adds `shift` to the number `v`, keeping its comment, rounded to 1e-6.
 fn shift_value(v: &mut toml_edit::Value, shift: f64) {
-    let Some(old) = v.as_float() else { return };
-    let decor = v.decor().clone();
-    let mut new = toml_edit::Value::from(((old + shift) * 1e6).round() / 1e6);
-    *new.decor_mut() = decor;
-    *v = new;
+    if let Some(old) = v.as_float() {
+        set_number(v, ((old + shift) * 1e6).round() / 1e6);
+    }
 }

@@ -18,6 +18,9 @@ pub struct Contacts {
     pub pf: [f64; 2],
     /// The mediolateral constraint force on the tibia, N (along the femur's z).
     pub ml: f64,
+    /// Each plateau's gap gradient, a unit vector in the tibia frame: the
+    /// femur pushes the tibia against it. Medial, lateral.
+    pub tf_normals: [[f64; 3]; 2],
     /// Where the femur touches each plateau, in the tibia frame relative to
     /// TIBREF, m: medial, lateral.
     pub tf_points: [[f64; 3]; 2],
@@ -34,10 +37,11 @@ pub(super) const PF_LATERAL: usize = 4;
 pub(super) const PATELLA_DRIVE: usize = 5;
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
-/// surface whose gap is `g` at `d`: `λ |∇g(d)|`.
-fn normal_force(lambda: f64, g: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3]) -> f64 {
+/// surface whose gap is `g` at `d`, `λ |∇g(d)|`, and the gradient's direction.
+fn normal_force(lambda: f64, g: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3]) -> (f64, [f64; 3]) {
     let grad = [&[0u8][..], &[1], &[2]].map(|k| g(k, d[0], d[1], d[2]));
-    lambda * grad.iter().map(|c| c * c).sum::<f64>().sqrt()
+    let norm = grad.iter().map(|c| c * c).sum::<f64>().sqrt();
+    (lambda * norm, grad.map(|c| c / norm))
 }
 
 impl Contacts {
@@ -47,21 +51,23 @@ impl Contacts {
         let [m, l] = [point(0), point(1)];
         let tf_points = [host.tibia_touch(0, m), host.tibia_touch(1, l)];
         let pf_points = [point(2), point(3)];
-        let tf = [
-            normal_force(lambda[TF_MEDIAL], |k, x, y, z| host.tibia_medial_gap(k, x, y, z), m),
-            normal_force(lambda[TF_LATERAL], |k, x, y, z| host.tibia_lateral_gap(k, x, y, z), l),
-        ];
+        let (tf_medial, medial_normal) =
+            normal_force(lambda[TF_MEDIAL], |k, x, y, z| host.tibia_medial_gap(k, x, y, z), m);
+        let (tf_lateral, lateral_normal) =
+            normal_force(lambda[TF_LATERAL], |k, x, y, z| host.tibia_lateral_gap(k, x, y, z), l);
         let [m, l] = pf_points;
         let pf = [
-            normal_force(lambda[PF_MEDIAL], |k, x, y, z| host.trochlea_medial_gap(k, x, y, z), m),
+            normal_force(lambda[PF_MEDIAL], |k, x, y, z| host.trochlea_medial_gap(k, x, y, z), m).0,
             normal_force(
                 lambda[PF_LATERAL],
                 |k, x, y, z| host.trochlea_lateral_gap(k, x, y, z),
                 l,
-            ),
+            )
+            .0,
         ];
         Contacts {
-            tf,
+            tf: [tf_medial, tf_lateral],
+            tf_normals: [medial_normal, lateral_normal],
             pf,
             ml: lambda[ML],
             tf_points,

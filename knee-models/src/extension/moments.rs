@@ -23,7 +23,7 @@ use super::contact::{PATELLA_DRIVE, PF_LATERAL, PF_MEDIAL, TF_LATERAL, TF_MEDIAL
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
-use crate::model::extension::{self as g, Host};
+use crate::model::extension as g;
 use crate::params::Body;
 
 /// The axis moments are taken about.
@@ -81,7 +81,6 @@ impl Budget {
 pub fn budget(knee: &Knee, s: &LegSample, axis: Axis) -> Budget {
     let (x, drive) = (&s.x, &s.r);
     let c = contacts(knee, s);
-    let (tf, ml) = (c.tf, c.ml);
     let p = &knee.params;
     let (states, loads) = Leg::new(knee).tissue_loads(x, drive);
     let tibia = states.get(Body::Tibia).pose;
@@ -108,28 +107,21 @@ pub fn budget(knee: &Knee, s: &LegSample, axis: Axis) -> Budget {
         .filter(|(e, _)| group(&e.name) == "PT")
         .map(|(_, r)| r.tension)
         .sum();
-    let (q, u) = g::split(x);
-    let out = g::outputs(&knee.params, &knee.host, 0.0, &q, &u, &[0.0; g::NU], &[0.0; g::NR]);
     let tibref = Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z);
     for (k, name) in [(0, "TFmed"), (1, "TFlat")] {
-        let d = [out[3 * k], out[3 * k + 1], out[3 * k + 2]];
-        let gap = |i: u8| match k {
-            0 => knee.host.tibia_medial_gap(&[i], d[0], d[1], d[2]),
-            _ => knee.host.tibia_lateral_gap(&[i], d[0], d[1], d[2]),
-        };
-        // The femur pushes the tibia against the gap's gradient (tibia frame).
-        let f = -tf[k] * Vector3::new(gap(0), gap(1), gap(2)).normalize();
-        let r = tibia * Point3::from(tibref + Vector3::from(knee.host.tibia_touch(k, d)));
+        let f = -c.tf[k] * Vector3::from(c.tf_normals[k]);
+        let r = tibia * Point3::from(tibref + Vector3::from(c.tf_points[k]));
         m.insert(name, moment(r.coords, tibia.rotation * f));
     }
     let aref = tibia * Point3::new(p.aref_x, p.aref_y, p.aref_z);
-    m.insert("ML", moment(aref.coords, Vector3::z() * ml));
+    m.insert("ML", moment(aref.coords, Vector3::z() * c.ml));
     let gravity = -p.g * Vector3::new(p.thigh_angle.sin(), p.thigh_angle.cos(), 0.0) * p.m_tibia;
     let centre = tibia * Point3::new(p.com_tibia_x, p.com_tibia_y, p.com_tibia_z);
     m.insert("weight", moment(centre.coords, gravity));
     if axis == Axis::Flexion {
         // The tibia turns by -flexion about z, so a moment +z is minus the
         // generalized force on flexion.
+        let (q, u) = g::split(x);
         let (a, _, _) = g::constraints(&knee.params, &knee.host, s.t, &q, &u, &[0.0; g::NR]);
         let on_flexion = |rows: &[usize]| -> f64 { -rows.iter().map(|k| a[(*k, FLEXION)] * s.lambda[*k]).sum::<f64>() };
         let tf = on_flexion(&[TF_MEDIAL, TF_LATERAL]) - m["TFmed"] - m["TFlat"];

@@ -21,7 +21,7 @@ use super::leg::drive_array;
 use super::run::{RunError, start};
 use super::setup::Knee;
 use crate::model::body_states;
-use crate::params::write::replace_file;
+use crate::params::write::{edit_toml, set_number};
 use crate::params::{Body, TissueFile};
 use crate::tissue::{BuildError, PreloadError, PreloadSolution, solve_preloads};
 
@@ -93,24 +93,25 @@ pub fn write(path: &Path, tissues: &TissueFile, solution: &PreloadSolution) -> R
         path: path.to_path_buf(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
-    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| fail(e.to_string()))?;
-    let table = doc
-        .get_mut("preload")
-        .and_then(|t| t.as_table_like_mut())
-        .ok_or_else(|| fail("has no [preload] table".to_owned()))?;
-    for (group, value) in &solution.preloads {
-        let scale = tissues.ligament.iter().find(|b| &b.group == group).map_or(1.0, |b| {
-            tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent)
-        });
-        // Rounded to 0.1 mN: far below any force the model resolves.
-        let v = (value / scale * 1e4).round() / 1e4;
-        let decor = table.get(group).and_then(|i| i.as_value()).map(|v| v.decor().clone());
-        let mut item = toml_edit::value(v);
-        if let (Some(d), Some(value)) = (decor, item.as_value_mut()) {
-            *value.decor_mut() = d;
+    edit_toml(path, |doc| {
+        let table = doc
+            .get_mut("preload")
+            .and_then(|t| t.as_table_like_mut())
+            .ok_or("has no [preload] table")?;
+        for (group, value) in &solution.preloads {
+            let scale = tissues.ligament.iter().find(|b| &b.group == group).map_or(1.0, |b| {
+                tissues.factor(None, &b.scale).powf(tissues.stiffness_scale_exponent)
+            });
+            // Rounded to 0.1 mN: far below any force the model resolves.
+            let v = (value / scale * 1e4).round() / 1e4;
+            match table.get_mut(group).and_then(|i| i.as_value_mut()) {
+                Some(slot) => set_number(slot, v),
+                None => {
+                    table.insert(group, toml_edit::value(v));
+                }
+            }
         }
-        table.insert(group, item);
-    }
-    replace_file(path, &doc.to_string()).map_err(|e| fail(e.to_string()))
+        Ok(())
+    })
+    .map_err(fail)
 }

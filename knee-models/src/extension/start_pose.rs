@@ -10,6 +10,7 @@
 
 use kane_runtime::nalgebra::{DMatrix, DVector, Vector2};
 
+use super::contact::Contacts;
 use super::pose::{Placement, PoseError, assemble, index, starting_guess};
 use super::setup::Knee;
 use crate::geometry::design::StartPose;
@@ -27,11 +28,8 @@ fn contact_ap(knee: &Knee, x: &[f64; NX]) -> Vector2<f64> {
     let (q, _) = g::split(x);
     let zero = [0.0; g::NU];
     let out = g::outputs(&knee.params, &knee.host, 0.0, &q, &zero, &zero, &[0.0; g::NR]);
-    let point = |k: usize| [out[3 * k], out[3 * k + 1], out[3 * k + 2]];
-    Vector2::new(
-        knee.host.tibia_touch(0, point(0))[0],
-        knee.host.tibia_touch(1, point(1))[0],
-    )
+    let [m, l] = Contacts::new(&knee.host, &out, &[0.0; g::NC]).tf_points;
+    Vector2::new(m[0], l[0])
 }
 
 /// The state of `knee` at `pose`, at rest: the tibia's AP position (and
