@@ -82,19 +82,19 @@ fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
     let mut nudged = s.x;
     nudged[0] += 1e-9;
     let xs = [s.x, nudged];
-    let r = leg.inputs(&s.x, &s.drive);
+    let w = leg.wrenches(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("extension leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| {
             alternating(n, &xs, |x| {
-                black_box(leg.inputs(x, &s.drive));
+                black_box(leg.wrenches(x, &s.drive));
             })
         })
     });
     group.bench_function("generated rhs", |b| {
         b.iter_custom(|n| {
             alternating(n, &xs, |x| {
-                black_box(g::rhs(&knee.params, &knee.host, 0.0, x, &r).ok());
+                black_box(knee.equations.rhs(&knee.host, 0.0, x, &w).ok());
             })
         })
     });

@@ -75,15 +75,16 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     };
     let tissues = on_pat(&|_| true);
     let quadriceps = on_pat(&|k| matches!(k, ElementKind::Quadriceps { .. }));
-    // As `extension_leg.kane` has it: -g (sin θ N.x + cos θ N.y), θ the
+    // As `extension_leg.kane` has it: -g (sin θ F.x + cos θ F.y), θ the
     // thigh's angle from vertical (seated, 90°: along the femur's -x).
-    let (p, theta) = (&knee.params, knee.params.thigh_angle);
+    let p = knee.extension_params().expect("the extension");
+    let theta = p.thigh_angle;
     let weight = -p.g * p.m_patella * Vector3::new(theta.sin(), theta.cos(), 0.0);
 
     // Near full extension the patella still rings from side to side after
     // snapping laterally at 9.7° (±1.4 mm at about 25 Hz), so its inertia
     // is not negligible.
-    let inertia = knee.params.m_patella * patella_acceleration(&knee, &s);
+    let inertia = p.m_patella * patella_acceleration(&knee, &s);
     let residual = (on_patella + tissues + weight - inertia).norm();
     assert!(
         residual < 1e-6 * bw,

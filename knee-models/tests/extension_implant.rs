@@ -42,7 +42,7 @@ fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
     let file = implant("medial_pivot");
     let p = params();
     let scale = 1.12;
-    let host = ImplantHost::new(&file, scale, &p, patella_flexion()).expect("a complete implant");
+    let host = ImplantHost::new(&file, scale, &(&p).into(), patella_flexion()).expect("a complete implant");
     let surface = file.positioned_surface("tibia_medial").expect("a height field");
     let frame = surface.frame();
     let tibref = Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z);
@@ -85,14 +85,15 @@ fn a_file_without_a_trochlea_is_refused_by_name() {
         raw.surfaces.remove(side).expect("the normal knee has a trochlea");
     }
     let file = GeometryFile::from_raw(raw, "normal.toml less its trochlea").expect("still a valid file");
-    let err = ImplantHost::new(&file, 1.0, &params(), patella_flexion()).expect_err("no trochlea");
+    let err = ImplantHost::new(&file, 1.0, &(&params()).into(), patella_flexion()).expect_err("no trochlea");
     assert!(err.to_string().contains("trochlea_medial"), "{err}");
 }
 
 #[test]
 fn a_pose_projects_onto_the_medial_pivot() {
     let p = params();
-    let host = ImplantHost::new(&implant("medial_pivot"), 1.0, &p, patella_flexion()).expect("a complete implant");
+    let host =
+        ImplantHost::new(&implant("medial_pivot"), 1.0, &(&p).into(), patella_flexion()).expect("a complete implant");
     let model = g::Model {
         params: &p,
         host: &host,
@@ -137,7 +138,7 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
         .expect("reads")
         .replace("condyle_radius = 0.02\n", "");
     let file = GeometryFile::parse(&text, "normal.toml").expect("parses");
-    let host = ImplantHost::new(&file, scale, &p, pf).expect("a complete geometry");
+    let host = ImplantHost::new(&file, scale, &(&p).into(), pf).expect("a complete geometry");
     let model = g::Model {
         params: &p,
         host: &host,
@@ -235,7 +236,7 @@ fn a_condyle_with_a_radius_meets_the_plateau_as_a_sphere() {
     let file = implant("normal");
     let p = params();
     let scale = 1.12;
-    let host = ImplantHost::new(&file, scale, &p, patella_flexion()).expect("a complete implant");
+    let host = ImplantHost::new(&file, scale, &(&p).into(), patella_flexion()).expect("a complete implant");
     let r = file.path("femur_lateral").expect("a path").condyle_radius;
     assert_eq!(r, 0.02);
     let surface = file.positioned_surface("tibia_lateral").expect("a height field");

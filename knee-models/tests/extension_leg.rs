@@ -6,7 +6,7 @@ use knee_models::extension::ND;
 use knee_models::extension::run::start;
 use knee_models::extension::{Files, Knee, Leg, drive_of};
 use knee_models::model::extension::{NQ, NX};
-use knee_models::model::{body_states, resultant_inputs};
+use knee_models::model::{Wrenches, resultant_wrenches};
 
 /// The normal knee's rest state at 90°, set moving (every speed 0.05 m/s
 /// or rad/s, so the ligaments' damping is in the passive part too), and its
@@ -18,8 +18,13 @@ fn moving_start(knee: &Knee) -> ([f64; NX], [f64; ND]) {
     (x, s.drive)
 }
 
-fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+fn largest_difference(a: &Wrenches, b: &Wrenches) -> f64 {
+    let (a, b) = (a.iter().flatten().flatten(), b.iter().flatten().flatten());
+    a.zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+}
+
+fn largest(w: &Wrenches) -> f64 {
+    w.iter().flatten().flatten().fold(0.0, |m: f64, v| m.max(v.abs()))
 }
 
 #[test]
@@ -30,12 +35,12 @@ fn a_new_drive_at_the_same_state_gives_the_tissues_own_resultants() {
     changed[0] *= 1.7;
     changed[2] += 0.3;
     let leg = Leg::new(&knee);
-    let first = leg.inputs(&x, &drive);
-    let reused = leg.inputs(&x, &changed);
-    let fresh = Leg::new(&knee).inputs(&x, &changed);
-    let states = body_states(&x, &knee.tissues.reference);
-    let expected = resultant_inputs(&knee.tissues.evaluate(&states, &drive_of(&changed)).loads, &states);
-    let scale = expected.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    let first = leg.wrenches(&x, &drive);
+    let reused = leg.wrenches(&x, &changed);
+    let fresh = Leg::new(&knee).wrenches(&x, &changed);
+    let states = knee.body_states(&x);
+    let expected = resultant_wrenches(&knee.tissues.evaluate(&states, &drive_of(&changed)).loads, &states);
+    let scale = largest(&expected);
     assert!(scale > 10.0, "the tissues load the leg: {scale}");
     assert!(largest_difference(&reused, &fresh) <= 1e-12 * scale);
     assert!(largest_difference(&reused, &expected) <= 1e-12 * scale);
@@ -44,8 +49,8 @@ fn a_new_drive_at_the_same_state_gives_the_tissues_own_resultants() {
     // At another state the leg evaluates its tissues afresh.
     let mut y = x;
     y[0] += 1e-3;
-    let other = leg.inputs(&y, &drive);
-    assert!(largest_difference(&other, &Leg::new(&knee).inputs(&y, &drive)) <= 1e-12 * scale);
+    let other = leg.wrenches(&y, &drive);
+    assert!(largest_difference(&other, &Leg::new(&knee).wrenches(&y, &drive)) <= 1e-12 * scale);
 }
 
 #[test]
@@ -55,11 +60,11 @@ fn the_settling_leg_damps_with_either_drive() {
     let mut changed = drive;
     changed[0] *= 0.5;
     let settling = Leg::settling(&knee, 0.02);
-    settling.inputs(&x, &drive);
-    let damped = settling.inputs(&x, &changed);
-    let free = Leg::new(&knee).inputs(&x, &changed);
-    let fresh = Leg::settling(&knee, 0.02).inputs(&x, &changed);
-    let scale = free.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    settling.wrenches(&x, &drive);
+    let damped = settling.wrenches(&x, &changed);
+    let free = Leg::new(&knee).wrenches(&x, &changed);
+    let fresh = Leg::settling(&knee, 0.02).wrenches(&x, &changed);
+    let scale = largest(&free);
     assert!(largest_difference(&damped, &fresh) <= 1e-12 * scale);
     // 0.05 m/s and rad/s over 20 ms on the tibia's kilograms: newtons of damping.
     assert!(largest_difference(&damped, &free) > 1e-2);

@@ -70,7 +70,7 @@ fn at_a_consistent_start_both_contact_forms_move_the_leg_alike() {
     let mut x = s.x;
     x[NQ] = -0.5;
     constrain_speeds(&knee, 0.0, &mut x).expect("the speeds follow the constraints");
-    let (gaps, variant) = (Leg::new(&knee), NormalAngleLeg::new(&knee));
+    let (gaps, variant) = (Leg::new(&knee), NormalAngleLeg::new(&knee).expect("the extension"));
     // The gap's velocity row is its gradient dotted with the relative
     // velocity, the normal's the unit gradient: one holds where the other does.
     let r = variant.residuals(0.0, &x, &s.drive);
@@ -91,7 +91,10 @@ fn at_a_consistent_start_both_contact_forms_move_the_leg_alike() {
             r: s.drive,
         },
     );
-    for (force, lambda) in c.tf.iter().chain(&c.pf).zip([0, 1, 3, 4].map(|k| lambda_normal[k])) {
+    for (force, lambda) in c.tf.iter().chain(&c.pf).zip(
+        ["tf_medial", "tf_lateral", "pf_medial", "pf_lateral"]
+            .map(|n| lambda_normal[knee_models::model::index_of(&knee_models::model::extension::MULTIPLIERS, n)]),
+    ) {
         assert!(*force > 0.0, "the contacts push at rest");
         assert!(
             (force - lambda).abs() < 1e-8 * force.abs(),

@@ -61,7 +61,7 @@ fn the_normal_knee_starts_turned_internally_with_its_medial_contact_placed() {
     assert!((st.rotation.to_degrees() - 15.0).abs() < 1e-12);
     // The contacts are closed there.
     let (q, _) = knee_models::model::extension::split(&knee.start_pose.unwrap());
-    let (gaps, _) = knee_models::model::extension::position_constraints(&knee.params, &knee.host, 0.0, &q);
+    let (gaps, _) = knee.equations.position_constraints(&knee.host, 0.0, &q);
     assert!(gaps.iter().all(|g| g.abs() < 1e-12), "{gaps:?}");
 }
 

@@ -6,7 +6,7 @@
 //! differences of the body poses, since `q' = u`).
 
 use knee_models::model::extension as g;
-use knee_models::model::{ImplantHost, Resultants, body_states, resultant_inputs};
+use knee_models::model::{ImplantHost, InputSlots, Resultants, body_states, resultant_wrenches};
 use knee_models::params::{Muscle, Subject, TissueFile, data_dir};
 use knee_models::tissue::{Drive, QuadDrive, TissueSet};
 use nalgebra::Point3;
@@ -21,7 +21,7 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
     let host = ImplantHost::new(
         &file,
         1.0,
-        &p,
+        &(&p).into(),
         knee_models::geometry::poly::Poly1 {
             coefficients: vec![0.0, 0.7],
         },
@@ -66,7 +66,8 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
         let states = body_states(&x, &set.reference);
         let loads = set.evaluate(&states, &drive);
         assert!(loads.loads.len() > 20, "{degrees}°: most elements pull");
-        let r = resultant_inputs(&loads.loads, &states);
+        let w = resultant_wrenches(&loads.loads, &states);
+        let r: [f64; g::NR] = InputSlots::new(&g::INPUTS).fill(&w);
         // The leg's right-hand side gathers the same loads without the
         // vectors, and without the slack ligaments' velocities.
         assert!(
@@ -78,7 +79,7 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
         assert_eq!(gathered, loads.loads, "{degrees}°");
         let mut resultants = Resultants::new(&states);
         gathered.iter().for_each(|l| resultants.add(l));
-        assert_eq!(resultants.inputs(), r, "{degrees}°");
+        assert_eq!(resultants.wrenches, w, "{degrees}°");
         let (q, u) = g::split(&x);
         let (_, with) = g::mass_forcing(&p, &host, 0.0, &q, &u, &r);
         let (_, without) = g::mass_forcing(&p, &host, 0.0, &q, &u, &[0.0; g::NR]);

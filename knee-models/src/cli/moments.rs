@@ -9,6 +9,7 @@ use knee_models::extension::pose::{assemble, settle_patella};
 use knee_models::extension::run::LegSample;
 use knee_models::extension::statics::{StaticsError, walk};
 use knee_models::model::extension as g;
+use knee_models::params::simulation::Activity;
 
 use super::CliError;
 use super::args::{KneeFiles, SweepArgs};
@@ -41,6 +42,7 @@ pub struct MomentsArgs {
 /// Prints one row per rest state.
 pub fn run(a: MomentsArgs) -> Result<(), CliError> {
     let knee = Knee::load(&a.files.files()?)?;
+    knee.require(Activity::Extension)?;
     let angles = a.sweep.flexions(&knee.simulation.activity)?;
     let axis = match a.axis {
         AxisArg::Flexion => Axis::Flexion,
@@ -71,7 +73,7 @@ pub fn run(a: MomentsArgs) -> Result<(), CliError> {
             }),
         };
         let sample = s.sample(&knee).map_err(|e| fail(e.to_string()))?;
-        let at = budget(&knee, &sample, axis);
+        let at = budget(&knee, &sample, axis).map_err(|e| fail(e.to_string()))?;
         let mut shown = at.moments.clone();
         if a.stiffness {
             let turned = |delta: f64| {
@@ -79,7 +81,7 @@ pub fn run(a: MomentsArgs) -> Result<(), CliError> {
                 x[rotation] += delta.to_radians();
                 assemble(&knee, 0.0, &mut x).map_err(|e| fail(e.to_string()))?;
                 settle_patella(&knee, &mut x, &s.drive, 1e-9).map_err(|e| fail(e.to_string()))?;
-                Ok::<_, StaticsError>(budget(&knee, &LegSample { x, ..sample }, axis))
+                budget(&knee, &LegSample { x, ..sample }, axis).map_err(|e| fail(e.to_string()))
             };
             let (plus, minus) = (turned(1.0)?, turned(-1.0)?);
             for (k, v) in shown.iter_mut() {

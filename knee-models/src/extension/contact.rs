@@ -6,8 +6,8 @@
 //! multiplier times `|∇g|`. With `M u' = f + Aᵀ λ`, a positive multiplier
 //! pushes the constraint towards separation: it is compressive.
 
-use crate::model::ImplantHost;
-use crate::model::extension::{Host, NC, NOUT};
+use crate::model::extension::{Host, MULTIPLIERS};
+use crate::model::{ImplantHost, NC, index_of};
 
 /// The contact forces (N, compressive positive) and points at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,13 +28,14 @@ pub struct Contacts {
     pub pf_points: [[f64; 3]; 2],
 }
 
-/// Multiplier rows, as `extension.kane` orders its constraints.
-pub(super) const TF_MEDIAL: usize = 0;
-pub(super) const TF_LATERAL: usize = 1;
-pub(super) const ML: usize = 2;
-pub(super) const PF_MEDIAL: usize = 3;
-pub(super) const PF_LATERAL: usize = 4;
-pub(super) const PATELLA_DRIVE: usize = 5;
+/// Multiplier rows, by the constraints' names (every knee model orders them
+/// alike: `crate::model::Equations`).
+pub(super) const TF_MEDIAL: usize = index_of(&MULTIPLIERS, "tf_medial");
+pub(super) const TF_LATERAL: usize = index_of(&MULTIPLIERS, "tf_lateral");
+pub(super) const ML: usize = index_of(&MULTIPLIERS, "ml");
+pub(super) const PF_MEDIAL: usize = index_of(&MULTIPLIERS, "pf_medial");
+pub(super) const PF_LATERAL: usize = index_of(&MULTIPLIERS, "pf_lateral");
+pub(super) const PATELLA_DRIVE: usize = index_of(&MULTIPLIERS, "patella_drive");
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
 /// surface whose gap is `g` at `d`, `λ |∇g(d)|`, and the gradient's direction.
@@ -45,8 +46,9 @@ fn normal_force(lambda: f64, g: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3
 }
 
 impl Contacts {
-    /// The contacts from the model's `outputs` and multipliers `lambda`.
-    pub fn new(host: &ImplantHost, outputs: &[f64; NOUT], lambda: &[f64; NC]) -> Contacts {
+    /// The contacts from the model's contact `outputs` (its first
+    /// [`crate::model::CONTACT_OUTPUTS`]) and multipliers `lambda`.
+    pub fn new(host: &ImplantHost, outputs: &[f64], lambda: &[f64; NC]) -> Contacts {
         let point = |k: usize| [outputs[3 * k], outputs[3 * k + 1], outputs[3 * k + 2]];
         let [m, l] = [point(0), point(1)];
         let tf_points = [host.tibia_touch(0, m), host.tibia_touch(1, l)];

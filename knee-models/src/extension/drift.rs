@@ -11,6 +11,7 @@
 //! every step is measured with the gap functions of `extension.kane`: for
 //! the gap model they are its residuals, for the other its drift.
 
+use std::sync::LazyLock;
 use std::time::Instant;
 
 use kane_runtime::integrate::{Integrator, Rk4};
@@ -22,11 +23,13 @@ use super::flexion_control::FlexionController;
 use super::leg::{Leg, ND};
 use super::pose::constrain_speeds;
 use super::run::{RunError, Start, motion};
-use super::setup::Knee;
+use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
-use crate::model::extension::{self as g, NC, NQ, NX};
-use crate::model::{ImplantHost, extension_normal_angle as v};
-use crate::params::simulation::Method;
+use crate::model::{ImplantHost, InputSlots, NC, NQ, NX, constants, extension_normal_angle as v, split};
+use crate::params::simulation::{Activity, Method};
+
+/// Where the velocity-level model takes the tissue resultants.
+static SLOTS: LazyLock<InputSlots> = LazyLock::new(|| InputSlots::new(&v::INPUTS));
 
 /// The leg with the seed's velocity-level contacts: the same tissues,
 /// inputs and host as [`Leg`], the equations of `extension_normal_angle`.
@@ -39,19 +42,14 @@ pub struct NormalAngleLeg<'a> {
 
 impl<'a> NormalAngleLeg<'a> {
     /// The velocity-level leg of `knee`, with no artificial damping.
-    pub fn new(knee: &'a Knee) -> Self {
-        // Both models include the same leg, so they declare the same
-        // constants; the generated `Params` deny unknown fields, so one
-        // model gaining a constant the other lacks fails here, not silently.
-        let shared = "both extension models declare the shared leg's constants";
-        let params = toml::Value::try_from(&knee.params)
-            .expect(shared)
-            .try_into()
-            .expect(shared);
-        NormalAngleLeg {
+    pub fn new(knee: &'a Knee) -> Result<Self, SetupError> {
+        knee.require(Activity::Extension)?;
+        let values = constants::values(&knee.subject, &knee.simulation);
+        let params = constants::params(&values).map_err(|name| SetupError::Constant { name })?;
+        Ok(NormalAngleLeg {
             leg: Leg::new(knee),
             params,
-        }
+        })
     }
 
     /// The generated velocity-level model with the knee's host.
@@ -65,7 +63,8 @@ impl<'a> NormalAngleLeg<'a> {
 
 impl Dynamics<NX, NC, ND> for NormalAngleLeg<'_> {
     fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
-        v::rhs(&self.params, &self.leg.knee().host, t, x, &self.leg.inputs(x, drive))
+        let inputs = SLOTS.fill(&self.leg.wrenches(x, drive));
+        v::rhs(&self.params, &self.leg.knee().host, t, x, &inputs)
     }
 
     fn residuals(&self, t: f64, x: &[f64; NX], _: &[f64; ND]) -> Residuals {
@@ -159,8 +158,8 @@ impl Drift {
 
     /// Takes in one step's sample.
     fn observe(&mut self, knee: &Knee, residuals: Residuals, s: &Sample<NX, NC, ND>) {
-        let (q, _) = g::split(&s.x);
-        let (rows, _) = g::position_constraints(&knee.params, &knee.host, s.t, &q);
+        let (q, _) = split(&s.x);
+        let (rows, _) = knee.equations.position_constraints(&knee.host, s.t, &q);
         for (m, row) in self.gap.iter_mut().zip([TF_MEDIAL, TF_LATERAL, PF_MEDIAL, PF_LATERAL]) {
             *m = m.max(rows[row].abs());
         }
@@ -186,7 +185,7 @@ pub fn measure(
     stepping: Stepping,
     until: f64,
 ) -> Result<Drift, RunError> {
-    let (leg, variant) = (Leg::new(knee), NormalAngleLeg::new(knee));
+    let (leg, variant) = (Leg::new(knee), NormalAngleLeg::new(knee)?);
     let project = knee.simulation.integrator.project_tol;
     let run = Run {
         knee,

@@ -13,8 +13,7 @@ use std::collections::BTreeMap;
 use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
 
 use super::setup::Knee;
-use crate::model::extension::{self as g, NC, NX};
-use crate::model::{Resultants, body_states};
+use crate::model::{NC, NX, Resultants, Wrenches};
 use crate::params::{Body, Muscle};
 use crate::tissue::{BodyStates, Drive, ElementKind, QuadDrive, TissueLoads};
 
@@ -37,8 +36,8 @@ pub fn drive_of(d: &[f64; ND]) -> Drive {
     }
 }
 
-/// The knee's leg: `Dynamics` over the extension model's state, driven by
-/// the muscle drive.
+/// The knee's leg: `Dynamics` over the knee model's state, driven by the
+/// muscle drive.
 ///
 /// The inputs are linear in the drive: the ligaments and hamstrings do not
 /// depend on it, and each quadriceps muscle pulls with Q_T times its factor.
@@ -57,14 +56,14 @@ pub struct Leg<'a> {
     last: Cell<Option<([f64; NX], TissueParts)>>,
 }
 
-/// The model's inputs at one state, split by what the drive scales.
+/// The tissue resultants at one state, split by what the drive scales.
 #[derive(Debug, Clone, Copy)]
 struct TissueParts {
     /// Of the ligaments and hamstrings, less any settling damping.
-    passive: [f64; g::NR],
+    passive: Wrenches,
     /// Of each quadriceps muscle (in the order of `Muscle::ALL`) per newton
     /// of Q_T times its factor.
-    muscles: [[f64; g::NR]; 4],
+    muscles: [Wrenches; 4],
 }
 
 impl<'a> Leg<'a> {
@@ -96,17 +95,16 @@ impl Leg<'_> {
     /// `drive` (what a record reports; the right-hand side needs only
     /// [`Leg::inputs`]).
     pub fn tissue_loads(&self, x: &[f64; NX], drive: &[f64; ND]) -> (BodyStates, TissueLoads) {
-        let states = body_states(x, &self.knee.tissues.reference);
+        let states = self.knee.body_states(x);
         let loads = self.knee.tissues.evaluate(&states, &drive_of(drive));
         (states, loads)
     }
 }
 
 impl Leg<'_> {
-    /// The generated model's inputs at `x` under `drive`: the tissue
-    /// resultants, less the settling damping when there is one. Both
-    /// contact forms take the same inputs.
-    pub fn inputs(&self, x: &[f64; NX], drive: &[f64; ND]) -> [f64; g::NR] {
+    /// The tissue resultants at `x` under `drive`, less the settling
+    /// damping when there is one: what the equations take as inputs.
+    pub fn wrenches(&self, x: &[f64; NX], drive: &[f64; ND]) -> Wrenches {
         let parts = match self.last.get() {
             Some((at, parts)) if at == *x => parts,
             _ => {
@@ -115,18 +113,20 @@ impl Leg<'_> {
                 parts
             }
         };
-        let mut r = parts.passive;
+        let mut w = parts.passive;
         for (k, unit) in parts.muscles.iter().enumerate() {
             let pull = drive[0] * drive[1 + k];
-            r.iter_mut().zip(unit).for_each(|(r, u)| *r += pull * u);
+            for (w, u) in w.iter_mut().flatten().zip(unit.iter().flatten()) {
+                *w += pull * u;
+            }
         }
-        r
+        w
     }
 
     /// The inputs at `x`, split by what the drive scales.
     fn tissue_parts(&self, x: &[f64; NX]) -> TissueParts {
         let tissues = &self.knee.tissues;
-        let states = body_states(x, &tissues.reference);
+        let states = self.knee.body_states(x);
         let unit = Drive {
             quadriceps: QuadDrive {
                 qt: 1.0,
@@ -139,43 +139,36 @@ impl Leg<'_> {
             ElementKind::Quadriceps { muscle, .. } => muscles[muscle.index()].add(&l),
             _ => passive.add(&l),
         });
-        let mut r = passive.inputs();
+        let mut w = passive.wrenches;
         if let Some(tau) = self.settling {
-            let p = &self.knee.params;
-            let bodies = [
-                (Body::Tibia, p.m_tibia, p.Ixx_tibia.max(p.Iyy_tibia).max(p.Izz_tibia)),
-                (
-                    Body::Pat,
-                    p.m_patella,
-                    p.Ixx_patella.max(p.Iyy_patella).max(p.Izz_patella),
-                ),
-            ];
-            for (k, (body, m, i)) in bodies.into_iter().enumerate() {
+            // Relative to the femur: every degree of freedom of either
+            // model is a coordinate of the knee, so this damps them all.
+            let k = self.knee.equations.knee();
+            for (body, (m, i)) in [(Body::Tibia, k.tibia), (Body::Pat, k.patella)] {
                 let b = states.get(body);
-                for a in 0..3 {
-                    r[6 * k + a] -= m * b.velocity[a] / tau;
-                    r[6 * k + 3 + a] -= i * b.angular_velocity[a] / tau;
-                }
+                let w = &mut w[body.index()];
+                w[0] -= m * b.velocity / tau;
+                w[1] -= i.max() * b.angular_velocity / tau;
             }
         }
         TissueParts {
-            passive: r,
-            muscles: muscles.map(|m| m.inputs()),
+            passive: w,
+            muscles: muscles.map(|m| m.wrenches),
         }
     }
 }
 
 impl Dynamics<NX, NC, ND> for Leg<'_> {
     fn rhs(&self, t: f64, x: &[f64; NX], drive: &[f64; ND]) -> Result<([f64; NX], [f64; NC]), SolveError> {
-        g::rhs(&self.knee.params, &self.knee.host, t, x, &self.inputs(x, drive))
+        self.knee.equations.rhs(&self.knee.host, t, x, &self.wrenches(x, drive))
     }
 
     fn residuals(&self, t: f64, x: &[f64; NX], _: &[f64; ND]) -> Residuals {
         // The constraints do not depend on the loads.
-        self.knee.model().residuals(t, x, &[0.0; g::NR])
+        self.knee.equations.residuals(&self.knee.host, t, x)
     }
 
     fn project(&self, t: f64, x: &mut [f64; NX], _: &[f64; ND], tol: f64) -> Result<Residuals, ProjectError> {
-        self.knee.model().project(t, x, &[0.0; g::NR], tol)
+        self.knee.equations.project(&self.knee.host, t, x, tol)
     }
 }

@@ -22,8 +22,8 @@ use nalgebra::{Point3, Vector3};
 use super::contact::{PATELLA_DRIVE, PF_LATERAL, PF_MEDIAL, TF_LATERAL, TF_MEDIAL};
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
-use super::setup::Knee;
-use crate::model::extension as g;
+use super::setup::{Knee, SetupError};
+use crate::model::split;
 use crate::params::Body;
 
 /// The axis moments are taken about.
@@ -76,12 +76,12 @@ impl Budget {
     }
 }
 
-/// The moments on the tibia at the state of `s` under its drive about
+/// The moments on the tibia of the extension at the state of `s` under its drive about
 /// `axis`, its multipliers giving the constraint forces.
-pub fn budget(knee: &Knee, s: &LegSample, axis: Axis) -> Budget {
+pub fn budget(knee: &Knee, s: &LegSample, axis: Axis) -> Result<Budget, SetupError> {
     let (x, drive) = (&s.x, &s.r);
     let c = contacts(knee, s);
-    let p = &knee.params;
+    let p = knee.extension_params()?;
     let (states, loads) = Leg::new(knee).tissue_loads(x, drive);
     let tibia = states.get(Body::Tibia).pose;
     // Positions and forces in N; the axis through the femur's or the tibia's origin.
@@ -121,16 +121,16 @@ pub fn budget(knee: &Knee, s: &LegSample, axis: Axis) -> Budget {
     if axis == Axis::Flexion {
         // The tibia turns by -flexion about z, so a moment +z is minus the
         // generalized force on flexion.
-        let (q, u) = g::split(x);
-        let (a, _, _) = g::constraints(&knee.params, &knee.host, s.t, &q, &u, &[0.0; g::NR]);
+        let (q, u) = split(x);
+        let (a, _) = knee.equations.velocity_constraints(&knee.host, s.t, &q, &u);
         let on_flexion = |rows: &[usize]| -> f64 { -rows.iter().map(|k| a[(*k, FLEXION)] * s.lambda[*k]).sum::<f64>() };
         let tf = on_flexion(&[TF_MEDIAL, TF_LATERAL]) - m["TFmed"] - m["TFlat"];
         m.insert("TFpath", tf);
         m.insert("PFpath", on_flexion(&[PF_MEDIAL, PF_LATERAL]));
         m.insert("drive", on_flexion(&[PATELLA_DRIVE]));
     }
-    Budget {
+    Ok(Budget {
         moments: m,
         patellar_ligament,
-    }
+    })
 }

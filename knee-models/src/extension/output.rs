@@ -302,7 +302,7 @@ fn summarise(
             let failure = Some(e.to_string());
             match e {
                 RunError::Failed { stats, .. } => (false, failure, stats.map(|s| *s)),
-                RunError::Start(_) => (false, failure, None),
+                RunError::Start(_) | RunError::Setup(_) => (false, failure, None),
             }
         }
     };

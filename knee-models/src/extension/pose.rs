@@ -1,4 +1,4 @@
-//! Consistent states of the extension model: the dependent coordinates and
+//! Consistent states of a knee model: the dependent coordinates and
 //! speeds from the independent ones, and the static equilibrium a run
 //! starts from.
 //!
@@ -13,10 +13,11 @@ use kane_runtime::{Dynamics, SolveError};
 use super::leg::{Leg, ND};
 use super::record::PATELLAR_LIGAMENT;
 use super::setup::Knee;
-use crate::model::extension::{self as g, NH, NQ, NU, NX};
+use crate::model::extension as g;
+use crate::model::{NH, NQ, NU, NX};
 use crate::tissue::ElementKind;
 
-/// The coordinates fixed by the constraints, as `extension.kane` declares them.
+/// The coordinates fixed by the constraints, as the knee models declare them.
 const DEPENDENT: [&str; NH] = [
     "adduction",
     "tibia_y",
@@ -39,7 +40,7 @@ pub(super) fn index(name: &str) -> usize {
     g::COORDINATES
         .iter()
         .position(|n| *n == name)
-        .expect("extension.kane declares the coordinate")
+        .expect("knee_state.kane declares the coordinate")
 }
 
 /// Why a consistent state was not found.
@@ -114,7 +115,7 @@ fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), P
     let mut residual = f64::INFINITY;
     for _ in 0..100 {
         let q: [f64; NQ] = std::array::from_fn(|i| x[i]);
-        let (gv, jac) = g::position_constraints(&knee.params, &knee.host, t, &q);
+        let (gv, jac) = knee.equations.position_constraints(&knee.host, t, &q);
         residual = gv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if residual <= ASSEMBLY_TOL {
             return Ok(());
@@ -150,7 +151,7 @@ pub fn constrain_speeds(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), Po
     for i in dep {
         u[i] = 0.0;
     }
-    let (a, b, _) = g::constraints(&knee.params, &knee.host, t, &q, &u, &[0.0; g::NR]);
+    let (a, b) = knee.equations.velocity_constraints(&knee.host, t, &q, &u);
     let ad = SMatrix::<f64, NH, NH>::from_fn(|r, c| a[(r, dep[c])]);
     let rest = a * SVector::<f64, NU>::from(u) + b;
     let ud = ad.lu().solve(&-rest).ok_or(SolveError::Singular)?;
@@ -390,7 +391,7 @@ const PATELLAR_LIGAMENT_STRAIN: f64 = 0.02;
 
 /// The mean strain of the patellar ligament's elements at `x`.
 fn patellar_ligament_strain(knee: &Knee, x: &[f64; NX]) -> f64 {
-    let states = crate::model::body_states(x, &knee.tissues.reference);
+    let states = knee.body_states(x);
     let strains: Vec<f64> = knee
         .tissues
         .elements
@@ -421,9 +422,12 @@ fn guess_turned(knee: &Knee, flexion: f64, turn: f64, placement: Placement) -> R
     // The model places the patella's origin along the patella's own axes,
     // turned from N by its prescribed flexion.
     let (s, c) = knee.host.patella_flexion_at(flexion).sin_cos();
+    // The tibia's origin level with the femur's mediolaterally, as at the
+    // reference pose; the assembly moves it onto the constraints.
+    let ml = |b| knee.subject.segment(b).map_or(0.0, |s| s.origin_at_reference[2]);
     let state = g::State {
         flexion,
-        tibia_z: knee.params.aref_ml,
+        tibia_z: ml(crate::params::Body::Tibia) - ml(crate::params::Body::Femur),
         patella_flexion: knee.host.patella_flexion_at(flexion),
         patella_x: c * px - s * py,
         patella_y: s * px + c * py,

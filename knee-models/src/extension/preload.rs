@@ -19,8 +19,7 @@ use nalgebra::{Point3, Vector3};
 
 use super::leg::drive_array;
 use super::run::{RunError, start};
-use super::setup::Knee;
-use crate::model::body_states;
+use super::setup::{Knee, SetupError};
 use crate::params::write::{edit_toml, set_number};
 use crate::params::{Body, TissueFile};
 use crate::tissue::{BuildError, PreloadError, PreloadSolution, solve_preloads};
@@ -34,6 +33,9 @@ pub enum PreloadRunError {
     /// No starting pose.
     #[error("no starting pose: {0}")]
     Start(#[from] RunError),
+    /// The knee is not the extension's.
+    #[error("{0}")]
+    Setup(#[from] SetupError),
     /// The tissues do not build without their preloads.
     #[error("{0}")]
     Build(#[from] BuildError),
@@ -62,8 +64,8 @@ pub fn preloads(knee: &Knee) -> Result<PreloadSolution, PreloadRunError> {
     unloaded.preload.values_mut().for_each(|v| *v = 0.0);
     unloaded.hamstrings.force_bw.iter_mut().for_each(|f| *f = 0.0);
     let set = knee.build_tissues(&unloaded)?;
-    let states = body_states(&x, &set.reference);
-    let p = &knee.params;
+    let p = knee.extension_params()?;
+    let states = knee.equations.body_states(&knee.host, &x, &set.reference);
     let gravity = -p.g * Vector3::new(p.thigh_angle.sin(), p.thigh_angle.cos(), 0.0) * p.m_tibia;
     let tibia = states.get(Body::Tibia).pose;
     let centre = tibia * Point3::new(p.com_tibia_x, p.com_tibia_y, p.com_tibia_z);

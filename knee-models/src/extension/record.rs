@@ -6,7 +6,7 @@ use super::flexion_control::Motion;
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
-use crate::model::extension::{self as g, State};
+use crate::model::{State, split};
 use crate::params::Body;
 use crate::tissue::ElementKind;
 
@@ -130,8 +130,8 @@ impl<'a> Recorder<'a> {
         let ratio = |a: f64| if quad_total > 0.0 { a / quad_total } else { f64::NAN };
         let (tf, pf) = (c.tf.map(|f| f / bw), c.pf.map(|f| f / bw));
         // The position level alone: the velocity level would cost the whole constraint system.
-        let (q, _) = g::split(&s.x);
-        let (gaps, _) = g::position_constraints(&knee.params, &knee.host, s.t, &q);
+        let (q, _) = split(&s.x);
+        let (gaps, _) = knee.equations.position_constraints(&knee.host, s.t, &q);
         let residual = gaps.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut row = vec![
             s.t,

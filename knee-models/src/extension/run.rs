@@ -8,9 +8,9 @@ use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
 use super::pose::{Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
-use super::setup::Knee;
+use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
-use crate::model::extension::{self as g, NC, NQ, NX};
+use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
 
 /// A sample of the run.
 pub type LegSample = Sample<NX, NC, ND>;
@@ -22,10 +22,10 @@ pub const TENSILE_TOLERANCE_BW: f64 = 0.01;
 
 /// The contacts at a sample.
 pub fn contacts(knee: &Knee, s: &LegSample) -> Contacts {
-    let (q, u) = g::split(&s.x);
-    let ud: [f64; g::NU] = std::array::from_fn(|i| s.dx[NQ + i]);
-    let out = g::outputs(&knee.params, &knee.host, s.t, &q, &u, &ud, &[0.0; g::NR]);
-    Contacts::new(&knee.host, &out, &s.lambda)
+    let (q, u) = split(&s.x);
+    let ud: [f64; NU] = std::array::from_fn(|i| s.dx[NQ + i]);
+    let out = knee.equations.outputs(&knee.host, s.t, &q, &u, &ud, &NO_LOADS);
+    Contacts::new(&knee.host, &out[..CONTACT_OUTPUTS], &s.lambda)
 }
 
 /// Why a run did not start or did not finish.
@@ -34,6 +34,9 @@ pub enum RunError {
     /// No consistent starting state.
     #[error("no rest state: {0}")]
     Start(#[from] PoseError),
+    /// The files do not make a knee this run can drive.
+    #[error(transparent)]
+    Setup(#[from] SetupError),
     /// The simulation failed.
     #[error("at t = {t:.4} s, {flexion_deg:.2}° flexion: {cause}")]
     Failed {

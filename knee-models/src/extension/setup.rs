@@ -8,13 +8,11 @@ use std::path::{Path, PathBuf};
 use crate::geometry::design::DesignDef;
 use crate::geometry::poly::Poly1;
 use crate::geometry::{GeometryError, GeometryFile};
-use crate::model::ImplantHost;
-use crate::model::body_states;
-use crate::model::extension as g;
+use crate::model::{Equations, ImplantHost, NX, Prescribed, constants, dkb, extension};
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
-use crate::params::{Body, ControllerFile, ParamError, SimulationFile, Subject, TissueFile, data_dir};
-use crate::tissue::{BuildError, TissueSet};
+use crate::params::{ControllerFile, ParamError, SimulationFile, Subject, TissueFile, data_dir};
+use crate::tissue::{BodyStates, BuildError, TissueSet};
 
 /// The parameter files of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,7 +87,7 @@ pub enum SetupError {
         error: BuildError,
     },
     /// The simulation file is for another activity.
-    #[error("{file}: activity.model is `{found:?}`, but this is the {expected:?} model")]
+    #[error("{file}: activity.model is `{found:?}`, but this command runs the {expected:?} model")]
     WrongActivity {
         /// The simulation file.
         file: String,
@@ -97,6 +95,12 @@ pub enum SetupError {
         expected: Activity,
         /// What the file asks for.
         found: Activity,
+    },
+    /// A model constant has no value in the parameter files.
+    #[error("no parameter file gives the model constant `{name}`")]
+    Constant {
+        /// The constant's name in the model file.
+        name: String,
     },
     /// The tissue file measures its strains at the start pose, and the
     /// design gives none or it cannot be reached.
@@ -135,14 +139,14 @@ pub struct Knee {
     /// The contact geometry.
     pub implant: GeometryFile,
     /// The generated model's constants.
-    pub params: g::Params,
+    pub equations: Equations,
     /// The generated model's host functions.
     pub host: ImplantHost,
     /// The tissue elements.
     pub tissues: TissueSet,
     /// The design's in vivo start pose, at rest, if its file gives one:
     /// where the start's relaxation begins.
-    pub start_pose: Option<[f64; g::NX]>,
+    pub start_pose: Option<[f64; NX]>,
 }
 
 impl Knee {
@@ -155,13 +159,6 @@ impl Knee {
         let mut tissue_file = TissueFile::load(&files.tissues)?;
         let mut controller = ControllerFile::load(&files.controller)?;
         let simulation = SimulationFile::load(&files.simulation)?;
-        if simulation.activity.model != Activity::Extension {
-            return Err(SetupError::WrongActivity {
-                file: files.simulation.display().to_string(),
-                expected: Activity::Extension,
-                found: simulation.activity.model,
-            });
-        }
         let implant = GeometryFile::load(&files.implant)?;
         if let Some(design) = &implant.raw.design {
             apply_design_settings(design, &mut subject, &mut controller);
@@ -184,14 +181,14 @@ impl Knee {
             file: files.tissues.display().to_string(),
             error,
         })?;
-        let params = model_params(&subject);
+        let equations = equations(&subject, &simulation)?;
         let patella_flexion = Poly1 {
             coefficients: subject.kinematics.patella_flexion.clone(),
         };
         // The geometry files are drawn in the source knee's frames, so they
         // take the tissues' knee scale.
         let scale = tissue_file.factor(Some("knee"), "knee");
-        let host = ImplantHost::new(&implant, scale, &params, patella_flexion)?;
+        let host = ImplantHost::new(&implant, scale, &equations.knee(), patella_flexion)?;
         Ok(Knee {
             files: files.clone(),
             subject,
@@ -199,7 +196,7 @@ impl Knee {
             controller,
             simulation,
             implant,
-            params,
+            equations,
             host,
             tissues,
             start_pose: None,
@@ -212,18 +209,43 @@ impl Knee {
     pub fn build_tissues(&self, file: &TissueFile) -> Result<TissueSet, BuildError> {
         match (file.strain_pose, &self.start_pose) {
             (StrainPose::Reference, _) => TissueSet::build(file, &self.subject),
-            (StrainPose::Start, Some(x)) => {
-                TissueSet::build_at(file, &self.subject, &body_states(x, &self.tissues.reference))
-            }
+            (StrainPose::Start, Some(x)) => TissueSet::build_at(file, &self.subject, &self.body_states(x)),
             (StrainPose::Start, None) => Err(BuildError::NeedsStartPose),
         }
     }
 
-    /// The generated model with this knee's constants and host.
-    pub fn model(&self) -> g::Model<'_, ImplantHost> {
-        g::Model {
-            params: &self.params,
-            host: &self.host,
+    /// The bodies' states relative to the femur at model state `x`.
+    pub fn body_states(&self, x: &[f64; NX]) -> BodyStates {
+        self.equations.body_states(&self.host, x, &self.tissues.reference)
+    }
+
+    /// The activity these files run.
+    pub fn activity(&self) -> Activity {
+        self.simulation.activity.model
+    }
+
+    /// The extension model's constants, for the commands that serve the
+    /// extension only.
+    pub fn extension_params(&self) -> Result<&extension::Params, SetupError> {
+        self.require(Activity::Extension)?;
+        self.equations.extension().ok_or_else(|| SetupError::WrongActivity {
+            file: self.files.simulation.display().to_string(),
+            expected: Activity::Extension,
+            found: self.activity(),
+        })
+    }
+
+    /// `Ok` when this knee runs `activity`, else the error naming the
+    /// simulation file, for the commands that serve one activity only.
+    pub fn require(&self, activity: Activity) -> Result<(), SetupError> {
+        if self.activity() == activity {
+            Ok(())
+        } else {
+            Err(SetupError::WrongActivity {
+                file: self.files.simulation.display().to_string(),
+                expected: activity,
+                found: self.activity(),
+            })
         }
     }
 
@@ -250,36 +272,28 @@ pub fn apply_design_settings(design: &DesignDef, subject: &mut Subject, controll
     }
 }
 
-/// The extension model's constants for `subject`: seated, the thigh
-/// horizontal; the surfaces measured from the tibia's and femur's origins;
-/// the tibia's origin held at the femur's mediolateral position.
-fn model_params(subject: &Subject) -> g::Params {
-    let seg = |b: Body| subject.segment(b).expect("a checked subject has every body");
-    let (tibia, pat) = (seg(Body::Tibia), seg(Body::Pat));
-    let (it, ip) = (tibia.inertia(), pat.inertia());
-    g::Params {
-        g: subject.subject.gravity,
-        thigh_angle: std::f64::consts::FRAC_PI_2,
-        m_tibia: tibia.mass,
-        m_patella: pat.mass,
-        Ixx_tibia: it.x,
-        Iyy_tibia: it.y,
-        Izz_tibia: it.z,
-        Ixx_patella: ip.x,
-        Iyy_patella: ip.y,
-        Izz_patella: ip.z,
-        com_tibia_x: tibia.com[0],
-        com_tibia_y: tibia.com[1],
-        com_tibia_z: tibia.com[2],
-        tibref_x: 0.0,
-        tibref_y: 0.0,
-        tibref_z: 0.0,
-        femref_x: 0.0,
-        femref_y: 0.0,
-        femref_z: 0.0,
-        aref_x: 0.0,
-        aref_y: 0.0,
-        aref_z: 0.0,
-        aref_ml: tibia.origin_at_reference[2],
-    }
+/// The equations `simulation`'s activity runs, with their constants for
+/// `subject`.
+fn equations(subject: &Subject, simulation: &SimulationFile) -> Result<Equations, SetupError> {
+    let values = constants::values(subject, simulation);
+    let missing = |name: String| SetupError::Constant { name };
+    Ok(match simulation.activity.model {
+        Activity::Extension => Equations::Extension(constants::params::<extension::Params>(&values).map_err(missing)?),
+        Activity::DeepKneeBend => {
+            let p = simulation
+                .prescribed
+                .as_ref()
+                .ok_or_else(|| missing("prescribed".into()))?;
+            let poly = |c: &[f64]| Poly1 {
+                coefficients: c.to_vec(),
+            };
+            Equations::Bend(
+                constants::params::<dkb::Params>(&values).map_err(missing)?,
+                Prescribed {
+                    tibia_lean: poly(&p.tibia_lean),
+                    trunk_lean: poly(&p.trunk_lean),
+                },
+            )
+        }
+    })
 }

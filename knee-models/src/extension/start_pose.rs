@@ -14,7 +14,7 @@ use super::contact::Contacts;
 use super::pose::{Placement, PoseError, assemble, index, starting_guess};
 use super::setup::Knee;
 use crate::geometry::design::StartPose;
-use crate::model::extension::{self as g, NX};
+use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NU, NX, split};
 
 /// How closely the contacts are put at their AP positions, m.
 const AP_TOL: f64 = 1e-9;
@@ -25,10 +25,10 @@ const ROTATION_STEP: f64 = 0.02;
 
 /// The medial and lateral contacts' AP positions on the tibia at `x`, m.
 fn contact_ap(knee: &Knee, x: &[f64; NX]) -> Vector2<f64> {
-    let (q, _) = g::split(x);
-    let zero = [0.0; g::NU];
-    let out = g::outputs(&knee.params, &knee.host, 0.0, &q, &zero, &zero, &[0.0; g::NR]);
-    let [m, l] = Contacts::new(&knee.host, &out, &[0.0; g::NC]).tf_points;
+    let (q, _) = split(x);
+    let zero = [0.0; NU];
+    let out = knee.equations.outputs(&knee.host, 0.0, &q, &zero, &zero, &NO_LOADS);
+    let [m, l] = Contacts::new(&knee.host, &out[..CONTACT_OUTPUTS], &[0.0; NC]).tf_points;
     Vector2::new(m[0], l[0])
 }
 

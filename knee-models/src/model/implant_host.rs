@@ -9,7 +9,7 @@
 //! the velocity-level variant, `extension_normal_angle`, whose surfaces are
 //! their unit normals: the normalised gradients of the same gaps.
 
-use super::extension::Params;
+use super::KneeConstants;
 use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
@@ -200,17 +200,16 @@ pub struct ImplantHost {
 
 impl ImplantHost {
     /// The host for `file`, its lengths multiplied by `scale`, measured from
-    /// the reference points in `params`. Fails, naming the file and key, if
+    /// the surfaces' reference points of `knee`. Fails, naming the file and key, if
     /// a surface or path is missing, is not a height field, or has other
     /// axes than the model's constraints use.
     pub fn new(
         file: &GeometryFile,
         scale: f64,
-        params: &Params,
+        knee: &KneeConstants,
         patella_flexion: Poly1,
     ) -> Result<Self, GeometryError> {
-        let tibref = Vector3::new(params.tibref_x, params.tibref_y, params.tibref_z);
-        let femref = Vector3::new(params.femref_x, params.femref_y, params.femref_z);
+        let (tibref, femref) = (knee.tibref, knee.femref);
         let femur = [
             Scaled::new(file, "femur_medial", scale)?,
             Scaled::new(file, "femur_lateral", scale)?,

@@ -17,8 +17,22 @@ pub mod extension_normal_angle {
     include!(concat!(env!("OUT_DIR"), "/extension_normal_angle.rs"));
 }
 
+/// The seed's Model 2, the weight-bearing deep knee bend
+/// (`models/dkb.kane`).
+#[allow(clippy::all, missing_docs)]
+pub mod dkb {
+    include!(concat!(env!("OUT_DIR"), "/dkb.rs"));
+}
+
+mod bend_host;
+pub mod constants;
+mod equations;
 mod implant_host;
 mod tissue_inputs;
 
+pub use bend_host::{BendHost, Prescribed};
+pub use equations::{
+    CONTACT_OUTPUTS, Equations, InputSlots, KneeConstants, NC, NH, NO_LOADS, NQ, NU, NX, State, index_of, split,
+};
 pub use implant_host::ImplantHost;
-pub use tissue_inputs::{Resultants, body_states, resultant_inputs};
+pub use tissue_inputs::{Resultants, Wrenches, body_states, resultant_wrenches};

@@ -1,20 +1,18 @@
-//! From the extension model's state to the tissue code's body states, and
-//! from the tissue loads back to the model's inputs.
+//! From a knee model's state to the tissue code's body states relative to
+//! the femur, and from the tissue loads back to resultants per body.
 //!
-//! The model takes tissue forces as one resultant force and torque per
-//! moving body (about its origin, components in the femur frame N): the
+//! The models take tissue forces as one resultant force and torque per
+//! moving body (about its origin, components in the femur frame): the
 //! generalized forces of any set of point loads on a rigid body depend only
 //! on that resultant, and six inputs per body stay six whatever the tissue
 //! topology, so adding a ligament changes no equation.
 
-use std::sync::LazyLock;
-
-use super::extension::{INPUTS, NR, NX, State};
+use super::extension::{NX, State};
 use crate::params::Body;
 use crate::tissue::{BodyState, BodyStates, PointLoad};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-/// The tibia's and the patella's orientation and angular velocity in N from
+/// The tibia's and the patella's orientation and angular velocity relative to the femur from
 /// the model's `body_zxy` sequences (the tibia's `(-flexion, adduction,
 /// rotation)`, the patella's `(-patella_flexion, patella_spin, patella_tilt)`) and their
 /// rates: `R = Rz(a) Rx(b) Ry(c)` and `ω = a' z + Rz(a) b' x + Rz(a) Rx(b) c' y`.
@@ -36,8 +34,8 @@ fn zxy(angles: [f64; 3], rates: [f64; 3]) -> (Rotation3<f64>, Vector3<f64>) {
     (Rotation3::from_matrix_unchecked(rotation), omega)
 }
 
-/// The body states of model state `x`: the femur and pelvis fixed at their
-/// `reference` poses (the femur frame is the model's N), the tibia and the
+/// The body states of model state `x` relative to the femur: the femur and
+/// pelvis at their `reference` poses, the tibia and the
 /// patella where the model's coordinates put them (their origins' positions
 /// in components along their own axes), moving at its speeds.
 pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates {
@@ -72,23 +70,25 @@ pub fn body_states(x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates
     states
 }
 
-/// The model's inputs from tissue `loads` evaluated at `states`: the
-/// resultant force and torque about the origin of the tibia (`F_tibia`,
-/// `M_tibia`) and of the patella (`F_patella`, `M_patella`). Loads on the
-/// fixed femur and pelvis do no work and are left out.
-pub fn resultant_inputs(loads: &[PointLoad], states: &BodyStates) -> [f64; NR] {
+/// The tissue `loads` evaluated at `states` as one resultant per body.
+pub fn resultant_wrenches(loads: &[PointLoad], states: &BodyStates) -> Wrenches {
     let mut resultants = Resultants::new(states);
     loads.iter().for_each(|l| resultants.add(l));
-    resultants.inputs()
+    resultants.wrenches
 }
 
-/// [`resultant_inputs`] gathered one load at a time, for loads that are
+/// Per body (indexed by [`Body::index`]), the resultant force of its loads
+/// and their torque about its origin, components in the femur frame: what
+/// the models take as inputs, each for the bodies it lets move.
+pub type Wrenches = [[Vector3<f64>; 2]; 4];
+
+/// [`resultant_wrenches`] gathered one load at a time, for loads that are
 /// never collected (the leg's, at every right-hand side).
 #[derive(Debug, Clone, Copy)]
 pub struct Resultants<'s> {
     states: &'s BodyStates,
-    /// Force and torque on the tibia, then on the patella.
-    wrench: [[Vector3<f64>; 2]; 2],
+    /// The resultants so far.
+    pub wrenches: Wrenches,
 }
 
 impl<'s> Resultants<'s> {
@@ -96,62 +96,15 @@ impl<'s> Resultants<'s> {
     pub fn new(states: &'s BodyStates) -> Self {
         Resultants {
             states,
-            wrench: [[Vector3::zeros(); 2]; 2],
+            wrenches: [[Vector3::zeros(); 2]; 4],
         }
     }
 
     /// Adds load `l`.
     pub fn add(&mut self, l: &PointLoad) {
-        let k = match l.body {
-            Body::Tibia => 0,
-            Body::Pat => 1,
-            Body::Femur | Body::Pelvis => return,
-        };
         let arm = l.position - self.states.get(l.body).pose.translation.vector;
-        self.wrench[k][0] += l.force;
-        self.wrench[k][1] += arm.cross(&l.force);
-    }
-
-    /// The model's inputs of the loads added.
-    pub fn inputs(&self) -> [f64; NR] {
-        let mut r = [0.0; NR];
-        for (k, body) in RESULTANT_SLOTS.iter().enumerate() {
-            for (j, kind) in body.iter().enumerate() {
-                for (a, &i) in kind.iter().enumerate() {
-                    r[i] = self.wrench[k][j][a];
-                }
-            }
-        }
-        r
+        let w = &mut self.wrenches[l.body.index()];
+        w[0] += l.force;
+        w[1] += arm.cross(&l.force);
     }
 }
-
-/// The resultant inputs' names: per body (tibia, patella), force then
-/// torque, x y z.
-const RESULTANTS: [[[&str; 3]; 2]; 2] = [
-    [
-        ["F_tibia_x", "F_tibia_y", "F_tibia_z"],
-        ["M_tibia_x", "M_tibia_y", "M_tibia_z"],
-    ],
-    [
-        ["F_patella_x", "F_patella_y", "F_patella_z"],
-        ["M_patella_x", "M_patella_y", "M_patella_z"],
-    ],
-];
-
-/// Where each of [`RESULTANTS`] sits in [`INPUTS`], looked up by name once
-/// rather than at every right-hand side.
-static RESULTANT_SLOTS: LazyLock<[[[usize; 3]; 2]; 2]> = LazyLock::new(|| {
-    RESULTANTS.map(|body| {
-        body.map(|kind| {
-            kind.map(|name| {
-                // The model file declares these inputs; a rename there is a
-                // programming error, not bad input.
-                INPUTS
-                    .iter()
-                    .position(|n| *n == name)
-                    .expect("extension.kane declares the resultant inputs")
-            })
-        })
-    })
-});

@@ -50,6 +50,10 @@ impl Subject {
                 *i = i.map(|v| v * f.inertia());
             }
         }
+        let j = &mut s.joints;
+        for p in [&mut j.ankle_in_tibia, &mut j.hip_in_femur, &mut j.hip_in_pelvis] {
+            *p = p.map(|v| v * f.length);
+        }
         s
     }
 }

@@ -50,6 +50,21 @@ pub struct SimulationFile {
     pub activity: ActivitySettings,
     /// The integrator and the run driver.
     pub integrator: IntegratorSettings,
+    /// The motions a weight-bearing activity prescribes; the deep knee
+    /// bend needs them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prescribed: Option<PrescribedMotion>,
+}
+
+/// Prescribed motions as polynomials in knee flexion (radians to radians,
+/// the constant term first).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrescribedMotion {
+    /// The tibia's forward lean from vertical.
+    pub tibia_lean: Vec<f64>,
+    /// The trunk's forward lean from vertical.
+    pub trunk_lean: Vec<f64>,
 }
 
 /// The knee flexions a motion may start or end at, degrees: slight
@@ -137,6 +152,40 @@ impl Validate for SimulationFile {
         }
         if let Some(v) = s.speed_atol {
             c.positive(i.key("speed_atol"), v);
+        }
+        let p = KeyPath::root().key("prescribed");
+        match &self.prescribed {
+            Some(m) => {
+                for (k, v) in [("tibia_lean", &m.tibia_lean), ("trunk_lean", &m.trunk_lean)] {
+                    if v.is_empty() {
+                        c.fail(p.key(k), "needs at least one coefficient");
+                    }
+                    for (i, x) in v.iter().enumerate() {
+                        c.finite(p.key(k).index(i), *x);
+                    }
+                }
+            }
+            None if self.activity.model == Activity::DeepKneeBend => {
+                c.fail(p, "is needed by the deep knee bend (tibia_lean, trunk_lean)");
+            }
+            None => {}
+        }
+        let p = KeyPath::root().key("prescribed");
+        match &self.prescribed {
+            Some(m) => {
+                for (k, v) in [("tibia_lean", &m.tibia_lean), ("trunk_lean", &m.trunk_lean)] {
+                    if v.is_empty() {
+                        c.fail(p.key(k), "needs at least one coefficient");
+                    }
+                    for (i, x) in v.iter().enumerate() {
+                        c.finite(p.key(k).index(i), *x);
+                    }
+                }
+            }
+            None if self.activity.model == Activity::DeepKneeBend => {
+                c.fail(p, "is needed by the deep knee bend (tibia_lean, trunk_lean)");
+            }
+            None => {}
         }
         if self.integrator.max_time < self.motion_time() {
             c.fail(

@@ -27,6 +27,24 @@ pub struct Subject {
     pub body: BTreeMap<Body, Segment>,
     /// Kinematics the models prescribe rather than solve for.
     pub kinematics: Kinematics,
+    /// Where the leg's other joints are.
+    pub joints: Joints,
+}
+
+/// The centres of the joints beyond the knee, each in the frame of a body
+/// it joins, m: what a weight-bearing model stands the leg on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Joints {
+    /// The ankle centre in TIBIA.
+    #[serde(deserialize_with = "super::vector::exact")]
+    pub ankle_in_tibia: [f64; 3],
+    /// The hip centre in FEMUR.
+    #[serde(deserialize_with = "super::vector::exact")]
+    pub hip_in_femur: [f64; 3],
+    /// The hip centre in PELVIS.
+    #[serde(deserialize_with = "super::vector::exact")]
+    pub hip_in_pelvis: [f64; 3],
 }
 
 /// Prescribed relations between the knee's angles.
@@ -148,6 +166,14 @@ impl Validate for Subject {
         for (i, v) in self.kinematics.patella_flexion.iter().enumerate() {
             c.finite(pf.index(i), *v);
         }
+        let j = root.key("joints");
+        c.finite3(j.key("ankle_in_tibia"), self.joints.ankle_in_tibia);
+        c.finite3(j.key("hip_in_femur"), self.joints.hip_in_femur);
+        c.finite3(j.key("hip_in_pelvis"), self.joints.hip_in_pelvis);
+        let j = root.key("joints");
+        c.finite3(j.key("ankle_in_tibia"), self.joints.ankle_in_tibia);
+        c.finite3(j.key("hip_in_femur"), self.joints.hip_in_femur);
+        c.finite3(j.key("hip_in_pelvis"), self.joints.hip_in_pelvis);
         for b in Body::ALL {
             if !self.body.contains_key(&b) {
                 c.fail(root.key("body").key(b.name()), "missing body");

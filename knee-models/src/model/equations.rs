@@ -1,0 +1,351 @@
+//! The knee's equations of motion, whichever generated model an activity
+//! names, behind one interface.
+//!
+//! Every knee model includes `knee_state.kane` and declares its constraints
+//! in one order, so their states, constraint rows and the first outputs (the
+//! contact points) mean the same; the constants below fail the build if a
+//! model drifts from that. They differ in what the ground holds (the femur
+//! in the extension, the ankle in the deep knee bend), in their constants and
+//! in which bodies take tissue loads.
+
+use std::sync::LazyLock;
+
+use kane_runtime::nalgebra::{SMatrix, SVector};
+use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use super::bend_host::{BendHost, Prescribed};
+use super::tissue_inputs::{Wrenches, body_states};
+use super::{ImplantHost, dkb, extension};
+use crate::params::Body;
+use crate::tissue::BodyStates;
+
+pub use extension::{NC, NH, NQ, NU, NX, State, split};
+
+/// No tissue load on any body.
+pub const NO_LOADS: Wrenches = [[Vector3::new(0.0, 0.0, 0.0); 2]; 4];
+
+/// The index of `name` in `names`, evaluated when the crate compiles: a
+/// model that drops or renames it fails the build rather than be misread.
+pub const fn index_of(names: &[&str], name: &str) -> usize {
+    let mut i = 0;
+    while i < names.len() {
+        if str_eq(names[i], name) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("a knee model lacks a name the host code reads")
+}
+
+const fn str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+const _: () = {
+    assert!(dkb::NQ == NQ && dkb::NU == NU && dkb::NC == NC && dkb::NH == NH);
+    let mut i = 0;
+    while i < NC {
+        assert!(str_eq(dkb::MULTIPLIERS[i], extension::MULTIPLIERS[i]));
+        i += 1;
+    }
+    let mut i = 0;
+    while i < NQ {
+        assert!(str_eq(dkb::COORDINATES[i], extension::COORDINATES[i]));
+        i += 1;
+    }
+    let mut i = 0;
+    while i < CONTACT_OUTPUTS {
+        assert!(str_eq(dkb::OUTPUTS[i], extension::OUTPUTS[i]));
+        i += 1;
+    }
+};
+
+/// The contact points' components, the first outputs of every knee model
+/// (`knee_joint.kane`): medial and lateral tibiofemoral, then patellofemoral.
+pub const CONTACT_OUTPUTS: usize = 12;
+
+/// A knee model's equations with its constants.
+#[derive(Debug, Clone)]
+pub enum Equations {
+    /// The seated extension (`extension.kane`): the femur is the ground.
+    Extension(extension::Params),
+    /// The deep knee bend (`dkb.kane`): the ankle is on the ground.
+    Bend(dkb::Params, Prescribed),
+}
+
+/// The constants of the tibia and the patella, which every knee model has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KneeConstants {
+    /// Tibia mass, kg, and principal inertias, kg m².
+    pub tibia: (f64, Vector3<f64>),
+    /// Patella mass, kg, and principal inertias, kg m².
+    pub patella: (f64, Vector3<f64>),
+    /// The tibia's mass centre in its frame, m.
+    pub tibia_com: Vector3<f64>,
+    /// The tibial surfaces' reference point in the tibia frame, m.
+    pub tibref: Vector3<f64>,
+    /// The trochlea's reference point in the femur frame, m.
+    pub femref: Vector3<f64>,
+}
+
+/// Both models' constants of the tibia and the patella, which they share
+/// by including `knee_state.kane`.
+macro_rules! knee_constants {
+    ($($params:ty),*) => {$(
+        impl From<&$params> for KneeConstants {
+            fn from(p: &$params) -> Self {
+                KneeConstants {
+                    tibia: (p.m_tibia, Vector3::new(p.Ixx_tibia, p.Iyy_tibia, p.Izz_tibia)),
+                    patella: (p.m_patella, Vector3::new(p.Ixx_patella, p.Iyy_patella, p.Izz_patella)),
+                    tibia_com: Vector3::new(p.com_tibia_x, p.com_tibia_y, p.com_tibia_z),
+                    tibref: Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z),
+                    femref: Vector3::new(p.femref_x, p.femref_y, p.femref_z),
+                }
+            }
+        }
+    )*};
+}
+
+knee_constants!(extension::Params, dkb::Params);
+
+impl Equations {
+    /// The constants every knee model shares.
+    pub fn knee(&self) -> KneeConstants {
+        match self {
+            Equations::Extension(p) => p.into(),
+            Equations::Bend(p, _) => p.into(),
+        }
+    }
+
+    /// The extension's constants, when these are the extension's equations.
+    pub fn extension(&self) -> Option<&extension::Params> {
+        match self {
+            Equations::Extension(p) => Some(p),
+            Equations::Bend(..) => None,
+        }
+    }
+
+    /// The deep knee bend's constants, when these are its equations.
+    pub fn bend(&self) -> Option<&dkb::Params> {
+        match self {
+            Equations::Extension(_) => None,
+            Equations::Bend(p, _) => Some(p),
+        }
+    }
+
+    /// `x'` and the multipliers at `x` under tissue loads `w`.
+    pub fn rhs(
+        &self,
+        host: &ImplantHost,
+        t: f64,
+        x: &[f64; NX],
+        w: &Wrenches,
+    ) -> Result<([f64; NX], [f64; NC]), SolveError> {
+        match self {
+            Equations::Extension(p) => extension::rhs(p, host, t, x, &inputs(w, &EXTENSION_SLOTS)),
+            Equations::Bend(p, pre) => dkb::rhs(p, &BendHost::new(host, pre), t, x, &inputs(w, &BEND_SLOTS)),
+        }
+    }
+
+    /// The position-level constraints' residuals and Jacobian at `q`.
+    pub fn position_constraints(&self, host: &ImplantHost, t: f64, q: &[f64; NQ]) -> ([f64; NH], SMatrix<f64, NH, NQ>) {
+        match self {
+            Equations::Extension(p) => extension::position_constraints(p, host, t, q),
+            Equations::Bend(p, pre) => dkb::position_constraints(p, &BendHost::new(host, pre), t, q),
+        }
+    }
+
+    /// `A` and `b` of the velocity constraints `A u + b = 0` at `(q, u)`.
+    pub fn velocity_constraints(
+        &self,
+        host: &ImplantHost,
+        t: f64,
+        q: &[f64; NQ],
+        u: &[f64; NU],
+    ) -> (SMatrix<f64, NC, NU>, SVector<f64, NC>) {
+        match self {
+            Equations::Extension(p) => {
+                let (a, b, _) = extension::constraints(p, host, t, q, u, &[0.0; extension::NR]);
+                (a, b)
+            }
+            Equations::Bend(p, pre) => {
+                let (a, b, _) = dkb::constraints(p, &BendHost::new(host, pre), t, q, u, &[0.0; dkb::NR]);
+                (a, b)
+            }
+        }
+    }
+
+    /// Every output at `(q, u, u')` under tissue loads `w`, in the order of
+    /// [`Equations::output_names`]; the first [`CONTACT_OUTPUTS`] are the
+    /// contact points.
+    pub fn outputs(
+        &self,
+        host: &ImplantHost,
+        t: f64,
+        q: &[f64; NQ],
+        u: &[f64; NU],
+        udot: &[f64; NU],
+        w: &Wrenches,
+    ) -> Vec<f64> {
+        match self {
+            Equations::Extension(p) => {
+                extension::outputs(p, host, t, q, u, udot, &inputs(w, &EXTENSION_SLOTS)).to_vec()
+            }
+            Equations::Bend(p, pre) => {
+                dkb::outputs(p, &BendHost::new(host, pre), t, q, u, udot, &inputs(w, &BEND_SLOTS)).to_vec()
+            }
+        }
+    }
+
+    /// The outputs' names (`tf_medial_contact.x in T`, ...).
+    pub fn output_names(&self) -> &'static [&'static str] {
+        match self {
+            Equations::Extension(_) => &extension::OUTPUTS,
+            Equations::Bend(..) => &dkb::OUTPUTS,
+        }
+    }
+
+    /// How far `x` is from satisfying the constraints.
+    pub fn residuals(&self, host: &ImplantHost, t: f64, x: &[f64; NX]) -> Residuals {
+        match self {
+            Equations::Extension(p) => extension::Model { params: p, host }.residuals(t, x, &[0.0; extension::NR]),
+            Equations::Bend(p, pre) => dkb::Model {
+                params: p,
+                host: &BendHost::new(host, pre),
+            }
+            .residuals(t, x, &[0.0; dkb::NR]),
+        }
+    }
+
+    /// Moves `x` onto the constraints, to `tol`.
+    pub fn project(&self, host: &ImplantHost, t: f64, x: &mut [f64; NX], tol: f64) -> Result<Residuals, ProjectError> {
+        match self {
+            Equations::Extension(p) => extension::Model { params: p, host }.project(t, x, &[0.0; extension::NR], tol),
+            Equations::Bend(p, pre) => dkb::Model {
+                params: p,
+                host: &BendHost::new(host, pre),
+            }
+            .project(t, x, &[0.0; dkb::NR], tol),
+        }
+    }
+
+    /// The bodies' poses and velocities relative to the femur (components
+    /// in its frame) at `x`, each body placed from its `reference` pose.
+    pub fn body_states(&self, host: &ImplantHost, x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates {
+        let mut states = body_states(x, reference);
+        if let Equations::Bend(p, pre) = self {
+            // The trunk turns relative to the femur with the femur's flexion
+            // and its own lean; the outputs give its pose there.
+            let (q, u) = extension::split(x);
+            let out = dkb::outputs(p, &BendHost::new(host, pre), 0.0, &q, &u, &[0.0; NU], &[0.0; dkb::NR]);
+            let v = |k: usize| Vector3::new(out[k], out[k + 1], out[k + 2]);
+            let (ex, ey) = (v(PELVIS_X_AXIS), v(PELVIS_Y_AXIS));
+            let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[ex, ey, ex.cross(&ey)]));
+            let origin = v(PELVIS_ORIGIN);
+            let omega = v(PELVIS_OMEGA);
+            let hip = Vector3::new(p.hip_x, p.hip_y, p.hip_z);
+            let pelvis = states.get_mut(Body::Pelvis);
+            pelvis.pose = Isometry3::from_parts(
+                Translation3::from(origin),
+                UnitQuaternion::from_rotation_matrix(&rotation) * reference[Body::Pelvis.index()].rotation,
+            );
+            pelvis.angular_velocity = omega;
+            pelvis.velocity = omega.cross(&(origin - hip));
+        }
+        states
+    }
+}
+
+const PELVIS_X_AXIS: usize = index_of(&dkb::OUTPUTS, "pelvis_x_axis.x in F");
+const PELVIS_Y_AXIS: usize = index_of(&dkb::OUTPUTS, "pelvis_y_axis.x in F");
+const PELVIS_ORIGIN: usize = index_of(&dkb::OUTPUTS, "pelvis_origin.x in F");
+const PELVIS_OMEGA: usize = index_of(&dkb::OUTPUTS, "pelvis_omega.x in F");
+
+/// Where a model takes each body's resultant: per body (in the order of
+/// [`Body::ALL`]), the force's then the torque's three input slots, or
+/// `None` for a body the model holds fixed to the ground, on which loads do
+/// no work.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputSlots([Option<[[usize; 3]; 2]>; 4]);
+
+/// The resultant inputs' names stem per body: `F_tibia_x`, `M_tibia_x`, ...
+fn stem(body: Body) -> &'static str {
+    match body {
+        Body::Pelvis => "pelvis",
+        Body::Femur => "femur",
+        Body::Pat => "patella",
+        Body::Tibia => "tibia",
+    }
+}
+
+impl InputSlots {
+    /// The slots of a model whose inputs are named `inputs`.
+    pub fn new(inputs: &[&str]) -> Self {
+        InputSlots(Body::ALL.map(|body| {
+            let find = |kind: &str, axis: &str| {
+                let name = format!("{kind}_{}_{axis}", stem(body));
+                inputs.iter().position(|n| *n == name)
+            };
+            let force = ["x", "y", "z"].map(|a| find("F", a));
+            let torque = ["x", "y", "z"].map(|a| find("M", a));
+            match (force, torque) {
+                ([Some(a), Some(b), Some(c)], [Some(d), Some(e), Some(f)]) => Some([[a, b, c], [d, e, f]]),
+                _ => None,
+            }
+        }))
+    }
+
+    /// The model's inputs of resultants `w`.
+    pub fn fill<const NR: usize>(&self, w: &Wrenches) -> [f64; NR] {
+        let mut r = [0.0; NR];
+        for (wrench, slot) in w.iter().zip(&self.0) {
+            if let Some(slot) = slot {
+                for (v, s) in wrench.iter().zip(slot) {
+                    for a in 0..3 {
+                        r[s[a]] = v[a];
+                    }
+                }
+            }
+        }
+        r
+    }
+}
+
+static EXTENSION_SLOTS: LazyLock<InputSlots> = LazyLock::new(|| InputSlots::new(&extension::INPUTS));
+static BEND_SLOTS: LazyLock<InputSlots> = LazyLock::new(|| InputSlots::new(&dkb::INPUTS));
+
+fn inputs<const NR: usize>(w: &Wrenches, slots: &InputSlots) -> [f64; NR] {
+    slots.fill(w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extension_leaves_only_its_grounded_bodies_without_inputs() {
+        let moving = |s: &InputSlots| Body::ALL.map(|b| s.0[b.index()].is_some());
+        // PELVIS, FEMUR, PAT, TIBIA.
+        assert_eq!(moving(&EXTENSION_SLOTS), [false, false, true, true]);
+        assert_eq!(moving(&BEND_SLOTS), [true, true, true, true]);
+    }
+
+    #[test]
+    fn names_are_found_where_the_model_lists_them() {
+        for (i, name) in dkb::MULTIPLIERS.iter().enumerate() {
+            assert_eq!(index_of(&dkb::MULTIPLIERS, name), i);
+        }
+    }
+}
