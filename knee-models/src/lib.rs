@@ -10,8 +10,10 @@
 //!   controller, simulation) with checks that name the file and the key.
 //! * [`extension`]: the seed's Model 1 as a run: setup, the leg's dynamics,
 //!   starting states, contact forces and the flexion controller.
+//! * [`bend`]: what the seed's Model 2, the deep knee bend, adds to that.
 //! * [`report`]: a run's time series and figures.
 
+pub mod bend;
 pub mod extension;
 pub mod geometry;
 pub mod mesh;

@@ -4,6 +4,7 @@
 
 use super::setup::{Files, Knee, SetupError};
 use super::start_pose::place;
+use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
 
 impl Knee {
@@ -16,12 +17,19 @@ impl Knee {
             file: files.implant.display().to_string(),
             message,
         };
-        let pose = knee.implant.raw.design.as_ref().and_then(|d| d.extension_start.clone());
+        // The in vivo pose is the extension's start; the bend starts standing.
+        let pose = match knee.activity() {
+            Activity::Extension => knee.implant.raw.design.as_ref().and_then(|d| d.extension_start.clone()),
+            Activity::DeepKneeBend => None,
+        };
         let x = match &pose {
             Some(p) => Some(place(&knee, p).map_err(|e| fail(format!("cannot be placed: {e}")))?),
             None => None,
         };
         knee.start_pose = x;
+        if let Some(rest) = crate::bend::stance::place_hip(&mut knee)? {
+            knee.start_pose = Some(rest.x);
+        }
         if knee.tissue_file.strain_pose == StrainPose::Start {
             if knee.start_pose.is_none() {
                 return Err(fail(format!(

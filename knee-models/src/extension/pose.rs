@@ -35,7 +35,7 @@ const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "pa
 const TRANSLATIONS: [&str; 6] = ["tibia_x", "tibia_y", "tibia_z", "patella_x", "patella_y", "patella_z"];
 
 /// Where coordinate `name` is in `q` (and its speed in `u`).
-pub(super) fn index(name: &str) -> usize {
+pub fn index(name: &str) -> usize {
     // The names are the model file's; a mismatch is a programming error.
     g::COORDINATES
         .iter()
@@ -116,7 +116,12 @@ fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), P
     for _ in 0..100 {
         let q: [f64; NQ] = std::array::from_fn(|i| x[i]);
         let (gv, jac) = knee.equations.position_constraints(&knee.host, t, &q);
-        residual = gv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        // NaN (a point off a surface's domain) is no convergence: `f64::max` would drop it.
+        residual = if gv.iter().any(|v| v.is_nan()) {
+            f64::NAN
+        } else {
+            gv.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        };
         if residual <= ASSEMBLY_TOL {
             return Ok(());
         }

@@ -11,6 +11,7 @@ use super::pose::{Placement, PoseError, assemble, constrain_speeds, equilibrium,
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
+use crate::params::simulation::Activity;
 
 /// A sample of the run.
 pub type LegSample = Sample<NX, NC, ND>;
@@ -129,7 +130,15 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
 
 /// The rest state at `flexion` relaxed to from `(x, drive)`.
 fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<Start, RunError> {
-    let (mut x, drive) = relax(knee, flexion, x, drive)?;
+    let (mut x, drive) = match knee.activity() {
+        Activity::Extension => relax(knee, flexion, x, drive)?,
+        // The relaxation's damping acts on the tibia and the patella
+        // relative to the femur, which in the bend carries the trunk: at
+        // 20° it swung the femur's rotation by 5° in 30 ms until a contact
+        // left its surface. Newton's method converges from the standing
+        // guess at 5-30° instead.
+        Activity::DeepKneeBend => (x, drive),
+    };
     // The controller holds the flexion only to within its error; the
     // equilibrium is wanted at the flexion asked for.
     x[0] = flexion;

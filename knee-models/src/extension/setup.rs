@@ -32,12 +32,22 @@ pub struct Files {
 impl Files {
     /// The shipped files of the normal knee's extension run.
     pub fn extension_defaults() -> Files {
+        Files::defaults("extension")
+    }
+
+    /// The shipped files of the normal knee's deep knee bend.
+    pub fn bend_defaults() -> Files {
+        Files::defaults("deep_knee_bend")
+    }
+
+    /// The normal knee's files with `activity`'s controller and simulation.
+    fn defaults(activity: &str) -> Files {
         let d = data_dir();
         Files {
             subject: d.join("subjects/normal.toml"),
             tissues: d.join("tissues/normal.toml"),
-            controller: d.join("controller/extension.toml"),
-            simulation: d.join("simulation/extension.toml"),
+            controller: d.join(format!("controller/{activity}.toml")),
+            simulation: d.join(format!("simulation/{activity}.toml")),
             implant: d.join("implants/normal.toml"),
         }
     }

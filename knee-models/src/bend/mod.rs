@@ -1,0 +1,6 @@
+//! The seed's Model 2, the weight-bearing deep knee bend: what it needs
+//! beyond the run machinery it shares with the extension
+//! ([`crate::extension`]): where the other leg holds the femoral head
+//! ([`stance`]).
+
+pub mod stance;
