@@ -8,6 +8,7 @@ use knee_models::extension::compare::{CompareError, compare, read_run};
 use knee_models::extension::figures::{design_name, reference_file};
 use knee_models::extension::record::FIXED_COLUMNS;
 use knee_models::params::reference::ReferenceFile;
+use knee_models::params::simulation::Activity;
 use knee_models::params::{load, parse};
 use knee_models::report::Timeseries;
 
@@ -83,7 +84,7 @@ fn a_folder_without_a_run_is_named() {
 
 #[test]
 fn every_shipped_reference_value_is_of_a_design_and_a_column_a_run_has() {
-    let file: ReferenceFile = load(reference_file()).unwrap();
+    let file: ReferenceFile = load(reference_file(Activity::Extension)).unwrap();
     assert!(file.value.len() >= 30);
     let groups = ["PT_lateral", "PT_medial", "MCL", "LCL", "ACL", "PCL", "MPFL", "LPFL"];
     for v in &file.value {

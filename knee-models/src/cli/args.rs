@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use knee_models::extension::Files;
 use knee_models::extension::statics::flexions;
 use knee_models::mesh::Placement;
-use knee_models::params::simulation::{ActivitySettings as Activity, FLEXION_RANGE_DEG};
+use knee_models::params::simulation::{ActivitySettings, FLEXION_RANGE_DEG};
 
 use super::CliError;
 
@@ -40,7 +40,7 @@ const MAX_ROWS: f64 = 10_000.0;
 
 impl SweepArgs {
     /// The flexions asked for, the activity's ends where none are given.
-    pub fn flexions(&self, activity: &Activity) -> Result<Vec<f64>, CliError> {
+    pub fn flexions(&self, activity: &ActivitySettings) -> Result<Vec<f64>, CliError> {
         let (from, to) = (
             self.from.unwrap_or(activity.start_flexion_deg),
             self.to.unwrap_or(activity.end_flexion_deg),
@@ -118,7 +118,7 @@ impl PlacementArgs {
 }
 
 /// The parameter files of a knee run; each defaults to the shipped normal
-/// knee's extension files.
+/// knee's files of the command's activity.
 #[derive(Debug, Clone, Args)]
 pub struct KneeFiles {
     /// The subject file.
@@ -130,18 +130,24 @@ pub struct KneeFiles {
     /// The tissue file.
     #[arg(long, default_value_os_t = Files::extension_defaults().tissues)]
     tissues: PathBuf,
-    /// The controller file.
-    #[arg(long, default_value_os_t = Files::extension_defaults().controller)]
-    controller: PathBuf,
-    /// The simulation file (activity and integrator).
-    #[arg(long, default_value_os_t = Files::extension_defaults().simulation)]
-    simulation: PathBuf,
+    /// The controller file [default: the activity's, data/controller/extension.toml or deep_knee_bend.toml].
+    #[arg(long)]
+    controller: Option<PathBuf>,
+    /// The simulation file, activity and integrator [default: the activity's, data/simulation/extension.toml or deep_knee_bend.toml].
+    #[arg(long)]
+    simulation: Option<PathBuf>,
 }
 
 impl KneeFiles {
-    /// The files named; an `--implant` name that is no shipped design is an
-    /// error listing those that are.
+    /// The files named, the seated extension's where none is; an
+    /// `--implant` name that is no shipped design is an error listing those
+    /// that are.
     pub fn files(&self) -> Result<Files, CliError> {
+        self.files_of(Files::extension_defaults())
+    }
+
+    /// The files named, `defaults`' controller and simulation where none is.
+    pub fn files_of(&self, defaults: Files) -> Result<Files, CliError> {
         let implant = Files::implant_path(&self.implant);
         if implant != Path::new(&self.implant) && !implant.exists() {
             return Err(CliError(format!(
@@ -153,8 +159,8 @@ impl KneeFiles {
         Ok(Files {
             subject: self.subject.clone(),
             tissues: self.tissues.clone(),
-            controller: self.controller.clone(),
-            simulation: self.simulation.clone(),
+            controller: self.controller.clone().unwrap_or(defaults.controller),
+            simulation: self.simulation.clone().unwrap_or(defaults.simulation),
             implant,
         })
     }

@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use knee_models::extension::Knee;
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
+use knee_models::extension::{Files, Knee};
+use knee_models::params::simulation::Activity;
 use knee_models::report::TIMESERIES_FILE;
 
 use super::CliError;
@@ -16,17 +17,19 @@ use super::args::KneeFiles;
 #[derive(Debug, Subcommand)]
 pub enum SimulateCommand {
     /// The seed's Model 1: seated, the leg hanging at 90°, the quadriceps extend it to 0°.
-    Extension(ExtensionArgs),
+    Extension(RunArgs),
+    /// The seed's Model 2: standing, the weight-bearing deep knee bend from 5° to 140°.
+    Dkb(RunArgs),
 }
 
-/// Options of `knee simulate extension`.
+/// Options of `knee simulate ACTIVITY`.
 #[derive(Debug, Args)]
-pub struct ExtensionArgs {
+pub struct RunArgs {
     #[command(flatten)]
     files: KneeFiles,
-    /// Where to write the results.
-    #[arg(long, default_value = "extension-out")]
-    out: PathBuf,
+    /// Where to write the results [default: extension-out or dkb-out].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -34,20 +37,28 @@ pub struct ExtensionArgs {
 
 /// Runs a `simulate` subcommand.
 pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
-    let SimulateCommand::Extension(a) = cmd;
-    let knee = Knee::load(&a.files.files()?)?;
+    let (a, name, activity, defaults) = match cmd {
+        SimulateCommand::Extension(a) => (a, "extension", Activity::Extension, Files::extension_defaults()),
+        SimulateCommand::Dkb(a) => (a, "dkb", Activity::DeepKneeBend, Files::bend_defaults()),
+    };
+    let knee = Knee::load(&a.files.files_of(defaults)?)?;
+    knee.require(activity)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("{name}-out")));
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(1000)
     };
     bar.set_style(
-        ProgressStyle::with_template("{spinner} extension [{bar:40}] {percent:>3}% {elapsed_precise} {msg}")
-            .map_err(|e| CliError(e.to_string()))?
-            .progress_chars("=> "),
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {} [{{bar:40}}] {{percent:>3}}% {{elapsed_precise}} {{msg}}",
+            name
+        ))
+        .map_err(|e| CliError(e.to_string()))?
+        .progress_chars("=> "),
     );
     bar.set_message("finding the start");
-    let summary = simulate(&knee, &a.out, |done| {
+    let summary = simulate(&knee, &out, |done| {
         bar.set_message("");
         bar.set_position((1000.0 * done) as u64);
     })?;
@@ -56,8 +67,8 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         "{}: {} samples in {}, summary in {}",
         summary.design,
         summary.samples,
-        a.out.join(TIMESERIES_FILE).display(),
-        a.out.join(SUMMARY_FILE).display()
+        out.join(TIMESERIES_FILE).display(),
+        out.join(SUMMARY_FILE).display()
     );
     match summary.failure {
         None => {
@@ -73,7 +84,7 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         }
         Some(why) => Err(CliError(format!(
             "the run failed: {why}; what it wrote up to then is in {}",
-            a.out.display()
+            out.display()
         ))),
     }
 }

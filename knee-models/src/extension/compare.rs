@@ -9,6 +9,7 @@ use serde::Deserialize;
 use super::figures::{FIGURES, design_name, ligament_group, markers, reference_file};
 use super::output::SUMMARY_FILE;
 use crate::params::reference::ReferenceFile;
+use crate::params::simulation::Activity;
 use crate::params::{ParamError, load};
 use crate::report::{Chart, ReportError, TIMESERIES_FILE, Table};
 
@@ -32,13 +33,33 @@ pub enum CompareError {
     /// Nothing to compare.
     #[error("no runs given")]
     NoRuns,
+    /// The runs are of different activities, whose quantities differ.
+    #[error("{first} is a run of the {a:?}, {other} of the {b:?}: compare runs of one activity")]
+    MixedActivities {
+        /// The first run's folder.
+        first: PathBuf,
+        /// Its activity.
+        a: Activity,
+        /// A run of another activity.
+        other: PathBuf,
+        /// That activity.
+        b: Activity,
+    },
 }
 
 /// The parts of a run's summary a comparison needs.
 #[derive(Debug, Deserialize)]
 struct SummaryHead {
     design: String,
+    /// Absent from the summaries of runs written before the bend existed,
+    /// which were all extensions.
+    #[serde(default = "extension")]
+    activity: Activity,
     files: std::collections::BTreeMap<String, String>,
+}
+
+fn extension() -> Activity {
+    Activity::Extension
 }
 
 /// One run read back from its folder.
@@ -48,6 +69,8 @@ pub struct RunRecord {
     pub label: String,
     /// The name reference values know its design by.
     pub design: String,
+    /// The activity it ran.
+    pub activity: Activity,
     /// Its time series.
     pub table: Table,
 }
@@ -68,6 +91,7 @@ pub fn read_run(dir: &Path) -> Result<RunRecord, CompareError> {
     Ok(RunRecord {
         label: head.design,
         design: design_name(Path::new(implant)),
+        activity: head.activity,
         table: Table::read(&dir.join(TIMESERIES_FILE))?,
     })
 }
@@ -84,7 +108,15 @@ pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Vec<String>, CompareError
             runs[k].label = format!("{} ({})", runs[k].label, dirs[k].display());
         }
     }
-    let references: ReferenceFile = load(reference_file())?;
+    if let Some(k) = runs.iter().position(|r| r.activity != runs[0].activity) {
+        return Err(CompareError::MixedActivities {
+            first: dirs[0].clone(),
+            a: runs[0].activity,
+            other: dirs[k].clone(),
+            b: runs[k].activity,
+        });
+    }
+    let references: ReferenceFile = load(reference_file(runs[0].activity))?;
     let mut quantities: Vec<(String, String, String)> = FIGURES
         .iter()
         .flat_map(|f| {

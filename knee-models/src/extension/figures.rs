@@ -6,19 +6,20 @@ use std::path::Path;
 
 use super::setup::Knee;
 use crate::params::reference::{ReferenceFile, ReferenceValue};
+use crate::params::simulation::Activity;
 use crate::params::{ParamError, data_dir, load};
 use crate::report::{Figure, Marker, ReportError, Series, Table};
 
-/// The reference values of the seated extension, shipped with the models.
-pub fn reference_file() -> std::path::PathBuf {
-    data_dir().join("reference/extension.toml")
+/// The reference values of `activity`, shipped with the models.
+pub fn reference_file(activity: Activity) -> std::path::PathBuf {
+    data_dir().join(format!("reference/{}.toml", activity.stem()))
 }
 
 /// The reference values for `knee`'s design: those whose `design` is its
 /// geometry file's name.
 pub fn references(knee: &Knee) -> Result<Vec<ReferenceValue>, ParamError> {
     let design = design_name(&knee.files.implant);
-    let file: ReferenceFile = load(reference_file())?;
+    let file: ReferenceFile = load(reference_file(knee.activity()))?;
     Ok(file.value.into_iter().filter(|v| v.design == design).collect())
 }
 

@@ -18,6 +18,7 @@ use super::figures::{figure_stems, references, write_figures};
 use super::record::Recorder;
 use super::run::{self, RunError};
 use super::setup::Knee;
+use crate::params::simulation::Activity;
 use crate::params::write::replace_file;
 use crate::report::{ReportError, TIMESERIES_FILE, Table, Timeseries};
 
@@ -40,6 +41,8 @@ pub struct Extreme {
 pub struct RunSummary {
     /// The geometry file's design name.
     pub design: String,
+    /// The activity run.
+    pub activity: Activity,
     /// The parameter files used.
     pub files: BTreeMap<String, String>,
     /// Whether the flexion reached the activity's end.
@@ -317,6 +320,7 @@ fn summarise(
     .map(|(k, p)| (k.to_owned(), p.display().to_string()))
     .collect();
     RunSummary {
+        activity: knee.activity(),
         design: knee
             .implant
             .raw

@@ -6,7 +6,7 @@ use super::flexion_control::Motion;
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
-use crate::model::{State, split};
+use crate::model::{CONTACT_OUTPUTS, NQ, NU, State, dkb, index_of, resultant_wrenches, split};
 use crate::params::Body;
 use crate::tissue::ElementKind;
 
@@ -57,6 +57,19 @@ pub struct Recorder<'a> {
     /// Each element's group, as an index into `groups`.
     group_of: Vec<Option<usize>>,
     patella_reference_z: f64,
+    /// The model's own outputs after the contact points: their indices
+    /// and column names.
+    outputs: Vec<(usize, String)>,
+}
+
+/// The bend's ground reaction: the external force on the leg and trunk
+/// (x, y, z in N) less the other leg's support at the hip along N.z.
+const EXTERNAL_FORCE: usize = index_of(&dkb::OUTPUTS, "external_force.x in N");
+
+/// The column of model output `name` (`hip_force.x in N`): `hip_force_x_N`,
+/// in the model's SI units in the frame named.
+fn output_column(name: &str) -> String {
+    name.replace(" in ", "_").replace('.', "_")
 }
 
 impl<'a> Recorder<'a> {
@@ -84,18 +97,34 @@ impl<'a> Recorder<'a> {
             groups,
             group_of,
             patella_reference_z: knee.tissues.reference[Body::Pat.index()].translation.vector.z,
+            outputs: knee
+                .equations
+                .output_names()
+                .iter()
+                .enumerate()
+                .skip(CONTACT_OUTPUTS)
+                .map(|(k, n)| (k, output_column(n)))
+                .collect(),
         }
     }
 
     /// Every column's name: the fixed ones, then the force (BW) and the
-    /// largest element strain of each ligament group.
+    /// largest element strain of each ligament group, then the bend's
+    /// ground reaction (BW) and the model's own outputs.
     pub fn columns(&self) -> Vec<String> {
+        let ground = ["ground_x_bw", "ground_y_bw", "ground_z_bw"];
         FIXED_COLUMNS
             .iter()
             .map(|c| (*c).to_owned())
             .chain(self.groups.iter().map(|g| format!("lig_{g}_bw")))
             .chain(self.groups.iter().map(|g| format!("strain_{g}")))
+            .chain(self.bend().then_some(ground).into_iter().flatten().map(str::to_owned))
+            .chain(self.outputs.iter().map(|(_, c)| c.clone()))
             .collect()
+    }
+
+    fn bend(&self) -> bool {
+        self.knee.equations.bend().is_some()
     }
 
     /// The row of sample `s`, in the order of [`columns`](Self::columns).
@@ -167,6 +196,16 @@ impl<'a> Recorder<'a> {
         ];
         row.extend(force);
         row.extend(strain.into_iter().map(|e| if e.is_finite() { e } else { f64::NAN }));
+        let (q, u) = split(&s.x);
+        let ud: [f64; NU] = std::array::from_fn(|i| s.dx[NQ + i]);
+        let out = knee
+            .equations
+            .outputs(&knee.host, s.t, &q, &u, &ud, &resultant_wrenches(&loads.loads, &states));
+        if self.bend() {
+            let support = [0.0, 0.0, c.ml];
+            row.extend((0..3).map(|a| (out[EXTERNAL_FORCE + a] - support[a]) / bw));
+        }
+        row.extend(self.outputs.iter().map(|(k, _)| out[*k]));
         row
     }
 }

@@ -267,7 +267,7 @@ fn drive(
             flexion_deg = s.x[0].to_degrees();
             observe(s);
         })
-        .map_err(|e| failed("extending", &e))?;
+        .map_err(|e| failed(if direction < 0.0 { "extending" } else { "flexing" }, &e))?;
     let cause = match summary.stopped_by.as_deref() {
         Some(END) => return Ok(summary),
         Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),

@@ -32,22 +32,23 @@ pub struct Files {
 impl Files {
     /// The shipped files of the normal knee's extension run.
     pub fn extension_defaults() -> Files {
-        Files::defaults("extension")
+        Files::defaults(Activity::Extension)
     }
 
     /// The shipped files of the normal knee's deep knee bend.
     pub fn bend_defaults() -> Files {
-        Files::defaults("deep_knee_bend")
+        Files::defaults(Activity::DeepKneeBend)
     }
 
     /// The normal knee's files with `activity`'s controller and simulation.
-    fn defaults(activity: &str) -> Files {
+    fn defaults(activity: Activity) -> Files {
         let d = data_dir();
+        let stem = activity.stem();
         Files {
             subject: d.join("subjects/normal.toml"),
             tissues: d.join("tissues/normal.toml"),
-            controller: d.join(format!("controller/{activity}.toml")),
-            simulation: d.join(format!("simulation/{activity}.toml")),
+            controller: d.join(format!("controller/{stem}.toml")),
+            simulation: d.join(format!("simulation/{stem}.toml")),
             implant: d.join("implants/normal.toml"),
         }
     }

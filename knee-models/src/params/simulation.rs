@@ -31,6 +31,17 @@ pub enum Method {
     Radau5,
 }
 
+impl Activity {
+    /// The stem of the activity's shipped files (`simulation/STEM.toml`,
+    /// `controller/STEM.toml`, `reference/STEM.toml`).
+    pub fn stem(self) -> &'static str {
+        match self {
+            Activity::Extension => "extension",
+            Activity::DeepKneeBend => "deep_knee_bend",
+        }
+    }
+}
+
 impl Method {
     /// The name a simulation file gives it.
     pub fn name(self) -> &'static str {

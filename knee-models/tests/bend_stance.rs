@@ -1,0 +1,123 @@
+//! The deep knee bend's standing start (`models/dkb.kane`, `bend::stance`):
+//! the reactions it reports, checked against the same forces reached by
+//! another route, and the pelvis it places for the tissues.
+
+use knee_models::extension::run::{Start, contacts, start};
+use knee_models::extension::{Files, Knee, Leg};
+use knee_models::model::{NQ, NU, NX, dkb, index_of, resultant_wrenches, split};
+use knee_models::params::Body;
+use nalgebra::{Rotation3, Vector3};
+
+fn bend() -> (Knee, Start) {
+    let knee = Knee::load(&Files::bend_defaults()).expect("the shipped bend loads");
+    let s = start(&knee).expect("the normal knee stands at the bend's first flexion");
+    (knee, s)
+}
+
+/// The model's outputs at the start, with its accelerations and tissue loads.
+fn outputs(knee: &Knee, s: &Start) -> Vec<f64> {
+    let sample = s.sample(knee).expect("solves");
+    let (q, u) = split(&s.x);
+    let ud: [f64; NU] = std::array::from_fn(|i| sample.dx[NQ + i]);
+    let (states, loads) = Leg::new(knee).tissue_loads(&s.x, &s.drive);
+    knee.equations
+        .outputs(&knee.host, 0.0, &q, &u, &ud, &resultant_wrenches(&loads.loads, &states))
+}
+
+fn vector(out: &[f64], name: &str) -> Vector3<f64> {
+    let k = index_of(&dkb::OUTPUTS, name);
+    Vector3::new(out[k], out[k + 1], out[k + 2])
+}
+
+#[test]
+fn at_rest_the_ground_carries_the_modelled_weight_and_the_other_leg_nothing() {
+    let (knee, s) = bend();
+    let c = contacts(&knee, &s.sample(&knee).unwrap());
+    let bw = knee.body_weight();
+    assert!(c.ml.abs() < 1e-5 * bw, "the other leg pushes with {} N", c.ml);
+    // The weight of what the model carries, from the subject file: the
+    // tibia with the foot, the patella, the femur, and the activity's share
+    // of the head, arms and trunk.
+    let mass = |b: Body| knee.subject.segment(b).unwrap().mass;
+    let share = knee.simulation.activity.load_share;
+    let weight = knee.subject.subject.gravity
+        * (mass(Body::Tibia) + mass(Body::Pat) + mass(Body::Femur) + share * mass(Body::Pelvis));
+    let external = vector(&outputs(&knee, &s), "external_force.x in N");
+    assert!((external.y - weight).abs() < 1e-4, "{external:?} against {weight} N");
+    assert!(external.x.abs() < 1e-4 && external.z.abs() < 1e-4, "{external:?}");
+}
+
+#[test]
+fn the_ground_balances_what_the_knee_passes_to_the_tibia() {
+    // Two routes to the ground's force on the ankle: the model's, from the
+    // momentum of every body (the `external_force` output less the other
+    // leg's support at the hip); and the tibia's own balance at rest, from
+    // the contact multipliers and the tissue loads on it.
+    let (knee, s) = bend();
+    let sample = s.sample(&knee).unwrap();
+    let c = contacts(&knee, &sample);
+    let (states, loads) = Leg::new(&knee).tissue_loads(&s.x, &s.drive);
+    let tibia = states.get(Body::Tibia).pose;
+    // Components in the femur frame.
+    let mut on_tibia: Vector3<f64> = loads
+        .loads
+        .iter()
+        .filter(|l| l.body == Body::Tibia)
+        .map(|l| l.force)
+        .sum();
+    for k in 0..2 {
+        on_tibia -= c.tf[k] * (tibia.rotation * Vector3::from(c.tf_normals[k]));
+    }
+    // The tibia leans forward in N by its prescribed lean.
+    let flexion = s.x[0];
+    let lean: f64 = knee
+        .simulation
+        .prescribed
+        .as_ref()
+        .unwrap()
+        .tibia_lean
+        .iter()
+        .rev()
+        .fold(0.0, |a, c| a * flexion + c);
+    let n_from_tibia = Rotation3::from_axis_angle(&Vector3::z_axis(), -lean);
+    let n_from_femur = n_from_tibia * tibia.rotation.to_rotation_matrix().inverse();
+    let p = knee.equations.bend().unwrap();
+    let weight = -p.g * p.m_tibia * Vector3::y();
+    let by_tibia = -(n_from_femur * on_tibia) - weight;
+    let out = outputs(&knee, &s);
+    let by_momentum = vector(&out, "external_force.x in N") - c.ml * Vector3::z();
+    let bw = knee.body_weight();
+    assert!(by_tibia.norm() > 0.3 * bw, "the knee is loaded: {by_tibia:?}");
+    assert!(
+        (by_tibia - by_momentum).norm() < 1e-6 * bw,
+        "tibia: {by_tibia:?}, momentum: {by_momentum:?}"
+    );
+}
+
+#[test]
+fn the_mass_centre_stands_over_the_foot() {
+    // The trunk's prescribed lean keeps the mass centre over the same point
+    // of the foot as standing; the foot reaches about 5 cm behind the ankle
+    // centre and 20 cm ahead of it (de Leva's 0.267 m foot, KD §2.1).
+    let (knee, s) = bend();
+    let centre = vector(&outputs(&knee, &s), "mass_centre.x in N");
+    assert!((-0.05..0.20).contains(&centre.x), "{centre:?}");
+}
+
+#[test]
+fn upright_with_no_lean_the_trunk_sits_where_the_reference_pose_puts_it() {
+    let (knee, _) = bend();
+    let mut x = [0.0; NX];
+    // The patella where the reference puts it; the knee straight.
+    let pat = knee.tissues.reference[Body::Pat.index()].translation.vector;
+    x[9..12].copy_from_slice(pat.as_slice());
+    let placed = knee.body_states(&x).get(Body::Pelvis).pose;
+    let reference = knee.tissues.reference[Body::Pelvis.index()];
+    // The two hip centres of the subject file, in FEMUR and in PELVIS, meet
+    // at the reference pose to 0.04 mm.
+    assert!(
+        (placed.translation.vector - reference.translation.vector).norm() < 1e-4,
+        "{placed:?} against {reference:?}"
+    );
+    assert!(placed.rotation.angle_to(&reference.rotation) < 1e-12);
+}
