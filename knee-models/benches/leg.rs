@@ -1,6 +1,7 @@
-//! The extension leg's right-hand side and its parts, at the static starts
-//! of the Medial Pivot at 30° flexion (point contacts) and the normal knee
-//! at 90° (condyle spheres): the tissue loads and their resultants, the
+//! The leg's right-hand side and its parts, at the static starts of the
+//! extension's Medial Pivot at 30° flexion (point contacts) and normal knee
+//! at 90° (condyle spheres), and of the normal knee standing in the deep
+//! knee bend: the tissue loads and their resultants, the
 //! generated equations' constrained solve, and the whole `Leg::rhs` the
 //! integrator calls; one tibial contact's gap, point and sphere; and the
 //! normal knee's whole extension, its start and its motion (the run
@@ -41,11 +42,16 @@ fn alternating(iters: u64, xs: &[[f64; g::NX]; 2], mut f: impl FnMut(&[f64; g::N
 
 fn main() {
     let mut c = Criterion::default().without_plots().configure_from_args();
-    for (label, implant, flexion) in [
-        ("Medial Pivot at 30°", "medial_pivot", 30.0),
-        ("normal knee at 90°", "normal", 90.0),
+    let extension = |implant: &str| Files {
+        implant: Files::implant_path(implant),
+        ..Files::extension_defaults()
+    };
+    for (label, files, flexion) in [
+        ("Medial Pivot at 30°", extension("medial_pivot"), Some(30.0)),
+        ("normal knee at 90°", extension("normal"), Some(90.0)),
+        ("normal knee standing in the bend", Files::bend_defaults(), None),
     ] {
-        bench_leg(&mut c, label, implant, flexion);
+        bench_leg(&mut c, label, &files, flexion);
     }
     bench_gaps(&mut c);
     bench_run(&mut c);
@@ -68,22 +74,20 @@ fn bench_run(c: &mut Criterion) {
     group.finish();
 }
 
-/// The leg's right-hand side and its parts at the static start of
-/// `implant` at `flexion` degrees.
-fn bench_leg(c: &mut Criterion, label: &str, implant: &str, flexion: f64) {
-    let files = Files {
-        implant: Files::implant_path(implant),
-        ..Files::extension_defaults()
-    };
-    let mut knee = Knee::load(&files).expect("the shipped files load");
-    knee.simulation.activity.start_flexion_deg = flexion;
+/// The leg's right-hand side and its parts at the static start of the
+/// knee of `files` at `flexion` degrees (the activity's start if `None`).
+fn bench_leg(c: &mut Criterion, label: &str, files: &Files, flexion: Option<f64>) {
+    let mut knee = Knee::load(files).expect("the shipped files load");
+    if let Some(f) = flexion {
+        knee.simulation.activity.start_flexion_deg = f;
+    }
     let s = start(&knee).expect("a static start");
     let leg = Leg::new(&knee);
     let mut nudged = s.x;
     nudged[0] += 1e-9;
     let xs = [s.x, nudged];
     let w = leg.wrenches(&s.x, &s.drive);
-    let mut group = c.benchmark_group(format!("extension leg, {label}"));
+    let mut group = c.benchmark_group(format!("leg, {label}"));
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| {
             alternating(n, &xs, |x| {

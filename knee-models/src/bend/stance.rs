@@ -31,12 +31,10 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
         return Ok(None);
     }
     let flexion = knee.simulation.activity.start_flexion_deg.to_radians();
-    let fail = |message: String| SetupError::StartPose {
+    let fail = |message: String| SetupError::Stance {
         file: knee.files.implant.display().to_string(),
-        message: format!(
-            "cannot stand at the bend's first flexion, {:.1}°: {message}",
-            flexion.to_degrees()
-        ),
+        flexion_deg: flexion.to_degrees(),
+        message,
     };
     // A first position: the knee assembled with the tibia centred under the
     // femur, as the extension's mediolateral constraint centres it.

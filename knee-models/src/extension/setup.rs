@@ -107,6 +107,16 @@ pub enum SetupError {
         /// What the file asks for.
         found: Activity,
     },
+    /// The bend's leg finds no rest to stand in at its first flexion.
+    #[error("{file}: the leg cannot stand at the bend's first flexion, {flexion_deg:.1}°: {message}")]
+    Stance {
+        /// The geometry file of the design.
+        file: String,
+        /// The first flexion, degrees.
+        flexion_deg: f64,
+        /// Why.
+        message: String,
+    },
     /// A model constant has no value in the parameter files.
     #[error("no parameter file gives the model constant `{name}`")]
     Constant {
