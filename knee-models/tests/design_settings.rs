@@ -5,6 +5,7 @@
 use knee_models::extension::{Files, apply_design_settings};
 use knee_models::geometry::GeometryFile;
 use knee_models::geometry::design::{DesignDef, PatellaSettings};
+use knee_models::params::simulation::Activity;
 use knee_models::params::{ControllerFile, Subject};
 
 fn shipped() -> (Subject, ControllerFile) {
@@ -20,7 +21,12 @@ fn a_design_without_settings_takes_the_subjects_and_controllers() {
     let (mut subject, mut controller) = shipped();
     let (s0, c0) = (subject.clone(), controller.clone());
     let normal = GeometryFile::load(Files::implant_path("normal")).unwrap();
-    apply_design_settings(normal.raw.design.as_ref().unwrap(), &mut subject, &mut controller);
+    apply_design_settings(
+        normal.raw.design.as_ref().unwrap(),
+        Activity::Extension,
+        &mut subject,
+        &mut controller,
+    );
     assert_eq!((subject, controller), (s0, c0));
 }
 
@@ -37,12 +43,17 @@ fn a_design_with_settings_replaces_only_what_it_gives() {
         }),
         ..DesignDef::default()
     };
-    apply_design_settings(&design, &mut subject, &mut controller);
+    let (mut bend_subject, mut bend_controller) = (subject.clone(), controller.clone());
+    apply_design_settings(&design, Activity::Extension, &mut subject, &mut controller);
     assert_eq!(subject.kinematics.patella_flexion, vec![0.0, 0.8]);
     assert_eq!(controller.patella.gain, 0.0);
     assert_eq!(controller.patella.step, c0.patella.step);
     assert_eq!(controller.flexion, c0.flexion);
     assert_eq!(controller.quadriceps, c0.quadriceps);
+    // The stabiliser was tuned on the extension; the bend keeps its own.
+    apply_design_settings(&design, Activity::DeepKneeBend, &mut bend_subject, &mut bend_controller);
+    assert_eq!(bend_subject.kinematics.patella_flexion, vec![0.0, 0.8]);
+    assert_eq!(bend_controller, c0);
 }
 
 #[test]

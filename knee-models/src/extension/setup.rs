@@ -182,7 +182,7 @@ impl Knee {
         let simulation = SimulationFile::load(&files.simulation)?;
         let implant = GeometryFile::load(&files.implant)?;
         if let Some(design) = &implant.raw.design {
-            apply_design_settings(design, &mut subject, &mut controller);
+            apply_design_settings(design, simulation.activity.model, &mut subject, &mut controller);
         }
         for group in implant.raw.design.iter().flat_map(|d| &d.removed_ligaments) {
             if !tissue_file.ligament.iter().any(|b| &b.group == group) {
@@ -278,11 +278,22 @@ impl Knee {
 
 /// A design's own patellar settings (`[design.patella]`) in place of the
 /// subject's and controller's: the one place a run takes them, so that the
-/// host, the start and the controller all see the same.
-pub fn apply_design_settings(design: &DesignDef, subject: &mut Subject, controller: &mut ControllerFile) {
+/// host, the start and the controller all see the same. The patella's
+/// flexion is the design's in every activity; its stabiliser settings were
+/// tuned on the extension and apply there only, the bend's controller file
+/// keeping its own.
+pub fn apply_design_settings(
+    design: &DesignDef,
+    activity: Activity,
+    subject: &mut Subject,
+    controller: &mut ControllerFile,
+) {
     if let Some(p) = &design.patella {
         if let Some(f) = &p.flexion {
             subject.kinematics.patella_flexion = f.clone();
+        }
+        if activity != Activity::Extension {
+            return;
         }
         if let Some(g) = p.stabiliser_gain {
             controller.patella.gain = g;

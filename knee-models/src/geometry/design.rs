@@ -89,10 +89,11 @@ pub struct PatellaSettings {
     /// Patella flexion as a polynomial in knee flexion (rad, constant term first).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexion: Option<Vec<f64>>,
-    /// The tilt stabiliser's gain (factor change per rad of tilt change).
+    /// The tilt stabiliser's gain in the extension (factor change per rad
+    /// of tilt change).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stabiliser_gain: Option<f64>,
-    /// The tilt stabiliser's constant step.
+    /// The tilt stabiliser's constant step in the extension.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stabiliser_step: Option<f64>,
 }
