@@ -93,7 +93,7 @@ impl<'a> Leg<'a> {
 impl Leg<'_> {
     /// The body states and every element's report and loads at `x` under
     /// `drive` (what a record reports; the right-hand side needs only
-    /// [`Leg::inputs`]).
+    /// [`Leg::wrenches`]).
     pub fn tissue_loads(&self, x: &[f64; NX], drive: &[f64; ND]) -> (BodyStates, TissueLoads) {
         let states = self.knee.body_states(x);
         let loads = self.knee.tissues.evaluate(&states, &drive_of(drive));
