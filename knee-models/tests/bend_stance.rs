@@ -121,3 +121,52 @@ fn upright_with_no_lean_the_trunk_sits_where_the_reference_pose_puts_it() {
     );
     assert!(placed.rotation.angle_to(&reference.rotation) < 1e-12);
 }
+
+#[test]
+fn the_representative_designs_stand_with_the_patella_seated() {
+    // Newton's method throws their patella off the groove from the first
+    // guess (its spin and ML shift nearly singular there); relaxed by
+    // pseudo-transient continuation it seats, and the leg stands with the
+    // other leg pushing on nothing (2026-12-24: tilt 4.9-5.8°, ML within
+    // 0.3 mm of the groove, Q_T 12-15 N).
+    use knee_models::extension::pose::index;
+    for design in [
+        "nkii_cpe",
+        "nkii_ucpe",
+        "axiom_aclr",
+        "hermes_aclr",
+        "preproduction_aclr",
+    ] {
+        let files = Files {
+            implant: Files::implant_path(design),
+            ..Files::bend_defaults()
+        };
+        let knee = Knee::load(&files).unwrap_or_else(|e| panic!("{design} stands: {e}"));
+        let s = start(&knee).expect("rests");
+        let bw = knee.body_weight();
+        let c = contacts(&knee, &s.sample(&knee).unwrap());
+        assert!(c.ml.abs() < 1e-5 * bw, "{design}: the other leg pushes with {} N", c.ml);
+        assert!(c.tf.iter().chain(&c.pf).all(|f| *f > 0.0), "{design}: {c:?}");
+        // Seated: tilted no more than the seed's designs tilt in the bend
+        // (-2..5°, seed L1076) give or take 5°, and in its groove; the
+        // quadriceps pull.
+        let tilt = s.x[index("patella_tilt")].to_degrees();
+        assert!((-7.0..10.0).contains(&tilt), "{design}: patella tilt {tilt}°");
+        let shift = (knee
+            .body_states(&s.x)
+            .get(knee_models::params::Body::Pat)
+            .pose
+            .translation
+            .vector
+            - knee.tissues.reference[knee_models::params::Body::Pat.index()]
+                .translation
+                .vector)
+            .z;
+        assert!(
+            shift.abs() < 5e-3,
+            "{design}: the patella {} mm off its groove",
+            1e3 * shift
+        );
+        assert!(s.drive[0] > 0.0, "{design}: Q_T {} N", s.drive[0]);
+    }
+}

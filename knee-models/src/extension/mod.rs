@@ -29,6 +29,7 @@ pub mod stepper;
 pub use contact::Contacts;
 pub use leg::{Leg, ND, drive_array, drive_of};
 pub use pose::{
-    Equilibrium, Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess,
+    Equilibrium, Placement, PoseError, assemble, constrain_speeds, equilibrium, equilibrium_relaxed, relax_patella,
+    settle_patella, starting_guess,
 };
 pub use setup::{Files, Knee, SetupError, apply_design_settings};

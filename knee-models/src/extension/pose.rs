@@ -31,6 +31,13 @@ const DEPENDENT: [&str; NH] = [
 /// equilibrium settles.
 const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "patella_z"];
 
+/// The free coordinates of the patella, and of the tibia: where Newton's
+/// method fails, the patella alone is relaxed into its groove, and in the
+/// whole leg the tibia's rotation and AP position, which only ligaments
+/// that may be slack hold, the patella kept at its rest on the tibia's way.
+const PATELLA: [&str; 3] = ["patella_spin", "patella_y", "patella_z"];
+const TIBIA: [&str; 2] = ["rotation", "tibia_x"];
+
 /// The coordinates that are lengths (m); the rest are angles (rad).
 const TRANSLATIONS: [&str; 6] = ["tibia_x", "tibia_y", "tibia_z", "patella_x", "patella_y", "patella_z"];
 
@@ -206,13 +213,51 @@ impl Unknown {
 
 /// Newton's method on `unknowns` for zero accelerations of the speeds of
 /// the same coordinates (Q_T balancing flexion), from `(x, drive)`, the
-/// Jacobian by forward differences.
+/// Jacobian by forward differences; where it finds none and `damped` names
+/// coordinates, pseudo-transient continuation on them from `(x, drive)`
+/// again ([`iterate`]), whose failure reports Newton's.
 fn settle(
     knee: &Knee,
     x: &mut [f64; NX],
     drive: &mut [f64; ND],
     unknowns: &[Unknown],
     tol: f64,
+    damped: &[usize],
+) -> Result<(f64, usize), PoseError> {
+    let (x0, drive0) = (*x, *drive);
+    match iterate(knee, x, drive, unknowns, tol, None, damped) {
+        Err(newton @ PoseError::NoEquilibrium { .. }) if !damped.is_empty() => {
+            let (mut y, mut d) = (x0, drive0);
+            match iterate(knee, &mut y, &mut d, unknowns, tol, Some(MAX_RELAXED), damped) {
+                Ok(found) => {
+                    (*x, *drive) = (y, d);
+                    Ok(found)
+                }
+                Err(_) => Err(newton),
+            }
+        }
+        other => other,
+    }
+}
+
+/// Newton's method with `relaxed: None`; with `Some(n)`, at most `n` steps
+/// of pseudo-transient continuation: each step the implicit Euler step of
+/// the overdamped motion `z' = a(z)` (damping proportional to each body's
+/// inertia) over a pseudo-time step that starts where the first step is
+/// within the step limits and grows as the accelerations fall (switched
+/// evolution relaxation), until it is Newton's method. Only the coordinates
+/// `damped` move so; the other unknowns' rows stay Newton's (Q_T is no
+/// body: the flexion is held as the controller holds it while the rest
+/// settles). Like the dynamic relaxation it comes to a stable rest from
+/// guesses Newton's method diverges from.
+fn iterate(
+    knee: &Knee,
+    x: &mut [f64; NX],
+    drive: &mut [f64; ND],
+    unknowns: &[Unknown],
+    tol: f64,
+    relaxed: Option<usize>,
+    damped: &[usize],
 ) -> Result<(f64, usize), PoseError> {
     let leg = Leg::new(knee);
     let of: Vec<usize> = unknowns
@@ -242,13 +287,54 @@ fn settle(
         }),
     );
     let mut residual = f64::INFINITY;
-    for iteration in 0..MAX_NEWTON {
-        let (y, d) = apply(&z, x, drive)?;
-        let a = accelerations(&leg, &y, &d, &of)?;
+    let iterations = relaxed.unwrap_or(MAX_NEWTON);
+    // The pseudo-time step (none for Newton's method), and the last accepted
+    // point with its accelerations and Jacobian, to step again from with a
+    // shorter pseudo-time step when a step leaves the surfaces.
+    let mut dt = f64::INFINITY;
+    let mut accepted: Option<(DVector<f64>, DVector<f64>, DMatrix<f64>)> = None;
+    let step_from = |jac: &DMatrix<f64>, a: &DVector<f64>, dt: f64| -> Option<DVector<f64>> {
+        let mut m = jac.clone();
+        for (k, u) in unknowns.iter().enumerate() {
+            if let Unknown::Coordinate(i) = u
+                && damped.contains(i)
+            {
+                m[(k, k)] -= 1.0 / dt;
+            }
+        }
+        let step = m.lu().solve(&-a)?;
+        let shrink = (0..n)
+            .map(|k| unknowns[k].limit() / step[k].abs())
+            .fold(1.0f64, f64::min);
+        Some(shrink * step)
+    };
+    for iteration in 0..iterations {
+        let evaluated = apply(&z, x, drive).and_then(|(y, d)| Ok((accelerations(&leg, &y, &d, &of)?, y, d)));
+        let (a, y, d) = match (evaluated, relaxed, &accepted) {
+            (Ok(e), ..) => e,
+            (Err(_), Some(_), Some((z0, a0, jac))) => {
+                dt /= PTC_GROWTH;
+                let Some(step) = step_from(jac, a0, dt) else { break };
+                z = z0 + step;
+                continue;
+            }
+            (Err(e), ..) => return Err(e),
+        };
+        let last = residual;
         residual = a.amax();
         (*x, *drive) = (y, d);
         if residual <= tol {
             return Ok((residual, iteration));
+        }
+        if relaxed.is_some() {
+            dt = if accepted.is_none() {
+                (0..n)
+                    .filter(|k| matches!(unknowns[*k], Unknown::Coordinate(i) if damped.contains(&i)))
+                    .map(|k| unknowns[k].limit() / a[k].abs())
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                dt * (last / residual).min(PTC_GROWTH)
+            };
         }
         let mut jac = DMatrix::zeros(n, n);
         for k in 0..n {
@@ -261,30 +347,52 @@ fn settle(
             let (yk, dk) = apply(&zk, x, drive)?;
             jac.set_column(k, &((accelerations(&leg, &yk, &dk, &of)? - &a) / h));
         }
-        let Some(step) = jac.lu().solve(&-&a) else { break };
-        let shrink = (0..n)
-            .map(|k| unknowns[k].limit() / step[k].abs())
-            .fold(1.0f64, f64::min);
-        z += shrink * step;
+        let Some(step) = step_from(&jac, &a, dt) else { break };
+        if relaxed.is_some() {
+            accepted = Some((z.clone(), a, jac));
+        }
+        z += step;
     }
     Err(PoseError::NoEquilibrium {
         flexion_deg: x[index("flexion")].to_degrees(),
         residual,
-        iterations: MAX_NEWTON,
+        iterations,
     })
 }
 
 /// Newton iterations allowed per stage.
 const MAX_NEWTON: usize = 80;
 
+/// Pseudo-transient steps allowed when Newton's method fails, and the most
+/// the pseudo-time step grows by per step.
+const MAX_RELAXED: usize = 400;
+const PTC_GROWTH: f64 = 4.0;
+
 /// Settles the patella alone, the tibia held: its spin and position for
 /// which it does not accelerate under drive `drive`. A patella far from its
 /// place stretches the patellar ligament by more than any Q_T could
 /// balance, so a start settles it before the rest.
 pub fn settle_patella(knee: &Knee, x: &mut [f64; NX], drive: &[f64; ND], tol: f64) -> Result<usize, PoseError> {
+    patella_at_rest(knee, x, drive, tol, false)
+}
+
+/// [`settle_patella`], by pseudo-transient continuation where Newton's
+/// method fails: the patella, tibia held, relaxed into its groove.
+pub fn relax_patella(knee: &Knee, x: &mut [f64; NX], drive: &[f64; ND], tol: f64) -> Result<usize, PoseError> {
+    patella_at_rest(knee, x, drive, tol, true)
+}
+
+fn patella_at_rest(
+    knee: &Knee,
+    x: &mut [f64; NX],
+    drive: &[f64; ND],
+    tol: f64,
+    relaxed: bool,
+) -> Result<usize, PoseError> {
     x[NQ..].fill(0.0);
-    let patella = ["patella_spin", "patella_y", "patella_z"].map(|n| Unknown::Coordinate(index(n)));
-    let (_, iterations) = settle(knee, x, &mut drive.clone(), &patella, tol)?;
+    let patella = PATELLA.map(|n| Unknown::Coordinate(index(n)));
+    let damped = if relaxed { PATELLA.map(index).to_vec() } else { vec![] };
+    let (_, iterations) = settle(knee, x, &mut drive.clone(), &patella, tol, &damped)?;
     Ok(iterations)
 }
 
@@ -294,6 +402,21 @@ pub fn settle_patella(knee: &Knee, x: &mut [f64; NX], drive: &[f64; ND], tol: f6
 /// accelerations below `tol`, by Newton's method from a guess close to it.
 /// An equilibrium that needs a negative Q_T is refused: muscles only pull.
 pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) -> Result<Equilibrium, PoseError> {
+    rest(knee, guess, drive, tol, false)
+}
+
+/// [`equilibrium`], by pseudo-transient continuation where Newton's
+/// method fails.
+pub fn equilibrium_relaxed(
+    knee: &Knee,
+    guess: &[f64; NX],
+    drive: &[f64; ND],
+    tol: f64,
+) -> Result<Equilibrium, PoseError> {
+    rest(knee, guess, drive, tol, true)
+}
+
+fn rest(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64, relaxed: bool) -> Result<Equilibrium, PoseError> {
     let mut x = *guess;
     x[NQ..].fill(0.0);
     let mut drive = *drive;
@@ -302,7 +425,8 @@ pub fn equilibrium(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64) 
         .map(|n| Unknown::Coordinate(index(n)))
         .chain([Unknown::Qt])
         .collect();
-    let (residual, iterations) = settle(knee, &mut x, &mut drive, &all, tol)?;
+    let damped = if relaxed { TIBIA.map(index).to_vec() } else { vec![] };
+    let (residual, iterations) = settle(knee, &mut x, &mut drive, &all, tol, &damped)?;
     if drive[0] < 0.0 {
         return Err(PoseError::NeedsPush {
             flexion_deg: x[index("flexion")].to_degrees(),

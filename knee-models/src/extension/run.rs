@@ -7,7 +7,10 @@ use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
 use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
-use super::pose::{Placement, PoseError, assemble, constrain_speeds, equilibrium, settle_patella, starting_guess};
+use super::pose::{
+    Placement, PoseError, assemble, constrain_speeds, equilibrium, equilibrium_relaxed, relax_patella, settle_patella,
+    starting_guess,
+};
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
@@ -91,7 +94,8 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
     match from {
         Some(s) => {
             // Walked there in small steps, each assembled from the last, as
-            // the contacts' Newton solve converges only from nearby.
+            // the contacts' Newton solve converges only from nearby; relaxed
+            // only where Newton's method fails from there.
             let mut x = s.x;
             let steps = ((flexion - x[0]).abs() / CONTINUATION_STEP).ceil().max(1.0);
             let from = x[0];
@@ -99,27 +103,41 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
                 x[0] = from + (flexion - from) * k as f64 / steps;
                 assemble(knee, 0.0, &mut x)?;
             }
-            settle_from(knee, flexion, x, s.drive)
+            settle_from(knee, flexion, x, s.drive, true)
         }
         None => {
             // The design's in vivo pose where it is at this flexion, then
-            // each placement of the first guess in turn; the first error is
-            // reported, the one from the most faithful guess.
-            let in_vivo = knee.start_pose.filter(|x| (x[0] - flexion).abs() < 1e-12).map(Ok);
-            let guesses = in_vivo
-                .into_iter()
-                .chain(Placement::ALL.into_iter().map(|p| starting_guess(knee, flexion, p)));
+            // each placement of the first guess in turn, by Newton's method;
+            // only if none converges are they tried again in the same order,
+            // relaxed by pseudo-transient continuation where Newton's method
+            // fails (the bend's standing start of the representative
+            // designs, whose patella Newton's method throws off the groove).
+            // The first error is reported, the one from the most faithful
+            // guess.
+            let guesses = || {
+                let in_vivo = knee.start_pose.filter(|x| (x[0] - flexion).abs() < 1e-12).map(Ok);
+                in_vivo
+                    .into_iter()
+                    .chain(Placement::ALL.into_iter().map(|p| starting_guess(knee, flexion, p)))
+            };
             let mut first_error = None;
-            for guess in guesses {
-                let attempt = guess.map_err(RunError::from).and_then(|mut x| {
-                    let drive = drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
-                    settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
-                    settle_from(knee, flexion, x, drive)
-                });
-                match attempt {
-                    Ok(s) => return Ok(s),
-                    Err(e) => {
-                        first_error.get_or_insert(e);
+            for relaxed in [false, true] {
+                for guess in guesses() {
+                    let attempt = guess.map_err(RunError::from).and_then(|mut x| {
+                        let drive =
+                            drive_array(knee.controller.flexion.initial_qt, &knee.controller.quadriceps.factors);
+                        if relaxed {
+                            relax_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+                        } else {
+                            settle_patella(knee, &mut x, &drive, EQUILIBRIUM_TOL)?;
+                        }
+                        settle_from(knee, flexion, x, drive, relaxed)
+                    });
+                    match attempt {
+                        Ok(s) => return Ok(s),
+                        Err(e) => {
+                            first_error.get_or_insert(e);
+                        }
                     }
                 }
             }
@@ -128,8 +146,9 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
     }
 }
 
-/// The rest state at `flexion` relaxed to from `(x, drive)`.
-fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<Start, RunError> {
+/// The rest state at `flexion` relaxed to from `(x, drive)`; `relaxed`, by
+/// pseudo-transient continuation where Newton's method fails.
+fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND], relaxed: bool) -> Result<Start, RunError> {
     let (mut x, drive) = match knee.activity() {
         Activity::Extension => relax(knee, flexion, x, drive)?,
         // The relaxation's damping acts on the tibia and the patella
@@ -143,7 +162,11 @@ fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Res
     // equilibrium is wanted at the flexion asked for.
     x[0] = flexion;
     assemble(knee, 0.0, &mut x)?;
-    let e = equilibrium(knee, &x, &drive, EQUILIBRIUM_TOL)?;
+    let e = if relaxed {
+        equilibrium_relaxed(knee, &x, &drive, EQUILIBRIUM_TOL)?
+    } else {
+        equilibrium(knee, &x, &drive, EQUILIBRIUM_TOL)?
+    };
     Ok(Start {
         x: e.x,
         drive: e.drive,
