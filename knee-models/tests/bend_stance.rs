@@ -170,3 +170,39 @@ fn the_representative_designs_stand_with_the_patella_seated() {
         assert!(s.drive[0] > 0.0, "{design}: Q_T {} N", s.drive[0]);
     }
 }
+
+#[test]
+fn the_hips_rotational_stiffness_restores_the_femurs_turn() {
+    // Upright with no lean the trunk is square to the foot, so turning the
+    // knee by θ turns the femur by -θ relative to the trunk, and the hip's
+    // generalized force on the knee's rotation is -k θ at any θ (the model
+    // measures the turn by atan2 of the turned axes, exactly θ).
+    use knee_models::model::{BendHost, Equations, NQ, NU};
+    let (knee, _) = bend();
+    let Equations::Bend(p, pre) = &knee.equations else {
+        panic!("the bend's equations")
+    };
+    let host = BendHost::new(&knee.host, pre);
+    let rotation = knee_models::extension::pose::index("rotation");
+    let pat = knee.tissues.reference[Body::Pat.index()].translation.vector;
+    for theta in [-0.2f64, 0.05, 0.3] {
+        let mut q = [0.0; NQ];
+        q[9..12].copy_from_slice(pat.as_slice());
+        q[rotation] = theta;
+        let u = [0.0; NU];
+        let force = |k: f64| {
+            let p = dkb::Params {
+                k_hip_rotation: k,
+                ..p.clone()
+            };
+            dkb::mass_forcing(&p, &host, 0.0, &q, &u, &[0.0; dkb::NR]).1[rotation]
+        };
+        let k = p.k_hip_rotation;
+        let by_hip = force(k) - force(0.0);
+        assert!(
+            (by_hip + k * theta).abs() < 1e-9 * k,
+            "θ = {theta}: {by_hip} against {}",
+            -k * theta
+        );
+    }
+}
