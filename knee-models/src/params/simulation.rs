@@ -181,23 +181,6 @@ impl Validate for SimulationFile {
             }
             None => {}
         }
-        let p = KeyPath::root().key("prescribed");
-        match &self.prescribed {
-            Some(m) => {
-                for (k, v) in [("tibia_lean", &m.tibia_lean), ("trunk_lean", &m.trunk_lean)] {
-                    if v.is_empty() {
-                        c.fail(p.key(k), "needs at least one coefficient");
-                    }
-                    for (i, x) in v.iter().enumerate() {
-                        c.finite(p.key(k).index(i), *x);
-                    }
-                }
-            }
-            None if self.activity.model == Activity::DeepKneeBend => {
-                c.fail(p, "is needed by the deep knee bend (tibia_lean, trunk_lean)");
-            }
-            None => {}
-        }
         if self.integrator.max_time < self.motion_time() {
             c.fail(
                 i.key("max_time"),

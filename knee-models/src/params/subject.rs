@@ -178,15 +178,6 @@ impl Validate for Subject {
         {
             c.fail(j.key("hip_rotation_stiffness"), "must not be negative");
         }
-        let j = root.key("joints");
-        c.finite3(j.key("ankle_in_tibia"), self.joints.ankle_in_tibia);
-        c.finite3(j.key("hip_in_femur"), self.joints.hip_in_femur);
-        c.finite3(j.key("hip_in_pelvis"), self.joints.hip_in_pelvis);
-        if c.finite(j.key("hip_rotation_stiffness"), self.joints.hip_rotation_stiffness)
-            && self.joints.hip_rotation_stiffness < 0.0
-        {
-            c.fail(j.key("hip_rotation_stiffness"), "must not be negative");
-        }
         for b in Body::ALL {
             if !self.body.contains_key(&b) {
                 c.fail(root.key("body").key(b.name()), "missing body");
