@@ -321,3 +321,29 @@ fn a_non_finite_quadriceps_maximum_is_refused() {
         );
     }
 }
+
+#[test]
+fn the_bend_s_prescribed_motions_and_the_hip_are_checked_where_written() {
+    use knee_models::params::SimulationFile;
+    let bend = source("simulation/deep_knee_bend.toml");
+    let src = bend.replacen("tibia_lean = [0.0, 0.25]", "tibia_lean = []", 1);
+    let e = parse::<SimulationFile>("data/simulation/bad.toml", &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "prescribed.tibia_lean", "{e}");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "tibia_lean = []"), "{e}");
+    // The bend cannot run without them; the extension needs none.
+    let start = bend.find("[prescribed]").unwrap();
+    let end = bend.find("[integrator]").unwrap();
+    let without = format!("{}{}", &bend[..start], &bend[end..]);
+    let e = parse::<SimulationFile>("data/simulation/bad.toml", &without).unwrap_err();
+    assert_eq!(e.key.to_string(), "prescribed", "{e}");
+    assert!(e.to_string().contains("needed by the deep knee bend"), "{e}");
+    let subject = source("subjects/normal.toml");
+    let src = subject.replacen("hip_rotation_stiffness = 28.65", "hip_rotation_stiffness = -1.0", 1);
+    let e = parse::<Subject>("data/subjects/bad.toml", &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "joints.hip_rotation_stiffness", "{e}");
+    assert_eq!(
+        e.line_col.unwrap().0,
+        line_of(&src, "hip_rotation_stiffness = -1.0"),
+        "{e}"
+    );
+}
