@@ -193,7 +193,7 @@ fn the_hips_rotational_stiffness_restores_the_femurs_turn() {
         let force = |k: f64| {
             let p = dkb::Params {
                 k_hip_rotation: k,
-                ..p.clone()
+                ..(**p).clone()
             };
             dkb::mass_forcing(&p, &host, 0.0, &q, &u, &[0.0; dkb::NR]).1[rotation]
         };

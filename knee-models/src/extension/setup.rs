@@ -320,7 +320,7 @@ fn equations(subject: &Subject, simulation: &SimulationFile) -> Result<Equations
                 coefficients: c.to_vec(),
             };
             Equations::Bend(
-                constants::params::<dkb::Params>(&values).map_err(missing)?,
+                Box::new(constants::params::<dkb::Params>(&values).map_err(missing)?),
                 Prescribed {
                     tibia_lean: poly(&p.tibia_lean),
                     trunk_lean: poly(&p.trunk_lean),

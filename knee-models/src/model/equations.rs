@@ -81,8 +81,9 @@ pub const CONTACT_OUTPUTS: usize = 12;
 pub enum Equations {
     /// The seated extension (`extension.kane`): the femur is the ground.
     Extension(extension::Params),
-    /// The deep knee bend (`dkb.kane`): the ankle is on the ground.
-    Bend(dkb::Params, Prescribed),
+    /// The deep knee bend (`dkb.kane`): the ankle is on the ground. Its
+    /// constants are boxed, being twice the extension's.
+    Bend(Box<dkb::Params>, Prescribed),
 }
 
 /// The constants of the tibia and the patella, which every knee model has.
@@ -125,7 +126,7 @@ impl Equations {
     pub fn knee(&self) -> KneeConstants {
         match self {
             Equations::Extension(p) => p.into(),
-            Equations::Bend(p, _) => p.into(),
+            Equations::Bend(p, _) => p.as_ref().into(),
         }
     }
 
