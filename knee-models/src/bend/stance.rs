@@ -80,10 +80,15 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
             }
             return Ok(Some(rest));
         }
+        if f1 == f0 {
+            // The push does not change with the hip's position: no root to
+            // step towards.
+            break;
+        }
         let next = h1 - f1 * (h1 - h0) / (f1 - f0);
         (h0, f0, h1, last) = (h1, f1, next, rest);
     }
     Err(fail(format!(
-        "the other leg's push at the hip did not vanish within {ITERATIONS} steps"
+        "the other leg's push at the hip did not vanish within {ITERATIONS} secant steps"
     )))
 }
