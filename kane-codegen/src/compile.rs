@@ -13,54 +13,140 @@ use crate::emit::emit;
 use crate::model::build;
 use std::path::{Path, PathBuf};
 
+/// One model compiled: its generated module, its readable listing, every
+/// file read (for `rerun-if-changed`) and its warnings, each rendered.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compiled {
+    /// The Rust module.
+    pub code: String,
+    /// The equations as `kane eom` prints them.
+    pub listing: String,
+    /// The model file and every file it includes.
+    pub files: Vec<PathBuf>,
+    /// The warnings, each as `kane check` renders it.
+    pub warnings: Vec<String>,
+}
+
 /// Compiles one model: checks it, forms its equations and emits the Rust
-/// module and the readable listing. Returns the module's source, the
-/// listing, and every file read (for `rerun-if-changed`); on error, the
-/// rendered diagnostics.
-pub fn model(path: &Path) -> Result<(String, String, Vec<PathBuf>), String> {
+/// module and the readable listing; on error, the rendered diagnostics.
+pub fn model(path: &Path) -> Result<Compiled, String> {
     let checked = kane_dsl::check_file(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let files: Vec<PathBuf> = checked.sources.files().map(|(_, f)| f.path.clone()).collect();
     if checked.errors().next().is_some() {
         return Err(checked.render());
     }
+    let warnings = checked.diagnostics.iter().map(|d| d.render(&checked.sources)).collect();
     let m = checked.model.as_ref().expect("no errors");
     let built = build(m).map_err(|d| kane_dsl::render_all(&[*d], &checked.sources))?;
     let code = emit(&built, &checked.sources).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok((code, format!("model {}\n\n{}", built.name, built.equations), files))
+    Ok(Compiled {
+        code,
+        listing: format!("model {}\n\n{}", built.name, built.equations),
+        files,
+        warnings,
+    })
 }
 
-/// For `build.rs`: compiles each model to `OUT_DIR/NAME.rs` (and its
-/// listing to `OUT_DIR/NAME.eom.txt`), asks Cargo to rerun when any file
-/// read changes, and on an error prints the diagnostics and fails the build.
-/// Each model is derived in its own [`crate::scoped`] arena, so that one
-/// model's expressions do not stay in memory while the next is derived.
+/// For `build.rs`, where the build script decides what a failure does:
+/// compiles each model to `OUT_DIR/NAME.rs` (and its listing to
+/// `OUT_DIR/NAME.eom.txt`), asks Cargo to rerun when any file read
+/// changes, hands Cargo each warning (`cargo:warning=`), and returns every
+/// model's diagnostics if any failed. Each model is derived in its own
+/// [`crate::scoped`] arena, so that one model's expressions do not stay in
+/// memory while the next is derived.
+pub fn try_models<P: AsRef<Path>>(paths: &[P]) -> Result<(), String> {
+    let out = std::env::var_os("OUT_DIR").ok_or("OUT_DIR is not set: compile models from a build script")?;
+    compile_into(paths, Path::new(&out), |line| println!("{line}"))
+}
+
+/// For `build.rs`: [`try_models`], printing the diagnostics and failing
+/// the build on an error.
 pub fn models<P: AsRef<Path>>(paths: &[P]) {
-    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR is set by Cargo for build scripts"));
-    let mut failed = false;
+    if let Err(diagnostics) = try_models(paths) {
+        eprintln!("{diagnostics}");
+        std::process::exit(1);
+    }
+}
+
+/// [`try_models`] into `out`, each instruction to Cargo handed to `cargo`.
+fn compile_into<P: AsRef<Path>>(paths: &[P], out: &Path, mut cargo: impl FnMut(&str)) -> Result<(), String> {
+    let mut failures = String::new();
     for p in paths {
         let path = p.as_ref().to_owned();
-        println!("cargo:rerun-if-changed={}", path.display());
+        cargo(&format!("cargo:rerun-if-changed={}", path.display()));
         match crate::scoped(|| model(&path)) {
-            Ok((code, listing, files)) => {
-                for f in files {
-                    println!("cargo:rerun-if-changed={}", f.display());
+            Ok(compiled) => {
+                for f in &compiled.files {
+                    cargo(&format!("cargo:rerun-if-changed={}", f.display()));
+                }
+                // Cargo shows one line per instruction.
+                for line in compiled.warnings.iter().flat_map(|w| w.lines()) {
+                    cargo(&format!("cargo:warning={line}"));
                 }
                 let stem = path
                     .file_stem()
                     .map_or("model".into(), |s| s.to_string_lossy().into_owned());
-                let write = |name: String, text: &str| {
-                    std::fs::write(out.join(&name), text).unwrap_or_else(|e| panic!("cannot write {name}: {e}"))
-                };
-                write(format!("{stem}.rs"), &code);
-                write(format!("{stem}.eom.txt"), &listing);
+                for (name, text) in [
+                    (format!("{stem}.rs"), &compiled.code),
+                    (format!("{stem}.eom.txt"), &compiled.listing),
+                ] {
+                    std::fs::write(out.join(&name), text).map_err(|e| format!("cannot write {name}: {e}"))?;
+                }
             }
-            Err(diagnostics) => {
-                eprintln!("{diagnostics}");
-                failed = true;
-            }
+            Err(diagnostics) => failures.push_str(&diagnostics),
         }
     }
-    if failed {
-        std::process::exit(1);
+    if failures.is_empty() { Ok(()) } else { Err(failures) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("kane-compile-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    const PENDULUM: &str = "constant m = 1 [kg], l = 1 [m], g = 9.81 [m/s^2]\ncoordinate q\nspeed u\nnewtonian N\nframe A = rotate(N, z, q)\npoint P = No - l*A.y\nparticle P mass m\ngravity = -g*N.y\n";
+
+    #[test]
+    fn a_models_warnings_reach_cargo_and_its_files_are_written() {
+        let d = dir("warn");
+        let path = d.join("pendulum.kane");
+        std::fs::write(&path, format!("{PENDULUM}constant spare = 2\n")).unwrap();
+        let mut said = Vec::new();
+        compile_into(&[&path], &d, |l| said.push(l.to_owned())).expect("compiles");
+        assert!(
+            said.iter().any(|l| l.starts_with("cargo:rerun-if-changed=")),
+            "{said:?}"
+        );
+        assert!(
+            said.iter()
+                .any(|l| l.starts_with("cargo:warning=") && l.contains("spare")),
+            "{said:?}"
+        );
+        assert!(
+            std::fs::read_to_string(d.join("pendulum.rs"))
+                .unwrap()
+                .contains("pub fn rhs")
+        );
+        assert!(
+            std::fs::read_to_string(d.join("pendulum.eom.txt"))
+                .unwrap()
+                .starts_with("model pendulum")
+        );
+    }
+
+    #[test]
+    fn a_failing_model_is_an_error_naming_its_file_and_the_others_still_compile() {
+        let d = dir("fail");
+        let (bad, good) = (d.join("bad.kane"), d.join("good.kane"));
+        std::fs::write(&bad, "coordinate q\nspeed u\nnewtonian N\nframe A = rotate(N, z, r)\n").unwrap();
+        std::fs::write(&good, PENDULUM).unwrap();
+        let e = compile_into(&[&bad, &good], &d, |_| ()).expect_err("bad.kane fails");
+        assert!(e.contains("bad.kane:4:"), "{e}");
+        assert!(d.join("good.rs").exists());
     }
 }
