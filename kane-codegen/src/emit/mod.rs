@@ -369,6 +369,65 @@ fn layout(b: &Built, map: &SourceMap) -> TokenStream {
     }
 }
 
+/// Modules of index constants named as the model names them, so host code
+/// reads `coordinate::flexion` rather than a number or a search by name: a
+/// renamed or removed coordinate, speed, input, multiplier or output is a
+/// compile error there. A vector output's constant is its first component.
+fn indices(b: &Built) -> Result<TokenStream, Error> {
+    let eq = &b.equations;
+    let module = |name: &str, doc: &str, entries: Vec<(String, usize)>| -> Result<TokenStream, Error> {
+        let m = format_ident!("{name}");
+        let consts = entries
+            .iter()
+            .map(|(n, i)| {
+                let id = ident(n)?;
+                let i = proc_macro2::Literal::usize_unsuffixed(*i);
+                Ok(quote! { pub const #id: usize = #i; })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(quote! {
+            #[doc = #doc]
+            #[allow(non_upper_case_globals)]
+            pub mod #m { #(#consts)* }
+        })
+    };
+    let enumerate = |names: Vec<String>| names.into_iter().enumerate().map(|(i, n)| (n, i)).collect();
+    let mut outputs = Vec::new();
+    let mut at = 0;
+    for o in &b.outputs {
+        outputs.push((o.name.clone(), at));
+        at += o.values.len();
+    }
+    let parts = [
+        module(
+            "coordinate",
+            "Each coordinate's index in `q`, by its name.",
+            enumerate(eq.coordinates.iter().map(|s| s.name()).collect()),
+        )?,
+        module(
+            "speed",
+            "Each speed's index in `u`, by its name.",
+            enumerate(eq.speeds.iter().map(|s| s.name()).collect()),
+        )?,
+        module(
+            "input",
+            "Each scalar input's index in `r`, by its name.",
+            enumerate(b.inputs.iter().map(|s| s.name()).collect()),
+        )?,
+        module(
+            "multiplier",
+            "Each multiplier's row, by its constraint's name.",
+            enumerate(eq.constraints.iter().map(|c| c.multiplier.clone()).collect()),
+        )?,
+        module(
+            "output",
+            "Each output's index among the outputs (a vector's first component), by its name.",
+            outputs,
+        )?,
+    ];
+    Ok(quote! { #(#parts)* })
+}
+
 /// The position-level constraints `g(q, t) = 0`: configuration constraints
 /// and prescribed motions.
 fn holonomic(b: &Built) -> Vec<Expr> {
@@ -392,6 +451,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     };
     let params = params(b, map, &source)?;
     let layout = layout(b, map);
+    let indices = indices(b)?;
 
     let kinematics_spans: Vec<_> = if d.kinematics.is_empty() {
         d.coordinates.iter().chain(&d.speeds).map(|n| n.span).collect()
@@ -511,6 +571,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     Ok(quote! {
         #params
         #layout
+        #indices
         #state
         #host
         #kinematics

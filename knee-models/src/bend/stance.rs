@@ -11,10 +11,11 @@
 use crate::extension::pose::{Placement, PoseError, assemble, starting_guess};
 use crate::extension::run::{RunError, Start, contacts, rest_at};
 use crate::extension::setup::{Knee, SetupError};
-use crate::model::{Equations, NO_LOADS, NU, constants, dkb, extension, index_of, split};
+use crate::model::{Equations, NO_LOADS, NU, constants, dkb, extension, split};
 
-/// The femoral head's mediolateral position from the ankle, in N.
-const HIP_ML: usize = index_of(&dkb::OUTPUTS, "hip.z in N");
+/// The femoral head's mediolateral position from the ankle, in N (the
+/// third component of the output `hip`).
+const HIP_ML: usize = dkb::output::hip + 2;
 
 /// How small the other leg's push at the start is made, in body weights.
 const PUSH_TOL_BW: f64 = 1e-6;

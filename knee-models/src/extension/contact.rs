@@ -6,8 +6,8 @@
 //! multiplier times `|∇g|`. With `M u' = f + Aᵀ λ`, a positive multiplier
 //! pushes the constraint towards separation: it is compressive.
 
-use crate::model::extension::{Host, MULTIPLIERS};
-use crate::model::{ImplantHost, NC, index_of};
+use crate::model::extension::{Host, multiplier};
+use crate::model::{ImplantHost, NC};
 
 /// The contact forces (N, compressive positive) and points at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,12 +30,12 @@ pub struct Contacts {
 
 /// Multiplier rows, by the constraints' names (every knee model orders them
 /// alike: `crate::model::Equations`).
-pub(super) const TF_MEDIAL: usize = index_of(&MULTIPLIERS, "tf_medial");
-pub(super) const TF_LATERAL: usize = index_of(&MULTIPLIERS, "tf_lateral");
-pub(super) const ML: usize = index_of(&MULTIPLIERS, "ml");
-pub(super) const PF_MEDIAL: usize = index_of(&MULTIPLIERS, "pf_medial");
-pub(super) const PF_LATERAL: usize = index_of(&MULTIPLIERS, "pf_lateral");
-pub(super) const PATELLA_DRIVE: usize = index_of(&MULTIPLIERS, "patella_drive");
+pub(super) const TF_MEDIAL: usize = multiplier::tf_medial;
+pub(super) const TF_LATERAL: usize = multiplier::tf_lateral;
+pub(super) const ML: usize = multiplier::ml;
+pub(super) const PF_MEDIAL: usize = multiplier::pf_medial;
+pub(super) const PF_LATERAL: usize = multiplier::pf_lateral;
+pub(super) const PATELLA_DRIVE: usize = multiplier::patella_drive;
 
 /// The normal force of a contact whose multiplier is `lambda`, on the
 /// surface whose gap is `g` at `d`, `λ |∇g(d)|`, and the gradient's direction.

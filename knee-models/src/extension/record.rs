@@ -6,7 +6,7 @@ use super::flexion_control::Motion;
 use super::leg::Leg;
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
-use crate::model::{CONTACT_OUTPUTS, NQ, NU, State, dkb, index_of, resultant_wrenches, split};
+use crate::model::{CONTACT_OUTPUTS, NQ, NU, State, dkb, resultant_wrenches, split};
 use crate::params::Body;
 use crate::tissue::ElementKind;
 
@@ -64,7 +64,7 @@ pub struct Recorder<'a> {
 
 /// The bend's ground reaction: the external force on the leg and trunk
 /// (x, y, z in N) less the other leg's support at the hip along N.z.
-const EXTERNAL_FORCE: usize = index_of(&dkb::OUTPUTS, "external_force.x in N");
+const EXTERNAL_FORCE: usize = dkb::output::external_force;
 
 /// The column of model output `name` (`hip_force.x in N`): `hip_force_x_N`,
 /// in the model's SI units in the frame named.

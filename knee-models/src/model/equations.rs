@@ -269,10 +269,10 @@ impl Equations {
     }
 }
 
-const PELVIS_X_AXIS: usize = index_of(&dkb::OUTPUTS, "pelvis_x_axis.x in F");
-const PELVIS_Y_AXIS: usize = index_of(&dkb::OUTPUTS, "pelvis_y_axis.x in F");
-const PELVIS_ORIGIN: usize = index_of(&dkb::OUTPUTS, "pelvis_origin.x in F");
-const PELVIS_OMEGA: usize = index_of(&dkb::OUTPUTS, "pelvis_omega.x in F");
+use dkb::output::{
+    pelvis_omega as PELVIS_OMEGA, pelvis_origin as PELVIS_ORIGIN, pelvis_x_axis as PELVIS_X_AXIS,
+    pelvis_y_axis as PELVIS_Y_AXIS,
+};
 
 /// Where a model takes each body's resultant: per body (in the order of
 /// [`Body::ALL`]), the force's then the torque's three input slots, or
@@ -341,6 +341,17 @@ mod tests {
         // PELVIS, FEMUR, PAT, TIBIA.
         assert_eq!(moving(&EXTENSION_SLOTS), [false, false, true, true]);
         assert_eq!(moving(&BEND_SLOTS), [true, true, true, true]);
+    }
+
+    #[test]
+    fn the_generated_indices_point_at_their_names() {
+        assert_eq!(extension::MULTIPLIERS[extension::multiplier::tf_medial], "tf_medial");
+        assert_eq!(dkb::MULTIPLIERS[dkb::multiplier::ml], "ml");
+        assert_eq!(dkb::COORDINATES[dkb::coordinate::patella_z], "patella_z");
+        assert_eq!(dkb::SPEEDS[dkb::speed::rotation_rate], "rotation_rate");
+        assert_eq!(dkb::INPUTS[dkb::input::M_pelvis_z], "M_pelvis_z");
+        assert_eq!(dkb::OUTPUTS[dkb::output::hip + 2], "hip.z in N");
+        assert_eq!(dkb::OUTPUTS[PELVIS_OMEGA], "pelvis_omega.x in F");
     }
 
     #[test]
