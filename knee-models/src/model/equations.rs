@@ -93,8 +93,6 @@ pub struct KneeConstants {
     pub tibia: (f64, Vector3<f64>),
     /// Patella mass, kg, and principal inertias, kg m².
     pub patella: (f64, Vector3<f64>),
-    /// The tibia's mass centre in its frame, m.
-    pub tibia_com: Vector3<f64>,
     /// The tibial surfaces' reference point in the tibia frame, m.
     pub tibref: Vector3<f64>,
     /// The trochlea's reference point in the femur frame, m.
@@ -110,7 +108,6 @@ macro_rules! knee_constants {
                 KneeConstants {
                     tibia: (p.m_tibia, Vector3::new(p.Ixx_tibia, p.Iyy_tibia, p.Izz_tibia)),
                     patella: (p.m_patella, Vector3::new(p.Ixx_patella, p.Iyy_patella, p.Izz_patella)),
-                    tibia_com: Vector3::new(p.com_tibia_x, p.com_tibia_y, p.com_tibia_z),
                     tibref: Vector3::new(p.tibref_x, p.tibref_y, p.tibref_z),
                     femref: Vector3::new(p.femref_x, p.femref_y, p.femref_z),
                 }
@@ -155,8 +152,8 @@ impl Equations {
         w: &Wrenches,
     ) -> Result<([f64; NX], [f64; NC]), SolveError> {
         match self {
-            Equations::Extension(p) => extension::rhs(p, host, t, x, &inputs(w, &EXTENSION_SLOTS)),
-            Equations::Bend(p, pre) => dkb::rhs(p, &BendHost::new(host, pre), t, x, &inputs(w, &BEND_SLOTS)),
+            Equations::Extension(p) => extension::rhs(p, host, t, x, &EXTENSION_SLOTS.fill(w)),
+            Equations::Bend(p, pre) => dkb::rhs(p, &BendHost::new(host, pre), t, x, &BEND_SLOTS.fill(w)),
         }
     }
 
@@ -201,11 +198,9 @@ impl Equations {
         w: &Wrenches,
     ) -> Vec<f64> {
         match self {
-            Equations::Extension(p) => {
-                extension::outputs(p, host, t, q, u, udot, &inputs(w, &EXTENSION_SLOTS)).to_vec()
-            }
+            Equations::Extension(p) => extension::outputs(p, host, t, q, u, udot, &EXTENSION_SLOTS.fill(w)).to_vec(),
             Equations::Bend(p, pre) => {
-                dkb::outputs(p, &BendHost::new(host, pre), t, q, u, udot, &inputs(w, &BEND_SLOTS)).to_vec()
+                dkb::outputs(p, &BendHost::new(host, pre), t, q, u, udot, &BEND_SLOTS.fill(w)).to_vec()
             }
         }
     }
@@ -326,10 +321,6 @@ impl InputSlots {
 
 static EXTENSION_SLOTS: LazyLock<InputSlots> = LazyLock::new(|| InputSlots::new(&extension::INPUTS));
 static BEND_SLOTS: LazyLock<InputSlots> = LazyLock::new(|| InputSlots::new(&dkb::INPUTS));
-
-fn inputs<const NR: usize>(w: &Wrenches, slots: &InputSlots) -> [f64; NR] {
-    slots.fill(w)
-}
 
 #[cfg(test)]
 mod tests {
