@@ -52,9 +52,10 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
         .outputs(&knee.host, 0.0, &q, &[0.0; NU], &[0.0; NU], &NO_LOADS);
     let bw = knee.body_weight();
     // Each trial rests from the last, whose pose is close: Newton's method
-    // converges from there where a fresh guess may not.
-    let push = |h: f64, from: Option<&Start>| -> Result<(f64, Start), RunError> {
-        let mut trial = knee.clone();
+    // converges from there where a fresh guess may not. One copy of the
+    // knee serves every trial, its hip moved each time.
+    let mut trial = knee.clone();
+    let mut push = |h: f64, from: Option<&Start>| -> Result<(f64, Start), RunError> {
         if let Equations::Bend(p, _) = &mut trial.equations {
             p.hip_ml = h;
         }

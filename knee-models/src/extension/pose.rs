@@ -242,10 +242,10 @@ fn settle(
 
 /// Newton's method with `relaxed: None`; with `Some(n)`, at most `n` steps
 /// of pseudo-transient continuation: each step the implicit Euler step of
-/// the overdamped motion `z' = a(z)` (damping proportional to each body's
-/// inertia) over a pseudo-time step that starts where the first step is
-/// within the step limits and grows as the accelerations fall (switched
-/// evolution relaxation), until it is Newton's method. Only the coordinates
+/// the overdamped motion `z' = a(z)` (unit damping on each damped
+/// coordinate) over a pseudo-time step that starts where the first step is
+/// within the coordinates' step limits and grows as the accelerations fall
+/// (switched evolution relaxation), until it is Newton's method. Only the coordinates
 /// `damped` move so; the other unknowns' rows stay Newton's (Q_T is no
 /// body: the flexion is held as the controller holds it while the rest
 /// settles). Like the dynamic relaxation it comes to a stable rest from
