@@ -4,7 +4,7 @@
 
 use knee_models::extension::run::{Start, contacts, start};
 use knee_models::extension::{Files, Knee, Leg};
-use knee_models::model::{NQ, NU, NX, dkb, index_of, resultant_wrenches, split};
+use knee_models::model::{Equations, NQ, NU, NX, dkb, index_of, resultant_wrenches, split};
 use knee_models::params::Body;
 use nalgebra::{Rotation3, Vector3};
 
@@ -12,6 +12,18 @@ fn bend() -> (Knee, Start) {
     let knee = Knee::load(&Files::bend_defaults()).expect("the shipped bend loads");
     let s = start(&knee).expect("the normal knee stands at the bend's first flexion");
     (knee, s)
+}
+
+/// The tibia's orientation in N at knee flexion `flexion` from the
+/// motions the knee prescribes: a forward lean about N.z, then adduction
+/// about its anterior axis, then its axial turn about its long axis.
+fn tibia_in_n(knee: &Knee, flexion: f64) -> Rotation3<f64> {
+    let Equations::Bend(_, p) = &knee.equations else {
+        panic!("the bend's equations")
+    };
+    Rotation3::from_axis_angle(&Vector3::z_axis(), -p.tibia_lean.eval(flexion, 0))
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), p.tibia_adduction.eval(flexion, 0))
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), p.tibia_rotation.eval(flexion, 0))
 }
 
 /// The model's outputs at the start, with its accelerations and tissue loads.
@@ -49,14 +61,19 @@ fn at_rest_the_ground_carries_the_modelled_weight_and_the_other_leg_nothing() {
 
 #[test]
 fn the_ground_balances_what_the_knee_passes_to_the_tibia() {
+    let (knee, s) = bend();
+    ground_balances(&knee, &s);
+}
+
+/// Checks the ground's force on the ankle of `knee` resting at `s` two ways.
+fn ground_balances(knee: &Knee, s: &Start) {
     // Two routes to the ground's force on the ankle: the model's, from the
     // momentum of every body (the `external_force` output less the other
     // leg's support at the hip); and the tibia's own balance at rest, from
     // the contact multipliers and the tissue loads on it.
-    let (knee, s) = bend();
-    let sample = s.sample(&knee).unwrap();
-    let c = contacts(&knee, &sample);
-    let (states, loads) = Leg::new(&knee).tissue_loads(&s.x, &s.drive);
+    let sample = s.sample(knee).unwrap();
+    let c = contacts(knee, &sample);
+    let (states, loads) = Leg::new(knee).tissue_loads(&s.x, &s.drive);
     let tibia = states.get(Body::Tibia).pose;
     // Components in the femur frame.
     let mut on_tibia: Vector3<f64> = loads
@@ -68,23 +85,14 @@ fn the_ground_balances_what_the_knee_passes_to_the_tibia() {
     for k in 0..2 {
         on_tibia -= c.tf[k] * (tibia.rotation * Vector3::from(c.tf_normals[k]));
     }
-    // The tibia leans forward in N by its prescribed lean.
-    let flexion = s.x[0];
-    let lean: f64 = knee
-        .simulation
-        .prescribed
-        .as_ref()
-        .unwrap()
-        .tibia_lean
-        .iter()
-        .rev()
-        .fold(0.0, |a, c| a * flexion + c);
-    let n_from_tibia = Rotation3::from_axis_angle(&Vector3::z_axis(), -lean);
+    // The tibia is turned in N by its prescribed lean, adduction and axial
+    // turn, in that order.
+    let n_from_tibia = tibia_in_n(knee, s.x[0]);
     let n_from_femur = n_from_tibia * tibia.rotation.to_rotation_matrix().inverse();
     let p = knee.equations.bend().unwrap();
     let weight = -p.g * p.m_tibia * Vector3::y();
     let by_tibia = -(n_from_femur * on_tibia) - weight;
-    let out = outputs(&knee, &s);
+    let out = outputs(knee, s);
     let by_momentum = vector(&out, "external_force.x in N") - c.ml * Vector3::z();
     let bw = knee.body_weight();
     assert!(by_tibia.norm() > 0.3 * bw, "the knee is loaded: {by_tibia:?}");
@@ -177,7 +185,7 @@ fn the_hips_rotational_stiffness_restores_the_femurs_turn() {
     // knee by θ turns the femur by -θ relative to the trunk, and the hip's
     // generalized force on the knee's rotation is -k θ at any θ (the model
     // measures the turn by atan2 of the turned axes, exactly θ).
-    use knee_models::model::{BendHost, Equations, NQ, NU};
+    use knee_models::model::BendHost;
     let (knee, _) = bend();
     let Equations::Bend(p, pre) = &knee.equations else {
         panic!("the bend's equations")
@@ -205,4 +213,63 @@ fn the_hips_rotational_stiffness_restores_the_femurs_turn() {
             -k * theta
         );
     }
+}
+
+#[test]
+fn a_foot_turned_for_a_neutral_hip_starts_the_thigh_facing_the_trunk() {
+    // The normal knee rests with its tibia turned on the femur, so with the
+    // foot pointing forward the thigh starts turned on the trunk; turned
+    // for a neutral hip, the foot takes that turn and the femur faces the
+    // trunk, with the other leg still pushing on nothing.
+    use knee_models::params::simulation::FootTurn;
+    let dir = std::env::temp_dir().join(format!("kane-bend-foot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let defaults = Files::bend_defaults();
+    let text = std::fs::read_to_string(&defaults.simulation).unwrap();
+    let simulation = dir.join("simulation.toml");
+    std::fs::write(
+        &simulation,
+        text.replace("hip_ml = [0.0]", "hip_ml = [0.0]\nfoot_turn = \"hip_neutral\""),
+    )
+    .unwrap();
+    let turned = Knee::load(&Files {
+        simulation,
+        ..defaults.clone()
+    })
+    .expect("stands with the foot turned");
+    assert_eq!(
+        turned.simulation.prescribed.as_ref().unwrap().foot_turn,
+        FootTurn::HipNeutral
+    );
+    let hip_rotation = |knee: &Knee, s: &Start| outputs(knee, s)[index_of(&dkb::OUTPUTS, "hip_rotation")];
+    let (forward, s) = bend();
+    let before = hip_rotation(&forward, &s);
+    assert!(
+        before.abs() > 1f64.to_radians(),
+        "the thigh starts turned by {before} rad"
+    );
+    let s = start(&turned).expect("rests");
+    let after = hip_rotation(&turned, &s);
+    assert!(after.abs() < 1e-8, "the thigh still turned by {after} rad");
+    let c = contacts(&turned, &s.sample(&turned).unwrap());
+    assert!(
+        c.ml.abs() < 1e-5 * turned.body_weight(),
+        "the other leg pushes with {} N",
+        c.ml
+    );
+    // The tibia stands turned as prescribed: the ground's force from its own
+    // balance, turned into N through that turn, is the model's.
+    ground_balances(&turned, &s);
+    // The foot turned the other way from the thigh; by more, as the knee's
+    // rest turns with it (2026-12-24: thigh -2.4° with the foot forward,
+    // foot +8.3° for a neutral hip).
+    let Equations::Bend(_, p) = &turned.equations else {
+        panic!("the bend's equations")
+    };
+    let foot = p.tibia_rotation.coefficients[0];
+    assert!(
+        foot * before < 0.0 && foot.abs() > before.abs(),
+        "foot {foot} rad for a thigh turned {before}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,4 +1,5 @@
-//! Where the other leg holds the femoral head mediolaterally.
+//! How the leg stands at the bend's first flexion: where the other leg
+//! holds the femoral head mediolaterally, and how the foot is turned.
 //!
 //! Two contacts fix the knee's adduction and the tibia stands on the
 //! ground, so the femoral head's mediolateral position follows from the
@@ -7,27 +8,46 @@
 //! with four times the medial's force). It is held where the leg at rest at
 //! the bend's first flexion needs no push: where the constraint's force is
 //! zero.
+//!
+//! With `foot_turn = "hip_neutral"` the foot is also turned so that the
+//! femur faces the way the trunk does (the hip in neutral rotation) at that
+//! rest: a knee that rests rotated would otherwise start the thigh turned
+//! on the trunk, its flexion axis across the trunk's lean axis, and the hip
+//! would swing sideways as the knee bends.
 
 use crate::extension::pose::{Placement, PoseError, assemble, starting_guess};
 use crate::extension::run::{RunError, Start, contacts, rest_at};
 use crate::extension::setup::{Knee, SetupError};
 use crate::model::{Equations, NO_LOADS, NU, constants, dkb, extension, split};
+use crate::params::simulation::FootTurn;
 
 /// The femoral head's mediolateral position from the ankle, in N (the
 /// third component of the output `hip`).
 const HIP_ML: usize = dkb::output::hip + 2;
 
+/// The femur's turn on the trunk about its long axis.
+const HIP_ROTATION: usize = dkb::output::hip_rotation;
+
 /// How small the other leg's push at the start is made, in body weights.
 const PUSH_TOL_BW: f64 = 1e-6;
 
-/// The secant iterations allowed, and the first step, m.
+/// How near neutral the hip is turned, rad.
+const TURN_TOL: f64 = 1e-9;
+
+/// The secant iterations allowed in each search.
 const ITERATIONS: usize = 30;
-const FIRST_STEP: f64 = 2e-3;
+
+/// The first step of the hip's secant search, m.
+const HIP_STEP: f64 = 2e-3;
 
 /// Sets the bend's `hip_ml` where the leg of `knee` rests at its first
-/// flexion with no mediolateral push from the other leg, and returns that
-/// rest; a knee that is not the bend's is left as it is (`None`).
+/// flexion with no mediolateral push from the other leg, turning the foot
+/// first if the simulation file asks, and returns that rest; a knee that is
+/// not the bend's is left as it is (`None`).
 pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
+    let Some(foot_turn) = knee.simulation.prescribed.as_ref().map(|p| p.foot_turn) else {
+        return Ok(None);
+    };
     if knee.equations.bend().is_none() {
         return Ok(None);
     }
@@ -37,50 +57,95 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
         flexion_deg: flexion.to_degrees(),
         message,
     };
-    // A first position: the knee assembled with the tibia centred under the
-    // femur, as the extension's mediolateral constraint centres it.
+    let first = first_hip_ml(knee, flexion).map_err(&fail)?;
+    // One copy of the knee serves every trial, its hip and foot moved each time.
+    let mut trial = knee.clone();
+    let (mut rest, mut h) = hold_hip(&mut trial, flexion, first, None).map_err(&fail)?;
+    if foot_turn == FootTurn::HipNeutral {
+        let turn_at = |trial: &mut Knee, turn: f64, from: &Start, h: f64| -> Result<(f64, Start, f64), String> {
+            set_turn(trial, turn);
+            let (rest, h) = hold_hip(trial, flexion, h, Some(from))?;
+            Ok((hip_rotation(trial, &rest), rest, h))
+        };
+        let (mut t0, mut f0) = (0.0, hip_rotation(&trial, &rest));
+        // Turning the foot turns the whole leg with it, so turning it back
+        // by the hip's turn is nearly the answer.
+        let mut t1 = -f0;
+        let mut converged = f0.abs() < TURN_TOL;
+        for _ in 0..ITERATIONS {
+            if converged {
+                break;
+            }
+            let (f1, r, h1) = turn_at(&mut trial, t1, &rest, h).map_err(&fail)?;
+            (rest, h) = (r, h1);
+            if f1.abs() < TURN_TOL {
+                converged = true;
+                break;
+            }
+            if f1 == f0 {
+                break;
+            }
+            let next = t1 - f1 * (t1 - t0) / (f1 - f0);
+            (t0, f0, t1) = (t1, f1, next);
+        }
+        if !converged {
+            return Err(fail(format!(
+                "the foot's turn that starts the hip in neutral rotation was not found within {ITERATIONS} secant steps"
+            )));
+        }
+        knee.equations = trial.equations.clone();
+    }
+    if let Equations::Bend(p, _) = &mut knee.equations {
+        p.hip_ml = h;
+    }
+    Ok(Some(rest))
+}
+
+/// A first place for the hip: the knee assembled with the tibia centred
+/// under the femur, as the extension's mediolateral constraint centres it.
+fn first_hip_ml(knee: &Knee, flexion: f64) -> Result<f64, String> {
     let values = constants::values(&knee.subject, &knee.simulation);
-    let centred: extension::Params = constants::params(&values).map_err(|name| SetupError::Constant { name })?;
+    let centred: extension::Params =
+        constants::params(&values).map_err(|name| format!("the model has no constant `{name}`"))?;
     let mut standing = knee.clone();
     standing.equations = Equations::Extension(centred);
-    let pose_error = |e: PoseError| fail(e.to_string());
+    let pose_error = |e: PoseError| e.to_string();
     let mut x = starting_guess(&standing, flexion, Placement::Dependent).map_err(pose_error)?;
     assemble(&standing, 0.0, &mut x).map_err(pose_error)?;
     let (q, _) = split(&x);
-    let out = knee
+    Ok(knee
         .equations
-        .outputs(&knee.host, 0.0, &q, &[0.0; NU], &[0.0; NU], &NO_LOADS);
-    let bw = knee.body_weight();
-    // Each trial rests from the last, whose pose is close: Newton's method
-    // converges from there where a fresh guess may not. One copy of the
-    // knee serves every trial, its hip moved each time.
-    let mut trial = knee.clone();
-    let mut push = |h: f64, from: Option<&Start>| -> Result<(f64, Start), RunError> {
+        .outputs(&knee.host, 0.0, &q, &[0.0; NU], &[0.0; NU], &NO_LOADS)[HIP_ML])
+}
+
+/// The rest of `trial` at `flexion` with the hip where the other leg
+/// pushes with nothing, by a secant search from `h0`, each trial resting
+/// from the last (Newton's method converges from a close pose where a
+/// fresh guess may not); the rest and that `hip_ml`.
+fn hold_hip(trial: &mut Knee, flexion: f64, h0: f64, from: Option<&Start>) -> Result<(Start, f64), String> {
+    let bw = trial.body_weight();
+    let push = |trial: &mut Knee, h: f64, from: Option<&Start>| -> Result<(f64, Start), RunError> {
         if let Equations::Bend(p, _) = &mut trial.equations {
             p.hip_ml = h;
         }
-        let rest = rest_at(&trial, flexion, from)?;
-        let c = contacts(
-            &trial,
-            &rest.sample(&trial).map_err(|e| RunError::Failed {
-                t: 0.0,
-                flexion_deg: flexion.to_degrees(),
-                cause: e.to_string(),
-                stats: None,
-            })?,
-        );
-        Ok((c.ml / bw, rest))
+        let rest = rest_at(trial, flexion, from)?;
+        let sample = rest.sample(trial).map_err(|e| RunError::Failed {
+            t: 0.0,
+            flexion_deg: flexion.to_degrees(),
+            cause: e.to_string(),
+            stats: None,
+        })?;
+        Ok((contacts(trial, &sample).ml / bw, rest))
     };
-    let (mut h0, mut h1) = (out[HIP_ML], out[HIP_ML] + FIRST_STEP);
-    let run_error = |e: RunError| fail(e.to_string());
-    let (mut f0, mut last) = push(h0, None).map_err(run_error)?;
+    let (mut h0, mut h1) = (h0, h0 + HIP_STEP);
+    let (mut f0, mut last) = push(trial, h0, from).map_err(|e| e.to_string())?;
+    if f0.abs() < PUSH_TOL_BW {
+        return Ok((last, h0));
+    }
     for _ in 0..ITERATIONS {
-        let (f1, rest) = push(h1, Some(&last)).map_err(run_error)?;
+        let (f1, rest) = push(trial, h1, Some(&last)).map_err(|e| e.to_string())?;
         if f1.abs() < PUSH_TOL_BW {
-            if let Equations::Bend(p, _) = &mut knee.equations {
-                p.hip_ml = h1;
-            }
-            return Ok(Some(rest));
+            return Ok((rest, h1));
         }
         if f1 == f0 {
             // The push does not change with the hip's position: no root to
@@ -90,7 +155,30 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
         let next = h1 - f1 * (h1 - h0) / (f1 - f0);
         (h0, f0, h1, last) = (h1, f1, next, rest);
     }
-    Err(fail(format!(
+    Err(format!(
         "the other leg's push at the hip did not vanish within {ITERATIONS} secant steps"
-    )))
+    ))
+}
+
+/// Turns the foot of `knee` by `turn` from the simulation file's
+/// `tibia_rotation`.
+fn set_turn(knee: &mut Knee, turn: f64) {
+    let given = knee
+        .simulation
+        .prescribed
+        .as_ref()
+        .and_then(|p| p.tibia_rotation.first().copied())
+        .unwrap_or(0.0);
+    if let Equations::Bend(_, prescribed) = &mut knee.equations
+        && let Some(c) = prescribed.tibia_rotation.coefficients.first_mut()
+    {
+        *c = given + turn;
+    }
+}
+
+/// The femur's turn on the trunk at `rest`, rad.
+fn hip_rotation(knee: &Knee, rest: &Start) -> f64 {
+    let (q, _) = split(&rest.x);
+    knee.equations
+        .outputs(&knee.host, 0.0, &q, &[0.0; NU], &[0.0; NU], &NO_LOADS)[HIP_ROTATION]
 }

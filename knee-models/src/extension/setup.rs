@@ -323,7 +323,10 @@ fn equations(subject: &Subject, simulation: &SimulationFile) -> Result<Equations
                 Box::new(constants::params::<dkb::Params>(&values).map_err(missing)?),
                 Prescribed {
                     tibia_lean: poly(&p.tibia_lean),
+                    tibia_adduction: poly(&p.tibia_adduction),
+                    tibia_rotation: poly(&p.tibia_rotation),
                     trunk_lean: poly(&p.trunk_lean),
+                    hip_ml: poly(&p.hip_ml),
                 },
             )
         }

@@ -1,20 +1,27 @@
 //! The deep knee bend's host: the implant's surfaces and paths, and the
-//! bend's prescribed leans.
+//! bend's prescribed motions.
 
 use super::{ImplantHost, dkb, extension};
 use crate::geometry::poly::Poly1;
 
 /// The motions the deep knee bend prescribes as functions of knee flexion
-/// (radians to radians), from the simulation file.
+/// (radians to radians, or to metres), from the simulation file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prescribed {
     /// The tibia's forward lean from vertical.
     pub tibia_lean: Poly1,
+    /// The tibia's adduction, about its anterior axis after the lean.
+    pub tibia_adduction: Poly1,
+    /// The tibia's axial turn, positive internal, after lean and adduction.
+    pub tibia_rotation: Poly1,
     /// The trunk's forward lean from vertical.
     pub trunk_lean: Poly1,
+    /// The femoral head's mediolateral path (m), added to where the start
+    /// places it.
+    pub hip_ml: Poly1,
 }
 
-/// [`ImplantHost`] with the bend's [`Prescribed`] leans: `dkb::Host`.
+/// [`ImplantHost`] with the bend's [`Prescribed`] motions: `dkb::Host`.
 #[derive(Debug, Clone, Copy)]
 pub struct BendHost<'a> {
     implant: &'a ImplantHost,
@@ -56,7 +63,19 @@ impl dkb::Host for BendHost<'_> {
         self.prescribed.tibia_lean.eval(flexion, partials.len())
     }
 
+    fn tibia_adduction_of(&self, partials: &[u8], flexion: f64) -> f64 {
+        self.prescribed.tibia_adduction.eval(flexion, partials.len())
+    }
+
+    fn tibia_rotation_of(&self, partials: &[u8], flexion: f64) -> f64 {
+        self.prescribed.tibia_rotation.eval(flexion, partials.len())
+    }
+
     fn trunk_lean_of(&self, partials: &[u8], flexion: f64) -> f64 {
         self.prescribed.trunk_lean.eval(flexion, partials.len())
+    }
+
+    fn hip_ml_of(&self, partials: &[u8], flexion: f64) -> f64 {
+        self.prescribed.hip_ml.eval(flexion, partials.len())
     }
 }

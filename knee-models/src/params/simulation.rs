@@ -68,14 +68,50 @@ pub struct SimulationFile {
 }
 
 /// Prescribed motions as polynomials in knee flexion (radians to radians,
-/// the constant term first).
+/// or to metres for the hip's path; the constant term first).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PrescribedMotion {
     /// The tibia's forward lean from vertical.
     pub tibia_lean: Vec<f64>,
+    /// The tibia's adduction after the lean.
+    pub tibia_adduction: Vec<f64>,
+    /// The tibia's axial turn after lean and adduction, positive internal.
+    pub tibia_rotation: Vec<f64>,
     /// The trunk's forward lean from vertical.
     pub trunk_lean: Vec<f64>,
+    /// The femoral head's mediolateral path, m, from where the start
+    /// places it.
+    pub hip_ml: Vec<f64>,
+    /// How the foot is turned on the ground at the start.
+    #[serde(default)]
+    pub foot_turn: FootTurn,
+}
+
+/// How the foot is turned on the ground at the start of a weight-bearing
+/// activity.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FootTurn {
+    /// As `tibia_rotation` says.
+    #[default]
+    Given,
+    /// `tibia_rotation` plus the constant turn that starts the hip in
+    /// neutral rotation (the thigh facing the way the trunk does).
+    HipNeutral,
+}
+
+impl PrescribedMotion {
+    /// Every motion with its key.
+    pub fn named(&self) -> [(&'static str, &[f64]); 5] {
+        [
+            ("tibia_lean", &self.tibia_lean),
+            ("tibia_adduction", &self.tibia_adduction),
+            ("tibia_rotation", &self.tibia_rotation),
+            ("trunk_lean", &self.trunk_lean),
+            ("hip_ml", &self.hip_ml),
+        ]
+    }
 }
 
 /// The knee flexions a motion may start or end at, degrees: slight
@@ -167,7 +203,7 @@ impl Validate for SimulationFile {
         let p = KeyPath::root().key("prescribed");
         match &self.prescribed {
             Some(m) => {
-                for (k, v) in [("tibia_lean", &m.tibia_lean), ("trunk_lean", &m.trunk_lean)] {
+                for (k, v) in m.named() {
                     if v.is_empty() {
                         c.fail(p.key(k), "needs at least one coefficient");
                     }
@@ -177,7 +213,10 @@ impl Validate for SimulationFile {
                 }
             }
             None if self.activity.model == Activity::DeepKneeBend => {
-                c.fail(p, "is needed by the deep knee bend (tibia_lean, trunk_lean)");
+                c.fail(
+                    p,
+                    "is needed by the deep knee bend (tibia_lean, tibia_adduction, tibia_rotation, trunk_lean, hip_ml)",
+                );
             }
             None => {}
         }
