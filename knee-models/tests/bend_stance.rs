@@ -273,3 +273,24 @@ fn a_foot_turned_for_a_neutral_hip_starts_the_thigh_facing_the_trunk() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_record_names_each_outputs_frame_apart_from_its_units() {
+    // Every model output is a column, its frame spelled out: a force in
+    // frame N must not read as a force in newtons.
+    use knee_models::extension::record::Recorder;
+    let (knee, _) = bend();
+    let columns = Recorder::new(&knee, knee_models::extension::run::motion(&knee)).columns();
+    for c in [
+        "hip_force_x_in_N",
+        "trunk_torque_z_in_N",
+        "pelvis_omega_y_in_F",
+        "hip_rotation",
+    ] {
+        assert!(columns.iter().any(|k| k == c), "no column {c} in {columns:?}");
+    }
+    assert!(
+        !columns.iter().any(|k| k.ends_with("_N") && !k.ends_with("_in_N")),
+        "{columns:?}"
+    );
+}

@@ -66,10 +66,11 @@ pub struct Recorder<'a> {
 /// (x, y, z in N) less the other leg's support at the hip along N.z.
 const EXTERNAL_FORCE: usize = dkb::output::external_force;
 
-/// The column of model output `name` (`hip_force.x in N`): `hip_force_x_N`,
-/// in the model's SI units in the frame named.
+/// The column of model output `name` (`hip_force.x in N`):
+/// `hip_force_x_in_N`, in the model's SI units in the frame named (the
+/// frame spelled out, so that a frame `N` does not read as newtons).
 fn output_column(name: &str) -> String {
-    name.replace(" in ", "_").replace('.', "_")
+    name.replace(" in ", "_in_").replace('.', "_")
 }
 
 impl<'a> Recorder<'a> {
