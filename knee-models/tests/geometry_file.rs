@@ -314,3 +314,14 @@ fn a_non_finite_source_field_is_refused() {
         assert!(e.contains("not a finite number"), "{to}: {e}");
     }
 }
+
+#[test]
+fn a_spline_point_or_a_span_edge_with_an_extra_element_is_refused() {
+    let e = error_of(&GOOD.replacen("[0.0, -0.02, 0.02]", "[0.0, -0.02, 0.02, 0.0]", 1));
+    assert!(e.contains("points") && e.contains("invalid length 4"), "{e}");
+    let e = error_of(&POLAR.replace(
+        "source = {",
+        "span = { lower = [-2.2689, 0.0, 1.0], upper = [0.1745, 0.0] }\nsource = {",
+    ));
+    assert!(e.contains("lower") && e.contains("invalid length 3"), "{e}");
+}

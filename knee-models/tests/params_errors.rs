@@ -347,3 +347,41 @@ fn the_bend_s_prescribed_motions_and_the_hip_are_checked_where_written() {
         "{e}"
     );
 }
+
+#[test]
+fn an_inertia_or_a_range_with_an_extra_element_is_refused() {
+    use knee_models::params::calibration::CalibrationFile;
+    use knee_models::params::reference::ReferenceFile;
+    fn refused<T: serde::de::DeserializeOwned + knee_models::params::Validate + std::fmt::Debug>(
+        rel: &str,
+        from: &str,
+        to: &str,
+        key_end: &str,
+    ) {
+        let src = source(rel).replacen(from, to, 1);
+        assert!(src.contains(to), "fixture text `{from}` not in {rel}");
+        let e = parse::<T>(rel, &src).unwrap_err();
+        assert!(e.key.to_string().ends_with(key_end), "{e}");
+        assert!(e.message().contains("invalid length"), "{e}");
+        assert_eq!(e.line_col.unwrap().0, line_of(&src, to), "{e}");
+    }
+    refused::<Subject>(
+        "subjects/normal.toml",
+        "inertia.de_leva = [0.268016, 0.054972, 0.268016]",
+        "inertia.de_leva = [0.268016, 0.054972, 0.268016, 9.0]",
+        "inertia.de_leva",
+    );
+    refused::<ReferenceFile>(
+        "reference/extension.toml",
+        "range = [0.9, 1.0]",
+        "range = [0.9, 1.0, 1.1]",
+        ".range",
+    );
+    let calibration = source("calibration/extension.toml");
+    let range = calibration
+        .lines()
+        .find(|l| l.starts_with("range = ["))
+        .expect("a range");
+    let longer = range.replacen("]", ", 0.5]", 1);
+    refused::<CalibrationFile>("calibration/extension.toml", range, &longer, ".range");
+}

@@ -672,6 +672,7 @@ pub struct TrochleaDims {
     /// The groove's ML position, femoral frame.
     pub groove_z_mm: f64,
     /// The centre `(x, y)` of the floor's sagittal circle, femoral frame.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub centre_mm: [f64; 2],
     /// The floor's distance anterior of the femoral origin at `y = 0`, which with the
     /// centre gives the radius.

@@ -197,8 +197,10 @@ pub struct RawSurface {
 #[serde(deny_unknown_fields)]
 pub struct SpanDef {
     /// The edge towards negative `φ`.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub lower: [f64; 2],
     /// The edge towards positive `φ`.
+    #[serde(deserialize_with = "crate::params::vector::exact")]
     pub upper: [f64; 2],
 }
 
@@ -223,7 +225,11 @@ pub struct RawPath {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thetas: Option<Vec<f64>>,
     /// Spline points, body frame (m), one per knot.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "crate::params::vector::exact_list_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub points: Option<Vec<[f64; 3]>>,
     /// For a femoral condyle's path: the radius (m) of the sphere that
     /// stands for the condyle around the contact (see [`PathEntry::centre`]).

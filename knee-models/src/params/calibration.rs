@@ -61,6 +61,7 @@ pub struct Parameter {
     pub bundles: Vec<String>,
     /// The lowest and highest strain each bundle's own `reference_strain`
     /// may take.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub range: [f64; 2],
     /// Where the range comes from.
     pub source: String,
@@ -83,9 +84,14 @@ pub struct Target {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub over: Option<Extreme>,
     /// The value at the second flexion less the value at the first, degrees.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub change_deg: Option<[f64; 2]>,
     /// The range wanted.
+    #[serde(deserialize_with = "super::vector::exact")]
     pub range: [f64; 2],
     /// Where the range comes from.
     pub source: String,

@@ -32,7 +32,11 @@ pub struct ReferenceValue {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
     /// A range (a mean ± SD, or a span of subjects), lowest first.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "super::vector::exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub range: Option<[f64; 2]>,
     /// What it is.
     pub kind: ReferenceKind,

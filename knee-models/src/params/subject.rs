@@ -89,6 +89,7 @@ pub struct Segment {
     pub inertia_use: String,
     /// Named sets of principal moments about the mass centre along this
     /// body's x, y, z axes, kg m²; where sources disagree there is more than one.
+    #[serde(deserialize_with = "super::vector::exact_map")]
     pub inertia: BTreeMap<String, [f64; 3]>,
 }
 
