@@ -94,7 +94,7 @@ fn a_wrong_coefficient_count_names_the_key_and_the_counts() {
     );
     let e = error_of(&bad);
     assert!(
-        e.contains("implant.toml: `surfaces.tibia_medial.height.coefficients`"),
+        e.contains("implant.toml:9:39: `surfaces.tibia_medial.height.coefficients`"),
         "{e}"
     );
     assert!(e.contains("degree 2 needs 6 coefficients, found 3"), "{e}");
@@ -318,10 +318,79 @@ fn a_non_finite_source_field_is_refused() {
 #[test]
 fn a_spline_point_or_a_span_edge_with_an_extra_element_is_refused() {
     let e = error_of(&GOOD.replacen("[0.0, -0.02, 0.02]", "[0.0, -0.02, 0.02, 0.0]", 1));
-    assert!(e.contains("points") && e.contains("invalid length 4"), "{e}");
+    assert!(
+        e.contains(":41:10: `paths.lateral.points`") && e.contains("invalid length 4"),
+        "{e}"
+    );
     let e = error_of(&POLAR.replace(
         "source = {",
         "span = { lower = [-2.2689, 0.0, 1.0], upper = [0.1745, 0.0] }\nsource = {",
     ));
-    assert!(e.contains("lower") && e.contains("invalid length 3"), "{e}");
+    assert!(
+        e.contains("`surfaces.troch.span.lower`") && e.contains("invalid length 3"),
+        "{e}"
+    );
+}
+
+/// 1-based line and column of the first occurrence of `needle` in `text`.
+fn line_col_of(text: &str, needle: &str) -> (usize, usize) {
+    let at = text.find(needle).expect("the needle is in the text");
+    let line = text[..at].matches('\n').count() + 1;
+    let col = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
+    (line, col)
+}
+
+#[test]
+fn an_unknown_body_is_named_at_its_key_with_the_bodies() {
+    let text = GOOD.replacen(
+        "body = \"femur\"\nrepresentation = \"polynomial\"",
+        "body = \"femurr\"\nrepresentation = \"polynomial\"\ncondyle_radius = 0.02",
+        1,
+    );
+    assert_ne!(text, GOOD);
+    let (line, col) = line_col_of(&text, "\"femurr\"");
+    let e = error_of(&text);
+    assert!(
+        e.starts_with(&format!(
+            "implant.toml:{line}:{col}: `paths.medial.body`: unknown body `femurr`"
+        )),
+        "{e}"
+    );
+    assert!(e.contains("femur, tibia, patella"), "{e}");
+    assert!(!e.contains("condyle"), "{e}");
+    // A surface's body, too.
+    let e = error_of(&GOOD.replacen("body = \"tibia\"", "body = \"tibai\"", 1));
+    assert!(e.contains("`surfaces.tibia_medial.body`: unknown body `tibai`"), "{e}");
+}
+
+#[test]
+fn value_and_schema_errors_give_the_line_and_column() {
+    // A rule the checks break: the value's position.
+    let text = GOOD.replacen("degree = 2", "degree = 7", 1);
+    let (line, col) = line_col_of(&text, "degree = 7");
+    let e = error_of(&text);
+    assert_eq!(
+        e,
+        format!(
+            "implant.toml:{line}:{}: `surfaces.tibia_medial.height.degree`: degree 7 is above 5",
+            col + "degree = ".len()
+        )
+    );
+    // A wrong type serde refuses: the value's position and its key.
+    let text = GOOD.replacen("u = \"x\"", "u = 3", 1);
+    let (line, col) = line_col_of(&text, "u = 3");
+    let e = error_of(&text);
+    assert!(
+        e.starts_with(&format!("implant.toml:{line}:{}: `surfaces.tibia_medial.u`", col + 4)),
+        "{e}"
+    );
+    // A file read from disk is named by its path.
+    let dir = std::env::temp_dir().join(format!("geometry-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, GOOD.replacen("normal = \"y\"", "normal = \"q\"", 1)).unwrap();
+    let e = GeometryFile::load(&path).unwrap_err().to_string();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(e.starts_with(&format!("{}:", path.display())), "{e}");
+    assert!(e.contains("`surfaces.tibia_medial.normal`: `q` is not an axis"), "{e}");
 }

@@ -772,15 +772,15 @@ fn design_block_errors_name_the_key() {
     let err = |t: &str| GeometryFile::parse(t, "d.toml").unwrap_err().to_string();
     assert_eq!(
         err(&base("").replace("representative", "cad")),
-        "d.toml: `design.label`: `cad` is not one of \"fitted\", \"representative\""
+        "d.toml:3:9: `design.label`: `cad` is not one of \"fitted\", \"representative\""
     );
     assert_eq!(
         err(&base("").replace("[\"ACL\"]", "[\"MCL\"]")),
-        "d.toml: `design.removed_ligaments[0]`: `MCL` is also listed in `retained_ligaments`"
+        "d.toml:6:22: `design.removed_ligaments[0]`: `MCL` is also listed in `retained_ligaments`"
     );
     assert_eq!(
         err(&base("patella_button_thickness = -0.01\n")),
-        "d.toml: `design.patella_button_thickness`: -0.01 is not a positive length (m)"
+        "d.toml:7:28: `design.patella_button_thickness`: -0.01 is not a positive length (m)"
     );
     assert!(err(&base("orientation = 3\n")).contains("unknown field `orientation`"));
 }

@@ -42,6 +42,7 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use super::file::{GridDef, RawGeometry, RawPath, RawSurface};
+use crate::params::{Invalid, KeyPath};
 
 /// What a geometry file's design is, as written under `[design]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -123,13 +124,15 @@ pub struct StartPose {
 pub const LABELS: [&str; 2] = ["fitted", "representative"];
 
 impl DesignDef {
-    /// Checks the block; on failure the key (relative to `design`) and what is wrong.
-    pub fn check(&self) -> Result<(), (String, String)> {
+    /// Checks the block, written at `at` (`design`); on failure the first
+    /// broken rule, at its key.
+    pub fn check(&self, at: &KeyPath) -> Result<(), Invalid> {
+        let fail = |key: KeyPath, message: String| Err(Invalid::new(key, message));
         if !LABELS.contains(&self.label.as_str()) {
-            return Err((
-                "label".into(),
+            return fail(
+                at.key("label"),
                 format!("`{}` is not one of \"fitted\", \"representative\"", self.label),
-            ));
+            );
         }
         let mut seen = BTreeMap::new();
         for (key, list) in [
@@ -138,10 +141,10 @@ impl DesignDef {
         ] {
             for (i, name) in list.iter().enumerate() {
                 if name.trim().is_empty() {
-                    return Err((format!("{key}[{i}]"), "is empty".into()));
+                    return fail(at.key(key).index(i), "is empty".into());
                 }
                 if let Some(first) = seen.insert(name.as_str(), key) {
-                    return Err((format!("{key}[{i}]"), format!("`{name}` is also listed in `{first}`")));
+                    return fail(at.key(key).index(i), format!("`{name}` is also listed in `{first}`"));
                 }
             }
         }
@@ -152,15 +155,13 @@ impl DesignDef {
             if let Some(v) = v
                 && !(v.is_finite() && v > 0.0)
             {
-                return Err((key.into(), format!("{v} is not a positive length (m)")));
+                return fail(at.key(key), format!("{v} is not a positive length (m)"));
             }
         }
         if let Some(p) = &self.extension_start {
+            let at = at.key("extension_start");
             if p.lateral_ap_mm.is_some() == p.rotation_deg.is_some() {
-                return Err((
-                    "extension_start".into(),
-                    "needs exactly one of `lateral_ap_mm` and `rotation_deg`".into(),
-                ));
+                return fail(at, "needs exactly one of `lateral_ap_mm` and `rotation_deg`".into());
             }
             for (key, v) in [
                 ("flexion_deg", Some(p.flexion_deg)),
@@ -170,30 +171,25 @@ impl DesignDef {
             ] {
                 let Some(v) = v else { continue };
                 if !v.is_finite() {
-                    return Err((format!("extension_start.{key}"), format!("{v} is not a finite number")));
+                    return fail(at.key(key), format!("{v} is not a finite number"));
                 }
             }
             if !(0.0..=150.0).contains(&p.flexion_deg) {
-                return Err((
-                    "extension_start.flexion_deg".into(),
+                return fail(
+                    at.key("flexion_deg"),
                     format!("{} is outside 0-150 degrees", p.flexion_deg),
-                ));
+                );
             }
         }
         if let Some(p) = &self.patella {
+            let at = at.key("patella");
             if p.source.trim().is_empty() {
-                return Err((
-                    "patella.source".into(),
-                    "is empty: say why the design has its own".into(),
-                ));
+                return fail(at.key("source"), "is empty: say why the design has its own".into());
             }
             if let Some(f) = &p.flexion
                 && (f.is_empty() || f.iter().any(|v| !v.is_finite()))
             {
-                return Err((
-                    "patella.flexion".into(),
-                    format!("{f:?} is not a polynomial's coefficients"),
-                ));
+                return fail(at.key("flexion"), format!("{f:?} is not a polynomial's coefficients"));
             }
             for (key, v) in [
                 ("stabiliser_gain", p.stabiliser_gain),
@@ -202,7 +198,7 @@ impl DesignDef {
                 if let Some(v) = v
                     && !(v.is_finite() && v >= 0.0)
                 {
-                    return Err((format!("patella.{key}"), format!("{v} must not be negative")));
+                    return fail(at.key(key), format!("{v} must not be negative"));
                 }
             }
         }
@@ -778,24 +774,15 @@ impl Description {
 }
 
 impl crate::params::Validate for Description {
-    fn validate(&self) -> Vec<crate::params::Invalid> {
-        use crate::params::{Invalid, KeyPath};
+    fn validate(&self) -> Vec<Invalid> {
         let mut errors = Vec::new();
         let root = KeyPath::root();
         let mut fail = |key: KeyPath, message: String| errors.push(Invalid::new(key, message));
         if self.header.trim().is_empty() {
             fail(root.key("header"), "is empty: say what the design is".into());
         }
-        if let Err((key, message)) = self.design.check() {
-            // `check` names keys as text (`removed_ligaments[1]`); as a path they locate the line.
-            let mut path = root.key("design");
-            for k in key.split('.') {
-                path = match k.split_once('[') {
-                    Some((name, i)) => path.key(name).index(i.trim_end_matches(']').parse().unwrap_or(0)),
-                    None => path.key(k),
-                };
-            }
-            fail(path, message);
+        if let Err(e) = self.design.check(&root.key("design")) {
+            fail(e.key, e.message);
         }
         if self.design.label != "representative" {
             fail(

@@ -50,36 +50,19 @@ use super::{
     Axis, BicubicHeight, Edge, NormalAngles, Order, Path, PolarSurface, PolyHeight, PolyPath, Radius, Span, SplinePath,
     Surface, SurfaceFrame,
 };
+use crate::params::error::locate;
+use crate::params::load::{parse_shape, read};
+use crate::params::{Invalid, KeyPath, ParamError};
 
 /// Why a geometry file could not be used. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum GeometryError {
-    /// The file could not be read.
-    #[error("{file}: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The TOML did not parse or did not match the schema (the message names the key and line).
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// What toml reported.
-        message: String,
-    },
-    /// A value is out of range or inconsistent.
-    #[error("{file}: `{key}`: {message}")]
-    Invalid {
-        /// The file.
-        file: String,
-        /// The dotted key, e.g. `surfaces.tibia_medial.height.coefficients`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
+    /// The file could not be read, did not parse or match the schema, or a
+    /// value in it is out of range or inconsistent: the file, the dotted key
+    /// (`surfaces.tibia_medial.height.coefficients`) and, for a file read
+    /// from text, the line and column.
+    #[error(transparent)]
+    File(#[from] ParamError),
     /// A surface or path the program asked for is not in the file.
     #[error("{file}: no {what} named `{name}` (the file has: {available})")]
     Missing {
@@ -399,45 +382,68 @@ pub struct GeometryFile {
     pub file: String,
     /// What the file holds, as written (for tools that rewrite or display it).
     pub raw: RawGeometry,
+    /// The text it was read from, to locate a later complaint about one of
+    /// its keys; `None` for a geometry built in memory.
+    source: Option<String>,
     surfaces: BTreeMap<String, SurfaceDef>,
     paths: BTreeMap<String, PathEntry>,
 }
 
-struct Checker<'a> {
-    file: &'a str,
+/// The bodies a geometry's surfaces and paths are fixed in.
+pub const BODIES: [&str; 3] = ["femur", "tibia", "patella"];
+
+/// The key of the surface `name`, `surfaces.<name>`.
+pub fn surface_key(name: &str) -> KeyPath {
+    KeyPath::root().key("surfaces").key(name)
 }
 
-impl Checker<'_> {
-    fn invalid(&self, key: impl Into<String>, message: impl Into<String>) -> GeometryError {
-        GeometryError::Invalid {
-            file: self.file.to_string(),
-            key: key.into(),
-            message: message.into(),
-        }
-    }
+/// The key of the path `name`, `paths.<name>`.
+pub fn path_key(name: &str) -> KeyPath {
+    KeyPath::root().key("paths").key(name)
+}
 
-    fn finite(&self, key: &str, values: &[f64]) -> Result<(), GeometryError> {
+fn invalid(key: KeyPath, message: impl Into<String>) -> Invalid {
+    Invalid::new(key, message)
+}
+
+/// The checks of a geometry as written, each returning the first broken rule.
+struct Checker;
+
+impl Checker {
+    fn finite(&self, key: &KeyPath, values: &[f64]) -> Result<(), Invalid> {
         match values.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(self.invalid(key, format!("element {i} is not a finite number"))),
+            Some(i) => Err(invalid(key.clone(), format!("element {i} is not a finite number"))),
             None => Ok(()),
         }
     }
 
-    fn axis(&self, key: String, s: &str) -> Result<Axis, GeometryError> {
-        Axis::parse(s).ok_or_else(|| self.invalid(key, format!("`{s}` is not an axis (x, y, z, -x, -y or -z)")))
+    fn body(&self, key: KeyPath, body: &str) -> Result<(), Invalid> {
+        if BODIES.contains(&body) {
+            Ok(())
+        } else {
+            Err(invalid(
+                key,
+                format!("unknown body `{body}`, expected one of {}", BODIES.join(", ")),
+            ))
+        }
     }
 
-    fn poly2(&self, key: String, def: &Option<PolyDef>) -> Result<Poly2, GeometryError> {
+    fn axis(&self, key: KeyPath, s: &str) -> Result<Axis, Invalid> {
+        Axis::parse(s).ok_or_else(|| invalid(key, format!("`{s}` is not an axis (x, y, z, -x, -y or -z)")))
+    }
+
+    fn poly2(&self, key: KeyPath, def: &Option<PolyDef>) -> Result<Poly2, Invalid> {
         let def = def
             .as_ref()
-            .ok_or_else(|| self.invalid(key.clone(), "missing (the representation needs it)"))?;
+            .ok_or_else(|| invalid(key.clone(), "missing (the representation needs it)"))?;
         if def.degree > 5 {
-            return Err(self.invalid(format!("{key}.degree"), format!("degree {} is above 5", def.degree)));
+            return Err(invalid(key.key("degree"), format!("degree {} is above 5", def.degree)));
         }
-        self.finite(&format!("{key}.coefficients"), &def.coefficients)?;
+        let ck = key.key("coefficients");
+        self.finite(&ck, &def.coefficients)?;
         Poly2::new(def.degree, def.coefficients.clone()).ok_or_else(|| {
-            self.invalid(
-                format!("{key}.coefficients"),
+            invalid(
+                ck,
                 format!(
                     "degree {} needs {} coefficients, found {}",
                     def.degree,
@@ -448,9 +454,10 @@ impl Checker<'_> {
         })
     }
 
-    fn surface(&self, name: &str, raw: &RawSurface) -> Result<SurfaceDef, GeometryError> {
-        let key = format!("surfaces.{name}");
-        self.finite(&format!("{key}.reference"), &raw.reference)?;
+    fn surface(&self, name: &str, raw: &RawSurface) -> Result<SurfaceDef, Invalid> {
+        let key = surface_key(name);
+        self.body(key.key("body"), &raw.body)?;
+        self.finite(&key.key("reference"), &raw.reference)?;
         if let Some(source) = &raw.source {
             // Read back by `knee geometry show` to place the mesh and choose its facets.
             let fields: [(&str, &[f64]); 6] = [
@@ -462,34 +469,34 @@ impl Checker<'_> {
                 ("offset", source.offset.as_slice()),
             ];
             for (name, values) in fields {
-                self.finite(&format!("{key}.source.{name}"), values)?;
+                self.finite(&key.key("source").key(name), values)?;
             }
         }
-        let u = self.axis(format!("{key}.u"), &raw.u)?;
-        let w = self.axis(format!("{key}.w"), &raw.w)?;
-        let n = self.axis(format!("{key}.normal"), &raw.normal)?;
+        let u = self.axis(key.key("u"), &raw.u)?;
+        let w = self.axis(key.key("w"), &raw.w)?;
+        let n = self.axis(key.key("normal"), &raw.normal)?;
         let frame = SurfaceFrame::new(Vector3::from(raw.reference), u, w, n)
-            .ok_or_else(|| self.invalid(format!("{key}.normal"), "u, w and normal must be three different axes"))?;
+            .ok_or_else(|| invalid(key.key("normal"), "u, w and normal must be three different axes"))?;
         // Blocks the representation does not use are still checked, so that switching
         // `representation` never uncovers a bad block later.
         for (block, def) in [("height", &raw.height), ("alpha", &raw.alpha), ("beta", &raw.beta)] {
             if def.is_some() {
-                self.poly2(format!("{key}.{block}"), def)?;
+                self.poly2(key.key(block), def)?;
             }
         }
         match raw.representation.as_str() {
             "angles" => Ok(SurfaceDef::Angles(NormalAngles {
                 frame,
-                alpha: self.poly2(format!("{key}.alpha"), &raw.alpha)?,
-                beta: self.poly2(format!("{key}.beta"), &raw.beta)?,
+                alpha: self.poly2(key.key("alpha"), &raw.alpha)?,
+                beta: self.poly2(key.key("beta"), &raw.beta)?,
             })),
             "height" => Ok(SurfaceDef::Height(PolyHeight {
                 frame,
-                height: self.poly2(format!("{key}.height"), &raw.height)?,
+                height: self.poly2(key.key("height"), &raw.height)?,
             })),
             "grid" => self.grid(&key, raw, frame).map(SurfaceDef::Grid),
             "polar" => Ok(SurfaceDef::Polar(PolarSurface {
-                radius: Radius::Poly(self.poly2(format!("{key}.height"), &raw.height)?),
+                radius: Radius::Poly(self.poly2(key.key("height"), &raw.height)?),
                 frame,
                 span: self.span(&key, raw)?,
             })),
@@ -498,31 +505,31 @@ impl Checker<'_> {
                 frame,
                 span: self.span(&key, raw)?,
             })),
-            other => Err(self.invalid(
-                format!("{key}.representation"),
+            other => Err(invalid(
+                key.key("representation"),
                 format!("`{other}` is not one of \"angles\", \"height\", \"grid\", \"polar\", \"polar_grid\""),
             )),
         }
     }
 
     /// A polar surface's span: as written, or else its fit's region of angles.
-    fn span(&self, key: &str, raw: &RawSurface) -> Result<Option<Span>, GeometryError> {
+    fn span(&self, key: &KeyPath, raw: &RawSurface) -> Result<Option<Span>, Invalid> {
         let (k, lower, upper) = match (&raw.span, raw.source.as_ref().and_then(|s| s.region)) {
             (Some(d), _) => {
-                let sk = format!("{key}.span");
-                self.finite(&format!("{sk}.lower"), &d.lower)?;
-                self.finite(&format!("{sk}.upper"), &d.upper)?;
+                let sk = key.key("span");
+                self.finite(&sk.key("lower"), &d.lower)?;
+                self.finite(&sk.key("upper"), &d.upper)?;
                 (sk, d.lower, d.upper)
             }
             (None, Some(region)) => {
-                let rk = format!("{key}.source.region");
+                let rk = key.key("source").key("region");
                 self.finite(&rk, &region)?;
                 (rk, [region[0], 0.0], [region[1], 0.0])
             }
             (None, None) => return Ok(None),
         };
         if lower[0] >= upper[0] {
-            return Err(self.invalid(k, "the lower edge's angle must be below the upper's at w = 0"));
+            return Err(invalid(k, "the lower edge's angle must be below the upper's at w = 0"));
         }
         let edge = |e: [f64; 2]| Edge { phi: e[0], slope: e[1] };
         Ok(Some(Span {
@@ -531,56 +538,62 @@ impl Checker<'_> {
         }))
     }
 
-    fn grid(&self, key: &str, raw: &RawSurface, frame: SurfaceFrame) -> Result<BicubicHeight, GeometryError> {
-        let gk = format!("{key}.grid");
+    fn grid(&self, key: &KeyPath, raw: &RawSurface, frame: SurfaceFrame) -> Result<BicubicHeight, Invalid> {
+        let gk = key.key("grid");
         let g = raw
             .grid
             .as_ref()
-            .ok_or_else(|| self.invalid(gk.clone(), "missing (the representation needs it)"))?;
-        self.finite(&format!("{gk}.u"), &g.u)?;
-        self.finite(&format!("{gk}.w"), &g.w)?;
+            .ok_or_else(|| invalid(gk.clone(), "missing (the representation needs it)"))?;
+        self.finite(&gk.key("u"), &g.u)?;
+        self.finite(&gk.key("w"), &g.w)?;
         for (j, row) in g.heights.iter().enumerate() {
-            self.finite(&format!("{gk}.heights[{j}]"), row)?;
+            let rk = gk.key("heights").index(j);
+            self.finite(&rk, row)?;
             if row.len() != g.u.len() {
-                return Err(self.invalid(
-                    format!("{gk}.heights[{j}]"),
+                return Err(invalid(
+                    rk,
                     format!("has {} values, but `u` has {} knots", row.len(), g.u.len()),
                 ));
             }
         }
         if g.heights.len() != g.w.len() {
-            return Err(self.invalid(
-                format!("{gk}.heights"),
+            return Err(invalid(
+                gk.key("heights"),
                 format!("has {} rows, but `w` has {} knots", g.heights.len(), g.w.len()),
             ));
         }
         BicubicHeight::new(frame, g.u.clone(), g.w.clone(), &g.heights)
-            .ok_or_else(|| self.invalid(gk, "the knots must be strictly increasing, at least two of each"))
+            .ok_or_else(|| invalid(gk, "the knots must be strictly increasing, at least two of each"))
     }
 
-    fn condyle_radius(&self, name: &str, raw: &RawPath) -> Result<f64, GeometryError> {
-        let key = format!("paths.{name}.condyle_radius");
+    fn condyle_radius(&self, name: &str, raw: &RawPath) -> Result<f64, Invalid> {
+        let key = path_key(name).key("condyle_radius");
         match raw.condyle_radius {
             None => Ok(0.0),
-            Some(_) if raw.body != "femur" => Err(self.invalid(key, "only a femoral path has a condyle")),
+            Some(_) if raw.body != "femur" => Err(invalid(key, "only a femoral path has a condyle")),
             Some(r) if r.is_finite() && r > 0.0 && r < 0.1 => Ok(r),
-            Some(r) => Err(self.invalid(key, format!("{r} is not a radius in metres (above 0, below 0.1)"))),
+            Some(r) => Err(invalid(
+                key,
+                format!("{r} is not a radius in metres (above 0, below 0.1)"),
+            )),
         }
     }
 
-    fn path(&self, name: &str, raw: &RawPath) -> Result<PathDef, GeometryError> {
-        let key = format!("paths.{name}");
+    fn path(&self, name: &str, raw: &RawPath) -> Result<PathDef, Invalid> {
+        let key = path_key(name);
+        self.body(key.key("body"), &raw.body)?;
         match raw.representation.as_str() {
             "polynomial" => {
-                let comp = |c: &str, v: &Option<Vec<f64>>| -> Result<Poly1, GeometryError> {
-                    let k = format!("{key}.{c}");
+                let comp = |c: &str, v: &Option<Vec<f64>>| -> Result<Poly1, Invalid> {
+                    let k = key.key(c);
                     let v = v
                         .as_ref()
-                        .ok_or_else(|| self.invalid(k.clone(), "missing (the representation needs it)"))?;
+                        .ok_or_else(|| invalid(k.clone(), "missing (the representation needs it)"))?;
                     if v.is_empty() || v.len() > 6 {
-                        return Err(
-                            self.invalid(k, format!("needs 1 to 6 coefficients (degree 0-5), found {}", v.len()))
-                        );
+                        return Err(invalid(
+                            k,
+                            format!("needs 1 to 6 coefficients (degree 0-5), found {}", v.len()),
+                        ));
                     }
                     self.finite(&k, v)?;
                     Ok(Poly1 {
@@ -592,27 +605,32 @@ impl Checker<'_> {
                 }))
             }
             "spline" => {
-                let tk = format!("{key}.thetas");
-                let pk = format!("{key}.points");
+                let tk = key.key("thetas");
+                let pk = key.key("points");
                 let thetas = raw
                     .thetas
                     .as_ref()
-                    .ok_or_else(|| self.invalid(tk.clone(), "missing (a spline needs it)"))?;
+                    .ok_or_else(|| invalid(tk.clone(), "missing (a spline needs it)"))?;
                 let points = raw
                     .points
                     .as_ref()
-                    .ok_or_else(|| self.invalid(pk.clone(), "missing (a spline needs it)"))?;
+                    .ok_or_else(|| invalid(pk.clone(), "missing (a spline needs it)"))?;
                 self.finite(&tk, thetas)?;
-                self.finite(&pk, &points.iter().flatten().copied().collect::<Vec<_>>())?;
+                for (i, p) in points.iter().enumerate() {
+                    self.finite(&pk.index(i), p)?;
+                }
                 if points.len() != thetas.len() {
-                    return Err(self.invalid(pk, format!("has {} points for {} angles", points.len(), thetas.len())));
+                    return Err(invalid(
+                        pk,
+                        format!("has {} points for {} angles", points.len(), thetas.len()),
+                    ));
                 }
                 SplinePath::new(thetas, points)
                     .map(PathDef::Spline)
-                    .ok_or_else(|| self.invalid(tk, "needs at least two angles, strictly increasing"))
+                    .ok_or_else(|| invalid(tk, "needs at least two angles, strictly increasing"))
             }
-            other => Err(self.invalid(
-                format!("{key}.representation"),
+            other => Err(invalid(
+                key.key("representation"),
                 format!("`{other}` is not one of \"polynomial\", \"spline\""),
             )),
         }
@@ -622,33 +640,30 @@ impl Checker<'_> {
 impl GeometryFile {
     /// Reads and checks a geometry file.
     pub fn load(path: impl AsRef<FsPath>) -> Result<Self, GeometryError> {
-        let file = path.as_ref().display().to_string();
-        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GeometryError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::parse(&text, &file)
+        let text = read(path.as_ref())?;
+        Self::parse(&text, &path.as_ref().display().to_string())
     }
 
     /// Parses and checks geometry TOML; `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Self, GeometryError> {
-        let raw: RawGeometry = toml::from_str(text).map_err(|e| GeometryError::Parse {
-            file: file.to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_raw(raw, file)
+        let raw: RawGeometry = parse_shape(FsPath::new(file), text)?;
+        Self::build(raw, file, Some(text))
     }
 
-    /// Checks an in-memory geometry.
+    /// Checks an in-memory geometry (its errors carry no line).
     pub fn from_raw(raw: RawGeometry, file: &str) -> Result<Self, GeometryError> {
-        let check = Checker { file };
+        Self::build(raw, file, None)
+    }
+
+    fn build(raw: RawGeometry, file: &str, source: Option<&str>) -> Result<Self, GeometryError> {
+        let at = |e: Invalid| GeometryError::from(locate(FsPath::new(file), source, e));
+        let check = Checker;
         if let Some(d) = &raw.design {
-            d.check()
-                .map_err(|(key, message)| check.invalid(format!("design.{key}"), message))?;
+            d.check(&KeyPath::root().key("design")).map_err(at)?;
         }
         let mut surfaces = BTreeMap::new();
         for (name, s) in &raw.surfaces {
-            surfaces.insert(name.clone(), check.surface(name, s)?);
+            surfaces.insert(name.clone(), check.surface(name, s).map_err(at)?);
         }
         let mut paths = BTreeMap::new();
         for (name, p) in &raw.paths {
@@ -656,17 +671,28 @@ impl GeometryFile {
                 name.clone(),
                 PathEntry {
                     body: p.body.clone(),
-                    path: check.path(name, p)?,
-                    condyle_radius: check.condyle_radius(name, p)?,
+                    path: check.path(name, p).map_err(at)?,
+                    condyle_radius: check.condyle_radius(name, p).map_err(at)?,
                 },
             );
         }
         Ok(Self {
             file: file.to_string(),
             raw,
+            source: source.map(str::to_owned),
             surfaces,
             paths,
         })
+    }
+
+    /// A complaint about the value at `key` of this file, located in its text.
+    pub fn invalid(&self, key: KeyPath, message: impl Into<String>) -> GeometryError {
+        locate(
+            FsPath::new(&self.file),
+            self.source.as_deref(),
+            Invalid::new(key, message),
+        )
+        .into()
     }
 
     /// The surface called `name`.
@@ -686,13 +712,10 @@ impl GeometryFile {
         if s.has_height() {
             Ok(s)
         } else {
-            Err(GeometryError::Invalid {
-                file: self.file.clone(),
-                key: format!("surfaces.{name}.representation"),
-                message:
-                    "the angles representation has no position; use \"height\", \"grid\", \"polar\" or \"polar_grid\""
-                        .into(),
-            })
+            Err(self.invalid(
+                surface_key(name).key("representation"),
+                "the angles representation has no position; use \"height\", \"grid\", \"polar\" or \"polar_grid\"",
+            ))
         }
     }
 

@@ -84,8 +84,8 @@ pub mod poly;
 
 pub use angles::{NormalAngles, angles_of};
 pub use file::{
-    GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface, SourceDef,
-    SpanDef, SurfaceDef,
+    BODIES, GeometryError, GeometryFile, GridDef, PathDef, PathEntry, PolyDef, RawGeometry, RawPath, RawSurface,
+    SourceDef, SpanDef, SurfaceDef, surface_key,
 };
 pub use frame::{Axis, SurfaceFrame};
 pub use gap::{Foot, Jet3};

@@ -14,7 +14,7 @@ use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{Foot, GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef};
+use crate::geometry::{Foot, GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef, surface_key};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -50,11 +50,10 @@ impl Placed {
     ) -> Result<Placed, GeometryError> {
         let surface = file.positioned_surface(name)?.clone();
         if sphere > 0.0 && !matches!(surface, SurfaceDef::Height(_) | SurfaceDef::Grid(_)) {
-            return Err(GeometryError::Invalid {
-                file: file.file.clone(),
-                key: format!("surfaces.{name}.representation"),
-                message: "a condyle with a radius needs a height field (\"height\" or \"grid\")".into(),
-            });
+            return Err(file.invalid(
+                surface_key(name).key("representation"),
+                "a condyle with a radius needs a height field (\"height\" or \"grid\")",
+            ));
         }
         Ok(Placed {
             surface,

@@ -209,12 +209,16 @@ pub(crate) fn path_at(src: &str, offset: usize) -> KeyPath {
     path
 }
 
-/// Attaches the file and position to a broken rule.
-pub(crate) fn locate(file: &Path, src: &str, e: Invalid) -> ParamError {
+/// Attaches the file and position to a broken rule; with no source (a value
+/// built in memory), the file and key alone.
+pub(crate) fn locate(file: &Path, src: Option<&str>, e: Invalid) -> ParamError {
     // A key that is absent from the source (a default was used) is located at its parent.
     let mut probe = e.key.clone();
     let mut at = None;
-    while at.is_none() && !probe.0.is_empty() {
+    while let Some(src) = src
+        && at.is_none()
+        && !probe.0.is_empty()
+    {
         at = span_of(src, &probe).map(|s| line_col(src, s.start));
         probe.0.pop();
     }

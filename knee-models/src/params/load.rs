@@ -15,23 +15,33 @@ pub trait Validate {
 /// Reads and checks the file at `path`.
 pub fn load<T: DeserializeOwned + Validate>(path: impl AsRef<Path>) -> Result<T, ParamError> {
     let path = path.as_ref();
-    let src = std::fs::read_to_string(path).map_err(|e| ParamError {
-        file: path.to_owned(),
-        key: KeyPath::root(),
-        line_col: None,
-        kind: ParamErrorKind::Io(e.to_string()),
-    })?;
-    parse(path, &src)
+    parse(path, &read(path)?)
 }
 
 /// Parses and checks `src` as if it were the file `file` (which is only used in messages).
 pub fn parse<T: DeserializeOwned + Validate>(file: impl AsRef<Path>, src: &str) -> Result<T, ParamError> {
     let file = file.as_ref();
-    let value: T = toml::from_str(src).map_err(|e| from_toml(file, src, &e))?;
+    let value: T = parse_shape(file, src)?;
     match value.validate().into_iter().next() {
-        Some(first) => Err(locate(file, src, first)),
+        Some(first) => Err(locate(file, Some(src), first)),
         None => Ok(value),
     }
+}
+
+/// The text of the file at `path`, or an error naming it.
+pub(crate) fn read(path: &Path) -> Result<String, ParamError> {
+    std::fs::read_to_string(path).map_err(|e| ParamError {
+        file: path.to_owned(),
+        key: KeyPath::root(),
+        line_col: None,
+        kind: ParamErrorKind::Io(e.to_string()),
+    })
+}
+
+/// `src` read into `T`, its rules not yet checked: for a file (a geometry)
+/// whose checks build the value they check rather than list broken rules.
+pub(crate) fn parse_shape<T: DeserializeOwned>(file: &Path, src: &str) -> Result<T, ParamError> {
+    toml::from_str(src).map_err(|e| from_toml(file, src, &e))
 }
 
 fn from_toml(file: &Path, src: &str, e: &toml::de::Error) -> ParamError {

@@ -25,7 +25,7 @@ pub mod calibration;
 mod check;
 pub mod controller;
 pub mod error;
-mod load;
+pub(crate) mod load;
 pub mod reference;
 pub mod scale;
 pub mod simulation;
