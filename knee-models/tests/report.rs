@@ -413,3 +413,18 @@ fn markers_are_drawn_in_their_curves_colour_with_one_legend_entry_per_label() {
     let svg = std::fs::read_to_string(&files.svg).unwrap();
     assert_eq!(reaches(&svg), (true, true), "{:?}", ticks(&svg));
 }
+
+#[test]
+fn a_figure_that_cannot_be_saved_says_why_in_words() {
+    let dir = Scratch::new("figure-unsaveable");
+    let series = sweep(&dir);
+    // A directory where the PNG should go: the save fails at the file system.
+    std::fs::create_dir_all(dir.join("tf_forces.png")).unwrap();
+    let e = TF_FORCES.write(series.table(), &dir).unwrap_err().to_string();
+    assert!(e.contains("tf_forces.png: cannot draw the figure:"), "{e}");
+    assert!(e.contains("Is a directory (os error 21)"), "{e}");
+    assert!(
+        !e.contains("Os {") && !e.contains("IOError") && !e.contains("ImageError"),
+        "{e}"
+    );
+}

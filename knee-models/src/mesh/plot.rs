@@ -12,6 +12,7 @@ use plotters::prelude::*;
 use super::Mesh;
 use super::surface_fit::Region;
 use crate::geometry::Surface;
+use crate::report::draw_error::describe;
 
 /// What to plot.
 #[derive(Debug, Clone, PartialEq)]
@@ -232,11 +233,14 @@ struct Plot<'a> {
 }
 
 impl Plot<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
         let [u0, u1] = self.opts.region.u;
         let [w0, w1] = self.opts.region.w;
         let text = fonts();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(|e| describe(&e))?;
         let (left, right) = root.split_horizontally(640);
         let mm = |x: f64| x * 1e3;
         let polar = self.opts.region.polar;
@@ -277,14 +281,14 @@ impl Plot<'_> {
             }
             let mut chart = b
                 .build_cartesian_2d(ux(u0)..ux(u1), mm(hmin - pad)..mm(hmax + pad))
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| describe(&e))?;
             if text {
                 chart
                     .configure_mesh()
                     .x_desc(u_desc)
                     .y_desc(h_desc)
                     .draw()
-                    .map_err(|e| e.to_string())?;
+                    .map_err(|e| describe(&e))?;
             }
             chart
                 .draw_series(
@@ -292,13 +296,13 @@ impl Plot<'_> {
                         .iter()
                         .map(|&(u, h)| Circle::new((ux(u), mm(h)), 2, BLACK.mix(0.5).filled())),
                 )
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| describe(&e))?;
             chart
                 .draw_series(LineSeries::new(
                     self.us.iter().zip(self.curve).map(|(&u, &h)| (ux(u), mm(h))),
                     RED.stroke_width(2),
                 ))
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| describe(&e))?;
         }
         {
             let mut b = ChartBuilder::on(&right);
@@ -316,14 +320,14 @@ impl Plot<'_> {
             }
             let mut chart = b
                 .build_cartesian_2d(ux(u0)..ux(u1), mm(w0)..mm(w1))
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| describe(&e))?;
             if text {
                 chart
                     .configure_mesh()
                     .x_desc(u_desc)
                     .y_desc("w (mm)")
                     .draw()
-                    .map_err(|e| e.to_string())?;
+                    .map_err(|e| describe(&e))?;
             }
             let scale = if self.max_abs > 0.0 { self.max_abs } else { 1.0 };
             chart
@@ -332,9 +336,9 @@ impl Plot<'_> {
                         .iter()
                         .map(|&(u, w, r)| Circle::new((ux(u), mm(w)), 3, diverging(r / scale).filled())),
                 )
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| describe(&e))?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| describe(&e))?;
         Ok(())
     }
 }

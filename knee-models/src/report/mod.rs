@@ -7,6 +7,7 @@
 //!   SVG, with a font built into the library; a [`Chart`] is one drawn
 //!   from curves of any tables, with reference values as [`Marker`]s.
 
+pub mod draw_error;
 mod error;
 mod font;
 mod plot;

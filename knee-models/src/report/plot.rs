@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::draw_error::describe;
 use super::{ReportError, Table, font};
 
 /// One curve of a figure: a column of the table and its legend text.
@@ -245,9 +246,12 @@ struct Drawing<'a> {
 }
 
 impl Drawing<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
-        self.draw_on(&root).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw_on(&root).map_err(|e| describe(&e))?;
+        root.present().map_err(|e| describe(&e))
     }
 
     fn draw_on<DB: DrawingBackend>(
