@@ -19,5 +19,6 @@ pub mod geometry;
 pub mod mesh;
 pub mod model;
 pub mod params;
+pub mod read_limit;
 pub mod report;
 pub mod tissue;

@@ -139,3 +139,53 @@ fn the_shared_meshes_read_when_present() {
         assert!((hi - lo).norm() < 0.2, "{file}: metres, not millimetres");
     }
 }
+
+#[test]
+fn an_upper_case_ascii_stl_is_read_as_ascii() {
+    let m = sample();
+    let upper = m.to_ascii("sample").to_uppercase();
+    assert!(upper.starts_with("SOLID SAMPLE\n  FACET NORMAL"));
+    assert_eq!(parse_stl(upper.as_bytes(), "upper.stl").unwrap(), m);
+    // Broken, it is reported as ASCII at its line, not as a binary count.
+    let bad = upper.replacen("VERTEX ", "VERTEX 1.0X ", 1);
+    let e = parse_stl(bad.as_bytes(), "upper.stl").unwrap_err().to_string();
+    assert!(e.starts_with("upper.stl:4:"), "{e}");
+    // Text that is not an STL at all is called text.
+    let prose = "These are not the triangles you are looking for.\n".repeat(4);
+    let e = parse_stl(prose.as_bytes(), "prose.stl").unwrap_err();
+    assert!(matches!(e, StlError::NotStl { .. }), "{e}");
+    assert!(e.to_string().contains("it is text"), "{e}");
+}
+
+#[test]
+fn a_binary_stl_longer_than_its_count_is_refused_as_trailing_bytes() {
+    let mut bin = sample().to_binary();
+    bin.extend_from_slice(&[0; 7]);
+    let e = parse_stl(&bin, "long.stl").unwrap_err();
+    assert!(matches!(e, StlError::TrailingBytes { count: 32, .. }), "{e}");
+    let shown = e.to_string();
+    assert!(
+        shown.starts_with("long.stl: binary STL with 7 bytes after its 32 triangles"),
+        "{shown}"
+    );
+    assert!(!shown.contains("truncated"), "{shown}");
+}
+
+#[test]
+fn a_read_stops_at_its_size_limit() {
+    use knee_models::mesh::MAX_STL_BYTES;
+    // A device that never ends: refused once the limit is read, not read forever.
+    let start = std::time::Instant::now();
+    let e = read_stl("/dev/zero").unwrap_err().to_string();
+    assert!(e.starts_with("/dev/zero: no end after the 256 MiB limit"), "{e}");
+    assert!(start.elapsed().as_secs() < 30, "{:?}", start.elapsed());
+    // A regular file past the limit is refused by its size, unread (sparse here).
+    let path = std::env::temp_dir().join(format!("huge-{}.stl", std::process::id()));
+    std::fs::File::create(&path)
+        .unwrap()
+        .set_len(MAX_STL_BYTES + 1)
+        .unwrap();
+    let e = read_stl(&path).unwrap_err().to_string();
+    std::fs::remove_file(&path).unwrap();
+    assert!(e.contains("256 MiB is more than the 256 MiB limit"), "{e}");
+}

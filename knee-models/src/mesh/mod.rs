@@ -18,4 +18,4 @@ pub mod stl;
 pub mod surface_fit;
 
 pub use frame::Placement;
-pub use stl::{Mesh, StlError, parse_stl, read_stl};
+pub use stl::{MAX_STL_BYTES, Mesh, StlError, parse_stl, read_stl};

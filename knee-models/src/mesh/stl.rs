@@ -4,6 +4,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
+use crate::read_limit::read_at_most;
+
 /// A triangle soup: the vertices of each facet. The stored facet normals are
 /// ignored; normals come from the vertices (counter-clockwise = outward), which
 /// the shared meshes honour and which cannot disagree with the geometry.
@@ -24,11 +26,28 @@ pub enum StlError {
         /// The cause.
         source: std::io::Error,
     },
-    /// A binary STL whose size does not match its triangle count.
+    /// A binary STL shorter than its triangle count needs.
     #[error(
         "{file}: truncated binary STL: the header announces {count} triangles ({expected} bytes), the file has {found} bytes"
     )]
     Truncated {
+        /// The file.
+        file: String,
+        /// The triangle count in the header.
+        count: u32,
+        /// The size that count needs.
+        expected: u64,
+        /// The actual size.
+        found: u64,
+    },
+    /// A binary STL longer than its triangle count needs. Refused, not read
+    /// with a warning: the count or the file is wrong, and reading the
+    /// count's triangles would drop the rest without a word.
+    #[error(
+        "{file}: binary STL with {} bytes after its {count} triangles (the header's count needs {expected} bytes, the file has {found}): the count or the file is wrong",
+        found - expected
+    )]
+    TrailingBytes {
         /// The file.
         file: String,
         /// The triangle count in the header.
@@ -139,10 +158,14 @@ impl Mesh {
     }
 }
 
-/// Reads an STL file, binary or ASCII.
+/// The largest STL file read (256 MiB): five million binary triangles, a
+/// million ASCII ones, well past a knee's meshes.
+pub const MAX_STL_BYTES: u64 = 256 << 20;
+
+/// Reads an STL file, binary or ASCII, of at most [`MAX_STL_BYTES`].
 pub fn read_stl(path: impl AsRef<Path>) -> Result<Mesh, StlError> {
     let file = path.as_ref().display().to_string();
-    let bytes = std::fs::read(path.as_ref()).map_err(|source| StlError::Io {
+    let bytes = read_at_most(path.as_ref(), MAX_STL_BYTES).map_err(|source| StlError::Io {
         file: file.clone(),
         source,
     })?;
@@ -151,19 +174,20 @@ pub fn read_stl(path: impl AsRef<Path>) -> Result<Mesh, StlError> {
 
 /// Parses STL bytes; `file` names them in errors. A file is binary when its size is
 /// exactly `84 + 50 n` for the `n` in its header; otherwise it must be ASCII
-/// (starting with `solid`). Binary files may also start with `solid`, so the size
-/// decides first.
+/// (starting with `solid`, in any case). Binary files may also start with `solid`,
+/// so the size decides first.
 pub fn parse_stl(bytes: &[u8], file: &str) -> Result<Mesh, StlError> {
     let binary_count = (bytes.len() >= 84).then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]));
-    // Text: starts with `solid` and has no control bytes early on (binary facets
-    // always hold some: zero attribute bytes, small floats).
-    let starts_solid = {
+    // Text: no control bytes early on (binary facets always hold some: zero
+    // attribute bytes, small floats).
+    let text = {
         let head = &bytes[..bytes.len().min(4096)];
-        let no_control = head.iter().all(|&b| b >= 0x20 || matches!(b, b'\r' | b'\n' | b'\t'));
-        no_control
-            && String::from_utf8_lossy(&head[..head.len().min(512)])
-                .trim_start()
-                .starts_with("solid")
+        head.iter().all(|&b| b >= 0x20 || matches!(b, b'\r' | b'\n' | b'\t'))
+    };
+    // Some exporters write the keywords in upper case (`SOLID`, `FACET NORMAL`).
+    let starts_solid = text && {
+        let start = bytes.trim_ascii_start();
+        start.len() >= 5 && start[..5].eq_ignore_ascii_case(b"solid")
     };
     if let Some(count) = binary_count
         && 84 + 50 * count as u64 == bytes.len() as u64
@@ -180,7 +204,22 @@ pub fn parse_stl(bytes: &[u8], file: &str) -> Result<Mesh, StlError> {
         return parse_ascii(&String::from_utf8_lossy(bytes), file);
     }
     match binary_count {
-        Some(count) => Err(StlError::Truncated {
+        _ if bytes.is_empty() => Err(StlError::NotStl {
+            file: file.into(),
+            message: "the file is empty".into(),
+        }),
+        // Text is not a binary STL whatever its bytes 80-83 read as.
+        _ if text => Err(StlError::NotStl {
+            file: file.into(),
+            message: "it is text, and an ASCII STL begins with `solid`".into(),
+        }),
+        Some(count) if 84 + 50 * count as u64 > bytes.len() as u64 => Err(StlError::Truncated {
+            file: file.into(),
+            count,
+            expected: 84 + 50 * count as u64,
+            found: bytes.len() as u64,
+        }),
+        Some(count) => Err(StlError::TrailingBytes {
             file: file.into(),
             count,
             expected: 84 + 50 * count as u64,
@@ -235,8 +274,9 @@ fn parse_ascii(text: &str, file: &str) -> Result<Mesh, StlError> {
         let line = i + 1;
         last_line = line;
         let mut words = raw.split_whitespace();
-        let Some(key) = words.next() else { continue };
-        match key {
+        let Some(word) = words.next() else { continue };
+        let key = word.to_ascii_lowercase();
+        match key.as_str() {
             "solid" if line == 1 || triangles.is_empty() && !in_facet => {}
             "facet" => {
                 if in_facet {
@@ -276,7 +316,7 @@ fn parse_ascii(text: &str, file: &str) -> Result<Mesh, StlError> {
                 ended = true;
                 break;
             }
-            other => return Err(err(line, format!("unexpected `{other}`"))),
+            _ => return Err(err(line, format!("unexpected `{word}`"))),
         }
     }
     if !ended {

@@ -28,9 +28,13 @@ pub fn parse<T: DeserializeOwned + Validate>(file: impl AsRef<Path>, src: &str) 
     }
 }
 
+/// The largest parameter or geometry file read (16 MiB): the shipped ones
+/// are under 20 kB, so a larger one is not one of these files.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
 /// The text of the file at `path`, or an error naming it.
 pub(crate) fn read(path: &Path) -> Result<String, ParamError> {
-    std::fs::read_to_string(path).map_err(|e| ParamError {
+    crate::read_limit::read_text_at_most(path, MAX_FILE_BYTES).map_err(|e| ParamError {
         file: path.to_owned(),
         key: KeyPath::root(),
         line_col: None,
