@@ -385,3 +385,40 @@ fn an_inertia_or_a_range_with_an_extra_element_is_refused() {
     let longer = range.replacen("]", ", 0.5]", 1);
     refused::<CalibrationFile>("calibration/extension.toml", range, &longer, ".range");
 }
+
+#[test]
+fn an_element_count_or_a_design_span_past_its_limit_is_refused() {
+    use knee_models::geometry::design::Description;
+    // 1e18 elements loaded, then exhausted memory building the tissues.
+    let src = tissues_with("elements = 4", "elements = 1000000000000000000");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert!(e.key.to_string().ends_with(".elements"), "{e}");
+    assert!(e.message().contains("must be 1 to 64"), "{e}");
+    assert_eq!(
+        e.line_col.unwrap().0,
+        line_of(&src, "elements = 1000000000000000000"),
+        "{e}"
+    );
+    // A facet offset or a grid span of 1e300 mm loaded, then asked for more
+    // knots than memory holds (a capacity-overflow panic) when built.
+    let design = source("implants/designs/nkii_cpe.toml");
+    for (from, to, key) in [
+        (
+            "facet_offset_mm = 12.0",
+            "facet_offset_mm = 1e300",
+            "trochlea.facet_offset_mm",
+        ),
+        (
+            "w_range_mm = [-10.0, 10.0]",
+            "w_range_mm = [-10.0, 1e300]",
+            "tibia_medial.w_range_mm",
+        ),
+    ] {
+        assert!(design.contains(from), "`{from}` not in the design");
+        let src = design.replacen(from, to, 1);
+        let e = parse::<Description>("designs/bad.toml", &src).unwrap_err();
+        assert_eq!(e.key.to_string(), key, "{e}");
+        assert!(e.message().contains("100 mm"), "{e}");
+        assert_eq!(e.line_col.unwrap().0, line_of(&src, to), "{e}");
+    }
+}

@@ -700,6 +700,12 @@ pub struct ButtonDims {
     pub migration_mm_per_rad: f64,
 }
 
+/// The largest distance (mm) a description's grid reaches from its reference
+/// point: a knee implant is well inside it, and the grids' knots are a few mm
+/// apart, so a larger span (1e300 typed for 10) would ask for more knots than
+/// memory holds.
+pub const MAX_SPAN_MM: f64 = 100.0;
+
 /// mm to m: the division is correctly rounded, so `20.0` mm is exactly the `0.02` a
 /// file in metres would hold.
 fn m(mm: f64) -> f64 {
@@ -803,8 +809,11 @@ impl crate::params::Validate for Description {
                 );
             }
             for (key, r) in [("u_range_mm", c.u_range_mm), ("w_range_mm", c.w_range_mm)] {
-                if !(r[0].is_finite() && r[1].is_finite() && r[0] < 0.0 && 0.0 < r[1]) {
-                    fail(k.key(key), format!("must run from below 0 to above 0 (mm), got {r:?}"));
+                if !(-MAX_SPAN_MM <= r[0] && r[0] < 0.0 && 0.0 < r[1] && r[1] <= MAX_SPAN_MM) {
+                    fail(
+                        k.key(key),
+                        format!("must run from below 0 to above 0, within ±{MAX_SPAN_MM} mm, got {r:?}"),
+                    );
                 }
             }
             if !(c.u_range_mm[0] < c.dwell_mm && c.dwell_mm < c.u_range_mm[1]) {
@@ -891,10 +900,13 @@ impl crate::params::Validate for Description {
                     fail(k.key(key), format!("{v} is not a facet angle in (0, 90) degrees"));
                 }
             }
-            if !positive(t.facet_offset_mm) {
+            if !(positive(t.facet_offset_mm) && t.facet_offset_mm <= MAX_SPAN_MM) {
                 fail(
                     k.key("facet_offset_mm"),
-                    format!("{} is not a positive distance", t.facet_offset_mm),
+                    format!(
+                        "{} is not a positive distance up to {MAX_SPAN_MM} mm",
+                        t.facet_offset_mm
+                    ),
                 );
             }
         }

@@ -290,6 +290,17 @@ impl TissueFile {
     }
 }
 
+/// The most elements a bundle or a muscle is split into: each is a force
+/// in every evaluation of the model, and a few per bundle already follow
+/// its fibres; a count past this is a typo (one of 1e18 would exhaust memory).
+pub const MAX_ELEMENTS: usize = 64;
+
+fn check_elements(c: &mut Checker, key: KeyPath, n: usize) {
+    if !(1..=MAX_ELEMENTS).contains(&n) {
+        c.fail(key, format!("must be 1 to {MAX_ELEMENTS}, got {n}"));
+    }
+}
+
 fn check_scale(c: &mut Checker, names: &BTreeMap<String, f64>, key: KeyPath, name: &str) {
     if !names.contains_key(name) {
         c.fail(key, format!("`{name}` is not a key of `source_scale`"));
@@ -361,9 +372,7 @@ impl Validate for TissueFile {
             if !self.preload.contains_key(&b.group) {
                 c.fail(k.key("group"), format!("`{}` is not a key of `preload`", b.group));
             }
-            if b.elements == 0 {
-                c.fail(k.key("elements"), "must be at least 1");
-            }
+            check_elements(&mut c, k.key("elements"), b.elements);
             c.non_negative(k.key("stiffness"), b.stiffness);
             c.within(k.key("reference_strain"), b.reference_strain, -0.5, 0.5);
             check_scale(&mut c, &self.source_scale, k.key("scale"), &b.scale);
@@ -417,9 +426,7 @@ impl Validate for TissueFile {
             if !seen.insert(q.muscle) {
                 c.fail(k.key("muscle"), format!("muscle {} is defined twice", q.muscle));
             }
-            if q.elements == 0 {
-                c.fail(k.key("elements"), "must be at least 1");
-            }
+            check_elements(&mut c, k.key("elements"), q.elements);
             check_scale(&mut c, &self.source_scale, k.key("scale"), &q.scale);
             check_attachment(&mut c, self, k.key("origin"), &q.origin);
             check_attachment(&mut c, self, k.key("insertion"), &q.insertion);
