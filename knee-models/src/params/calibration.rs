@@ -164,6 +164,13 @@ impl Validate for CalibrationFile {
             if t.column.trim_end_matches('*').is_empty() {
                 c.fail(k.key("column"), "names no column");
             }
+            // A flexion the sweep cannot reach has no value to score.
+            if let Some(at) = t.at_deg {
+                c.within(k.key("at_deg"), at, 0.0, 150.0);
+            }
+            for (j, at) in t.change_deg.iter().flatten().enumerate() {
+                c.within(k.key("change_deg").index(j), *at, 0.0, 150.0);
+            }
             check_range(&mut c, k.key("range"), t.range);
         }
         c.errors
