@@ -2,7 +2,9 @@
 //! way a careless edit breaks it (removed, given the wrong type, NaN, inf,
 //! negative, huge, an extra element), through the library's loaders: no
 //! panic, and either the file loads or its error names the file, the
-//! dotted key and (where the key is still there) its line and column.
+//! dotted key and (where the key is still there) its line and column. A
+//! NaN or an infinity must not load: no number of these files means
+//! anything as one.
 //!
 //! A mutated file that loads is also assembled into a knee (`Knee::load`)
 //! or, for a design description, built into its geometry, so that a value
@@ -437,6 +439,10 @@ fn campaign(rel: &Path, stride: usize, trace: bool, scratch: &Path) -> Tally {
             t.loading += clock.elapsed();
             match outcome {
                 Err(_) => t.failures.push(format!("{case}: the load panicked")),
+                // No number of these files means anything as NaN or infinity.
+                Ok(Ok(())) if matches!(mutation, Mutation::NaN | Mutation::Inf) => {
+                    t.failures.push(format!("{case}: loads"));
+                }
                 Ok(Ok(())) => {
                     t.accepted += 1;
                     if t.accepted % stride != 0 {
