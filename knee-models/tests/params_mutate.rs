@@ -564,6 +564,7 @@ fn knee(args: &[&str], dir: &Path) -> (i32, String) {
 fn the_cli_reports_a_broken_file_with_its_key_and_line_and_exits_non_zero() {
     let dir = std::env::temp_dir().join(format!("knee-mutate-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // The broken file and the line of its change.
     let write = |name: &str, rel: &str, from: &str, to: &str| {
         let src = std::fs::read_to_string(data_dir().join(rel)).unwrap();
         assert!(src.contains(from), "`{from}` not in {rel}");
@@ -573,41 +574,36 @@ fn the_cli_reports_a_broken_file_with_its_key_and_line_and_exits_non_zero() {
         let line = bad[..bad.find(to).unwrap()].matches('\n').count() + 1;
         (path.display().to_string(), line)
     };
-    // An implant body typo: the key and the known bodies, not the condyle rule.
-    let (implant, line) = write(
-        "femurr.toml",
-        "implants/normal.toml",
-        "body = \"femur\"",
-        "body = \"femurr\"",
-    );
-    let (code, err) = knee(&["statics", "--implant", &implant, "--to", "10"], &dir);
-    assert_eq!(code, 1, "{err}");
-    assert!(err.contains(&format!("{implant}:{line}:")), "{err}");
-    assert!(
-        err.contains(".body`: unknown body `femurr`, expected one of femur, tibia, patella"),
-        "{err}"
-    );
-    // A NaN mass in the subject.
-    let (subject, line) = write("nan.toml", "subjects/normal.toml", "mass = ", "mass = nan #");
-    let (code, err) = knee(&["statics", "--subject", &subject, "--to", "10"], &dir);
-    assert_eq!(code, 1, "{err}");
-    assert!(
-        err.contains(&format!("{subject}:{line}:")) && err.contains(".mass`"),
-        "{err}"
-    );
-    // A fourth inertia.
-    let (subject, line) = write(
-        "inertia.toml",
-        "subjects/normal.toml",
-        "inertia.de_leva = [0.268016, 0.054972, 0.268016]",
-        "inertia.de_leva = [0.268016, 0.054972, 0.268016, 1.0]",
-    );
-    let (code, err) = knee(&["statics", "--subject", &subject, "--to", "10"], &dir);
-    assert_eq!(code, 1, "{err}");
-    assert!(
-        err.contains(&format!("{subject}:{line}:")) && err.contains("invalid length 4"),
-        "{err}"
-    );
+    let cases = [
+        // An implant body typo: the key and the known bodies, not the condyle rule.
+        (
+            "--implant",
+            "implants/normal.toml",
+            "body = \"femur\"",
+            "body = \"femurr\"",
+            ".body`: unknown body `femurr`, expected one of femur, tibia, patella",
+        ),
+        (
+            "--subject",
+            "subjects/normal.toml",
+            "mass = 12.9953",
+            "mass = nan",
+            ".mass`: must be a finite number, got NaN",
+        ),
+        (
+            "--subject",
+            "subjects/normal.toml",
+            "inertia.de_leva = [0.268016, 0.054972, 0.268016]",
+            "inertia.de_leva = [0.268016, 0.054972, 0.268016, 1.0]",
+            ".inertia.de_leva`: invalid length 4",
+        ),
+    ];
+    for (n, (option, rel, from, to, says)) in cases.into_iter().enumerate() {
+        let (file, line) = write(&format!("bad{n}.toml"), rel, from, to);
+        let (code, err) = knee(&["statics", option, &file, "--to", "10"], &dir);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(&format!("{file}:{line}:")) && err.contains(says), "{err}");
+    }
     // A mesh that never ends.
     let (code, err) = knee(&["geometry", "fit", "/dev/zero", "--name", "s", "-o", "out.toml"], &dir);
     assert_ne!(code, 0, "{err}");
