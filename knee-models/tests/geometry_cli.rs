@@ -330,3 +330,26 @@ fn polar_fit_then_show_and_flag_errors() {
         stderr(&o)
     );
 }
+
+#[test]
+fn an_unknown_body_is_refused_before_any_mesh_is_read() {
+    let dir = scratch("unknown-body");
+    let out = dir.join("x.toml");
+    let fixture = fixture("dm_insert_medial_crop.stl");
+    for command in ["fit", "path"] {
+        let o = knee(&[
+            "geometry",
+            command,
+            fixture.to_str().unwrap(),
+            "--body",
+            "femurr",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains("invalid value 'femurr' for '--body"), "{e}");
+        assert!(e.contains("[possible values: femur, tibia, patella]"), "{e}");
+        assert!(!out.exists());
+    }
+}

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use knee_models::geometry::{Axis, GeometryFile, RawGeometry, SourceDef, Surface, SurfaceDef, SurfaceFrame};
+use knee_models::geometry::{Axis, BODIES, GeometryFile, RawGeometry, SourceDef, Surface, SurfaceDef, SurfaceFrame};
 use knee_models::mesh::contact_path::{PathOptions, fit_path, lowest_points, path_to_raw};
 use knee_models::mesh::plot::{PlotError, ShowOptions, show_svg};
 use knee_models::mesh::surface_fit::{Region, fit_surface, sample_grid};
@@ -86,7 +86,7 @@ pub struct FitArgs {
     #[arg(long, default_value = "surface")]
     name: String,
     /// The body the surface is fixed in.
-    #[arg(long, default_value = "tibia")]
+    #[arg(long, default_value = "tibia", value_parser = BODIES)]
     body: String,
     /// Which fit the model uses: `height` (position-level contact), `angles` (the
     /// seed's), `grid` (a bicubic spline through the mesh; needs --grid-step), or
@@ -138,7 +138,7 @@ pub struct PathArgs {
     #[arg(long, value_delimiter = ',', default_value = "medial,lateral")]
     names: Vec<String>,
     /// The body the paths are fixed in.
-    #[arg(long, default_value = "femur")]
+    #[arg(long, default_value = "femur", value_parser = BODIES)]
     body: String,
     /// Write a natural cubic spline through the samples instead of the fitted polynomials.
     #[arg(long)]
