@@ -73,6 +73,8 @@ enum Mutation {
     Missing,
     WrongType,
     NaN,
+    /// NaN as an array's last element: a check that stops at the first.
+    LastNaN,
     Inf,
     Negative,
     Huge,
@@ -84,17 +86,18 @@ impl Mutation {
         use Mutation::*;
         match shape {
             Shape::Table | Shape::Text | Shape::Bool => matches!(self, Missing | WrongType),
-            Shape::Int | Shape::Float => self != ExtraElement,
+            Shape::Int | Shape::Float => !matches!(self, ExtraElement | LastNaN),
             Shape::Numbers => true,
             Shape::Array => matches!(self, Missing | WrongType | ExtraElement),
         }
     }
 }
 
-const MUTATIONS: [Mutation; 7] = [
+const MUTATIONS: [Mutation; 8] = [
     Mutation::Missing,
     Mutation::WrongType,
     Mutation::NaN,
+    Mutation::LastNaN,
     Mutation::Inf,
     Mutation::Negative,
     Mutation::Huge,
@@ -187,13 +190,21 @@ fn remove(doc: &mut DocumentMut, path: &[Step]) {
     }
 }
 
-/// A number changed: `f` of an integer or a float, or of an array's first element.
-fn set_number(item: &mut Item, int: impl Fn(i64) -> i64, float: impl Fn(f64) -> f64) {
-    let target = match item {
-        Item::Value(Value::Array(a)) => a.get_mut(0).expect("a first element"),
+/// The number at `item`: itself, or an array's first (or `last`) element.
+fn number_at(item: &mut Item, last: bool) -> &mut Value {
+    match item {
+        Item::Value(Value::Array(a)) => {
+            let i = if last { a.len() - 1 } else { 0 };
+            a.get_mut(i).expect("an element")
+        }
         Item::Value(v) => v,
         _ => unreachable!("numbers are values"),
-    };
+    }
+}
+
+/// A number changed: `int` of an integer, `float` of a float.
+fn set_number(item: &mut Item, int: impl Fn(i64) -> i64, float: impl Fn(f64) -> f64) {
+    let target = number_at(item, false);
     *target = match target {
         Value::Integer(i) => Value::from(int(*i.value())),
         Value::Float(x) => Value::from(float(*x.value())),
@@ -218,8 +229,9 @@ fn mutate(doc: &DocumentMut, path: &[Step], mutation: Mutation) -> String {
             };
         }
         // An integer key takes NaN and inf as floats: a type error, as it should be.
-        Mutation::NaN => set_number_float(item, f64::NAN),
-        Mutation::Inf => set_number_float(item, f64::INFINITY),
+        Mutation::NaN => *number_at(item, false) = Value::from(f64::NAN),
+        Mutation::LastNaN => *number_at(item, true) = Value::from(f64::NAN),
+        Mutation::Inf => *number_at(item, false) = Value::from(f64::INFINITY),
         Mutation::Negative => set_number(item, |i| -i.abs() - 1, |x| -x.abs() - 1.0),
         Mutation::Huge => set_number(item, |_| i64::MAX, |_| 1e300),
         Mutation::ExtraElement => {
@@ -229,19 +241,6 @@ fn mutate(doc: &DocumentMut, path: &[Step], mutation: Mutation) -> String {
         }
     }
     doc.to_string()
-}
-
-fn set_number_float(item: &mut Item, x: f64) {
-    set_number(item, |_| 0, |_| x);
-    // An integer became 0 above; make it the float.
-    let target = match item {
-        Item::Value(Value::Array(a)) => a.get_mut(0).expect("a first element"),
-        Item::Value(v) => v,
-        _ => unreachable!(),
-    };
-    if target.is_integer() {
-        *target = Value::from(x);
-    }
 }
 
 /// Which loader reads a shipped file, by its folder.
@@ -440,7 +439,7 @@ fn campaign(rel: &Path, stride: usize, trace: bool, scratch: &Path) -> Tally {
             match outcome {
                 Err(_) => t.failures.push(format!("{case}: the load panicked")),
                 // No number of these files means anything as NaN or infinity.
-                Ok(Ok(())) if matches!(mutation, Mutation::NaN | Mutation::Inf) => {
+                Ok(Ok(())) if matches!(mutation, Mutation::NaN | Mutation::LastNaN | Mutation::Inf) => {
                     t.failures.push(format!("{case}: loads"));
                 }
                 Ok(Ok(())) => {
