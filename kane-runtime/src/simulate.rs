@@ -10,7 +10,7 @@
 //! tolerance allows.
 
 use crate::dynamics::{Dynamics, Residuals};
-use crate::integrate::{Integrator, StepError};
+use crate::integrate::{Integrator, Rejection, StepError};
 use crate::project::ProjectError;
 use crate::solve::SolveError;
 use std::fmt;
@@ -37,10 +37,12 @@ pub enum Cause {
     Solve(SolveError),
     /// A derivative or state became NaN or infinite.
     NonFinite,
-    /// The adaptive step fell below its minimum.
+    /// The adaptive step fell below its minimum: the integration diverged.
     StepUnderflow {
         /// The step that was needed.
         h: f64,
+        /// Why the last step tried was rejected.
+        last: Option<Rejection<SolveError>>,
     },
     /// Projection onto the constraints failed.
     Projection(ProjectError),
@@ -60,7 +62,13 @@ impl fmt::Display for Cause {
         match self {
             Cause::Solve(e) => write!(f, "{e}"),
             Cause::NonFinite => write!(f, "the state or its derivative is no longer finite"),
-            Cause::StepUnderflow { h } => write!(f, "the step size fell to {h:e}"),
+            Cause::StepUnderflow { h, last } => {
+                write!(f, "the integration diverged: the step size fell to {h:e} s")?;
+                match last {
+                    Some(why) => write!(f, " ({why})"),
+                    None => Ok(()),
+                }
+            }
             Cause::Projection(e) => write!(f, "{e}"),
             Cause::ConstraintViolated { residuals, limit } => write!(
                 f,
@@ -78,7 +86,8 @@ impl fmt::Display for Cause {
 pub struct SimError {
     /// When.
     pub t: f64,
-    /// The last state reached.
+    /// The last good state: where the failed step started, or the state
+    /// that failed a check after a step (a projection, the residual limit).
     pub state: Vec<f64>,
     /// Why.
     pub cause: Cause,
@@ -97,7 +106,7 @@ impl From<StepError<SolveError>> for SimError {
         let (t, state, cause) = match e {
             StepError::Rhs { t, state, error } => (t, state, Cause::Solve(error)),
             StepError::NonFinite { t, state } => (t, state, Cause::NonFinite),
-            StepError::StepUnderflow { t, state, h } => (t, state, Cause::StepUnderflow { h }),
+            StepError::StepUnderflow { t, state, h, last } => (t, state, Cause::StepUnderflow { h, last }),
         };
         SimError { t, state, cause }
     }
@@ -324,6 +333,13 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             let r = s.r;
             let mut f = |t: f64, y: &[f64; NX]| counted.derivative::<NX, NC, NR>(t, y, &r);
             let (t, mut x) = integrator.step(&mut f, s.t, &s.x, &s.dx, t_max)?;
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(SimError {
+                    t: s.t,
+                    state: s.x.to_vec(),
+                    cause: Cause::NonFinite,
+                });
+            }
             summary.steps += 1;
             self.constrain(model, t, &mut x, &r, &mut summary)?;
             let mut next = eval(t, x, r)?;
@@ -550,5 +566,31 @@ mod tests {
         assert_eq!(err.cause, Cause::Controller("saturated".into()));
         assert!(err.to_string().contains("at t = 0.4"), "{err}");
         assert!(seen >= 4, "the samples before the failure were reported");
+    }
+
+    /// x' = 1e308 whatever the state: one long step overflows it.
+    struct Flood;
+
+    impl Dynamics<1, 0, 0> for Flood {
+        fn rhs(&self, _: f64, _: &[f64; 1], _: &[f64; 0]) -> Result<([f64; 1], [f64; 0]), SolveError> {
+            Ok(([1e308], []))
+        }
+        fn residuals(&self, _: f64, _: &[f64; 1], _: &[f64; 0]) -> Residuals {
+            Residuals::default()
+        }
+        fn project(&self, _: f64, _: &mut [f64; 1], _: &[f64; 0], _: f64) -> Result<Residuals, ProjectError> {
+            Ok(Residuals::default())
+        }
+    }
+
+    #[test]
+    fn a_state_that_overflows_fails_the_run_at_the_last_finite_one() {
+        let mut seen = Vec::new();
+        let err = Simulation::until(10.0)
+            .run(&Flood, &mut Rk4 { h: 1.0 }, 0.0, [0.0], [], |s| seen.push(s.x[0]))
+            .expect_err("overflows");
+        assert_eq!(err.cause, Cause::NonFinite);
+        assert!(err.state[0].is_finite(), "{err}");
+        assert!(seen.iter().all(|x| x.is_finite()), "{seen:?}");
     }
 }

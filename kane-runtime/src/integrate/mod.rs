@@ -10,14 +10,16 @@ mod radau;
 pub use radau::Radau5;
 
 /// Why an integration stopped early. Each carries the time and the state
-/// reached, so that a caller can report and keep what it already has.
+/// where the failed step started, the last good one (a trial state inside
+/// a step may be far off: a diverging Newton iterate of Radau reached 1e16°
+/// of flexion), so that a caller can report and keep what it already has.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError<E> {
     /// The right-hand side failed.
     Rhs {
         /// When.
         t: f64,
-        /// The state there.
+        /// The last good state.
         state: Vec<f64>,
         /// Why.
         error: E,
@@ -29,15 +31,65 @@ pub enum StepError<E> {
         /// The last finite state.
         state: Vec<f64>,
     },
-    /// The adaptive step fell below the smallest step allowed.
+    /// The adaptive step fell below the smallest step allowed: the
+    /// integration diverged.
     StepUnderflow {
         /// When.
         t: f64,
-        /// The state there.
+        /// The last good state.
         state: Vec<f64>,
         /// The step that was needed.
         h: f64,
+        /// Why the last step tried was rejected.
+        last: Option<Rejection<E>>,
     },
+}
+
+/// Why an adaptive method rejected a step it tried.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Rejection<E> {
+    /// The error estimate was above the tolerance.
+    Error,
+    /// Radau's Newton iteration did not converge.
+    Newton,
+    /// The right-hand side failed at a trial state inside the step.
+    Rhs(E),
+    /// A trial state's derivative was not finite.
+    NonFinite,
+}
+
+impl<E: fmt::Display> fmt::Display for Rejection<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Rejection::Error => write!(f, "the error estimate stayed above the tolerance"),
+            Rejection::Newton => write!(f, "the Newton iteration did not converge"),
+            Rejection::Rhs(e) => write!(f, "at a trial state inside the step, {e}"),
+            Rejection::NonFinite => write!(f, "a trial state's derivative was not finite"),
+        }
+    }
+}
+
+impl<E> StepError<E> {
+    /// The same failure reported at the start `(t, x)` of the step it
+    /// happened in, the last good state.
+    fn at_start(self, t: f64, x: &[f64]) -> Self {
+        let state = x.to_vec();
+        match self {
+            StepError::Rhs { error, .. } => StepError::Rhs { t, state, error },
+            StepError::NonFinite { .. } => StepError::NonFinite { t, state },
+            StepError::StepUnderflow { h, last, .. } => StepError::StepUnderflow { t, state, h, last },
+        }
+    }
+
+    /// A failure at a trial state as the rejection of the step tried; a
+    /// step that fell below the smallest allowed stays a failure.
+    fn into_rejection(self) -> Result<Rejection<E>, Self> {
+        match self {
+            StepError::Rhs { error, .. } => Ok(Rejection::Rhs(error)),
+            StepError::NonFinite { .. } => Ok(Rejection::NonFinite),
+            e @ StepError::StepUnderflow { .. } => Err(e),
+        }
+    }
 }
 
 impl<E: fmt::Display> fmt::Display for StepError<E> {
@@ -47,8 +99,12 @@ impl<E: fmt::Display> fmt::Display for StepError<E> {
             StepError::NonFinite { t, state } => {
                 write!(f, "at t = {t}: the state is no longer finite (last state {state:?})")
             }
-            StepError::StepUnderflow { t, state, h } => {
-                write!(f, "at t = {t}: the step size fell to {h:e} (state {state:?})")
+            StepError::StepUnderflow { t, state, h, last } => {
+                write!(f, "at t = {t}: the step size fell to {h:e}")?;
+                if let Some(why) = last {
+                    write!(f, " ({why})")?;
+                }
+                write!(f, " (state {state:?})")
             }
         }
     }
@@ -129,13 +185,13 @@ impl<const N: usize> Integrator<N> for Rk4 {
         dx: &[f64; N],
         t_max: f64,
     ) -> Result<(f64, [f64; N]), StepError<E>> {
-        if self.h >= t_max - t {
-            let x = self.step_exact(f, t, x, dx, t_max - t)?;
-            Ok((t_max, x))
+        let (end, h) = if self.h >= t_max - t {
+            (t_max, t_max - t)
         } else {
-            let x = self.step_exact(f, t, x, dx, self.h)?;
-            Ok((t + self.h, x))
-        }
+            (t + self.h, self.h)
+        };
+        let y = self.step_exact(f, t, x, dx, h).map_err(|e| e.at_start(t, x))?;
+        Ok((end, y))
     }
 
     fn step_exact<E>(
@@ -329,7 +385,11 @@ impl<const N: usize> Integrator<N> for Dopri5 {
         loop {
             let cut = proposal >= t_max - t;
             let h = if cut { t_max - t } else { proposal };
-            let (next, err) = self.attempt(f, t, x, dx, h)?;
+            // A trial state that fails is a step too long, not the end.
+            let (next, err, why) = match self.attempt(f, t, x, dx, h) {
+                Ok((next, err)) => (next, err, Rejection::Error),
+                Err(e) => (*x, f64::INFINITY, e.into_rejection().map_err(|e| e.at_start(t, x))?),
+            };
             let factor = if err == 0.0 {
                 5.0
             } else {
@@ -349,6 +409,7 @@ impl<const N: usize> Integrator<N> for Dopri5 {
                     t,
                     state: x.to_vec(),
                     h: proposal,
+                    last: Some(why),
                 });
             }
         }
@@ -439,7 +500,8 @@ mod tests {
             }
         };
         match err {
-            StepError::Rhs { t, error, .. } => assert!(t > 0.5 && error == "boom"),
+            // Reported where the failing step started, the last good state.
+            StepError::Rhs { t, error, .. } => assert!(t > 0.45 && t <= 0.5 + 1e-12 && error == "boom"),
             other => panic!("{other:?}"),
         }
         let mut nan = |_: f64, _: &[f64; 1]| Ok::<_, ()>([f64::NAN]);
@@ -468,5 +530,78 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    /// x' = x² from 1 (x = 1/(1 - t)) with a right-hand side that fails
+    /// past x = 1.5, which the solution reaches at t = 1/3.
+    fn walled(_: f64, x: &[f64; 1]) -> Result<[f64; 1], &'static str> {
+        if x[0] > 1.5 {
+            Err("past the wall")
+        } else {
+            Ok([x[0] * x[0]])
+        }
+    }
+
+    /// Steps `method` on [`walled`] until it fails.
+    fn until_the_wall(method: &mut impl Integrator<1>) -> StepError<&'static str> {
+        let (mut t, mut x) = (0.0, [1.0]);
+        loop {
+            let dx = walled(t, &x).expect("accepted states are before the wall");
+            match method.step(&mut walled, t, &x, &dx, 2.0) {
+                Ok(next) => (t, x) = next,
+                Err(e) => return e,
+            }
+        }
+    }
+
+    #[test]
+    fn a_failing_trial_state_shrinks_the_step_and_the_collapse_is_reported_before_it() {
+        let tol = Tolerance::uniform(1e-6, 1e-8, 1e-10);
+        for (name, err) in [
+            ("dopri5", until_the_wall(&mut Dopri5::new(tol))),
+            ("radau5", until_the_wall(&mut Radau5::new(tol, 0.001))),
+        ] {
+            // Dopri5's steps shrink until the step size collapses; Radau's
+            // Jacobian, by differences, steps over the wall from the last
+            // good state. Both are reported there, not beyond the wall.
+            let (t, state) = match &err {
+                StepError::StepUnderflow { t, state, h, last } => {
+                    assert!(*h < 1e-10, "{name}: {h}");
+                    assert_eq!(*last, Some(Rejection::Rhs("past the wall")), "{name}");
+                    (t, state)
+                }
+                StepError::Rhs { t, state, error } if name == "radau5" => {
+                    assert_eq!(*error, "past the wall");
+                    (t, state)
+                }
+                other => panic!("{name}: {other:?}"),
+            };
+            assert!((t - 1.0 / 3.0).abs() < 1e-3, "{name}: at {t}");
+            assert!(state[0] <= 1.5, "{name}: the last good state, {state:?}");
+            assert!(err.to_string().contains("past the wall"), "{err}");
+        }
+    }
+
+    #[test]
+    fn radau_steps_past_newton_iterates_the_right_hand_side_refuses() {
+        // x' = -50 (x - cos t) - sin t, x = cos t, refusing states more
+        // than 1e-3 off it: a first step of 1 s sends the Newton iterates
+        // beyond that, which is a step too long, not a failure.
+        let mut picky = |t: f64, x: &[f64; 1]| {
+            if (x[0] - t.cos()).abs() > 1e-3 {
+                Err("off the solution")
+            } else {
+                Ok([-50.0 * (x[0] - t.cos()) - t.sin()])
+            }
+        };
+        let mut method = Radau5::new(Tolerance::uniform(1e-6, 1e-8, 1e-12), 0.001);
+        method.h = Some(1.0);
+        let (mut t, mut x) = (0.0, [1.0]);
+        while t < 2.0 {
+            let dx = picky(t, &x).expect("accepted states are on the solution");
+            (t, x) = method.step(&mut picky, t, &x, &dx, 2.0).expect("steps");
+        }
+        assert!((x[0] - 2f64.cos()).abs() < 1e-5, "{x:?}");
+        assert!(method.rejected() > 0, "the long first step was rejected");
     }
 }

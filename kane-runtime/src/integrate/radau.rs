@@ -33,7 +33,7 @@ use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
 use super::lu::Lu;
 
-use super::{Integrator, StepError, Tolerance, checked, first_step};
+use super::{Integrator, Rejection, StepError, Tolerance, checked, first_step};
 
 /// The collocation nodes `c₁`, `c₂` (`c₃ = 1`): `(4 ∓ √6)/10`.
 const C1: f64 = 0.155_051_025_721_682_2;
@@ -514,12 +514,14 @@ impl<const N: usize> Integrator<N> for Radau5<N> {
         let scale: [f64; N] = std::array::from_fn(|i| tol.scale(i, x[i]));
         let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
         let (mut fresh, mut retried) = (false, false);
+        let mut why = None;
         loop {
             if proposal < self.tol.min_step {
                 return Err(StepError::StepUnderflow {
                     t,
                     state: x.to_vec(),
                     h: proposal,
+                    last: why,
                 });
             }
             // The span to t_max in equal steps no longer than the proposal,
@@ -528,7 +530,7 @@ impl<const N: usize> Integrator<N> for Radau5<N> {
             let cut = pieces == 1.0;
             let h = (t_max - t) / pieces;
             if self.jacobian.is_none() {
-                self.evaluate(f, t, x, dx)?;
+                self.evaluate(f, t, x, dx).map_err(|e| e.at_start(t, x))?;
                 fresh = true;
             }
             self.factorise(h);
@@ -549,28 +551,36 @@ impl<const N: usize> Integrator<N> for Radau5<N> {
                 }
                 h * factor
             };
-            let (z, iterations, contraction) = match self.newton(f, &attempt)? {
-                Newton::Converged {
+            // A Newton iterate far off can make the right-hand side fail
+            // (the constrained solve singular at 1e16° of flexion): that is
+            // a step too long, not the end of the run.
+            let tried = match self.newton(f, &attempt) {
+                Ok(Newton::Converged {
                     z,
                     iterations,
                     contraction,
-                } => (z, iterations, contraction),
-                Newton::Slow(factor) => {
+                }) => match self.error(f, &attempt, &z) {
+                    Ok(err) => Ok((z, iterations, contraction, err)),
+                    Err(e) => Err((e.into_rejection(), 0.5)),
+                },
+                Ok(Newton::Slow(factor)) => Err((Ok(Rejection::Newton), factor)),
+                Ok(Newton::Diverged) => Err((Ok(Rejection::Newton), 0.5)),
+                Err(e) => Err((e.into_rejection(), 0.5)),
+            };
+            let (z, iterations, contraction, err) = match tried {
+                Ok(tried) => tried,
+                Err((rejection, factor)) => {
+                    why = Some(rejection.map_err(|e| e.at_start(t, x))?);
                     proposal = retry(self, factor);
                     retried = true;
                     continue;
                 }
-                Newton::Diverged => {
-                    proposal = retry(self, 0.5);
-                    retried = true;
-                    continue;
-                }
             };
-            let err = self.error(f, &attempt, &z)?;
             let safety =
                 SAFETY.min(SAFETY * (1 + 2 * NEWTON_ITERATIONS) as f64 / (iterations + 2 * NEWTON_ITERATIONS) as f64);
             let mut shrink = (err.powf(0.25) / safety).clamp(1.0 / GROW_MAX, 1.0 / SHRINK_MAX);
             if err >= 1.0 {
+                why = Some(Rejection::Error);
                 proposal = if self.last.is_none() { h * 0.1 } else { h / shrink };
                 // The Jacobian costs N right-hand sides and only filters the
                 // estimate, so it is kept (RADAU5 renews it here).
