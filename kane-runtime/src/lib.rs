@@ -18,7 +18,7 @@ pub use dynamics::{Dynamics, Residuals};
 pub use nalgebra;
 pub use project::{ProjectError, project};
 pub use serde;
-pub use simulate::{Cause, Sample, SimError, Simulation, Summary};
+pub use simulate::{Cause, INTERRUPTED, Sample, SimError, Simulation, Summary};
 pub use solve::{SolveError, solve};
 
 /// The sign of `x`: -1, 0 or 1 (unlike `f64::signum`, 0 at 0).

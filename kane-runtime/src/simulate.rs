@@ -15,6 +15,9 @@ use crate::project::ProjectError;
 use crate::solve::SolveError;
 use std::fmt;
 
+/// [`Summary::stopped_by`] of a run stopped by [`Simulation::interrupt_when`].
+pub const INTERRUPTED: &str = "an interruption";
+
 /// The state at one instant, with what the right-hand side gives there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<const NX: usize, const NC: usize, const NR: usize> {
@@ -215,6 +218,7 @@ pub struct Simulation<'a, const NX: usize, const NC: usize, const NR: usize> {
     max_residual: Option<f64>,
     controller: Option<(f64, Controller<'a, NX, NC, NR>)>,
     events: Vec<(String, EventFn<'a, NX, NC, NR>)>,
+    interrupt: Option<Box<dyn FnMut() -> bool + 'a>>,
 }
 
 /// How finely an event's time is located: to this fraction of a second or
@@ -232,6 +236,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             max_residual: None,
             controller: None,
             events: Vec::new(),
+            interrupt: None,
         }
     }
 
@@ -275,6 +280,21 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     pub fn stop_when(mut self, name: &str, g: impl FnMut(&Sample<NX, NC, NR>) -> f64 + 'a) -> Self {
         self.events.push((name.to_owned(), Box::new(g)));
         self
+    }
+
+    /// Stops the run after any step at whose end `asked` says so (a flag a
+    /// signal handler sets, a deadline), reporting the state reached; the
+    /// summary's `stopped_by` is [`INTERRUPTED`]. Unlike an event, it is
+    /// not located inside the step: it depends on the state of the world,
+    /// not of the model.
+    pub fn interrupt_when(mut self, asked: impl FnMut() -> bool + 'a) -> Self {
+        self.interrupt = Some(Box::new(asked));
+        self
+    }
+
+    /// Whether the run has been asked to stop.
+    fn interrupted(&mut self) -> bool {
+        self.interrupt.as_mut().is_some_and(|asked| asked())
     }
 
     /// The first event whose function is non-negative at `s`.
@@ -372,6 +392,14 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
                     sample_k += 1;
                     next_sample = t0 + (sample_k + 1) as f64 * dt;
                 }
+            }
+            if self.interrupted() {
+                if !observed {
+                    observe(&s);
+                }
+                let mut summary = self.finish(summary, &s, None, counted.cost(), integrator);
+                summary.stopped_by = Some(INTERRUPTED.to_owned());
+                return Ok(summary);
             }
         }
         if !observed {
@@ -592,5 +620,28 @@ mod tests {
         assert_eq!(err.cause, Cause::NonFinite);
         assert!(err.state[0].is_finite(), "{err}");
         assert!(seen.iter().all(|x| x.is_finite()), "{seen:?}");
+    }
+
+    #[test]
+    fn an_interrupted_run_stops_after_the_step_and_reports_where() {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        // The controller stands in for a signal handler: it raises the
+        // flag at its update at 0.3 s, between samples a second apart.
+        let flag = AtomicBool::new(false);
+        let mut last = None;
+        let summary = Simulation::until(10.0)
+            .sample_every(1.0)
+            .control(0.1, |s| {
+                if s.t > 0.25 {
+                    flag.store(true, Ordering::Relaxed);
+                }
+                Ok([1.0])
+            })
+            .interrupt_when(|| flag.load(Ordering::Relaxed))
+            .run(&Cart, &mut tight(), 0.0, [0.0, 0.0], [0.0], |s| last = Some(*s))
+            .expect("runs");
+        assert_eq!(summary.stopped_by.as_deref(), Some(INTERRUPTED));
+        assert!((summary.t - 0.3).abs() < 1e-12, "stopped at {}", summary.t);
+        assert_eq!(last.map(|s| s.t), Some(summary.t), "the state reached is reported");
     }
 }
