@@ -66,7 +66,7 @@ impl fmt::Display for Cause {
             Cause::Solve(e) => write!(f, "{e}"),
             Cause::NonFinite => write!(f, "the state or its derivative is no longer finite"),
             Cause::StepUnderflow { h, last } => {
-                write!(f, "the integration diverged: the step size fell to {h:e} s")?;
+                write!(f, "the integration diverged: the step size fell to {h:.3e} s")?;
                 match last {
                     Some(why) => write!(f, " ({why})"),
                     None => Ok(()),

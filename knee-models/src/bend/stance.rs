@@ -67,6 +67,7 @@ pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
                 flexion_deg: flexion.to_degrees(),
                 cause: e.to_string(),
                 stats: None,
+                state: rest.x.to_vec(),
             })?,
         );
         Ok((c.ml / bw, rest))

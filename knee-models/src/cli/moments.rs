@@ -70,6 +70,7 @@ pub fn run(a: MomentsArgs) -> Result<(), CliError> {
                 flexion_deg: deg,
                 cause: e,
                 stats: None,
+                state: s.x.to_vec(),
             }),
         };
         let sample = s.sample(&knee).map_err(|e| fail(e.to_string()))?;

@@ -49,6 +49,8 @@ pub struct RunSummary {
     pub completed: bool,
     /// Why not, with the time and flexion.
     pub failure: Option<String>,
+    /// The last good state of a run that failed, by coordinate and speed.
+    pub failure_state: Option<BTreeMap<String, f64>>,
     /// Wall time of the simulation (the start's equilibrium solve apart), s.
     pub wall_time_s: f64,
     /// Wall time of finding the starting equilibrium, s.
@@ -258,6 +260,17 @@ fn put_in_place(staging: &Path, dir: &Path) -> std::io::Result<()> {
     result
 }
 
+/// A state by the names of its coordinates and speeds.
+fn named(state: &[f64]) -> BTreeMap<String, f64> {
+    use crate::model::extension::{COORDINATES, SPEEDS};
+    COORDINATES
+        .iter()
+        .chain(&SPEEDS)
+        .zip(state)
+        .map(|(name, v)| ((*name).to_owned(), *v))
+        .collect()
+}
+
 /// The columns whose maxima the summary reports.
 fn is_force(column: &str) -> bool {
     column.ends_with("_bw")
@@ -299,13 +312,13 @@ fn summarise(
         abs.iter().sum::<f64>() / abs.len() as f64
     };
     let max = abs.iter().copied().reduce(f64::max).unwrap_or(f64::NAN);
-    let (completed, failure, stats) = match outcome {
-        Ok(s) => (true, None, Some(s)),
+    let (completed, failure, stats, failure_state) = match outcome {
+        Ok(s) => (true, None, Some(s), None),
         Err(e) => {
             let failure = Some(e.to_string());
             match e {
-                RunError::Failed { stats, .. } => (false, failure, stats.map(|s| *s)),
-                RunError::Start(_) | RunError::Setup(_) => (false, failure, None),
+                RunError::Failed { stats, state, .. } => (false, failure, stats.map(|s| *s), Some(named(&state))),
+                RunError::Start(_) | RunError::Setup(_) => (false, failure, None, None),
             }
         }
     };
@@ -330,6 +343,7 @@ fn summarise(
         files,
         completed,
         failure,
+        failure_state,
         wall_time_s,
         start_wall_time_s,
         steps: stats.as_ref().map(|s| s.steps),

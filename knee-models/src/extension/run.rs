@@ -53,6 +53,8 @@ pub enum RunError {
         /// What the run cost up to then, when the integrator got as far as
         /// reporting it (a stopping event or the time limit; not a failed step).
         stats: Option<Box<Summary>>,
+        /// The last good state.
+        state: Vec<f64>,
     },
 }
 
@@ -237,6 +239,7 @@ fn failed(during: &str, e: &SimError) -> RunError {
         flexion_deg: e.state.first().copied().unwrap_or(f64::NAN).to_degrees(),
         cause: format!("{during}: {}", e.cause),
         stats: None,
+        state: e.state.clone(),
     }
 }
 
@@ -284,13 +287,14 @@ fn drive(
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
             -(least + tensile)
         });
-    let mut flexion_deg = f64::NAN;
+    let mut last = (f64::NAN, [f64::NAN; NX]);
     let summary = sim
         .run(&leg, integrator, 0.0, x0, start.drive, |s| {
-            flexion_deg = s.x[0].to_degrees();
+            last = (s.x[0].to_degrees(), s.x);
             observe(s);
         })
         .map_err(|e| failed(if direction < 0.0 { "extending" } else { "flexing" }, &e))?;
+    let (flexion_deg, state) = last;
     let cause = match summary.stopped_by.as_deref() {
         Some(END) => return Ok(summary),
         Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
@@ -304,6 +308,7 @@ fn drive(
         flexion_deg,
         cause,
         stats: Some(Box::new(summary)),
+        state: state.to_vec(),
     })
 }
 
