@@ -12,10 +12,12 @@
 //!   starting states, contact forces and the flexion controller.
 //! * [`bend`]: what the seed's Model 2, the deep knee bend, adds to that.
 //! * [`report`]: a run's time series and figures.
+//! * [`interrupt`]: a stop asked for by Ctrl-C.
 
 pub mod bend;
 pub mod extension;
 pub mod geometry;
+pub mod interrupt;
 pub mod mesh;
 pub mod model;
 pub mod params;

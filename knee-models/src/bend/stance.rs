@@ -8,6 +8,7 @@
 //! the bend's first flexion needs no push: where the constraint's force is
 //! zero.
 
+use crate::extension::budget;
 use crate::extension::pose::{Placement, PoseError, assemble, starting_guess};
 use crate::extension::run::{RunError, Start, contacts, rest_at};
 use crate::extension::setup::{Knee, SetupError};
@@ -28,6 +29,12 @@ const FIRST_STEP: f64 = 2e-3;
 /// flexion with no mediolateral push from the other leg, and returns that
 /// rest; a knee that is not the bend's is left as it is (`None`).
 pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
+    // One allowance for the whole search, not one per trial's rest.
+    let limits = knee.simulation.start.clone();
+    budget::within(&limits, || search_hip(knee))
+}
+
+fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
     if knee.equations.bend().is_none() {
         return Ok(None);
     }

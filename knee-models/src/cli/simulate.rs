@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use knee_models::extension::budget;
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
 use knee_models::extension::{Files, Knee};
 use knee_models::params::simulation::Activity;
@@ -58,10 +59,21 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         .progress_chars("=> "),
     );
     bar.set_message("finding the start");
-    let summary = simulate(&knee, &out, |done| {
-        bar.set_message("");
-        bar.set_position((1000.0 * done) as u64);
-    })?;
+    let searching = bar.clone();
+    let summary = budget::reporting(
+        move |p| {
+            searching.set_message(format!(
+                "finding the start: {} iterations, {:.0} s, best residual {:.1e}",
+                p.iterations, p.seconds, p.best_residual
+            ))
+        },
+        || {
+            simulate(&knee, &out, |done| {
+                bar.set_message("");
+                bar.set_position((1000.0 * done) as u64);
+            })
+        },
+    )?;
     bar.finish_and_clear();
     say!(
         "{}: {} samples in {}, summary in {}",

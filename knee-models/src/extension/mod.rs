@@ -4,9 +4,10 @@
 //! forces read from the multipliers ([`contact`]), the flexion controller
 //! ([`flexion_control`]), the ligament preloads ([`preload`]), the run itself ([`run`]) and its quasi-static
 //! counterpart ([`statics`]), the reported columns ([`record`]) and the folder a run writes ([`output`]), the
-//! integrator the simulation file names ([`stepper`]);
+//! integrator the simulation file names ([`stepper`]), what a rest search may spend ([`budget`]);
 //! and the seed's velocity-level contacts with the drift they leave ([`drift`]).
 
+pub mod budget;
 pub mod calibrate;
 pub mod compare;
 pub mod contact;

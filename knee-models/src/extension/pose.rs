@@ -10,6 +10,7 @@
 use kane_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use kane_runtime::{Dynamics, SolveError};
 
+use super::budget::{self, GaveUp};
 use super::leg::{Leg, ND};
 use super::record::PATELLAR_LIGAMENT;
 use super::setup::Knee;
@@ -98,6 +99,9 @@ pub enum PoseError {
     /// The constrained solve failed.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// The search spent its allowance or was interrupted.
+    #[error("{0}")]
+    GaveUp(GaveUp),
 }
 
 /// How closely the contacts are closed, m.
@@ -326,6 +330,7 @@ fn iterate(
         if residual <= tol {
             return Ok((residual, iteration));
         }
+        budget::charge(residual)?;
         if relaxed.is_some() {
             dt = if accepted.is_none() {
                 (0..n)

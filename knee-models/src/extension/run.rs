@@ -2,8 +2,9 @@
 //! flexion controller, every sample handed to the caller as it comes.
 
 use kane_runtime::integrate::Integrator;
-use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
+use kane_runtime::{Dynamics, INTERRUPTED, Sample, SimError, Simulation, SolveError, Summary};
 
+use super::budget;
 use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
@@ -93,6 +94,10 @@ pub fn start(knee: &Knee) -> Result<Start, RunError> {
 /// relaxing from `from` (another rest state, so that a sweep follows one
 /// branch of equilibria) or, without one, from the first guess.
 pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
+    budget::within(&knee.simulation.start, || search_rest(knee, flexion, from))
+}
+
+fn search_rest(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
     match from {
         Some(s) => {
             // Walked there in small steps, each assembled from the last, as
@@ -137,12 +142,16 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
                     });
                     match attempt {
                         Ok(s) => return Ok(s),
+                        // The allowance is the search's, not the guess's.
+                        Err(e @ RunError::Start(PoseError::GaveUp(_))) => return Err(e),
                         Err(e) => {
                             first_error.get_or_insert(e);
                         }
                     }
                 }
             }
+            // A search that gave up inside a fallback is reported as such.
+            budget::check()?;
             Err(first_error.expect("at least one placement is tried"))
         }
     }
@@ -222,13 +231,17 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
     let mut controller = FlexionController::new(&holding, hold, drive, knee.body_weight());
     let i = &knee.simulation.integrator;
     let mut last = (x, drive);
-    Simulation::until(RELAX_TIME)
+    let summary = Simulation::until(RELAX_TIME)
         .project(i.project_tol)
         .control(knee.controller.flexion.period.max(RELAX_PERIOD), |s| {
             controller.update(s.t, &s.x, &s.dx)
         })
+        .interrupt_when(budget::spent)
         .run(&leg, &mut Stepper::adaptive(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing to rest", &e))?;
+    if summary.stopped_by.as_deref() == Some(INTERRUPTED) {
+        budget::check()?;
+    }
     Ok(last)
 }
 

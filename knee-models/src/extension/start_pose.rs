@@ -10,6 +10,7 @@
 
 use kane_runtime::nalgebra::{DMatrix, DVector, Vector2};
 
+use super::budget;
 use super::contact::Contacts;
 use super::pose::{Placement, PoseError, assemble, index, starting_guess};
 use super::setup::Knee;
@@ -61,6 +62,7 @@ pub fn place(knee: &Knee, pose: &StartPose) -> Result<[f64; NX], PoseError> {
     };
     let mut residual = f64::INFINITY;
     for _ in 0..50 {
+        budget::check()?;
         let r = misses(&x);
         residual = r.amax();
         if residual <= AP_TOL {

@@ -65,6 +65,33 @@ pub struct SimulationFile {
     /// bend needs them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prescribed: Option<PrescribedMotion>,
+    /// What the search for a rest state may spend.
+    #[serde(default)]
+    pub start: StartBudget,
+}
+
+/// What the search for one rest state (a run's start, a row of a sweep)
+/// may spend before it gives up with the best residual it reached.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartBudget {
+    /// Newton and pseudo-transient iterations.
+    pub max_iterations: usize,
+    /// Wall time, s.
+    pub max_seconds: f64,
+}
+
+impl Default for StartBudget {
+    /// Far beyond what the shipped designs' starts take, of the extension
+    /// and of the bend, found or not: at most 1,327 iterations and 0.5 s
+    /// (2026-12-24); near enough that a start that has lost its way says
+    /// so within two minutes.
+    fn default() -> Self {
+        StartBudget {
+            max_iterations: 50_000,
+            max_seconds: 120.0,
+        }
+    }
 }
 
 /// Prescribed motions as polynomials in knee flexion (radians to radians,
@@ -164,6 +191,11 @@ impl Validate for SimulationFile {
         if let Some(v) = s.speed_atol {
             c.positive(i.key("speed_atol"), v);
         }
+        let start = KeyPath::root().key("start");
+        if self.start.max_iterations == 0 {
+            c.fail(start.key("max_iterations"), "must be at least 1");
+        }
+        c.positive(start.key("max_seconds"), self.start.max_seconds);
         let p = KeyPath::root().key("prescribed");
         match &self.prescribed {
             Some(m) => {
