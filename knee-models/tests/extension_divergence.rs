@@ -39,7 +39,7 @@ fn a_collapsing_step_is_reported_as_a_divergence_with_the_last_good_state() {
     knee.simulation.integrator.min_step = 9e-4;
     let dir = scratch("collapse");
     let summary = simulate(&knee, &dir, |_| ()).expect("the folder is written");
-    assert!(!summary.completed);
+    assert!(!summary.completed && !summary.interrupted);
     let why = summary.failure.expect("a failure");
     assert!(
         why.contains("the integration diverged: the step size fell to") && why.contains("error estimate"),

@@ -204,13 +204,12 @@ fn a_run_killed_over_an_old_result_leaves_the_old_result_whole() {
         .count()
         - 1;
     assert_eq!(rows, summary.samples);
+    // The killed run's hidden folder went with its lock (the panic let go
+    // of it as a kill would): the next run into the folder removed it.
     let parent = dir.parent().unwrap();
     let hidden = format!(".{}.", dir.file_name().unwrap().to_str().unwrap());
-    let leftovers = names(parent).into_iter().filter(|n| n.starts_with(&hidden)).count();
-    assert_eq!(leftovers, 1, "only the killed run's own rows are left beside it");
-    for n in names(parent).into_iter().filter(|n| n.starts_with(&hidden)) {
-        std::fs::remove_dir_all(parent.join(n)).unwrap();
-    }
+    let leftovers: Vec<String> = names(parent).into_iter().filter(|n| n.starts_with(&hidden)).collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

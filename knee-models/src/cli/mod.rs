@@ -90,7 +90,8 @@ impl<E: std::fmt::Display> From<E> for CliError {
     }
 }
 
-/// Parses the arguments and runs; exit 0 on success, 1 on an error, 2 on a usage error.
+/// Parses the arguments and runs; exit 0 on success, 1 on an error, 2 on a
+/// usage error, 130 when Ctrl-C stopped a run (which keeps what it wrote).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -108,7 +109,11 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError(message)) => {
             eprintln!("error: {message}");
-            ExitCode::from(1)
+            if knee_models::interrupt::requested() {
+                ExitCode::from(simulate::INTERRUPTED_EXIT)
+            } else {
+                ExitCode::from(1)
+            }
         }
     }
 }

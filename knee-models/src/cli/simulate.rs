@@ -36,6 +36,24 @@ pub struct RunArgs {
     quiet: bool,
 }
 
+/// Makes a first Ctrl-C end the run cleanly at its next step (its rows
+/// kept, its folder put in place, marked interrupted), and a second end the
+/// program at once, as Ctrl-C would without this.
+fn stop_on_ctrl_c() -> Result<(), CliError> {
+    use signal_hook::consts::SIGINT;
+    let flag = knee_models::interrupt::flag();
+    // The exit must be registered first: it acts on the flag as the
+    // signal finds it, set only by an earlier Ctrl-C.
+    signal_hook::flag::register_conditional_shutdown(SIGINT, INTERRUPTED_EXIT.into(), flag.clone())
+        .and_then(|_| signal_hook::flag::register(SIGINT, flag))
+        .map_err(|e| CliError(format!("cannot handle Ctrl-C: {e}")))?;
+    Ok(())
+}
+
+/// The exit status of an interrupted command, as a shell reports a
+/// command that SIGINT ended (128 + 2).
+pub const INTERRUPTED_EXIT: u8 = 130;
+
 /// Runs a `simulate` subcommand.
 pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     let (a, name, activity, defaults) = match cmd {
@@ -59,6 +77,7 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         .progress_chars("=> "),
     );
     bar.set_message("finding the start");
+    stop_on_ctrl_c()?;
     let searching = bar.clone();
     let summary = budget::reporting(
         move |p| {
@@ -75,6 +94,14 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         },
     )?;
     bar.finish_and_clear();
+    if summary.interrupted {
+        return Err(CliError(format!(
+            "interrupted: {} samples kept in {}, summary in {}",
+            summary.samples,
+            out.join(TIMESERIES_FILE).display(),
+            out.join(SUMMARY_FILE).display()
+        )));
+    }
     say!(
         "{}: {} samples in {}, summary in {}",
         summary.design,

@@ -6,7 +6,12 @@
 //! whole: a killed run leaves the earlier result as it was (and its own
 //! rows in the hidden folder), two runs into one folder never mix rows, a
 //! short run leaves no earlier figures, and a symlink in the old folder is
-//! never written through.
+//! never written through. The hidden folder holds a locked `run.lock`
+//! while its run lives; a later run into the same folder deletes the hidden
+//! folders whose lock nobody holds, those of killed runs.
+//!
+//! A run stopped by Ctrl-C ends at its next step and is put in place like
+//! any other, its summary saying `"interrupted": true`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -47,6 +52,8 @@ pub struct RunSummary {
     pub files: BTreeMap<String, String>,
     /// Whether the flexion reached the activity's end.
     pub completed: bool,
+    /// Whether a stop was asked for (Ctrl-C) before it did.
+    pub interrupted: bool,
     /// Why not, with the time and flexion.
     pub failure: Option<String>,
     /// The last good state of a run that failed, by coordinate and speed.
@@ -127,12 +134,54 @@ pub fn simulate(knee: &Knee, dir: &Path, progress: impl FnMut(f64)) -> Result<Ru
         });
     }
     check_replaceable(dir)?;
-    let staging = sibling(dir, "partial");
+    remove_abandoned(dir);
+    let staging = sibling(dir, PARTIAL);
     std::fs::create_dir(&staging).map_err(|e| folder_error(&staging, e))?;
+    let lock = staging.join(LOCK_FILE);
+    let held = std::fs::File::create(&lock)
+        .and_then(|f| f.lock().map(|()| f))
+        .map_err(|e| folder_error(&lock, e))?;
     let summary = write_run(knee, &staging, progress)?;
     check_replaceable(dir)?;
+    // Unlinked while still held: a run clearing abandoned folders now
+    // finds no lock to take, and leaves this one be.
+    std::fs::remove_file(&lock).map_err(|e| folder_error(&lock, e))?;
     put_in_place(&staging, dir).map_err(|e| folder_error(dir, e))?;
+    drop(held);
     Ok(summary)
+}
+
+/// The kind of hidden folder a run writes into, and the lock it holds there.
+const PARTIAL: &str = "partial";
+const LOCK_FILE: &str = "run.lock";
+
+/// Deletes the hidden folders beside `dir` of runs into it that were
+/// killed: those whose `run.lock` anyone can lock. One without a lock
+/// (being made this instant, or older than the locks) is left alone, and
+/// so is anything that cannot be read.
+fn remove_abandoned(dir: &Path) {
+    let Some(name) = dir.file_name().and_then(|n| n.to_str()) else {
+        return;
+    };
+    let prefix = format!(".{name}.{PARTIAL}-");
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        if !entry.file_name().to_str().is_some_and(|n| n.starts_with(&prefix)) {
+            continue;
+        }
+        let folder = entry.path();
+        let abandoned = std::fs::File::open(folder.join(LOCK_FILE)).is_ok_and(|f| f.try_lock().is_ok());
+        if abandoned {
+            // A symlink among its files is removed, never followed.
+            let _ = std::fs::remove_dir_all(&folder);
+        }
+    }
 }
 
 /// Runs `knee` and writes everything into `dir`, a fresh folder.
@@ -312,12 +361,14 @@ fn summarise(
         abs.iter().sum::<f64>() / abs.len() as f64
     };
     let max = abs.iter().copied().reduce(f64::max).unwrap_or(f64::NAN);
+    let interrupted = outcome.as_ref().is_err_and(RunError::interrupted);
     let (completed, failure, stats, failure_state) = match outcome {
         Ok(s) => (true, None, Some(s), None),
         Err(e) => {
             let failure = Some(e.to_string());
             match e {
                 RunError::Failed { stats, state, .. } => (false, failure, stats.map(|s| *s), Some(named(&state))),
+                RunError::Interrupted { stats, .. } => (false, failure, Some(*stats), None),
                 RunError::Start(_) | RunError::Setup(_) => (false, failure, None, None),
             }
         }
@@ -342,6 +393,7 @@ fn summarise(
             .map_or_else(|| knee.files.implant.display().to_string(), |d| d.name.clone()),
         files,
         completed,
+        interrupted,
         failure,
         failure_state,
         wall_time_s,

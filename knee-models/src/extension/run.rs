@@ -14,6 +14,7 @@ use super::pose::{
 };
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
+use crate::interrupt;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
 use crate::params::simulation::Activity;
 
@@ -57,6 +58,31 @@ pub enum RunError {
         /// The last good state.
         state: Vec<f64>,
     },
+    /// A stop was asked for (Ctrl-C) during the run.
+    #[error("interrupted at t = {t:.4} s, {flexion_deg:.2}° flexion")]
+    Interrupted {
+        /// When.
+        t: f64,
+        /// The flexion reached, degrees.
+        flexion_deg: f64,
+        /// What the run cost up to then.
+        stats: Box<Summary>,
+    },
+}
+
+impl RunError {
+    /// Whether the run or its start search was stopped by a request
+    /// (Ctrl-C) rather than failing.
+    pub fn interrupted(&self) -> bool {
+        matches!(
+            self,
+            RunError::Interrupted { .. }
+                | RunError::Start(PoseError::GaveUp(budget::GaveUp {
+                    limit: budget::Limit::Interrupted,
+                    ..
+                }))
+        )
+    }
 }
 
 /// The start of a run: the state, the drive and how it was found.
@@ -299,7 +325,8 @@ fn drive(
             let c = contacts(knee, s);
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
             -(least + tensile)
-        });
+        })
+        .interrupt_when(interrupt::requested);
     let mut last = (f64::NAN, [f64::NAN; NX]);
     let summary = sim
         .run(&leg, integrator, 0.0, x0, start.drive, |s| {
@@ -310,6 +337,13 @@ fn drive(
     let (flexion_deg, state) = last;
     let cause = match summary.stopped_by.as_deref() {
         Some(END) => return Ok(summary),
+        Some(INTERRUPTED) => {
+            return Err(RunError::Interrupted {
+                t: summary.t,
+                flexion_deg,
+                stats: Box::new(summary),
+            });
+        }
         Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
         _ => format!(
             "the flexion did not reach {:.1}° by the time limit of {} s",
