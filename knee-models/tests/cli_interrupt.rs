@@ -184,3 +184,30 @@ fn a_killed_run_leaves_the_old_result_whole_and_the_next_run_clears_its_folder()
     assert_cleared(&out);
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+#[test]
+fn a_killed_sweep_leaves_the_old_table_whole() {
+    let (root, out) = scratch("statics", "statics");
+    let o = out.to_str().unwrap();
+    let (status, stderr) = finish(
+        knee(&["statics", "--from", "90", "--to", "88", "--out", o])
+            .spawn()
+            .unwrap(),
+    );
+    assert!(status.success(), "{stderr}");
+    let old = std::fs::read(out.join("statics.csv")).unwrap();
+
+    let mut child = knee(&["statics", "--from", "90", "--to", "0", "--step", "1", "--out", o])
+        .spawn()
+        .unwrap();
+    wait_until(&mut child, "four rows", || {
+        hidden_rows(&out, ".statics.csv.", None) >= 4
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        std::fs::read(out.join("statics.csv")).unwrap() == old,
+        "the old table changed"
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}

@@ -4,7 +4,7 @@
 use std::process::Command;
 
 use knee_models::extension::run::{EQUILIBRIUM_TOL, contacts, start};
-use knee_models::extension::statics::{STATICS_FILE, flexions, sweep};
+use knee_models::extension::statics::{FlexionsError, MAX_FLEXIONS, STATICS_FILE, flexions, sweep};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::extension::NQ;
 
@@ -14,11 +14,24 @@ fn scratch(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn flexions_include_both_ends() {
-    assert_eq!(flexions(90.0, 80.0, 5.0), Some(vec![90.0, 85.0, 80.0]));
-    assert_eq!(flexions(0.0, 12.0, -5.0), Some(vec![0.0, 5.0, 10.0, 12.0]));
-    assert_eq!(flexions(30.0, 30.0, 5.0), Some(vec![30.0]));
-    assert_eq!(flexions(90.0, 0.0, 0.0), None);
-    assert_eq!(flexions(90.0, f64::NAN, 5.0), None);
+    assert_eq!(flexions(90.0, 80.0, 5.0), Ok(vec![90.0, 85.0, 80.0]));
+    assert_eq!(flexions(0.0, 12.0, -5.0), Ok(vec![0.0, 5.0, 10.0, 12.0]));
+    assert_eq!(flexions(30.0, 30.0, 5.0), Ok(vec![30.0]));
+    assert!(matches!(flexions(90.0, 0.0, 0.0), Err(FlexionsError::NotFinite { .. })));
+    assert!(matches!(
+        flexions(90.0, f64::NAN, 5.0),
+        Err(FlexionsError::NotFinite { .. })
+    ));
+    // The library bounds its own row count, not only the command line: a
+    // step of 1e-7° once asked for 7.2 GB, 1e-300° overflowed the capacity.
+    for step in [1e-7, 1e-300] {
+        assert!(
+            matches!(flexions(90.0, 0.0, step), Err(FlexionsError::TooMany { .. })),
+            "{step}"
+        );
+    }
+    assert_eq!(flexions(0.0, 9999.0, 1.0).map(|v| v.len()), Ok(MAX_FLEXIONS));
+    assert!(flexions(0.0, 10_000.0, 1.0).is_err());
 }
 
 #[test]

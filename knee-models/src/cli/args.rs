@@ -4,7 +4,7 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 use knee_models::extension::Files;
-use knee_models::extension::statics::flexions;
+use knee_models::extension::statics::{FlexionsError, flexions};
 use knee_models::mesh::Placement;
 use knee_models::params::simulation::{ActivitySettings, FLEXION_RANGE_DEG};
 
@@ -34,10 +34,6 @@ pub struct SweepArgs {
     step: f64,
 }
 
-/// The most rows a sweep may have: each is a rest search of its own, so a
-/// mistyped step would otherwise run for days or exhaust memory.
-const MAX_ROWS: f64 = 10_000.0;
-
 impl SweepArgs {
     /// The flexions asked for, the activity's ends where none are given.
     pub fn flexions(&self, activity: &ActivitySettings) -> Result<Vec<f64>, CliError> {
@@ -45,14 +41,10 @@ impl SweepArgs {
             self.from.unwrap_or(activity.start_flexion_deg),
             self.to.unwrap_or(activity.end_flexion_deg),
         );
-        let rows = (to - from).abs() / self.step;
-        if rows > MAX_ROWS {
-            return Err(CliError(format!(
-                "--step {:e}° gives {rows:.2e} rows from {from}° to {to}°, more than {MAX_ROWS}",
-                self.step
-            )));
-        }
-        Ok(flexions(from, to, self.step).expect("--step is positive and finite, the ends finite"))
+        flexions(from, to, self.step).map_err(|e| match e {
+            FlexionsError::TooMany { .. } => CliError(format!("--step: {e}")),
+            FlexionsError::NotFinite { .. } => CliError(format!("--from, --to, --step: {e}")),
+        })
     }
 }
 

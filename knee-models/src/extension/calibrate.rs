@@ -143,8 +143,7 @@ impl<'a> Calibration<'a> {
             columns.push(found);
         }
         let s = &file.sweep;
-        let flexions =
-            flexions(s.from_deg, s.to_deg, s.step_deg).ok_or_else(|| mismatch("the sweep has no flexions".into()))?;
+        let flexions = flexions(s.from_deg, s.to_deg, s.step_deg).map_err(|e| mismatch(format!("the sweep: {e}")))?;
         Ok(Calibration {
             knee,
             file,

@@ -36,13 +36,48 @@ pub enum StaticsError {
     Report(#[from] ReportError),
 }
 
+/// The most flexions a sweep may have: each is a rest search of its own,
+/// so a mistyped step would otherwise run for days (`--step 1e-7` asked
+/// for 7.2 GB before the first).
+pub const MAX_FLEXIONS: usize = 10_000;
+
+/// Why a sweep's flexions cannot be listed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlexionsError {
+    /// An end or the step is not a finite number, or the step is zero.
+    #[error("the flexions from {from}° to {to}° every {step}° are not finite numbers with a non-zero step")]
+    NotFinite {
+        /// The first flexion asked for, degrees.
+        from: f64,
+        /// The last, degrees.
+        to: f64,
+        /// The step, degrees.
+        step: f64,
+    },
+    /// More than [`MAX_FLEXIONS`].
+    #[error("a step of {step:e}° gives {rows:.2e} flexions from {from}° to {to}°, more than {MAX_FLEXIONS}")]
+    TooMany {
+        /// The first flexion asked for, degrees.
+        from: f64,
+        /// The last, degrees.
+        to: f64,
+        /// The step, degrees.
+        step: f64,
+        /// How many it would be.
+        rows: f64,
+    },
+}
+
 /// The flexions from `from` to `to` (degrees) every `step` (its sign is
-/// ignored), both ends included; `None` for a step that is not positive or
-/// not finite.
-pub fn flexions(from: f64, to: f64, step: f64) -> Option<Vec<f64>> {
+/// ignored), both ends included, at most [`MAX_FLEXIONS`] of them.
+pub fn flexions(from: f64, to: f64, step: f64) -> Result<Vec<f64>, FlexionsError> {
     let step = step.abs();
     if !(step > 0.0 && step.is_finite() && from.is_finite() && to.is_finite()) {
-        return None;
+        return Err(FlexionsError::NotFinite { from, to, step });
+    }
+    let rows = (to - from).abs() / step + 1.0;
+    if rows > MAX_FLEXIONS as f64 {
+        return Err(FlexionsError::TooMany { from, to, step, rows });
     }
     let n = ((to - from).abs() / step + 1e-9).floor() as usize;
     let sign = (to - from).signum();
@@ -50,14 +85,16 @@ pub fn flexions(from: f64, to: f64, step: f64) -> Option<Vec<f64>> {
     if (v[n] - to).abs() > 1e-9 {
         v.push(to);
     }
-    Some(v)
+    Ok(v)
 }
 
 /// Finds the rest state at each of `flexions_deg` in turn, each from the
 /// one before, and writes one row per state to `dir/statics.csv` in the
 /// time series' columns (time 0, the desired flexion the one asked for).
 /// `each` hears every state as it is found. A flexion without a rest state
-/// stops the sweep, the rows before it written.
+/// stops the sweep, the rows before it written. The table replaces an
+/// earlier one only when the sweep ends, so a killed sweep leaves the
+/// earlier table whole.
 pub fn sweep(
     knee: &Knee,
     flexions_deg: &[f64],
@@ -65,14 +102,20 @@ pub fn sweep(
     mut each: impl FnMut(f64, &Start),
 ) -> Result<Vec<Start>, StaticsError> {
     let columns = Recorder::new(knee, hold(0.0)).columns();
-    let mut table = Timeseries::create_named(dir, STATICS_FILE, columns)?;
+    let mut table = Timeseries::replacing(dir, STATICS_FILE, columns)?;
     let states = walk(knee, flexions_deg, |deg, state, row| {
         table.push(&row)?;
         each(deg, state);
         Ok(())
-    })?;
-    table.flush()?;
-    Ok(states)
+    });
+    match states {
+        // A table that failed to write is dropped, the earlier one kept.
+        Err(StaticsError::Report(e)) => Err(e.into()),
+        states => {
+            table.persist()?;
+            states
+        }
+    }
 }
 
 /// The rest states of [`sweep`] without a file: `each` hears every state

@@ -29,6 +29,8 @@ pub const TIMESERIES_FILE: &str = "timeseries.csv";
 #[derive(Debug)]
 pub struct Timeseries {
     path: PathBuf,
+    // The hidden file written in its place until `persist`, if any.
+    staged: Option<PathBuf>,
     file: File,
     // Whole rows of text not yet written to the file, and when it last was.
     pending: String,
@@ -57,7 +59,28 @@ impl Timeseries {
         I: IntoIterator,
         I::Item: Into<String>,
     {
+        Self::open(dir, file, columns, false)
+    }
+
+    /// As [`create_named`](Self::create_named), but the rows go to a hidden
+    /// file beside `dir/file` that [`persist`](Self::persist) renames over
+    /// it: until then an earlier `dir/file` stays whole, and a table
+    /// dropped unpersisted is deleted.
+    pub fn replacing<I>(dir: &Path, file: &str, columns: I) -> Result<Self, ReportError>
+    where
+        I: IntoIterator,
+        I::Item: Into<String>,
+    {
+        Self::open(dir, file, columns, true)
+    }
+
+    fn open<I>(dir: &Path, file: &str, columns: I, staged: bool) -> Result<Self, ReportError>
+    where
+        I: IntoIterator,
+        I::Item: Into<String>,
+    {
         let path = dir.join(file);
+        let staged = staged.then(|| dir.join(format!(".{file}.{}.partial", std::process::id())));
         let columns: Vec<String> = columns.into_iter().map(Into::into).collect();
         check_columns(&path, &columns)?;
         std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
@@ -65,8 +88,9 @@ impl Timeseries {
             action: "create the directory",
             source,
         })?;
-        let file = File::create(&path).map_err(|source| ReportError::Io {
-            path: path.clone(),
+        let written = staged.as_ref().unwrap_or(&path);
+        let file = File::create(written).map_err(|source| ReportError::Io {
+            path: written.clone(),
             action: "create the file",
             source,
         })?;
@@ -82,6 +106,7 @@ impl Timeseries {
             })?;
         let mut series = Self {
             path,
+            staged,
             file,
             pending: String::from_utf8(header).expect("the header is the columns' UTF-8"),
             written: Instant::now(),
@@ -154,6 +179,25 @@ impl Timeseries {
             .map_err(|source| self.failure("the rows".into(), source))
     }
 
+    /// Writes out every row and, for a table made by
+    /// [`replacing`](Self::replacing), puts it in place of the earlier file.
+    pub fn persist(mut self) -> Result<(), ReportError> {
+        self.flush()?;
+        let Some(staged) = self.staged.take() else {
+            return Ok(());
+        };
+        let io = |action, source| ReportError::Io {
+            path: self.path.clone(),
+            action,
+            source,
+        };
+        self.file.sync_all().map_err(|e| io("write the file", e))?;
+        std::fs::rename(&staged, &self.path).map_err(|e| {
+            let _ = std::fs::remove_file(&staged);
+            io("replace the file", e)
+        })
+    }
+
     /// A failed write of `what`, after which every push is refused.
     fn failure(&mut self, what: String, source: std::io::Error) -> ReportError {
         self.failed = true;
@@ -189,6 +233,9 @@ impl Drop for Timeseries {
         // ends at the last whole row instead.
         if !self.failed {
             let _ = self.write_out();
+        }
+        if let Some(staged) = &self.staged {
+            let _ = std::fs::remove_file(staged);
         }
     }
 }
