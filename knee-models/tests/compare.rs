@@ -9,7 +9,7 @@ use knee_models::extension::figures::{design_name, reference_file};
 use knee_models::extension::record::FIXED_COLUMNS;
 use knee_models::params::reference::ReferenceFile;
 use knee_models::params::simulation::Activity;
-use knee_models::params::{load, parse};
+use knee_models::params::{load, parse, shipped};
 use knee_models::report::Timeseries;
 
 fn scratch(name: &str) -> PathBuf {
@@ -89,7 +89,7 @@ fn every_shipped_reference_value_is_of_a_design_and_a_column_a_run_has() {
     let groups = ["PT_lateral", "PT_medial", "MCL", "LCL", "ACL", "PCL", "MPFL", "LPFL"];
     for v in &file.value {
         let implant = knee_models::extension::Files::implant_path(&v.design);
-        assert!(implant.exists(), "{}: no design {}", v.source, v.design);
+        assert!(shipped::exists(&implant), "{}: no design {}", v.source, v.design);
         assert_eq!(design_name(&implant), v.design);
         let known =
             FIXED_COLUMNS.contains(&v.column.as_str()) || groups.iter().any(|g| v.column == format!("lig_{g}_bw"));

@@ -6,7 +6,7 @@ use knee_models::extension::{Files, apply_design_settings};
 use knee_models::geometry::GeometryFile;
 use knee_models::geometry::design::{DesignDef, PatellaSettings};
 use knee_models::params::simulation::Activity;
-use knee_models::params::{ControllerFile, Subject};
+use knee_models::params::{ControllerFile, Subject, shipped};
 
 fn shipped() -> (Subject, ControllerFile) {
     let f = Files::extension_defaults();
@@ -79,7 +79,7 @@ fn the_medial_pivots_knee_runs_with_its_buttons_settings() {
 #[test]
 fn a_negative_stabiliser_gain_is_refused_with_its_key() {
     let path = Files::implant_path("medial_pivot");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = shipped::read_to_string(&path).unwrap();
     let bad = text.replacen("stabiliser_gain = 0.0", "stabiliser_gain = -1.0", 1);
     assert_ne!(bad, text);
     let e = GeometryFile::parse(&bad, "bad.toml").unwrap_err().to_string();

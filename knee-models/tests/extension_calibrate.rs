@@ -6,7 +6,7 @@
 use knee_models::extension::calibrate::{Calibration, CalibrationError, write_shifts};
 use knee_models::extension::{Files, Knee};
 use knee_models::params::calibration::CalibrationFile;
-use knee_models::params::{TissueFile, load, parse};
+use knee_models::params::{TissueFile, load, parse, shipped};
 
 fn knee() -> Knee {
     Knee::load(&Files::extension_defaults()).expect("the shipped files load")
@@ -75,7 +75,7 @@ fn the_best_strains_are_written_with_the_files_comments() {
     let dir = std::env::temp_dir().join(format!("knee-calibrate-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("tissues.toml");
-    std::fs::copy(&shipped, &path).expect("copies");
+    std::fs::write(&path, shipped::read_to_string(&shipped).expect("reads")).expect("copies");
     write_shifts(&path, &[("ACL_AM".into(), 0.01), ("LPFL_inf".into(), -0.02)]).expect("writes");
 
     let before: TissueFile = load(&shipped).unwrap();
@@ -100,7 +100,7 @@ fn the_best_strains_are_written_with_the_files_comments() {
         }
     }
     let (old, new) = (
-        std::fs::read_to_string(&shipped).unwrap(),
+        shipped::read_to_string(&shipped).unwrap(),
         std::fs::read_to_string(&path).unwrap(),
     );
     for line in old.lines().filter(|l| l.trim_start().starts_with('#')) {

@@ -4,7 +4,7 @@
 
 use knee_models::extension::preload::{GROUPS, preloads, write};
 use knee_models::extension::{Files, Knee};
-use knee_models::params::TissueFile;
+use knee_models::params::{TissueFile, shipped};
 use knee_models::tissue::PreloadSolution;
 
 #[test]
@@ -21,7 +21,7 @@ fn the_solve_gives_a_non_negative_preload_per_group() {
 #[test]
 fn written_preloads_reload_in_the_files_units_with_its_comments() {
     let shipped = Files::extension_defaults().tissues;
-    let text = std::fs::read_to_string(&shipped).expect("reads");
+    let text = shipped::read_to_string(&shipped).expect("reads");
     let dir = std::env::temp_dir().join(format!("knee-preload-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("tissues.toml");

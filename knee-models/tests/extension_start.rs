@@ -5,6 +5,7 @@
 use knee_models::extension::run::{RunError, contacts, start};
 use knee_models::extension::{Files, Knee, PoseError, SetupError};
 use knee_models::model::extension::NQ;
+use knee_models::params::shipped;
 use knee_models::tissue::ElementKind;
 
 fn medial_pivot() -> Knee {
@@ -35,7 +36,7 @@ fn the_implants_removed_ligaments_are_left_out() {
 fn an_unknown_removed_ligament_is_named() {
     let dir = std::env::temp_dir().join(format!("knee-start-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let src = std::fs::read_to_string(Files::implant_path("medial_pivot")).expect("reads");
+    let src = shipped::read_to_string(Files::implant_path("medial_pivot")).expect("reads");
     let bad = src.replace("removed_ligaments = [\"ACL\"]", "removed_ligaments = [\"ALC\"]");
     assert_ne!(src, bad);
     let path = dir.join("typo.toml");
@@ -93,7 +94,7 @@ fn a_start_the_quadriceps_cannot_hold_is_refused_with_the_push_it_needs() {
     // no equilibrium at all with the in vivo patella; 0.04-0.07 need a push.)
     let dir = std::env::temp_dir().join(format!("knee-push-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let src = std::fs::read_to_string(Files::extension_defaults().tissues).expect("reads");
+    let src = shipped::read_to_string(Files::extension_defaults().tissues).expect("reads");
     let weak = src.replace(
         "force_bw = [0.05, 0.05, 0.06, 0.10, 0.10]",
         "force_bw = [0.05, 0.05, 0.06, 0.04, 0.04]",

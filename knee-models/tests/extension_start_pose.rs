@@ -5,6 +5,7 @@ use knee_models::extension::run::{contacts, start};
 use knee_models::extension::{Files, Knee, SetupError};
 use knee_models::model::body_states;
 use knee_models::model::extension::State;
+use knee_models::params::shipped;
 use knee_models::params::tissues::StrainPose;
 use knee_models::tissue::{BuildError, ElementKind, TissueSet};
 
@@ -21,7 +22,7 @@ fn files(implant: &str, tissues: Option<&std::path::Path>) -> Files {
 fn start_tissues(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("knee-start-pose-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let src = std::fs::read_to_string(Files::extension_defaults().tissues).expect("reads");
+    let src = shipped::read_to_string(Files::extension_defaults().tissues).expect("reads");
     let text = src.replacen("[source_scale]", "strain_pose = \"start\"\n\n[source_scale]", 1);
     assert_ne!(src, text);
     let path = dir.join("tissues.toml");
@@ -128,7 +129,7 @@ fn strains_at_the_start_need_a_start_pose() {
 fn a_start_pose_needs_one_of_its_lateral_contact_and_rotation() {
     let dir = std::env::temp_dir().join(format!("knee-start-pose-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let src = std::fs::read_to_string(Files::implant_path("medial_pivot")).expect("reads");
+    let src = shipped::read_to_string(Files::implant_path("medial_pivot")).expect("reads");
     let bad = src.replacen("lateral_ap_mm = -3.5", "lateral_ap_mm = -3.5\nrotation_deg = 2.0", 1);
     assert_ne!(src, bad);
     let path = dir.join("mp.toml");

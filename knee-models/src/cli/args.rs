@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use knee_models::extension::Files;
 use knee_models::extension::statics::{FlexionsError, flexions};
 use knee_models::mesh::Placement;
+use knee_models::params::shipped;
 use knee_models::params::simulation::{ActivitySettings, FLEXION_RANGE_DEG};
 
 use super::CliError;
@@ -141,7 +142,7 @@ impl KneeFiles {
     /// The files named, `defaults`' controller and simulation where none is.
     pub fn files_of(&self, defaults: Files) -> Result<Files, CliError> {
         let implant = Files::implant_path(&self.implant);
-        if implant != Path::new(&self.implant) && !implant.exists() {
+        if implant != Path::new(&self.implant) && !shipped::exists(&implant) {
             return Err(CliError(format!(
                 "--implant `{}` is not a shipped design ({}) nor a geometry file's path",
                 self.implant,

@@ -9,7 +9,7 @@ use clap::Args;
 use knee_models::extension::Knee;
 use knee_models::extension::calibrate::{Calibration, Evaluation, write_shifts};
 use knee_models::params::calibration::CalibrationFile;
-use knee_models::params::{data_dir, load};
+use knee_models::params::{load, shipped};
 
 use super::CliError;
 use super::args::KneeFiles;
@@ -20,7 +20,7 @@ pub struct CalibrateArgs {
     #[command(flatten)]
     files: KneeFiles,
     /// The calibration file: parameters with their ranges, and targets.
-    #[arg(long, default_value_os_t = data_dir().join("calibration/extension.toml"))]
+    #[arg(long, default_value_os_t = shipped::root().join("calibration/extension.toml"))]
     calibration: PathBuf,
     /// Write the best strains into the tissue file.
     #[arg(long)]

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use knee_models::geometry::GeometryFile;
 use knee_models::geometry::design::Description;
-use knee_models::params::data_dir;
+use knee_models::params::shipped;
 use knee_models::params::write::replace_file;
 
 use super::CliError;
@@ -24,8 +24,9 @@ pub enum ImplantCommand {
 pub struct BuildArgs {
     /// The design description.
     description: PathBuf,
-    /// The geometry file to write (default: data/implants/<description's name>.toml,
-    /// where `--implant <name>` finds it).
+    /// The geometry file to write (default, for a description in a `designs` folder: the
+    /// folder above it, as data/implants/designs/NAME.toml builds data/implants/NAME.toml,
+    /// where `--implant NAME` finds it).
     #[arg(short, long)]
     output: Option<PathBuf>,
 }
@@ -38,8 +39,15 @@ pub fn run(cmd: ImplantCommand) -> Result<(), CliError> {
     }
 }
 
+/// The folder of the shipped designs' geometry files.
 fn library() -> PathBuf {
-    data_dir().join("implants")
+    shipped::root().join("implants")
+}
+
+/// The library a description in its `designs` folder belongs to.
+fn library_of(description: &Path) -> Option<&Path> {
+    let designs = description.parent()?;
+    (designs.file_name()? == "designs").then(|| designs.parent())?
 }
 
 fn build(a: BuildArgs) -> Result<(), CliError> {
@@ -48,7 +56,16 @@ fn build(a: BuildArgs) -> Result<(), CliError> {
         .description
         .file_name()
         .ok_or_else(|| CliError(format!("{}: not a file", a.description.display())))?;
-    let output = a.output.unwrap_or_else(|| library().join(name));
+    let output = match (a.output, library_of(&a.description)) {
+        (Some(o), _) => o,
+        (None, Some(lib)) => lib.join(name),
+        (None, None) => {
+            return Err(CliError(format!(
+                "{}: not in a `designs` folder, so give the file to write with -o",
+                a.description.display()
+            )));
+        }
+    };
     let text = description.geometry_text(&shown(&a.description));
     // The file must load as every geometry file does before it replaces anything.
     GeometryFile::parse(&text, &output.display().to_string())?;
@@ -60,27 +77,26 @@ fn build(a: BuildArgs) -> Result<(), CliError> {
 /// The description as the generated file names it: relative to the library for a
 /// shipped one (`designs/medial_pivot.toml`), so the name holds on any checkout.
 fn shown(path: &Path) -> String {
-    let relative = match (path.canonicalize(), library().canonicalize()) {
-        (Ok(p), Ok(lib)) => p.strip_prefix(lib).map(Path::to_path_buf).ok(),
-        _ => None,
-    };
-    relative.unwrap_or_else(|| path.to_path_buf()).display().to_string()
+    match (library_of(path), path.file_name()) {
+        (Some(_), Some(name)) => format!("designs/{}", name.to_string_lossy()),
+        _ => path.display().to_string(),
+    }
 }
 
 fn list() -> Result<(), CliError> {
     let lib = library();
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&lib)
-        .map_err(|e| CliError(format!("{}: {e}", lib.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    for path in files {
-        let file = GeometryFile::load(&path)?;
-        let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    let stems = shipped::toml_stems(&lib);
+    if stems.is_empty() {
+        return Err(CliError(format!(
+            "{}: no geometry files",
+            shipped::resolve(&lib).display()
+        )));
+    }
+    for stem in stems {
+        let file = GeometryFile::load(lib.join(format!("{stem}.toml")))?;
         let Some(d) = file.raw.design else { continue };
         let built = lib.join("designs").join(format!("{stem}.toml"));
-        let from = if built.exists() {
+        let from = if shipped::exists(&built) {
             format!("built from designs/{stem}.toml")
         } else {
             "fitted to meshes (see README.md)".into()

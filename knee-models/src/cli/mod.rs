@@ -29,6 +29,10 @@ mod statics;
 #[derive(Debug, Parser)]
 #[command(name = "knee", version, about)]
 pub struct Cli {
+    /// Read the shipped parameter files and designs from this folder (laid out as
+    /// knee-models/data) instead of the copies built into the program.
+    #[arg(long, global = true, value_name = "DIR")]
+    data: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -94,6 +98,12 @@ impl<E: std::fmt::Display> From<E> for CliError {
 /// usage error, 130 when Ctrl-C stopped a run (which keeps what it wrote).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(dir) = &cli.data
+        && let Err(message) = knee_models::params::shipped::use_folder(dir)
+    {
+        eprintln!("error: {message}");
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Compare(args) => compare::run(args),

@@ -7,12 +7,12 @@ use std::path::Path;
 use super::setup::Knee;
 use crate::params::reference::{ReferenceFile, ReferenceValue};
 use crate::params::simulation::Activity;
-use crate::params::{ParamError, data_dir, load};
+use crate::params::{ParamError, load, shipped};
 use crate::report::{Figure, Marker, ReportError, Series, Table};
 
 /// The reference values of `activity`, shipped with the models.
 pub fn reference_file(activity: Activity) -> std::path::PathBuf {
-    data_dir().join(format!("reference/{}.toml", activity.stem()))
+    shipped::root().join(format!("reference/{}.toml", activity.stem()))
 }
 
 /// The reference values for `knee`'s design: those whose `design` is its

@@ -11,7 +11,7 @@ use crate::geometry::{GeometryError, GeometryFile};
 use crate::model::{Equations, ImplantHost, NX, Prescribed, constants, dkb, extension};
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
-use crate::params::{ControllerFile, ParamError, SimulationFile, Subject, TissueFile, data_dir};
+use crate::params::{ControllerFile, ParamError, SimulationFile, Subject, TissueFile, shipped};
 use crate::tissue::{BodyStates, BuildError, TissueSet};
 
 /// The parameter files of a run.
@@ -42,7 +42,7 @@ impl Files {
 
     /// The normal knee's files with `activity`'s controller and simulation.
     fn defaults(activity: Activity) -> Files {
-        let d = data_dir();
+        let d = shipped::root();
         let stem = activity.stem();
         Files {
             subject: d.join("subjects/normal.toml"),
@@ -55,17 +55,7 @@ impl Files {
 
     /// The names of the shipped designs, sorted (`medial_pivot`, ...).
     pub fn shipped_designs() -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(data_dir().join("implants"))
-            .into_iter()
-            .flatten()
-            .filter_map(|e| {
-                let path = e.ok()?.path();
-                let toml = path.extension().is_some_and(|x| x == "toml");
-                toml.then(|| path.file_stem()?.to_str().map(str::to_owned))?
-            })
-            .collect();
-        names.sort();
-        names
+        shipped::toml_stems(&shipped::root().join("implants"))
     }
 
     /// The geometry file of a shipped design by name (`medial_pivot`), or
@@ -75,7 +65,7 @@ impl Files {
         if p.extension().is_some() || p.components().count() > 1 {
             p.to_path_buf()
         } else {
-            data_dir().join("implants").join(format!("{name}.toml"))
+            shipped::root().join("implants").join(format!("{name}.toml"))
         }
     }
 }

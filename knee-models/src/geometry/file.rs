@@ -616,8 +616,9 @@ impl Checker<'_> {
 impl GeometryFile {
     /// Reads and checks a geometry file.
     pub fn load(path: impl AsRef<FsPath>) -> Result<Self, GeometryError> {
-        let file = path.as_ref().display().to_string();
-        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GeometryError::Io {
+        let path = crate::params::shipped::resolve(path.as_ref());
+        let file = path.display().to_string();
+        let text = crate::params::shipped::read_to_string(&path).map_err(|source| GeometryError::Io {
             file: file.clone(),
             source,
         })?;

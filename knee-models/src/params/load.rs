@@ -14,14 +14,14 @@ pub trait Validate {
 
 /// Reads and checks the file at `path`.
 pub fn load<T: DeserializeOwned + Validate>(path: impl AsRef<Path>) -> Result<T, ParamError> {
-    let path = path.as_ref();
-    let src = std::fs::read_to_string(path).map_err(|e| ParamError {
-        file: path.to_owned(),
+    let path = super::shipped::resolve(path.as_ref());
+    let src = super::shipped::read_to_string(&path).map_err(|e| ParamError {
+        file: path.clone(),
         key: KeyPath::root(),
         line_col: None,
         kind: ParamErrorKind::Io(e.to_string()),
     })?;
-    parse(path, &src)
+    parse(&path, &src)
 }
 
 /// Parses and checks `src` as if it were the file `file` (which is only used in messages).

@@ -28,6 +28,7 @@ pub mod error;
 mod load;
 pub mod reference;
 pub mod scale;
+pub mod shipped;
 pub mod simulation;
 pub mod subject;
 pub mod tissues;
@@ -44,7 +45,9 @@ pub use subject::{Kinematics, Segment, Subject};
 pub use tissues::{Muscle, TissueFile};
 pub use units::{FRAME_CONVENTION, LengthUnit, Units};
 
-/// The folder of the shipped parameter files (`knee-models/data`).
+/// The source tree's folder of the shipped parameter files
+/// (`knee-models/data`), for the tests and tools of the repository; the
+/// program reads the copies it carries ([`shipped`]).
 pub fn data_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data")
 }

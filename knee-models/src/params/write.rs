@@ -11,6 +11,12 @@ pub fn edit_toml(
     path: &Path,
     edit: impl FnOnce(&mut toml_edit::DocumentMut) -> Result<(), String>,
 ) -> Result<(), String> {
+    if super::shipped::is_carried(path) {
+        return Err(format!(
+            "{} is built into the program: copy it out and name the copy, or give --data DIR",
+            path.display()
+        ));
+    }
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| e.to_string())?;
     edit(&mut doc)?;
