@@ -4,6 +4,7 @@
 
 use knee_models::extension::output::simulate;
 use knee_models::extension::{Files, Knee};
+use knee_models::params::data_dir;
 use knee_models::params::simulation::Method;
 
 fn scratch(name: &str) -> std::path::PathBuf {
@@ -51,4 +52,53 @@ fn a_collapsing_step_is_reported_as_a_divergence_with_the_last_good_state() {
     assert!(state.values().all(|v| v.is_finite()), "{state:?}");
     assert!((state["flexion"].to_degrees() - 90.0).abs() < 1.0, "{state:?}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The flexion a failure message gives ("at t = 0.1216 s, 89.91° flexion: ...").
+fn flexion_of(why: &str) -> f64 {
+    let (_, rest) = why.split_once(" s, ").expect("a time");
+    let (deg, _) = rest.split_once("° flexion").expect("a flexion");
+    deg.parse().expect("a number")
+}
+
+/// The shipped subject with `from` replaced by `to`, in a file of its own.
+fn subject_with(from: &str, to: &str, name: &str) -> Files {
+    let text = std::fs::read_to_string(data_dir().join("subjects/normal.toml")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let dir = scratch(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let subject = dir.join("subject.toml");
+    std::fs::write(&subject, text.replacen(from, to, 1)).unwrap();
+    Files {
+        subject,
+        ..Files::extension_defaults()
+    }
+}
+
+#[test]
+fn overloaded_legs_fail_at_a_flexion_they_reached() {
+    // Once reported at "14734467772686682.00° flexion", a Newton iterate's.
+    // A tibia a thousand times heavier swings off its surfaces while it
+    // relaxes; a body a hundred times heavier has no rest state.
+    for (from, to, name) in [
+        ("mass = 5.23114", "mass = 5231.14", "tibia"),
+        ("body_weight = 900.0", "body_weight = 90000.0", "weight"),
+    ] {
+        let files = subject_with(from, to, name);
+        let knee = Knee::load(&files).expect("the files load");
+        let out = scratch(&format!("{name}-out"));
+        let summary = simulate(&knee, &out, |_| ()).expect("the folder is written");
+        let why = summary.failure.clone().expect("a failure");
+        let flexion = if why.starts_with("no rest state") {
+            assert!(why.contains("at 90.00° flexion"), "{name}: {why}");
+            90.0
+        } else {
+            let state = summary.failure_state.expect("the last good state");
+            assert!(state.values().all(|v| v.is_finite()), "{name}: {state:?}");
+            flexion_of(&why)
+        };
+        assert!((0.0..=91.0).contains(&flexion), "{name}: {why}");
+        std::fs::remove_dir_all(&out).unwrap();
+        std::fs::remove_dir_all(files.subject.parent().unwrap()).unwrap();
+    }
 }
