@@ -10,10 +10,13 @@
 //! tolerance allows.
 
 use crate::dynamics::{Dynamics, Residuals};
-use crate::integrate::{Integrator, StepError};
+use crate::integrate::{Integrator, Rejection, StepError};
 use crate::project::ProjectError;
 use crate::solve::SolveError;
 use std::fmt;
+
+/// [`Summary::stopped_by`] of a run stopped by [`Simulation::interrupt_when`].
+pub const INTERRUPTED: &str = "an interruption";
 
 /// The state at one instant, with what the right-hand side gives there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,10 +40,12 @@ pub enum Cause {
     Solve(SolveError),
     /// A derivative or state became NaN or infinite.
     NonFinite,
-    /// The adaptive step fell below its minimum.
+    /// The adaptive step fell below its minimum: the integration diverged.
     StepUnderflow {
         /// The step that was needed.
         h: f64,
+        /// Why the last step tried was rejected.
+        last: Option<Rejection<SolveError>>,
     },
     /// Projection onto the constraints failed.
     Projection(ProjectError),
@@ -60,7 +65,13 @@ impl fmt::Display for Cause {
         match self {
             Cause::Solve(e) => write!(f, "{e}"),
             Cause::NonFinite => write!(f, "the state or its derivative is no longer finite"),
-            Cause::StepUnderflow { h } => write!(f, "the step size fell to {h:e}"),
+            Cause::StepUnderflow { h, last } => {
+                write!(f, "the integration diverged: the step size fell to {h:.3e} s")?;
+                match last {
+                    Some(why) => write!(f, " ({why})"),
+                    None => Ok(()),
+                }
+            }
             Cause::Projection(e) => write!(f, "{e}"),
             Cause::ConstraintViolated { residuals, limit } => write!(
                 f,
@@ -78,7 +89,8 @@ impl fmt::Display for Cause {
 pub struct SimError {
     /// When.
     pub t: f64,
-    /// The last state reached.
+    /// The last good state: where the failed step started, or the state
+    /// that failed a check after a step (a projection, the residual limit).
     pub state: Vec<f64>,
     /// Why.
     pub cause: Cause,
@@ -97,7 +109,7 @@ impl From<StepError<SolveError>> for SimError {
         let (t, state, cause) = match e {
             StepError::Rhs { t, state, error } => (t, state, Cause::Solve(error)),
             StepError::NonFinite { t, state } => (t, state, Cause::NonFinite),
-            StepError::StepUnderflow { t, state, h } => (t, state, Cause::StepUnderflow { h }),
+            StepError::StepUnderflow { t, state, h, last } => (t, state, Cause::StepUnderflow { h, last }),
         };
         SimError { t, state, cause }
     }
@@ -206,6 +218,7 @@ pub struct Simulation<'a, const NX: usize, const NC: usize, const NR: usize> {
     max_residual: Option<f64>,
     controller: Option<(f64, Controller<'a, NX, NC, NR>)>,
     events: Vec<(String, EventFn<'a, NX, NC, NR>)>,
+    interrupt: Option<Box<dyn FnMut() -> bool + 'a>>,
 }
 
 /// How finely an event's time is located: to this fraction of a second or
@@ -223,6 +236,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             max_residual: None,
             controller: None,
             events: Vec::new(),
+            interrupt: None,
         }
     }
 
@@ -266,6 +280,21 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     pub fn stop_when(mut self, name: &str, g: impl FnMut(&Sample<NX, NC, NR>) -> f64 + 'a) -> Self {
         self.events.push((name.to_owned(), Box::new(g)));
         self
+    }
+
+    /// Stops the run after any step at whose end `asked` says so (a flag a
+    /// signal handler sets, a deadline), reporting the state reached; the
+    /// summary's `stopped_by` is [`INTERRUPTED`]. Unlike an event, it is
+    /// not located inside the step: it depends on the state of the world,
+    /// not of the model.
+    pub fn interrupt_when(mut self, asked: impl FnMut() -> bool + 'a) -> Self {
+        self.interrupt = Some(Box::new(asked));
+        self
+    }
+
+    /// Whether the run has been asked to stop.
+    fn interrupted(&mut self) -> bool {
+        self.interrupt.as_mut().is_some_and(|asked| asked())
     }
 
     /// The first event whose function is non-negative at `s`.
@@ -324,6 +353,13 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
             let r = s.r;
             let mut f = |t: f64, y: &[f64; NX]| counted.derivative::<NX, NC, NR>(t, y, &r);
             let (t, mut x) = integrator.step(&mut f, s.t, &s.x, &s.dx, t_max)?;
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(SimError {
+                    t: s.t,
+                    state: s.x.to_vec(),
+                    cause: Cause::NonFinite,
+                });
+            }
             summary.steps += 1;
             self.constrain(model, t, &mut x, &r, &mut summary)?;
             let mut next = eval(t, x, r)?;
@@ -356,6 +392,14 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
                     sample_k += 1;
                     next_sample = t0 + (sample_k + 1) as f64 * dt;
                 }
+            }
+            if self.interrupted() {
+                if !observed {
+                    observe(&s);
+                }
+                let mut summary = self.finish(summary, &s, None, counted.cost(), integrator);
+                summary.stopped_by = Some(INTERRUPTED.to_owned());
+                return Ok(summary);
             }
         }
         if !observed {
@@ -550,5 +594,54 @@ mod tests {
         assert_eq!(err.cause, Cause::Controller("saturated".into()));
         assert!(err.to_string().contains("at t = 0.4"), "{err}");
         assert!(seen >= 4, "the samples before the failure were reported");
+    }
+
+    /// x' = 1e308 whatever the state: one long step overflows it.
+    struct Flood;
+
+    impl Dynamics<1, 0, 0> for Flood {
+        fn rhs(&self, _: f64, _: &[f64; 1], _: &[f64; 0]) -> Result<([f64; 1], [f64; 0]), SolveError> {
+            Ok(([1e308], []))
+        }
+        fn residuals(&self, _: f64, _: &[f64; 1], _: &[f64; 0]) -> Residuals {
+            Residuals::default()
+        }
+        fn project(&self, _: f64, _: &mut [f64; 1], _: &[f64; 0], _: f64) -> Result<Residuals, ProjectError> {
+            Ok(Residuals::default())
+        }
+    }
+
+    #[test]
+    fn a_state_that_overflows_fails_the_run_at_the_last_finite_one() {
+        let mut seen = Vec::new();
+        let err = Simulation::until(10.0)
+            .run(&Flood, &mut Rk4 { h: 1.0 }, 0.0, [0.0], [], |s| seen.push(s.x[0]))
+            .expect_err("overflows");
+        assert_eq!(err.cause, Cause::NonFinite);
+        assert!(err.state[0].is_finite(), "{err}");
+        assert!(seen.iter().all(|x| x.is_finite()), "{seen:?}");
+    }
+
+    #[test]
+    fn an_interrupted_run_stops_after_the_step_and_reports_where() {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        // The controller stands in for a signal handler: it raises the
+        // flag at its update at 0.3 s, between samples a second apart.
+        let flag = AtomicBool::new(false);
+        let mut last = None;
+        let summary = Simulation::until(10.0)
+            .sample_every(1.0)
+            .control(0.1, |s| {
+                if s.t > 0.25 {
+                    flag.store(true, Ordering::Relaxed);
+                }
+                Ok([1.0])
+            })
+            .interrupt_when(|| flag.load(Ordering::Relaxed))
+            .run(&Cart, &mut tight(), 0.0, [0.0, 0.0], [0.0], |s| last = Some(*s))
+            .expect("runs");
+        assert_eq!(summary.stopped_by.as_deref(), Some(INTERRUPTED));
+        assert!((summary.t - 0.3).abs() < 1e-12, "stopped at {}", summary.t);
+        assert_eq!(last.map(|s| s.t), Some(summary.t), "the state reached is reported");
     }
 }

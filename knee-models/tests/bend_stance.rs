@@ -225,7 +225,7 @@ fn a_foot_turned_for_a_neutral_hip_starts_the_thigh_facing_the_trunk() {
     let dir = std::env::temp_dir().join(format!("kane-bend-foot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let defaults = Files::bend_defaults();
-    let text = std::fs::read_to_string(&defaults.simulation).unwrap();
+    let text = knee_models::params::shipped::read_to_string(&defaults.simulation).unwrap();
     let simulation = dir.join("simulation.toml");
     std::fs::write(
         &simulation,

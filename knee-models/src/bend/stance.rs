@@ -15,6 +15,7 @@
 //! on the trunk, its flexion axis across the trunk's lean axis, and the hip
 //! would swing sideways as the knee bends.
 
+use crate::extension::budget;
 use crate::extension::pose::{Placement, PoseError, assemble, starting_guess};
 use crate::extension::run::{RunError, Start, contacts, rest_at};
 use crate::extension::setup::{Knee, SetupError};
@@ -45,6 +46,12 @@ const HIP_STEP: f64 = 2e-3;
 /// first if the simulation file asks, and returns that rest; a knee that is
 /// not the bend's is left as it is (`None`).
 pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
+    // One allowance for the whole search, not one per trial's rest.
+    let limits = knee.simulation.start.clone();
+    budget::within(&limits, || search_hip(knee))
+}
+
+fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
     let Some(foot_turn) = knee.simulation.prescribed.as_ref().map(|p| p.foot_turn) else {
         return Ok(None);
     };
@@ -134,6 +141,7 @@ fn hold_hip(trial: &mut Knee, flexion: f64, h0: f64, from: Option<&Start>) -> Re
             flexion_deg: flexion.to_degrees(),
             cause: e.to_string(),
             stats: None,
+            state: rest.x.to_vec(),
         })?;
         Ok((contacts(trial, &sample).ml / bw, rest))
     };

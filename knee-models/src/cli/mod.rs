@@ -29,6 +29,10 @@ mod statics;
 #[derive(Debug, Parser)]
 #[command(name = "knee", version, about)]
 pub struct Cli {
+    /// Read the shipped parameter files and designs from this folder (laid out as
+    /// knee-models/data) instead of the copies built into the program.
+    #[arg(long, global = true, value_name = "DIR")]
+    data: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -90,9 +94,16 @@ impl<E: std::fmt::Display> From<E> for CliError {
     }
 }
 
-/// Parses the arguments and runs; exit 0 on success, 1 on an error, 2 on a usage error.
+/// Parses the arguments and runs; exit 0 on success, 1 on an error, 2 on a
+/// usage error, 130 when Ctrl-C stopped a run (which keeps what it wrote).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(dir) = &cli.data
+        && let Err(message) = knee_models::params::shipped::use_folder(dir)
+    {
+        eprintln!("error: {message}");
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Compare(args) => compare::run(args),
@@ -108,7 +119,11 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError(message)) => {
             eprintln!("error: {message}");
-            ExitCode::from(1)
+            if knee_models::interrupt::requested() {
+                ExitCode::from(simulate::INTERRUPTED_EXIT)
+            } else {
+                ExitCode::from(1)
+            }
         }
     }
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use knee_models::extension::budget;
 use knee_models::extension::output::{SUMMARY_FILE, simulate};
 use knee_models::extension::{Files, Knee};
 use knee_models::params::simulation::Activity;
@@ -35,6 +36,24 @@ pub struct RunArgs {
     quiet: bool,
 }
 
+/// Makes a first Ctrl-C end the run cleanly at its next step (its rows
+/// kept, its folder put in place, marked interrupted), and a second end the
+/// program at once, as Ctrl-C would without this.
+fn stop_on_ctrl_c() -> Result<(), CliError> {
+    use signal_hook::consts::SIGINT;
+    let flag = knee_models::interrupt::flag();
+    // The exit must be registered first: it acts on the flag as the
+    // signal finds it, set only by an earlier Ctrl-C.
+    signal_hook::flag::register_conditional_shutdown(SIGINT, INTERRUPTED_EXIT.into(), flag.clone())
+        .and_then(|_| signal_hook::flag::register(SIGINT, flag))
+        .map_err(|e| CliError(format!("cannot handle Ctrl-C: {e}")))?;
+    Ok(())
+}
+
+/// The exit status of an interrupted command, as a shell reports a
+/// command that SIGINT ended (128 + 2).
+pub const INTERRUPTED_EXIT: u8 = 130;
+
 /// Runs a `simulate` subcommand.
 pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
     let (a, name, activity, defaults) = match cmd {
@@ -58,11 +77,31 @@ pub fn run(cmd: SimulateCommand) -> Result<(), CliError> {
         .progress_chars("=> "),
     );
     bar.set_message("finding the start");
-    let summary = simulate(&knee, &out, |done| {
-        bar.set_message("");
-        bar.set_position((1000.0 * done) as u64);
-    })?;
+    stop_on_ctrl_c()?;
+    let searching = bar.clone();
+    let summary = budget::reporting(
+        move |p| {
+            searching.set_message(format!(
+                "finding the start: {} iterations, {:.0} s, best residual {:.1e}",
+                p.iterations, p.seconds, p.best_residual
+            ))
+        },
+        || {
+            simulate(&knee, &out, |done| {
+                bar.set_message("");
+                bar.set_position((1000.0 * done) as u64);
+            })
+        },
+    )?;
     bar.finish_and_clear();
+    if summary.interrupted {
+        return Err(CliError(format!(
+            "interrupted: {} samples kept in {}, summary in {}",
+            summary.samples,
+            out.join(TIMESERIES_FILE).display(),
+            out.join(SUMMARY_FILE).display()
+        )));
+    }
     say!(
         "{}: {} samples in {}, summary in {}",
         summary.design,

@@ -2,8 +2,9 @@
 //! flexion controller, every sample handed to the caller as it comes.
 
 use kane_runtime::integrate::Integrator;
-use kane_runtime::{Dynamics, Sample, SimError, Simulation, SolveError, Summary};
+use kane_runtime::{Dynamics, INTERRUPTED, Sample, SimError, Simulation, SolveError, Summary};
 
+use super::budget;
 use super::contact::Contacts;
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
@@ -13,6 +14,7 @@ use super::pose::{
 };
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
+use crate::interrupt;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
 use crate::params::simulation::Activity;
 
@@ -53,7 +55,34 @@ pub enum RunError {
         /// What the run cost up to then, when the integrator got as far as
         /// reporting it (a stopping event or the time limit; not a failed step).
         stats: Option<Box<Summary>>,
+        /// The last good state.
+        state: Vec<f64>,
     },
+    /// A stop was asked for (Ctrl-C) during the run.
+    #[error("interrupted at t = {t:.4} s, {flexion_deg:.2}° flexion")]
+    Interrupted {
+        /// When.
+        t: f64,
+        /// The flexion reached, degrees.
+        flexion_deg: f64,
+        /// What the run cost up to then.
+        stats: Box<Summary>,
+    },
+}
+
+impl RunError {
+    /// Whether the run or its start search was stopped by a request
+    /// (Ctrl-C) rather than failing.
+    pub fn interrupted(&self) -> bool {
+        matches!(
+            self,
+            RunError::Interrupted { .. }
+                | RunError::Start(PoseError::GaveUp(budget::GaveUp {
+                    limit: budget::Limit::Interrupted,
+                    ..
+                }))
+        )
+    }
 }
 
 /// The start of a run: the state, the drive and how it was found.
@@ -91,6 +120,10 @@ pub fn start(knee: &Knee) -> Result<Start, RunError> {
 /// relaxing from `from` (another rest state, so that a sweep follows one
 /// branch of equilibria) or, without one, from the first guess.
 pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
+    budget::within(&knee.simulation.start, || search_rest(knee, flexion, from))
+}
+
+fn search_rest(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start, RunError> {
     match from {
         Some(s) => {
             // Walked there in small steps, each assembled from the last, as
@@ -135,12 +168,16 @@ pub fn rest_at(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
                     });
                     match attempt {
                         Ok(s) => return Ok(s),
+                        // The allowance is the search's, not the guess's.
+                        Err(e @ RunError::Start(PoseError::GaveUp(_))) => return Err(e),
                         Err(e) => {
                             first_error.get_or_insert(e);
                         }
                     }
                 }
             }
+            // A search that gave up inside a fallback is reported as such.
+            budget::check()?;
             Err(first_error.expect("at least one placement is tried"))
         }
     }
@@ -220,13 +257,17 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
     let mut controller = FlexionController::new(&holding, hold, drive, knee.body_weight());
     let i = &knee.simulation.integrator;
     let mut last = (x, drive);
-    Simulation::until(RELAX_TIME)
+    let summary = Simulation::until(RELAX_TIME)
         .project(i.project_tol)
         .control(knee.controller.flexion.period.max(RELAX_PERIOD), |s| {
             controller.update(s.t, &s.x, &s.dx)
         })
+        .interrupt_when(budget::spent)
         .run(&leg, &mut Stepper::adaptive(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing to rest", &e))?;
+    if summary.stopped_by.as_deref() == Some(INTERRUPTED) {
+        budget::check()?;
+    }
     Ok(last)
 }
 
@@ -237,6 +278,7 @@ fn failed(during: &str, e: &SimError) -> RunError {
         flexion_deg: e.state.first().copied().unwrap_or(f64::NAN).to_degrees(),
         cause: format!("{during}: {}", e.cause),
         stats: None,
+        state: e.state.clone(),
     }
 }
 
@@ -283,16 +325,25 @@ fn drive(
             let c = contacts(knee, s);
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
             -(least + tensile)
-        });
-    let mut flexion_deg = f64::NAN;
+        })
+        .interrupt_when(interrupt::requested);
+    let mut last = (f64::NAN, [f64::NAN; NX]);
     let summary = sim
         .run(&leg, integrator, 0.0, x0, start.drive, |s| {
-            flexion_deg = s.x[0].to_degrees();
+            last = (s.x[0].to_degrees(), s.x);
             observe(s);
         })
         .map_err(|e| failed(if direction < 0.0 { "extending" } else { "flexing" }, &e))?;
+    let (flexion_deg, state) = last;
     let cause = match summary.stopped_by.as_deref() {
         Some(END) => return Ok(summary),
+        Some(INTERRUPTED) => {
+            return Err(RunError::Interrupted {
+                t: summary.t,
+                flexion_deg,
+                stats: Box::new(summary),
+            });
+        }
         Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
         _ => format!(
             "the flexion did not reach {:.1}° by the time limit of {} s",
@@ -304,6 +355,7 @@ fn drive(
         flexion_deg,
         cause,
         stats: Some(Box::new(summary)),
+        state: state.to_vec(),
     })
 }
 

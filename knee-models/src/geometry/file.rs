@@ -640,8 +640,9 @@ impl Checker {
 impl GeometryFile {
     /// Reads and checks a geometry file.
     pub fn load(path: impl AsRef<FsPath>) -> Result<Self, GeometryError> {
-        let text = read(path.as_ref())?;
-        Self::parse(&text, &path.as_ref().display().to_string())
+        let path = crate::params::shipped::resolve(path.as_ref());
+        let text = read(&path)?;
+        Self::parse(&text, &path.display().to_string())
     }
 
     /// Parses and checks geometry TOML; `file` names it in messages.

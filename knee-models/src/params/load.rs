@@ -14,8 +14,8 @@ pub trait Validate {
 
 /// Reads and checks the file at `path`.
 pub fn load<T: DeserializeOwned + Validate>(path: impl AsRef<Path>) -> Result<T, ParamError> {
-    let path = path.as_ref();
-    parse(path, &read(path)?)
+    let path = super::shipped::resolve(path.as_ref());
+    parse(&path, &read(&path)?)
 }
 
 /// Parses and checks `src` as if it were the file `file` (which is only used in messages).
@@ -32,9 +32,10 @@ pub fn parse<T: DeserializeOwned + Validate>(file: impl AsRef<Path>, src: &str) 
 /// are under 20 kB, so a larger one is not one of these files.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
-/// The text of the file at `path`, or an error naming it.
+/// The text of the file at `path` (a shipped one or one on disk), or an
+/// error naming it.
 pub(crate) fn read(path: &Path) -> Result<String, ParamError> {
-    crate::read_limit::read_text_at_most(path, MAX_FILE_BYTES).map_err(|e| ParamError {
+    super::shipped::read_to_string(path).map_err(|e| ParamError {
         file: path.to_owned(),
         key: KeyPath::root(),
         line_col: None,
