@@ -1,7 +1,7 @@
 //! What the search for a rest state may spend: iterations and wall time
-//! (the simulation file's `[start]`), and a stop asked for by Ctrl-C. A
-//! damping typed 3000 for 0.003 once made a start search run silently for
-//! 413 s before it failed.
+//! (the simulation file's `[start]`), and a stop asked for by Ctrl-C, so
+//! that a mistyped parameter cannot keep a search running unseen for
+//! minutes before it fails.
 //!
 //! The search is deep (guesses, relaxations, Newton and pseudo-transient
 //! iterations, each in a function of its own), so rather than hand an
