@@ -16,6 +16,7 @@
 //! needed, come from [`crate::linearize`].
 
 use super::body::{Load, Particle, RigidBody};
+use super::composite;
 use super::linsolve::Check;
 use super::system::System;
 use super::vector::{Components, Vector, add3, cross3, dot3};
@@ -57,6 +58,7 @@ pub struct KanesMethod<'s> {
     loads: Vec<Load>,
     gravity: Option<Vector>,
     constraints: Vec<Constraint>,
+    direct: bool,
 }
 
 /// The equations of motion, symbolically.
@@ -132,7 +134,17 @@ impl<'s> KanesMethod<'s> {
             loads: Vec::new(),
             gravity: None,
             constraints: Vec::new(),
+            direct: false,
         }
+    }
+
+    /// Forms the bodies' share of `M` and `f` as the textbook sums over
+    /// partial velocities, `M_rs = Σ m v_r·v_s + ω_r·I·ω_s`, instead of by
+    /// composite bodies: O(n³) for a chain rather than O(n²), the same
+    /// values, kept as an independent reference for tests.
+    pub fn by_partial_velocities(&mut self) -> &mut Self {
+        self.direct = true;
+        self
     }
 
     /// Adds a rigid body.
@@ -210,22 +222,28 @@ impl<'s> KanesMethod<'s> {
         let newtonian = sys.newtonian();
         // Each vector is written in one frame before any dot product: the
         // body's own frame for bodies, so that every product involves one
-        // relative rotation instead of pairs of chains (O(n³) not O(n⁵)
-        // for a chain of n links).
+        // relative rotation instead of pairs of chains.
         let partials =
             |c: &Components| -> Vec<Components> { self.speeds.iter().map(|&u| c.map(|e| diff(e, u))).collect() };
-        // d/dt in N of a vector given by its components in `f`.
-        let rate_in = |c: &Components, f| -> Result<Components, Error> {
-            let w = sys.express(&sys.omega(f)?, f);
-            Ok(add3(&[sys.dt(c[0])?, sys.dt(c[1])?, sys.dt(c[2])?], &cross3(&w, c)))
+        // The generalized active force of one load.
+        let active = |load: &Load| -> Result<Vec<Expr>, Error> {
+            let (vel, load) = match load {
+                Load::Force { point, force } => (sys.velocity(*point)?, force),
+                Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
+            };
+            let f = load.terms().last().map_or(newtonian, |t| t.0);
+            let lf = sys.express(load, f);
+            Ok(partials(&sys.express(&vel, f)).iter().map(|vr| dot3(vr, &lf)).collect())
         };
+        let weight = |m: Expr, point| self.gravity.as_ref().map(|g| Load::Force { point, force: g * m });
 
-        let mut fr = vec![Expr::zero(); n];
+        // Kane's F_r* for the listing, and the sums over partial velocities
+        // that M and f take from particles (and from bodies if `direct`).
         let mut fr_star = vec![Expr::zero(); n];
-        let mut forcing_inertia = vec![Expr::zero(); n];
         let mut mass = vec![vec![Expr::zero(); n]; n];
+        let mut by_partials = vec![Expr::zero(); n];
+        let mut fr_weights = vec![Expr::zero(); n];
         let mut kinetic = Vec::new();
-        let mut gravity_loads = Vec::new();
 
         // Translational inertia of bodies and particles.
         let masses = self
@@ -234,29 +252,37 @@ impl<'s> KanesMethod<'s> {
             .map(|b| (b.mass, b.mass_center, Some(b.frame)))
             .chain(self.particles.iter().map(|p| (p.mass, p.point, None)));
         for (m, p, frame) in masses {
+            let summed = self.direct || frame.is_none();
             let vel = sys.velocity(p)?;
             let f = frame.or_else(|| vel.terms().last().map(|t| t.0)).unwrap_or(newtonian);
             let v = sys.express(&vel, f);
-            let a = rate_in(&v, f)?;
+            let a = sys.rate_in(&v, f)?;
             let a_bias = a.map(|e| no_udot.apply(e));
             let vr = partials(&v);
             for r in 0..n {
                 fr_star[r] -= m * dot3(&a, &vr[r]);
-                forcing_inertia[r] -= m * dot3(&a_bias, &vr[r]);
-                for s in r..n {
-                    mass[r][s] += m * dot3(&vr[r], &vr[s]);
+                if summed {
+                    by_partials[r] -= m * dot3(&a_bias, &vr[r]);
+                    for s in r..n {
+                        mass[r][s] += m * dot3(&vr[r], &vr[s]);
+                    }
                 }
             }
             kinetic.push(m * dot3(&v, &v) / 2);
-            if let Some(g) = &self.gravity {
-                gravity_loads.push(Load::Force { point: p, force: g * m });
+            if let Some(load) = weight(m, p) {
+                for (r, x) in active(&load)?.into_iter().enumerate() {
+                    fr_weights[r] += x;
+                    if summed {
+                        by_partials[r] += x;
+                    }
+                }
             }
         }
         // Rotational inertia of bodies, in the frame their inertia is given in.
         for b in &self.bodies {
             let f = b.inertia.frame;
             let w = sys.express(&sys.omega(b.frame)?, f);
-            let alpha = rate_in(&w, f)?;
+            let alpha = sys.rate_in(&w, f)?;
             let iw = b.inertia.dot_components(&w);
             let ia = b.inertia.dot_components(&alpha);
             let gyro = cross3(&w, &iw);
@@ -266,29 +292,37 @@ impl<'s> KanesMethod<'s> {
             let iwr: Vec<Components> = wr.iter().map(|x| b.inertia.dot_components(x)).collect();
             for r in 0..n {
                 fr_star[r] -= dot3(&torque, &wr[r]);
-                forcing_inertia[r] -= dot3(&torque_bias, &wr[r]);
-                for s in r..n {
-                    mass[r][s] += dot3(&wr[r], &iwr[s]);
+                if self.direct {
+                    by_partials[r] -= dot3(&torque_bias, &wr[r]);
+                    for s in r..n {
+                        mass[r][s] += dot3(&wr[r], &iwr[s]);
+                    }
                 }
             }
             kinetic.push(dot3(&w, &iw) / 2);
         }
-        let mass: Vec<Vec<Expr>> = (0..n)
+        let mut mass: Vec<Vec<Expr>> = (0..n)
             .map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect())
             .collect();
-        // Generalized active forces, each load in the frame of its last term.
-        for load in self.loads.iter().chain(&gravity_loads) {
-            let (vel, load) = match load {
-                Load::Force { point, force } => (sys.velocity(*point)?, force),
-                Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
-            };
-            let f = load.terms().last().map_or(newtonian, |t| t.0);
-            let lf = sys.express(load, f);
-            for (r, vr) in partials(&sys.express(&vel, f)).iter().enumerate() {
-                fr[r] += dot3(vr, &lf);
+        let mut forcing = by_partials;
+        if !self.direct {
+            let c = composite::bodies(sys, &self.speeds, &self.bodies, self.gravity.as_ref(), &mut no_udot)?;
+            for ((row, f), (c_row, c_f)) in mass.iter_mut().zip(&mut forcing).zip(c.mass.iter().zip(&c.forcing)) {
+                *f += *c_f;
+                for (m, c_m) in row.iter_mut().zip(c_row) {
+                    *m += *c_m;
+                }
             }
         }
-        let forcing: Vec<Expr> = (0..n).map(|r| fr[r] + forcing_inertia[r]).collect();
+        // Generalized active forces of the applied loads, each in the frame
+        // of its last term.
+        let mut fr = fr_weights;
+        for load in &self.loads {
+            for (r, x) in active(load)?.into_iter().enumerate() {
+                fr[r] += x;
+                forcing[r] += x;
+            }
+        }
         let potential = match &self.gravity {
             Some(g) => self.masses().iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
             None => Expr::zero(),

@@ -1,6 +1,7 @@
 //! Mechanics: frames, vectors, points, bodies and Kane's method.
 
 mod body;
+mod composite;
 mod kane;
 pub mod linsolve;
 mod listing;

@@ -427,16 +427,84 @@ impl System {
     /// The time derivative of `v` in frame `a`, by the transport theorem on
     /// each frame's components: `d/dt|_a v = Σ_F (c_F' + ω_{F/a} × c_F)`.
     pub fn dt_vector(&self, v: &Vector, a: FrameId) -> Result<Vector, Error> {
+        self.transport(v, a, |f| self.omega_in(f, a))
+    }
+
+    /// [`System::dt_vector`] with each `ω_{F/a}` from
+    /// [`System::omega_between`], so that a speed which turns no frame
+    /// between `F` and `a` has a zero partial, not one that merely equals
+    /// zero.
+    pub(super) fn dt_between(&self, v: &Vector, a: FrameId) -> Result<Vector, Error> {
+        self.transport(v, a, |f| self.omega_between(f, a))
+    }
+
+    fn transport(
+        &self,
+        v: &Vector,
+        a: FrameId,
+        omega: impl Fn(FrameId) -> Result<Vector, Error>,
+    ) -> Result<Vector, Error> {
         let mut out = Vector::zero();
         for (f, c) in v.terms() {
             let mut rates = [self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?];
             if *f != a {
-                let w = self.express(&self.omega_in(*f, a)?, *f);
+                let w = self.express(&omega(*f)?, *f);
                 rates = add3(&rates, &cross3(&w, c));
             }
             out += Vector::new(*f, rates);
         }
         Ok(out)
+    }
+
+    /// The Newtonian rate of a vector given by its components in `f`:
+    /// `c' + ω_f × c`, in `f`.
+    pub(super) fn rate_in(&self, c: &Components, f: FrameId) -> Result<Components, Error> {
+        let w = self.express(&self.omega(f)?, f);
+        Ok(add3(&[self.dt(c[0])?, self.dt(c[1])?, self.dt(c[2])?], &cross3(&w, c)))
+    }
+
+    /// The angular velocity of `b` in `a` as a sum of the relative angular
+    /// velocities of the frames between them, each in its own frame. It
+    /// equals [`System::omega_in`], but that is a difference of two
+    /// absolute angular velocities, whose partials cancel only numerically.
+    pub(super) fn omega_between(&self, b: FrameId, a: FrameId) -> Result<Vector, Error> {
+        let (pb, pa) = self.frame_paths(b, a);
+        let mut w = Vector::zero();
+        for g in pb {
+            w += self.relative_omega(g)?;
+        }
+        for g in pa {
+            w += -self.relative_omega(g)?;
+        }
+        Ok(w)
+    }
+
+    /// A frame's parent, `None` for the Newtonian frame.
+    pub(super) fn frame_parent(&self, f: FrameId) -> Option<FrameId> {
+        self.frames[f.0 as usize].parent.as_ref().map(|p| p.0)
+    }
+
+    /// The number of frames between `f` and the Newtonian frame.
+    pub(super) fn frame_depth(&self, f: FrameId) -> u32 {
+        self.frames[f.0 as usize].depth
+    }
+
+    /// A point's parent and its position from it, unless the point's
+    /// velocity is set explicitly (then its position need not be tracked).
+    pub(super) fn tracked_parent(&self, p: PointId) -> Option<(PointId, &Vector)> {
+        let data = &self.points[p.0 as usize];
+        match (&data.velocity, &data.parent) {
+            (None, Some((q, r))) => Some((*q, r)),
+            _ => None,
+        }
+    }
+
+    /// True if the velocities of `a` relative to `b` follow from their
+    /// positions: no point between them has its velocity set explicitly.
+    pub(super) fn tracked_between(&self, a: PointId, b: PointId) -> bool {
+        let data = |q: PointId| &self.points[q.0 as usize];
+        let (pa, pb) = paths(a, b, |q| data(q).parent.as_ref().map(|x| x.0), |q| data(q).depth);
+        pa.iter().chain(&pb).all(|&q| self.tracked_parent(q).is_some())
     }
 
     /// A point at `position` from `from`.
