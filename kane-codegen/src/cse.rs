@@ -74,6 +74,9 @@ struct Lowering {
     /// n-ary sums and products become (`2 l` inside `2 l cos q1` and
     /// `2 l sin q2`) are only shared here.
     numbered: FxHashMap<Op, Operand>,
+    /// Sums lowered as a smaller sum plus their other terms
+    /// ([`crate::nested_sums`]).
+    nested: FxHashMap<Expr, Expr>,
 }
 
 impl Lowering {
@@ -96,9 +99,14 @@ impl Lowering {
     /// written as `lower` asks for them (a negated term of a sum, the base
     /// of a reciprocal). Lowering these first, bottom-up, keeps `lower`'s
     /// own recursion one level deep.
-    fn operands(e: Expr) -> Vec<Expr> {
+    fn operands(&self, e: Expr) -> Vec<Expr> {
         match &*e.node() {
             Node::Num(_) | Node::Sym(_) => Vec::new(),
+            Node::Add(_) if self.nested.contains_key(&e) => {
+                let (inner, rest) = self.split_sum(e);
+                let term = |x: Expr| if split_coeff(x).0.is_negative() { -x } else { x };
+                std::iter::once(inner).chain(rest.into_iter().map(term)).collect()
+            }
             Node::Add(xs) => {
                 let first = xs.iter().position(|&x| !split_coeff(x).0.is_negative()).unwrap_or(0);
                 let term = |&x: &Expr| if split_coeff(x).0.is_negative() { -x } else { x };
@@ -135,7 +143,8 @@ impl Lowering {
                 stack.push((x, true));
                 // Reversed, so the first operand is lowered first, as the
                 // recursion would: the temporaries keep their numbers.
-                let pending: Vec<Expr> = Self::operands(x)
+                let pending: Vec<Expr> = self
+                    .operands(x)
                     .into_iter()
                     .filter(|o| !self.memo.contains_key(o))
                     .collect();
@@ -152,6 +161,11 @@ impl Lowering {
         let o = match &*e.node() {
             Node::Num(n) => Operand::Num(*n),
             Node::Sym(s) => Operand::Sym(*s),
+            Node::Add(_) if self.nested.contains_key(&e) => {
+                let (inner, rest) = self.split_sum(e);
+                let acc = self.lower(inner);
+                self.add_terms(acc, &rest)
+            }
             Node::Add(xs) => self.lower_sum(xs),
             Node::Mul(_) => {
                 let (c, rest) = split_coeff(e);
@@ -183,14 +197,36 @@ impl Lowering {
         o
     }
 
+    /// A sum's smaller sum and its other terms, in order.
+    fn split_sum(&self, e: Expr) -> (Expr, Vec<Expr>) {
+        let inner = self.nested[&e];
+        let held = inner.node();
+        let rest = e
+            .node()
+            .children()
+            .iter()
+            .copied()
+            .filter(|x| !held.children().contains(x))
+            .collect();
+        (inner, rest)
+    }
+
     fn lower_sum(&mut self, xs: &[Expr]) -> Operand {
         // Start from a positive term where there is one, so `-a + b` is `b - a`.
         let first = xs.iter().position(|&x| !split_coeff(x).0.is_negative()).unwrap_or(0);
-        let mut acc = self.lower(xs[first]);
-        for (i, &x) in xs.iter().enumerate() {
-            if i == first {
-                continue;
-            }
+        let acc = self.lower(xs[first]);
+        let rest: Vec<Expr> = xs
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != first)
+            .map(|(_, &x)| x)
+            .collect();
+        self.add_terms(acc, &rest)
+    }
+
+    /// `acc` plus each of `xs`, negative terms subtracted.
+    fn add_terms(&mut self, mut acc: Operand, xs: &[Expr]) -> Operand {
+        for &x in xs {
             if split_coeff(x).0.is_negative() {
                 let t = self.lower(-x);
                 acc = self.emit(Op::Sub(acc, t));
@@ -276,6 +312,7 @@ impl Program {
             prog: Program::default(),
             memo: FxHashMap::default(),
             numbered: FxHashMap::default(),
+            nested: crate::nested_sums::nested_sums(outputs),
         };
         for &e in outputs {
             let o = l.lower_deep(e);

@@ -19,6 +19,7 @@ pub mod expr;
 pub mod linearize;
 pub mod mech;
 pub mod model;
+mod nested_sums;
 pub mod subs;
 
 pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol, scoped};

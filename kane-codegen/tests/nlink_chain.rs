@@ -214,6 +214,18 @@ fn chain_16_links() {
     check_chain(16, 16);
 }
 
+/// The goal of issue 20: the 8-link chain's `M` and `f` in at most 600
+/// operations after common-subexpression elimination (SymPy's CSE'd code
+/// takes 767 to 797).
+#[test]
+fn chain_8_links_mass_matrix_and_forcing_within_600_operations() {
+    let c = chain(8);
+    let mut outputs: Vec<_> = c.eq.mass_matrix.iter().flatten().copied().collect();
+    outputs.extend(&c.eq.forcing);
+    let ops = kane_codegen::cse::Program::new(&outputs).op_count();
+    assert!(ops <= 600, "{ops} operations");
+}
+
 /// The reference itself against closed forms: one rod is a compound
 /// pendulum, two rods the textbook double compound pendulum.
 #[test]
