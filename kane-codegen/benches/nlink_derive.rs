@@ -1,6 +1,6 @@
 //! Derivation cost of the n-link planar chain: Kane's method
 //! (`KanesMethod::equations`) plus CSE (`Program::new` over
-//! `Equations::outputs`), for n = 2 ... 32.
+//! `Equations::outputs`), for n = 2 ... 32 (the report also for 64).
 //!
 //! The expression arena memoises derivatives, so every measured derivation
 //! runs in a fresh arena of its own (`kane_codegen::scoped`), timed in the
@@ -22,6 +22,10 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 const SIZES: [usize; 5] = [2, 4, 8, 16, 32];
+
+/// The sizes of the report, which also shows that n = 64 derives in
+/// seconds (too slow to time repeatedly).
+const REPORTED: [usize; 6] = [2, 4, 8, 16, 32, 64];
 
 /// The whole derivation: equations and one CSE program over all outputs.
 fn derive(n: usize) -> usize {
@@ -171,7 +175,7 @@ fn print_reports() {
         "all ops",
         "RSS MiB"
     );
-    for n in SIZES {
+    for n in REPORTED {
         let r = kane_codegen::scoped(move || report(n));
         eprintln!(
             "{n:>3} {:>10.3?} {:>10.3?} {:>10.3?} {:>10.3?} {:>10.3?} {:>11} {:>10} {:>10} {:>8} {:>8} {:>8} {:>9.1}",
