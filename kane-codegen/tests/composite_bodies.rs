@@ -1,5 +1,5 @@
-//! The mass matrix and forcing by composite bodies (the default) against the
-//! textbook sums over partial velocities (`by_partial_velocities`), on
+//! The mass matrix and forcing by composite bodies against the textbook
+//! sums over partial velocities (`InertiaForm`), on
 //! models that leave the composite form's easy case: branches, bodies that
 //! share a frame, a slider, speeds that drive several joints, a rotation
 //! prescribed in time, inertia given in another frame, particles, loads, a
@@ -8,8 +8,11 @@
 mod common;
 
 use common::{Rng, axis, constant, coordinate, speed};
+use kane_codegen::cse::Program;
 use kane_codegen::eval::{Values, eval_many};
-use kane_codegen::mech::{Dyadic, Equations, KanesMethod, Load, Particle, PointId, RigidBody, System, Vector};
+use kane_codegen::mech::{
+    Dyadic, Equations, InertiaForm, KanesMethod, Load, Particle, PointId, RigidBody, System, Vector,
+};
 use kane_codegen::{Expr, SymKind, Symbol};
 
 /// `M` and `f` from both forms agree at random states to `1e-12` relative
@@ -118,9 +121,11 @@ fn branched_tree_with_a_slider_shared_frames_and_mixed_speeds() {
         let speeds: Vec<Symbol> = us.iter().map(|x| x.0).collect();
         let coords: Vec<Symbol> = qs.iter().map(|x| x.0).collect();
         let mut km = KanesMethod::new(&sys, &coords, &speeds);
-        if direct {
-            km.by_partial_velocities();
-        }
+        km.inertia_form(if direct {
+            InertiaForm::PartialVelocities
+        } else {
+            InertiaForm::CompositeBodies
+        });
         km.body(rod(a, ga, me, inertia(0), "A"));
         km.body(rod(b, gb, me * 2, inertia(1), "B"));
         km.body(rod(cf, gc, me / 2, inertia(2), "C"));
@@ -179,11 +184,9 @@ fn closed_four_bar_loop() {
     let sys = sys;
     let ground = Vector::basis(n, 0, le * 2);
     let gap = &sys.position(pc, o) - &ground;
-    let build = |direct: bool| {
+    let build = |form: InertiaForm| {
         let mut km = KanesMethod::new(&sys, &[q1, q2, q3], &[u1, u2, u3]);
-        if direct {
-            km.by_partial_velocities();
-        }
+        km.inertia_form(form);
         let i = [Expr::zero(), me * le.powi(2) / 12, me * le.powi(2) / 12];
         km.body(rod(a, ga, me, i, "A"));
         km.body(rod(b, gb, me * 2, i.map(|x| x * 4), "B"));
@@ -193,7 +196,20 @@ fn closed_four_bar_loop() {
         km.configuration_constraint("y", sys.dot(&gap, &Vector::basis(n, 1, Expr::one())));
         km.equations().unwrap()
     };
-    agree([build(false), build(true)], &[m, l, g, q1, q2, q3, u1, u2, u3], 12);
+    let [composite, sums, fewest] = [
+        InertiaForm::CompositeBodies,
+        InertiaForm::PartialVelocities,
+        InertiaForm::Fewest,
+    ]
+    .map(build);
+    // The default keeps the form with fewer operations.
+    let ops = |eq: &Equations| {
+        let mut v: Vec<Expr> = (0..3).flat_map(|r| eq.mass_matrix[r][r..].to_vec()).collect();
+        v.extend(&eq.forcing);
+        Program::new(&v).op_count()
+    };
+    assert_eq!(ops(&fewest), ops(&composite).min(ops(&sums)));
+    agree([composite, sums], &[m, l, g, q1, q2, q3, u1, u2, u3], 12);
 }
 
 #[test]
@@ -218,9 +234,11 @@ fn a_cart_carries_a_pendulum_on_a_hinge_whose_velocity_is_set() {
     let sys = sys;
     let build = |direct: bool| {
         let mut km = KanesMethod::new(&sys, &[x, q], &[ux, uq]);
-        if direct {
-            km.by_partial_velocities();
-        }
+        km.inertia_form(if direct {
+            InertiaForm::PartialVelocities
+        } else {
+            InertiaForm::CompositeBodies
+        });
         km.body(rod(n, cart, me * 3, [Expr::zero(); 3], "cart"));
         km.body(rod(
             a,

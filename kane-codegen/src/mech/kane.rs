@@ -58,7 +58,23 @@ pub struct KanesMethod<'s> {
     loads: Vec<Load>,
     gravity: Option<Vector>,
     constraints: Vec<Constraint>,
-    direct: bool,
+    form: InertiaForm,
+}
+
+/// How the bodies' share of `M` and `f` is formed; every form gives the
+/// same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InertiaForm {
+    /// Whichever takes fewer operations after CSE, where both are cheap to
+    /// form (up to [`COMPARED`] bodies times speeds squared); composite
+    /// bodies beyond.
+    #[default]
+    Fewest,
+    /// The textbook sums over partial velocities, `M_rs = Σ m v_r·v_s +
+    /// ω_r·I·ω_s`: O(n³) for a chain of n links.
+    PartialVelocities,
+    /// Composite rigid bodies (`composite`): O(n²) for a chain.
+    CompositeBodies,
 }
 
 /// The equations of motion, symbolically.
@@ -114,6 +130,56 @@ pub struct Evaluated {
     pub qdot: DVector<f64>,
 }
 
+/// Up to this many bodies times speeds squared, [`InertiaForm::Fewest`]
+/// forms the bodies' share of `M` and `f` both ways and keeps the one with
+/// fewer operations; beyond it the sums over partial velocities (O(n³) for
+/// a chain) would cost more time than they could save.
+pub const COMPARED: usize = 4096;
+
+/// `M` (full) and `f`.
+struct MassForcing {
+    mass: Vec<Vec<Expr>>,
+    forcing: Vec<Expr>,
+}
+
+impl MassForcing {
+    fn zero(n: usize) -> MassForcing {
+        MassForcing {
+            mass: vec![vec![Expr::zero(); n]; n],
+            forcing: vec![Expr::zero(); n],
+        }
+    }
+
+    /// The full matrix from its upper triangle.
+    fn symmetric(self) -> MassForcing {
+        let n = self.forcing.len();
+        let mass = (0..n)
+            .map(|r| (0..n).map(|s| self.mass[r.min(s)][r.max(s)]).collect())
+            .collect();
+        MassForcing { mass, ..self }
+    }
+
+    fn plus(&self, o: &MassForcing) -> MassForcing {
+        let add = |a: &[Expr], b: &[Expr]| a.iter().zip(b).map(|(x, y)| *x + *y).collect::<Vec<_>>();
+        MassForcing {
+            mass: self.mass.iter().zip(&o.mass).map(|(a, b)| add(a, b)).collect(),
+            forcing: add(&self.forcing, &o.forcing),
+        }
+    }
+
+    /// The operations of `M`'s upper triangle and `f` after CSE.
+    fn op_count(&self) -> usize {
+        let mut outputs: Vec<Expr> = self
+            .mass
+            .iter()
+            .enumerate()
+            .flat_map(|(r, row)| row[r..].to_vec())
+            .collect();
+        outputs.extend(&self.forcing);
+        crate::cse::Program::new(&outputs).op_count()
+    }
+}
+
 fn speed_zero(speeds: &[Symbol], rates: bool) -> Substitution {
     Substitution::new(speeds.iter().map(|&u| {
         let s = if rates { u.rate().expect("speeds have rates") } else { u };
@@ -134,16 +200,14 @@ impl<'s> KanesMethod<'s> {
             loads: Vec::new(),
             gravity: None,
             constraints: Vec::new(),
-            direct: false,
+            form: InertiaForm::Fewest,
         }
     }
 
-    /// Forms the bodies' share of `M` and `f` as the textbook sums over
-    /// partial velocities, `M_rs = Σ m v_r·v_s + ω_r·I·ω_s`, instead of by
-    /// composite bodies: O(n³) for a chain rather than O(n²), the same
-    /// values, kept as an independent reference for tests.
-    pub fn by_partial_velocities(&mut self) -> &mut Self {
-        self.direct = true;
+    /// Chooses how the bodies' share of `M` and `f` is formed (tests
+    /// compare the forms; the default is [`InertiaForm::Fewest`]).
+    pub fn inertia_form(&mut self, form: InertiaForm) -> &mut Self {
+        self.form = form;
         self
     }
 
@@ -238,10 +302,16 @@ impl<'s> KanesMethod<'s> {
         let weight = |m: Expr, point| self.gravity.as_ref().map(|g| Load::Force { point, force: g * m });
 
         // Kane's F_r* for the listing, and the sums over partial velocities
-        // that M and f take from particles (and from bodies if `direct`).
+        // that M and f take from particles and, where they are formed, from
+        // bodies.
+        let textbook = match self.form {
+            InertiaForm::Fewest => self.bodies.len() * n * n <= COMPARED,
+            InertiaForm::PartialVelocities => true,
+            InertiaForm::CompositeBodies => false,
+        };
         let mut fr_star = vec![Expr::zero(); n];
-        let mut mass = vec![vec![Expr::zero(); n]; n];
-        let mut by_partials = vec![Expr::zero(); n];
+        let mut shared = MassForcing::zero(n);
+        let mut summed = MassForcing::zero(n);
         let mut fr_weights = vec![Expr::zero(); n];
         let mut kinetic = Vec::new();
 
@@ -252,31 +322,34 @@ impl<'s> KanesMethod<'s> {
             .map(|b| (b.mass, b.mass_center, Some(b.frame)))
             .chain(self.particles.iter().map(|p| (p.mass, p.point, None)));
         for (m, p, frame) in masses {
-            let summed = self.direct || frame.is_none();
+            let sums = if frame.is_none() {
+                Some(&mut shared)
+            } else {
+                textbook.then_some(&mut summed)
+            };
             let vel = sys.velocity(p)?;
             let f = frame.or_else(|| vel.terms().last().map(|t| t.0)).unwrap_or(newtonian);
             let v = sys.express(&vel, f);
             let a = sys.rate_in(&v, f)?;
             let a_bias = a.map(|e| no_udot.apply(e));
             let vr = partials(&v);
+            let weights = match weight(m, p) {
+                Some(load) => active(&load)?,
+                None => vec![Expr::zero(); n],
+            };
             for r in 0..n {
                 fr_star[r] -= m * dot3(&a, &vr[r]);
-                if summed {
-                    by_partials[r] -= m * dot3(&a_bias, &vr[r]);
-                    for s in r..n {
-                        mass[r][s] += m * dot3(&vr[r], &vr[s]);
+                fr_weights[r] += weights[r];
+            }
+            if let Some(sums) = sums {
+                for r in 0..n {
+                    sums.forcing[r] += weights[r] - m * dot3(&a_bias, &vr[r]);
+                    for (s, vs) in vr.iter().enumerate().skip(r) {
+                        sums.mass[r][s] += m * dot3(&vr[r], vs);
                     }
                 }
             }
             kinetic.push(m * dot3(&v, &v) / 2);
-            if let Some(load) = weight(m, p) {
-                for (r, x) in active(&load)?.into_iter().enumerate() {
-                    fr_weights[r] += x;
-                    if summed {
-                        by_partials[r] += x;
-                    }
-                }
-            }
         }
         // Rotational inertia of bodies, in the frame their inertia is given in.
         for b in &self.bodies {
@@ -292,27 +365,14 @@ impl<'s> KanesMethod<'s> {
             let iwr: Vec<Components> = wr.iter().map(|x| b.inertia.dot_components(x)).collect();
             for r in 0..n {
                 fr_star[r] -= dot3(&torque, &wr[r]);
-                if self.direct {
-                    by_partials[r] -= dot3(&torque_bias, &wr[r]);
-                    for s in r..n {
-                        mass[r][s] += dot3(&wr[r], &iwr[s]);
+                if textbook {
+                    summed.forcing[r] -= dot3(&torque_bias, &wr[r]);
+                    for (s, iws) in iwr.iter().enumerate().skip(r) {
+                        summed.mass[r][s] += dot3(&wr[r], iws);
                     }
                 }
             }
             kinetic.push(dot3(&w, &iw) / 2);
-        }
-        let mut mass: Vec<Vec<Expr>> = (0..n)
-            .map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect())
-            .collect();
-        let mut forcing = by_partials;
-        if !self.direct {
-            let c = composite::bodies(sys, &self.speeds, &self.bodies, self.gravity.as_ref(), &mut no_udot)?;
-            for ((row, f), (c_row, c_f)) in mass.iter_mut().zip(&mut forcing).zip(c.mass.iter().zip(&c.forcing)) {
-                *f += *c_f;
-                for (m, c_m) in row.iter_mut().zip(c_row) {
-                    *m += *c_m;
-                }
-            }
         }
         // Generalized active forces of the applied loads, each in the frame
         // of its last term.
@@ -320,9 +380,27 @@ impl<'s> KanesMethod<'s> {
         for load in &self.loads {
             for (r, x) in active(load)?.into_iter().enumerate() {
                 fr[r] += x;
-                forcing[r] += x;
+                shared.forcing[r] += x;
             }
         }
+        let shared = shared.symmetric();
+        let by_sums = shared.plus(&summed.symmetric());
+        let MassForcing { mass, forcing } = if self.form == InertiaForm::PartialVelocities {
+            by_sums
+        } else {
+            let c = composite::bodies(sys, &self.speeds, &self.bodies, self.gravity.as_ref(), &mut no_udot)?;
+            let by_composite = shared.plus(&MassForcing {
+                mass: c.mass,
+                forcing: c.forcing,
+            });
+            // With few bodies the recursion has little to share, and the
+            // sums can take fewer operations (a free body, the knee).
+            if textbook && by_sums.op_count() < by_composite.op_count() {
+                by_sums
+            } else {
+                by_composite
+            }
+        };
         let potential = match &self.gravity {
             Some(g) => self.masses().iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
             None => Expr::zero(),

@@ -11,6 +11,6 @@ mod system;
 mod vector;
 
 pub use body::{Load, Particle, RigidBody};
-pub use kane::{Constraint, ConstraintKind, Equations, Evaluated, KanesMethod, solve_augmented};
+pub use kane::{COMPARED, Constraint, ConstraintKind, Equations, Evaluated, InertiaForm, KanesMethod, solve_augmented};
 pub use system::{FrameId, PointId, System};
 pub use vector::{Components, Dyadic, Vector, add3, cross3, dot3, scale3};
