@@ -109,10 +109,20 @@ fn range_space<const NU: usize, const NC: usize>(
 // sizes: nalgebra's go through dynamically sized views, which on the knee's
 // 12 speeds and 6 constraints took a third of the whole right-hand side.
 
+/// A Cholesky factor with the reciprocals of its diagonal, so that the
+/// factorisation and the solves multiply where they would divide: one
+/// division per row instead of one per entry, as SymPy-C's reference
+/// solve (`benches/reference/nlink.py`) does.
+struct Factor<const N: usize> {
+    l: SMatrix<f64, N, N>,
+    inv: [f64; N],
+}
+
 /// The lower Cholesky factor `L` of `m = L Lᵀ` (only `m`'s lower triangle
 /// is read), or `None` if `m` is not positive definite.
-fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
     let mut l = SMatrix::<f64, N, N>::zeros();
+    let mut inv = [0.0; N];
     for j in 0..N {
         let d = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
         // A NaN is refused with the non-positive.
@@ -121,27 +131,29 @@ fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>
         }
         let d = d.sqrt();
         l[(j, j)] = d;
+        inv[j] = 1.0 / d;
         for i in j + 1..N {
-            l[(i, j)] = (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) / d;
+            l[(i, j)] = (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) * inv[j];
         }
     }
-    Some(l)
+    Some(Factor { l, inv })
 }
 
-/// `b ← L⁻¹ b`, column by column, for a lower triangular `L` with a
-/// non-zero diagonal.
-fn forward<const N: usize, const K: usize>(l: &SMatrix<f64, N, N>, b: &mut SMatrix<f64, N, K>) {
+/// `b ← L⁻¹ b`, column by column.
+fn forward<const N: usize, const K: usize>(f: &Factor<N>, b: &mut SMatrix<f64, N, K>) {
+    let l = &f.l;
     for col in 0..K {
         for i in 0..N {
-            b[(i, col)] = (b[(i, col)] - (0..i).map(|k| l[(i, k)] * b[(k, col)]).sum::<f64>()) / l[(i, i)];
+            b[(i, col)] = (b[(i, col)] - (0..i).map(|k| l[(i, k)] * b[(k, col)]).sum::<f64>()) * f.inv[i];
         }
     }
 }
 
-/// `y ← L⁻ᵀ y` for a lower triangular `L` with a non-zero diagonal.
-fn backward<const N: usize>(l: &SMatrix<f64, N, N>, y: &mut SVector<f64, N>) {
+/// `y ← L⁻ᵀ y`.
+fn backward<const N: usize>(f: &Factor<N>, y: &mut SVector<f64, N>) {
+    let l = &f.l;
     for i in (0..N).rev() {
-        y[i] = (y[i] - (i + 1..N).map(|k| l[(k, i)] * y[k]).sum::<f64>()) / l[(i, i)];
+        y[i] = (y[i] - (i + 1..N).map(|k| l[(k, i)] * y[k]).sum::<f64>()) * f.inv[i];
     }
 }
 
@@ -236,7 +248,7 @@ mod tests {
         // And it solves the system it was given.
         assert!((m * u1 - f - a.transpose() * l1).amax() < 1e-11 * f.amax());
         assert!((a * u1 - c).amax() < 1e-12);
-        let l = cholesky(&m).expect("positive definite");
+        let l = cholesky(&m).expect("positive definite").l;
         assert!((l * l.transpose() - m).amax() < 1e-13 * m.amax());
     }
 
