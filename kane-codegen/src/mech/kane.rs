@@ -16,6 +16,7 @@
 //! needed, come from [`crate::linearize`].
 
 use super::body::{Load, Particle, RigidBody};
+use super::composite;
 use super::linsolve::Check;
 use super::system::System;
 use super::vector::{Components, Vector, add3, cross3, dot3};
@@ -57,6 +58,23 @@ pub struct KanesMethod<'s> {
     loads: Vec<Load>,
     gravity: Option<Vector>,
     constraints: Vec<Constraint>,
+    form: InertiaForm,
+}
+
+/// How the bodies' share of `M` and `f` is formed; every form gives the
+/// same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InertiaForm {
+    /// Whichever takes fewer operations after CSE, where both are cheap to
+    /// form (up to [`COMPARED`] bodies times speeds squared); composite
+    /// bodies beyond.
+    #[default]
+    Fewest,
+    /// The textbook sums over partial velocities, `M_rs = Σ m v_r·v_s +
+    /// ω_r·I·ω_s`: O(n³) for a chain of n links.
+    PartialVelocities,
+    /// Composite rigid bodies (`composite`): O(n²) for a chain.
+    CompositeBodies,
 }
 
 /// The equations of motion, symbolically.
@@ -112,6 +130,56 @@ pub struct Evaluated {
     pub qdot: DVector<f64>,
 }
 
+/// Up to this many bodies times speeds squared, [`InertiaForm::Fewest`]
+/// forms the bodies' share of `M` and `f` both ways and keeps the one with
+/// fewer operations; beyond it the sums over partial velocities (O(n³) for
+/// a chain) would cost more time than they could save.
+pub const COMPARED: usize = 4096;
+
+/// `M` (full) and `f`.
+struct MassForcing {
+    mass: Vec<Vec<Expr>>,
+    forcing: Vec<Expr>,
+}
+
+impl MassForcing {
+    fn zero(n: usize) -> MassForcing {
+        MassForcing {
+            mass: vec![vec![Expr::zero(); n]; n],
+            forcing: vec![Expr::zero(); n],
+        }
+    }
+
+    /// The full matrix from its upper triangle.
+    fn symmetric(self) -> MassForcing {
+        let n = self.forcing.len();
+        let mass = (0..n)
+            .map(|r| (0..n).map(|s| self.mass[r.min(s)][r.max(s)]).collect())
+            .collect();
+        MassForcing { mass, ..self }
+    }
+
+    fn plus(&self, o: &MassForcing) -> MassForcing {
+        let add = |a: &[Expr], b: &[Expr]| a.iter().zip(b).map(|(x, y)| *x + *y).collect::<Vec<_>>();
+        MassForcing {
+            mass: self.mass.iter().zip(&o.mass).map(|(a, b)| add(a, b)).collect(),
+            forcing: add(&self.forcing, &o.forcing),
+        }
+    }
+
+    /// The operations of `M`'s upper triangle and `f` after CSE.
+    fn op_count(&self) -> usize {
+        let mut outputs: Vec<Expr> = self
+            .mass
+            .iter()
+            .enumerate()
+            .flat_map(|(r, row)| row[r..].to_vec())
+            .collect();
+        outputs.extend(&self.forcing);
+        crate::cse::Program::new(&outputs).op_count()
+    }
+}
+
 fn speed_zero(speeds: &[Symbol], rates: bool) -> Substitution {
     Substitution::new(speeds.iter().map(|&u| {
         let s = if rates { u.rate().expect("speeds have rates") } else { u };
@@ -132,7 +200,15 @@ impl<'s> KanesMethod<'s> {
             loads: Vec::new(),
             gravity: None,
             constraints: Vec::new(),
+            form: InertiaForm::Fewest,
         }
+    }
+
+    /// Chooses how the bodies' share of `M` and `f` is formed (tests
+    /// compare the forms; the default is [`InertiaForm::Fewest`]).
+    pub fn inertia_form(&mut self, form: InertiaForm) -> &mut Self {
+        self.form = form;
+        self
     }
 
     /// Adds a rigid body.
@@ -210,22 +286,34 @@ impl<'s> KanesMethod<'s> {
         let newtonian = sys.newtonian();
         // Each vector is written in one frame before any dot product: the
         // body's own frame for bodies, so that every product involves one
-        // relative rotation instead of pairs of chains (O(n³) not O(n⁵)
-        // for a chain of n links).
+        // relative rotation instead of pairs of chains.
         let partials =
             |c: &Components| -> Vec<Components> { self.speeds.iter().map(|&u| c.map(|e| diff(e, u))).collect() };
-        // d/dt in N of a vector given by its components in `f`.
-        let rate_in = |c: &Components, f| -> Result<Components, Error> {
-            let w = sys.express(&sys.omega(f)?, f);
-            Ok(add3(&[sys.dt(c[0])?, sys.dt(c[1])?, sys.dt(c[2])?], &cross3(&w, c)))
+        // The generalized active force of one load.
+        let active = |load: &Load| -> Result<Vec<Expr>, Error> {
+            let (vel, load) = match load {
+                Load::Force { point, force } => (sys.velocity(*point)?, force),
+                Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
+            };
+            let f = load.terms().last().map_or(newtonian, |t| t.0);
+            let lf = sys.express(load, f);
+            Ok(partials(&sys.express(&vel, f)).iter().map(|vr| dot3(vr, &lf)).collect())
         };
+        let weight = |m: Expr, point| self.gravity.as_ref().map(|g| Load::Force { point, force: g * m });
 
-        let mut fr = vec![Expr::zero(); n];
+        // Kane's F_r* for the listing, and the sums over partial velocities
+        // that M and f take from particles and, where they are formed, from
+        // bodies.
+        let textbook = match self.form {
+            InertiaForm::Fewest => self.bodies.len() * n * n <= COMPARED,
+            InertiaForm::PartialVelocities => true,
+            InertiaForm::CompositeBodies => false,
+        };
         let mut fr_star = vec![Expr::zero(); n];
-        let mut forcing_inertia = vec![Expr::zero(); n];
-        let mut mass = vec![vec![Expr::zero(); n]; n];
+        let mut shared = MassForcing::zero(n);
+        let mut summed = MassForcing::zero(n);
+        let mut fr_weights = vec![Expr::zero(); n];
         let mut kinetic = Vec::new();
-        let mut gravity_loads = Vec::new();
 
         // Translational inertia of bodies and particles.
         let masses = self
@@ -234,29 +322,40 @@ impl<'s> KanesMethod<'s> {
             .map(|b| (b.mass, b.mass_center, Some(b.frame)))
             .chain(self.particles.iter().map(|p| (p.mass, p.point, None)));
         for (m, p, frame) in masses {
+            let sums = if frame.is_none() {
+                Some(&mut shared)
+            } else {
+                textbook.then_some(&mut summed)
+            };
             let vel = sys.velocity(p)?;
             let f = frame.or_else(|| vel.terms().last().map(|t| t.0)).unwrap_or(newtonian);
             let v = sys.express(&vel, f);
-            let a = rate_in(&v, f)?;
+            let a = sys.rate_in(&v, f)?;
             let a_bias = a.map(|e| no_udot.apply(e));
             let vr = partials(&v);
+            let weights = match weight(m, p) {
+                Some(load) => active(&load)?,
+                None => vec![Expr::zero(); n],
+            };
             for r in 0..n {
                 fr_star[r] -= m * dot3(&a, &vr[r]);
-                forcing_inertia[r] -= m * dot3(&a_bias, &vr[r]);
-                for s in r..n {
-                    mass[r][s] += m * dot3(&vr[r], &vr[s]);
+                fr_weights[r] += weights[r];
+            }
+            if let Some(sums) = sums {
+                for r in 0..n {
+                    sums.forcing[r] += weights[r] - m * dot3(&a_bias, &vr[r]);
+                    for (s, vs) in vr.iter().enumerate().skip(r) {
+                        sums.mass[r][s] += m * dot3(&vr[r], vs);
+                    }
                 }
             }
             kinetic.push(m * dot3(&v, &v) / 2);
-            if let Some(g) = &self.gravity {
-                gravity_loads.push(Load::Force { point: p, force: g * m });
-            }
         }
         // Rotational inertia of bodies, in the frame their inertia is given in.
         for b in &self.bodies {
             let f = b.inertia.frame;
             let w = sys.express(&sys.omega(b.frame)?, f);
-            let alpha = rate_in(&w, f)?;
+            let alpha = sys.rate_in(&w, f)?;
             let iw = b.inertia.dot_components(&w);
             let ia = b.inertia.dot_components(&alpha);
             let gyro = cross3(&w, &iw);
@@ -266,29 +365,42 @@ impl<'s> KanesMethod<'s> {
             let iwr: Vec<Components> = wr.iter().map(|x| b.inertia.dot_components(x)).collect();
             for r in 0..n {
                 fr_star[r] -= dot3(&torque, &wr[r]);
-                forcing_inertia[r] -= dot3(&torque_bias, &wr[r]);
-                for s in r..n {
-                    mass[r][s] += dot3(&wr[r], &iwr[s]);
+                if textbook {
+                    summed.forcing[r] -= dot3(&torque_bias, &wr[r]);
+                    for (s, iws) in iwr.iter().enumerate().skip(r) {
+                        summed.mass[r][s] += dot3(&wr[r], iws);
+                    }
                 }
             }
             kinetic.push(dot3(&w, &iw) / 2);
         }
-        let mass: Vec<Vec<Expr>> = (0..n)
-            .map(|r| (0..n).map(|s| mass[r.min(s)][r.max(s)]).collect())
-            .collect();
-        // Generalized active forces, each load in the frame of its last term.
-        for load in self.loads.iter().chain(&gravity_loads) {
-            let (vel, load) = match load {
-                Load::Force { point, force } => (sys.velocity(*point)?, force),
-                Load::Torque { frame, torque } => (sys.omega(*frame)?, torque),
-            };
-            let f = load.terms().last().map_or(newtonian, |t| t.0);
-            let lf = sys.express(load, f);
-            for (r, vr) in partials(&sys.express(&vel, f)).iter().enumerate() {
-                fr[r] += dot3(vr, &lf);
+        // Generalized active forces of the applied loads, each in the frame
+        // of its last term.
+        let mut fr = fr_weights;
+        for load in &self.loads {
+            for (r, x) in active(load)?.into_iter().enumerate() {
+                fr[r] += x;
+                shared.forcing[r] += x;
             }
         }
-        let forcing: Vec<Expr> = (0..n).map(|r| fr[r] + forcing_inertia[r]).collect();
+        let shared = shared.symmetric();
+        let by_sums = shared.plus(&summed.symmetric());
+        let MassForcing { mass, forcing } = if self.form == InertiaForm::PartialVelocities {
+            by_sums
+        } else {
+            let c = composite::bodies(sys, &self.speeds, &self.bodies, self.gravity.as_ref(), &mut no_udot)?;
+            let by_composite = shared.plus(&MassForcing {
+                mass: c.mass,
+                forcing: c.forcing,
+            });
+            // With few bodies the recursion has little to share, and the
+            // sums can take fewer operations (a free body, the knee).
+            if textbook && by_sums.op_count() < by_composite.op_count() {
+                by_sums
+            } else {
+                by_composite
+            }
+        };
         let potential = match &self.gravity {
             Some(g) => self.masses().iter().map(|(m, r)| -*m * sys.dot(g, r)).sum(),
             None => Expr::zero(),
