@@ -50,9 +50,7 @@ pub(super) fn state(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
 
 /// `split`, `rhs`, and `Model` with its `kane_runtime::Dynamics` impl;
 /// `guard` starts `rhs`, with `q` in scope.
-pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize, guard: TokenStream) -> TokenStream {
-    let na = Literal::usize_unsuffixed(nu + nc);
-    let nqh = Literal::usize_unsuffixed(nq + nh);
+pub(super) fn dynamics(guard: TokenStream) -> TokenStream {
     quote! {
         /// `(q, u)` of the state `x`.
         pub fn split(x: &[f64; NX]) -> ([f64; NQ], [f64; NU]) {
@@ -74,7 +72,7 @@ pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize, guard: TokenS
             let qd = kinematics(p, h, t, &q, &u, r);
             let (m, f) = mass_forcing(p, h, t, &q, &u, r);
             let (a, c) = acceleration_constraints(p, h, t, &q, &u, r);
-            let (ud, lambda) = ::kane_runtime::solve::<NU, NC, #na>(&m, &f, &a, &c)?;
+            let (ud, lambda) = ::kane_runtime::solve::<NU, NC, { NU + NC }>(&m, &f, &a, &c)?;
             let mut dx = [0.0; NX];
             dx[..NQ].copy_from_slice(&qd);
             dx[NQ..].copy_from_slice(ud.as_slice());
@@ -118,7 +116,7 @@ pub(super) fn dynamics(nq: usize, nu: usize, nc: usize, nh: usize, guard: TokenS
             ) -> Result<::kane_runtime::Residuals, ::kane_runtime::ProjectError> {
                 let (p, h) = (self.params, self.host);
                 let (mut q, mut u) = split(x);
-                let residuals = ::kane_runtime::project::<NQ, NU, NH, NC, #nqh, #na>(
+                let residuals = ::kane_runtime::project::<NQ, NU, NH, NC, { NQ + NH }, { NU + NC }>(
                     |q| position_constraints(p, h, t, q),
                     |q, u| {
                         let (m, _) = mass_forcing(p, h, t, q, u, r);

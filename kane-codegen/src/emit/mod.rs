@@ -247,7 +247,13 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
             let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
             let at = cite::from(map, [decl.span]);
             match d {
-                Some(e) => format!("`{c}`{unit}, by default `{e}`.{at}"),
+                Some(e) => {
+                    let value = e
+                        .as_number()
+                        .and_then(|n| n.as_decimal())
+                        .unwrap_or_else(|| e.to_string());
+                    format!("`{c}`{unit}, by default `{value}`.{at}")
+                }
                 None => format!("`{c}`{unit} (no default: it must be set).{at}"),
             }
         })
@@ -441,7 +447,7 @@ fn holonomic(b: &Built) -> Vec<Expr> {
 
 fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let eq = &b.equations;
-    let (nq, nu, nc) = (eq.coordinates.len(), eq.speeds.len(), eq.constraints.len());
+    let (nu, nc) = (eq.speeds.len(), eq.constraints.len());
     let source = map.files().next().map_or(String::new(), |(_, f)| f.name.clone());
     let d = &b.declared;
     let mut fns = Functions {
@@ -567,7 +573,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let checks = regularity::checks(b, &mut fns)?;
     let host = host::host_trait(b, &fns.used, map)?;
     let state = dynamics::state(b, map)?;
-    let dynamics = dynamics::dynamics(nq, nu, nc, nh, regularity::guard(b));
+    let dynamics = dynamics::dynamics(regularity::guard(b));
     Ok(quote! {
         #params
         #layout

@@ -254,6 +254,43 @@ impl Ord for Number {
     }
 }
 
+impl Number {
+    /// The number as a decimal literal (`9.81`) when it has a finite one:
+    /// a rational whose denominator has no prime factors but 2 and 5, as
+    /// every decimal a model writes has.
+    pub fn as_decimal(self) -> Option<String> {
+        let Number::Rational(n, d) = self else {
+            return None;
+        };
+        let (mut rest, mut places) = (d, 0u32);
+        let (mut twos, mut fives) = (0u32, 0u32);
+        while rest % 2 == 0 {
+            rest /= 2;
+            twos += 1;
+        }
+        while rest % 5 == 0 {
+            rest /= 5;
+            fives += 1;
+        }
+        if rest != 1 {
+            return None;
+        }
+        places += twos.max(fives);
+        // n / d = n * (10^places / d) / 10^places, exactly.
+        let scale = 10i128.checked_pow(places)? / d as i128;
+        let digits = (n as i128).checked_mul(scale)?;
+        if places == 0 {
+            return Some(digits.to_string());
+        }
+        let sign = if digits < 0 { "-" } else { "" };
+        let magnitude = digits.unsigned_abs().to_string();
+        let width = places as usize + 1;
+        let padded = format!("{magnitude:0>width$}");
+        let (whole, fraction) = padded.split_at(padded.len() - places as usize);
+        Some(format!("{sign}{whole}.{fraction}"))
+    }
+}
+
 impl fmt::Display for Number {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -277,6 +314,20 @@ mod tests {
         let sum = Number::parse_decimal("0.1").unwrap() + Number::parse_decimal("0.2").unwrap();
         assert_eq!(sum, Number::rational(3, 10));
         assert_eq!(sum.to_string(), "3/10");
+    }
+
+    #[test]
+    fn decimals_print_as_written() {
+        for text in ["9.81", "0.3", "-0.0045", "12", "1.5e-3", "0.125", "-2.5"] {
+            let n = Number::parse_decimal(text.trim_start_matches('-')).unwrap();
+            let n = if text.starts_with('-') { -n } else { n };
+            let back: f64 = n.as_decimal().expect("a finite decimal").parse().unwrap();
+            assert_eq!(back, text.parse::<f64>().unwrap(), "{text}");
+        }
+        assert_eq!(Number::rational(981, 100).as_decimal().as_deref(), Some("9.81"));
+        assert_eq!(Number::rational(-9, 2000).as_decimal().as_deref(), Some("-0.0045"));
+        assert_eq!(Number::rational(1, 3).as_decimal(), None);
+        assert_eq!(Number::real(0.1).as_decimal(), None);
     }
 
     #[test]
