@@ -69,38 +69,22 @@ fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
     let mut trial = knee.clone();
     let (mut rest, mut h) = hold_hip(&mut trial, flexion, first, None).map_err(&fail)?;
     if foot_turn == FootTurn::HipNeutral {
-        let turn_at = |trial: &mut Knee, turn: f64, from: &Start, h: f64| -> Result<(f64, Start, f64), String> {
-            set_turn(trial, turn);
-            let (rest, h) = hold_hip(trial, flexion, h, Some(from))?;
-            Ok((hip_rotation(trial, &rest), rest, h))
-        };
-        let (mut t0, mut f0) = (0.0, hip_rotation(&trial, &rest));
+        let f0 = hip_rotation(&trial, &rest);
         // Turning the foot turns the whole leg with it, so turning it back
         // by the hip's turn is nearly the answer.
-        let mut t1 = -f0;
-        let mut converged = f0.abs() < TURN_TOL;
-        for _ in 0..ITERATIONS {
-            if converged {
-                break;
-            }
-            let (f1, r, h1) = turn_at(&mut trial, t1, &rest, h).map_err(&fail)?;
-            (rest, h) = (r, h1);
-            if f1.abs() < TURN_TOL {
-                converged = true;
-                break;
-            }
-            if f1 == f0 {
-                break;
-            }
-            let next = t1 - f1 * (t1 - t0) / (f1 - f0);
-            (t0, f0, t1) = (t1, f1, next);
-        }
-        if !converged {
+        let turned = secant(0.0, f0, (rest, h), -f0, TURN_TOL, |turn, (from, h): &(Start, f64)| {
+            set_turn(&mut trial, turn);
+            let (rest, h) = hold_hip(&mut trial, flexion, *h, Some(from))?;
+            Ok((hip_rotation(&trial, &rest), (rest, h)))
+        })
+        .map_err(&fail)?;
+        let Some((_, found)) = turned else {
             return Err(fail(format!(
                 "the foot's turn that starts the hip in neutral rotation was not found within {ITERATIONS} secant steps"
             )));
-        }
-        knee.equations = trial.equations.clone();
+        };
+        (rest, h) = found;
+        knee.equations = trial.equations;
     }
     if let Equations::Bend(p, _) = &mut knee.equations {
         p.hip_ml = h;
@@ -145,27 +129,45 @@ fn hold_hip(trial: &mut Knee, flexion: f64, h0: f64, from: Option<&Start>) -> Re
         })?;
         Ok((contacts(trial, &sample).ml / bw, rest))
     };
-    let (mut h0, mut h1) = (h0, h0 + HIP_STEP);
-    let (mut f0, mut last) = push(trial, h0, from).map_err(|e| e.to_string())?;
-    if f0.abs() < PUSH_TOL_BW {
-        return Ok((last, h0));
+    let (f0, first) = push(trial, h0, from).map_err(|e| e.to_string())?;
+    let found = secant(h0, f0, first, h0 + HIP_STEP, PUSH_TOL_BW, |h, last: &Start| {
+        push(trial, h, Some(last)).map_err(|e| e.to_string())
+    })?;
+    found
+        .map(|(h, rest)| (rest, h))
+        .ok_or_else(|| format!("the other leg's push at the hip did not vanish within {ITERATIONS} secant steps"))
+}
+
+/// The root of `f` by secant steps from `x0` (where `f` is `f0`, with `at0`
+/// beside it) and `x1`, within `tol`: the root and what `f` gave beside it
+/// there, or `None` after [`ITERATIONS`] steps or where `f` stops changing.
+/// Each step is handed what the last gave beside its value, so that a rest
+/// can be sought from the last rest.
+fn secant<T>(
+    x0: f64,
+    f0: f64,
+    at0: T,
+    x1: f64,
+    tol: f64,
+    mut f: impl FnMut(f64, &T) -> Result<(f64, T), String>,
+) -> Result<Option<(f64, T)>, String> {
+    if f0.abs() < tol {
+        return Ok(Some((x0, at0)));
     }
+    let (mut x0, mut f0, mut x1, mut last) = (x0, f0, x1, at0);
     for _ in 0..ITERATIONS {
-        let (f1, rest) = push(trial, h1, Some(&last)).map_err(|e| e.to_string())?;
-        if f1.abs() < PUSH_TOL_BW {
-            return Ok((rest, h1));
+        let (f1, beside) = f(x1, &last)?;
+        if f1.abs() < tol {
+            return Ok(Some((x1, beside)));
         }
         if f1 == f0 {
-            // The push does not change with the hip's position: no root to
-            // step towards.
-            break;
+            // The value does not change with the argument: no root to step towards.
+            return Ok(None);
         }
-        let next = h1 - f1 * (h1 - h0) / (f1 - f0);
-        (h0, f0, h1, last) = (h1, f1, next, rest);
+        let next = x1 - f1 * (x1 - x0) / (f1 - f0);
+        (x0, f0, x1, last) = (x1, f1, next, beside);
     }
-    Err(format!(
-        "the other leg's push at the hip did not vanish within {ITERATIONS} secant steps"
-    ))
+    Ok(None)
 }
 
 /// Turns the foot of `knee` by `turn` from the simulation file's
