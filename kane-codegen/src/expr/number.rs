@@ -262,7 +262,7 @@ impl Number {
         let Number::Rational(n, d) = self else {
             return None;
         };
-        let (mut rest, mut places) = (d, 0u32);
+        let mut rest = d;
         let (mut twos, mut fives) = (0u32, 0u32);
         while rest % 2 == 0 {
             rest /= 2;
@@ -275,7 +275,7 @@ impl Number {
         if rest != 1 {
             return None;
         }
-        places += twos.max(fives);
+        let places = twos.max(fives);
         // n / d = n * (10^places / d) / 10^places, exactly.
         let scale = 10i128.checked_pow(places)? / d as i128;
         let digits = (n as i128).checked_mul(scale)?;
