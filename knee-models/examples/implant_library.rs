@@ -11,7 +11,8 @@
 
 use std::path::{Path, PathBuf};
 
-use knee_models::geometry::design::{Button, DesignDef, PatellaSettings, StartPose};
+use knee_models::geometry::design::{DesignDef, PatellaSettings, StartPose};
+use knee_models::geometry::representative::Button;
 use knee_models::geometry::{GeometryFile, RawGeometry};
 use knee_models::mesh::contact_path::{fit_path, path_to_raw};
 use nalgebra::Vector3;
@@ -122,8 +123,10 @@ fn assemble_fitted(out: &Path, fits: &Path) {
         ("patella_medial", [-0.0091, 0.0010, -0.0107]),
         ("patella_lateral", [-0.0084, 0.0019, 0.0094]),
     ] {
-        raw.paths
-            .insert(name.into(), knee_models::geometry::design::constant_path("patella", p));
+        raw.paths.insert(
+            name.into(),
+            knee_models::geometry::representative::constant_path("patella", p),
+        );
     }
     write(
         out,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use knee_models::geometry::GeometryFile;
-use knee_models::geometry::design::Description;
+use knee_models::geometry::representative::Description;
 use knee_models::params::{ParamErrorKind, data_dir, parse};
 
 fn library() -> PathBuf {

@@ -6,7 +6,8 @@ use std::collections::BTreeSet;
 use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
-use knee_models::geometry::design::{Compartment, Condyle, DesignDef, TROCHLEA_PHI, Trochlea};
+use knee_models::geometry::design::DesignDef;
+use knee_models::geometry::representative::{Compartment, Condyle, TROCHLEA_PHI, Trochlea};
 use knee_models::geometry::{Axis, GeometryFile, Path, Surface, SurfaceDef};
 use knee_models::params::{TissueFile, data_dir};
 use nalgebra::{Rotation3, Vector3};

@@ -6,7 +6,8 @@ mod mesh_common;
 use std::f64::consts::PI;
 
 use knee_models::geometry::{Axis, GeometryFile, RawGeometry, Surface, SurfaceDef, SurfaceFrame};
-use knee_models::mesh::surface_fit::{Region, fit_surface};
+use knee_models::mesh::region::Region;
+use knee_models::mesh::surface_fit::fit_surface;
 use knee_models::mesh::{Mesh, Placement, parse_stl, read_stl};
 use mesh_common::{fixture, height_mesh, polar_frame, polar_mesh, polar_radius, turn_y_180, underside};
 use nalgebra::Vector3;

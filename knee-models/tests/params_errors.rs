@@ -388,7 +388,7 @@ fn an_inertia_or_a_range_with_an_extra_element_is_refused() {
 
 #[test]
 fn an_element_count_or_a_design_span_past_its_limit_is_refused() {
-    use knee_models::geometry::design::Description;
+    use knee_models::geometry::representative::Description;
     // 1e18 elements loaded, then exhausted memory building the tissues.
     let src = tissues_with("elements = 4", "elements = 1000000000000000000");
     let e = parse::<TissueFile>(FILE, &src).unwrap_err();

@@ -22,7 +22,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use knee_models::extension::{Files, Knee};
-use knee_models::geometry::design::Description;
+use knee_models::geometry::representative::Description;
 use knee_models::geometry::{GeometryError, GeometryFile};
 use knee_models::params::calibration::CalibrationFile;
 use knee_models::params::reference::ReferenceFile;

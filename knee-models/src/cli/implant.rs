@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use knee_models::geometry::GeometryFile;
-use knee_models::geometry::design::Description;
+use knee_models::geometry::representative::Description;
 use knee_models::params::shipped;
 use knee_models::params::write::replace_file;
 

@@ -13,7 +13,6 @@
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
-use super::pose::PoseError;
 use crate::interrupt;
 use crate::params::simulation::StartBudget;
 
@@ -39,7 +38,7 @@ pub enum Limit {
     Interrupted,
 }
 
-/// A search given up, for [`PoseError::GaveUp`].
+/// A search given up: the rest search reports it as its error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaveUp {
     /// Why.
@@ -175,7 +174,7 @@ pub fn reporting<T>(report: impl FnMut(&Progress) + 'static, f: impl FnOnce() ->
 
 /// One iteration of the search, which left an acceleration residual of
 /// `residual`; an error once the allowance is spent or a stop asked for.
-pub fn charge(residual: f64) -> Result<(), PoseError> {
+pub fn charge(residual: f64) -> Result<(), GaveUp> {
     let due = SEARCH.with_borrow_mut(|s| {
         let s = s.as_mut()?;
         s.iterations += 1;
@@ -193,22 +192,20 @@ pub fn charge(residual: f64) -> Result<(), PoseError> {
 
 /// An error once the allowance is spent or a stop asked for (outside a
 /// search, only the latter).
-pub fn check() -> Result<(), PoseError> {
-    SEARCH
-        .with_borrow(|s| match s {
-            Some(s) => s.check(),
-            None if interrupt::requested() => Err(GaveUp {
-                limit: Limit::Interrupted,
-                allowed: 0.0,
-                progress: Progress {
-                    iterations: 0,
-                    seconds: 0.0,
-                    best_residual: f64::INFINITY,
-                },
-            }),
-            None => Ok(()),
-        })
-        .map_err(PoseError::GaveUp)
+pub fn check() -> Result<(), GaveUp> {
+    SEARCH.with_borrow(|s| match s {
+        Some(s) => s.check(),
+        None if interrupt::requested() => Err(GaveUp {
+            limit: Limit::Interrupted,
+            allowed: 0.0,
+            progress: Progress {
+                iterations: 0,
+                seconds: 0.0,
+                best_residual: f64::INFINITY,
+            },
+        }),
+        None => Ok(()),
+    })
 }
 
 /// Whether the search must stop now: for a relaxation's simulation to

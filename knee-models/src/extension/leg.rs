@@ -20,6 +20,9 @@ use crate::tissue::{BodyStates, Drive, ElementKind, QuadDrive, TissueLoads};
 /// The held drive: Q_T (N), then the factors of VL, VI, RF and VM.
 pub const ND: usize = 5;
 
+/// The patellar ligament's preload groups: its force is theirs.
+pub(crate) const PATELLAR_LIGAMENT: [&str; 2] = ["PT_medial", "PT_lateral"];
+
 /// The drive array from a Q_T and the factors of `Muscle::ALL`.
 pub fn drive_array(qt: f64, factors: &BTreeMap<Muscle, f64>) -> [f64; ND] {
     let f = QuadDrive::new(qt, factors).factors;

@@ -11,8 +11,7 @@ use kane_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use kane_runtime::{Dynamics, SolveError};
 
 use super::budget::{self, GaveUp};
-use super::leg::{Leg, ND};
-use super::record::PATELLAR_LIGAMENT;
+use super::leg::{Leg, ND, PATELLAR_LIGAMENT};
 use super::setup::Knee;
 use crate::model::extension as g;
 use crate::model::{NH, NQ, NU, NX};
@@ -102,6 +101,12 @@ pub enum PoseError {
     /// The search spent its allowance or was interrupted.
     #[error("{0}")]
     GaveUp(GaveUp),
+}
+
+impl From<GaveUp> for PoseError {
+    fn from(g: GaveUp) -> Self {
+        PoseError::GaveUp(g)
+    }
 }
 
 /// How closely the contacts are closed, m.

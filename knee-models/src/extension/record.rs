@@ -3,7 +3,7 @@
 
 use super::contact::Contacts;
 use super::flexion_control::Motion;
-use super::leg::Leg;
+use super::leg::{Leg, PATELLAR_LIGAMENT};
 use super::run::{LegSample, contacts};
 use super::setup::Knee;
 use crate::model::{CONTACT_OUTPUTS, NQ, NU, State, dkb, resultant_wrenches, split};
@@ -43,9 +43,6 @@ pub const FIXED_COLUMNS: [&str; 30] = [
     "hamstrings_bw",
     "position_residual_m",
 ];
-
-/// The patellar ligament's preload groups: its force is theirs.
-pub(crate) const PATELLAR_LIGAMENT: [&str; 2] = ["PT_medial", "PT_lateral"];
 
 /// Turns samples into rows for one knee.
 #[derive(Debug, Clone)]

@@ -177,7 +177,7 @@ fn search_rest(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
                 }
             }
             // A search that gave up inside a fallback is reported as such.
-            budget::check()?;
+            budget::check().map_err(PoseError::GaveUp)?;
             Err(first_error.expect("at least one placement is tried"))
         }
     }
@@ -266,7 +266,7 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
         .run(&leg, &mut Stepper::adaptive(i), 0.0, x, drive, |s| last = (s.x, s.r))
         .map_err(|e| failed("relaxing to rest", &e))?;
     if summary.stopped_by.as_deref() == Some(INTERRUPTED) {
-        budget::check()?;
+        budget::check().map_err(PoseError::GaveUp)?;
     }
     Ok(last)
 }

@@ -81,6 +81,7 @@ mod height;
 mod path;
 mod polar;
 pub mod poly;
+pub mod representative;
 
 pub use angles::{NormalAngles, angles_of};
 pub use file::{

@@ -14,7 +14,7 @@
 
 use crate::geometry::SpanDef;
 
-use super::surface_fit::LocalFacet;
+use super::region::LocalFacet;
 
 /// The width of a band across the surface, m.
 pub const SPAN_BAND: f64 = 0.002;

@@ -14,6 +14,7 @@ pub mod data_span;
 mod frame;
 pub mod lsq;
 pub mod plot;
+pub mod region;
 pub mod stl;
 pub mod surface_fit;
 

@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 use plotters::prelude::*;
 
 use super::Mesh;
-use super::surface_fit::Region;
+use super::region::Region;
 use crate::geometry::Surface;
 use crate::report::draw_error::describe;
 

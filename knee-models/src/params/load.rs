@@ -28,10 +28,6 @@ pub fn parse<T: DeserializeOwned + Validate>(file: impl AsRef<Path>, src: &str) 
     }
 }
 
-/// The largest parameter or geometry file read (16 MiB): the shipped ones
-/// are under 20 kB, so a larger one is not one of these files.
-pub const MAX_FILE_BYTES: u64 = 16 << 20;
-
 /// The text of the file at `path` (a shipped one or one on disk), or an
 /// error naming it.
 pub(crate) fn read(path: &Path) -> Result<String, ParamError> {

@@ -58,6 +58,10 @@ pub fn is_carried(path: &Path) -> bool {
     carried(path).is_some()
 }
 
+/// The largest parameter or geometry file read (16 MiB): the shipped ones
+/// are under 20 kB, so a larger one is not one of these files.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
 /// The text of the file at `path`: a carried one or one on disk, no
 /// larger than a parameter file may be.
 pub fn read_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
@@ -68,7 +72,7 @@ pub fn read_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
             .find(|(name, _)| *name == key)
             .map(|(_, text)| (*text).to_owned())
             .ok_or_else(|| Error::new(ErrorKind::NotFound, "no such file among the shipped data")),
-        None => crate::read_limit::read_text_at_most(&resolve(path), super::load::MAX_FILE_BYTES),
+        None => crate::read_limit::read_text_at_most(&resolve(path), MAX_FILE_BYTES),
     }
 }
 

@@ -2,8 +2,16 @@
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
-use super::path::Anchor;
 use crate::params::Body;
+
+/// A point fixed in a body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Anchor {
+    /// The body.
+    pub body: Body,
+    /// Coordinates in the body's frame, m.
+    pub point: Vector3<f64>,
+}
 
 /// One body's pose and velocity.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -19,9 +19,9 @@ pub mod path;
 pub mod preload;
 pub mod set;
 
-pub use kinematics::{BodyState, BodyStates};
+pub use kinematics::{Anchor, BodyState, BodyStates};
 pub use ligament::{LigamentForce, LigamentLaw};
 pub use muscle::{CoContraction, QuadDrive};
-pub use path::{Anchor, Path, PathState, Role, Via, WrapRule};
+pub use path::{Path, PathState, Role, Via, WrapRule};
 pub use preload::{PreloadError, PreloadSolution, solve_preloads};
 pub use set::{BuildError, Drive, Element, ElementKind, ElementReport, PointLoad, TissueLoads, TissueSet};

@@ -5,17 +5,7 @@
 
 use nalgebra::Vector3;
 
-use super::kinematics::{BodyStates, Frames, Placed};
-use crate::params::Body;
-
-/// A point fixed in a body.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Anchor {
-    /// The body.
-    pub body: Body,
-    /// Coordinates in the body's frame, m.
-    pub point: Vector3<f64>,
-}
+use super::kinematics::{Anchor, BodyStates, Frames, Placed};
 
 /// When a via point is in the path.
 #[derive(Debug, Clone, Copy, PartialEq)]

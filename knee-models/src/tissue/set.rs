@@ -6,10 +6,10 @@ use std::f64::consts::PI;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::kinematics::{BodyStates, Frames};
+use super::kinematics::{Anchor, BodyStates, Frames};
 use super::ligament::{LigamentForce, LigamentLaw};
 use super::muscle::{CoContraction, QuadDrive};
-use super::path::{Anchor, Path, PathState, Role, Via, WrapRule};
+use super::path::{Path, PathState, Role, Via, WrapRule};
 use crate::params::tissues::{Attachment, Engage, Side, StrainPose, TissueFile, ViaSpec};
 use crate::params::{Body, ControllerFile, Muscle, Subject};
 
