@@ -137,9 +137,14 @@ pub fn simulate(knee: &Knee, dir: &Path, progress: impl FnMut(f64)) -> Result<Ru
     remove_abandoned(dir);
     let staging = sibling(dir, PARTIAL);
     std::fs::create_dir(&staging).map_err(|e| folder_error(&staging, e))?;
+    // Locked under another name, then renamed: a run clearing abandoned
+    // folders between the file's creation and its lock would otherwise take
+    // the lock and remove this folder from under the run.
     let lock = staging.join(LOCK_FILE);
-    let held = std::fs::File::create(&lock)
+    let unlocked = staging.join(format!("{LOCK_FILE}.new"));
+    let held = std::fs::File::create(&unlocked)
         .and_then(|f| f.lock().map(|()| f))
+        .and_then(|f| std::fs::rename(&unlocked, &lock).map(|()| f))
         .map_err(|e| folder_error(&lock, e))?;
     let summary = write_run(knee, &staging, progress)?;
     check_replaceable(dir)?;
