@@ -600,6 +600,20 @@ fn a_sphere_in_a_bowl_feels_the_bowls_curvature_less_its_own() {
         close("tangential curvature", e.dot(&(g.dd * e)), -1.0 / (big_r - r));
     }
     close("no curvature along the normal", g.dd[(1, 1)], 0.0);
+    // The offset bowl's ground area shrinks by 1 - r / R in each direction.
+    let (_, foot) = bowl.sphere_gap_near(&p, r, None).unwrap();
+    close(
+        "area ratio over the apex",
+        foot.offset_area_ratio(),
+        (1.0 - r / big_r).powi(2),
+    );
+    let snug = self::bowl(&frame, 1.01 * r);
+    let (_, foot) = snug.sphere_gap_near(&p, r, None).unwrap();
+    close(
+        "area ratio in a bowl just wider than the sphere",
+        foot.offset_area_ratio(),
+        (1.0 - 1.0 / 1.01f64).powi(2),
+    );
     check_sphere_gap(&bowl, r, &[p, frame.point_to_body(&Vector3::new(0.004, -0.003, 0.022))]);
     // Far above, where the distance's foot would be on the rim, the height
     // over the offset surface is still defined.

@@ -333,7 +333,13 @@ fn drive(
             last = (s.x[0].to_degrees(), s.x);
             observe(s);
         })
-        .map_err(|e| failed(if direction < 0.0 { "extending" } else { "flexing" }, &e))?;
+        .map_err(|e| {
+            let mut failure = failed(if direction < 0.0 { "extending" } else { "flexing" }, &e);
+            if let RunError::Failed { cause, .. } = &mut failure {
+                cause.push_str(&fold_note(knee, e.t, &e.state));
+            }
+            failure
+        })?;
     let (flexion_deg, state) = last;
     let cause = match summary.stopped_by.as_deref() {
         Some(END) => return Ok(summary),
@@ -344,7 +350,10 @@ fn drive(
                 stats: Box::new(summary),
             });
         }
-        Some(TENSILE) => format!("a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW"),
+        Some(TENSILE) => format!(
+            "a contact force turned tensile beyond {TENSILE_TOLERANCE_BW} BW{}",
+            fold_note(knee, summary.t, &state)
+        ),
         _ => format!(
             "the flexion did not reach {:.1}° by the time limit of {} s",
             settings.activity.end_flexion_deg, settings.integrator.max_time
@@ -357,6 +366,37 @@ fn drive(
         stats: Some(Box::new(summary)),
         state: state.to_vec(),
     })
+}
+
+/// Below this [`crate::geometry::Foot::offset_area_ratio`] a condyle's
+/// sphere is said to conform to its plateau: at 0.05 the plateau's
+/// curvature is within about 2.5 % of the sphere's (`1 - r κ` per
+/// direction), where the foot's Hessian term `K⁻¹` has grown twentyfold.
+const CONFORMING: f64 = 0.05;
+
+/// Why a run that failed at `(t, x)` may have: a condyle's sphere sitting
+/// where the plateau is about as concave as it, so that the contact's
+/// forces there are ill-conditioned; empty otherwise.
+fn fold_note(knee: &Knee, t: f64, x: &[f64]) -> String {
+    let Ok(x) = <[f64; NX]>::try_from(x) else {
+        return String::new();
+    };
+    let (q, _) = split(&x);
+    // Evaluating the constraints there leaves each sphere's foot at that state.
+    knee.equations.position_constraints(&knee.host, t, &q);
+    ["medial", "lateral"]
+        .iter()
+        .enumerate()
+        .filter_map(|(k, side)| {
+            let ratio = knee.host.tibia_offset_area_ratio(k)?;
+            (ratio < CONFORMING).then(|| {
+                format!(
+                    "; the {side} condyle's sphere conforms to its plateau there (offset area ratio {ratio:.3}, 1 over a plane): \
+                     the plateau is about as concave as the sphere, where one contact point is ill-defined"
+                )
+            })
+        })
+        .collect()
 }
 
 /// The event ending a run normally.

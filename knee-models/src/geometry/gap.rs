@@ -218,6 +218,17 @@ pub struct Foot {
     k_inv: Matrix2<f64>,
 }
 
+impl Foot {
+    /// How the offset surface's ground area under the sphere compares with
+    /// the surface's under its foot, `det K`: 1 over a plane, above 1 over a
+    /// dome, falling to 0 where the surface is as concave as the sphere and
+    /// the offset surface folds (the sphere would touch a trough along two
+    /// lines, which one contact point cannot describe).
+    pub fn offset_area_ratio(&self) -> f64 {
+        1.0 / self.k_inv.determinant()
+    }
+}
+
 /// How far, m, the offset surface over the foot found may miss the centre:
 /// about a thousand times the rounding of a coordinate of a few centimetres,
 /// and a hundredth of the contacts' projection tolerance. Newton's quadratic

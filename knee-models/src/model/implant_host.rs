@@ -252,6 +252,14 @@ impl ImplantHost {
         self.tibia[k].touch(d)
     }
 
+    /// For tibiofemoral contact `k` (0 medial, 1 lateral) met by a condyle's
+    /// sphere, [`Foot::offset_area_ratio`] of the foot last found: near 0
+    /// where the plateau is about as concave as the sphere. `None` for a
+    /// point contact or before any foot is found.
+    pub fn tibia_offset_area_ratio(&self, k: usize) -> Option<f64> {
+        self.tibia[k].foot.get().map(|f| f.offset_area_ratio())
+    }
+
     /// The prescribed patella flexion at knee flexion `flexion` (radians).
     pub fn patella_flexion_at(&self, flexion: f64) -> f64 {
         self.patella_flexion.eval(flexion, 0)
