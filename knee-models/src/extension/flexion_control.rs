@@ -154,7 +154,7 @@ impl FlexionController {
         // The seed names only "the appropriate muscle". In this model VL turns
         // the patella towards negative tilt and VM towards positive (their
         // moments about the patella's superior axis at every rest state of the
-        // normal knee; `tests/extension_control.rs` checks it), so a growing
+        // normal knee; `tests/extension/control.rs` checks it), so a growing
         // tilt is answered by more of the muscle that turns it back.
         self.drive[VL] = (self.drive[VL] + shift).clamp(lo, hi);
         self.drive[VM] = (self.drive[VM] - shift).clamp(lo, hi);

@@ -1,7 +1,7 @@
 //! Fitting surfaces to meshes of known shape, written as STL and read back, and to
 //! the fixture cropped from the DM tibial insert.
 
-mod mesh_common;
+use crate::mesh_common;
 
 use std::f64::consts::PI;
 

@@ -1,7 +1,7 @@
 //! The lowest-point contact path of a femur with spherical condyles, against the
 //! analytic path.
 
-mod mesh_common;
+use crate::mesh_common;
 
 use knee_models::geometry::{GeometryFile, Path, RawGeometry};
 use knee_models::mesh::contact_path::{PathError, PathOptions, fit_path, lowest_points, path_to_raw};

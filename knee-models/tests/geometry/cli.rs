@@ -1,6 +1,6 @@
 //! The `knee geometry` commands end to end: outputs, and errors that name the file.
 
-mod mesh_common;
+use crate::mesh_common;
 
 use std::process::{Command, Output};
 

@@ -607,7 +607,7 @@ fn patella_rides_on_the_trochlea_of_the_generated_designs() {
             assert!(climbed.norm() < 1e-9, "{name} {side}: contact moved {climbed:?} by 90°");
             // A climbing contact does not glide round the axis as the patella
             // turns, so the Medial Pivot is checked at full extension only; its
-            // runs from 90° (tests/extension_run.rs) hold its contacts closed.
+            // runs from 90° (tests/extension/run.rs) hold its contacts closed.
             let flexions: &[f64] = if migration == 0.0 {
                 &[0.0, 30.0, 60.0, 90.0, 120.0]
             } else {

@@ -1,6 +1,6 @@
 //! STL reading: binary and ASCII round trips, the shared meshes, and bad files.
 
-mod mesh_common;
+use crate::mesh_common;
 
 use knee_models::mesh::{Mesh, StlError, parse_stl, read_stl};
 use mesh_common::{fixture, height_mesh, shared_meshes};
