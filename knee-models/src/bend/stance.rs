@@ -20,6 +20,7 @@ use crate::extension::pose::{Placement, PoseError, assemble, starting_guess};
 use crate::extension::run::{RunError, Start, contacts, rest_at};
 use crate::extension::setup::{Knee, SetupError};
 use crate::model::{Equations, NO_LOADS, NU, constants, dkb, extension, split};
+use crate::params::shipped;
 use crate::params::simulation::FootTurn;
 
 /// The femoral head's mediolateral position from the ankle, in N (the
@@ -60,7 +61,7 @@ fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
     }
     let flexion = knee.simulation.activity.start_flexion_deg.to_radians();
     let fail = |message: String| SetupError::Stance {
-        file: knee.files.implant.display().to_string(),
+        file: shipped::shown(&knee.files.implant),
         flexion_deg: flexion.to_degrees(),
         message,
     };

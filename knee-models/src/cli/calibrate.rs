@@ -65,7 +65,7 @@ pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
             .flat_map(|(p, s)| p.bundles.iter().map(move |b| (b.clone(), *s)))
             .collect();
         write_shifts(&files.tissues, &shifts)?;
-        say!("written to {}", files.tissues.display());
+        say!("written to {}", shipped::shown(&files.tissues));
     }
     Ok(())
 }

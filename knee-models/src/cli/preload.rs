@@ -5,6 +5,7 @@
 use clap::Args;
 use knee_models::extension::Knee;
 use knee_models::extension::preload::{GROUPS, preloads, write};
+use knee_models::params::shipped;
 
 use super::CliError;
 use super::args::KneeFiles;
@@ -64,7 +65,7 @@ pub fn run(a: PreloadArgs) -> Result<(), CliError> {
     }
     if a.write {
         write(&files.tissues, &knee.tissue_file, &solution)?;
-        say!("written to {}", files.tissues.display());
+        say!("written to {}", shipped::shown(&files.tissues));
     }
     Ok(())
 }

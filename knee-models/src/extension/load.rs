@@ -4,6 +4,7 @@
 
 use super::setup::{Files, Knee, SetupError};
 use super::start_pose::place;
+use crate::params::shipped;
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
 
@@ -14,7 +15,7 @@ impl Knee {
     pub fn load(files: &Files) -> Result<Knee, SetupError> {
         let mut knee = Knee::read(files)?;
         let fail = |message: String| SetupError::StartPose {
-            file: files.implant.display().to_string(),
+            file: shipped::shown(&files.implant),
             message,
         };
         // The in vivo pose is the extension's start; the bend starts standing.
@@ -34,13 +35,13 @@ impl Knee {
             if knee.start_pose.is_none() {
                 return Err(fail(format!(
                     "is missing ([design.extension_start]), and {} measures its strains there",
-                    files.tissues.display()
+                    shipped::shown(&files.tissues)
                 )));
             }
             knee.tissues = knee
                 .build_tissues(&knee.tissue_file)
                 .map_err(|error| SetupError::Tissues {
-                    file: files.tissues.display().to_string(),
+                    file: shipped::shown(&files.tissues),
                     error,
                 })?;
         }

@@ -23,6 +23,7 @@ use super::figures::{figure_stems, references, write_figures};
 use super::record::Recorder;
 use super::run::{self, RunError};
 use super::setup::Knee;
+use crate::params::shipped;
 use crate::params::simulation::Activity;
 use crate::params::write::replace_file;
 use crate::report::{ReportError, TIMESERIES_FILE, Table, Timeseries};
@@ -395,7 +396,7 @@ fn summarise(
             .raw
             .design
             .as_ref()
-            .map_or_else(|| knee.files.implant.display().to_string(), |d| d.name.clone()),
+            .map_or_else(|| shipped::shown(&knee.files.implant), |d| d.name.clone()),
         files,
         completed,
         interrupted,

@@ -177,9 +177,9 @@ impl Knee {
         for group in implant.raw.design.iter().flat_map(|d| &d.removed_ligaments) {
             if !tissue_file.ligament.iter().any(|b| &b.group == group) {
                 return Err(SetupError::UnknownLigament {
-                    file: files.implant.display().to_string(),
+                    file: shipped::shown(&files.implant),
                     group: group.clone(),
-                    tissues: files.tissues.display().to_string(),
+                    tissues: shipped::shown(&files.tissues),
                 });
             }
             tissue_file.ligament.retain(|b| &b.group != group);
@@ -189,7 +189,7 @@ impl Knee {
         let mut provisional = tissue_file.clone();
         provisional.strain_pose = StrainPose::Reference;
         let tissues = TissueSet::build(&provisional, &subject).map_err(|error| SetupError::Tissues {
-            file: files.tissues.display().to_string(),
+            file: shipped::shown(&files.tissues),
             error,
         })?;
         let equations = equations(&subject, &simulation)?;
@@ -240,7 +240,7 @@ impl Knee {
     pub fn extension_params(&self) -> Result<&extension::Params, SetupError> {
         self.require(Activity::Extension)?;
         self.equations.extension().ok_or_else(|| SetupError::WrongActivity {
-            file: self.files.simulation.display().to_string(),
+            file: shipped::shown(&self.files.simulation),
             expected: Activity::Extension,
             found: self.activity(),
         })
@@ -253,7 +253,7 @@ impl Knee {
             Ok(())
         } else {
             Err(SetupError::WrongActivity {
-                file: self.files.simulation.display().to_string(),
+                file: shipped::shown(&self.files.simulation),
                 expected: activity,
                 found: self.activity(),
             })

@@ -44,6 +44,12 @@ pub fn resolve(path: &Path) -> PathBuf {
     }
 }
 
+/// `path` as messages name it: resolved to `--data`'s folder, if one was
+/// given, so that a message names the file that was read.
+pub fn shown(path: &Path) -> String {
+    resolve(path).display().to_string()
+}
+
 /// The carried file's path under `data/` (`simulation/extension.toml`)
 /// when `path`, resolved, is one of the carried files' names.
 fn carried(path: &Path) -> Option<String> {

@@ -124,6 +124,29 @@ fn data_reads_another_folder_and_its_errors_name_the_file_there() {
         "{shown}"
     );
 
+    // Messages from assembling the knee name the files read, not the carried ones.
+    std::fs::write(&sim, &text).unwrap();
+    let implant = data.join("implants/normal.toml");
+    let design = std::fs::read_to_string(&implant).unwrap();
+    std::fs::write(
+        &implant,
+        design.replacen("removed_ligaments = []", "removed_ligaments = [\"NOPE\"]", 1),
+    )
+    .unwrap();
+    let o = run(
+        &knee,
+        &root,
+        &["--data", "mydata", "statics", "--from", "90", "--to", "88"],
+    );
+    let shown = stderr(&o);
+    assert!(
+        !o.status.success()
+            && shown.contains("mydata/implants/normal.toml: design.removed_ligaments names `NOPE`")
+            && shown.contains("mydata/tissues/normal.toml")
+            && !shown.contains("<embedded>"),
+        "{shown}"
+    );
+
     let empty = root.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     let o = run(&knee, &root, &["--data", "empty", "implant", "list"]);
