@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::Duration;
 
 use knee_models::params::data_dir;
 
@@ -26,7 +27,17 @@ fn installed(root: &Path) -> PathBuf {
 
 /// Runs `knee` from the folder `cwd`.
 fn run(knee: &Path, cwd: &Path, args: &[&str]) -> Output {
-    Command::new(knee).args(args).current_dir(cwd).output().unwrap()
+    // A child another test thread forks while `installed` has its copy open
+    // for writing holds that file until the child execs, and for that
+    // instant the kernel refuses to run the copy (ETXTBSY).
+    const TEXT_FILE_BUSY: i32 = 26;
+    for _ in 0..100 {
+        match Command::new(knee).args(args).current_dir(cwd).output() {
+            Err(e) if e.raw_os_error() == Some(TEXT_FILE_BUSY) => std::thread::sleep(Duration::from_millis(10)),
+            other => return other.unwrap(),
+        }
+    }
+    panic!("{} stayed busy for a second", knee.display())
 }
 
 fn stderr(o: &Output) -> String {
