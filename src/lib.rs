@@ -3,9 +3,11 @@
 //! * [`dsl`] (`kane-dsl`): the `.kane` language, its parser and checks.
 //! * [`codegen`] (`kane-codegen`): the symbolic engine, Kane's method and
 //!   linearization.
-//! * [`cli`]: the `kane` command (`check`, `eom`, `eval`, `lin`).
+//! * [`cli`]: the `kane` command (`check`, `eom`, `gen`, `eval`, `lin`, `import`).
+//! * [`import`]: AUTOLEV files translated to `.kane`.
 
 pub mod cli;
+pub mod import;
 
 pub use kane_codegen as codegen;
 pub use kane_dsl as dsl;

@@ -31,7 +31,7 @@ pub mod limits;
 mod load;
 pub mod model;
 pub mod parser;
-mod read;
+pub mod read;
 pub mod source;
 mod suggest;
 

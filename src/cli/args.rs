@@ -41,6 +41,15 @@ pub enum Command {
         #[command(flatten)]
         point: Point,
     },
+    /// Translate an AUTOLEV file to `.kane`, to OUT.kane or stdout; what is
+    /// not translated is warned about on stderr and marked in the output.
+    Import {
+        /// The AUTOLEV (`.al`) file.
+        file: PathBuf,
+        /// Where to write the model.
+        #[arg(short, long, value_name = "OUT.kane")]
+        out: Option<PathBuf>,
+    },
     /// Linearize about an operating point and report the eigenvalues.
     Lin {
         /// The `.kane` file.

@@ -1,10 +1,12 @@
-//! The `kane` command line: `check`, `eom`, `gen`, `eval` and `lin`.
+//! The `kane` command line: `check`, `eom`, `gen`, `eval`, `lin` and
+//! `import`.
 //!
 //! [`run`] takes the arguments and two writers and returns the exit code,
 //! so tests drive it in-process: 0 on success, 1 for a model or evaluation
 //! error, 2 for a usage error.
 
 mod args;
+mod import;
 mod load;
 mod params;
 mod report;
@@ -62,6 +64,7 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             .and_then(|(b, sources)| report::generate(&b, &sources, path.as_deref(), out)),
         Command::Eval { file, point } => load::built_with_sources(file, err)
             .and_then(|(b, s)| report::eval(&b, point, out).map_err(|f| load::located(f, &b, &s, err))),
+        Command::Import { file, out: path } => import::import(file, path.as_deref(), out, err),
         Command::Lin { file, point, states } => load::built_with_sources(file, err).and_then(|(b, s)| {
             report::lin(&b, point, states.as_deref(), out, err).map_err(|f| load::located(f, &b, &s, err))
         }),

@@ -1,0 +1,153 @@
+//! `.kane` expressions, built by the translation and printed with only the
+//! brackets their precedence needs (substituted intermediates would
+//! otherwise pile up brackets).
+
+/// A `.kane` expression.
+#[derive(Clone, Debug, PartialEq)]
+pub enum K {
+    /// A number as written.
+    Num(String),
+    /// The zero vector (printed `0`, which `.kane` takes as one).
+    Zero,
+    /// A name.
+    Name(String),
+    /// A rate `q'`, only inside `kinematics`.
+    Rate(String),
+    /// A basis vector `F.x`.
+    Axis(String, char),
+    /// A call: `sin(q)`, `pos(P, O)`.
+    Call(&'static str, Vec<K>),
+    /// Unary minus.
+    Neg(Box<K>),
+    /// `+ - * / ^`.
+    Bin(char, Box<K>, Box<K>),
+}
+
+impl K {
+    /// `a op b`, with the zero vector dropped from sums and products.
+    pub fn bin(op: char, a: K, b: K) -> K {
+        match (op, &a, &b) {
+            ('+', K::Zero, _) => b,
+            ('+' | '-', _, K::Zero) => a,
+            ('-', K::Zero, _) => K::Neg(Box::new(b)),
+            ('*', K::Zero, _) | ('*', _, K::Zero) | ('/', K::Zero, _) => K::Zero,
+            _ => K::Bin(op, Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `-a`.
+    pub fn negated(a: K) -> K {
+        match a {
+            K::Zero => K::Zero,
+            a => K::Neg(Box::new(a)),
+        }
+    }
+
+    /// Every name the expression refers to (frames of basis vectors
+    /// included), for ordering statements after what they use.
+    pub fn names(&self, out: &mut Vec<String>) {
+        match self {
+            K::Num(_) | K::Zero => {}
+            K::Name(n) | K::Rate(n) | K::Axis(n, _) => out.push(n.clone()),
+            K::Call(_, args) => args.iter().for_each(|a| a.names(out)),
+            K::Neg(a) => a.names(out),
+            K::Bin(_, a, b) => {
+                a.names(out);
+                b.names(out);
+            }
+        }
+    }
+
+    fn level(&self) -> u8 {
+        match self {
+            K::Bin('+' | '-', ..) => 1,
+            K::Bin('*' | '/', ..) => 2,
+            K::Neg(_) => 3,
+            K::Bin('^', ..) => 4,
+            // A number with an exponent prints as it is; a negative one
+            // cannot occur (minus is an operator).
+            _ => 5,
+        }
+    }
+}
+
+impl std::fmt::Display for K {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            K::Num(n) => write!(f, "{n}"),
+            K::Zero => write!(f, "0"),
+            K::Name(n) => write!(f, "{n}"),
+            K::Rate(n) => write!(f, "{n}'"),
+            K::Axis(frame, axis) => write!(f, "{frame}.{axis}"),
+            K::Call(name, args) => {
+                write!(f, "{name}(")?;
+                for (i, a) in args.iter().enumerate() {
+                    if i > 0 {
+                        write!(f, ", ")?;
+                    }
+                    write!(f, "{a}")?;
+                }
+                write!(f, ")")
+            }
+            K::Neg(a) => {
+                write!(f, "-")?;
+                // `--x` would read as one operator in neither language;
+                // `-(a*b)` is kept as `-a*b`, the same value.
+                bracket(f, a, a.level() < 2 || matches!(**a, K::Neg(_)))
+            }
+            K::Bin(op, a, b) => {
+                let me = self.level();
+                // `^` is right-associative, the others left: the operand on
+                // the associative side may share the level.
+                let (left_strict, right_strict) = if *op == '^' { (true, false) } else { (false, true) };
+                bracket(f, a, a.level() < me || (left_strict && a.level() == me))?;
+                match op {
+                    '+' | '-' => write!(f, " {op} ")?,
+                    _ => write!(f, "{op}")?,
+                }
+                let b_level = b.level();
+                bracket(
+                    f,
+                    b,
+                    b_level < me || (right_strict && b_level == me) || (b_level == 3 && *op != '^'),
+                )
+            }
+        }
+    }
+}
+
+fn bracket(f: &mut std::fmt::Formatter<'_>, e: &K, needed: bool) -> std::fmt::Result {
+    if needed { write!(f, "({e})") } else { write!(f, "{e}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn n(s: &str) -> K {
+        K::Name(s.into())
+    }
+
+    #[test]
+    fn brackets_only_where_precedence_needs_them() {
+        let sum = K::bin('-', n("LB"), K::bin('/', n("H"), K::Num("2".into())));
+        assert_eq!(K::bin('/', sum.clone(), K::Num("2".into())).to_string(), "(LB - H/2)/2");
+        assert_eq!(K::bin('-', n("a"), sum.clone()).to_string(), "a - (LB - H/2)");
+        assert_eq!(K::bin('+', sum.clone(), n("a")).to_string(), "LB - H/2 + a");
+        assert_eq!(K::bin('^', K::bin('^', n("a"), n("b")), n("c")).to_string(), "(a^b)^c");
+        assert_eq!(K::bin('^', n("a"), K::bin('^', n("b"), n("c"))).to_string(), "a^b^c");
+        assert_eq!(K::bin('^', K::negated(n("a")), n("b")).to_string(), "(-a)^b");
+        assert_eq!(K::bin('*', n("a"), K::negated(n("b"))).to_string(), "a*(-b)");
+        assert_eq!(K::bin('/', n("a"), K::bin('*', n("b"), n("c"))).to_string(), "a/(b*c)");
+        assert_eq!(K::negated(K::negated(n("a"))).to_string(), "-(-a)");
+        assert_eq!(K::negated(sum).to_string(), "-(LB - H/2)");
+    }
+
+    #[test]
+    fn the_zero_vector_drops_out() {
+        let v = K::Axis("N".into(), 'x');
+        assert_eq!(K::bin('+', K::Zero, v.clone()), v);
+        assert_eq!(K::bin('*', n("a"), K::Zero), K::Zero);
+        assert_eq!(K::bin('-', K::Zero, v.clone()).to_string(), "-N.x");
+    }
+}
