@@ -132,6 +132,19 @@ gravity = -g*N.y
     close(ev.udot[0], -2.0 * 9.81 * 0.5f64.sin(), 1e-12, "u'");
 }
 
+/// A velocity given as a rate of a position, with the default pairing
+/// `x' = u`: twice the true velocity doubles the partial velocity and the
+/// acceleration, so `2*(F - m*2*u') = 0` and `u' = F/(2m)`.
+#[test]
+fn a_given_velocity_may_differentiate_positions() {
+    let b = built(
+        "newtonian N\ncoordinate x\nspeed u\npoint P = No + x*N.x\nvelocity P = 2*dt(pos(P, No), N)\n\
+         particle P mass 2\nforce on P = 3*N.x\n",
+    );
+    let (_, ev) = eval(&b, &[("x", 0.4), ("u", 1.5)]);
+    close(ev.udot[0], 3.0 / 4.0, 1e-15, "u'");
+}
+
 #[test]
 fn the_generated_code_says_whether_each_rate_is_its_speed() {
     // An implicit integrator solves its Newton systems on the speeds alone

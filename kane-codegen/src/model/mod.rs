@@ -111,6 +111,14 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
     for f in &model.frames[1..] {
         b.add_frame(f)?;
     }
+    // The default pairing q_i' = u_i needs nothing lowered, so it is set
+    // before the given angular velocities and velocities: a `dt` in them
+    // can then differentiate the coordinates. Explicit kinematics may use
+    // `omega` and `vel`, which must see the given ones, so it comes after.
+    let paired = model.kinematics.is_empty();
+    if paired {
+        b.kinematics(model)?;
+    }
     for (f, id) in model.frames.iter().zip(b.frames.clone()) {
         if let Some(w) = &f.angular_velocity {
             let w = b.vector(w)?;
@@ -132,7 +140,9 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
             b.system.set_velocity(id, v);
         }
     }
-    b.kinematics(model)?;
+    if !paired {
+        b.kinematics(model)?;
+    }
     let equations = b.equations(model)?;
     let outputs = model
         .outputs
