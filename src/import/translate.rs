@@ -86,6 +86,14 @@ struct Translator {
     config: HashMap<u32, usize>,
     /// `CONSTRAIN(DEPENDENT[...])`: the speeds, where, and its place.
     constrain: Option<(Vec<String>, Pos, usize)>,
+    /// The coordinates and speeds in declaration order.
+    coordinates: Vec<String>,
+    speeds: Vec<String>,
+    /// Each `kinematics q' = u` item, with `q`, `u` and the AUTOLEV text
+    /// it translates (none for a speed made for a rate).
+    pairs: Vec<(usize, String, String, Option<String>)>,
+    /// Whether some kinematical equation is more than `q' = u`.
+    general_kinematics: bool,
 }
 
 /// Translates the statements of a file whose model is `model`.
@@ -412,9 +420,16 @@ impl Translator {
                 Var::Intermediate => {}
             }
         }
+        self.coordinates.extend(coords.iter().cloned());
+        self.speeds.extend(speeds.iter().cloned());
         for (word, names) in [("coordinate", &coords), ("speed", &speeds), ("input", &inputs)] {
             if !names.is_empty() {
-                self.put(k, format!("{word} {}", names.join(", ")), names.clone(), Vec::new());
+                let mut line = format!("{word} {}", names.join(", "));
+                if word == "speed" && !own.is_empty() {
+                    let rates: Vec<String> = own.iter().map(|(q, _)| format!("{q}'")).collect();
+                    line.push_str(&format!("  # {} made speeds of their own", rates.join(", ")));
+                }
+                self.put(k, line, names.clone(), Vec::new());
             }
         }
         for (q, u) in own {
@@ -423,7 +438,8 @@ impl Translator {
             } else {
                 format!("kinematics {q}' = {u}")
             };
-            self.put(k, line, Vec::new(), vec![q, u]);
+            let item = self.put(k, line, Vec::new(), vec![q.clone(), u.clone()]);
+            self.pairs.push((item, q, u, None));
         }
         Ok(())
     }
@@ -708,7 +724,7 @@ impl Translator {
             return self.assign_indexed(k, st, lhs, rhs);
         }
         if let Some(eq) = self.s.plan.equations.get(&k).cloned() {
-            return self.kinematics(k, lhs, rhs, eq);
+            return self.kinematics(k, st, lhs, rhs, eq);
         }
         if lhs.primes > 0 {
             return Err(err(lhs.pos, format!("`{}'` is not a coordinate's rate", lhs.name)));
@@ -740,12 +756,19 @@ impl Translator {
         Ok(())
     }
 
-    fn kinematics(&mut self, k: usize, lhs: &Lhs, rhs: &Expr, eq: Equation) -> Result<(), Located> {
+    fn kinematics(&mut self, k: usize, st: &Stmt, lhs: &Lhs, rhs: &Expr, eq: Equation) -> Result<(), Located> {
         let lhs_k = self
             .s
             .names
             .kane(&lhs.name)
             .ok_or_else(|| err(lhs.pos, "not declared"))?;
+        let pair = match (&eq, rhs) {
+            (Equation::TurnedRound(q), _) => self.s.names.kane(q).map(|q| (q, lhs_k.clone())),
+            (Equation::AsWritten, Expr::Name(u, 0, _)) if lhs.primes == 1 => {
+                self.s.names.kane(u).map(|u| (lhs_k.clone(), u))
+            }
+            _ => None,
+        };
         let (line, used) = match eq {
             Equation::Mixed => {
                 return Err(err(
@@ -765,8 +788,43 @@ impl Translator {
                 (format!("kinematics {lhs_k}{prime} = {v}"), n)
             }
         };
-        self.put(k, line, Vec::new(), used);
+        let item = self.put(k, line, Vec::new(), used);
+        match pair {
+            Some((q, u)) => self.pairs.push((item, q, u, Some(st.text.clone()))),
+            None => self.general_kinematics = true,
+        }
         Ok(())
+    }
+
+    /// Drops the kinematical equations when they are `.kane`'s default
+    /// pairing (`q_i' = u_i` in declaration order), which says the same
+    /// and lets a given velocity differentiate positions (`dt(...)`).
+    fn default_pairing(&mut self) {
+        let mut by_q: HashMap<&str, &str> = HashMap::new();
+        for (_, q, u, _) in &self.pairs {
+            by_q.insert(q, u);
+        }
+        let paired = !self.general_kinematics
+            && self.coordinates.len() == self.speeds.len()
+            && by_q.len() == self.pairs.len()
+            && self
+                .coordinates
+                .iter()
+                .zip(&self.speeds)
+                .all(|(q, u)| by_q.get(q.as_str()) == Some(&u.as_str()));
+        if !paired {
+            return;
+        }
+        for (item, q, u, text) in std::mem::take(&mut self.pairs) {
+            let it = &mut self.items[item];
+            // A comment after the AUTOLEV statement stays.
+            let after = it.lines[0].find("  #").map_or("", |i| &it.lines[0][i..]).to_owned();
+            it.needs.clear();
+            it.lines = match text {
+                Some(t) => vec![format!("# {t}: kane pairs {q} with {u} by default{after}")],
+                None => Vec::new(),
+            };
+        }
     }
 
     fn assign_vector(&mut self, k: usize, st: &Stmt, lhs: &Lhs, rhs: &Expr) -> Result<(), Located> {
@@ -987,6 +1045,7 @@ impl Translator {
                 None => self.warn(pos, format!("not translated: particle `{p}` has no MASS")),
             }
         }
+        self.default_pairing();
         self.pair_constraints();
         self.dependent_states();
     }
