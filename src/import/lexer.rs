@@ -114,7 +114,7 @@ pub fn lex(text: &str) -> Result<Vec<Token>, Located> {
                 Tok::Sym(c)
             }
             other => {
-                return Err(Located::new(
+                return Err(Located::syntax(
                     pos,
                     format!("the character {other:?} is not part of AUTOLEV's language"),
                 ));

@@ -29,14 +29,26 @@ pub struct Located {
     pub pos: Pos,
     /// What.
     pub message: String,
+    /// Whether the text does not read as AUTOLEV (an error), rather than
+    /// reading as something `.kane` has no form for (a warning).
+    pub syntax: bool,
 }
 
 impl Located {
-    /// A message at `pos`.
+    /// A message at `pos` about what is not translated.
     pub fn new(pos: Pos, message: impl Into<String>) -> Located {
         Located {
             pos,
             message: message.into(),
+            syntax: false,
+        }
+    }
+
+    /// A message at `pos` about text that does not read as AUTOLEV.
+    pub fn syntax(pos: Pos, message: impl Into<String>) -> Located {
+        Located {
+            syntax: true,
+            ..Located::new(pos, message)
         }
     }
 }
@@ -47,7 +59,7 @@ pub fn import(model: &str, source: &str, text: &str) -> Result<Translation, Loca
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let tokens = lexer::lex(text)?;
     let stmts = parser::statements(text, &tokens)?;
-    Ok(translate::translate(model, source, &stmts))
+    translate::translate(model, source, &stmts)
 }
 
 /// The error for a file that stops being UTF-8 at byte `at` of `text`.
@@ -55,7 +67,7 @@ pub fn not_utf8(text: &str, at: usize) -> Located {
     let good = &text[..at];
     let line = good.matches('\n').count() + 1;
     let col = good.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    Located::new(Pos { line, col }, "the file is not UTF-8 text")
+    Located::syntax(Pos { line, col }, "the file is not UTF-8 text")
 }
 
 /// A `.kane` model name from a file name: its letters, digits and `_`, the

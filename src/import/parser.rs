@@ -255,7 +255,7 @@ fn statement(body: &[Token]) -> Result<Kind, Located> {
     let Some(eq) = top_level_equals(body) else {
         return match &body[0].tok {
             Tok::Name(w) => Ok(Kind::Command(w.to_ascii_uppercase(), body[1..].to_vec())),
-            _ => Err(Located::new(
+            _ => Err(Located::syntax(
                 body[0].pos,
                 "expected a command or an assignment `NAME = ...`",
             )),
@@ -360,7 +360,7 @@ impl<'a> Cursor<'a> {
             None => "the end of the statement".to_owned(),
             Some(t) => describe(t),
         };
-        Located::new(self.pos(), format!("expected {what}, found {found}"))
+        Located::syntax(self.pos(), format!("expected {what}, found {found}"))
     }
 
     /// Fails unless every token has been read.
@@ -416,7 +416,7 @@ impl<'a> Cursor<'a> {
                 };
                 self.expect('}')?;
                 if hi < lo || hi - lo >= 10_000 {
-                    return Err(Located::new(
+                    return Err(Located::syntax(
                         pos,
                         format!("`{name}{{{lo}:{hi}}}` is not a range of 1 to 10000 names"),
                     ));
@@ -448,7 +448,7 @@ impl<'a> Cursor<'a> {
             Some(Tok::Number(n)) => {
                 let n = n
                     .parse()
-                    .map_err(|_| Located::new(pos, format!("`{n}` is not a whole number")))?;
+                    .map_err(|_| Located::syntax(pos, format!("`{n}` is not a whole number")))?;
                 self.i += 1;
                 Ok(n)
             }
@@ -495,7 +495,7 @@ impl<'a> Cursor<'a> {
     fn nest(&mut self) -> Result<(), Located> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
-            return Err(Located::new(
+            return Err(Located::syntax(
                 self.pos(),
                 format!("nesting deeper than {MAX_DEPTH} levels"),
             ));
@@ -578,7 +578,7 @@ impl<'a> Cursor<'a> {
                 let e = self.expr()?;
                 self.expect(')')?;
                 if self.peek() == Some(&Tok::Sym('\'')) {
-                    return Err(Located::new(self.pos(), "`'` follows a name, not a bracket"));
+                    return Err(Located::syntax(self.pos(), "`'` follows a name, not a bracket"));
                 }
                 Ok(e)
             }

@@ -25,13 +25,32 @@ pub enum K {
 
 impl K {
     /// `a op b`, with the zero vector dropped from sums and products.
+    /// A term that starts with a minus is subtracted instead (`a + -b*c`
+    /// is `a - b*c`).
     pub fn bin(op: char, a: K, b: K) -> K {
         match (op, &a, &b) {
             ('+', K::Zero, _) => b,
             ('+' | '-', _, K::Zero) => a,
-            ('-', K::Zero, _) => K::Neg(Box::new(b)),
+            ('-', K::Zero, _) => K::negated(b),
             ('*', K::Zero, _) | ('*', _, K::Zero) | ('/', K::Zero, _) => K::Zero,
+            ('+' | '-', _, _) => match b.without_sign() {
+                Ok(positive) => K::Bin(if op == '+' { '-' } else { '+' }, Box::new(a), Box::new(positive)),
+                Err(b) => K::Bin(op, Box::new(a), Box::new(b)),
+            },
             _ => K::Bin(op, Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `Ok(x)` when `self` is `-x` or a product whose first factor is
+    /// `-y` (then `x` is the product with `y`); `Err(self)` otherwise.
+    fn without_sign(self) -> Result<K, K> {
+        match self {
+            K::Neg(x) => Ok(*x),
+            K::Bin(op @ ('*' | '/'), a, b) => match a.without_sign() {
+                Ok(a) => Ok(K::Bin(op, Box::new(a), b)),
+                Err(a) => Err(K::Bin(op, Box::new(a), b)),
+            },
+            other => Err(other),
         }
     }
 
@@ -149,5 +168,17 @@ mod tests {
         assert_eq!(K::bin('+', K::Zero, v.clone()), v);
         assert_eq!(K::bin('*', n("a"), K::Zero), K::Zero);
         assert_eq!(K::bin('-', K::Zero, v.clone()).to_string(), "-N.x");
+    }
+
+    #[test]
+    fn a_negative_term_is_subtracted() {
+        let minus_l = K::bin('/', K::negated(n("L")), K::Num("2".into()));
+        let term = K::bin('*', minus_l, K::Axis("A".into(), 'y'));
+        assert_eq!(K::bin('+', n("No"), term.clone()).to_string(), "No - L/2*A.y");
+        assert_eq!(K::bin('-', n("No"), term).to_string(), "No + L/2*A.y");
+        assert_eq!(
+            K::bin('-', n("a"), K::negated(K::bin('+', n("b"), n("c")))).to_string(),
+            "a + (b + c)"
+        );
     }
 }

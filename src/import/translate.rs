@@ -96,8 +96,9 @@ struct Translator {
     general_kinematics: bool,
 }
 
-/// Translates the statements of a file whose model is `model`.
-pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Translation {
+/// Translates the statements of a file whose model is `model`; the first
+/// command whose arguments do not read is the error.
+pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Result<Translation, Located> {
     let mut t = Translator {
         s: Scope {
             plan: plan(stmts),
@@ -129,8 +130,10 @@ pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Translation {
             Kind::Command(word, toks) => t.command(k, st, word, toks),
             Kind::Assign(lhs, rhs) => t.assign(k, st, lhs, rhs),
         };
-        if let Err(e) = done {
-            t.not_translated(k, &st.text, e);
+        match done {
+            Err(e) if e.syntax => return Err(e),
+            Err(e) => t.not_translated(k, &st.text, e),
+            Ok(()) => {}
         }
         if let Some(c) = &st.comment {
             match t.items[before..].iter_mut().find(|i| !i.lines.is_empty()) {
@@ -142,10 +145,10 @@ pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Translation {
     t.finish();
     t.warnings.sort_by_key(|w| w.pos);
     let header = format!("# Translated from {source} by `kane import`.\nmodel {model}\n");
-    Translation {
+    Ok(Translation {
         text: header + &render(t.items),
         warnings: t.warnings,
-    }
+    })
 }
 
 /// The `NAME = value [UNIT], ...` of `MASS` and `INPUT`.
