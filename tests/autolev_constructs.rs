@@ -110,6 +110,7 @@ fn the_documented_two_link_script_linearizes_like_its_translation() {
     }
     common::close(a[3].1, 6.76976144422721, 1e-12, "the fast mode");
     common::close(a[2].1, 2.66048776670634, 1e-12, "the slow mode");
+    insta::assert_snapshot!("autolev_two_link", translate(&text).text);
 }
 
 const LOADS: &str = "\

@@ -989,6 +989,12 @@ impl Translator {
     /// place, bodies and particles, velocities, and the dependent states.
     fn finish(&mut self) {
         let newtonian = self.s.names.newtonian.clone();
+        if newtonian.is_none() {
+            self.warn(
+                Pos { line: 1, col: 1 },
+                "not translated: the file has no NEWTONIAN frame, so its frames and points are left unplaced".into(),
+            );
+        }
         for (up, key) in self.frames.clone() {
             if !self.is_oriented(&up)
                 && let Some(n) = &newtonian
