@@ -278,6 +278,47 @@ fn unreadable_files_are_errors_at_their_place() {
     }
 }
 
+/// Files built to blow up end quickly with a located answer: doubling
+/// intermediates pass the node limit, and a long chain of them nests past
+/// `.kane`'s depth.
+#[test]
+fn pathological_files_end_quickly() {
+    let mut text = "NEWTONIAN N\nCONSTANTS C\nZ0 = C\n".to_owned();
+    for i in 1..60 {
+        text.push_str(&format!("Z{i} = Z{}*Z{}\n", i - 1, i - 1));
+    }
+    let e = import("p", "p.al", &text).err().expect("past the node limit");
+    assert!(e.message.contains("expression nodes"), "{}: {}", e.pos, e.message);
+    assert!(e.pos.line > 20 && e.pos.line < 40, "{}", e.pos);
+
+    let mut text = "NEWTONIAN N\nCONSTANTS C\nZ0 = C\n".to_owned();
+    for i in 1..400 {
+        text.push_str(&format!("Z{i} = Z{} + 1\n", i - 1));
+    }
+    text.push_str("GRAVITY(Z399*N1>)\n");
+    let t = translate(&text);
+    let deep = t
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("nests deeper"))
+        .expect("too deep");
+    assert!(deep.pos.line > 200, "{}", deep.pos);
+    assert!(
+        t.text.contains("# not translated: GRAVITY(Z399*N1>)"),
+        "the chain's end is unknown"
+    );
+}
+
+/// A million names (a few lines of ranges) pass the limit on names; the
+/// error is at the line that passes it.
+#[test]
+fn a_million_names_are_refused() {
+    let text: String = (0..101).map(|j| format!("CONSTANTS X{j}_{{1:10000}}\n")).collect();
+    let e = import("p", "p.al", &text).err().expect("past the limit on names");
+    assert!(e.message.contains("names"), "{}: {}", e.pos, e.message);
+    assert_eq!(e.pos.line, 101);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 

@@ -9,6 +9,8 @@ use super::lexer::Pos;
 use super::names::{Names, Role};
 use super::parser::Expr;
 use super::target::K;
+use kane_dsl::limits::{MAX_NESTING, MAX_NODES};
+use std::cell::Cell;
 use std::collections::HashMap;
 
 /// What a rate `q'` becomes.
@@ -27,10 +29,14 @@ pub struct Scope {
     pub names: Names,
     /// The variables' reading.
     pub plan: Plan,
-    /// Scalar intermediates by upper-case name.
-    pub scalars: HashMap<String, K>,
-    /// Vector intermediates by upper-case name.
-    pub vectors: HashMap<String, K>,
+    /// Scalar intermediates by upper-case name, with their sizes.
+    scalars: HashMap<String, (K, u64)>,
+    /// Vector intermediates by upper-case name, with their sizes.
+    vectors: HashMap<String, (K, u64)>,
+    /// The nodes substituted so far: intermediates that use intermediates
+    /// grow geometrically, and the output must stay within what `.kane`
+    /// reads.
+    substituted: Cell<u64>,
     /// The `.kane` speed a coordinate's rate is (upper-case coordinate).
     pub rate: HashMap<String, String>,
 }
@@ -40,8 +46,46 @@ fn err(pos: Pos, message: impl Into<String>) -> Located {
 }
 
 impl Scope {
-    /// `e` in `.kane`.
+    /// `e` in `.kane`, refused if its intermediates nest it deeper than
+    /// `.kane` reads.
     pub fn expr(&self, e: &Expr, rates: Rates) -> Result<K, Located> {
+        let k = self.build(e, rates)?;
+        if k.measure().1 > MAX_NESTING {
+            return Err(err(
+                e.pos(),
+                format!("with its intermediates substituted, this nests deeper than {MAX_NESTING} levels"),
+            ));
+        }
+        Ok(k)
+    }
+
+    /// Makes `upper` (a name, or a vector's name when `vector`) stand for
+    /// `k` from here on.
+    pub fn define(&mut self, upper: String, vector: bool, k: K) {
+        let size = k.measure().0;
+        let table = if vector { &mut self.vectors } else { &mut self.scalars };
+        table.insert(upper, (k, size));
+    }
+
+    /// Whether `upper` is a scalar intermediate.
+    pub fn is_intermediate(&self, upper: &str) -> bool {
+        self.scalars.contains_key(upper)
+    }
+
+    /// A copy of an intermediate, counted against the limit on nodes.
+    fn substitute(&self, (k, size): &(K, u64), pos: Pos) -> Result<K, Located> {
+        let total = self.substituted.get() + size;
+        if total > MAX_NODES {
+            return Err(Located::syntax(
+                pos,
+                format!("substituting the intermediates passes {MAX_NODES} expression nodes, more than `.kane` reads"),
+            ));
+        }
+        self.substituted.set(total);
+        Ok(k.clone())
+    }
+
+    fn build(&self, e: &Expr, rates: Rates) -> Result<K, Located> {
         Ok(match e {
             Expr::Num(n, _) => K::Num(n.clone()),
             Expr::Name(n, primes, pos) => self.name(n, *primes, *pos, rates)?,
@@ -51,8 +95,8 @@ impl Scope {
             Expr::Matrix(_, pos) => {
                 return Err(err(*pos, "a matrix is only translated as a frame's direction cosines"));
             }
-            Expr::Neg(a) => K::negated(self.expr(a, rates)?),
-            Expr::Bin(op, a, b) => K::bin(*op, self.expr(a, rates)?, self.expr(b, rates)?),
+            Expr::Neg(a) => K::negated(self.build(a, rates)?),
+            Expr::Bin(op, a, b) => K::bin(*op, self.build(a, rates)?, self.build(b, rates)?),
         })
     }
 
@@ -60,7 +104,7 @@ impl Scope {
         let up = n.to_ascii_uppercase();
         if primes == 0 {
             if let Some(k) = self.scalars.get(&up) {
-                return Ok(k.clone());
+                return self.substitute(k, pos);
             }
             return match self.names.get(n) {
                 Some((k, r)) if r.is_scalar() => Ok(K::Name(k.to_owned())),
@@ -129,7 +173,7 @@ impl Scope {
             return Ok(K::Axis(self.frame(axis, pos)?, c));
         }
         if let Some(k) = self.vectors.get(&up) {
-            return Ok(k.clone());
+            return self.substitute(k, pos);
         }
         let split = |prefix: &str, a: fn(Role) -> bool, b: fn(Role) -> bool| {
             n.get(..prefix.len())
@@ -202,13 +246,13 @@ impl Scope {
             ));
         }
         if name.is_empty() {
-            return self.expr(&args[0], rates);
+            return self.build(&args[0], rates);
         }
-        let mut out = vec![self.expr(&args[0], rates)?];
+        let mut out = vec![self.build(&args[0], rates)?];
         if let Some(second) = args.get(1) {
             out.push(match (name, second) {
                 ("dt", Expr::Name(n, 0, p)) => K::Name(self.frame(n, *p)?),
-                _ => self.expr(second, rates)?,
+                _ => self.build(second, rates)?,
             });
         }
         Ok(K::Call(name, out))
@@ -246,8 +290,7 @@ mod tests {
         s.names.declare("Q2", None, Role::Coordinate).expect("new");
         s.names.declare("L", None, Role::Constant).expect("new");
         s.rate.insert("Q1".into(), "U1".into());
-        s.scalars
-            .insert("LA".into(), K::bin('/', K::Name("L".into()), K::Num("2".into())));
+        s.define("LA".into(), false, K::bin('/', K::Name("L".into()), K::Num("2".into())));
         s
     }
 

@@ -68,6 +68,10 @@ pub fn plan(stmts: &[Stmt]) -> Plan {
                 _ => continue,
             };
             let skip = usize::from(toks.first().is_some_and(|t| t.tok == Tok::Sym('\'')));
+            // Past `.kane`'s limit on names the translation stops anyway.
+            if declared.len() as u64 > kane_dsl::limits::MAX_NODES {
+                break;
+            }
             if let Ok(ds) = Cursor::args(&toks[skip..], s.pos).declarations() {
                 declared.extend(
                     ds.into_iter()

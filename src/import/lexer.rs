@@ -4,6 +4,10 @@
 
 use super::Located;
 
+/// The longest name read: AUTOLEV's are short, and `P_A_B>` is split by
+/// trying each `_`, which would cost the square of a long name's length.
+const MAX_NAME: usize = 1024;
+
 /// A place in the AUTOLEV file: 1-based line and column (in characters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Default)]
 pub struct Pos {
@@ -102,6 +106,12 @@ pub fn lex(text: &str) -> Result<Vec<Token>, Located> {
                     }
                     s.push(d);
                     take(&mut chars);
+                }
+                if s.len() > MAX_NAME {
+                    return Err(Located::syntax(
+                        pos,
+                        format!("a name longer than {MAX_NAME} characters"),
+                    ));
                 }
                 vector_suffix(&mut chars, &mut char_index, s, Tok::Name)
             }

@@ -6,7 +6,8 @@
 //! unless it needs a name defined further down: then it waits until that
 //! name is defined.
 
-use std::collections::HashSet;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, HashSet};
 
 /// One or more output lines with the names they define and use.
 pub struct Item {
@@ -28,34 +29,66 @@ pub fn render(mut items: Vec<Item>) -> String {
         .iter()
         .flat_map(|i| i.defines.iter().map(String::as_str))
         .collect();
-    let mut defined: HashSet<String> = HashSet::new();
-    let mut waiting: Vec<&Item> = Vec::new();
-    let mut out = String::new();
-    let ready = |i: &Item, defined: &HashSet<String>| {
-        i.needs
+    // How many names each item still waits for, and who waits for a name:
+    // a definition wakes only its waiters, so the order costs the number
+    // of uses, not the product of statements and waiting ones.
+    let mut missing: Vec<usize> = vec![0; items.len()];
+    let mut waiters: HashMap<&str, Vec<usize>> = HashMap::new();
+    for (i, item) in items.iter().enumerate() {
+        let needs: HashSet<&str> = item
+            .needs
             .iter()
-            .all(|n| !known.contains(n.as_str()) || defined.contains(n) || i.defines.contains(n))
-    };
-    let put = |i: &Item, defined: &mut HashSet<String>, out: &mut String| {
-        for l in &i.lines {
+            .map(String::as_str)
+            .filter(|n| known.contains(n) && !item.defines.iter().any(|d| d == n))
+            .collect();
+        missing[i] = needs.len();
+        for n in needs {
+            waiters.entry(n).or_default().push(i);
+        }
+    }
+    let mut defined: HashSet<&str> = HashSet::new();
+    let mut done = vec![false; items.len()];
+    let mut out = String::new();
+    let mut next = 0;
+    // Ready items, earliest first; an item becomes ready when the last
+    // name it waits for is defined, or when its turn comes and it waits
+    // for none.
+    let mut ready: BinaryHeap<Reverse<usize>> = BinaryHeap::new();
+    loop {
+        while next < items.len() && ready.is_empty() {
+            if missing[next] == 0 {
+                ready.push(Reverse(next));
+            }
+            next += 1;
+        }
+        // Each item is pushed once: at its turn, or when the last name it
+        // waits for is defined after its turn.
+        let Some(Reverse(i)) = ready.pop() else { break };
+        done[i] = true;
+        for l in &items[i].lines {
             out.push_str(l);
             out.push('\n');
         }
-        defined.extend(i.defines.iter().cloned());
-    };
-    for item in &items {
-        if !ready(item, &defined) {
-            waiting.push(item);
-            continue;
-        }
-        put(item, &mut defined, &mut out);
-        while let Some(k) = waiting.iter().position(|w| ready(w, &defined)) {
-            let w = waiting.remove(k);
-            put(w, &mut defined, &mut out);
+        for d in &items[i].defines {
+            if defined.insert(d.as_str()) {
+                for &w in waiters.get(d.as_str()).map_or(&[][..], Vec::as_slice) {
+                    missing[w] -= 1;
+                    // A waiter whose turn has passed goes now; one further
+                    // down waits for its turn.
+                    if missing[w] == 0 && w < next {
+                        ready.push(Reverse(w));
+                    }
+                }
+            }
         }
     }
-    for w in waiting {
-        put(w, &mut defined, &mut out);
+    for (i, item) in items.iter().enumerate() {
+        if !done[i] {
+            for l in &item.lines {
+                out.push_str(l);
+                out.push('\n');
+            }
+        }
     }
     out
 }
@@ -87,6 +120,18 @@ mod tests {
             text,
             "newtonian N\n# a comment\npoint O = No\npoint P = O + N.x\ngravity = -g*N.y\n"
         );
+    }
+
+    #[test]
+    fn waiters_come_out_in_their_order() {
+        let text = render(vec![
+            item(0, "b", &[], &["A"]),
+            item(1, "c", &[], &["A"]),
+            item(2, "x", &[], &[]),
+            item(3, "a", &["A"], &[]),
+            item(4, "d", &[], &["A"]),
+        ]);
+        assert_eq!(text, "x\na\nb\nc\nd\n");
     }
 
     #[test]

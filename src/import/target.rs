@@ -77,6 +77,25 @@ impl K {
         }
     }
 
+    /// The number of nodes and the nesting depth.
+    pub fn measure(&self) -> (u64, usize) {
+        match self {
+            K::Num(_) | K::Zero | K::Name(_) | K::Rate(_) | K::Axis(..) => (1, 1),
+            K::Call(_, args) => args
+                .iter()
+                .map(K::measure)
+                .fold((1, 1), |(n, d), (m, e)| (n + m, d.max(e + 1))),
+            K::Neg(a) => {
+                let (n, d) = a.measure();
+                (n + 1, d + 1)
+            }
+            K::Bin(_, a, b) => {
+                let ((n, d), (m, e)) = (a.measure(), b.measure());
+                (n + m + 1, d.max(e) + 1)
+            }
+        }
+    }
+
     fn level(&self) -> u8 {
         match self {
             K::Bin('+' | '-', ..) => 1,

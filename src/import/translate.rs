@@ -15,6 +15,7 @@ use super::names::Role;
 use super::order::{Item, render};
 use super::parser::{Cursor, Expr, Kind, Lhs, Stmt};
 use super::target::K;
+use kane_dsl::limits::MAX_NODES;
 use std::collections::{HashMap, HashSet};
 
 /// The `.kane` text and what was not translated.
@@ -75,7 +76,12 @@ struct Translator {
     /// Declared frames and points (upper case) and where.
     frames: Vec<(String, usize)>,
     points: Vec<(String, usize)>,
+    /// Where each point (`.kane` name) is declared.
+    point_keys: HashMap<String, usize>,
     bodies: Vec<Body>,
+    /// Bodies and particles by upper-case name, for MASS and INERTIA.
+    body_index: HashMap<String, usize>,
+    particle_index: HashMap<String, usize>,
     /// Particles (upper case) and their masses.
     particles: Vec<Particle>,
     /// `V_P_N>` statements, decided at the end: a zero velocity of a point
@@ -94,18 +100,15 @@ struct Translator {
     pairs: Vec<(usize, String, String, Option<String>)>,
     /// Whether some kinematical equation is more than `q' = u`.
     general_kinematics: bool,
+    /// The statement being translated.
+    key: usize,
 }
 
 /// Translates the statements of a file whose model is `model`; the first
 /// command whose arguments do not read is the error.
 pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Result<Translation, Located> {
-    let mut t = Translator {
-        s: Scope {
-            plan: plan(stmts),
-            ..Scope::default()
-        },
-        ..Translator::default()
-    };
+    let mut t = Translator::default();
+    t.s.plan = plan(stmts);
     for st in stmts {
         if let Kind::Command(w, toks) = &st.kind
             && (w == "INPUT" || w == "INPUTS")
@@ -117,6 +120,7 @@ pub fn translate(model: &str, source: &str, stmts: &[Stmt]) -> Result<Translatio
         }
     }
     for (k, st) in stmts.iter().enumerate() {
+        t.key = k;
         let before = t.items.len();
         let done = match &st.kind {
             Kind::Blank => {
@@ -232,10 +236,21 @@ impl Translator {
     }
 
     fn declare(&mut self, name: &str, kane: Option<&str>, role: Role, pos: Pos) -> Result<String, Located> {
-        self.s
+        if self.s.names.len() as u64 >= MAX_NODES {
+            return Err(Located::syntax(
+                pos,
+                format!("more than {MAX_NODES} names, more than `.kane` reads"),
+            ));
+        }
+        let declared = self
+            .s
             .names
             .declare(name, kane, role)
-            .map_err(|r| err(pos, format!("`{name}` is declared already, as a {}", what(r))))
+            .map_err(|r| err(pos, format!("`{name}` is declared already, as a {}", what(r))))?;
+        if role.is_point() {
+            self.point_keys.insert(declared.clone(), self.key);
+        }
+        Ok(declared)
     }
 
     fn command(&mut self, k: usize, st: &Stmt, word: &str, toks: &[Token]) -> Result<(), Located> {
@@ -347,6 +362,7 @@ impl Translator {
                     self.declare(&format!("{}O", d.name), Some(&format!("{b}o")), Role::Point, d.pos)?;
                     self.frames.push((up.clone(), k));
                     self.points.push((format!("{up}O"), k));
+                    self.body_index.insert(up.clone(), self.bodies.len());
                     self.bodies.push(Body {
                         name: up,
                         pos: d.pos,
@@ -358,6 +374,7 @@ impl Translator {
                 "PARTICLES" | "PARTICLE" => {
                     self.declare(&d.name, None, Role::Particle, d.pos)?;
                     self.points.push((up.clone(), k));
+                    self.particle_index.insert(up.clone(), self.particles.len());
                     self.particles.push(Particle {
                         name: up,
                         pos: d.pos,
@@ -453,7 +470,7 @@ impl Translator {
         let mut used = Vec::new();
         super::kinematics::names(e, &mut used);
         for (n, primes) in used {
-            let known = self.s.names.get(&n).is_some() || self.s.scalars.contains_key(&n) || n == "T" || n == "PI";
+            let known = self.s.names.get(&n).is_some() || self.s.is_intermediate(&n) || n == "T" || n == "PI";
             if primes == 0 && !known {
                 let value = self.default_value(&n, None)?;
                 let spelt = spelling(e, &n);
@@ -472,10 +489,10 @@ impl Translator {
             self.implicit_constants(k, &s.value)?;
             let m = self.expr(&s.value)?;
             let up = s.name.to_ascii_uppercase();
-            if let Some(b) = self.bodies.iter_mut().find(|b| b.name == up) {
-                b.mass = Some((m, k));
-            } else if let Some(p) = self.particles.iter_mut().find(|p| p.name == up) {
-                p.mass = Some((m, k));
+            if let Some(&b) = self.body_index.get(&up) {
+                self.bodies[b].mass = Some((m, k));
+            } else if let Some(&p) = self.particle_index.get(&up) {
+                self.particles[p].mass = Some((m, k));
             } else {
                 return Err(err(s.pos, format!("`{}` is not a body or particle", s.name)));
             }
@@ -506,8 +523,8 @@ impl Translator {
             ks.push(self.expr(e)?);
         }
         let up = name.to_ascii_uppercase();
-        match self.bodies.iter_mut().find(|b| b.name == up) {
-            Some(b) => b.inertia = Some((ks, k)),
+        match self.body_index.get(&up) {
+            Some(&b) => self.bodies[b].inertia = Some((ks, k)),
             None => return Err(err(npos, format!("`{name}` is not a body"))),
         }
         Ok(())
@@ -754,7 +771,7 @@ impl Translator {
             ));
         }
         let v = self.expr(rhs)?;
-        self.s.scalars.insert(up, v);
+        self.s.define(up, false, v);
         self.line(k, format!("# {}  (substituted where used)", st.text));
         Ok(())
     }
@@ -887,7 +904,7 @@ impl Translator {
                 return self.load(k, force, &Expr::Name(r.to_owned(), 0, lhs.pos), rhs);
             }
         }
-        self.s.vectors.insert(n.to_ascii_uppercase(), v);
+        self.s.define(n.to_ascii_uppercase(), true, v);
         self.line(k, format!("# {}  (substituted where used)", st.text));
         Ok(())
     }
@@ -918,11 +935,7 @@ impl Translator {
         let Some(origin) = self.s.names.newtonian.clone().map(|n| format!("{n}o")) else {
             return;
         };
-        let key = self
-            .points
-            .iter()
-            .find(|(up, _)| self.s.names.kane(up).as_deref() == Some(p))
-            .map_or(0, |(_, k)| *k);
+        let key = self.point_keys.get(p).copied().unwrap_or(0);
         self.placed.insert(p.to_owned());
         self.at_origin.insert(p.to_owned());
         self.put(
