@@ -1,5 +1,6 @@
 //! The `kane` command on the gallery, as a user runs it: `check` and `eom`
-//! of the 32-link chain, `eval` and `lin` of the Whipple bicycle.
+//! of the 32-link chain, `eval` and `lin` of the Whipple bicycle, and
+//! `import` of SymPy's AUTOLEV chaos pendulum.
 //!
 //! Each run has a fresh expression arena (`kane::codegen::scoped`), as in a
 //! fresh process: the arena memoises derivatives, so a second run in the
@@ -29,7 +30,7 @@ fn run_once(args: Vec<String>) -> Duration {
 fn bench(c: &mut Criterion) {
     let chain = model("n_link_pendulum_32");
     let bicycle = model("whipple_bicycle");
-    let cases: Vec<(&str, Vec<String>)> = vec![
+    let mut cases: Vec<(&str, Vec<String>)> = vec![
         ("check n_link_pendulum_32", vec!["check".into(), chain.clone()]),
         ("eom n_link_pendulum_32", vec!["eom".into(), chain]),
         (
@@ -55,6 +56,16 @@ fn bench(c: &mut Criterion) {
             ],
         ),
     ];
+    cases.push((
+        "import chaos_pendulum",
+        vec![
+            "import".into(),
+            format!(
+                "{}/tests/fixtures/autolev/chaos_pendulum.al",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+        ],
+    ));
     let mut g = c.benchmark_group("kane");
     g.sampling_mode(SamplingMode::Flat).sample_size(10);
     for (name, args) in cases {

@@ -278,6 +278,22 @@ fn unreadable_files_are_errors_at_their_place() {
     }
 }
 
+/// The file's name is quoted in the header comment; a line break in it
+/// must not start a statement.
+#[test]
+fn a_file_name_cannot_add_statements() {
+    let t = import("m", "a\nforce on No = N.x\r.al", "NEWTONIAN N\n").expect("reads");
+    let lines: Vec<&str> = t.text.lines().collect();
+    assert_eq!(
+        lines[..3],
+        [
+            "# Translated from a?force on No = N.x?.al by `kane import`.",
+            "model m",
+            "newtonian N"
+        ]
+    );
+}
+
 /// Files built to blow up end quickly with a located answer: doubling
 /// intermediates pass the node limit, and a long chain of them nests past
 /// `.kane`'s depth.

@@ -59,7 +59,9 @@ pub fn import(model: &str, source: &str, text: &str) -> Result<Translation, Loca
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let tokens = lexer::lex(text)?;
     let stmts = parser::statements(text, &tokens)?;
-    translate::translate(model, source, &stmts)
+    // The name goes in a comment line: a line break in it would end it.
+    let source: String = source.chars().map(|c| if c.is_control() { '?' } else { c }).collect();
+    translate::translate(model, &source, &stmts)
 }
 
 /// The error for a file that stops being UTF-8 at byte `at` of `text`.
