@@ -278,6 +278,36 @@ fn unreadable_files_are_errors_at_their_place() {
     }
 }
 
+/// A point used as a base before its own position is given is put at the
+/// origin until it is; a position that would make a loop is refused.
+#[test]
+fn a_later_position_replaces_the_default_place() {
+    let text = "\
+NEWTONIAN N
+POINTS O
+PARTICLES P
+CONSTANTS H
+MOTIONVARIABLES' Q', U'
+Q' = U
+P_O_P> = Q*N1>
+P_NO_O> = H*N2>
+P_P_O> = N3>
+MASS P = 1
+OUTPUT P_NO_P>
+";
+    let t = translate(text);
+    assert!(t.text.contains("point O = No + H*N.y"), "{}", t.text);
+    let w = t
+        .warnings
+        .iter()
+        .find(|w| w.pos.line == 9)
+        .expect("the loop is refused");
+    assert!(w.message.contains("both placed already"), "{}", w.message);
+    let b = built(text);
+    let out = outputs(&b, &[("Q", 0.3), ("H", 2.0)]);
+    assert_eq!(out[0], [0.3, 2.0, 0.0]);
+}
+
 /// The file's name is quoted in the header comment; a line break in it
 /// must not start a statement.
 #[test]

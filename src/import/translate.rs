@@ -71,8 +71,11 @@ struct Translator {
     parent: HashMap<String, String>,
     /// Points placed so far (`.kane` names).
     placed: HashSet<String>,
-    /// Points placed at the Newtonian origin for want of a position.
-    at_origin: HashSet<String>,
+    /// Points placed at the Newtonian origin for want of a position, with
+    /// the item placing them: a position given later replaces it.
+    at_origin: HashMap<String, usize>,
+    /// Each placed point's base point.
+    base: HashMap<String, String>,
     /// Declared frames and points (upper case) and where.
     frames: Vec<(String, usize)>,
     points: Vec<(String, usize)>,
@@ -911,12 +914,17 @@ impl Translator {
 
     fn position(&mut self, k: usize, from: &str, to: &str, r: K, pos: Pos) -> Result<(), Located> {
         let (f, t) = (self.s.point(from, pos)?, self.s.point(to, pos)?);
-        let (defined, base, offset) = if !self.placed.contains(&t) {
+        // A point is free to be placed if it is not, or only at the origin
+        // by default, and placing it from the other keeps positions a tree.
+        let free = |p: &str, from: &str| {
+            (!self.placed.contains(p) || self.at_origin.contains_key(p)) && !self.descends(from, p)
+        };
+        let (defined, base, offset) = if free(&t, &f) {
             if !self.placed.contains(&f) {
                 self.place_at_origin(&f);
             }
             (t, f, r)
-        } else if !self.placed.contains(&f) {
+        } else if free(&f, &t) {
             (f, t, K::negated(r))
         } else {
             return Err(err(pos, format!("`{t}` and `{from}` are both placed already")));
@@ -924,9 +932,34 @@ impl Translator {
         let value = K::bin('+', K::Name(base.clone()), offset);
         let mut used = needs(&[&value]);
         used.retain(|n| *n != defined);
+        let line = format!("point {defined} = {value}");
         self.placed.insert(defined.clone());
-        self.put(k, format!("point {defined} = {value}"), vec![defined], used);
+        self.base.insert(defined.clone(), base);
+        match self.at_origin.remove(&defined) {
+            Some(item) => {
+                self.items[item].lines = vec![line];
+                self.items[item].needs = used;
+            }
+            None => {
+                self.put(k, line, vec![defined], used);
+            }
+        }
         Ok(())
+    }
+
+    /// Whether `p` is `ancestor` or placed from it, through its bases.
+    fn descends(&self, p: &str, ancestor: &str) -> bool {
+        let mut at = p;
+        // Each point has one base and positions form a tree, so this ends.
+        loop {
+            if at == ancestor {
+                return true;
+            }
+            match self.base.get(at) {
+                Some(b) => at = b,
+                None => return false,
+            }
+        }
     }
 
     /// Puts a point that has no position of its own at the Newtonian
@@ -937,13 +970,13 @@ impl Translator {
         };
         let key = self.point_keys.get(p).copied().unwrap_or(0);
         self.placed.insert(p.to_owned());
-        self.at_origin.insert(p.to_owned());
-        self.put(
+        let item = self.put(
             key,
             format!("point {p} = {origin}  # no position in the AUTOLEV file: at the origin"),
             vec![p.to_owned()],
             vec![origin],
         );
+        self.at_origin.insert(p.to_owned(), item);
     }
 
     fn assign_indexed(&mut self, k: usize, st: &Stmt, lhs: &Lhs, rhs: &Expr) -> Result<(), Located> {
@@ -1028,7 +1061,7 @@ impl Translator {
             }
         }
         for (k, p, v, text) in std::mem::take(&mut self.velocities) {
-            if v == K::Zero && self.at_origin.contains(&p) {
+            if v == K::Zero && self.at_origin.contains_key(&p) {
                 self.line(
                     k,
                     format!("# {text}: {p} is fixed in the Newtonian frame, as kane derives"),
