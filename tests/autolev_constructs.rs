@@ -278,6 +278,49 @@ fn unreadable_files_are_errors_at_their_place() {
     }
 }
 
+/// A motion constraint and its dependent speed: the particle keeps to
+/// N1>, so its push along N2> is balanced and only the N1> part moves it.
+#[test]
+fn a_motion_constraint_and_its_dependent_speed() {
+    let text = "\
+NEWTONIAN N
+PARTICLES P
+CONSTANTS F1, F2
+MOTIONVARIABLES' X', Y', U{2}'
+X' = U1
+Y' = U2
+P_NO_P> = X*N1> + Y*N2>
+MASS P = 2
+FORCE(P, F1*N1> + F2*N2>)
+DEPENDENT[1] = DOT(V_P_N>, N2>)
+CONSTRAIN(DEPENDENT[U2])
+";
+    let t = translate(text);
+    assert!(
+        t.text.contains("constraint dependent1: dot(vel(P), N.y) = 0"),
+        "{}",
+        t.text
+    );
+    assert!(t.text.contains("dependent U2"), "{}", t.text);
+    let b = built(text);
+    let (_, _, ev) = common::eval(&b, &[("F1", 3.0), ("F2", 5.0), ("X", 0.1), ("U1", 0.2)]);
+    common::close(ev.udot[0], 1.5, 1e-14, "X's acceleration");
+    common::close(ev.udot[1], 0.0, 1e-14, "Y's acceleration");
+    common::close(
+        common::multiplier(&b, &ev, "dependent1").abs(),
+        5.0,
+        1e-14,
+        "the constraint force",
+    );
+    let t = translate(&text.replace("DEPENDENT[U2]", "DEPENDENT[U1, U2]"));
+    let w = t.warnings.iter().find(|w| w.pos.line == 11).expect("a count mismatch");
+    assert!(
+        w.message.contains("2 dependent speeds for 1 constraints"),
+        "{}",
+        w.message
+    );
+}
+
 /// A point used as a base before its own position is given is put at the
 /// origin until it is; a position that would make a loop is refused.
 #[test]
