@@ -408,6 +408,106 @@ fn a_million_names_are_refused() {
     assert_eq!(e.pos.line, 101);
 }
 
+/// A random chain of up to three bodies, as AUTOLEV writes it and as a
+/// `.kane` would: (AUTOLEV, `.kane`, the states).
+fn random_chain(seed: u64) -> (String, String, Vec<String>) {
+    let mut rng = common::Rng(seed);
+    let n = 1 + rng.below(3);
+    let num = |rng: &mut common::Rng, lo: f64, hi: f64| format!("{:.3}", lo + (hi - lo) * (rng.uniform() + 1.0) / 2.0);
+    let bodies: Vec<String> = (1..=n).map(|i| format!("B{i}")).collect();
+    let joints: Vec<String> = (1..=n).map(|i| format!("J{i}")).collect();
+    let mut al = format!(
+        "NEWTONIAN N\nBODIES {}\nPOINTS {}\nCONSTANTS G\nMOTIONVARIABLES' Q{{{n}}}', U{{{n}}}'\n",
+        bodies.join(", "),
+        joints.join(", ")
+    );
+    let mut kn = format!(
+        "model chain\nconstant G = 9.81\ncoordinate {}\nspeed {}\nnewtonian N\n",
+        (1..=n).map(|i| format!("Q{i}")).collect::<Vec<_>>().join(", "),
+        (1..=n).map(|i| format!("U{i}")).collect::<Vec<_>>().join(", ")
+    );
+    for i in 1..=n {
+        let parent = if i == 1 { "N".to_owned() } else { format!("B{}", i - 1) };
+        let base = if i == 1 { ("NO", "No") } else { ("", "") };
+        let base_al = if i == 1 {
+            base.0.to_owned()
+        } else {
+            format!("J{}", i - 1)
+        };
+        let base_kn = if i == 1 {
+            base.1.to_owned()
+        } else {
+            format!("J{}", i - 1)
+        };
+        let axis = 1 + rng.below(3);
+        let sign = if rng.below(2) == 0 { "" } else { "-" };
+        let xyz = ["x", "y", "z"][axis - 1];
+        al.push_str(&format!("SIMPROT({parent}, B{i}, {sign}{axis}, Q{i})\nQ{i}' = U{i}\n"));
+        // A negative axis is the positive one turned the other way.
+        kn.push_str(&format!("frame B{i} = rotate({parent}, {xyz}, {sign}Q{i})\n"));
+        let r: Vec<String> = (0..3).map(|_| num(&mut rng, -1.0, 1.0)).collect();
+        let j: Vec<String> = (0..3).map(|_| num(&mut rng, -1.0, 1.0)).collect();
+        al.push_str(&format!(
+            "P_{base_al}_B{i}O> = {}*B{i}1> + {}*B{i}2> + {}*B{i}3>\n",
+            r[0], r[1], r[2]
+        ));
+        al.push_str(&format!(
+            "P_B{i}O_J{i}> = {}*B{i}1> + {}*B{i}2> + {}*B{i}3>\n",
+            j[0], j[1], j[2]
+        ));
+        kn.push_str(&format!(
+            "point C{i} = {base_kn} + {}*B{i}.x + {}*B{i}.y + {}*B{i}.z\n",
+            r[0], r[1], r[2]
+        ));
+        kn.push_str(&format!(
+            "point J{i} = C{i} + {}*B{i}.x + {}*B{i}.y + {}*B{i}.z\n",
+            j[0], j[1], j[2]
+        ));
+        let m = num(&mut rng, 0.5, 2.0);
+        let d: Vec<String> = (0..3).map(|_| num(&mut rng, 1.0, 2.0)).collect();
+        let p: Vec<String> = (0..3).map(|_| num(&mut rng, -0.2, 0.2)).collect();
+        al.push_str(&format!(
+            "MASS B{i} = {m}\nINERTIA B{i}, {}, {}, {}, {}, {}, {}\n",
+            d[0], d[1], d[2], p[0], p[1], p[2]
+        ));
+        kn.push_str(&format!(
+            "body K{i} frame B{i} center C{i} mass {m} inertia ({}, {}, {}, {}, {}, {})\n",
+            d[0], d[1], d[2], p[0], p[1], p[2]
+        ));
+        let k = num(&mut rng, 0.0, 3.0);
+        al.push_str(&format!("TORQUE({parent}/B{i}, -{k}*Q{i}*B{i}3>)\n"));
+        kn.push_str(&format!("torque between {parent} and B{i} = -{k}*Q{i}*B{i}.z\n"));
+    }
+    let g = 1 + rng.below(3);
+    al.push_str(&format!("GRAVITY(-G*N{g}>)\n"));
+    kn.push_str(&format!("gravity = -G*N.{}\n", ["x", "y", "z"][g - 1]));
+    let states = (1..=n).flat_map(|i| [format!("Q{i}"), format!("U{i}")]).collect();
+    (al, kn, states)
+}
+
+/// Random chains imported from AUTOLEV move as the same chains written in
+/// `.kane`: the accelerations agree at a random state.
+#[test]
+fn random_chains_move_as_written_by_hand() {
+    for seed in 1..=12 {
+        let (al, kn, states) = random_chain(seed);
+        let imported = built(&al);
+        let by_hand = {
+            let c = kane::dsl::check_text("chain.kane", &kn);
+            assert!(c.errors().next().is_none(), "{}\n{kn}", c.render());
+            build(c.model.as_ref().expect("no errors")).expect("builds")
+        };
+        let mut rng = common::Rng(100 + seed);
+        let mut set: Vec<(&str, f64)> = states.iter().map(|s| (s.as_str(), 2.0 * rng.uniform())).collect();
+        set.push(("G", 9.81));
+        let (_, _, a) = common::eval(&imported, &set);
+        let (_, _, b) = common::eval(&by_hand, &set);
+        for (x, y) in a.udot.iter().zip(b.udot.iter()) {
+            common::close(*x, *y, 1e-10 * (1.0 + y.abs()), &format!("seed {seed}\n{al}"));
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
