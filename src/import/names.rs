@@ -65,13 +65,8 @@ pub struct Names {
 
 impl Names {
     /// How many names are declared.
-    pub fn len(&self) -> usize {
+    pub fn count(&self) -> usize {
         self.by_upper.len()
-    }
-
-    /// Whether no name is declared.
-    pub fn is_empty(&self) -> bool {
-        self.by_upper.is_empty()
     }
 
     /// The `.kane` name and role of an AUTOLEV name.

@@ -239,7 +239,7 @@ impl Translator {
     }
 
     fn declare(&mut self, name: &str, kane: Option<&str>, role: Role, pos: Pos) -> Result<String, Located> {
-        if self.s.names.len() as u64 >= MAX_NODES {
+        if self.s.names.count() as u64 >= MAX_NODES {
             return Err(Located::syntax(
                 pos,
                 format!("more than {MAX_NODES} names, more than `.kane` reads"),
