@@ -41,17 +41,13 @@ pub struct Scope {
     pub rate: HashMap<String, String>,
 }
 
-fn err(pos: Pos, message: impl Into<String>) -> Located {
-    Located::new(pos, message)
-}
-
 impl Scope {
     /// `e` in `.kane`, refused if its intermediates nest it deeper than
     /// `.kane` reads.
     pub fn expr(&self, e: &Expr, rates: Rates) -> Result<K, Located> {
         let k = self.build(e, rates)?;
         if k.measure().1 > MAX_NESTING {
-            return Err(err(
+            return Err(Located::new(
                 e.pos(),
                 format!("with its intermediates substituted, this nests deeper than {MAX_NESTING} levels"),
             ));
@@ -91,9 +87,12 @@ impl Scope {
             Expr::Name(n, primes, pos) => self.name(n, *primes, *pos, rates)?,
             Expr::Vector(n, pos) => self.vector(n, *pos)?,
             Expr::Call(f, args, pos) => self.call(f, args, *pos, rates)?,
-            Expr::Index(n, _, pos) => return Err(err(*pos, format!("`{n}[...]` has no value in `.kane`"))),
+            Expr::Index(n, _, pos) => return Err(Located::new(*pos, format!("`{n}[...]` has no value in `.kane`"))),
             Expr::Matrix(_, pos) => {
-                return Err(err(*pos, "a matrix is only translated as a frame's direction cosines"));
+                return Err(Located::new(
+                    *pos,
+                    "a matrix is only translated as a frame's direction cosines",
+                ));
             }
             Expr::Neg(a) => K::negated(self.build(a, rates)?),
             Expr::Bin(op, a, b) => K::bin(*op, self.build(a, rates)?, self.build(b, rates)?),
@@ -108,14 +107,17 @@ impl Scope {
             }
             return match self.names.get(n) {
                 Some((k, r)) if r.is_scalar() => Ok(K::Name(k.to_owned())),
-                Some((_, r)) => Err(err(pos, format!("`{n}` is a {} where a value is wanted", what(r)))),
+                Some((_, r)) => Err(Located::new(
+                    pos,
+                    format!("`{n}` is a {} where a value is wanted", what(r)),
+                )),
                 None if up == "T" => Ok(K::Name("t".into())),
                 None if up == "PI" => Ok(K::Name("pi".into())),
-                None => Err(err(pos, format!("`{n}` is not declared"))),
+                None => Err(Located::new(pos, format!("`{n}` is not declared"))),
             };
         }
         let Some((k, role)) = self.names.get(n) else {
-            return Err(err(pos, format!("`{n}` is not declared")));
+            return Err(Located::new(pos, format!("`{n}` is not declared")));
         };
         let first = match role {
             Role::Coordinate if rates == Rates::Kept && primes == 1 => return Ok(K::Rate(k.to_owned())),
@@ -124,7 +126,7 @@ impl Scope {
                 None => K::Call("dt", vec![K::Name(k.to_owned())]),
             },
             Role::Speed | Role::Input if rates == Rates::Replaced => K::Call("dt", vec![K::Name(k.to_owned())]),
-            _ => return Err(err(pos, format!("`{n}'` is not a rate `.kane` has"))),
+            _ => return Err(Located::new(pos, format!("`{n}'` is not a rate `.kane` has"))),
         };
         Ok((1..primes).fold(first, |e, _| K::Call("dt", vec![e])))
     }
@@ -140,8 +142,37 @@ impl Scope {
     fn frame(&self, n: &str, pos: Pos) -> Result<String, Located> {
         match self.names.get(n) {
             Some((k, r)) if r.is_frame() => Ok(k.to_owned()),
-            _ => Err(err(pos, format!("`{n}` is not a frame or body"))),
+            _ => Err(Located::new(pos, format!("`{n}` is not a frame or body"))),
         }
+    }
+
+    /// A frame written as a bare name: its upper-case and `.kane` names.
+    pub fn frame_of(&self, e: &Expr) -> Result<(String, String), Located> {
+        match e {
+            Expr::Name(n, 0, p) => self.frame(n, *p).map(|k| (n.to_ascii_uppercase(), k)),
+            other => Err(Located::new(other.pos(), "expected a frame's name")),
+        }
+    }
+
+    /// A point written as a bare name: its `.kane` name.
+    pub fn point_of(&self, e: &Expr) -> Result<String, Located> {
+        match e {
+            Expr::Name(n, 0, p) => self.point(n, *p),
+            other => Err(Located::new(other.pos(), "expected a point's name")),
+        }
+    }
+
+    /// The coordinate whose rate is the speed `u` (`.kane` names).
+    pub fn coordinate_of(&self, u: &str) -> Option<String> {
+        let own = self.rate.iter().find(|(_, s)| *s == u).map(|(q, _)| q.clone());
+        let paired = || {
+            self.plan
+                .rate_of
+                .iter()
+                .find(|(_, s)| self.names.kane(s).as_deref() == Some(u))
+                .map(|(q, _)| q.clone())
+        };
+        own.or_else(paired).and_then(|q| self.names.kane(&q))
     }
 
     /// A point's `.kane` name; a body stands for its mass centre.
@@ -149,7 +180,7 @@ impl Scope {
         match self.names.get(n) {
             Some((k, r)) if r.is_point() => Ok(k.to_owned()),
             Some((k, Role::Body)) => Ok(format!("{k}o")),
-            _ => Err(err(pos, format!("`{n}` is not a point"))),
+            _ => Err(Located::new(pos, format!("`{n}` is not a point"))),
         }
     }
 
@@ -189,7 +220,7 @@ impl Scope {
         for (prefix, f) in [("V_", "vel"), ("A_", "acc")] {
             if let Some((p, frame)) = split(prefix, Role::is_point, Role::is_frame) {
                 if !self.is_newtonian(&frame) {
-                    return Err(err(
+                    return Err(Located::new(
                         pos,
                         format!("`{n}>` is in `{frame}`; `.kane`'s `{f}` is in the Newtonian frame"),
                     ));
@@ -206,7 +237,7 @@ impl Scope {
                 return Ok(K::Call(f, args));
             }
         }
-        Err(err(pos, format!("`{n}>` is not a vector of this file")))
+        Err(Located::new(pos, format!("`{n}>` is not a vector of this file")))
     }
 
     fn call(&self, f: &str, args: &[Expr], pos: Pos, rates: Rates) -> Result<K, Located> {
@@ -235,12 +266,15 @@ impl Scope {
             "EXPRESS" => ("", &[2]),
             "EXPLICIT" => ("", &[1]),
             _ => {
-                return Err(err(pos, format!("AUTOLEV's `{f}(...)` has no `.kane` equivalent")));
+                return Err(Located::new(
+                    pos,
+                    format!("AUTOLEV's `{f}(...)` has no `.kane` equivalent"),
+                ));
             }
         };
         if !arity.contains(&args.len()) {
             let want: Vec<String> = arity.iter().map(usize::to_string).collect();
-            return Err(err(
+            return Err(Located::new(
                 pos,
                 format!("`{f}` takes {} argument(s), not {}", want.join(" or "), args.len()),
             ));

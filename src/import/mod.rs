@@ -3,19 +3,27 @@
 //! An AUTOLEV file is lexed ([`lexer`]), split into statements and parsed
 //! ([`parser`]), its variables sorted into coordinates, speeds, inputs and
 //! intermediates ([`kinematics`]), and each statement translated
-//! ([`translate`]) with its expressions ([`expr`], built as [`target`]
-//! trees) and put where `.kane` wants it ([`order`]). What has no `.kane`
+//! ([`translate`]: orientations in [`frames`], positions and velocities in
+//! [`points`], bodies and particles in [`masses`], constraints in
+//! [`constraints`]) with its expressions ([`expr`], built as [`target`]
+//! trees), collected in an [`output`] and put where `.kane` wants them
+//! ([`order`]). What has no `.kane`
 //! form (AUTOLEV's algebra commands, simulation settings) becomes a
 //! `# not translated:` comment in place and a warning with its line and
 //! column; a file that does not read as AUTOLEV is an error at the first
 //! place it stops making sense.
 
+pub mod constraints;
 pub mod expr;
+pub mod frames;
 pub mod kinematics;
 pub mod lexer;
+pub mod masses;
 pub mod names;
 pub mod order;
+pub mod output;
 pub mod parser;
+pub mod points;
 pub mod target;
 pub mod translate;
 
