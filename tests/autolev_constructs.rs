@@ -6,6 +6,7 @@ mod common;
 
 use kane::codegen::eval::Values;
 use kane::codegen::model::{Built, build};
+use kane::import::target::K;
 use kane::import::{Translation, import};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
@@ -505,6 +506,80 @@ fn random_chains_move_as_written_by_hand() {
         for (x, y) in a.udot.iter().zip(b.udot.iter()) {
             common::close(*x, *y, 1e-10 * (1.0 + y.abs()), &format!("seed {seed}\n{al}"));
         }
+    }
+}
+
+/// A random scalar expression tree as `kane import` builds them.
+fn expression() -> impl Strategy<Value = K> {
+    let leaf = prop_oneof![
+        (1u8..10).prop_map(|n| K::Num(n.to_string())),
+        prop::sample::select(vec!["a", "b", "c"]).prop_map(|n| K::Name(n.to_owned())),
+    ];
+    leaf.prop_recursive(5, 40, 2, |inner| {
+        // Exponents stay whole so that a negative base has a real power.
+        let exponent = prop_oneof![
+            (1u8..4).prop_map(|n| K::Num(n.to_string())),
+            (1u8..4).prop_map(|n| K::negated(K::Num(n.to_string()))),
+            (1u8..3, 1u8..3).prop_map(|(m, n)| K::bin('^', K::Num(m.to_string()), K::Num(n.to_string()))),
+        ];
+        prop_oneof![
+            (
+                prop::sample::select(vec!['+', '-', '*', '/']),
+                inner.clone(),
+                inner.clone()
+            )
+                .prop_map(|(op, a, b)| K::bin(op, a, b)),
+            (inner.clone(), exponent).prop_map(|(a, e)| K::bin('^', a, e)),
+            inner.clone().prop_map(K::negated),
+            inner.prop_map(|a| K::Call("sin", vec![a])),
+        ]
+    })
+}
+
+/// The value of a tree, read as it was built.
+fn value(k: &K) -> f64 {
+    match k {
+        K::Num(n) => n.parse().expect("a number"),
+        K::Name(n) => match n.as_str() {
+            "a" => 0.7,
+            "b" => -1.3,
+            _ => 2.1,
+        },
+        K::Neg(a) => -value(a),
+        K::Call(_, args) => value(&args[0]).sin(),
+        K::Bin(op, a, b) => {
+            let (x, y) = (value(a), value(b));
+            match op {
+                '+' => x + y,
+                '-' => x - y,
+                '*' => x * y,
+                '/' => x / y,
+                _ => x.powf(y),
+            }
+        }
+        other => panic!("not generated: {other:?}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Printed with only the brackets precedence needs, a tree reads back
+    /// in `.kane` as the same value: the printer drops no bracket that
+    /// matters.
+    #[test]
+    fn printed_expressions_read_back_as_built(k in expression()) {
+        let want = value(&k);
+        prop_assume!(want.is_finite() && want.abs() < 1e6);
+        let text = format!(
+            "constant a = 0.7, b = -1.3, c = 2.1\ncoordinate q\nspeed u\nnewtonian N\n\
+             point P = No + q*N.x\nparticle P mass 1\noutput o = {k}\n"
+        );
+        let checked = kane::dsl::check_text("p.kane", &text);
+        prop_assert!(checked.errors().next().is_none(), "{}\n{text}", checked.render());
+        let b = build(checked.model.as_ref().expect("no errors")).expect("builds");
+        let got = outputs(&b, &[])[0][0];
+        prop_assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "{k}: {got} vs {want}");
     }
 }
 
