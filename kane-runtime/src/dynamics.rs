@@ -46,3 +46,34 @@ pub trait Dynamics<const NX: usize, const NC: usize, const NR: usize> {
     /// residual is at most `tol`. Returns the residuals left.
     fn project(&self, t: f64, x: &mut [f64; NX], r: &[f64; NR], tol: f64) -> Result<Residuals, ProjectError>;
 }
+
+/// What the simulation driver runs: a right-hand side with multipliers,
+/// residuals and a projection on states `X`, multipliers `L` and inputs `R`.
+/// Every [`Dynamics`] model is one on arrays; a model whose sizes are known
+/// only at run time implements it on vectors.
+pub trait System<X, L, R> {
+    /// [`Dynamics::rhs`].
+    fn rhs(&self, t: f64, x: &X, r: &R) -> Result<(X, L), SolveError>;
+
+    /// [`Dynamics::residuals`].
+    fn residuals(&self, t: f64, x: &X, r: &R) -> Residuals;
+
+    /// [`Dynamics::project`].
+    fn project(&self, t: f64, x: &mut X, r: &R, tol: f64) -> Result<Residuals, ProjectError>;
+}
+
+impl<const NX: usize, const NC: usize, const NR: usize, D: Dynamics<NX, NC, NR> + ?Sized>
+    System<[f64; NX], [f64; NC], [f64; NR]> for D
+{
+    fn rhs(&self, t: f64, x: &[f64; NX], r: &[f64; NR]) -> Result<([f64; NX], [f64; NC]), SolveError> {
+        Dynamics::rhs(self, t, x, r)
+    }
+
+    fn residuals(&self, t: f64, x: &[f64; NX], r: &[f64; NR]) -> Residuals {
+        Dynamics::residuals(self, t, x, r)
+    }
+
+    fn project(&self, t: f64, x: &mut [f64; NX], r: &[f64; NR], tol: f64) -> Result<Residuals, ProjectError> {
+        Dynamics::project(self, t, x, r, tol)
+    }
+}

@@ -11,15 +11,19 @@ pub mod integrate;
 mod project;
 pub mod simulate;
 mod solve;
+mod state;
 #[cfg(test)]
 mod test_random;
 
-pub use dynamics::{Dynamics, Residuals};
+pub use dynamics::{Dynamics, Residuals, System};
 pub use nalgebra;
 pub use project::{ProjectError, project};
 pub use serde;
-pub use simulate::{Cause, INTERRUPTED, Sample, SimError, Simulation, Summary};
+pub use simulate::{
+    Cause, Driver, DynSample, DynSimulation, INTERRUPTED, Sample, SimError, Simulation, Snapshot, Summary,
+};
 pub use solve::{SolveError, solve};
+pub use state::State;
 
 /// The sign of `x`: -1, 0 or 1 (unlike `f64::signum`, 0 at 0).
 #[inline]

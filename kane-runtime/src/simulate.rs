@@ -8,30 +8,50 @@
 //! samples are the integrator's own solution, not interpolated. Between
 //! those instants an adaptive integrator takes whatever steps its
 //! tolerance allows.
+//!
+//! The [`Driver`] steps any [`State`]: [`Driver::run`] takes a generated
+//! model's arrays and an [`Integrator`] on them ([`Simulation`]),
+//! [`Driver::integrate`] any [`System`] and [`Method`], such as a model
+//! interpreted from its file on vectors ([`DynSimulation`]).
 
-use crate::dynamics::{Dynamics, Residuals};
-use crate::integrate::{Integrator, Rejection, StepError};
+use crate::State;
+use crate::dynamics::{Dynamics, Residuals, System};
+use crate::integrate::{Arrays, Integrator, Method, Rejection, StepError};
 use crate::project::ProjectError;
 use crate::solve::SolveError;
 use std::fmt;
 
-/// [`Summary::stopped_by`] of a run stopped by [`Simulation::interrupt_when`].
+/// [`Summary::stopped_by`] of a run stopped by [`Driver::interrupt_when`].
 pub const INTERRUPTED: &str = "an interruption";
 
-/// The state at one instant, with what the right-hand side gives there.
+/// The state at one instant, with what the right-hand side gives there:
+/// states and derivatives `X`, multipliers `L`, inputs `R`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample<const NX: usize, const NC: usize, const NR: usize> {
+pub struct Snapshot<X, L, R> {
     /// Time.
     pub t: f64,
     /// The state `(q, u)`.
-    pub x: [f64; NX],
+    pub x: X,
     /// Its derivative `(q', u')`.
-    pub dx: [f64; NX],
+    pub dx: X,
     /// The multipliers (constraint forces).
-    pub lambda: [f64; NC],
+    pub lambda: L,
     /// The inputs in force.
-    pub r: [f64; NR],
+    pub r: R,
 }
+
+/// A [`Snapshot`] of a generated model, in arrays.
+pub type Sample<const NX: usize, const NC: usize, const NR: usize> = Snapshot<[f64; NX], [f64; NC], [f64; NR]>;
+
+/// A [`Snapshot`] of a model whose sizes are known at run time, in vectors.
+pub type DynSample = Snapshot<Vec<f64>, Vec<f64>, Vec<f64>>;
+
+/// The [`Driver`] of a generated model, on arrays.
+pub type Simulation<'a, const NX: usize, const NC: usize, const NR: usize> =
+    Driver<'a, [f64; NX], [f64; NC], [f64; NR]>;
+
+/// The [`Driver`] of a model whose sizes are known at run time, on vectors.
+pub type DynSimulation<'a> = Driver<'a, Vec<f64>, Vec<f64>, Vec<f64>>;
 
 /// Why a run stopped before its end time, or failed.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,14 +167,9 @@ struct Counted<'m, D> {
 
 impl<D> Counted<'_, D> {
     /// The model's right-hand side at `(t, x)` under `r`, counted and timed.
-    fn rhs<const NX: usize, const NC: usize, const NR: usize>(
-        &self,
-        t: f64,
-        x: &[f64; NX],
-        r: &[f64; NR],
-    ) -> Result<([f64; NX], [f64; NC]), SolveError>
+    fn rhs<X, L, R>(&self, t: f64, x: &X, r: &R) -> Result<(X, L), SolveError>
     where
-        D: Dynamics<NX, NC, NR>,
+        D: System<X, L, R>,
     {
         self.calls.set(self.calls.get() + 1);
         let clock = std::time::Instant::now();
@@ -169,55 +184,45 @@ impl<D> Counted<'_, D> {
     }
 
     /// `x'` alone, for the integrator's stages.
-    fn derivative<const NX: usize, const NC: usize, const NR: usize>(
-        &self,
-        t: f64,
-        x: &[f64; NX],
-        r: &[f64; NR],
-    ) -> Result<[f64; NX], SolveError>
+    fn derivative<X, L, R>(&self, t: f64, x: &X, r: &R) -> Result<X, SolveError>
     where
-        D: Dynamics<NX, NC, NR>,
+        D: System<X, L, R>,
     {
-        self.rhs(t, x, r).map(|(dx, _)| dx)
+        self.rhs::<X, L, R>(t, x, r).map(|(dx, _)| dx)
     }
 
     /// The full sample at `(t, x)`, failing on a non-finite result.
-    fn sample<const NX: usize, const NC: usize, const NR: usize>(
-        &self,
-        t: f64,
-        x: [f64; NX],
-        r: [f64; NR],
-    ) -> Result<Sample<NX, NC, NR>, SimError>
+    fn sample<X: State, L: State, R>(&self, t: f64, x: X, r: R) -> Result<Snapshot<X, L, R>, SimError>
     where
-        D: Dynamics<NX, NC, NR>,
+        D: System<X, L, R>,
     {
         let fail = |cause| SimError {
             t,
-            state: x.to_vec(),
+            state: x.as_ref().to_vec(),
             cause,
         };
         let (dx, lambda) = self.rhs(t, &x, &r).map_err(|e| fail(Cause::Solve(e)))?;
-        if dx.iter().chain(&lambda).all(|v| v.is_finite()) {
-            Ok(Sample { t, x, dx, lambda, r })
+        if dx.as_ref().iter().chain(lambda.as_ref()).all(|v| v.is_finite()) {
+            Ok(Snapshot { t, x, dx, lambda, r })
         } else {
             Err(fail(Cause::NonFinite))
         }
     }
 }
 
-type Controller<'a, const NX: usize, const NC: usize, const NR: usize> =
-    Box<dyn FnMut(&Sample<NX, NC, NR>) -> Result<[f64; NR], String> + 'a>;
-type EventFn<'a, const NX: usize, const NC: usize, const NR: usize> = Box<dyn FnMut(&Sample<NX, NC, NR>) -> f64 + 'a>;
+type Controller<'a, X, L, R> = Box<dyn FnMut(&Snapshot<X, L, R>) -> Result<R, String> + 'a>;
+type EventFn<'a, X, L, R> = Box<dyn FnMut(&Snapshot<X, L, R>) -> f64 + 'a>;
 
-/// A run's settings and hooks, built up with its methods and then
-/// [`run`](Simulation::run).
-pub struct Simulation<'a, const NX: usize, const NC: usize, const NR: usize> {
+/// A run's settings and hooks on states `X`, multipliers `L` and inputs
+/// `R`, built up with its methods and then [`run`](Driver::run) or
+/// [`integrate`](Driver::integrate).
+pub struct Driver<'a, X, L, R> {
     t_end: f64,
     sample: Option<f64>,
     projection: Option<f64>,
     max_residual: Option<f64>,
-    controller: Option<(f64, Controller<'a, NX, NC, NR>)>,
-    events: Vec<(String, EventFn<'a, NX, NC, NR>)>,
+    controller: Option<(f64, Controller<'a, X, L, R>)>,
+    events: Vec<(String, EventFn<'a, X, L, R>)>,
     interrupt: Option<Box<dyn FnMut() -> bool + 'a>>,
 }
 
@@ -225,11 +230,11 @@ pub struct Simulation<'a, const NX: usize, const NC: usize, const NR: usize> {
 /// of the time, whichever is larger.
 const EVENT_TIME_TOLERANCE: f64 = 1e-12;
 
-impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, NC, NR> {
+impl<'a, X: State, L: State, R: Clone> Driver<'a, X, L, R> {
     /// A run to `t_end` reporting every step, with no controller, no
     /// projection and no events.
     pub fn until(t_end: f64) -> Self {
-        Simulation {
+        Driver {
             t_end,
             sample: None,
             projection: None,
@@ -264,11 +269,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     /// Runs `update` at the start and every `period` seconds; the inputs
     /// it returns are held (zero-order hold) until the next update. It
     /// sees the state, accelerations and multipliers at the update instant.
-    pub fn control(
-        mut self,
-        period: f64,
-        update: impl FnMut(&Sample<NX, NC, NR>) -> Result<[f64; NR], String> + 'a,
-    ) -> Self {
+    pub fn control(mut self, period: f64, update: impl FnMut(&Snapshot<X, L, R>) -> Result<R, String> + 'a) -> Self {
         self.controller = Some((period, Box::new(update)));
         self
     }
@@ -277,7 +278,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     /// inside a step, located by bisection to about 1e-12 s, or at a
     /// control update whose new inputs make it so); the summary names the
     /// event.
-    pub fn stop_when(mut self, name: &str, g: impl FnMut(&Sample<NX, NC, NR>) -> f64 + 'a) -> Self {
+    pub fn stop_when(mut self, name: &str, g: impl FnMut(&Snapshot<X, L, R>) -> f64 + 'a) -> Self {
         self.events.push((name.to_owned(), Box::new(g)));
         self
     }
@@ -298,28 +299,28 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     }
 
     /// The first event whose function is non-negative at `s`.
-    fn fired(&mut self, s: &Sample<NX, NC, NR>) -> Option<usize> {
+    fn fired(&mut self, s: &Snapshot<X, L, R>) -> Option<usize> {
         self.events.iter_mut().position(|(_, g)| g(s) >= 0.0)
     }
 
     /// Integrates `model` from `(t0, x0)` with inputs `r0` (the
     /// controller's first update replaces them), giving every reported
     /// sample to `observe`.
-    pub fn run<D: Dynamics<NX, NC, NR>>(
+    pub fn integrate<D: System<X, L, R>>(
         &mut self,
         model: &D,
-        integrator: &mut impl Integrator<NX>,
+        integrator: &mut impl Method<X>,
         t0: f64,
-        x0: [f64; NX],
-        r0: [f64; NR],
-        mut observe: impl FnMut(&Sample<NX, NC, NR>),
+        x0: X,
+        r0: R,
+        mut observe: impl FnMut(&Snapshot<X, L, R>),
     ) -> Result<Summary, SimError> {
         let counted = Counted {
             model,
             calls: std::cell::Cell::new(0),
             seconds: std::cell::Cell::new(0.0),
         };
-        let eval = |t: f64, x: [f64; NX], r: [f64; NR]| counted.sample(t, x, r);
+        let eval = |t: f64, x: X, r: R| counted.sample(t, x, r);
         let mut summary = Summary {
             t: t0,
             stopped_by: None,
@@ -332,7 +333,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         };
         let mut x = x0;
         self.constrain(model, t0, &mut x, &r0, &mut summary)?;
-        let mut s = eval(t0, x, r0)?;
+        let mut s = eval(t0, x.clone(), r0)?;
         let (mut control_k, mut sample_k) = (0u64, 0u64);
         let mut next_control = f64::INFINITY;
         if let Some((period, update)) = &mut self.controller {
@@ -350,13 +351,13 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         }
         while s.t < self.t_end {
             let t_max = self.t_end.min(next_control).min(next_sample);
-            let r = s.r;
-            let mut f = |t: f64, y: &[f64; NX]| counted.derivative::<NX, NC, NR>(t, y, &r);
+            let r = s.r.clone();
+            let mut f = |t: f64, y: &X| counted.derivative::<X, L, R>(t, y, &r);
             let (t, mut x) = integrator.step(&mut f, s.t, &s.x, &s.dx, t_max)?;
-            if !x.iter().all(|v| v.is_finite()) {
+            if !x.as_ref().iter().all(|v| v.is_finite()) {
                 return Err(SimError {
                     t: s.t,
-                    state: s.x.to_vec(),
+                    state: s.x.as_ref().to_vec(),
                     cause: Cause::NonFinite,
                 });
             }
@@ -409,12 +410,12 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     }
 
     /// Projects (if asked) and checks the residual limit (if set).
-    fn constrain<D: Dynamics<NX, NC, NR>>(
+    fn constrain<D: System<X, L, R>>(
         &self,
         model: &D,
         t: f64,
-        x: &mut [f64; NX],
-        r: &[f64; NR],
+        x: &mut X,
+        r: &R,
         summary: &mut Summary,
     ) -> Result<(), SimError> {
         if self.projection.is_none() && self.max_residual.is_none() {
@@ -423,7 +424,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         let residuals = match self.projection {
             Some(tol) => model.project(t, x, r, tol).map_err(|e| SimError {
                 t,
-                state: x.to_vec(),
+                state: x.as_ref().to_vec(),
                 cause: Cause::Projection(e),
             })?,
             None => model.residuals(t, x, r),
@@ -434,7 +435,7 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
         match self.max_residual {
             Some(limit) if residuals.max() > limit => Err(SimError {
                 t,
-                state: x.to_vec(),
+                state: x.as_ref().to_vec(),
                 cause: Cause::ConstraintViolated { residuals, limit },
             }),
             _ => Ok(()),
@@ -443,23 +444,23 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
 
     /// Where inside the step from `start` to `end` event `k` fires, by
     /// bisection on the step length, re-taking the step from `start`.
-    fn locate<D: Dynamics<NX, NC, NR>>(
+    fn locate<D: System<X, L, R>>(
         &mut self,
         k: usize,
         model: &Counted<'_, D>,
-        integrator: &mut impl Integrator<NX>,
-        start: &Sample<NX, NC, NR>,
-        end: Sample<NX, NC, NR>,
+        integrator: &mut impl Method<X>,
+        start: &Snapshot<X, L, R>,
+        end: Snapshot<X, L, R>,
         summary: &mut Summary,
-    ) -> Result<Sample<NX, NC, NR>, SimError> {
+    ) -> Result<Snapshot<X, L, R>, SimError> {
         let (mut lo, mut hi, mut found) = (0.0, end.t - start.t, end);
         let resolution = EVENT_TIME_TOLERANCE * start.t.abs().max(1.0);
-        let mut f = |t: f64, y: &[f64; NX]| model.derivative::<NX, NC, NR>(t, y, &start.r);
+        let mut f = |t: f64, y: &X| model.derivative::<X, L, R>(t, y, &start.r);
         while hi - lo > resolution {
             let mid = 0.5 * (lo + hi);
             let mut x = integrator.step_exact(&mut f, start.t, &start.x, &start.dx, mid)?;
             self.constrain(model.model, start.t + mid, &mut x, &start.r, summary)?;
-            let s = model.sample(start.t + mid, x, start.r)?;
+            let s = model.sample(start.t + mid, x, start.r.clone())?;
             if (self.events[k].1)(&s) >= 0.0 {
                 hi = mid;
                 found = s;
@@ -473,10 +474,10 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     fn finish(
         &self,
         mut summary: Summary,
-        s: &Sample<NX, NC, NR>,
+        s: &Snapshot<X, L, R>,
         event: Option<usize>,
         (evaluations, seconds): (usize, f64),
-        integrator: &impl Integrator<NX>,
+        integrator: &impl Method<X>,
     ) -> Summary {
         summary.t = s.t;
         summary.stopped_by = event.map(|k| self.events[k].0.clone());
@@ -487,13 +488,26 @@ impl<'a, const NX: usize, const NC: usize, const NR: usize> Simulation<'a, NX, N
     }
 }
 
-fn controller_failed<const NX: usize, const NC: usize, const NR: usize>(
-    s: &Sample<NX, NC, NR>,
-    why: String,
-) -> SimError {
+impl<const NX: usize, const NC: usize, const NR: usize> Simulation<'_, NX, NC, NR> {
+    /// [`integrate`](Driver::integrate) for a generated model: its
+    /// arrays and an [`Integrator`] on them.
+    pub fn run<D: Dynamics<NX, NC, NR>>(
+        &mut self,
+        model: &D,
+        integrator: &mut impl Integrator<NX>,
+        t0: f64,
+        x0: [f64; NX],
+        r0: [f64; NR],
+        observe: impl FnMut(&Sample<NX, NC, NR>),
+    ) -> Result<Summary, SimError> {
+        self.integrate(model, &mut Arrays(integrator), t0, x0, r0, observe)
+    }
+}
+
+fn controller_failed<X: State, L, R>(s: &Snapshot<X, L, R>, why: String) -> SimError {
     SimError {
         t: s.t,
-        state: s.x.to_vec(),
+        state: s.x.as_ref().to_vec(),
         cause: Cause::Controller(why),
     }
 }
@@ -643,5 +657,59 @@ mod tests {
         assert_eq!(summary.stopped_by.as_deref(), Some(INTERRUPTED));
         assert!((summary.t - 0.3).abs() < 1e-12, "stopped at {}", summary.t);
         assert_eq!(last.map(|s| s.t), Some(summary.t), "the state reached is reported");
+    }
+
+    /// [`Cart`] on vectors, as a model read from a file runs.
+    struct VecCart;
+
+    impl System<Vec<f64>, Vec<f64>, Vec<f64>> for VecCart {
+        fn rhs(&self, _: f64, x: &Vec<f64>, r: &Vec<f64>) -> Result<(Vec<f64>, Vec<f64>), SolveError> {
+            Ok((vec![x[1], r[0]], Vec::new()))
+        }
+        fn residuals(&self, _: f64, _: &Vec<f64>, _: &Vec<f64>) -> Residuals {
+            Residuals::default()
+        }
+        fn project(&self, _: f64, _: &mut Vec<f64>, _: &Vec<f64>, _: f64) -> Result<Residuals, ProjectError> {
+            Ok(Residuals::default())
+        }
+    }
+
+    #[test]
+    fn vectors_and_arrays_take_the_same_steps() {
+        // The same adaptive run, events and control on both storages: the
+        // driver and the method are one code, so the samples are identical.
+        let law = |x: &[f64]| -40.0 * x[0] - 6.0 * x[1];
+        let mut arrays = Vec::new();
+        let a = Simulation::until(3.0)
+            .control(0.05, |s| Ok([law(&s.x)]))
+            .stop_when("back", |s| -(s.x[0] + 0.1))
+            .run(
+                &Cart,
+                &mut Dopri5::new(Tolerance::uniform(1e-9, 1e-9, 1e-12)),
+                0.0,
+                [1.0, 0.0],
+                [0.0],
+                |s| arrays.push((s.t, s.x.to_vec())),
+            )
+            .expect("runs");
+        let mut vectors = Vec::new();
+        let v = DynSimulation::until(3.0)
+            .control(0.05, |s| Ok(vec![law(&s.x)]))
+            .stop_when("back", |s| -(s.x[0] + 0.1))
+            .integrate(
+                &VecCart,
+                &mut Dopri5::new(Tolerance::uniform(1e-9, 1e-9, 1e-12)),
+                0.0,
+                vec![1.0, 0.0],
+                vec![0.0],
+                |s| vectors.push((s.t, s.x.clone())),
+            )
+            .expect("runs");
+        let cost = |s: &Summary| (s.t, s.steps, s.rejected, s.rhs_evaluations, s.control_updates);
+        assert_eq!(cost(&a), cost(&v));
+        assert_eq!(arrays, vectors);
+        assert!(a.t > 0.2 && a.t < 1.0, "stopped at {}", a.t);
+        assert_eq!(v.stopped_by.as_deref(), Some("back"));
+        assert!(arrays.len() > 10, "{} samples", arrays.len());
     }
 }

@@ -1,7 +1,14 @@
 //! Integrators behind one trait: fixed-step RK4, adaptive Dormand-Prince
 //! 5(4) with error control, and the implicit Radau IIA method [`Radau5`]
-//! for stiff models, on fixed-size states.
+//! for stiff models.
+//!
+//! A [`Method`] steps any [`State`]: the arrays of generated models, whose
+//! sizes are constants, and the vectors of a model interpreted from its
+//! file, whose sizes are known only at run time. RK4 and Dormand-Prince are
+//! written once for both; Radau's matrices are sized at compile time, so it
+//! steps arrays only. [`Integrator`] is a method on arrays of one size.
 
+use crate::State;
 use std::fmt;
 
 mod lu;
@@ -112,36 +119,70 @@ impl<E: fmt::Display> fmt::Display for StepError<E> {
 
 impl<E: fmt::Debug + fmt::Display> std::error::Error for StepError<E> {}
 
-fn axpy<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
-    std::array::from_fn(|i| x[i] + h * terms.iter().map(|(c, k)| c * k[i]).sum::<f64>())
+fn axpy<S: State>(x: &S, h: f64, terms: &[(f64, &S)]) -> S {
+    let mut y = x.clone();
+    for (i, yi) in y.as_mut().iter_mut().enumerate() {
+        *yi += h * terms.iter().map(|(c, k)| c * k.as_ref()[i]).sum::<f64>();
+    }
+    y
 }
 
 /// `f(t, y)`, with a failure or a non-finite derivative turned into a
 /// [`StepError`] that records where it happened.
-fn checked<const N: usize, E>(
-    f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-    t: f64,
-    y: &[f64; N],
-) -> Result<[f64; N], StepError<E>> {
+fn checked<S: State, E>(f: &mut impl FnMut(f64, &S) -> Result<S, E>, t: f64, y: &S) -> Result<S, StepError<E>> {
     let k = f(t, y).map_err(|error| StepError::Rhs {
         t,
-        state: y.to_vec(),
+        state: y.as_ref().to_vec(),
         error,
     })?;
-    if k.iter().all(|v| v.is_finite()) {
+    if k.as_ref().iter().all(|v| v.is_finite()) {
         Ok(k)
     } else {
-        Err(StepError::NonFinite { t, state: y.to_vec() })
+        Err(StepError::NonFinite {
+            t,
+            state: y.as_ref().to_vec(),
+        })
     }
 }
 
-/// One step of a one-step method. The caller supplies `dx = f(t, x)`,
-/// which it has anyway (it reports the multipliers there), so the first
-/// stage is never computed twice.
-pub trait Integrator<const N: usize> {
+/// One step of a one-step method on states `S`. The caller supplies
+/// `dx = f(t, x)`, which it has anyway (it reports the multipliers there),
+/// so the first stage is never computed twice.
+pub trait Method<S> {
     /// Advances from `(t, x)` by one step that ends at or before `t_max`,
     /// returning the new time (exactly `t_max` when the step was cut to
     /// reach it) and state.
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
+        t: f64,
+        x: &S,
+        dx: &S,
+        t_max: f64,
+    ) -> Result<(f64, S), StepError<E>>;
+
+    /// One step of exactly `h` with no error control, for finding where an
+    /// event happened inside a step already accepted.
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
+        t: f64,
+        x: &S,
+        dx: &S,
+        h: f64,
+    ) -> Result<S, StepError<E>>;
+
+    /// Steps rejected by error control so far.
+    fn rejected(&self) -> usize {
+        0
+    }
+}
+
+/// A [`Method`] on states of `N` components in an array, as generated
+/// models have them. Every method on arrays is one; a caller may also
+/// implement it directly (to choose a method at run time, say).
+pub trait Integrator<const N: usize> {
+    /// [`Method::step`].
     fn step<E>(
         &mut self,
         f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
@@ -151,8 +192,7 @@ pub trait Integrator<const N: usize> {
         t_max: f64,
     ) -> Result<(f64, [f64; N]), StepError<E>>;
 
-    /// One step of exactly `h` with no error control, for finding where an
-    /// event happened inside a step already accepted.
+    /// [`Method::step_exact`].
     fn step_exact<E>(
         &mut self,
         f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
@@ -162,9 +202,69 @@ pub trait Integrator<const N: usize> {
         h: f64,
     ) -> Result<[f64; N], StepError<E>>;
 
-    /// Steps rejected by error control so far.
+    /// [`Method::rejected`].
     fn rejected(&self) -> usize {
         0
+    }
+}
+
+impl<const N: usize, M: Method<[f64; N]>> Integrator<N> for M {
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E>> {
+        Method::step(self, f, t, x, dx, t_max)
+    }
+
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E>> {
+        Method::step_exact(self, f, t, x, dx, h)
+    }
+
+    fn rejected(&self) -> usize {
+        Method::rejected(self)
+    }
+}
+
+/// An [`Integrator`] as the [`Method`] on its arrays, for the simulation
+/// driver, which steps any state.
+pub(crate) struct Arrays<'i, I>(pub(crate) &'i mut I);
+
+impl<const N: usize, I: Integrator<N>> Method<[f64; N]> for Arrays<'_, I> {
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        t_max: f64,
+    ) -> Result<(f64, [f64; N]), StepError<E>> {
+        Integrator::step(self.0, f, t, x, dx, t_max)
+    }
+
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        t: f64,
+        x: &[f64; N],
+        dx: &[f64; N],
+        h: f64,
+    ) -> Result<[f64; N], StepError<E>> {
+        Integrator::step_exact(self.0, f, t, x, dx, h)
+    }
+
+    fn rejected(&self) -> usize {
+        Integrator::rejected(self.0)
     }
 }
 
@@ -176,32 +276,32 @@ pub struct Rk4 {
     pub h: f64,
 }
 
-impl<const N: usize> Integrator<N> for Rk4 {
+impl<S: State> Method<S> for Rk4 {
     fn step<E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
         t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E>> {
+    ) -> Result<(f64, S), StepError<E>> {
         let (end, h) = if self.h >= t_max - t {
             (t_max, t_max - t)
         } else {
             (t + self.h, self.h)
         };
-        let y = self.step_exact(f, t, x, dx, h).map_err(|e| e.at_start(t, x))?;
+        let y = Method::step_exact(self, f, t, x, dx, h).map_err(|e| e.at_start(t, x.as_ref()))?;
         Ok((end, y))
     }
 
     fn step_exact<E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
         t: f64,
-        x: &[f64; N],
-        k1: &[f64; N],
+        x: &S,
+        k1: &S,
         h: f64,
-    ) -> Result<[f64; N], StepError<E>> {
+    ) -> Result<S, StepError<E>> {
         let k2 = checked(f, t + h / 2.0, &axpy(x, h / 2.0, &[(1.0, k1)]))?;
         let k3 = checked(f, t + h / 2.0, &axpy(x, h / 2.0, &[(1.0, &k2)]))?;
         let k4 = checked(f, t + h, &axpy(x, h, &[(1.0, &k3)]))?;
@@ -266,10 +366,15 @@ impl Tolerance {
 
 /// A first step from the sizes of the state and its derivative (Hairer,
 /// Nørsett & Wanner, Solving ODEs I, II.4).
-fn first_step<const N: usize>(tol: &Tolerance, x: &[f64; N], dx: &[f64; N]) -> f64 {
-    let norm = |v: &[f64; N]| {
-        let s: f64 = (0..N).map(|i| (v[i] / tol.scale(i, x[i])).powi(2)).sum();
-        (s / N.max(1) as f64).sqrt()
+fn first_step(tol: &Tolerance, x: &[f64], dx: &[f64]) -> f64 {
+    let norm = |v: &[f64]| {
+        let s: f64 = v
+            .iter()
+            .zip(x)
+            .enumerate()
+            .map(|(i, (v, x))| (v / tol.scale(i, *x)).powi(2))
+            .sum();
+        (s / v.len().max(1) as f64).sqrt()
     };
     let (d0, d1) = (norm(x), norm(dx));
     if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }
@@ -333,14 +438,14 @@ impl Dopri5 {
     }
 
     /// The fifth-order solution after `h` and the scaled error estimate.
-    fn attempt<const N: usize, E2>(
+    fn attempt<S: State, E2>(
         &self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E2>,
         t: f64,
-        x: &[f64; N],
-        k1: &[f64; N],
+        x: &S,
+        k1: &S,
         h: f64,
-    ) -> Result<([f64; N], f64), StepError<E2>> {
+    ) -> Result<(S, f64), StepError<E2>> {
         let k2 = checked(f, t + C[1] * h, &axpy(x, h, &[(A2[0], k1)]))?;
         let k3 = checked(f, t + C[2] * h, &axpy(x, h, &[(A3[0], k1), (A3[1], &k2)]))?;
         let k4 = checked(f, t + C[3] * h, &axpy(x, h, &[(A4[0], k1), (A4[1], &k2), (A4[2], &k3)]))?;
@@ -360,35 +465,41 @@ impl Dopri5 {
         )?;
         let next = axpy(x, h, &[(B[0], k1), (B[2], &k3), (B[3], &k4), (B[4], &k5), (B[5], &k6)]);
         let k7 = checked(f, t + h, &next)?;
-        let ks = [k1, &k2, &k3, &k4, &k5, &k6, &k7];
-        let sum = (0..N)
+        let ks = [k1, &k2, &k3, &k4, &k5, &k6, &k7].map(|k| k.as_ref());
+        let (x0, x1) = (x.as_ref(), next.as_ref());
+        let n = x0.len();
+        let sum = (0..n)
             .map(|i| {
                 let e = h * (0..7).map(|s| E[s] * ks[s][i]).sum::<f64>();
-                let scale = self.tol.scale(i, x[i].abs().max(next[i].abs()));
+                let scale = self.tol.scale(i, x0[i].abs().max(x1[i].abs()));
                 (e / scale).powi(2)
             })
             .sum::<f64>();
-        Ok((next, (sum / N.max(1) as f64).sqrt()))
+        Ok((next, (sum / n.max(1) as f64).sqrt()))
     }
 }
 
-impl<const N: usize> Integrator<N> for Dopri5 {
+impl<S: State> Method<S> for Dopri5 {
     fn step<E2>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E2>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
         t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E2>> {
-        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
+    ) -> Result<(f64, S), StepError<E2>> {
+        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x.as_ref(), dx.as_ref()));
         loop {
             let cut = proposal >= t_max - t;
             let h = if cut { t_max - t } else { proposal };
             // A trial state that fails is a step too long, not the end.
             let (next, err, why) = match self.attempt(f, t, x, dx, h) {
                 Ok((next, err)) => (next, err, Rejection::Error),
-                Err(e) => (*x, f64::INFINITY, e.into_rejection().map_err(|e| e.at_start(t, x))?),
+                Err(e) => (
+                    x.clone(),
+                    f64::INFINITY,
+                    e.into_rejection().map_err(|e| e.at_start(t, x.as_ref()))?,
+                ),
             };
             let factor = if err == 0.0 {
                 5.0
@@ -407,7 +518,7 @@ impl<const N: usize> Integrator<N> for Dopri5 {
             if proposal < self.tol.min_step {
                 return Err(StepError::StepUnderflow {
                     t,
-                    state: x.to_vec(),
+                    state: x.as_ref().to_vec(),
                     h: proposal,
                     last: Some(why),
                 });
@@ -417,12 +528,12 @@ impl<const N: usize> Integrator<N> for Dopri5 {
 
     fn step_exact<E2>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E2>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E2>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
         h: f64,
-    ) -> Result<[f64; N], StepError<E2>> {
+    ) -> Result<S, StepError<E2>> {
         Ok(self.attempt(f, t, x, dx, h)?.0)
     }
 
@@ -433,7 +544,7 @@ impl<const N: usize> Integrator<N> for Dopri5 {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{Dopri5, Integrator, Radau5, Rejection, Rk4, StepError, Tolerance};
 
     fn oscillator(_: f64, x: &[f64; 2]) -> Result<[f64; 2], ()> {
         Ok([x[1], -x[0]])

@@ -33,7 +33,7 @@ use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
 use super::lu::Lu;
 
-use super::{Integrator, Rejection, StepError, Tolerance, checked, first_step};
+use super::{Method, Rejection, StepError, Tolerance, checked, first_step};
 
 /// The collocation nodes `c₁`, `c₂` (`c₃ = 1`): `(4 ∓ √6)/10`.
 const C1: f64 = 0.155_051_025_721_682_2;
@@ -496,7 +496,7 @@ fn polynomial<const N: usize>(z: &[[f64; N]; 3]) -> [[f64; N]; 3] {
     p
 }
 
-impl<const N: usize> Integrator<N> for Radau5<N> {
+impl<const N: usize> Method<[f64; N]> for Radau5<N> {
     fn step<E>(
         &mut self,
         f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
@@ -686,7 +686,7 @@ mod tests {
     }
 
     fn integrate<const N: usize>(
-        method: &mut impl Integrator<N>,
+        method: &mut impl Method<[f64; N]>,
         f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], ()>,
         y0: [f64; N],
         t_end: f64,
