@@ -40,7 +40,7 @@ impl std::error::Error for ProjectError {}
 
 /// Newton iterations allowed for the position constraints: a step's drift
 /// is tiny, so more than a few means the pose is near a singularity.
-const MAX_ITERATIONS: usize = 10;
+pub(crate) const MAX_ITERATIONS: usize = 10;
 
 impl From<SolveError> for ProjectError {
     fn from(_: SolveError) -> ProjectError {
