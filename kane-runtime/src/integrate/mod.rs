@@ -268,6 +268,10 @@ impl<const N: usize, I: Integrator<N>> Method<[f64; N]> for Arrays<'_, I> {
     }
 }
 
+/// What is left of a step to `t_max` below which a fixed step stretches to
+/// reach it, relative to the times: a few roundings.
+const SLIVER: f64 = 1e-12;
+
 /// The classical fourth-order Runge-Kutta method with a fixed step (cut
 /// short only to land on `t_max`).
 #[derive(Clone, Copy, Debug)]
@@ -285,7 +289,11 @@ impl<S: State> Method<S> for Rk4 {
         dx: &S,
         t_max: f64,
     ) -> Result<(f64, S), StepError<E>> {
-        let (end, h) = if self.h >= t_max - t {
+        // A step that ends within rounding of t_max lands on it: sampling
+        // every 0.004 s with steps of 1e-3 s would otherwise leave a sliver
+        // of 1e-18 s at every other instant, a step of its own.
+        let sliver = SLIVER * t_max.abs().max(self.h);
+        let (end, h) = if self.h >= t_max - t - sliver {
             (t_max, t_max - t)
         } else {
             (t + self.h, self.h)
@@ -558,6 +566,24 @@ mod tests {
             (t, x) = method.step(&mut oscillator, t, &x, &dx, t_end)?;
         }
         Ok(x)
+    }
+
+    #[test]
+    fn rk4_lands_on_instants_its_steps_miss_by_rounding() {
+        // 0.004 is not four steps of 1e-3 in binary: without stretching,
+        // some instants would take a fifth step of about 1e-18 s.
+        let (mut t, mut x, mut steps) = (0.0, [1.0, 0.0], 0);
+        for k in 1..=250 {
+            let t_max = k as f64 * 0.004;
+            while t < t_max {
+                let dx = oscillator(t, &x).expect("finite");
+                (t, x) = Rk4 { h: 1e-3 }.step(&mut oscillator, t, &x, &dx, t_max).expect("steps");
+                steps += 1;
+            }
+            assert_eq!(t, t_max);
+        }
+        assert_eq!(steps, 1000);
+        assert!((x[0] - 1f64.cos()).abs() < 1e-12, "{x:?}");
     }
 
     #[test]
