@@ -3,7 +3,8 @@
 //! * [`expr`]: a hash-consed expression DAG with canonical simplification.
 //! * [`diff`]: partial and total time differentiation, memoised.
 //! * [`eval`], [`subs`], [`cse`]: numeric evaluation, substitution, and
-//!   common-subexpression elimination into a straight-line program.
+//!   common-subexpression elimination into a straight-line program, and
+//!   [`tape`]: that program as register code, run without a compiler.
 //! * [`mech`]: frames, vectors, points, bodies, and Kane's method with
 //!   constraints and their multipliers.
 //! * [`linearize`]: Jacobians of the constrained equations about an
@@ -21,6 +22,7 @@ pub mod mech;
 pub mod model;
 mod nested_sums;
 pub mod subs;
+pub mod tape;
 
 pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol, scoped};
 

@@ -436,7 +436,7 @@ fn indices(b: &Built) -> Result<TokenStream, Error> {
 
 /// The position-level constraints `g(q, t) = 0`: configuration constraints
 /// and prescribed motions.
-fn holonomic(b: &Built) -> Vec<Expr> {
+pub(crate) fn holonomic(b: &Built) -> Vec<Expr> {
     b.equations
         .constraints
         .iter()
