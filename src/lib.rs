@@ -3,9 +3,12 @@
 //! * [`dsl`] (`kane-dsl`): the `.kane` language, its parser and checks.
 //! * [`codegen`] (`kane-codegen`): the symbolic engine, Kane's method and
 //!   linearization.
-//! * [`cli`]: the `kane` command (`check`, `eom`, `eval`, `lin`).
+//! * [`cli`]: the `kane` command (`check`, `eom`, `gen`, `eval`, `lin`,
+//!   `simulate`).
+//! * [`interpreted`]: a model run from its file without a Rust compiler.
 
 pub mod cli;
+pub mod interpreted;
 
 pub use kane_codegen as codegen;
 pub use kane_dsl as dsl;
