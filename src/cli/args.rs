@@ -52,6 +52,72 @@ pub enum Command {
         #[arg(long, value_delimiter = ',')]
         states: Option<Vec<String>>,
     },
+    /// Integrate the model from its file (no Rust toolchain needed) and write
+    /// states.csv, summary.json and figures into a run folder.
+    Simulate(Simulate),
+}
+
+/// `kane simulate`'s options.
+#[derive(Args, Debug)]
+pub struct Simulate {
+    /// The `.kane` file.
+    pub file: PathBuf,
+    /// The starting state and the parameters (`--json` prints the summary
+    /// as JSON on stdout).
+    #[command(flatten)]
+    pub point: Point,
+    /// The end time, s.
+    #[arg(long, value_name = "T")]
+    pub until: f64,
+    /// The integrator.
+    #[arg(long, value_enum, default_value_t = Method::Dopri5)]
+    pub method: Method,
+    /// RK4's step, s (default: the sampling interval, at most `T`/1000).
+    #[arg(long, value_name = "H")]
+    pub step: Option<f64>,
+    /// Dormand-Prince's relative tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// Dormand-Prince's absolute tolerance.
+    #[arg(long, default_value_t = 1e-10)]
+    pub atol: f64,
+    /// Write a row every DT seconds (default `T`/500), not at every step.
+    #[arg(long, value_name = "DT")]
+    pub sample_every: Option<f64>,
+    /// Stop when a coordinate, speed, multiplier or scalar output crosses a
+    /// value: `NAME<VALUE` (falls below) or `NAME>VALUE` (rises above).
+    /// Repeatable; the first to happen stops the run.
+    #[arg(long, value_name = "NAME<VALUE")]
+    pub stop_when: Vec<String>,
+    /// Project onto the constraints after each step to this tolerance
+    /// (models with constraints only).
+    #[arg(long, value_name = "TOL", default_value_t = 1e-10)]
+    pub project: f64,
+    /// Fail the run when a constraint residual exceeds this after projection.
+    #[arg(long, value_name = "LIMIT", default_value_t = 1e-6)]
+    pub max_residual: f64,
+    /// The run folder (default `./MODEL-run`, MODEL the file's stem).
+    #[arg(short, long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// An integrator of `kane simulate`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand-Prince 5(4), adaptive.
+    Dopri5,
+    /// Classical Runge-Kutta of order 4, fixed step.
+    Rk4,
+}
+
+impl Method {
+    /// Its name in the summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Rk4 => "rk4",
+        }
+    }
 }
 
 /// Where to evaluate: parameter values and a state.

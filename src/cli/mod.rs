@@ -1,13 +1,20 @@
-//! The `kane` command line: `check`, `eom`, `gen`, `eval` and `lin`.
+//! The `kane` command line: `check`, `eom`, `gen`, `eval`, `lin` and
+//! `simulate`.
 //!
 //! [`run`] takes the arguments and two writers and returns the exit code,
 //! so tests drive it in-process: 0 on success, 1 for a model or evaluation
 //! error, 2 for a usage error.
 
 mod args;
+mod energy;
+mod figures;
 mod load;
 mod params;
 mod report;
+mod run_folder;
+mod run_record;
+mod simulate;
+mod stop;
 
 use args::{Cli, Command};
 use clap::Parser;
@@ -65,6 +72,8 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Lin { file, point, states } => load::built_with_sources(file, err).and_then(|(b, s)| {
             report::lin(&b, point, states.as_deref(), out, err).map_err(|f| load::located(f, &b, &s, err))
         }),
+        Command::Simulate(sim) => load::built_with_sources(&sim.file, err)
+            .and_then(|(b, s)| simulate::simulate(&b, sim, out, err).map_err(|f| load::located(f, &b, &s, err))),
     };
     match result {
         Ok(()) => OK,

@@ -35,7 +35,7 @@ pub fn generate(b: &Built, sources: &SourceMap, path: Option<&Path>, out: &mut d
 
 /// The values at the requested point, made consistent with the
 /// constraints.
-fn state(b: &Built, point: &Point) -> Result<(Values, kane_codegen::linearize::Partition), Failure> {
+pub(super) fn state(b: &Built, point: &Point) -> Result<(Values, kane_codegen::linearize::Partition), Failure> {
     let set = overrides(point)?;
     let names: Vec<String> = b.symbols().map(|s| s.name()).collect();
     for (n, _) in &set {

@@ -1,0 +1,430 @@
+//! `kane simulate`: integrates a model from its file with the runtime's
+//! integrators and driver on its compiled tapes ([`crate::interpreted`]),
+//! and writes the run folder: `states.csv`, `summary.json` and a figure
+//! per group of columns.
+
+use super::args::{Method, Simulate};
+use super::energy::{Drift, Energy, watched};
+use super::run_folder::{RunFolder, SUMMARY};
+use super::run_record::{Columns, Record};
+use super::stop::{Condition, Quantity, Watchable};
+use super::{Failure, report};
+use crate::interpreted::Interpreted;
+use kane_codegen::model::Built;
+use kane_runtime::integrate::{Dopri5, Method as Stepping, Rk4, StepError, Tolerance};
+use kane_runtime::{DynSample, DynSimulation, ProjectError, Residuals, SimError, SolveError, Summary, System};
+use serde_json::{Map, Value, json};
+use std::cell::Cell;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A model whose right-hand sides are counted, so that a failed run still
+/// reports its cost.
+struct Tally<'m> {
+    model: &'m Interpreted,
+    rhs: Cell<usize>,
+}
+
+impl System<Vec<f64>, Vec<f64>, Vec<f64>> for Tally<'_> {
+    fn rhs(&self, t: f64, x: &Vec<f64>, r: &Vec<f64>) -> Result<(Vec<f64>, Vec<f64>), SolveError> {
+        self.rhs.set(self.rhs.get() + 1);
+        self.model.rhs(t, x, r)
+    }
+    fn residuals(&self, t: f64, x: &Vec<f64>, r: &Vec<f64>) -> Residuals {
+        self.model.residuals(t, x, r)
+    }
+    fn project(&self, t: f64, x: &mut Vec<f64>, r: &Vec<f64>, tol: f64) -> Result<Residuals, ProjectError> {
+        self.model.project(t, x, r, tol)
+    }
+}
+
+/// A method whose accepted steps are counted.
+struct Steps<M> {
+    method: M,
+    accepted: usize,
+}
+
+impl<M: Stepping<Vec<f64>>> Stepping<Vec<f64>> for Steps<M> {
+    fn step<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &Vec<f64>) -> Result<Vec<f64>, E>,
+        t: f64,
+        x: &Vec<f64>,
+        dx: &Vec<f64>,
+        t_max: f64,
+    ) -> Result<(f64, Vec<f64>), StepError<E>> {
+        let next = self.method.step(f, t, x, dx, t_max)?;
+        self.accepted += 1;
+        Ok(next)
+    }
+    fn step_exact<E>(
+        &mut self,
+        f: &mut impl FnMut(f64, &Vec<f64>) -> Result<Vec<f64>, E>,
+        t: f64,
+        x: &Vec<f64>,
+        dx: &Vec<f64>,
+        h: f64,
+    ) -> Result<Vec<f64>, StepError<E>> {
+        self.method.step_exact(f, t, x, dx, h)
+    }
+    fn rejected(&self) -> usize {
+        self.method.rejected()
+    }
+}
+
+/// A progress bar on stderr, shown only on a terminal and once the run has
+/// taken a second: short runs and logs stay clean.
+struct Progress {
+    start: Instant,
+    until: f64,
+    terminal: bool,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new(until: f64) -> Progress {
+        Progress {
+            start: Instant::now(),
+            until,
+            terminal: std::io::stderr().is_terminal(),
+            bar: None,
+        }
+    }
+
+    fn at(&mut self, t: f64) {
+        if self.bar.is_none() && self.terminal && self.start.elapsed().as_secs_f64() > 1.0 {
+            let bar = indicatif::ProgressBar::new(1000);
+            if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {msg} ({elapsed})") {
+                bar.set_style(style);
+            }
+            self.bar = Some(bar);
+        }
+        if let Some(bar) = &self.bar {
+            bar.set_position((1000.0 * t / self.until).clamp(0.0, 1000.0) as u64);
+            bar.set_message(format!("t = {t:.4} s of {} s", self.until));
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The column names of `b`'s rows.
+fn columns(b: &Built) -> Columns {
+    let eq = &b.equations;
+    Columns {
+        coordinates: eq.coordinates.iter().map(|s| s.name()).collect(),
+        speeds: eq.speeds.iter().map(|s| s.name()).collect(),
+        multipliers: eq.constraints.iter().map(|c| c.multiplier.clone()).collect(),
+        outputs: b
+            .outputs
+            .iter()
+            .flat_map(|o| match &o.frame {
+                None => vec![o.name.clone()],
+                Some(_) => ["x", "y", "z"].iter().map(|c| format!("{}.{c}", o.name)).collect(),
+            })
+            .collect(),
+    }
+}
+
+/// Checks that `x` is positive and finite.
+fn positive(what: &str, x: f64) -> Result<f64, Failure> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Failure::Usage(format!("{what} must be a positive number, not {x}")))
+    }
+}
+
+/// The run's settings, checked.
+struct Settings {
+    until: f64,
+    sample: f64,
+    method: Method,
+    step: f64,
+}
+
+fn settings(s: &Simulate) -> Result<Settings, Failure> {
+    let until = positive("--until", s.until)?;
+    let sample = positive("--sample-every", s.sample_every.unwrap_or(until / 500.0))?;
+    positive("--rtol", s.rtol)?;
+    positive("--atol", s.atol)?;
+    positive("--project", s.project)?;
+    positive("--max-residual", s.max_residual)?;
+    let step = positive("--step", s.step.unwrap_or(sample.min(until / 1000.0)))?;
+    Ok(Settings {
+        until,
+        sample,
+        method: s.method,
+        step,
+    })
+}
+
+/// The run folder `-o` names, or `./MODEL-run`.
+fn target(s: &Simulate) -> PathBuf {
+    s.out.clone().unwrap_or_else(|| {
+        let stem = s.file.file_stem().map_or("model".into(), |n| n.to_string_lossy());
+        PathBuf::from(format!("{stem}-run"))
+    })
+}
+
+/// What the observer gathers besides the rows.
+#[derive(Default)]
+struct Watch {
+    drift: Drift,
+    residuals: Residuals,
+}
+
+/// `kane simulate`.
+pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let set = settings(s)?;
+    let (values, _) = report::state(b, &s.point)?;
+    let eq = &b.equations;
+    let constants: Vec<f64> = b.constants.iter().map(|c| values.0[c]).collect();
+    let x0: Vec<f64> = eq.coordinates.iter().chain(&eq.speeds).map(|q| values.0[q]).collect();
+    let r0: Vec<f64> = b.inputs.iter().map(|r| values.0[r]).collect();
+    let model = Interpreted::new(b, &constants)?;
+    let columns = columns(b);
+    let (nq, nc) = (eq.coordinates.len(), eq.constraints.len());
+    let names: Vec<(&str, Quantity)> = columns
+        .coordinates
+        .iter()
+        .chain(&columns.speeds)
+        .enumerate()
+        .map(|(i, n)| (n.as_str(), Quantity::State(i)))
+        .chain(
+            columns
+                .multipliers
+                .iter()
+                .enumerate()
+                .map(|(k, n)| (n.as_str(), Quantity::Multiplier(k))),
+        )
+        .chain(
+            columns
+                .outputs
+                .iter()
+                .enumerate()
+                .map(|(j, n)| (n.as_str(), Quantity::Output(j))),
+        )
+        .collect();
+    let watchable = Watchable { names };
+    let conditions: Vec<Condition> = s
+        .stop_when
+        .iter()
+        .map(|c| watchable.parse(c))
+        .collect::<Result<_, _>>()?;
+    let energy = watched(b);
+
+    let folder = RunFolder::create(&target(s))?;
+    let mut record = Record::create(&folder.file("states.csv"), columns.clone()).map_err(Failure::Model)?;
+    let outputs_at = |x: &DynSample| model.outputs(x.t, &x.x, &x.r, &x.dx[nq..]);
+    let mut watch = Watch::default();
+    let mut progress = Progress::new(set.until);
+    let clock = Instant::now();
+    let tally = Tally {
+        model: &model,
+        rhs: Cell::new(0),
+    };
+    let (result, steps, rejected) = {
+        let mut driver = DynSimulation::until(set.until).sample_every(set.sample);
+        if nc > 0 {
+            driver = driver.project(s.project).max_residual(s.max_residual);
+        }
+        for c in &conditions {
+            let c = c.clone();
+            driver = driver.stop_when(&c.text.clone(), move |x| {
+                let v = match c.quantity {
+                    Quantity::State(i) => x.x[i],
+                    Quantity::Multiplier(k) => x.lambda[k],
+                    Quantity::Output(j) => outputs_at(x)[j],
+                };
+                c.g(v)
+            });
+        }
+        let observe = |x: &DynSample| {
+            let outputs = outputs_at(x);
+            let (kinetic, potential) = model.energy(x.t, &x.x, &x.r);
+            match energy {
+                Ok(Energy::Output(j)) => watch.drift.record(outputs[j], kinetic),
+                Ok(Energy::Mechanical) => watch.drift.record(kinetic + potential, kinetic),
+                Err(_) => {}
+            }
+            if nc > 0 {
+                let r = model.residuals(x.t, &x.x, &x.r);
+                watch.residuals.position = watch.residuals.position.max(r.position);
+                watch.residuals.velocity = watch.residuals.velocity.max(r.velocity);
+            }
+            let row = x.x.iter().chain(&x.lambda).chain(&outputs).copied().collect();
+            record.row(x.t, row);
+            progress.at(x.t);
+        };
+        match set.method {
+            Method::Dopri5 => run(
+                &mut driver,
+                &tally,
+                Dopri5::new(Tolerance::uniform(s.rtol, s.atol, 1e-12 * set.until.max(1.0))),
+                x0,
+                r0,
+                observe,
+            ),
+            Method::Rk4 => run(&mut driver, &tally, Rk4 { h: set.step }, x0, r0, observe),
+        }
+    };
+    progress.finish();
+    let wall = clock.elapsed().as_secs_f64();
+    record.finish().map_err(Failure::Model)?;
+    let figures = record.figures(&folder.file("")).map_err(Failure::Model)?;
+
+    let mut summary = Map::new();
+    summary.insert("model".into(), json!(b.name));
+    summary.insert("file".into(), json!(s.file.display().to_string()));
+    summary.insert("completed".into(), json!(result.is_ok()));
+    summary.insert("method".into(), json!(set.method.name()));
+    match set.method {
+        Method::Dopri5 => {
+            summary.insert("rtol".into(), json!(s.rtol));
+            summary.insert("atol".into(), json!(s.atol));
+        }
+        Method::Rk4 => {
+            summary.insert("step".into(), json!(set.step));
+        }
+    }
+    summary.insert("until".into(), json!(set.until));
+    summary.insert("sample_every".into(), json!(set.sample));
+    let final_time = match &result {
+        Ok(done) => done.t,
+        Err(e) => e.t,
+    };
+    summary.insert("final_time".into(), json!(final_time));
+    summary.insert(
+        "stopped_by".into(),
+        json!(result.as_ref().ok().and_then(|d: &Summary| d.stopped_by.clone())),
+    );
+    summary.insert("steps".into(), json!(steps));
+    summary.insert("rejected_steps".into(), json!(rejected));
+    summary.insert("rhs_evaluations".into(), json!(tally.rhs.get()));
+    summary.insert("rows".into(), json!(record.rows()));
+    summary.insert("wall_seconds".into(), json!(wall));
+    if nc > 0 {
+        let worst = match &result {
+            Ok(done) => Residuals {
+                position: watch.residuals.position.max(done.worst_residuals.position),
+                velocity: watch.residuals.velocity.max(done.worst_residuals.velocity),
+            },
+            Err(_) => watch.residuals,
+        };
+        summary.insert(
+            "max_constraint_residuals".into(),
+            json!({"position": worst.position, "velocity": worst.velocity}),
+        );
+    }
+    summary.insert(
+        "energy".into(),
+        match energy {
+            Ok(e) => json!({
+                "source": e.source(),
+                "initial": watch.drift.initial(),
+                "relative_drift": watch.drift.relative(),
+            }),
+            Err(why) => json!({ "not_watched": why }),
+        },
+    );
+    summary.insert(
+        "files".into(),
+        json!(
+            std::iter::once("states.csv")
+                .chain(figures.iter().map(String::as_str))
+                .collect::<Vec<_>>()
+        ),
+    );
+    if let Err(e) = &result {
+        let state: Map<String, Value> = columns
+            .coordinates
+            .iter()
+            .chain(&columns.speeds)
+            .zip(&e.state)
+            .map(|(n, v)| (n.clone(), json!(v)))
+            .collect();
+        summary.insert(
+            "failure".into(),
+            json!({"time": e.t, "reason": e.cause.to_string(), "state": state}),
+        );
+    }
+    let text = serde_json::to_string_pretty(&Value::Object(summary.clone())).expect("JSON of numbers and strings");
+    std::fs::write(folder.file(SUMMARY), format!("{text}\n"))
+        .map_err(|e| Failure::Model(format!("cannot write {SUMMARY}: {e}")))?;
+    let place = folder.finish()?;
+    report_run(&place, &summary, s.point.json, out)?;
+    match result {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            let _ = writeln!(
+                err,
+                "error: the run failed at t = {} s: {} (its rows up to then are in {})",
+                e.t,
+                e.cause,
+                place.display()
+            );
+            Err(Failure::Model(String::new()))
+        }
+    }
+}
+
+/// The driver's run with `method`, counting its steps.
+fn run<M: Stepping<Vec<f64>>>(
+    driver: &mut DynSimulation<'_>,
+    model: &Tally<'_>,
+    method: M,
+    x0: Vec<f64>,
+    r0: Vec<f64>,
+    observe: impl FnMut(&DynSample),
+) -> (Result<Summary, SimError>, usize, usize) {
+    let mut steps = Steps { method, accepted: 0 };
+    let result = driver.integrate(model, &mut steps, 0.0, x0, r0, observe);
+    (result, steps.accepted, steps.rejected())
+}
+
+/// The summary on `out`: JSON, or a few lines of text.
+fn report_run(place: &Path, summary: &Map<String, Value>, as_json: bool, out: &mut dyn Write) -> Result<(), Failure> {
+    let text = if as_json {
+        format!("{}\n", Value::Object(summary.clone()))
+    } else {
+        let get = |k: &str| summary.get(k).map_or(String::from("-"), |v| v.to_string());
+        let mut text = format!(
+            "model {}: {} to t = {} s ({} steps, {} right-hand sides, {} rejected)\n",
+            summary["model"].as_str().unwrap_or(""),
+            if summary["completed"] == json!(true) {
+                "ran"
+            } else {
+                "failed"
+            },
+            get("final_time"),
+            get("steps"),
+            get("rhs_evaluations"),
+            get("rejected_steps"),
+        );
+        if let Some(by) = summary["stopped_by"].as_str() {
+            text.push_str(&format!("stopped by {by}\n"));
+        }
+        if let Some(r) = summary.get("max_constraint_residuals") {
+            text.push_str(&format!(
+                "max constraint residuals: position {}, velocity {}\n",
+                r["position"], r["velocity"]
+            ));
+        }
+        if let Some(drift) = summary["energy"].get("relative_drift") {
+            text.push_str(&format!(
+                "energy drift ({}): {drift}\n",
+                summary["energy"]["source"].as_str().unwrap_or("")
+            ));
+        }
+        text.push_str(&format!("wrote {}\n", place.display()));
+        text
+    };
+    out.write_all(text.as_bytes())
+        .map_err(|e| Failure::Model(format!("cannot write the output: {e}")))
+}
