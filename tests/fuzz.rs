@@ -1,13 +1,14 @@
 //! Grammar-aware fuzzing of the `kane` command: the gallery models with
 //! tokens deleted, repeated, replaced and swapped, expressions nested past
 //! the nesting limit, lines thousands of terms long, odd Unicode and bytes
-//! that are not UTF-8. Every case runs `check`, `eom`, `gen`, `eval` and
-//! `lin` in-process on a thread with the 8 MiB stack of a program's main
-//! thread, so a stack overflow aborts the test as it would abort `kane`.
-//! Each case must finish within [`CASE_LIMIT`], never panic, and exit 0, or
-//! 1 with a diagnostic at `FILE:LINE:COL`. The one exception: `eval` and
-//! `lin` may fail on numbers rather than the source (a singular mass
-//! matrix), with `error: ...` and no location.
+//! that are not UTF-8. Every case runs `check`, `eom`, `gen`, `eval`,
+//! `lin` and a short `simulate` in-process on a thread with the 8 MiB stack
+//! of a program's main thread, so a stack overflow aborts the test as it
+//! would abort `kane`. Each case must finish within [`CASE_LIMIT`], never
+//! panic, and exit 0, or 1 with a diagnostic at `FILE:LINE:COL`. The one
+//! exception: `eval`, `lin` and `simulate` may fail on numbers rather than
+//! the source (a singular mass matrix, a run that diverges), with
+//! `error: ...` and no location.
 //!
 //! `KANE_FUZZ_CASES` sets the number of cases (default 150, about 30 s in a
 //! debug build; the full run is `KANE_FUZZ_CASES=100000 cargo test
@@ -22,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
 
-/// The time one case may take for all five commands.
+/// The time one case may take for all six commands.
 const CASE_LIMIT: Duration = Duration::from_secs(10);
 
 /// The seed corpus: every gallery model small enough to build quickly.
@@ -219,12 +220,19 @@ struct Outcome {
 
 fn run_all(path: &Path) -> Vec<Outcome> {
     let p = path.as_os_str();
-    let commands: [(&'static str, &[&str]); 5] = [
+    let run = path.with_extension("run");
+    let run = run.to_str().expect("utf-8");
+    let commands: [(&'static str, &[&str]); 6] = [
         ("check", &[]),
         ("eom", &[]),
         ("gen", &[]),
         ("eval", &["--json"]),
         ("lin", &["--json"]),
+        // A short run on a small budget: a mutated model may be stiff.
+        (
+            "simulate",
+            &["--until", "0.05", "--max-steps", "500", "--json", "-o", run],
+        ),
     ];
     commands
         .iter()
@@ -259,7 +267,7 @@ fn judge(outcomes: &[Outcome], name: &str) -> Option<String> {
             0 => return None,
             1 if located(&o.stderr, name) => return None,
             // Numbers, not the source: a singular matrix, a failed solve.
-            1 if matches!(o.command, "eval" | "lin") && o.stderr.starts_with("error: ") => return None,
+            1 if matches!(o.command, "eval" | "lin" | "simulate") && o.stderr.starts_with("error: ") => return None,
             1 => "exit 1 without FILE:LINE:COL",
             _ => "an exit code other than 0 or 1",
         };
@@ -296,6 +304,7 @@ fn run_case(dir: &Path, case: usize, bytes: Vec<u8>) -> Result<(), String> {
         Err(_) => Err(format!("took more than {CASE_LIMIT:?}")),
     };
     let _ = std::fs::remove_file(&path);
+    let _ = std::fs::remove_dir_all(path.with_extension("run"));
     verdict
 }
 

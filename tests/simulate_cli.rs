@@ -258,6 +258,21 @@ fn a_bad_model_file_is_reported_at_file_line_col() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("bad.kane:5:24"), "{err}");
     assert!(!run.exists());
+    // External functions are the host's code: refused at their declaration.
+    let (code, _, err) = kane(&[
+        "simulate",
+        &model("planar_knee"),
+        "--until",
+        "1",
+        "-o",
+        run.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("planar_knee.kane:") && err.contains("cannot run external function"),
+        "{err}"
+    );
+    assert!(!run.exists());
     let (code, _, err) = kane(&["simulate", "/no/such/model.kane", "--until", "1"]);
     assert_eq!(code, 2);
     assert!(err.contains("cannot read /no/such/model.kane"), "{err}");
@@ -307,4 +322,40 @@ fn a_diverging_run_keeps_its_rows_and_says_when_it_failed() {
         s["energy"]["not_watched"].as_str().expect("why").contains("forces"),
         "{s}"
     );
+}
+
+#[test]
+fn a_run_past_its_step_budget_fails_with_its_rows_kept() {
+    let dir = scratch("budget");
+    let run = dir.join("run");
+    let (code, _, err) = kane(&[
+        "simulate",
+        &model("pendulum"),
+        "--until",
+        "10",
+        "--set",
+        "q=1",
+        "--method",
+        "rk4",
+        "--step",
+        "0.01",
+        "--sample-every",
+        "0.01",
+        "--max-steps",
+        "25",
+        "-o",
+        run.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("the run failed at t = 0.25") && err.contains("--max-steps"),
+        "{err}"
+    );
+    let s = summary(&run);
+    assert_eq!((s["completed"].as_bool(), s["steps"].as_u64()), (Some(false), Some(25)));
+    assert_eq!(s["failure"]["time"], 0.25);
+    let rows = states(&run).1;
+    assert_eq!(rows.len(), 26, "from 0 to 0.25 s");
+    let last = rows.last().expect("rows");
+    assert_eq!(s["failure"]["state"]["q"].as_f64(), Some(last[1]));
 }

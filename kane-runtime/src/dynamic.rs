@@ -1,6 +1,6 @@
 //! The constrained solve and the projection onto the constraints on
 //! matrices sized at run time, for a model read from its file. They take
-//! the same steps as [`crate::solve`] and [`crate::project`] (range space
+//! the same steps as [`solve`](crate::solve()) and [`project`](crate::project()) (range space
 //! first, the augmented LU when `M` is only semi-definite; Gauss-Newton of
 //! least change for the coordinates, least kinetic energy for the speeds),
 //! with nalgebra's factorisations: the fixed-size ones are written out
@@ -62,7 +62,7 @@ fn range_space(
     Some((free + m_at * &lambda, lambda))
 }
 
-/// Projects `(q, u)` onto the constraints, as [`crate::project`] does:
+/// Projects `(q, u)` onto the constraints, as [`project`](crate::project()) does:
 /// `position` gives `g(q)` and its Jacobian, `velocity` the mass matrix
 /// and `A`, `b` of `A u + b = 0`.
 pub fn project_dynamic(

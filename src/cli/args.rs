@@ -96,6 +96,10 @@ pub struct Simulate {
     /// Fail the run when a constraint residual exceeds this after projection.
     #[arg(long, value_name = "LIMIT", default_value_t = 1e-6)]
     pub max_residual: f64,
+    /// Fail the run after this many accepted steps: a model that needs
+    /// vanishing steps (a stiff one) ends with a message, not a hang.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000)]
+    pub max_steps: usize,
     /// The run folder (default `./MODEL-run`, MODEL the file's stem).
     #[arg(short, long, value_name = "DIR")]
     pub out: Option<PathBuf>,

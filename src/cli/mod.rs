@@ -73,7 +73,7 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             report::lin(&b, point, states.as_deref(), out, err).map_err(|f| load::located(f, &b, &s, err))
         }),
         Command::Simulate(sim) => load::built_with_sources(&sim.file, err)
-            .and_then(|(b, s)| simulate::simulate(&b, sim, out, err).map_err(|f| load::located(f, &b, &s, err))),
+            .and_then(|(b, s)| simulate::simulate(&b, &s, sim, out, err).map_err(|f| load::located(f, &b, &s, err))),
     };
     match result {
         Ok(()) => OK,

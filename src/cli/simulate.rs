@@ -11,8 +11,11 @@ use super::stop::{Condition, Quantity, Watchable};
 use super::{Failure, report};
 use crate::interpreted::Interpreted;
 use kane_codegen::model::Built;
+use kane_dsl::{Diagnostic, SourceMap, render_all};
 use kane_runtime::integrate::{Dopri5, Method as Stepping, Rk4, StepError, Tolerance};
-use kane_runtime::{DynSample, DynSimulation, ProjectError, Residuals, SimError, SolveError, Summary, System};
+use kane_runtime::{
+    DynSample, DynSimulation, INTERRUPTED, ProjectError, Residuals, SimError, SolveError, Summary, System,
+};
 use serde_json::{Map, Value, json};
 use std::cell::Cell;
 use std::io::{IsTerminal, Write};
@@ -40,12 +43,12 @@ impl System<Vec<f64>, Vec<f64>, Vec<f64>> for Tally<'_> {
 }
 
 /// A method whose accepted steps are counted.
-struct Steps<M> {
+struct Steps<'c, M> {
     method: M,
-    accepted: usize,
+    accepted: &'c Cell<usize>,
 }
 
-impl<M: Stepping<Vec<f64>>> Stepping<Vec<f64>> for Steps<M> {
+impl<M: Stepping<Vec<f64>>> Stepping<Vec<f64>> for Steps<'_, M> {
     fn step<E>(
         &mut self,
         f: &mut impl FnMut(f64, &Vec<f64>) -> Result<Vec<f64>, E>,
@@ -55,7 +58,7 @@ impl<M: Stepping<Vec<f64>>> Stepping<Vec<f64>> for Steps<M> {
         t_max: f64,
     ) -> Result<(f64, Vec<f64>), StepError<E>> {
         let next = self.method.step(f, t, x, dx, t_max)?;
-        self.accepted += 1;
+        self.accepted.set(self.accepted.get() + 1);
         Ok(next)
     }
     fn step_exact<E>(
@@ -177,11 +180,44 @@ fn target(s: &Simulate) -> PathBuf {
 struct Watch {
     drift: Drift,
     residuals: Residuals,
+    /// The last state observed.
+    last: Vec<f64>,
+}
+
+/// A run that did not finish: when, where and why.
+struct Failed {
+    t: f64,
+    state: Vec<f64>,
+    reason: String,
+}
+
+/// Refuses a model with external functions at their declaration: their
+/// code is the host program's, which a model read from its file lacks.
+fn no_host_code(b: &Built, sources: &SourceMap, err: &mut dyn Write) -> Result<(), Failure> {
+    let Some(first) = b.declared.externals.first() else {
+        return Ok(());
+    };
+    let d = Diagnostic::error(
+        "host-code",
+        first.span,
+        format!("`kane simulate` cannot run external function `{}`", first.name),
+    )
+    .label("its values come from the host program's code")
+    .help("generate the model with `kane gen` and run it with kane-runtime, implementing its `Host` trait");
+    let _ = write!(err, "{}", render_all(&[d], sources));
+    Err(Failure::Model(String::new()))
 }
 
 /// `kane simulate`.
-pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+pub fn simulate(
+    b: &Built,
+    sources: &SourceMap,
+    s: &Simulate,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<(), Failure> {
     let set = settings(s)?;
+    no_host_code(b, sources, err)?;
     let (values, _) = report::state(b, &s.point)?;
     let eq = &b.equations;
     let constants: Vec<f64> = b.constants.iter().map(|c| values.0[c]).collect();
@@ -229,11 +265,14 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
         model: &model,
         rhs: Cell::new(0),
     };
-    let (result, steps, rejected) = {
+    let steps_taken = Cell::new(0);
+    let (result, rejected) = {
         let mut driver = DynSimulation::until(set.until).sample_every(set.sample);
         if nc > 0 {
             driver = driver.project(s.project).max_residual(s.max_residual);
         }
+        let taken = &steps_taken;
+        driver = driver.interrupt_when(move || taken.get() >= s.max_steps);
         for c in &conditions {
             let c = c.clone();
             driver = driver.stop_when(&c.text.clone(), move |x| {
@@ -261,18 +300,40 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
             let row = x.x.iter().chain(&x.lambda).chain(&outputs).copied().collect();
             record.row(x.t, row);
             progress.at(x.t);
+            watch.last.clone_from(&x.x);
         };
         match set.method {
             Method::Dopri5 => run(
                 &mut driver,
                 &tally,
                 Dopri5::new(Tolerance::uniform(s.rtol, s.atol, 1e-12 * set.until.max(1.0))),
-                x0,
-                r0,
+                &steps_taken,
+                (x0, r0),
                 observe,
             ),
-            Method::Rk4 => run(&mut driver, &tally, Rk4 { h: set.step }, x0, r0, observe),
+            Method::Rk4 => run(
+                &mut driver,
+                &tally,
+                Rk4 { h: set.step },
+                &steps_taken,
+                (x0, r0),
+                observe,
+            ),
         }
+    };
+    // The step budget stops the driver as an interruption: a failure here.
+    let result = match result {
+        Ok(done) if done.stopped_by.as_deref() == Some(INTERRUPTED) => Err(Failed {
+            t: done.t,
+            state: watch.last.clone(),
+            reason: format!("the run took {} steps, the most --max-steps allows", s.max_steps),
+        }),
+        Ok(done) => Ok(done),
+        Err(e) => Err(Failed {
+            t: e.t,
+            state: e.state,
+            reason: e.cause.to_string(),
+        }),
     };
     progress.finish();
     let wall = clock.elapsed().as_secs_f64();
@@ -304,7 +365,7 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
         "stopped_by".into(),
         json!(result.as_ref().ok().and_then(|d: &Summary| d.stopped_by.clone())),
     );
-    summary.insert("steps".into(), json!(steps));
+    summary.insert("steps".into(), json!(steps_taken.get()));
     summary.insert("rejected_steps".into(), json!(rejected));
     summary.insert("rhs_evaluations".into(), json!(tally.rhs.get()));
     summary.insert("rows".into(), json!(record.rows()));
@@ -351,7 +412,7 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
             .collect();
         summary.insert(
             "failure".into(),
-            json!({"time": e.t, "reason": e.cause.to_string(), "state": state}),
+            json!({"time": e.t, "reason": e.reason, "state": state}),
         );
     }
     let text = serde_json::to_string_pretty(&Value::Object(summary.clone())).expect("JSON of numbers and strings");
@@ -366,7 +427,7 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
                 err,
                 "error: the run failed at t = {} s: {} (its rows up to then are in {})",
                 e.t,
-                e.cause,
+                e.reason,
                 place.display()
             );
             Err(Failure::Model(String::new()))
@@ -374,18 +435,19 @@ pub fn simulate(b: &Built, s: &Simulate, out: &mut dyn Write, err: &mut dyn Writ
     }
 }
 
-/// The driver's run with `method`, counting its steps.
+/// The driver's run with `method` from `(x0, r0)`, counting its steps
+/// into `accepted`; the rejected steps.
 fn run<M: Stepping<Vec<f64>>>(
     driver: &mut DynSimulation<'_>,
     model: &Tally<'_>,
     method: M,
-    x0: Vec<f64>,
-    r0: Vec<f64>,
+    accepted: &Cell<usize>,
+    (x0, r0): (Vec<f64>, Vec<f64>),
     observe: impl FnMut(&DynSample),
-) -> (Result<Summary, SimError>, usize, usize) {
-    let mut steps = Steps { method, accepted: 0 };
+) -> (Result<Summary, SimError>, usize) {
+    let mut steps = Steps { method, accepted };
     let result = driver.integrate(model, &mut steps, 0.0, x0, r0, observe);
-    (result, steps.accepted, steps.rejected())
+    (result, steps.rejected())
 }
 
 /// The summary on `out`: JSON, or a few lines of text.
