@@ -10,9 +10,11 @@ mod energy;
 mod figures;
 mod load;
 mod params;
+mod progress;
 mod report;
 mod run_folder;
 mod run_record;
+mod run_summary;
 mod simulate;
 mod stop;
 

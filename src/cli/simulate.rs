@@ -5,8 +5,10 @@
 
 use super::args::{Method, Simulate};
 use super::energy::{Drift, Energy, watched};
+use super::progress::Progress;
 use super::run_folder::{RunFolder, SUMMARY};
 use super::run_record::{Columns, Record};
+use super::run_summary::{self, Cost, Failed, Outcome};
 use super::stop::{Condition, Quantity, Watchable};
 use super::{Failure, report};
 use crate::interpreted::Interpreted;
@@ -16,10 +18,10 @@ use kane_runtime::integrate::{Dopri5, Method as Stepping, Rk4, StepError, Tolera
 use kane_runtime::{
     DynSample, DynSimulation, INTERRUPTED, ProjectError, Residuals, SimError, SolveError, Summary, System,
 };
-use serde_json::{Map, Value, json};
+use serde_json::Value;
 use std::cell::Cell;
-use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::io::Write;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// A model whose right-hand sides are counted, so that a failed run still
@@ -73,46 +75,6 @@ impl<M: Stepping<Vec<f64>>> Stepping<Vec<f64>> for Steps<'_, M> {
     }
     fn rejected(&self) -> usize {
         self.method.rejected()
-    }
-}
-
-/// A progress bar on stderr, shown only on a terminal and once the run has
-/// taken a second: short runs and logs stay clean.
-struct Progress {
-    start: Instant,
-    until: f64,
-    terminal: bool,
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl Progress {
-    fn new(until: f64) -> Progress {
-        Progress {
-            start: Instant::now(),
-            until,
-            terminal: std::io::stderr().is_terminal(),
-            bar: None,
-        }
-    }
-
-    fn at(&mut self, t: f64) {
-        if self.bar.is_none() && self.terminal && self.start.elapsed().as_secs_f64() > 1.0 {
-            let bar = indicatif::ProgressBar::new(1000);
-            if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {msg} ({elapsed})") {
-                bar.set_style(style);
-            }
-            self.bar = Some(bar);
-        }
-        if let Some(bar) = &self.bar {
-            bar.set_position((1000.0 * t / self.until).clamp(0.0, 1000.0) as u64);
-            bar.set_message(format!("t = {t:.4} s of {} s", self.until));
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
     }
 }
 
@@ -182,13 +144,6 @@ struct Watch {
     residuals: Residuals,
     /// The last state observed.
     last: Vec<f64>,
-}
-
-/// A run that did not finish: when, where and why.
-struct Failed {
-    t: f64,
-    state: Vec<f64>,
-    reason: String,
 }
 
 /// Refuses a model with external functions at their declaration: their
@@ -340,86 +295,36 @@ pub fn simulate(
     record.finish().map_err(Failure::Model)?;
     let figures = record.figures(&folder.file("")).map_err(Failure::Model)?;
 
-    let mut summary = Map::new();
-    summary.insert("model".into(), json!(b.name));
-    summary.insert("file".into(), json!(s.file.display().to_string()));
-    summary.insert("completed".into(), json!(result.is_ok()));
-    summary.insert("method".into(), json!(set.method.name()));
-    match set.method {
-        Method::Dopri5 => {
-            summary.insert("rtol".into(), json!(s.rtol));
-            summary.insert("atol".into(), json!(s.atol));
-        }
-        Method::Rk4 => {
-            summary.insert("step".into(), json!(set.step));
-        }
-    }
-    summary.insert("until".into(), json!(set.until));
-    summary.insert("sample_every".into(), json!(set.sample));
-    let final_time = match &result {
-        Ok(done) => done.t,
-        Err(e) => e.t,
-    };
-    summary.insert("final_time".into(), json!(final_time));
-    summary.insert(
-        "stopped_by".into(),
-        json!(result.as_ref().ok().and_then(|d: &Summary| d.stopped_by.clone())),
-    );
-    summary.insert("steps".into(), json!(steps_taken.get()));
-    summary.insert("rejected_steps".into(), json!(rejected));
-    summary.insert("rhs_evaluations".into(), json!(tally.rhs.get()));
-    summary.insert("rows".into(), json!(record.rows()));
-    summary.insert("wall_seconds".into(), json!(wall));
-    if nc > 0 {
-        let worst = match &result {
-            Ok(done) => Residuals {
-                position: watch.residuals.position.max(done.worst_residuals.position),
-                velocity: watch.residuals.velocity.max(done.worst_residuals.velocity),
-            },
-            Err(_) => watch.residuals,
-        };
-        summary.insert(
-            "max_constraint_residuals".into(),
-            json!({"position": worst.position, "velocity": worst.velocity}),
-        );
-    }
-    summary.insert(
-        "energy".into(),
-        match energy {
-            Ok(e) => json!({
-                "source": e.source(),
-                "initial": watch.drift.initial(),
-                "relative_drift": watch.drift.relative(),
-            }),
-            Err(why) => json!({ "not_watched": why }),
+    let summary = run_summary::summary(&Outcome {
+        model: b,
+        file: &s.file,
+        method: set.method,
+        tolerances: (s.rtol, s.atol, set.step),
+        until: set.until,
+        sample_every: set.sample,
+        result: &result,
+        cost: Cost {
+            steps: steps_taken.get(),
+            rejected,
+            rhs: tally.rhs.get(),
+            rows: record.rows(),
+            wall,
         },
-    );
-    summary.insert(
-        "files".into(),
-        json!(
-            std::iter::once("states.csv")
-                .chain(figures.iter().map(String::as_str))
-                .collect::<Vec<_>>()
-        ),
-    );
-    if let Err(e) = &result {
-        let state: Map<String, Value> = columns
+        residuals: (nc > 0).then_some(watch.residuals),
+        energy: energy.map(|e| (e, watch.drift)),
+        files: &figures,
+        state_names: columns
             .coordinates
             .iter()
             .chain(&columns.speeds)
-            .zip(&e.state)
-            .map(|(n, v)| (n.clone(), json!(v)))
-            .collect();
-        summary.insert(
-            "failure".into(),
-            json!({"time": e.t, "reason": e.reason, "state": state}),
-        );
-    }
+            .map(String::as_str)
+            .collect(),
+    });
     let text = serde_json::to_string_pretty(&Value::Object(summary.clone())).expect("JSON of numbers and strings");
     std::fs::write(folder.file(SUMMARY), format!("{text}\n"))
         .map_err(|e| Failure::Model(format!("cannot write {SUMMARY}: {e}")))?;
     let place = folder.finish()?;
-    report_run(&place, &summary, s.point.json, out)?;
+    run_summary::report(&place, &summary, s.point.json, out)?;
     match result {
         Ok(_) => Ok(()),
         Err(e) => {
@@ -448,45 +353,4 @@ fn run<M: Stepping<Vec<f64>>>(
     let mut steps = Steps { method, accepted };
     let result = driver.integrate(model, &mut steps, 0.0, x0, r0, observe);
     (result, steps.rejected())
-}
-
-/// The summary on `out`: JSON, or a few lines of text.
-fn report_run(place: &Path, summary: &Map<String, Value>, as_json: bool, out: &mut dyn Write) -> Result<(), Failure> {
-    let text = if as_json {
-        format!("{}\n", Value::Object(summary.clone()))
-    } else {
-        let get = |k: &str| summary.get(k).map_or(String::from("-"), |v| v.to_string());
-        let mut text = format!(
-            "model {}: {} to t = {} s ({} steps, {} right-hand sides, {} rejected)\n",
-            summary["model"].as_str().unwrap_or(""),
-            if summary["completed"] == json!(true) {
-                "ran"
-            } else {
-                "failed"
-            },
-            get("final_time"),
-            get("steps"),
-            get("rhs_evaluations"),
-            get("rejected_steps"),
-        );
-        if let Some(by) = summary["stopped_by"].as_str() {
-            text.push_str(&format!("stopped by {by}\n"));
-        }
-        if let Some(r) = summary.get("max_constraint_residuals") {
-            text.push_str(&format!(
-                "max constraint residuals: position {}, velocity {}\n",
-                r["position"], r["velocity"]
-            ));
-        }
-        if let Some(drift) = summary["energy"].get("relative_drift") {
-            text.push_str(&format!(
-                "energy drift ({}): {drift}\n",
-                summary["energy"]["source"].as_str().unwrap_or("")
-            ));
-        }
-        text.push_str(&format!("wrote {}\n", place.display()));
-        text
-    };
-    out.write_all(text.as_bytes())
-        .map_err(|e| Failure::Model(format!("cannot write the output: {e}")))
 }
