@@ -64,6 +64,9 @@ pub struct Program {
     pub instrs: Vec<Op>,
     /// One operand per output expression, in order.
     pub outputs: Vec<Operand>,
+    /// The temporaries that compute a subexpression the model names (an
+    /// intermediate variable), with its name.
+    pub labels: FxHashMap<u32, String>,
 }
 
 struct Lowering {
@@ -308,6 +311,12 @@ impl Lowering {
 impl Program {
     /// Lowers `outputs` into one program, sharing every common subexpression.
     pub fn new(outputs: &[Expr]) -> Program {
+        Program::labelled(outputs, &[])
+    }
+
+    /// [`Program::new`], naming the temporary of each labelled subexpression
+    /// that the program computes as a whole (the first label of a node wins).
+    pub fn labelled(outputs: &[Expr], labels: &[(Expr, String)]) -> Program {
         let mut l = Lowering {
             prog: Program::default(),
             memo: FxHashMap::default(),
@@ -317,6 +326,11 @@ impl Program {
         for &e in outputs {
             let o = l.lower_deep(e);
             l.prog.outputs.push(o);
+        }
+        for (e, name) in labels {
+            if let Some(&Operand::Tmp(i)) = l.memo.get(e) {
+                l.prog.labels.entry(i).or_insert_with(|| name.clone());
+            }
         }
         l.prog
     }

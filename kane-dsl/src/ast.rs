@@ -203,6 +203,8 @@ pub enum StmtKind {
     Prescribe(Name, Name, Expr),
     /// `dependent a, b`
     Dependent(Vec<Name>),
+    /// `let NAME = expr`: a named scalar or vector, defined once.
+    Let(Name, Expr),
     /// `output NAME = expr [in F]`
     Output(Name, Expr, Option<Name>),
     /// `initial NAME = expr`

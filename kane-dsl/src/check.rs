@@ -25,6 +25,8 @@ enum Entity {
     Frame(usize),
     Point(usize),
     Body(usize),
+    /// An intermediate variable (`let`).
+    Let(usize),
     /// A constraint's multiplier or an output: reported, not referenced.
     Reported,
     /// A definition that had errors: uses of it are not reported again.
@@ -42,10 +44,17 @@ impl Entity {
             Entity::Frame(_) => "frame",
             Entity::Point(_) => "point",
             Entity::Body(_) => "body",
+            Entity::Let(_) => "intermediate variable",
             Entity::Reported => "multiplier or output",
             Entity::Poisoned => "broken definition",
         }
     }
+}
+
+/// `a constant`, `an input`.
+fn article(what: &str) -> String {
+    let an = what.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {what}", if an { "an" } else { "a" })
 }
 
 /// Names the language gives meaning to; they cannot be redefined.
@@ -91,9 +100,33 @@ pub(crate) struct Checker {
     reported: HashSet<(&'static str, Span, String)>,
     /// What is left of [`MAX_HINT_COMPARISONS`].
     hint_comparisons: usize,
+    /// What the checks need to know of each intermediate variable.
+    lets: Vec<expr::LetFacts>,
+    /// The names that `let` statements define, with where, so that a use
+    /// before the definition says so.
+    later_lets: HashMap<String, Span>,
     /// A coordinate or speed was refused (a reserved name, a duplicate), so
     /// the counts the kinematics check compares are not the ones written.
     states_refused: bool,
+}
+
+/// The plain names that `let` statements define, loops included (an
+/// indexed name depends on its loop and is left out), with the first
+/// definition of each.
+fn let_names(stmts: &[ast::Stmt]) -> HashMap<String, Span> {
+    let mut out = HashMap::new();
+    // Pre-order with an explicit stack: loops nest up to the nesting limit.
+    let mut todo: Vec<&ast::Stmt> = stmts.iter().rev().collect();
+    while let Some(s) = todo.pop() {
+        match &s.kind {
+            ast::StmtKind::Let(n, _) if n.index.is_none() => {
+                out.entry(n.base.text.clone()).or_insert(n.span);
+            }
+            ast::StmtKind::For { body, .. } => todo.extend(body.iter().rev()),
+            _ => {}
+        }
+    }
+    out
 }
 
 /// Checks the statements of a model (includes already spliced in).
@@ -114,6 +147,8 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         reported: HashSet::new(),
         hint_comparisons: MAX_HINT_COMPARISONS,
         states_refused: false,
+        lets: Vec::new(),
+        later_lets: let_names(stmts),
     };
     for s in stmts {
         c.statement(s);
@@ -214,7 +249,7 @@ impl Checker {
             self.error(
                 Diagnostic::error("duplicate", span, format!("`{name}` is defined twice"))
                     .label("defined again here")
-                    .also(prev_span, format!("first defined here, as a {what}")),
+                    .also(prev_span, format!("first defined here, as {}", article(what))),
             );
             return false;
         }
@@ -342,6 +377,14 @@ impl Checker {
             return (d.entity != Entity::Poisoned).then_some(d.entity);
         }
         let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
+        if let Some(&later) = self.later_lets.get(name) {
+            self.error(
+                d.label("used before its definition")
+                    .also(later, "defined here: a `let` can use only what comes before it")
+                    .help("an intermediate variable is defined before the lines that use it: move the `let` up"),
+            );
+            return None;
+        }
         if let Some(hint) = self.family_hint(name) {
             self.error(d.help(hint));
             return None;
@@ -385,7 +428,7 @@ impl Checker {
             span,
             format!("expected {expected}, found {} `{name}`", found.describe()),
         )
-        .label(format!("this is a {}", found.describe()));
+        .label(format!("this is {}", article(found.describe())));
         if let Some(s) = def_span {
             d = d.also(s, format!("`{name}` is defined here"));
         }

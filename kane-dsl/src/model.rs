@@ -121,6 +121,9 @@ pub enum ExprKind {
     Alpha(FrameRef, Option<FrameRef>),
     /// `dt(s)` of a scalar or `dt(v, A)` of a vector in A.
     Dt(Box<Expr>, Option<FrameRef>),
+    /// A use of an intermediate variable ([`Model::lets`]): one value,
+    /// however often it is used.
+    Let(usize),
 }
 
 /// A constant (parameter).
@@ -349,6 +352,17 @@ pub enum State {
     Speed(usize),
 }
 
+/// An intermediate variable, `let NAME = expr`.
+#[derive(Clone, Debug)]
+pub struct Let {
+    /// The name.
+    pub name: String,
+    /// The value, scalar or vector.
+    pub value: Expr,
+    /// Where declared.
+    pub span: Span,
+}
+
 /// A named output.
 #[derive(Clone, Debug)]
 pub struct Output {
@@ -397,6 +411,9 @@ pub struct Model {
     pub prescribed: Vec<Prescribed>,
     /// States declared dependent.
     pub dependent: Vec<State>,
+    /// Intermediate variables, in declaration order (each uses only
+    /// earlier ones).
+    pub lets: Vec<Let>,
     /// Outputs.
     pub outputs: Vec<Output>,
     /// Initial values (operating point) of states.

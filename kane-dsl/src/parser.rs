@@ -44,6 +44,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "constraint",
     "prescribe",
     "dependent",
+    "let",
     "output",
     "initial",
     "for",
@@ -271,6 +272,10 @@ impl<'a> Parser<'a> {
                 d = d.help(hint);
             } else if let Some(s) = crate::suggest::closest(word, STATEMENT_KEYWORDS.iter().copied()) {
                 d = d.help(format!("did you mean `{s}`?"));
+            } else if self.toks.get(self.pos + 1).is_some_and(|t| t.tok == Tok::Eq) {
+                d = d.help(format!(
+                    "an intermediate variable is a statement: `let {word} = ...` (AUTOLEV's `{word} = ...`)"
+                ));
             } else if word == "end" {
                 d = d.help("`end` closes a `for` loop, and there is none open");
             }
@@ -328,6 +333,10 @@ impl<'a> Parser<'a> {
             "velocity" => {
                 let (n, e) = self.definition()?;
                 StmtKind::Velocity(n, e)
+            }
+            "let" => {
+                let (n, e) = self.definition()?;
+                StmtKind::Let(n, e)
             }
             "output" => {
                 let (n, e) = self.definition()?;

@@ -58,6 +58,24 @@ snap!(external_arity, "arity", "external h(x, y)\noutput e = h(q)\n");
 snap!(builtin_arity, "arity", "output e = atan2(q)\n");
 snap!(unused_warning, "unused", "constant unused_c = 3\n");
 snap!(unused_family, "unused", "constant c{1:50} = 1\n");
+snap!(
+    let_used_before_definition,
+    "unknown-name",
+    "output e = z\nlet z = 2*q\n"
+);
+snap!(let_redefined, "duplicate", "let z = q\nlet z = 2*q\noutput e = z\n");
+snap!(
+    let_vector_as_scalar,
+    "vector-as-scalar",
+    "let r = l*A.x\noutput e = sin(r)\n"
+);
+snap!(
+    let_speed_in_position,
+    "not-configuration",
+    "let w = u*l\npoint Q = No + w*N.x\n"
+);
+snap!(unused_let, "unused", "let z = q\n");
+snap!(autolev_assignment, "syntax", "Z = 2*q\n");
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");

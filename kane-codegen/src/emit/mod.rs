@@ -78,6 +78,8 @@ enum Args {
 /// external functions they call.
 struct Functions<'a> {
     access: Access,
+    /// The model's named subexpressions, to name their temporaries.
+    labels: &'a [(Expr, String)],
     used: host::Used,
     map: &'a SourceMap,
 }
@@ -97,7 +99,7 @@ impl Functions<'_> {
         exprs: &[Expr],
         wrap: impl FnOnce(Vec<TokenStream>) -> TokenStream,
     ) -> Result<TokenStream, Error> {
-        let prog = Program::new(exprs);
+        let prog = Program::labelled(exprs, self.labels);
         self.used.record(&prog);
         let spans: Vec<kane_dsl::Span> = spans.into_iter().collect();
         // A coefficient that overflowed while the equations were formed has
@@ -452,6 +454,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let d = &b.declared;
     let mut fns = Functions {
         access: access(b)?,
+        labels: &eq.labels,
         used: host::Used::default(),
         map,
     };

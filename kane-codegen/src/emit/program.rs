@@ -18,7 +18,24 @@ pub(super) struct Access {
     pub externals: FxHashMap<ExtFn, super::host::Method>,
 }
 
-fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
+/// A temporary's variable: `x12`, or for one the model names `z_x12`
+/// (`r_A_x_x12` for `r[A.x]`). The number ends every name, so two
+/// temporaries never share one.
+fn temporary(prog: &Program, i: u32) -> Ident {
+    match prog.labels.get(&i) {
+        None => format_ident!("x{}", i),
+        Some(label) => {
+            let mut name: String = label
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+                .collect();
+            name = name.trim_end_matches('_').to_owned();
+            format_ident!("{}_x{}", name, i)
+        }
+    }
+}
+
+fn operand(o: &Operand, prog: &Program, access: &Access) -> Result<TokenStream, Error> {
     Ok(match o {
         Operand::Num(n) => {
             let x = n.to_f64();
@@ -36,7 +53,7 @@ fn operand(o: &Operand, access: &Access) -> Result<TokenStream, Error> {
             .cloned()
             .ok_or_else(|| Error::Model(format!("`{s}` has no place in the generated code")))?,
         Operand::Tmp(i) => {
-            let id = format_ident!("x{}", *i);
+            let id = temporary(prog, *i);
             quote!(#id)
         }
     })
@@ -64,7 +81,7 @@ pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>
     let mut stmts = Vec::with_capacity(prog.instrs.len());
     let mut calls: FxHashMap<String, Ident> = FxHashMap::default();
     for (i, op) in prog.instrs.iter().enumerate() {
-        let o = |x: &Operand| operand(x, access);
+        let o = |x: &Operand| operand(x, prog, access);
         let value = match op {
             Op::Add(a, b) => {
                 let (a, b) = (o(a)?, o(b)?);
@@ -129,13 +146,13 @@ pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>
                 }
             }
         };
-        let id = format_ident!("x{}", i);
+        let id = temporary(prog, i as u32);
         stmts.push(quote!(let #id: f64 = #value;));
     }
     let outs = prog
         .outputs
         .iter()
-        .map(|x| operand(x, access))
+        .map(|x| operand(x, prog, access))
         .collect::<Result<_, _>>()?;
     Ok((stmts, outs))
 }

@@ -46,12 +46,28 @@ pub struct SharedListing {
 /// Prints `roots`, naming `$1, $2, ...` (names no model can use) every
 /// compound subterm used more than once: sums, products and powers that
 /// contain more than symbols and numbers (`sin(q)` stays inline).
-pub fn shared_listing(roots: &[Expr]) -> SharedListing {
+///
+/// `labels` are subterms named by the model (its intermediate variables):
+/// each is a term under its own name, used or not, compound or not (a
+/// label of a bare symbol or number, or of a node labelled before, is
+/// listed after the others, by its value).
+pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)]) -> SharedListing {
     let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
     let mut order = Vec::new();
     let mut seen = FxHashSet::default();
+    let atomic = |e: Expr| matches!(&*e.node(), Node::Num(_) | Node::Sym(_));
+    let mut label_of: FxHashMap<Expr, &str> = FxHashMap::default();
+    let mut plain = Vec::new();
+    for (e, name) in labels {
+        if atomic(*e) || label_of.contains_key(e) {
+            plain.push((*e, name.as_str()));
+        } else {
+            label_of.insert(*e, name);
+        }
+    }
     // Iterative post-order, so that deep expressions cannot overflow the stack.
-    let mut stack: Vec<(Expr, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();
+    let walked = roots.iter().chain(labels.iter().map(|(e, _)| e));
+    let mut stack: Vec<(Expr, bool)> = walked.rev().map(|&r| (r, false)).collect();
     while let Some((e, done)) = stack.pop() {
         if done {
             order.push(e);
@@ -69,41 +85,50 @@ pub fn shared_listing(roots: &[Expr]) -> SharedListing {
     }
     let worth_naming = |e: Expr| {
         let node = e.node();
-        matches!(&*node, Node::Add(_) | Node::Mul(_) | Node::Pow(_))
-            && node
-                .children()
-                .iter()
-                .any(|c| !matches!(&*c.node(), Node::Num(_) | Node::Sym(_)))
+        matches!(&*node, Node::Add(_) | Node::Mul(_) | Node::Pow(_)) && node.children().iter().any(|&c| !atomic(c))
     };
     let candidates: Vec<Expr> = order
         .into_iter()
-        .filter(|&e| uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e))
+        .filter(|&e| label_of.contains_key(&e) || (uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e)))
         .collect();
+    let numbered = |named: &[Expr]| -> Vec<(Expr, String)> {
+        let mut k = 0;
+        let mut name = |e: &Expr| match label_of.get(e) {
+            Some(l) => l.to_string(),
+            None => {
+                k += 1;
+                format!("${k}")
+            }
+        };
+        named.iter().map(|&e| (e, name(&e))).collect()
+    };
     // The printer rewrites some nodes (negations, reciprocals) as it goes,
     // so a term used twice in the DAG may never be printed by name. A first
     // pass finds the terms the text really refers to; the second names only
-    // those.
-    let (_, refs) = print_shared(roots, &candidates);
+    // those, and the labels.
+    let (_, refs) = print_shared(roots, &numbered(&candidates), &[]);
     let index: FxHashMap<Expr, usize> = candidates.iter().enumerate().map(|(k, &c)| (c, k)).collect();
     let mut keep: FxHashSet<Expr> = FxHashSet::default();
     let mut todo: Vec<Expr> = refs.last().map(|r| r.iter().copied().collect()).unwrap_or_default();
+    todo.extend(label_of.keys());
     while let Some(e) = todo.pop() {
         if keep.insert(e) {
             todo.extend(refs[index[&e]].iter().copied());
         }
     }
     let named: Vec<Expr> = candidates.into_iter().filter(|e| keep.contains(e)).collect();
-    print_shared(roots, &named).0
+    print_shared(roots, &numbered(&named), &plain).0
 }
 
-/// Prints the terms `named` and then `roots`; also returns, per term and
-/// last for the roots together, the terms each text refers to.
-fn print_shared(roots: &[Expr], named: &[Expr]) -> (SharedListing, Vec<FxHashSet<Expr>>) {
-    let names: FxHashMap<Expr, String> = named
-        .iter()
-        .enumerate()
-        .map(|(i, &e)| (e, format!("${}", i + 1)))
-        .collect();
+/// Prints the terms `named`, then the `plain` labels and then `roots`;
+/// also returns, per named term and last for the rest together, the terms
+/// each text refers to.
+fn print_shared(
+    roots: &[Expr],
+    named: &[(Expr, String)],
+    plain: &[(Expr, &str)],
+) -> (SharedListing, Vec<FxHashSet<Expr>>) {
+    let names: FxHashMap<Expr, String> = named.iter().cloned().collect();
     SHARED.with_borrow_mut(|s| {
         *s = Some(Shared {
             names,
@@ -113,13 +138,14 @@ fn print_shared(roots: &[Expr], named: &[Expr]) -> (SharedListing, Vec<FxHashSet
     });
     let take_used = || SHARED.with_borrow_mut(|s| std::mem::take(&mut s.as_mut().expect("set above").used));
     let mut refs = Vec::with_capacity(named.len() + 1);
-    let mut terms = Vec::with_capacity(named.len());
-    for (i, &e) in named.iter().enumerate() {
-        SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").defining = Some(e));
-        terms.push((format!("${}", i + 1), e.to_string()));
+    let mut terms = Vec::with_capacity(named.len() + plain.len());
+    for (e, name) in named {
+        SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").defining = Some(*e));
+        terms.push((name.clone(), e.to_string()));
         refs.push(take_used());
     }
     SHARED.with_borrow_mut(|s| s.as_mut().expect("set above").defining = None);
+    terms.extend(plain.iter().map(|(e, name)| (name.to_string(), e.to_string())));
     let printed = roots.iter().map(|r| r.to_string()).collect();
     refs.push(take_used());
     SHARED.with_borrow_mut(|s| *s = None);

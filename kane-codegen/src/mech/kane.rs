@@ -109,6 +109,9 @@ pub struct Equations {
     pub kinetic_energy: Expr,
     /// Gravitational potential energy, zero at the origin.
     pub potential_energy: Expr,
+    /// Subexpressions named by the model (its intermediate variables), for
+    /// the listing and generated code: the first name of a node wins.
+    pub labels: Vec<(Expr, String)>,
 }
 
 /// The equations evaluated at one state.
@@ -421,6 +424,7 @@ impl<'s> KanesMethod<'s> {
             constraint_rhs,
             kinetic_energy: kinetic.into_iter().sum(),
             potential_energy: potential,
+            labels: Vec::new(),
         })
     }
 

@@ -1,7 +1,8 @@
 //! The readable equations listing (`kane eom`).
 //!
 //! Subterms used more than once are printed once, as `$1 = ...`, and by
-//! name afterwards: printed as trees, the equations of a 16-link chain run
+//! name afterwards (the model's intermediate variables by their own names,
+//! `let z = ...`): printed as trees, the equations of a 16-link chain run
 //! to gigabytes, while the DAG they share is small.
 
 use super::kane::{ConstraintKind, Equations};
@@ -24,7 +25,7 @@ impl fmt::Display for Equations {
             roots.push(self.constraint_bias[k]);
             roots.push(self.constraint_rhs[k]);
         }
-        let listing = shared_listing(&roots);
+        let listing = shared_listing(&roots, &self.labels);
         let mut text = listing.roots.iter();
         let mut next = || text.next().expect("one string per root").as_str();
 
@@ -34,7 +35,9 @@ impl fmt::Display for Equations {
         if !listing.terms.is_empty() {
             writeln!(f, "\nshared terms:")?;
             for (name, def) in &listing.terms {
-                writeln!(f, "  {name} = {def}")?;
+                // The model's own names are its `let` statements.
+                let kind = if name.starts_with('$') { "" } else { "let " };
+                writeln!(f, "  {kind}{name} = {def}")?;
             }
         }
         writeln!(f, "\nkinematical differential equations:")?;

@@ -12,6 +12,7 @@ use kane_dsl::model::{self as m, BinOp, Builtin, ExprKind, Quantity};
 use std::collections::BTreeMap;
 
 /// A lowered value.
+#[derive(Clone)]
 pub(super) enum Value {
     /// A scalar.
     Scalar(Expr),
@@ -153,6 +154,7 @@ impl Builder {
                 .map_err(err)?),
             ExprKind::Dt(a, None) => S(sys.dt(self.scalar(a)?).map_err(err)?),
             ExprKind::Dt(a, Some(f)) => V(sys.dt_vector(&self.vector(a)?, self.frame_id(e, *f)?).map_err(err)?),
+            ExprKind::Let(i) => self.let_value(*i)?,
         })
     }
 

@@ -5,6 +5,7 @@
 //! [`Built`], can be evaluated at a state or linearized without compiling
 //! anything; [`crate::model::operating`] finds consistent states.
 
+mod lets;
 mod lower;
 pub mod operating;
 
@@ -72,6 +73,7 @@ struct Builder {
     external_frames: Vec<Option<m::FrameRef>>,
     frames: Vec<FrameId>,
     points: Vec<PointId>,
+    lets: lets::Lets,
 }
 
 fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
@@ -102,6 +104,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         external_frames: Vec::new(),
         frames: Vec::new(),
         points: Vec::new(),
+        lets: lets::Lets::new(model),
     };
     b.frames.push(b.system.newtonian());
     b.points.push(b.system.origin());
@@ -133,7 +136,8 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         }
     }
     b.kinematics(model)?;
-    let equations = b.equations(model)?;
+    b.lets.forget();
+    let mut equations = b.equations(model)?;
     let outputs = model
         .outputs
         .iter()
@@ -168,6 +172,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         .map(|c| c.default.as_ref().map(|d| b.scalar(d)).transpose())
         .collect::<Result<Vec<_>, _>>()?;
     let potential_energy = equations.potential_energy + b.spring_energy(model)?;
+    equations.labels = b.let_labels(model)?;
     Ok(Built {
         name: model.name.clone(),
         system: b.system,

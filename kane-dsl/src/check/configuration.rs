@@ -9,7 +9,7 @@ use crate::diag::Diagnostic;
 use crate::model::{Expr, ExprKind, Orientation, Quantity};
 
 /// What in an expression is not configuration: its span and a description.
-fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
+pub(super) fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
     let here = |what: String| Some((e.span, what));
     match &e.kind {
         ExprKind::Quantity(Quantity::Speed(i)) => here(format!("`{}` is a speed", c.model.speeds[*i].name)),
@@ -17,6 +17,10 @@ fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
         ExprKind::Rate(i) => here(format!("`{}'` is a rate", c.model.coordinates[*i].name)),
         ExprKind::Vel(_) | ExprKind::Acc(_) | ExprKind::Omega(..) | ExprKind::Alpha(..) => {
             here("this is a velocity or an acceleration".to_owned())
+        }
+        ExprKind::Let(i) => {
+            let why = c.lets[*i].moving.as_ref()?;
+            here(format!("{why}, in `{}`", c.model.lets[*i].name))
         }
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Time | ExprKind::Quantity(_) => None,
         ExprKind::Basis(..) | ExprKind::Pos(..) => None,

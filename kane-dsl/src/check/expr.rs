@@ -36,6 +36,20 @@ const VECTOR_FUNCTIONS: &[(&str, &str)] = &[
     ("dt", "dt(s) or dt(v, A)"),
 ];
 
+/// What the checks need to know of an intermediate variable, found once
+/// at its definition: walking its value again at every use would take time
+/// exponential in a chain of lets that each use the one before twice.
+pub(super) struct LetFacts {
+    /// Whether it involves speeds or velocities.
+    pub motion: bool,
+    /// Whether it involves accelerations.
+    pub acceleration: bool,
+    /// Whether it is computed from constants only.
+    pub constant: bool,
+    /// What in it is not configuration (a speed, an input, ...), if anything.
+    pub moving: Option<String>,
+}
+
 fn mk(kind: ExprKind, ty: Ty, span: Span) -> Expr {
     Expr { kind, ty, span }
 }
@@ -100,11 +114,11 @@ impl Checker {
     pub(super) fn scalar(&mut self, e: &ast::Expr) -> Option<Expr> {
         let x = self.expr(e)?;
         if x.ty == Ty::Vector {
-            self.error(
-                Diagnostic::error("vector-as-scalar", e.span, "expected a scalar, found a vector")
-                    .label("this is a vector")
-                    .help("take a component with `dot(v, N.x)` or the length with `mag(v)`"),
-            );
+            let d = Diagnostic::error("vector-as-scalar", e.span, "expected a scalar, found a vector")
+                .label("this is a vector")
+                .help("take a component with `dot(v, N.x)` or the length with `mag(v)`");
+            let d = self.let_note(&x, d);
+            self.error(d);
             return None;
         }
         Some(x)
@@ -118,14 +132,29 @@ impl Checker {
             return Some(Expr { ty: Ty::Vector, ..x });
         }
         if x.ty == Ty::Scalar {
-            self.error(
-                Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
-                    .label("this is a scalar")
-                    .help("build vectors from basis vectors, such as `f*N.x`"),
-            );
+            let d = Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
+                .label("this is a scalar")
+                .help("build vectors from basis vectors, such as `f*N.x`");
+            let d = self.let_note(&x, d);
+            self.error(d);
             return None;
         }
         Some(x)
+    }
+
+    /// For a use of an intermediate variable, where it was defined (which
+    /// made it a scalar or a vector).
+    fn let_note(&self, x: &Expr, d: Diagnostic) -> Diagnostic {
+        match x.kind {
+            ExprKind::Let(i) => {
+                let l = &self.model.lets[i];
+                d.also(
+                    l.span,
+                    format!("`{}` is defined here, as {}", l.name, ty_name(l.value.ty)),
+                )
+            }
+            _ => d,
+        }
     }
 
     fn name_expr(&mut self, n: &ast::Name) -> Option<Expr> {
@@ -146,6 +175,7 @@ impl Checker {
             Entity::Coordinate(i) => Quantity::Coordinate(i),
             Entity::Speed(i) => Quantity::Speed(i),
             Entity::Input(i) => Quantity::Input(i),
+            Entity::Let(i) => return Some(mk(ExprKind::Let(i), self.model.lets[i].value.ty, n.span)),
             other => {
                 let help = match other {
                     Entity::Frame(_) | Entity::Body(_) => {
@@ -161,7 +191,7 @@ impl Checker {
                     n.span,
                     format!("expected a value, found {} `{name}`", other.describe()),
                 )
-                .label(format!("this is a {}", other.describe()))
+                .label(format!("this is {}", super::article(other.describe())))
                 .help(help);
                 if let Some(s) = def {
                     d = d.also(s, "defined here");
@@ -478,7 +508,8 @@ fn plural(n: usize) -> &'static str {
 
 /// Whether an expression involves speeds or velocities (a motion
 /// constraint) rather than only the configuration.
-pub(super) fn involves_motion(e: &Expr) -> bool {
+pub(super) fn involves_motion(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| involves_motion(lets, x);
     match &e.kind {
         ExprKind::Quantity(Quantity::Speed(_))
         | ExprKind::Rate(_)
@@ -487,43 +518,46 @@ pub(super) fn involves_motion(e: &Expr) -> bool {
         | ExprKind::Omega(..)
         | ExprKind::Alpha(..)
         | ExprKind::Dt(..) => true,
+        ExprKind::Let(i) => lets[*i].motion,
         ExprKind::Num(_)
         | ExprKind::Pi
         | ExprKind::Time
         | ExprKind::Quantity(_)
         | ExprKind::Basis(..)
         | ExprKind::Pos(..) => false,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_motion(a),
-        ExprKind::Chain(a, rest) => involves_motion(a) || rest.iter().any(|(_, x)| involves_motion(x)),
-        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_motion(a) || involves_motion(b),
-        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_motion),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => go(a),
+        ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
     }
 }
 
 /// Whether an expression involves accelerations.
-pub(super) fn involves_acceleration(e: &Expr) -> bool {
+pub(super) fn involves_acceleration(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| involves_acceleration(lets, x);
     match &e.kind {
         ExprKind::Acc(..) | ExprKind::Alpha(..) => true,
-        ExprKind::Dt(a, _) => involves_motion(a),
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_acceleration(a),
-        ExprKind::Chain(a, rest) => involves_acceleration(a) || rest.iter().any(|(_, x)| involves_acceleration(x)),
-        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
-            involves_acceleration(a) || involves_acceleration(b)
-        }
-        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_acceleration),
+        ExprKind::Let(i) => lets[*i].acceleration,
+        ExprKind::Dt(a, _) => involves_motion(lets, a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => go(a),
+        ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
         _ => false,
     }
 }
 
 /// Whether an expression mentions any state, input or time (an initial
 /// value must not).
-pub(super) fn constant_only(e: &Expr) -> bool {
+pub(super) fn constant_only(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| constant_only(lets, x);
     match &e.kind {
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Quantity(Quantity::Constant(_)) => true,
-        ExprKind::Neg(a) => constant_only(a),
-        ExprKind::Chain(a, rest) => constant_only(a) && rest.iter().all(|(_, x)| constant_only(x)),
-        ExprKind::Pow(a, b) => constant_only(a) && constant_only(b),
-        ExprKind::Builtin(_, xs) => xs.iter().all(constant_only),
+        ExprKind::Let(i) => lets[*i].constant,
+        ExprKind::Neg(a) => go(a),
+        ExprKind::Chain(a, rest) => go(a) && rest.iter().all(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) => go(a) && go(b),
+        ExprKind::Builtin(_, xs) => xs.iter().all(go),
         _ => false,
     }
 }

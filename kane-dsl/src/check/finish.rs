@@ -209,6 +209,7 @@ impl Checker {
                     Entity::External(_) => "external function",
                     Entity::Frame(_) => "frame",
                     Entity::Point(_) => "point",
+                    Entity::Let(_) => "intermediate variable",
                     _ => return None,
                 };
                 Some((d.span, name.clone(), what))

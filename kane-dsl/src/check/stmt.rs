@@ -1,6 +1,6 @@
 //! Statements: declarations, definitions, loads, constraints.
 
-use super::expr::{constant_only, involves_acceleration, involves_motion};
+use super::expr::{LetFacts, constant_only, involves_acceleration, involves_motion};
 use super::{Checker, Entity};
 use crate::ast::{self, BinOp, InputKind, StmtKind, Target};
 use crate::diag::Diagnostic;
@@ -180,7 +180,7 @@ impl Checker {
                     );
                     return;
                 };
-                if involves_motion(&value) {
+                if involves_motion(&self.lets, &value) {
                     self.error(
                         Diagnostic::error(
                             "prescribed-motion",
@@ -213,12 +213,13 @@ impl Checker {
                     }
                 }
             }
+            StmtKind::Let(n, value) => self.define_let(n, value),
             StmtKind::Output(n, value, frame) => self.output(n, value, frame.as_ref()),
             StmtKind::Initial(n, value) => {
                 let (Some(st), Some(v)) = (self.state_ref(n), self.scalar(value)) else {
                     return;
                 };
-                if !constant_only(&v) {
+                if !constant_only(&self.lets, &v) {
                     self.error(
                         Diagnostic::error(
                             "initial-not-constant",
@@ -306,7 +307,7 @@ impl Checker {
     fn constant(&mut self, d: &ast::ConstDecl) {
         let default = match &d.value {
             Some(v) => match self.scalar(v) {
-                Some(e) if constant_only(&e) => Some(e),
+                Some(e) if constant_only(&self.lets, &e) => Some(e),
                 Some(e) => {
                     self.error(
                         Diagnostic::error(
@@ -824,7 +825,7 @@ impl Checker {
                 kind: ExprKind::Chain(Box::new(l), vec![(BinOp::Sub, r)]),
             }
         };
-        if involves_acceleration(&expr) {
+        if involves_acceleration(&self.lets, &expr) {
             self.error(
                 Diagnostic::error(
                     "acceleration-constraint",
@@ -836,7 +837,7 @@ impl Checker {
             );
             return;
         }
-        let kind = if involves_motion(&expr) {
+        let kind = if involves_motion(&self.lets, &expr) {
             ConstraintKind::Motion
         } else {
             ConstraintKind::Configuration
@@ -846,6 +847,28 @@ impl Checker {
                 name,
                 kind,
                 expr,
+                span: n.span,
+            });
+        }
+    }
+
+    fn define_let(&mut self, n: &ast::Name, value: &ast::Expr) {
+        let Some(name) = self.concrete(n) else { return };
+        let Some(v) = self.expr(value) else {
+            return self.poison(&name, n.span);
+        };
+        let facts = LetFacts {
+            motion: involves_motion(&self.lets, &v),
+            acceleration: involves_acceleration(&self.lets, &v),
+            constant: constant_only(&self.lets, &v),
+            moving: super::configuration::motion(self, &v).map(|(_, why)| why),
+        };
+        let i = self.model.lets.len();
+        if self.define(&name, n.span, Entity::Let(i)) {
+            self.lets.push(facts);
+            self.model.lets.push(Let {
+                name,
+                value: v,
                 span: n.span,
             });
         }
@@ -896,6 +919,8 @@ impl Checker {
     }
 }
 
+/// Whether an expression has a coordinate's rate; an intermediate variable
+/// never does, as rates are only allowed in `kinematics`.
 fn involves_rates(e: &Expr) -> bool {
     match &e.kind {
         ExprKind::Rate(_) => true,
