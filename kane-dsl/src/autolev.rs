@@ -64,8 +64,10 @@ pub fn function(name: &str) -> Option<&'static str> {
         "MAG" | "DOT" | "CROSS" | "DT" => "functions are written in lower case: `mag`, `dot`, `cross`, `dt`",
         "UNITVEC" => "the unit vector along v is `unit(v)`",
         "SIMPROT" => "a simple rotation is `frame A = rotate(N, N.z, q)`",
-        "KE" => "kinetic energy is an output expression: `output ke = m*dot(vel(P), vel(P))/2`",
-        "MOMENTUM" => "momentum is an output expression: `output h = m*vel(P) in N`",
+        "KE" => "the kinetic energy is `ke()` (and the potential energy of gravity and springs `pe()`)",
+        "MOMENTUM" => {
+            "the linear momentum is `momentum()` (AUTOLEV's `MOMENTUM(LINEAR)`), the angular momentum about P `angular_momentum(P)` (`MOMENTUM(ANGULAR, P)`)"
+        }
         "P_O_P" | "POS" => "the position of P from Q is `pos(P, Q)`",
         "V2PTS" | "A2PTS" | "V1PT" | "A1PT" => "velocities and accelerations follow from positions: `vel(P)`, `acc(P)`",
         _ => return None,

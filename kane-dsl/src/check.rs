@@ -59,8 +59,34 @@ fn article(what: &str) -> String {
 
 /// Names the language gives meaning to; they cannot be redefined.
 const RESERVED: &[&str] = &[
-    "pi", "t", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "ln", "sqrt", "abs", "sign", "dot",
-    "cross", "mag", "unit", "pos", "vel", "acc", "omega", "alpha", "dt",
+    "pi",
+    "t",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "atan2",
+    "exp",
+    "ln",
+    "sqrt",
+    "abs",
+    "sign",
+    "dot",
+    "cross",
+    "mag",
+    "unit",
+    "pos",
+    "vel",
+    "acc",
+    "omega",
+    "alpha",
+    "dt",
+    "ke",
+    "pe",
+    "momentum",
+    "angular_momentum",
 ];
 
 /// Names that generated Rust cannot spell, not even as raw identifiers
@@ -105,6 +131,9 @@ pub(crate) struct Checker {
     /// The names that `let` statements define, with where, so that a use
     /// before the definition says so.
     later_lets: HashMap<String, Span>,
+    /// Where energy and momentum cannot be used (they are formed from what
+    /// is being checked), as a phrase: "a mass".
+    whole_forbidden: Option<&'static str>,
     /// A coordinate or speed was refused (a reserved name, a duplicate), so
     /// the counts the kinematics check compares are not the ones written.
     states_refused: bool,
@@ -149,6 +178,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         states_refused: false,
         lets: Vec::new(),
         later_lets: let_names(stmts),
+        whole_forbidden: None,
     };
     for s in stmts {
         c.statement(s);

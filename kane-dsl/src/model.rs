@@ -49,6 +49,33 @@ pub enum Builtin {
     Sign,
 }
 
+/// A quantity summed over the whole model's masses (and, for the
+/// potential energy, its conservative loads).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Whole {
+    /// `ke()`: the kinetic energy in N, `Σ ½ m v·v + ½ ω·I·ω`.
+    KineticEnergy,
+    /// `pe()`: the potential energy of gravity and the springs.
+    PotentialEnergy,
+    /// `momentum()`: the linear momentum in N, `Σ m v`.
+    Momentum,
+    /// `angular_momentum(P)`: the angular momentum about point P, with
+    /// velocities in N, `Σ r × m v + I·ω`.
+    AngularMomentum(PointRef),
+}
+
+impl Whole {
+    /// How it is written.
+    pub fn call(self) -> &'static str {
+        match self {
+            Whole::KineticEnergy => "ke()",
+            Whole::PotentialEnergy => "pe()",
+            Whole::Momentum => "momentum()",
+            Whole::AngularMomentum(_) => "angular_momentum(P)",
+        }
+    }
+}
+
 /// A scalar quantity of the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -121,6 +148,8 @@ pub enum ExprKind {
     Alpha(FrameRef, Option<FrameRef>),
     /// `dt(s)` of a scalar or `dt(v, A)` of a vector in A.
     Dt(Box<Expr>, Option<FrameRef>),
+    /// Energy or momentum of the whole model.
+    Whole(Whole),
     /// A use of an intermediate variable ([`Model::lets`]): one value,
     /// however often it is used.
     Let(usize),

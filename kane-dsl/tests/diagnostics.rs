@@ -76,6 +76,18 @@ snap!(
 );
 snap!(unused_let, "unused", "let z = q\n");
 snap!(autolev_assignment, "syntax", "Z = 2*q\n");
+snap!(
+    energy_in_a_mass,
+    "circular",
+    "point Q = No + l*N.x\nparticle Q mass ke()/g\n"
+);
+snap!(
+    energy_through_a_let_in_gravity,
+    "circular",
+    "let e = pe()\ngravity = -e*N.y\n"
+);
+snap!(energy_arity, "arity", "output e = ke(P)\n");
+snap!(autolev_ke, "unknown-name", "output e = KE()\n");
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");

@@ -155,6 +155,7 @@ impl Builder {
             ExprKind::Dt(a, None) => S(sys.dt(self.scalar(a)?).map_err(err)?),
             ExprKind::Dt(a, Some(f)) => V(sys.dt_vector(&self.vector(a)?, self.frame_id(e, *f)?).map_err(err)?),
             ExprKind::Let(i) => self.let_value(*i)?,
+            ExprKind::Whole(w) => self.whole(e, *w)?,
         })
     }
 

@@ -8,6 +8,7 @@
 mod lets;
 mod lower;
 pub mod operating;
+mod whole;
 
 use crate::expr::{Expr, ExtFn, SymKind, Symbol};
 use crate::linearize::Partition;
@@ -74,6 +75,7 @@ struct Builder {
     frames: Vec<FrameId>,
     points: Vec<PointId>,
     lets: lets::Lets,
+    sums: whole::Sums,
 }
 
 fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
@@ -105,6 +107,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         frames: Vec::new(),
         points: Vec::new(),
         lets: lets::Lets::new(model),
+        sums: whole::Sums::new(model),
     };
     b.frames.push(b.system.newtonian());
     b.points.push(b.system.origin());
@@ -171,7 +174,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         .iter()
         .map(|c| c.default.as_ref().map(|d| b.scalar(d)).transpose())
         .collect::<Result<Vec<_>, _>>()?;
-    let potential_energy = equations.potential_energy + b.spring_energy(model)?;
+    let potential_energy = b.potential_energy()?;
     equations.labels = b.let_labels(model)?;
     Ok(Built {
         name: model.name.clone(),
@@ -324,15 +327,7 @@ impl Builder {
     fn equations(&self, model: &m::Model) -> Result<Equations, Box<Diagnostic>> {
         let mut km = KanesMethod::new(&self.system, &self.coordinates, &self.speeds);
         for body in &model.bodies {
-            let i: Vec<Expr> = body.inertia.iter().map(|e| self.scalar(e)).collect::<Result<_, _>>()?;
-            let frame = self.frames[body.frame];
-            km.body(RigidBody {
-                name: body.name.clone(),
-                frame,
-                mass_center: self.points[body.center],
-                mass: self.scalar(&body.mass)?,
-                inertia: Dyadic::inertia(frame, [i[0], i[1], i[2]], [i[3], i[4], i[5]]),
-            });
+            km.body(self.rigid_body(body)?);
         }
         for p in &model.particles {
             let point = self.points[p.point];
@@ -372,23 +367,16 @@ impl Builder {
         })
     }
 
-    /// `½ k (|r| - l0)²` summed over the springs.
-    fn spring_energy(&self, model: &m::Model) -> Result<Expr, Box<Diagnostic>> {
-        let mut total = Expr::zero();
-        for load in &model.loads {
-            if let m::Load::Spring {
-                a,
-                b,
-                stiffness,
-                length,
-            } = load
-            {
-                let r = self.system.position(self.points[*b], self.points[*a]);
-                let stretch = self.system.magnitude(&r) - self.scalar(length)?;
-                total += Expr::rational(1, 2) * self.scalar(stiffness)? * stretch * stretch;
-            }
-        }
-        Ok(total)
+    fn rigid_body(&self, body: &m::Body) -> Result<RigidBody, Box<Diagnostic>> {
+        let i: Vec<Expr> = body.inertia.iter().map(|e| self.scalar(e)).collect::<Result<_, _>>()?;
+        let frame = self.frames[body.frame];
+        Ok(RigidBody {
+            name: body.name.clone(),
+            frame,
+            mass_center: self.points[body.center],
+            mass: self.scalar(&body.mass)?,
+            inertia: Dyadic::inertia(frame, [i[0], i[1], i[2]], [i[3], i[4], i[5]]),
+        })
     }
 
     fn load(&self, load: &m::Load) -> Result<Vec<Load>, Box<Diagnostic>> {

@@ -6,7 +6,7 @@
 
 use super::Checker;
 use crate::diag::Diagnostic;
-use crate::model::{Expr, ExprKind, Orientation, Quantity};
+use crate::model::{Expr, ExprKind, Orientation, Quantity, Whole};
 
 /// What in an expression is not configuration: its span and a description.
 pub(super) fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
@@ -18,6 +18,8 @@ pub(super) fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
         ExprKind::Vel(_) | ExprKind::Acc(_) | ExprKind::Omega(..) | ExprKind::Alpha(..) => {
             here("this is a velocity or an acceleration".to_owned())
         }
+        ExprKind::Whole(w) if *w != Whole::PotentialEnergy => here(format!("`{}` depends on velocities", w.call())),
+        ExprKind::Whole(_) => None,
         ExprKind::Let(i) => {
             let why = c.lets[*i].moving.as_ref()?;
             here(format!("{why}, in `{}`", c.model.lets[*i].name))

@@ -34,6 +34,10 @@ const VECTOR_FUNCTIONS: &[(&str, &str)] = &[
     ("omega", "omega(A) or omega(A, B)"),
     ("alpha", "alpha(A) or alpha(A, B)"),
     ("dt", "dt(s) or dt(v, A)"),
+    ("ke", "ke()"),
+    ("pe", "pe()"),
+    ("momentum", "momentum()"),
+    ("angular_momentum", "angular_momentum(P)"),
 ];
 
 /// What the checks need to know of an intermediate variable, found once
@@ -48,6 +52,8 @@ pub(super) struct LetFacts {
     pub constant: bool,
     /// What in it is not configuration (a speed, an input, ...), if anything.
     pub moving: Option<String>,
+    /// The energy or momentum it uses, if any.
+    pub whole: Option<Whole>,
 }
 
 fn mk(kind: ExprKind, ty: Ty, span: Span) -> Expr {
@@ -175,7 +181,16 @@ impl Checker {
             Entity::Coordinate(i) => Quantity::Coordinate(i),
             Entity::Speed(i) => Quantity::Speed(i),
             Entity::Input(i) => Quantity::Input(i),
-            Entity::Let(i) => return Some(mk(ExprKind::Let(i), self.model.lets[i].value.ty, n.span)),
+            Entity::Let(i) => {
+                if let Some(w) = self.lets[i].whole
+                    && let Some(d) = self.whole_forbidden(w, n.span)
+                {
+                    let def = self.model.lets[i].span;
+                    self.error(d.also(def, format!("`{name}` uses `{}`", w.call())));
+                    return None;
+                }
+                return Some(mk(ExprKind::Let(i), self.model.lets[i].value.ty, n.span));
+            }
             other => {
                 let help = match other {
                     Entity::Frame(_) | Entity::Body(_) => {
@@ -405,9 +420,45 @@ impl Checker {
         }
     }
 
+    /// The error for energy or momentum where it cannot be used, if it
+    /// cannot be used here.
+    fn whole_forbidden(&self, w: Whole, span: Span) -> Option<Diagnostic> {
+        let place = self.whole_forbidden?;
+        Some(
+            Diagnostic::error("circular", span, format!("`{}` cannot be used in {place}", w.call()))
+                .label("energy or momentum of the whole model")
+                .help(
+                    "energy and momentum are formed from the masses, inertias, positions, velocities, \
+                 gravity and springs, so none of these can use them; use them in loads, constraints, \
+                 lets and outputs",
+                ),
+        )
+    }
+
+    /// `ke()`, `pe()`, `momentum()`, `angular_momentum(P)`.
+    fn whole(&mut self, fname: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
+        let w = match fname {
+            "ke" => Whole::KineticEnergy,
+            "pe" => Whole::PotentialEnergy,
+            "momentum" => Whole::Momentum,
+            _ => Whole::AngularMomentum(self.name_arg(&args[0], "a point").and_then(|n| self.point_ref(n))?),
+        };
+        if let Some(d) = self.whole_forbidden(w, span) {
+            self.error(d);
+            return None;
+        }
+        let ty = match w {
+            Whole::KineticEnergy | Whole::PotentialEnergy => Ty::Scalar,
+            Whole::Momentum | Whole::AngularMomentum(_) => Ty::Vector,
+        };
+        Some(mk(ExprKind::Whole(w), ty, span))
+    }
+
     fn vector_call(&mut self, fname: &str, usage: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
         let two_optional = matches!(fname, "omega" | "alpha" | "dt");
         let ok = match fname {
+            "ke" | "pe" | "momentum" => args.is_empty(),
+            "angular_momentum" => args.len() == 1,
             "mag" | "unit" | "vel" | "acc" => args.len() == 1,
             "dot" | "cross" | "pos" => args.len() == 2,
             _ => two_optional && (args.len() == 1 || args.len() == 2),
@@ -418,6 +469,7 @@ impl Checker {
         }
         let b = Box::new;
         match fname {
+            "ke" | "pe" | "momentum" | "angular_momentum" => self.whole(fname, args, span),
             "dot" | "cross" => {
                 let (x, y) = (self.vector(&args[0]), self.vector(&args[1]));
                 let (x, y) = (x?, y?);
@@ -518,6 +570,7 @@ pub(super) fn involves_motion(lets: &[LetFacts], e: &Expr) -> bool {
         | ExprKind::Omega(..)
         | ExprKind::Alpha(..)
         | ExprKind::Dt(..) => true,
+        ExprKind::Whole(w) => *w != Whole::PotentialEnergy,
         ExprKind::Let(i) => lets[*i].motion,
         ExprKind::Num(_)
         | ExprKind::Pi

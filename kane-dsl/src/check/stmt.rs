@@ -17,6 +17,18 @@ impl Checker {
         if self.exhausted {
             return;
         }
+        // Energy and momentum are formed from these statements.
+        self.whole_forbidden = match &s.kind {
+            StmtKind::Kinematics(..) => Some("a kinematical equation"),
+            StmtKind::Frame(..) => Some("an orientation"),
+            StmtKind::AngularVelocity(..) => Some("an angular velocity"),
+            StmtKind::Point(..) => Some("a position"),
+            StmtKind::Velocity(..) => Some("a velocity"),
+            StmtKind::Body(..) | StmtKind::Particle(..) => Some("a mass or an inertia"),
+            StmtKind::Gravity(..) => Some("gravity"),
+            StmtKind::Spring(..) => Some("a spring"),
+            _ => None,
+        };
         match &s.kind {
             StmtKind::Model(id) => {
                 if id.span.file == self.root {
@@ -862,6 +874,7 @@ impl Checker {
             acceleration: involves_acceleration(&self.lets, &v),
             constant: constant_only(&self.lets, &v),
             moving: super::configuration::motion(self, &v).map(|(_, why)| why),
+            whole: whole_used(&self.lets, &v),
         };
         let i = self.model.lets.len();
         if self.define(&name, n.span, Entity::Let(i)) {
@@ -916,6 +929,20 @@ impl Checker {
                 span: n.span,
             });
         }
+    }
+}
+
+/// The first energy or momentum an expression uses, if any.
+fn whole_used(lets: &[LetFacts], e: &Expr) -> Option<Whole> {
+    let go = |x: &Expr| whole_used(lets, x);
+    match &e.kind {
+        ExprKind::Whole(w) => Some(*w),
+        ExprKind::Let(i) => lets[*i].whole,
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => go(a),
+        ExprKind::Chain(a, rest) => go(a).or_else(|| rest.iter().find_map(|(_, x)| go(x))),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a).or_else(|| go(b)),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().find_map(go),
+        _ => None,
     }
 }
 
