@@ -77,6 +77,8 @@ pub enum ExprKind {
     Field(Box<Expr>, Ident),
     /// `(a, b, c)`
     Tuple(Vec<Expr>),
+    /// `90 [deg]`: a number literal in a unit, as written.
+    WithUnit(Box<Expr>, String, Span),
     /// Something that failed to parse (already reported).
     Error,
 }
@@ -149,10 +151,10 @@ pub enum StmtKind {
     Include(String, Span),
     /// `constant a = 1 [m], b{1:3} = 2`
     Constant(Vec<ConstDecl>),
-    /// `coordinate q{1:3}, x`
-    Coordinate(Vec<Name>),
-    /// `speed u{1:3}`
-    Speed(Vec<Name>),
+    /// `coordinate q{1:3}, x [m]`
+    Coordinate(Vec<(Name, Option<(String, Span)>)>),
+    /// `speed u{1:3}, v [m/s]`
+    Speed(Vec<(Name, Option<(String, Span)>)>),
     /// `kinematics q' = u` or `kinematics u = W q'`
     Kinematics(Expr, Expr),
     /// `input ...`

@@ -10,6 +10,7 @@ use crate::suggest::closest;
 use std::collections::{HashMap, HashSet};
 
 mod configuration;
+mod dims;
 mod expr;
 mod finish;
 mod stmt;
@@ -134,6 +135,8 @@ pub(crate) struct Checker {
     /// Where energy and momentum cannot be used (they are formed from what
     /// is being checked), as a phrase: "a mass".
     whole_forbidden: Option<&'static str>,
+    /// The dimensions of what has a unit.
+    dims: dims::Dims,
     /// A coordinate or speed was refused (a reserved name, a duplicate), so
     /// the counts the kinematics check compares are not the ones written.
     states_refused: bool,
@@ -179,6 +182,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         lets: Vec::new(),
         later_lets: let_names(stmts),
         whole_forbidden: None,
+        dims: dims::Dims::default(),
     };
     for s in stmts {
         c.statement(s);

@@ -34,6 +34,7 @@ pub mod parser;
 mod read;
 pub mod source;
 mod suggest;
+pub mod units;
 
 pub use diag::{Diagnostic, Severity, render_all};
 pub use load::{Loaded, load_file, load_text};

@@ -150,6 +150,10 @@ pub enum ExprKind {
     Dt(Box<Expr>, Option<FrameRef>),
     /// Energy or momentum of the whole model.
     Whole(Whole),
+    /// A number written with a unit (`90 [deg]`), converted to SI: the
+    /// value is the number times the unit's factor; the dimension is kept
+    /// for the dimension check.
+    Dimensioned(Box<Expr>, crate::units::Dim),
     /// A use of an intermediate variable ([`Model::lets`]): one value,
     /// however often it is used.
     Let(usize),

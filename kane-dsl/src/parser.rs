@@ -69,6 +69,9 @@ struct Parser<'a> {
     operands: u64,
     /// Set when [`MAX_NODES`] is passed: parsing stops there.
     exhausted: bool,
+    /// Whether `[unit]` after a number is the number's unit; not in a
+    /// constant's default, where it is the constant's.
+    literal_units: bool,
     diags: Vec<Diagnostic>,
 }
 
@@ -83,6 +86,7 @@ pub fn parse(file: FileId, text: &str) -> (Vec<Stmt>, Vec<Diagnostic>) {
         nesting: 0,
         operands: 0,
         exhausted: false,
+        literal_units: true,
         diags: Vec::new(),
     };
     let stmts = p.block(false);
@@ -291,8 +295,8 @@ impl<'a> Parser<'a> {
                 StmtKind::Include(s[1..s.len() - 1].to_owned(), t.span)
             }
             "constant" => StmtKind::Constant(self.comma_list(Self::const_decl)?),
-            "coordinate" => StmtKind::Coordinate(self.comma_list(Self::name)?),
-            "speed" => StmtKind::Speed(self.comma_list(Self::name)?),
+            "coordinate" => StmtKind::Coordinate(self.comma_list(Self::name_with_unit)?),
+            "speed" => StmtKind::Speed(self.comma_list(Self::name_with_unit)?),
             "kinematics" => {
                 let lhs = self.expr()?;
                 self.expect(Tok::Eq)?;
@@ -443,10 +447,20 @@ impl<'a> Parser<'a> {
         Ok((n, self.expr()?))
     }
 
+    fn name_with_unit(&mut self) -> PResult<(Name, Option<(String, Span)>)> {
+        let name = self.name()?;
+        Ok((name, self.unit()?))
+    }
+
     fn const_decl(&mut self) -> PResult<ConstDecl> {
         let name = self.name()?;
         let value = match self.eat(Tok::Eq) {
-            Some(_) => Some(self.expr()?),
+            Some(_) => {
+                self.literal_units = false;
+                let v = self.expr();
+                self.literal_units = true;
+                Some(v?)
+            }
             None => None,
         };
         let unit = self.unit()?;
@@ -712,9 +726,17 @@ impl<'a> Parser<'a> {
         match t.tok {
             Tok::Number => {
                 self.bump();
-                Ok(Expr {
+                let num = Expr {
                     kind: ExprKind::Num(self.slice(t).to_owned()),
                     span: t.span,
+                };
+                if !(self.literal_units && self.at(Tok::LBracket)) {
+                    return Ok(num);
+                }
+                let (unit, at) = self.unit()?.expect("at a bracket");
+                Ok(Expr {
+                    span: t.span.to(at),
+                    kind: ExprKind::WithUnit(Box::new(num), unit, at),
                 })
             }
             Tok::Ident => {

@@ -88,6 +88,21 @@ snap!(
 );
 snap!(energy_arity, "arity", "output e = ke(P)\n");
 snap!(autolev_ke, "unknown-name", "output e = KE()\n");
+snap!(torque_as_force, "dimension", "force on P = k*l*l*N.x\n");
+snap!(sine_of_a_length, "dimension", "output e = sin(l)\n");
+snap!(length_plus_stiffness, "dimension", "output e = l + 2*k\n");
+snap!(
+    constraint_sides_differ,
+    "dimension",
+    "constraint c: dot(pos(P, No), N.x) = 3 [s]\n"
+);
+snap!(unknown_unit, "unknown-unit", "constant c = 1 [furlong]\noutput e = c\n");
+snap!(state_unit_not_si, "unit-not-si", "coordinate x [mm]\nspeed v [m/s]\n");
+snap!(
+    computed_default_unit_not_si,
+    "unit-not-si",
+    "constant l2 = 2*l [mm]\noutput e = l2\n"
+);
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");

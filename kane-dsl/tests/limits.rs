@@ -54,7 +54,8 @@ fn nesting_up_to_the_limit_is_accepted() {
         nest("(", "l", ")", n),
         nest("sin(", "q", ")", n),
         nest("-", "l", "", n),
-        format!("{}l", "l^".repeat(n)),
+        // g has no unit: a power of a length by a length is a dimension error.
+        format!("{}g", "g^".repeat(n)),
     ] {
         assert_clean(&check(&format!("output o = {e}\n")));
     }

@@ -25,7 +25,11 @@ fn uses(e: &m::Expr) -> Vec<usize> {
     while let Some(x) = todo.pop() {
         match &x.kind {
             ExprKind::Let(i) => out.push(*i),
-            ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => todo.push(a),
+            ExprKind::Neg(a)
+            | ExprKind::Mag(a)
+            | ExprKind::Unit(a)
+            | ExprKind::Dt(a, _)
+            | ExprKind::Dimensioned(a, _) => todo.push(a),
             ExprKind::Chain(a, rest) => {
                 todo.push(a);
                 todo.extend(rest.iter().map(|(_, x)| x));

@@ -88,6 +88,7 @@ impl Builder {
                 Quantity::Input(i) => self.inputs[i],
             })),
             ExprKind::Rate(i) => S(Expr::sym(self.coordinates[*i].rate().expect("coordinates have rates"))),
+            ExprKind::Dimensioned(a, _) => self.value(a)?,
             ExprKind::Neg(a) => match self.value(a)? {
                 S(x) => S(-x),
                 V(v) => V(-v),

@@ -26,7 +26,9 @@ pub(super) fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
         }
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Time | ExprKind::Quantity(_) => None,
         ExprKind::Basis(..) | ExprKind::Pos(..) => None,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => motion(c, a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) | ExprKind::Dimensioned(a, _) => {
+            motion(c, a)
+        }
         ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => motion(c, a).or_else(|| motion(c, b)),
         ExprKind::Chain(a, rest) => motion(c, a).or_else(|| rest.iter().find_map(|(_, x)| motion(c, x))),
         ExprKind::Builtin(_, args) | ExprKind::External(_, args) => args.iter().find_map(|x| motion(c, x)),

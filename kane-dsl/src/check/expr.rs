@@ -102,6 +102,12 @@ impl Checker {
                 Some(mk(ExprKind::Pow(Box::new(a), Box::new(b)), Ty::Scalar, span))
             }
             K::Call(n, args) => self.call(n, args, span),
+            K::WithUnit(num, text, at) => {
+                let n = self.expr(num)?;
+                let u = self.unit(text, *at)?;
+                let value = super::dims::scaled(n, &u);
+                Some(mk(ExprKind::Dimensioned(Box::new(value), u.dim), Ty::Scalar, span))
+            }
             K::Field(base, field) => self.field(base, field, span),
             K::Tuple(_) => {
                 self.error(
@@ -578,7 +584,7 @@ pub(super) fn involves_motion(lets: &[LetFacts], e: &Expr) -> bool {
         | ExprKind::Quantity(_)
         | ExprKind::Basis(..)
         | ExprKind::Pos(..) => false,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => go(a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dimensioned(a, _) => go(a),
         ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
         ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
@@ -592,7 +598,7 @@ pub(super) fn involves_acceleration(lets: &[LetFacts], e: &Expr) -> bool {
         ExprKind::Acc(..) | ExprKind::Alpha(..) => true,
         ExprKind::Let(i) => lets[*i].acceleration,
         ExprKind::Dt(a, _) => involves_motion(lets, a),
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => go(a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dimensioned(a, _) => go(a),
         ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
         ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
@@ -607,7 +613,7 @@ pub(super) fn constant_only(lets: &[LetFacts], e: &Expr) -> bool {
     match &e.kind {
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Quantity(Quantity::Constant(_)) => true,
         ExprKind::Let(i) => lets[*i].constant,
-        ExprKind::Neg(a) => go(a),
+        ExprKind::Neg(a) | ExprKind::Dimensioned(a, _) => go(a),
         ExprKind::Chain(a, rest) => go(a) && rest.iter().all(|(_, x)| go(x)),
         ExprKind::Pow(a, b) => go(a) && go(b),
         ExprKind::Builtin(_, xs) => xs.iter().all(go),

@@ -7,6 +7,7 @@ use crate::diag::Diagnostic;
 use crate::limits::MAX_FAMILY;
 use crate::model::*;
 use crate::source::Span;
+use crate::units::Dim;
 
 const SEQUENCES: &[&str] = &[
     "xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
@@ -92,6 +93,7 @@ impl Checker {
                     );
                     return;
                 }
+                self.expect_dim(&w, Some(Dim::TIME.pow(-1)), "an angular velocity");
                 if self.model.frames[f].angular_velocity.replace(w).is_some() {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this frame's angular velocity is set twice")
@@ -104,6 +106,7 @@ impl Checker {
                 let (Some(p), Some(v)) = (self.point_ref(n), self.vector(value)) else {
                     return;
                 };
+                self.expect_dim(&v, Some(Dim::LENGTH.over(Dim::TIME)), "a velocity");
                 if self.model.points[p].velocity.replace(v).is_some() {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this point's velocity is set twice")
@@ -119,6 +122,7 @@ impl Checker {
                 };
                 let mass = self.scalar(c["mass"]);
                 if let (Some(point), Some(mass)) = (point, mass) {
+                    self.expect_dim(&mass, Some(Dim::MASS), "a mass");
                     self.model.particles.push(Particle {
                         point,
                         mass,
@@ -129,17 +133,20 @@ impl Checker {
             StmtKind::Force(target, value) => {
                 let value = self.vector(value);
                 if let (Some((on, reaction)), Some(value)) = (self.target(target, Self::point_ref), value) {
+                    self.expect_dim(&value, Some(Dim::FORCE), "a force");
                     self.model.loads.push(Load::Force { on, reaction, value });
                 }
             }
             StmtKind::Torque(target, value) => {
                 let value = self.vector(value);
                 if let (Some((on, reaction)), Some(value)) = (self.target(target, Self::frame_ref), value) {
+                    self.expect_dim(&value, Some(Dim::TORQUE), "a torque");
                     self.model.loads.push(Load::Torque { on, reaction, value });
                 }
             }
             StmtKind::Gravity(value) => {
                 let Some(g) = self.vector(value) else { return };
+                self.expect_dim(&g, Some(Dim::LENGTH.over(Dim::TIME.pow(2))), "gravity");
                 if self.model.gravity.replace(g).is_some() {
                     self.error(Diagnostic::error("duplicate", s.span, "gravity is set twice").label("again here"));
                 }
@@ -159,6 +166,8 @@ impl Checker {
                     }),
                 };
                 if let (Some(a), Some(b), Some(stiffness), Some(length)) = (pa, pb, k, l0) {
+                    self.expect_dim(&stiffness, Some(Dim::FORCE.over(Dim::LENGTH)), "a stiffness");
+                    self.expect_dim(&length, Some(Dim::LENGTH), "a length");
                     self.model.loads.push(Load::Spring {
                         a,
                         b,
@@ -173,6 +182,11 @@ impl Checker {
                     return;
                 };
                 if let (Some(a), Some(b), Some(coefficient)) = (pa, pb, self.scalar(c["coefficient"])) {
+                    self.expect_dim(
+                        &coefficient,
+                        Some(Dim::FORCE.over(Dim::LENGTH.over(Dim::TIME))),
+                        "a damping coefficient",
+                    );
                     self.model.loads.push(Load::Damper { a, b, coefficient });
                 }
             }
@@ -192,6 +206,7 @@ impl Checker {
                     );
                     return;
                 };
+                self.expect_dim(&value, self.dims.coordinates[coordinate], "the coordinate");
                 if involves_motion(&self.lets, &value) {
                     self.error(
                         Diagnostic::error(
@@ -242,6 +257,11 @@ impl Checker {
                     );
                     return;
                 }
+                let want = match st {
+                    State::Coordinate(i) => self.dims.coordinates[i],
+                    State::Speed(i) => self.dims.speeds[i],
+                };
+                self.expect_dim(&v, want, "the state");
                 if self.model.initial.iter().any(|(s, _)| *s == st) {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this initial value is set twice").label("again here"),
@@ -278,8 +298,10 @@ impl Checker {
     }
 
     /// Declares coordinates or speeds (families included).
-    fn states(&mut self, names: &[ast::Name], coordinates: bool) {
-        for n in names {
+    fn states(&mut self, names: &[(ast::Name, Option<(String, Span)>)], coordinates: bool) {
+        for (n, unit) in names {
+            let what = if coordinates { "coordinate" } else { "speed" };
+            let dim = self.si_unit(unit, what);
             for (name, span) in self.declared(n) {
                 let entity = if coordinates {
                     Entity::Coordinate(self.model.coordinates.len())
@@ -287,11 +309,14 @@ impl Checker {
                     Entity::Speed(self.model.speeds.len())
                 };
                 if self.define(&name, span, entity) {
-                    let named = Named { name, unit: None, span };
+                    let unit = unit.as_ref().map(|u| u.0.clone());
+                    let named = Named { name, unit, span };
                     if coordinates {
                         self.model.coordinates.push(named);
+                        self.dims.coordinates.push(dim);
                     } else {
                         self.model.speeds.push(named);
+                        self.dims.speeds.push(dim);
                     }
                 } else {
                     self.states_refused = true;
@@ -317,9 +342,30 @@ impl Checker {
     }
 
     fn constant(&mut self, d: &ast::ConstDecl) {
+        let unit = d.unit.as_ref().and_then(|(text, span)| self.unit(text, *span));
         let default = match &d.value {
             Some(v) => match self.scalar(v) {
-                Some(e) if constant_only(&self.lets, &e) => Some(e),
+                Some(e) if constant_only(&self.lets, &e) => {
+                    self.expect_dim(&e, unit.map(|u| u.dim), "the constant's unit");
+                    // The default is written in the unit: SI from here on.
+                    match &unit {
+                        Some(u) if !u.is_si() && !super::dims::numbers_only(&e) => {
+                            let at = d.unit.as_ref().map_or(e.span, |u| u.1);
+                            self.error(
+                                Diagnostic::error(
+                                    "unit-not-si",
+                                    at,
+                                    "a default computed from other constants is in SI already",
+                                )
+                                .label("not 1 in SI units")
+                                .help("give the constant an SI unit, or write its default as a number in this unit"),
+                            );
+                            None
+                        }
+                        Some(u) => Some(super::dims::scaled(e, u)),
+                        None => Some(e),
+                    }
+                }
                 Some(e) => {
                     self.error(
                         Diagnostic::error(
@@ -338,6 +384,7 @@ impl Checker {
         for (name, span) in self.declared(&d.name) {
             let i = self.model.constants.len();
             if self.define(&name, span, Entity::Constant(i)) {
+                self.dims.constants.push(unit.map(|u| u.dim));
                 self.model.constants.push(Constant {
                     name,
                     default: default.clone(),
@@ -379,6 +426,11 @@ impl Checker {
         let (Some(left), Some(right)) = (left, right) else {
             return;
         };
+        let want = match left {
+            State::Coordinate(i) => self.dims.coordinates[i].map(|d| d.over(Dim::TIME)),
+            State::Speed(i) => self.dims.speeds[i],
+        };
+        self.expect_dim(&right, want, "the left side");
         let k = match left {
             State::Coordinate(i) => {
                 if involves_rates(&right) {
@@ -400,12 +452,14 @@ impl Checker {
     }
 
     fn input(&mut self, name: &ast::Name, kind: &InputKind, unit: &Option<(String, Span)>, span: Span) {
+        let dim = self.si_unit(unit, "input");
         let unit = unit.as_ref().map(|u| u.0.clone());
         match kind {
             InputKind::Scalar => {
                 for (n, s) in self.declared(name) {
                     let i = self.model.inputs.len();
                     if self.define(&n, s, Entity::Input(i)) {
+                        self.dims.inputs.push(dim);
                         self.model.inputs.push(Named {
                             name: n,
                             unit: unit.clone(),
@@ -433,6 +487,7 @@ impl Checker {
                     }
                     // The components are always "used": the load uses them.
                     self.names.get_mut(&n).expect("just defined").used = true;
+                    self.dims.inputs.push(dim);
                     self.model.inputs.push(Named {
                         name: n,
                         unit: unit.clone(),
@@ -540,6 +595,23 @@ impl Checker {
         };
         if !self.configuration_of(&orientation, &format!("the orientation of `{name}`")) {
             return self.poison(&name, n.span);
+        }
+        match &orientation {
+            Orientation::Simple { axis, angle, .. } => {
+                self.dim(axis);
+                self.expect_dim(angle, Some(Dim::NONE), "an angle");
+            }
+            Orientation::Sequence { angles, .. } => {
+                for a in angles {
+                    self.expect_dim(a, Some(Dim::NONE), "an angle");
+                }
+            }
+            Orientation::Dcm { dcm, .. } => {
+                for c in dcm {
+                    self.expect_dim(c, Some(Dim::NONE), "a direction cosine");
+                }
+            }
+            Orientation::Newtonian => {}
         }
         let i = self.model.frames.len();
         if self.define(&name, n.span, Entity::Frame(i)) {
@@ -682,10 +754,11 @@ impl Checker {
         let Some((base, offset)) = self.position(def) else {
             return self.poison(&name, n.span);
         };
-        if let Some(o) = &offset
-            && !self.configuration(o, &format!("the position of `{name}`"))
-        {
-            return self.poison(&name, n.span);
+        if let Some(o) = &offset {
+            if !self.configuration(o, &format!("the position of `{name}`")) {
+                return self.poison(&name, n.span);
+            }
+            self.expect_dim(o, Some(Dim::LENGTH), "a position");
         }
         let i = self.model.points.len();
         if self.define(&name, n.span, Entity::Point(i)) {
@@ -758,6 +831,10 @@ impl Checker {
         let (Some(frame), Some(center), Some(mass), Some(inertia)) = (frame, center, mass, inertia) else {
             return self.poison(&name, n.span);
         };
+        self.expect_dim(&mass, Some(Dim::MASS), "a mass");
+        for i in &inertia {
+            self.expect_dim(i, Some(Dim::MASS.times(Dim::LENGTH.pow(2))), "an inertia");
+        }
         let i = self.model.bodies.len();
         // AUTOLEV names a body and its frame alike (`BODIES A`); allow
         // `body A frame A`, where the name already means the frame.
@@ -828,6 +905,7 @@ impl Checker {
         let Some(name) = self.concrete(n) else { return };
         let (l, r) = (self.scalar(lhs), self.scalar(rhs));
         let (Some(l), Some(r)) = (l, r) else { return };
+        self.same_dims(&l, &r);
         let expr = if matches!(&r.kind, ExprKind::Num(s) if s.parse::<f64>() == Ok(0.0)) {
             l
         } else {
@@ -878,6 +956,8 @@ impl Checker {
         };
         let i = self.model.lets.len();
         if self.define(&name, n.span, Entity::Let(i)) {
+            let d = self.dim(&v);
+            self.dims.lets.push(d);
             self.lets.push(facts);
             self.model.lets.push(Let {
                 name,
@@ -898,6 +978,7 @@ impl Checker {
             None => None,
         };
         let Some(v) = v else { return };
+        self.dim(&v);
         match (v.ty, f) {
             (Ty::Vector, None) => {
                 self.error(
@@ -938,7 +1019,9 @@ fn whole_used(lets: &[LetFacts], e: &Expr) -> Option<Whole> {
     match &e.kind {
         ExprKind::Whole(w) => Some(*w),
         ExprKind::Let(i) => lets[*i].whole,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => go(a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) | ExprKind::Dimensioned(a, _) => {
+            go(a)
+        }
         ExprKind::Chain(a, rest) => go(a).or_else(|| rest.iter().find_map(|(_, x)| go(x))),
         ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a).or_else(|| go(b)),
         ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().find_map(go),
