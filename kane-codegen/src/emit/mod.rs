@@ -248,13 +248,19 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
         .map(|((c, d), decl)| {
             let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
             let at = cite::from(map, [decl.span]);
+            // The value is in SI, whatever unit the model wrote it in.
+            let converted = decl
+                .unit
+                .as_ref()
+                .is_some_and(|u| kane_dsl::units::Unit::parse(u).is_ok_and(|u| !u.is_si()));
+            let si = if converted { " in SI" } else { "" };
             match d {
                 Some(e) => {
                     let value = e
                         .as_number()
                         .and_then(|n| n.as_decimal())
                         .unwrap_or_else(|| e.to_string());
-                    format!("`{c}`{unit}, by default `{value}`.{at}")
+                    format!("`{c}`{unit}, by default `{value}`{si}.{at}")
                 }
                 None => format!("`{c}`{unit} (no default: it must be set).{at}"),
             }
