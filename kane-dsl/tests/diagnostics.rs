@@ -58,6 +58,51 @@ snap!(external_arity, "arity", "external h(x, y)\noutput e = h(q)\n");
 snap!(builtin_arity, "arity", "output e = atan2(q)\n");
 snap!(unused_warning, "unused", "constant unused_c = 3\n");
 snap!(unused_family, "unused", "constant c{1:50} = 1\n");
+snap!(
+    let_used_before_definition,
+    "unknown-name",
+    "output e = z\nlet z = 2*q\n"
+);
+snap!(let_redefined, "duplicate", "let z = q\nlet z = 2*q\noutput e = z\n");
+snap!(
+    let_vector_as_scalar,
+    "vector-as-scalar",
+    "let r = l*A.x\noutput e = sin(r)\n"
+);
+snap!(
+    let_speed_in_position,
+    "not-configuration",
+    "let w = u*l\npoint Q = No + w*N.x\n"
+);
+snap!(unused_let, "unused", "let z = q\n");
+snap!(autolev_assignment, "syntax", "Z = 2*q\n");
+snap!(
+    energy_in_a_mass,
+    "circular",
+    "point Q = No + l*N.x\nparticle Q mass ke()/g\n"
+);
+snap!(
+    energy_through_a_let_in_gravity,
+    "circular",
+    "let e = pe()\ngravity = -e*N.y\n"
+);
+snap!(energy_arity, "arity", "output e = ke(P)\n");
+snap!(autolev_ke, "unknown-name", "output e = KE()\n");
+snap!(torque_as_force, "dimension", "force on P = k*l*l*N.x\n");
+snap!(sine_of_a_length, "dimension", "output e = sin(l)\n");
+snap!(length_plus_stiffness, "dimension", "output e = l + 2*k\n");
+snap!(
+    constraint_sides_differ,
+    "dimension",
+    "constraint c: dot(pos(P, No), N.x) = 3 [s]\n"
+);
+snap!(unknown_unit, "unknown-unit", "constant c = 1 [furlong]\noutput e = c\n");
+snap!(state_unit_not_si, "unit-not-si", "coordinate x [mm]\nspeed v [m/s]\n");
+snap!(
+    computed_default_unit_not_si,
+    "unit-not-si",
+    "constant l2 = 2*l [mm]\noutput e = l2\n"
+);
 snap!(reserved_name, "reserved-name", "constant pi = 3\n");
 snap!(bad_range, "bad-range", "constant a{5:1} = 1\n");
 snap!(missing_clause, "missing-clause", "body B frame A center P mass 1\n");

@@ -78,6 +78,8 @@ enum Args {
 /// external functions they call.
 struct Functions<'a> {
     access: Access,
+    /// The model's named subexpressions, to name their temporaries.
+    labels: &'a [(Expr, String)],
     used: host::Used,
     map: &'a SourceMap,
 }
@@ -97,7 +99,7 @@ impl Functions<'_> {
         exprs: &[Expr],
         wrap: impl FnOnce(Vec<TokenStream>) -> TokenStream,
     ) -> Result<TokenStream, Error> {
-        let prog = Program::new(exprs);
+        let prog = Program::labelled(exprs, self.labels);
         self.used.record(&prog);
         let spans: Vec<kane_dsl::Span> = spans.into_iter().collect();
         // A coefficient that overflowed while the equations were formed has
@@ -246,13 +248,19 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
         .map(|((c, d), decl)| {
             let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
             let at = cite::from(map, [decl.span]);
+            // The value is in SI, whatever unit the model wrote it in.
+            let converted = decl
+                .unit
+                .as_ref()
+                .is_some_and(|u| kane_dsl::units::Unit::parse(u).is_ok_and(|u| !u.is_si()));
+            let si = if converted { " in SI" } else { "" };
             match d {
                 Some(e) => {
                     let value = e
                         .as_number()
                         .and_then(|n| n.as_decimal())
                         .unwrap_or_else(|| e.to_string());
-                    format!("`{c}`{unit}, by default `{value}`.{at}")
+                    format!("`{c}`{unit}, by default `{value}`{si}.{at}")
                 }
                 None => format!("`{c}`{unit} (no default: it must be set).{at}"),
             }
@@ -452,6 +460,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let d = &b.declared;
     let mut fns = Functions {
         access: access(b)?,
+        labels: &eq.labels,
         used: host::Used::default(),
         map,
     };

@@ -12,6 +12,7 @@ use kane_dsl::model::{self as m, BinOp, Builtin, ExprKind, Quantity};
 use std::collections::BTreeMap;
 
 /// A lowered value.
+#[derive(Clone)]
 pub(super) enum Value {
     /// A scalar.
     Scalar(Expr),
@@ -87,6 +88,7 @@ impl Builder {
                 Quantity::Input(i) => self.inputs[i],
             })),
             ExprKind::Rate(i) => S(Expr::sym(self.coordinates[*i].rate().expect("coordinates have rates"))),
+            ExprKind::Dimensioned(a, _) => self.value(a)?,
             ExprKind::Neg(a) => match self.value(a)? {
                 S(x) => S(-x),
                 V(v) => V(-v),
@@ -153,6 +155,8 @@ impl Builder {
                 .map_err(err)?),
             ExprKind::Dt(a, None) => S(sys.dt(self.scalar(a)?).map_err(err)?),
             ExprKind::Dt(a, Some(f)) => V(sys.dt_vector(&self.vector(a)?, self.frame_id(e, *f)?).map_err(err)?),
+            ExprKind::Let(i) => self.let_value(*i)?,
+            ExprKind::Whole(w) => self.whole(e, *w)?,
         })
     }
 

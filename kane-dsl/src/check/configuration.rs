@@ -6,10 +6,10 @@
 
 use super::Checker;
 use crate::diag::Diagnostic;
-use crate::model::{Expr, ExprKind, Orientation, Quantity};
+use crate::model::{Expr, ExprKind, Orientation, Quantity, Whole};
 
 /// What in an expression is not configuration: its span and a description.
-fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
+pub(super) fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
     let here = |what: String| Some((e.span, what));
     match &e.kind {
         ExprKind::Quantity(Quantity::Speed(i)) => here(format!("`{}` is a speed", c.model.speeds[*i].name)),
@@ -18,9 +18,17 @@ fn motion(c: &Checker, e: &Expr) -> Option<(crate::Span, String)> {
         ExprKind::Vel(_) | ExprKind::Acc(_) | ExprKind::Omega(..) | ExprKind::Alpha(..) => {
             here("this is a velocity or an acceleration".to_owned())
         }
+        ExprKind::Whole(w) if *w != Whole::PotentialEnergy => here(format!("`{}` depends on velocities", w.call())),
+        ExprKind::Whole(_) => None,
+        ExprKind::Let(i) => {
+            let why = c.lets[*i].moving.as_ref()?;
+            here(format!("{why}, in `{}`", c.model.lets[*i].name))
+        }
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Time | ExprKind::Quantity(_) => None,
         ExprKind::Basis(..) | ExprKind::Pos(..) => None,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) => motion(c, a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dt(a, _) | ExprKind::Dimensioned(a, _) => {
+            motion(c, a)
+        }
         ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => motion(c, a).or_else(|| motion(c, b)),
         ExprKind::Chain(a, rest) => motion(c, a).or_else(|| rest.iter().find_map(|(_, x)| motion(c, x))),
         ExprKind::Builtin(_, args) | ExprKind::External(_, args) => args.iter().find_map(|x| motion(c, x)),

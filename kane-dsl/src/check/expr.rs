@@ -34,7 +34,27 @@ const VECTOR_FUNCTIONS: &[(&str, &str)] = &[
     ("omega", "omega(A) or omega(A, B)"),
     ("alpha", "alpha(A) or alpha(A, B)"),
     ("dt", "dt(s) or dt(v, A)"),
+    ("ke", "ke()"),
+    ("pe", "pe()"),
+    ("momentum", "momentum()"),
+    ("angular_momentum", "angular_momentum(P)"),
 ];
+
+/// What the checks need to know of an intermediate variable, found once
+/// at its definition: walking its value again at every use would take time
+/// exponential in a chain of lets that each use the one before twice.
+pub(super) struct LetFacts {
+    /// Whether it involves speeds or velocities.
+    pub motion: bool,
+    /// Whether it involves accelerations.
+    pub acceleration: bool,
+    /// Whether it is computed from constants only.
+    pub constant: bool,
+    /// What in it is not configuration (a speed, an input, ...), if anything.
+    pub moving: Option<String>,
+    /// The energy or momentum it uses, if any.
+    pub whole: Option<Whole>,
+}
 
 fn mk(kind: ExprKind, ty: Ty, span: Span) -> Expr {
     Expr { kind, ty, span }
@@ -82,6 +102,12 @@ impl Checker {
                 Some(mk(ExprKind::Pow(Box::new(a), Box::new(b)), Ty::Scalar, span))
             }
             K::Call(n, args) => self.call(n, args, span),
+            K::WithUnit(num, text, at) => {
+                let n = self.expr(num)?;
+                let u = self.unit(text, *at)?;
+                let value = super::dims::scaled(n, &u);
+                Some(mk(ExprKind::Dimensioned(Box::new(value), u.dim), Ty::Scalar, span))
+            }
             K::Field(base, field) => self.field(base, field, span),
             K::Tuple(_) => {
                 self.error(
@@ -100,11 +126,11 @@ impl Checker {
     pub(super) fn scalar(&mut self, e: &ast::Expr) -> Option<Expr> {
         let x = self.expr(e)?;
         if x.ty == Ty::Vector {
-            self.error(
-                Diagnostic::error("vector-as-scalar", e.span, "expected a scalar, found a vector")
-                    .label("this is a vector")
-                    .help("take a component with `dot(v, N.x)` or the length with `mag(v)`"),
-            );
+            let d = Diagnostic::error("vector-as-scalar", e.span, "expected a scalar, found a vector")
+                .label("this is a vector")
+                .help("take a component with `dot(v, N.x)` or the length with `mag(v)`");
+            let d = self.let_note(&x, d);
+            self.error(d);
             return None;
         }
         Some(x)
@@ -118,14 +144,29 @@ impl Checker {
             return Some(Expr { ty: Ty::Vector, ..x });
         }
         if x.ty == Ty::Scalar {
-            self.error(
-                Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
-                    .label("this is a scalar")
-                    .help("build vectors from basis vectors, such as `f*N.x`"),
-            );
+            let d = Diagnostic::error("scalar-as-vector", e.span, "expected a vector, found a scalar")
+                .label("this is a scalar")
+                .help("build vectors from basis vectors, such as `f*N.x`");
+            let d = self.let_note(&x, d);
+            self.error(d);
             return None;
         }
         Some(x)
+    }
+
+    /// For a use of an intermediate variable, where it was defined (which
+    /// made it a scalar or a vector).
+    fn let_note(&self, x: &Expr, d: Diagnostic) -> Diagnostic {
+        match x.kind {
+            ExprKind::Let(i) => {
+                let l = &self.model.lets[i];
+                d.also(
+                    l.span,
+                    format!("`{}` is defined here, as {}", l.name, ty_name(l.value.ty)),
+                )
+            }
+            _ => d,
+        }
     }
 
     fn name_expr(&mut self, n: &ast::Name) -> Option<Expr> {
@@ -146,6 +187,16 @@ impl Checker {
             Entity::Coordinate(i) => Quantity::Coordinate(i),
             Entity::Speed(i) => Quantity::Speed(i),
             Entity::Input(i) => Quantity::Input(i),
+            Entity::Let(i) => {
+                if let Some(w) = self.lets[i].whole
+                    && let Some(d) = self.whole_forbidden(w, n.span)
+                {
+                    let def = self.model.lets[i].span;
+                    self.error(d.also(def, format!("`{name}` uses `{}`", w.call())));
+                    return None;
+                }
+                return Some(mk(ExprKind::Let(i), self.model.lets[i].value.ty, n.span));
+            }
             other => {
                 let help = match other {
                     Entity::Frame(_) | Entity::Body(_) => {
@@ -161,7 +212,7 @@ impl Checker {
                     n.span,
                     format!("expected a value, found {} `{name}`", other.describe()),
                 )
-                .label(format!("this is a {}", other.describe()))
+                .label(format!("this is {}", super::article(other.describe())))
                 .help(help);
                 if let Some(s) = def {
                     d = d.also(s, "defined here");
@@ -375,9 +426,45 @@ impl Checker {
         }
     }
 
+    /// The error for energy or momentum where it cannot be used, if it
+    /// cannot be used here.
+    fn whole_forbidden(&self, w: Whole, span: Span) -> Option<Diagnostic> {
+        let place = self.whole_forbidden?;
+        Some(
+            Diagnostic::error("circular", span, format!("`{}` cannot be used in {place}", w.call()))
+                .label("energy or momentum of the whole model")
+                .help(
+                    "energy and momentum are formed from the masses, inertias, positions, velocities, \
+                 gravity and springs, so none of these can use them; use them in loads, constraints, \
+                 lets and outputs",
+                ),
+        )
+    }
+
+    /// `ke()`, `pe()`, `momentum()`, `angular_momentum(P)`.
+    fn whole(&mut self, fname: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
+        let w = match fname {
+            "ke" => Whole::KineticEnergy,
+            "pe" => Whole::PotentialEnergy,
+            "momentum" => Whole::Momentum,
+            _ => Whole::AngularMomentum(self.name_arg(&args[0], "a point").and_then(|n| self.point_ref(n))?),
+        };
+        if let Some(d) = self.whole_forbidden(w, span) {
+            self.error(d);
+            return None;
+        }
+        let ty = match w {
+            Whole::KineticEnergy | Whole::PotentialEnergy => Ty::Scalar,
+            Whole::Momentum | Whole::AngularMomentum(_) => Ty::Vector,
+        };
+        Some(mk(ExprKind::Whole(w), ty, span))
+    }
+
     fn vector_call(&mut self, fname: &str, usage: &str, args: &[ast::Expr], span: Span) -> Option<Expr> {
         let two_optional = matches!(fname, "omega" | "alpha" | "dt");
         let ok = match fname {
+            "ke" | "pe" | "momentum" => args.is_empty(),
+            "angular_momentum" => args.len() == 1,
             "mag" | "unit" | "vel" | "acc" => args.len() == 1,
             "dot" | "cross" | "pos" => args.len() == 2,
             _ => two_optional && (args.len() == 1 || args.len() == 2),
@@ -388,6 +475,7 @@ impl Checker {
         }
         let b = Box::new;
         match fname {
+            "ke" | "pe" | "momentum" | "angular_momentum" => self.whole(fname, args, span),
             "dot" | "cross" => {
                 let (x, y) = (self.vector(&args[0]), self.vector(&args[1]));
                 let (x, y) = (x?, y?);
@@ -478,7 +566,8 @@ fn plural(n: usize) -> &'static str {
 
 /// Whether an expression involves speeds or velocities (a motion
 /// constraint) rather than only the configuration.
-pub(super) fn involves_motion(e: &Expr) -> bool {
+pub(super) fn involves_motion(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| involves_motion(lets, x);
     match &e.kind {
         ExprKind::Quantity(Quantity::Speed(_))
         | ExprKind::Rate(_)
@@ -487,43 +576,47 @@ pub(super) fn involves_motion(e: &Expr) -> bool {
         | ExprKind::Omega(..)
         | ExprKind::Alpha(..)
         | ExprKind::Dt(..) => true,
+        ExprKind::Whole(w) => *w != Whole::PotentialEnergy,
+        ExprKind::Let(i) => lets[*i].motion,
         ExprKind::Num(_)
         | ExprKind::Pi
         | ExprKind::Time
         | ExprKind::Quantity(_)
         | ExprKind::Basis(..)
         | ExprKind::Pos(..) => false,
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_motion(a),
-        ExprKind::Chain(a, rest) => involves_motion(a) || rest.iter().any(|(_, x)| involves_motion(x)),
-        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => involves_motion(a) || involves_motion(b),
-        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_motion),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dimensioned(a, _) => go(a),
+        ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
     }
 }
 
 /// Whether an expression involves accelerations.
-pub(super) fn involves_acceleration(e: &Expr) -> bool {
+pub(super) fn involves_acceleration(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| involves_acceleration(lets, x);
     match &e.kind {
         ExprKind::Acc(..) | ExprKind::Alpha(..) => true,
-        ExprKind::Dt(a, _) => involves_motion(a),
-        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) => involves_acceleration(a),
-        ExprKind::Chain(a, rest) => involves_acceleration(a) || rest.iter().any(|(_, x)| involves_acceleration(x)),
-        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => {
-            involves_acceleration(a) || involves_acceleration(b)
-        }
-        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(involves_acceleration),
+        ExprKind::Let(i) => lets[*i].acceleration,
+        ExprKind::Dt(a, _) => involves_motion(lets, a),
+        ExprKind::Neg(a) | ExprKind::Mag(a) | ExprKind::Unit(a) | ExprKind::Dimensioned(a, _) => go(a),
+        ExprKind::Chain(a, rest) => go(a) || rest.iter().any(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) | ExprKind::Dot(a, b) | ExprKind::Cross(a, b) => go(a) || go(b),
+        ExprKind::Builtin(_, xs) | ExprKind::External(_, xs) => xs.iter().any(go),
         _ => false,
     }
 }
 
 /// Whether an expression mentions any state, input or time (an initial
 /// value must not).
-pub(super) fn constant_only(e: &Expr) -> bool {
+pub(super) fn constant_only(lets: &[LetFacts], e: &Expr) -> bool {
+    let go = |x: &Expr| constant_only(lets, x);
     match &e.kind {
         ExprKind::Num(_) | ExprKind::Pi | ExprKind::Quantity(Quantity::Constant(_)) => true,
-        ExprKind::Neg(a) => constant_only(a),
-        ExprKind::Chain(a, rest) => constant_only(a) && rest.iter().all(|(_, x)| constant_only(x)),
-        ExprKind::Pow(a, b) => constant_only(a) && constant_only(b),
-        ExprKind::Builtin(_, xs) => xs.iter().all(constant_only),
+        ExprKind::Let(i) => lets[*i].constant,
+        ExprKind::Neg(a) | ExprKind::Dimensioned(a, _) => go(a),
+        ExprKind::Chain(a, rest) => go(a) && rest.iter().all(|(_, x)| go(x)),
+        ExprKind::Pow(a, b) => go(a) && go(b),
+        ExprKind::Builtin(_, xs) => xs.iter().all(go),
         _ => false,
     }
 }
