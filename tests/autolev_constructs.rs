@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::kane;
+
 use kane::codegen::eval::Values;
 use kane::codegen::model::{Built, build};
 use kane::import::target::K;
@@ -614,20 +616,6 @@ proptest! {
             let _ = kane::dsl::check_text("g.kane", &t.text);
         }
     }
-}
-
-fn kane(args: &[&str]) -> (i32, String, String) {
-    let argv: Vec<std::ffi::OsString> = std::iter::once("kane")
-        .chain(args.iter().copied())
-        .map(Into::into)
-        .collect();
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = kane::cli::run(&argv, &mut out, &mut err);
-    (
-        code,
-        String::from_utf8(out).expect("utf-8"),
-        String::from_utf8(err).expect("utf-8"),
-    )
 }
 
 fn scratch(name: &str, bytes: &[u8]) -> PathBuf {

@@ -2,23 +2,11 @@
 //! conditions, the errors of bad options and bad files, and a diverging
 //! run that keeps its rows and says when it failed.
 
+mod common;
+
+use common::kane;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-
-/// Runs the command in-process: (exit code, stdout, stderr).
-fn kane(args: &[&str]) -> (i32, String, String) {
-    let argv: Vec<std::ffi::OsString> = std::iter::once("kane")
-        .chain(args.iter().copied())
-        .map(Into::into)
-        .collect();
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = kane::cli::run(&argv, &mut out, &mut err);
-    (
-        code,
-        String::from_utf8(out).expect("utf-8"),
-        String::from_utf8(err).expect("utf-8"),
-    )
-}
 
 fn model(name: &str) -> String {
     format!("{}/models/{name}.kane", env!("CARGO_MANIFEST_DIR"))

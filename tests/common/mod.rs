@@ -95,3 +95,18 @@ impl Rng {
         (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
+
+/// Runs the `kane` command in-process: (exit code, stdout, stderr).
+pub fn kane(args: &[&str]) -> (i32, String, String) {
+    let argv: Vec<std::ffi::OsString> = std::iter::once("kane")
+        .chain(args.iter().copied())
+        .map(Into::into)
+        .collect();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = kane::cli::run(&argv, &mut out, &mut err);
+    (
+        code,
+        String::from_utf8(out).expect("utf-8"),
+        String::from_utf8(err).expect("utf-8"),
+    )
+}
