@@ -59,7 +59,9 @@ fn a_run_writes_its_states_summary_and_figures() {
     let (header, rows) = states(&run);
     assert_eq!(
         header,
-        ["t", "q1", "q2", "u1", "u2", "energy", "tip.x", "tip.y", "tip.z", "T", "V"]
+        [
+            "t", "q1", "q2", "u1", "u2", "energy", "tip.x", "tip.y", "tip.z", "T", "V"
+        ]
     );
     assert_eq!(rows.len(), 21, "every 0.1 s from 0 to 2");
     assert_eq!((rows[0][0], rows[0][1], rows[0][2], rows[0][3]), (0.0, 1.2, -0.5, 0.0));
