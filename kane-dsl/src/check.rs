@@ -367,6 +367,28 @@ impl Checker {
         }
     }
 
+    /// The name a statement defines, `what` (a point, a frame, ...): one
+    /// item with its own definition, so a range is refused with the loop
+    /// that defines a family of them.
+    fn defined(&mut self, n: &Name, what: &str) -> Option<String> {
+        if let Some(Index::Range(..)) = &n.index {
+            let base = &n.base.text;
+            self.error(
+                Diagnostic::error(
+                    "range-in-definition",
+                    n.span,
+                    format!("a {what} is defined one at a time"),
+                )
+                .label("a range declares a family only in `constant`, `coordinate`, `speed` and `input`")
+                .help(format!(
+                    "define the family in a loop: `for i in FIRST:LAST`, then `{what} {base}{{i}} = ...`, then `end`"
+                )),
+            );
+            return None;
+        }
+        self.concrete(n)
+    }
+
     /// The names a declaration introduces: one, or a whole family.
     fn declared(&mut self, n: &Name) -> Vec<(String, Span)> {
         match &n.index {

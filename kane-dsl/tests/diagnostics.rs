@@ -118,6 +118,11 @@ snap!(
     "range-in-reference",
     "constant a{1:3} = 1\noutput e = a{1:2}\n"
 );
+snap!(
+    range_in_definition,
+    "range-in-definition",
+    "point R{1:2} = No + l*A.x\n"
+);
 snap!(rate_outside_kinematics, "rate-outside-kinematics", "output e = q'\n");
 snap!(
     acceleration_constraint,

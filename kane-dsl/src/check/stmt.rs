@@ -586,7 +586,7 @@ impl Checker {
     }
 
     fn frame(&mut self, n: &ast::Name, def: &ast::Expr) {
-        let Some(name) = self.concrete(n) else { return };
+        let Some(name) = self.defined(n, "frame") else { return };
         if !self.need_newtonian(n.span) {
             return self.poison(&name, n.span);
         }
@@ -747,7 +747,7 @@ impl Checker {
     }
 
     fn point(&mut self, n: &ast::Name, def: &ast::Expr) {
-        let Some(name) = self.concrete(n) else { return };
+        let Some(name) = self.defined(n, "point") else { return };
         if !self.need_newtonian(n.span) {
             return self.poison(&name, n.span);
         }
@@ -820,7 +820,7 @@ impl Checker {
     }
 
     fn body(&mut self, n: &ast::Name, clauses: &[ast::Clause], span: Span) {
-        let Some(name) = self.concrete(n) else { return };
+        let Some(name) = self.defined(n, "body") else { return };
         let Some(c) = self.clauses("body", span, clauses, &["frame", "center", "mass", "inertia"], &[]) else {
             return self.poison(&name, n.span);
         };
@@ -902,7 +902,9 @@ impl Checker {
     }
 
     fn constraint(&mut self, n: &ast::Name, lhs: &ast::Expr, rhs: &ast::Expr) {
-        let Some(name) = self.concrete(n) else { return };
+        let Some(name) = self.defined(n, "constraint") else {
+            return;
+        };
         let (l, r) = (self.scalar(lhs), self.scalar(rhs));
         let (Some(l), Some(r)) = (l, r) else { return };
         self.same_dims(&l, &r);
@@ -968,7 +970,7 @@ impl Checker {
     }
 
     fn output(&mut self, n: &ast::Name, value: &ast::Expr, frame: Option<&ast::Name>) {
-        let Some(name) = self.concrete(n) else { return };
+        let Some(name) = self.defined(n, "output") else { return };
         let v = self.expr(value);
         let f = match frame {
             Some(f) => match self.frame_ref(f) {
