@@ -16,7 +16,7 @@
 
 use crate::State;
 use crate::dynamics::{Dynamics, Residuals, System};
-use crate::integrate::{Arrays, Integrator, Method, Rejection, StepError};
+use crate::integrate::{Integrator, Method, Rejection, StepError};
 use crate::project::ProjectError;
 use crate::solve::SolveError;
 use std::fmt;
@@ -500,7 +500,7 @@ impl<const NX: usize, const NC: usize, const NR: usize> Simulation<'_, NX, NC, N
         r0: [f64; NR],
         observe: impl FnMut(&Sample<NX, NC, NR>),
     ) -> Result<Summary, SimError> {
-        self.integrate(model, &mut Arrays(integrator), t0, x0, r0, observe)
+        self.integrate(model, integrator, t0, x0, r0, observe)
     }
 }
 

@@ -179,94 +179,11 @@ pub trait Method<S> {
 }
 
 /// A [`Method`] on states of `N` components in an array, as generated
-/// models have them. Every method on arrays is one; a caller may also
-/// implement it directly (to choose a method at run time, say).
-pub trait Integrator<const N: usize> {
-    /// [`Method::step`].
-    fn step<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E>>;
+/// models have them: every method on arrays is one. To choose a method at
+/// run time, implement [`Method`] on `[f64; N]` for an enum of them.
+pub trait Integrator<const N: usize>: Method<[f64; N]> {}
 
-    /// [`Method::step_exact`].
-    fn step_exact<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        h: f64,
-    ) -> Result<[f64; N], StepError<E>>;
-
-    /// [`Method::rejected`].
-    fn rejected(&self) -> usize {
-        0
-    }
-}
-
-impl<const N: usize, M: Method<[f64; N]>> Integrator<N> for M {
-    fn step<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E>> {
-        Method::step(self, f, t, x, dx, t_max)
-    }
-
-    fn step_exact<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        h: f64,
-    ) -> Result<[f64; N], StepError<E>> {
-        Method::step_exact(self, f, t, x, dx, h)
-    }
-
-    fn rejected(&self) -> usize {
-        Method::rejected(self)
-    }
-}
-
-/// An [`Integrator`] as the [`Method`] on its arrays, for the simulation
-/// driver, which steps any state.
-pub(crate) struct Arrays<'i, I>(pub(crate) &'i mut I);
-
-impl<const N: usize, I: Integrator<N>> Method<[f64; N]> for Arrays<'_, I> {
-    fn step<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E>> {
-        Integrator::step(self.0, f, t, x, dx, t_max)
-    }
-
-    fn step_exact<E>(
-        &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
-        h: f64,
-    ) -> Result<[f64; N], StepError<E>> {
-        Integrator::step_exact(self.0, f, t, x, dx, h)
-    }
-
-    fn rejected(&self) -> usize {
-        Integrator::rejected(self.0)
-    }
-}
+impl<const N: usize, M: Method<[f64; N]>> Integrator<N> for M {}
 
 /// What is left of a step to `t_max` below which a fixed step stretches to
 /// reach it, relative to the times: a few roundings.
@@ -552,7 +469,7 @@ impl<S: State> Method<S> for Dopri5 {
 
 #[cfg(test)]
 mod tests {
-    use super::{Dopri5, Integrator, Radau5, Rejection, Rk4, StepError, Tolerance};
+    use super::{Dopri5, Integrator, Method, Radau5, Rejection, Rk4, StepError, Tolerance};
 
     fn oscillator(_: f64, x: &[f64; 2]) -> Result<[f64; 2], ()> {
         Ok([x[1], -x[0]])

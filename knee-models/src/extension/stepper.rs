@@ -1,7 +1,8 @@
 //! The integrator a simulation file names, as one type the run, the
 //! relaxation to rest and the drift comparison can each be handed.
 
-use kane_runtime::integrate::{Dopri5, Integrator, Radau5, Rk4, StepError, Tolerance};
+use kane_runtime::integrate::Method as Stepping;
+use kane_runtime::integrate::{Dopri5, Radau5, Rk4, StepError, Tolerance};
 
 use crate::model::extension::{NQ, NX, SECOND_ORDER};
 use crate::params::simulation::{IntegratorSettings, Method};
@@ -73,7 +74,7 @@ fn dopri5(i: &IntegratorSettings) -> Dopri5 {
     Dopri5::new(tolerance(i))
 }
 
-impl Integrator<NX> for Stepper {
+impl Stepping<[f64; NX]> for Stepper {
     fn step<E>(
         &mut self,
         f: &mut impl FnMut(f64, &[f64; NX]) -> Result<[f64; NX], E>,
@@ -106,8 +107,8 @@ impl Integrator<NX> for Stepper {
 
     fn rejected(&self) -> usize {
         match self {
-            Stepper::Rk4(m) => Integrator::<NX>::rejected(m),
-            Stepper::Dopri5(m) => Integrator::<NX>::rejected(m),
+            Stepper::Rk4(m) => Stepping::<[f64; NX]>::rejected(m),
+            Stepper::Dopri5(m) => Stepping::<[f64; NX]>::rejected(m),
             Stepper::Radau5(m) => m.rejected(),
         }
     }
