@@ -369,9 +369,10 @@ fn drive(
 }
 
 /// Below this [`crate::geometry::Foot::offset_area_ratio`] a condyle's
-/// sphere is said to conform to its plateau: at 0.05 the plateau's
-/// curvature is within about 2.5 % of the sphere's (`1 - r κ` per
-/// direction), where the foot's Hessian term `K⁻¹` has grown twentyfold.
+/// sphere is said to conform to its plateau: `det K` is the product of
+/// `1 - r κ` over the two principal directions, so 0.05 is the plateau's
+/// curvature within 5 % of the sphere's in one of them (the other flat),
+/// where the foot's Hessian term `K⁻¹` has grown twentyfold.
 const CONFORMING: f64 = 0.05;
 
 /// Why a run that failed at `(t, x)` may have: a condyle's sphere sitting
