@@ -13,6 +13,7 @@ mod configuration;
 mod dims;
 mod expr;
 mod finish;
+mod loop_vars;
 mod stmt;
 
 /// What a name denotes.
@@ -110,7 +111,7 @@ pub(crate) struct Checker {
     model: Model,
     names: HashMap<String, Def>,
     order: Vec<String>,
-    loop_vars: Vec<(String, i64)>,
+    loop_vars: loop_vars::LoopVars,
     /// Whether `q'` may appear (kinematics only).
     allow_rates: bool,
     diags: Vec<Diagnostic>,
@@ -168,7 +169,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         model: Model::default(),
         names: HashMap::new(),
         order: Vec::new(),
-        loop_vars: Vec::new(),
+        loop_vars: loop_vars::LoopVars::default(),
         allow_rates: false,
         diags: Vec::new(),
         model_name: None,
@@ -304,12 +305,7 @@ impl Checker {
         use ast::ExprKind as K;
         let v = match &e.kind {
             K::Num(s) => s.parse::<i64>().ok(),
-            K::Name(n) if n.index.is_none() => self
-                .loop_vars
-                .iter()
-                .rev()
-                .find(|(v, _)| *v == n.base.text)
-                .map(|(_, x)| *x),
+            K::Name(n) if n.index.is_none() => self.loop_vars.get(&n.base.text),
             K::Neg(a) => self.integer(a)?.checked_neg(),
             K::Chain(first, rest) => {
                 let mut acc = Some(self.integer(first)?);
@@ -432,7 +428,12 @@ impl Checker {
             d.used = true;
             return (d.entity != Entity::Poisoned).then_some(d.entity);
         }
-        let mut d = Diagnostic::error("unknown-name", span, format!("unknown name `{name}`")).label("not defined");
+        let message = format!("unknown name `{name}`");
+        // A loop repeats its lookups: the hints below are worked out once per place.
+        if self.reported.contains(&("unknown-name", span, message.clone())) {
+            return None;
+        }
+        let mut d = Diagnostic::error("unknown-name", span, message).label("not defined");
         if let Some(&later) = self.later_lets.get(name) {
             self.error(
                 d.label("used before its definition")

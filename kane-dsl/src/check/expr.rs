@@ -172,7 +172,7 @@ impl Checker {
     fn name_expr(&mut self, n: &ast::Name) -> Option<Expr> {
         if n.index.is_none() {
             let text = n.base.text.as_str();
-            if let Some((_, v)) = self.loop_vars.iter().rev().find(|(v, _)| v == text) {
+            if let Some(v) = self.loop_vars.get(text) {
                 return Some(mk(ExprKind::Num(v.to_string()), Ty::Scalar, n.span));
             }
             match text {

@@ -287,7 +287,7 @@ impl Checker {
                     if !self.spend_iteration(bounds) {
                         return;
                     }
-                    self.loop_vars.push((var.text.clone(), i));
+                    self.loop_vars.push(&var.text, i);
                     for s in body {
                         self.statement(s);
                     }
