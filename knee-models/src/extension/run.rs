@@ -254,6 +254,9 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
     // needs only the PID terms (with them the knee stays within 3°).
     let mut holding = knee.controller.clone();
     holding.flexion.kfa = 0.0;
+    if let Some(r) = knee.controller.relaxation {
+        (holding.flexion.kp, holding.flexion.ki, holding.flexion.kd) = (r.kp, r.ki, r.kd);
+    }
     let mut controller = FlexionController::new(&holding, hold, drive, knee.body_weight());
     let i = &knee.simulation.integrator;
     let mut last = (x, drive);

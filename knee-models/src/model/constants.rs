@@ -54,6 +54,9 @@ pub fn values(subject: &Subject, simulation: &SimulationFile) -> BTreeMap<String
     let (femur, tibia) = (origin(Body::Femur), origin(Body::Tibia));
     set("aref_ml", tibia[2] - femur[2]);
     set("k_hip_rotation", j.hip_rotation_stiffness);
+    for (key, c) in j.damping.coefficients() {
+        set(&format!("c_{key}"), c);
+    }
     set("hip_ml", femur[2] + j.hip_in_femur[2] - tibia[2] - j.ankle_in_tibia[2]);
     v
 }

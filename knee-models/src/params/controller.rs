@@ -21,6 +21,22 @@ pub struct ControllerFile {
     pub quadriceps: QuadFactors,
     /// Patella tilt stabiliser.
     pub patella: PatellaStabiliser,
+    /// The PID gains a start's relaxation holds the flexion with, where
+    /// they are not the run's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation: Option<HoldGains>,
+}
+
+/// The gains of a PID that holds the flexion: `Q_T += Kp e + Ki ∫e + Kd de/dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HoldGains {
+    /// N per rad.
+    pub kp: f64,
+    /// N per rad s.
+    pub ki: f64,
+    /// N s per rad.
+    pub kd: f64,
 }
 
 /// Gains of `Q_T += Kp e + Ki ∫e + Kd de/dt + Kfa ae`, with e in rad.
@@ -115,6 +131,12 @@ impl Validate for ControllerFile {
         let p = KeyPath::root().key("patella");
         c.non_negative(p.key("gain"), self.patella.gain);
         c.non_negative(p.key("step"), self.patella.step);
+        if let Some(r) = &self.relaxation {
+            let k = KeyPath::root().key("relaxation");
+            for (key, v) in [("kp", r.kp), ("ki", r.ki), ("kd", r.kd)] {
+                c.non_negative(k.key(key), v);
+            }
+        }
         c.errors
     }
 }

@@ -48,6 +48,40 @@ pub struct Joints {
     /// The hip's resistance to the femur's turn about its long axis
     /// relative to the pelvis, N m/rad.
     pub hip_rotation_stiffness: f64,
+    /// Viscous resistance of the knee's two joints to motion in each of
+    /// their coordinates.
+    pub damping: JointDamping,
+}
+
+/// Viscous dampers on the tibiofemoral and patellofemoral coordinates, as
+/// generalized forces `-c q'` on each (the joints' Euler angles, and the
+/// moving bone's origin relative to the femur).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointDamping {
+    /// On the tibia's flexion, N m s/rad.
+    pub tibiofemoral_flexion: f64,
+    /// On the tibia's adduction and axial rotation, each, N m s/rad.
+    pub tibiofemoral_rotation: f64,
+    /// On the tibia's origin moving relative to the femur, N s/m.
+    pub tibiofemoral_translation: f64,
+    /// On each of the patella's three angles, N m s/rad.
+    pub patellofemoral_rotation: f64,
+    /// On the patella's origin moving relative to the femur, N s/m.
+    pub patellofemoral_translation: f64,
+}
+
+impl JointDamping {
+    /// Each coefficient with its key.
+    pub fn coefficients(&self) -> [(&'static str, f64); 5] {
+        [
+            ("tibiofemoral_flexion", self.tibiofemoral_flexion),
+            ("tibiofemoral_rotation", self.tibiofemoral_rotation),
+            ("tibiofemoral_translation", self.tibiofemoral_translation),
+            ("patellofemoral_rotation", self.patellofemoral_rotation),
+            ("patellofemoral_translation", self.patellofemoral_translation),
+        ]
+    }
 }
 
 /// Prescribed relations between the knee's angles.
@@ -178,6 +212,12 @@ impl Validate for Subject {
             && self.joints.hip_rotation_stiffness < 0.0
         {
             c.fail(j.key("hip_rotation_stiffness"), "must not be negative");
+        }
+        let d = j.key("damping");
+        for (key, v) in self.joints.damping.coefficients() {
+            if c.finite(d.key(key), v) && v < 0.0 {
+                c.fail(d.key(key), "must not be negative");
+            }
         }
         for b in Body::ALL {
             if !self.body.contains_key(&b) {

@@ -2,8 +2,10 @@
 //! extension: the patellofemoral forces the run reports (each a multiplier
 //! times its gap's gradient), the tissue forces on the patella and its
 //! weight against its mass times its acceleration, each found apart from
-//! the solve. No other load enters the patella's translation: its
-//! prescribed flexion is held by a torque, which puts no force on it.
+//! the solve, with the patellofemoral joint's translational damper. No
+//! other load enters the patella's translation: its prescribed flexion is
+//! held by a torque, which puts no force on it, and so are its angles'
+//! dampers.
 
 use nalgebra::Vector3;
 
@@ -85,7 +87,10 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     // snapping laterally at 9.7° (±1.4 mm at about 25 Hz), so its inertia
     // is not negligible.
     let inertia = p.m_patella * patella_acceleration(&knee, &s);
-    let residual = (on_patella + tissues + weight - inertia).norm();
+    // As `extension_dampers.kane` has it: -c times the origin's velocity in the femur.
+    let velocity = body_states(&s.x, &knee.tissues.reference).get(Body::Pat).velocity;
+    let damper = -p.c_patellofemoral_translation * velocity;
+    let residual = (on_patella + tissues + weight + damper - inertia).norm();
     assert!(
         residual < 1e-6 * bw,
         "unbalanced by {residual} N ({} BW); m a is {} N",

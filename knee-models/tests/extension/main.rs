@@ -16,6 +16,7 @@ mod moments;
 mod normal_angle;
 mod output;
 mod preload;
+mod rates;
 mod run;
 mod start;
 mod start_budget;

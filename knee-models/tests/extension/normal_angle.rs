@@ -9,6 +9,7 @@ use knee_models::extension::run::{contacts, start};
 use knee_models::extension::{Files, Knee, Leg, constrain_speeds};
 use knee_models::model::extension::{Host as GapHost, NQ};
 use knee_models::model::extension_normal_angle::Host as NormalHost;
+use knee_models::params::shipped;
 
 fn normal_knee() -> Knee {
     Knee::load(&Files::extension_defaults()).expect("the shipped files load")
@@ -63,9 +64,39 @@ fn the_normals_are_the_unit_gap_gradients_and_their_partials_are_theirs() {
     );
 }
 
+/// The normal knee without its joints' dampers, which only the gap model
+/// has (the seed's model had none), so that the two differ in their
+/// contacts alone.
+fn undamped_knee() -> Knee {
+    let files = Files::extension_defaults();
+    let src = shipped::read_to_string(&files.subject).expect("reads");
+    let mut undamped = src.clone();
+    for key in [
+        "tibiofemoral_flexion",
+        "tibiofemoral_rotation",
+        "tibiofemoral_translation",
+        "patellofemoral_rotation",
+        "patellofemoral_translation",
+    ] {
+        let line = src
+            .lines()
+            .find(|l| l.starts_with(&format!("{key} = ")))
+            .unwrap_or_else(|| panic!("the shipped subject's {key}"));
+        let comment = line.find('#').map_or("", |i| &line[i..]);
+        undamped = undamped.replacen(line, &format!("{key} = 0.0 {comment}"), 1);
+    }
+    let dir = std::env::temp_dir().join(format!("knee-undamped-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let subject = dir.join("subject.toml");
+    std::fs::write(&subject, undamped).expect("writes");
+    let knee = Knee::load(&Files { subject, ..files }).expect("loads");
+    let _ = std::fs::remove_dir_all(&dir);
+    knee
+}
+
 #[test]
 fn at_a_consistent_start_both_contact_forms_move_the_leg_alike() {
-    let knee = normal_knee();
+    let knee = undamped_knee();
     let s = start(&knee).expect("the normal knee starts");
     let mut x = s.x;
     x[NQ] = -0.5;

@@ -10,14 +10,14 @@ use knee_models::extension::output::{RunSummary, simulate};
 use knee_models::extension::{Files, Knee};
 use knee_models::report::TIMESERIES_FILE;
 
-struct Run {
-    summary: RunSummary,
+pub(crate) struct Run {
+    pub(crate) summary: RunSummary,
     /// The time series' columns by name, one value per sample.
     columns: Vec<(String, Vec<f64>)>,
 }
 
 impl Run {
-    fn column(&self, name: &str) -> &[f64] {
+    pub(crate) fn column(&self, name: &str) -> &[f64] {
         &self
             .columns
             .iter()
@@ -27,7 +27,7 @@ impl Run {
     }
 
     /// The sample nearest `degrees` of flexion.
-    fn at(&self, name: &str, degrees: f64) -> f64 {
+    pub(crate) fn at(&self, name: &str, degrees: f64) -> f64 {
         let flexion = self.column("flexion_deg");
         let k = (0..flexion.len())
             .min_by(|&a, &b| (flexion[a] - degrees).abs().total_cmp(&(flexion[b] - degrees).abs()))
@@ -37,7 +37,7 @@ impl Run {
 }
 
 /// The run with `files`, written to a folder and read back.
-fn run_of(files: &Files, tag: &str) -> Run {
+pub(crate) fn run_of(files: &Files, tag: &str) -> Run {
     let knee = Knee::load(files).expect("the shipped files load");
     let dir: PathBuf = std::env::temp_dir().join(format!("knee-run-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -68,7 +68,7 @@ fn least_contacts(run: &Run) -> Vec<(&'static str, f64)> {
 
 /// What §5 asks of a whole run: from 90° to 0°, the flexion error within its
 /// bounds, the contacts held at position level the whole way.
-fn assert_whole_extension(run: &Run) {
+pub(crate) fn assert_whole_extension(run: &Run) {
     let s = &run.summary;
     assert!(s.completed, "{:?}", s.failure);
     assert!(s.final_flexion_deg.abs() < 1e-6, "ends at {}°", s.final_flexion_deg);

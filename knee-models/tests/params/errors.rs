@@ -162,7 +162,8 @@ fn controller_and_simulation_rules_are_checked() {
     let cases = [
         ("VI = 4.0", "VI = 7.0", "quadriceps.factors.VI", "must lie in [0.1, 6]"),
         ("VL = 0.5, ", "", "quadriceps.factors.VL", "missing muscle factor"),
-        ("kp = 4913.0", "kp = -4913.0", "flexion.kp", "must not be negative"),
+        ("kp = 10648.0", "kp = -10648.0", "flexion.kp", "must not be negative"),
+        ("kd = 867.0", "kd = -867.0", "relaxation.kd", "must not be negative"),
         (
             "acceleration_filter = 0.035",
             "acceleration_filter = -0.035",
@@ -344,6 +345,14 @@ fn the_bend_s_prescribed_motions_and_the_hip_are_checked_where_written() {
     assert_eq!(
         e.line_col.unwrap().0,
         line_of(&src, "hip_rotation_stiffness = -1.0"),
+        "{e}"
+    );
+    let src = subject.replacen("tibiofemoral_rotation = 6.0", "tibiofemoral_rotation = -6.0", 1);
+    let e = parse::<Subject>("data/subjects/bad.toml", &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "joints.damping.tibiofemoral_rotation", "{e}");
+    assert_eq!(
+        e.line_col.unwrap().0,
+        line_of(&src, "tibiofemoral_rotation = -6.0"),
         "{e}"
     );
 }
