@@ -164,3 +164,24 @@ fn the_quadriceps_at_full_extension_is_in_the_seeds_band() {
     let last = *run.column("quad_total_bw").last().expect("samples");
     assert!((0.8..=1.2).contains(&last), "{last} BW at full extension");
 }
+
+#[test]
+fn the_patella_stays_seated_in_its_groove() {
+    // Issue 21 item 5: tilt within -5..+10°, the mediolateral shift within
+    // ±6 mm, and no shift of more than 3 mm within any 20 ms (the snaps the
+    // stabiliser is there to prevent).
+    let run = normal_run();
+    let tilt = run.column("patella_tilt_deg");
+    let shift = run.column("patella_ml_mm");
+    let time = run.column("time_s");
+    for (k, (&t, &m)) in tilt.iter().zip(shift).enumerate() {
+        assert!((-5.0..=10.0).contains(&t), "tilt {t}° at {} s", time[k]);
+        assert!(m.abs() <= 6.0, "shift {m} mm at {} s", time[k]);
+    }
+    for i in 0..time.len() {
+        for j in (i + 1..time.len()).take_while(|&j| time[j] - time[i] <= 0.020) {
+            let d = (shift[j] - shift[i]).abs();
+            assert!(d <= 3.0, "{d} mm of shift between {} and {} s", time[i], time[j]);
+        }
+    }
+}
