@@ -103,20 +103,59 @@ fn every_contact_pushes_throughout() {
     }
 }
 
+fn medial_pivot_run() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let files = Files {
+            implant: Files::implant_path("medial_pivot"),
+            ..Files::extension_defaults()
+        };
+        run_of(&files, "medial-pivot")
+    })
+}
+
 #[test]
 fn the_medial_pivot_extends_from_90_degrees_too() {
     // The seed's Chapter 5 runs its implants through the same extension.
-    let files = Files {
-        implant: Files::implant_path("medial_pivot"),
-        ..Files::extension_defaults()
-    };
-    let run = run_of(&files, "medial-pivot");
-    assert_whole_extension(&run);
+    let run = medial_pivot_run();
+    assert_whole_extension(run);
     // At 90° the quadriceps holds the leg: it pulls, not pushes.
     assert!(run.column("qt_n")[0] > 0.0, "Q_T {} N at 90°", run.column("qt_n")[0]);
-    for (name, least) in least_contacts(&run) {
+    for (name, least) in least_contacts(run) {
         assert!(least > 0.0, "{name} down to {least} BW");
     }
+}
+
+#[test]
+fn the_medial_pivots_quadriceps_does_not_ring_over_the_last_20_degrees() {
+    // Issue 21 item 7: within ±0.03 BW of its 50 ms moving mean (it carried
+    // a growing 6.5 Hz oscillation before the joints' dampers).
+    let run = medial_pivot_run();
+    let (time, flexion, quad) = (
+        run.column("time_s"),
+        run.column("flexion_deg"),
+        run.column("quad_total_bw"),
+    );
+    for i in (0..time.len()).filter(|&i| flexion[i] < 20.0) {
+        let window: Vec<f64> = (0..time.len())
+            .filter(|&j| (time[j] - time[i]).abs() <= 0.025)
+            .map(|j| quad[j])
+            .collect();
+        let mean = window.iter().sum::<f64>() / window.len() as f64;
+        assert!(
+            (quad[i] - mean).abs() <= 0.03,
+            "{} BW against a moving mean of {mean} at {}°",
+            quad[i],
+            flexion[i]
+        );
+    }
+}
+
+#[test]
+fn the_medial_pivots_mcl_at_full_extension_is_in_the_seeds_band() {
+    // Issue 21 item 7's band, 0.34-0.64 BW.
+    let mcl = *medial_pivot_run().column("lig_MCL_bw").last().expect("samples");
+    assert!((0.34..=0.64).contains(&mcl), "{mcl} BW at 0°");
 }
 
 #[test]
