@@ -87,7 +87,7 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     // snapping laterally at 9.7° (±1.4 mm at about 25 Hz), so its inertia
     // is not negligible.
     let inertia = p.m_patella * patella_acceleration(&knee, &s);
-    // As `extension_dampers.kane` has it: -c times the origin's velocity in the femur.
+    // As `knee_dampers.kane` has it: -c times the origin's velocity in the femur.
     let velocity = body_states(&s.x, &knee.tissues.reference).get(Body::Pat).velocity;
     let damper = -p.c_patellofemoral_translation * velocity;
     let residual = (on_patella + tissues + weight + damper - inertia).norm();
