@@ -10,6 +10,7 @@ use crate::suggest::closest;
 use std::collections::{HashMap, HashSet};
 
 mod configuration;
+mod differentiated;
 mod dims;
 mod expr;
 mod finish;
@@ -56,6 +57,19 @@ impl Entity {
 fn article(what: &str) -> String {
     let an = what.starts_with(['a', 'e', 'i', 'o', 'u']);
     format!("{} {what}", if an { "an" } else { "a" })
+}
+
+/// What a reserved name means, and another to choose: AUTOLEV users name
+/// speeds `omega` and `alpha`, which are functions here.
+fn reserved_help(name: &str) -> String {
+    let what = match name {
+        "pi" => "the number π",
+        "t" => "the time",
+        "omega" => "a frame's angular velocity, `omega(A)`",
+        "alpha" => "a frame's angular acceleration, `alpha(A)`",
+        _ => "a built-in function",
+    };
+    format!("`{name}` is {what}; choose another name, such as `{name}1`")
 }
 
 /// Names the language gives meaning to; they cannot be redefined.
@@ -140,6 +154,9 @@ pub(crate) struct Checker {
     /// A coordinate or speed was refused (a reserved name, a duplicate), so
     /// the counts the kinematics check compares are not the ones written.
     states_refused: bool,
+    /// Coordinates and speeds written `Q{2}`, a family of one, with the
+    /// number: AUTOLEV's `Q{2}` declares `Q1` and `Q2`.
+    families_of_one: Vec<(String, i64)>,
 }
 
 /// The plain names that `let` statements define, loops included (an
@@ -179,6 +196,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         reported: HashSet::new(),
         hint_comparisons: MAX_HINT_COMPARISONS,
         states_refused: false,
+        families_of_one: Vec::new(),
         lets: Vec::new(),
         later_lets: let_names(stmts),
         whole_forbidden: None,
@@ -265,7 +283,7 @@ impl Checker {
             self.error(
                 Diagnostic::error("reserved-name", span, format!("`{name}` is a built-in name"))
                     .label("cannot be redefined")
-                    .help("choose another name"),
+                    .help(reserved_help(name)),
             );
             return false;
         }

@@ -170,6 +170,22 @@ snap!(
     "unknown-name",
     "coordinate Q{2}\nspeed U{2}\noutput e = Q1\n"
 );
+snap!(
+    autolev_family_of_one_in_the_counts,
+    "no-kinematics",
+    "coordinate Q{2}\nspeed U{1:2}\n"
+);
+snap!(autolev_reserved_speeds, "reserved-name", "speed omega, alpha\n");
+snap!(
+    input_in_a_constraint,
+    "input-derivative",
+    "input F\nconstraint c: dot(pos(P, No), N.x) = F\n"
+);
+snap!(
+    input_in_kinematics,
+    "input-derivative",
+    "input F\ncoordinate x\nspeed v\nkinematics q' = u\nkinematics x' = v + F\n"
+);
 snap!(autolev_axis_number, "scalar-as-vector", "frame B = rotate(A, 3, q)\n");
 snap!(autolev_bare_kinematics, "syntax", "q' = u\n");
 snap!(autolev_express, "unknown-name", "output e = express(A.x, N)\n");
@@ -188,6 +204,30 @@ snap!(
     "not-configuration",
     "input T\nframe B = rotate(A, z, T)\n"
 );
+
+/// The codes of `BASE + extra`'s errors.
+fn error_codes(extra: &str) -> Vec<&'static str> {
+    let c = check_text("case.kane", &format!("{BASE}{extra}"));
+    c.errors().map(|d| d.code).collect()
+}
+
+#[test]
+fn an_input_is_refused_wherever_the_equations_differentiate_it() {
+    // Each once, where it is written, with no follow-on from the counts of
+    // kinematical equations or dependent states the statement is part of.
+    for extra in [
+        "input F\nconstraint c: dot(pos(P, No), N.x) = F\ndependent q, u\n",
+        "input F\nconstraint c: dot(vel(P), N.x) = F\ndependent u\n",
+        "input F\nlet w = 2*F\nconstraint c: q*w = 0\n",
+        "input F\nframe B = rotate(A, z, q)\nangular_velocity B = (u + F)*N.z\n",
+        "input F [m/s]\npoint Q = P + l*N.x\nvelocity Q = F*N.x\n",
+        "input F\ncoordinate x\nspeed v\nkinematics q' = u\nkinematics x' = v + F\n",
+    ] {
+        assert_eq!(error_codes(extra), ["input-derivative"], "{extra}");
+    }
+    // Loads take inputs; that is what inputs are for.
+    assert_eq!(error_codes("input F [N]\nforce on P = F*N.x\n"), Vec::<&str>::new());
+}
 
 #[test]
 fn a_refused_speed_is_not_also_a_missing_one() {

@@ -52,6 +52,8 @@ pub(super) struct LetFacts {
     pub constant: bool,
     /// What in it is not configuration (a speed, an input, ...), if anything.
     pub moving: Option<String>,
+    /// The input it uses, if any, as [`moving`](Self::moving) describes it.
+    pub input: Option<String>,
     /// The energy or momentum it uses, if any.
     pub whole: Option<Whole>,
 }

@@ -30,6 +30,15 @@ impl Checker {
         }
     }
 
+    /// For counts that differ where a coordinate or speed was written
+    /// `Q{2}`: AUTOLEV's `Q{2}` declares `Q1` and `Q2`, ours `Q2` alone.
+    fn family_of_one(&self) -> Option<String> {
+        let (base, last) = self.families_of_one.first()?;
+        Some(format!(
+            "`{base}{{{last}}}` declares only `{base}{last}`; for `{base}1` to `{base}{last}` (AUTOLEV's `{base}{{{last}}}`) write `{base}{{1:{last}}}`"
+        ))
+    }
+
     fn check_kinematics(&mut self) {
         let nq = self.model.coordinates.len();
         let nu = self.model.speeds.len();
@@ -52,10 +61,13 @@ impl Checker {
                 } else {
                     format!("speed `{name}` is paired with no coordinate")
                 };
+                let help = self.family_of_one().unwrap_or_else(|| {
+                    "the default `q' = u` pairs coordinates and speeds in order; declare as many of each, or write `kinematics` equations".to_owned()
+                });
                 self.error(
                     Diagnostic::error("no-kinematics", span, msg)
                         .label(format!("{} but {}", count(nq, "coordinate"), count(nu, "speed")))
-                        .help("the default `q' = u` pairs coordinates and speeds in order; declare as many of each, or write `kinematics` equations"),
+                        .help(help),
                 );
             }
             return;

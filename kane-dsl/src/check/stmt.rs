@@ -94,6 +94,7 @@ impl Checker {
                     return;
                 }
                 self.expect_dim(&w, Some(Dim::TIME.pow(-1)), "an angular velocity");
+                self.refuse_inputs(&w, "an angular velocity");
                 if self.model.frames[f].angular_velocity.replace(w).is_some() {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this frame's angular velocity is set twice")
@@ -107,6 +108,7 @@ impl Checker {
                     return;
                 };
                 self.expect_dim(&v, Some(Dim::LENGTH.over(Dim::TIME)), "a velocity");
+                self.refuse_inputs(&v, "a velocity");
                 if self.model.points[p].velocity.replace(v).is_some() {
                     self.error(
                         Diagnostic::error("duplicate", n.span, "this point's velocity is set twice")
@@ -300,6 +302,12 @@ impl Checker {
     /// Declares coordinates or speeds (families included).
     fn states(&mut self, names: &[(ast::Name, Option<(String, Span)>)], coordinates: bool) {
         for (n, unit) in names {
+            if let Some(ast::Index::One(i)) = &n.index
+                && let ast::ExprKind::Num(k) = &i.kind
+                && let Ok(k @ 2..) = k.parse::<i64>()
+            {
+                self.families_of_one.push((n.base.text.clone(), k));
+            }
             let what = if coordinates { "coordinate" } else { "speed" };
             let dim = self.si_unit(unit, what);
             for (name, span) in self.declared(n) {
@@ -431,6 +439,7 @@ impl Checker {
             State::Speed(i) => self.dims.speeds[i],
         };
         self.expect_dim(&right, want, "the left side");
+        self.refuse_inputs(&right, "a kinematical equation");
         let k = match left {
             State::Coordinate(i) => {
                 if involves_rates(&right) {
@@ -929,6 +938,7 @@ impl Checker {
             );
             return;
         }
+        self.refuse_inputs(&expr, "a constraint");
         let kind = if involves_motion(&self.lets, &expr) {
             ConstraintKind::Motion
         } else {
@@ -954,6 +964,7 @@ impl Checker {
             acceleration: involves_acceleration(&self.lets, &v),
             constant: constant_only(&self.lets, &v),
             moving: super::configuration::motion(self, &v).map(|(_, why)| why),
+            input: super::differentiated::input(self, &v).map(|(_, why)| why),
             whole: whole_used(&self.lets, &v),
         };
         let i = self.model.lets.len();
