@@ -14,3 +14,10 @@ pub mod interpreted;
 
 pub use kane_codegen as codegen;
 pub use kane_dsl as dsl;
+
+/// `docs/generated-code.md`, whose Rust runs as doctests against the
+/// gallery models `build.rs` generates, so that the page stays true to the
+/// generated code and the runtime.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/generated-code.md")]
+pub struct GeneratedCodePage;
