@@ -178,6 +178,30 @@ fn a_page_saves_edits_runs_and_rewrites() {
 }
 
 #[test]
+fn a_bad_edit_or_an_unknown_command_is_an_error_naming_the_line() {
+    let dir = std::env::temp_dir().join(format!("kane-transcript-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let page = dir.join("page.md");
+    let text = "<!-- file: b.txt = a.txt\ndelete 2-9\n-->\n```console\n$ ls -l\n```\n<!-- file: c.txt = b.txt\n";
+    std::fs::write(&page, text).expect("writes the page");
+    let e = Page::read(&page).err().expect("an unclosed edit");
+    assert!(e.ends_with("page.md:7: the edits end without `-->`"), "{e}");
+    std::fs::write(&page, &text[..text.len() - "<!-- file: c.txt = b.txt\n".len()]).expect("writes the page");
+    let p = Page::read(&page).expect("a page");
+    let [Step::Save(b), Step::Run(ls)] = &p.steps[..] else {
+        panic!("a save and a command")
+    };
+    std::fs::write(dir.join("a.txt"), "one\ntwo\n").expect("saves");
+    let e = b.text(&dir).expect_err("a.txt has 2 lines");
+    assert_eq!(e, "the edit on page line 2: `a.txt` has no lines 2 to 9");
+    let e = Session { last_code: None }
+        .run(ls)
+        .expect_err("not a command a page may run");
+    assert!(e.starts_with("not a command the page may run"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn words_split_as_a_shell_splits_them() {
     let w = words("kane simulate p.kane --stop-when 'q<0' --set \"a b\"=1 ''").expect("closed quotes");
     assert_eq!(

@@ -16,10 +16,8 @@
 //!   error). A line `...` (indented or not) stands for any number of
 //!   lines.
 
-#![allow(dead_code)]
-
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Whether a shown line stands for lines the page leaves out: `...`,
 /// indented like the lines around it or not.
@@ -29,8 +27,6 @@ fn is_elision(line: &str) -> bool {
 
 /// A page and its steps, in page order.
 pub struct Page {
-    /// The page's file, as errors name it.
-    pub path: PathBuf,
     lines: Vec<String>,
     /// The files and commands.
     pub steps: Vec<Step>,
@@ -136,11 +132,7 @@ impl Page {
                 i += 1;
             }
         }
-        Ok(Page {
-            path: path.to_owned(),
-            lines,
-            steps,
-        })
+        Ok(Page { lines, steps })
     }
 
     /// The page with the output shown for each command of `fixes`
@@ -182,13 +174,15 @@ impl Save {
                 let mut edits: Vec<&Edit> = edits.iter().collect();
                 edits.sort_by_key(|e| std::cmp::Reverse(span(e).start));
                 for e in edits {
-                    let span = span(e);
-                    if e.lines
-                        .is_some_and(|(first, last)| first == 0 || last < first || last > n)
+                    if let Some((first, last)) = e.lines
+                        && (first == 0 || last < first || last > n)
                     {
-                        return Err(format!("line {}: `{base}` has no lines {span:?}", e.line));
+                        return Err(format!(
+                            "the edit on page line {}: `{base}` has no lines {first} to {last}",
+                            e.line
+                        ));
                     }
-                    lines.splice(span, e.with.iter().cloned());
+                    lines.splice(span(e), e.with.iter().cloned());
                 }
                 Ok(lines.iter().map(|l| format!("{l}\n")).collect())
             }
