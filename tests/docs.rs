@@ -1,9 +1,10 @@
-//! `docs/tutorial.md` runs as written: every file it has the reader save
-//! is saved, every command of its `console` blocks is run in that order,
-//! and each prints exactly what the page shows after it (the conventions
-//! are in `support/transcript.rs` and at the top of the page). A
-//! difference fails with a diff naming the page's lines; `UPDATE_DOCS=1`
-//! rewrites the page from what the commands print instead.
+//! `docs/tutorial.md` and `docs/autolev.md` run as written: every file a
+//! page has the reader save is saved, every command of its `console`
+//! blocks is run in that order, and each prints exactly what the page
+//! shows after it (the conventions are in `support/transcript.rs` and at
+//! the top of the tutorial). A difference fails with a diff naming the
+//! page's lines; `UPDATE_DOCS=1` rewrites the pages from what the commands
+//! print instead.
 
 mod common;
 
@@ -70,12 +71,17 @@ fn words(text: &str) -> Option<Vec<String>> {
     quote.is_none().then_some(words)
 }
 
-#[test]
-fn the_tutorial_prints_what_it_shows() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/tutorial.md");
+/// The pages whose commands are run: the tutorial, and the page for
+/// AUTOLEV users (its translated example).
+const PAGES: [&str; 2] = ["docs/tutorial.md", "docs/autolev.md"];
+
+/// Runs the page `name` (relative to the package) in a scratch folder of
+/// its own: what differs, as a report, and the commands to rewrite with
+/// their new output.
+fn run_page(name: &str) -> (Page, String, Vec<(usize, Vec<String>)>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
     let page = Page::read(&path).unwrap_or_else(|e| panic!("{e}"));
-    let name = "docs/tutorial.md";
-    let dir = std::env::temp_dir().join(format!("kane-tutorial-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("kane-docs-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("a scratch folder");
     // The page's commands name files relative to the reader's folder, and
@@ -83,9 +89,8 @@ fn the_tutorial_prints_what_it_shows() {
     // their own. No other test of this binary depends on the folder.
     std::env::set_current_dir(&dir).expect("enters the scratch folder");
     let mut session = Session { last_code: None };
-    let mut stale: Vec<(&Command, Vec<String>)> = Vec::new();
-    let mut report = String::new();
-    for step in &page.steps {
+    let (mut report, mut stale) = (String::new(), Vec::new());
+    for (k, step) in page.steps.iter().enumerate() {
         match step {
             Step::Save(s) => {
                 let text = s.text(&dir).unwrap_or_else(|e| panic!("{name}:{}: {e}", s.line));
@@ -104,21 +109,45 @@ fn the_tutorial_prints_what_it_shows() {
                         c.text,
                         diff(&shown, &new, c.first_shown_line())
                     );
-                    stale.push((c, new));
+                    stale.push((k, new));
                 }
             }
         }
     }
+    std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("leaves the scratch folder");
     let _ = std::fs::remove_dir_all(&dir);
-    if stale.is_empty() {
-        return;
+    (page, report, stale)
+}
+
+#[test]
+fn every_command_of_the_pages_prints_what_they_show() {
+    // One test for all pages: they share the process's current folder.
+    let update = std::env::var_os("UPDATE_DOCS").is_some_and(|v| v == "1");
+    let mut failed = String::new();
+    for name in PAGES {
+        let (page, report, stale) = run_page(name);
+        if stale.is_empty() {
+            continue;
+        }
+        if update {
+            let fixes: Vec<(&Command, Vec<String>)> = stale
+                .into_iter()
+                .map(|(k, new)| match &page.steps[k] {
+                    Step::Run(c) => (c, new),
+                    Step::Save(_) => unreachable!("only commands are stale"),
+                })
+                .collect();
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+            kane_runtime::fs::replace_file(&path, &page.rewritten(&fixes)).expect("rewrites the page");
+            eprintln!("rewrote {name}:\n{report}");
+        } else {
+            failed += &report;
+        }
     }
-    if std::env::var_os("UPDATE_DOCS").is_some_and(|v| v == "1") {
-        kane_runtime::fs::replace_file(&path, &page.rewritten(&stale)).expect("rewrites the page");
-        eprintln!("rewrote {name}:\n{report}");
-    } else {
-        panic!("{report}run with UPDATE_DOCS=1 to rewrite the page from what the commands print");
-    }
+    assert!(
+        failed.is_empty(),
+        "{failed}run with UPDATE_DOCS=1 to rewrite the pages from what the commands print"
+    );
 }
 
 /// Lines from string slices.
