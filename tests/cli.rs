@@ -45,6 +45,24 @@ fn check_reports_file_line_col_and_exits_1() {
 }
 
 #[test]
+fn an_input_in_a_constraint_is_reported_at_the_input_not_the_newtonian_frame() {
+    // Once reported only by `eom`, at `newtonian N`, as "cannot differentiate".
+    let p = scratch(
+        "held.kane",
+        "model m\ncoordinate q\nspeed u\ninput F\nnewtonian N\nframe A = rotate(N, z, q)\npoint P = No + A.x\nparticle P mass 1\nconstraint c: dot(pos(P, No), N.x) = F\n",
+    );
+    for command in ["check", "eom", "eval", "lin"] {
+        let (code, _, err) = kane(&[command, p.to_str().expect("utf-8")]);
+        assert_eq!(code, 1, "{command}: {err}");
+        assert!(
+            err.contains("error[input-derivative]") && err.contains("held.kane:9:38"),
+            "{command}: {err}"
+        );
+        assert!(!err.contains("newtonian"), "{command}: {err}");
+    }
+}
+
+#[test]
 fn check_allows_warnings() {
     let p = scratch("warn.kane", "newtonian N\nconstant unused = 1\n");
     let (code, _, err) = kane(&["check", p.to_str().expect("utf-8")]);
