@@ -154,9 +154,9 @@ pub(crate) struct Checker {
     /// A coordinate or speed was refused (a reserved name, a duplicate), so
     /// the counts the kinematics check compares are not the ones written.
     states_refused: bool,
-    /// Coordinates and speeds written `Q{2}`, a family of one, with the
-    /// number: AUTOLEV's `Q{2}` declares `Q1` and `Q2`.
-    families_of_one: Vec<(String, i64)>,
+    /// The first coordinate or speed written `Q{2}`, a family of one, with
+    /// its number: AUTOLEV's `Q{2}` declares `Q1` and `Q2`.
+    family_of_one: Option<(String, i64)>,
 }
 
 /// The plain names that `let` statements define, loops included (an
@@ -196,7 +196,7 @@ pub fn check(root: FileId, default_name: &str, stmts: &[ast::Stmt]) -> (Model, V
         reported: HashSet::new(),
         hint_comparisons: MAX_HINT_COMPARISONS,
         states_refused: false,
-        families_of_one: Vec::new(),
+        family_of_one: None,
         lets: Vec::new(),
         later_lets: let_names(stmts),
         whole_forbidden: None,

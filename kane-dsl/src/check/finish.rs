@@ -32,8 +32,8 @@ impl Checker {
 
     /// For counts that differ where a coordinate or speed was written
     /// `Q{2}`: AUTOLEV's `Q{2}` declares `Q1` and `Q2`, ours `Q2` alone.
-    fn family_of_one(&self) -> Option<String> {
-        let (base, last) = self.families_of_one.first()?;
+    fn family_of_one_hint(&self) -> Option<String> {
+        let (base, last) = self.family_of_one.as_ref()?;
         Some(format!(
             "`{base}{{{last}}}` declares only `{base}{last}`; for `{base}1` to `{base}{last}` (AUTOLEV's `{base}{{{last}}}`) write `{base}{{1:{last}}}`"
         ))
@@ -61,7 +61,7 @@ impl Checker {
                 } else {
                     format!("speed `{name}` is paired with no coordinate")
                 };
-                let help = self.family_of_one().unwrap_or_else(|| {
+                let help = self.family_of_one_hint().unwrap_or_else(|| {
                     "the default `q' = u` pairs coordinates and speeds in order; declare as many of each, or write `kinematics` equations".to_owned()
                 });
                 self.error(

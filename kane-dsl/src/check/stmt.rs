@@ -306,7 +306,7 @@ impl Checker {
                 && let ast::ExprKind::Num(k) = &i.kind
                 && let Ok(k @ 2..) = k.parse::<i64>()
             {
-                self.families_of_one.push((n.base.text.clone(), k));
+                self.family_of_one.get_or_insert_with(|| (n.base.text.clone(), k));
             }
             let what = if coordinates { "coordinate" } else { "speed" };
             let dim = self.si_unit(unit, what);
