@@ -87,11 +87,23 @@ fn a_run_writes_its_states_summary_and_figures() {
     assert_eq!(s["energy"]["source"], "output energy");
     assert!(s["energy"]["relative_drift"].as_f64().expect("drift") < 1e-7, "{s}");
     assert!(s.get("max_constraint_residuals").is_none(), "no constraints");
-    for figure in ["coordinates.svg", "speeds.svg", "outputs.svg"] {
-        let svg = std::fs::read_to_string(run.join(figure)).expect(figure);
-        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{figure}");
+    for stem in ["coordinates", "speeds", "outputs"] {
+        let svg = std::fs::read_to_string(run.join(format!("{stem}.svg"))).expect(stem);
+        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{stem}.svg");
+        let png = std::fs::read(run.join(format!("{stem}.png"))).expect(stem);
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png is a PNG");
+        // IHDR: width and height, big-endian, after the chunk's length and type.
+        let size = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().expect("4 bytes"));
+        assert_eq!(
+            (&png[12..16], size(16), size(20)),
+            (&b"IHDR"[..], 960, 540),
+            "{stem}.png"
+        );
+        // A blank 960 x 540 PNG compresses to well under 10 kB; curves, labels and a legend do not.
+        assert!(png.len() > 10_000, "{stem}.png is {} bytes", png.len());
     }
     assert!(!run.join("multipliers.svg").exists(), "no multipliers, no figure");
+    assert!(!run.join("multipliers.png").exists(), "no multipliers, no figure");
     // A second run replaces the first whole, and leaves no hidden folder.
     let (code, _, err) = kane(&[
         "simulate",
@@ -148,7 +160,7 @@ fn the_rolling_disk_keeps_its_constraints_and_reports_its_multipliers() {
     let normal = header.iter().position(|h| h == "normal").expect("a normal column");
     assert!(header.iter().any(|h| h == "friction_x") && header.iter().any(|h| h == "friction_y"));
     assert!(rows.iter().all(|r| r[normal] > 0.0), "the ground pushes up");
-    assert!(run.join("multipliers.svg").exists());
+    assert!(run.join("multipliers.svg").exists() && run.join("multipliers.png").exists());
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! The run's figures: one SVG per group of columns (coordinates, speeds,
-//! multipliers, outputs) against time, with the embedded font so that the
+//! The run's figures: an SVG and a PNG per group of columns (coordinates,
+//! speeds, multipliers, outputs) against time, with the embedded font so that the
 //! text never depends on the fonts a machine has.
 
 use plotters::prelude::*;
@@ -49,14 +49,25 @@ fn range(values: impl Iterator<Item = f64>) -> Range<f64> {
 }
 
 impl Figure<'_> {
-    /// Writes the figure as an SVG at `path`.
-    pub fn write(&self, path: &Path) -> Result<(), String> {
+    /// The figure's pixel size, SVG and PNG alike.
+    const SIZE: (u32, u32) = (960, 540);
+
+    /// Writes the figure as `STEM.svg` and `STEM.png` in `folder`,
+    /// returning the files' names.
+    pub fn write(&self, folder: &Path, stem: &str) -> Result<[String; 2], String> {
         if !registered() {
             return Err("the figures' font does not load".into());
         }
-        let root = SVGBackend::new(path, (960, 540)).into_drawing_area();
-        self.draw(&root).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())
+        let (svg, png) = (format!("{stem}.svg"), format!("{stem}.png"));
+        let failed = |file: &str, e: String| format!("cannot draw {file}: {e}");
+        let (svg_path, png_path) = (folder.join(&svg), folder.join(&png));
+        let root = SVGBackend::new(&svg_path, Self::SIZE).into_drawing_area();
+        self.draw(&root).map_err(|e| failed(&svg, e.to_string()))?;
+        root.present().map_err(|e| failed(&svg, e.to_string()))?;
+        let root = BitMapBackend::new(&png_path, Self::SIZE).into_drawing_area();
+        self.draw(&root).map_err(|e| failed(&png, e.to_string()))?;
+        root.present().map_err(|e| failed(&png, e.to_string()))?;
+        Ok([svg, png])
     }
 
     fn draw<DB: DrawingBackend>(

@@ -109,16 +109,14 @@ impl Record {
             if names.is_empty() {
                 continue;
             }
-            let file = format!("{stem}.svg");
-            Figure {
+            let drawn = Figure {
                 title,
                 names,
                 t: &self.t,
                 columns,
             }
-            .write(&folder.join(&file))
-            .map_err(|e| format!("cannot draw {file}: {e}"))?;
-            files.push(file);
+            .write(folder, stem)?;
+            files.extend(drawn);
         }
         Ok(files)
     }
