@@ -25,6 +25,7 @@ use super::pose::constrain_speeds;
 use super::run::{RunError, Start, motion};
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
+use crate::model::extension::coordinate::flexion as FLEXION;
 use crate::model::{ImplantHost, InputSlots, NC, NQ, NX, constants, extension_normal_angle as v, split};
 use crate::params::simulation::{Activity, Method};
 
@@ -167,7 +168,7 @@ impl Drift {
         self.patella_drive = self.patella_drive.max(rows[PATELLA_DRIVE].abs());
         self.velocity = self.velocity.max(residuals.velocity);
         self.t = s.t;
-        self.flexion_deg = s.x[0].to_degrees();
+        self.flexion_deg = s.x[FLEXION].to_degrees();
     }
 }
 

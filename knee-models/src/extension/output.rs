@@ -23,6 +23,7 @@ use super::figures::{figure_stems, references, write_figures};
 use super::record::Recorder;
 use super::run::{self, RunError};
 use super::setup::Knee;
+use crate::model::extension::coordinate::flexion as FLEXION;
 use crate::params::shipped;
 use crate::params::simulation::Activity;
 use crate::params::write::replace_file;
@@ -209,7 +210,7 @@ fn write_run(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Result<R
             {
                 write_error = Some(e);
             }
-            progress(((s.x[0] - motion.start) / span).clamp(0.0, 1.0));
+            progress(((s.x[FLEXION] - motion.start) / span).clamp(0.0, 1.0));
         })
     });
     let flushed = series.flush();

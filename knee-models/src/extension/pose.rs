@@ -17,38 +17,38 @@ use crate::model::extension as g;
 use crate::model::{NH, NQ, NU, NX};
 use crate::tissue::ElementKind;
 
+use g::coordinate as c;
+
 /// The coordinates fixed by the constraints, as the knee models declare them.
-const DEPENDENT: [&str; NH] = [
-    "adduction",
-    "tibia_y",
-    "tibia_z",
-    "patella_flexion",
-    "patella_tilt",
-    "patella_x",
+const DEPENDENT: [usize; NH] = [
+    c::adduction,
+    c::tibia_y,
+    c::tibia_z,
+    c::patella_flexion,
+    c::patella_tilt,
+    c::patella_x,
 ];
 
 /// The independent coordinates besides flexion: the ones static
 /// equilibrium settles.
-const FREE: [&str; 5] = ["rotation", "tibia_x", "patella_spin", "patella_y", "patella_z"];
+const FREE: [usize; 5] = [c::rotation, c::tibia_x, c::patella_spin, c::patella_y, c::patella_z];
 
 /// The free coordinates of the patella, and of the tibia: where Newton's
 /// method fails, the patella alone is relaxed into its groove, and in the
 /// whole leg the tibia's rotation and AP position, which only ligaments
 /// that may be slack hold, the patella kept at its rest on the tibia's way.
-const PATELLA: [&str; 3] = ["patella_spin", "patella_y", "patella_z"];
-const TIBIA: [&str; 2] = ["rotation", "tibia_x"];
+const PATELLA: [usize; 3] = [c::patella_spin, c::patella_y, c::patella_z];
+const TIBIA: [usize; 2] = [c::rotation, c::tibia_x];
 
 /// The coordinates that are lengths (m); the rest are angles (rad).
-const TRANSLATIONS: [&str; 6] = ["tibia_x", "tibia_y", "tibia_z", "patella_x", "patella_y", "patella_z"];
-
-/// Where coordinate `name` is in `q` (and its speed in `u`).
-pub fn index(name: &str) -> usize {
-    // The names are the model file's; a mismatch is a programming error.
-    g::COORDINATES
-        .iter()
-        .position(|n| *n == name)
-        .expect("knee_state.kane declares the coordinate")
-}
+const TRANSLATIONS: [usize; 6] = [
+    c::tibia_x,
+    c::tibia_y,
+    c::tibia_z,
+    c::patella_x,
+    c::patella_y,
+    c::patella_z,
+];
 
 /// Why a consistent state was not found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -120,7 +120,7 @@ const ASSEMBLY_STEP: f64 = 2.5;
 /// Moves the dependent coordinates of `x` until every contact and the
 /// prescribed patella flexion hold at time `t`, keeping the rest.
 pub fn assemble(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
-    close(knee, t, x, &DEPENDENT.map(index))
+    close(knee, t, x, &DEPENDENT)
 }
 
 /// Newton's method for the position constraints at time `t`, moving the
@@ -159,7 +159,7 @@ fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), P
         }
     }
     Err(PoseError::NoAssembly {
-        flexion_deg: x[index("flexion")].to_degrees(),
+        flexion_deg: x[c::flexion].to_degrees(),
         residual,
     })
 }
@@ -167,7 +167,7 @@ fn close(knee: &Knee, t: f64, x: &mut [f64; NX], free: &[usize]) -> Result<(), P
 /// Sets the dependent speeds of `x` so that the velocity constraints
 /// `A u + b = 0` hold, keeping the independent speeds.
 pub fn constrain_speeds(knee: &Knee, t: f64, x: &mut [f64; NX]) -> Result<(), PoseError> {
-    let dep = DEPENDENT.map(index);
+    let dep = DEPENDENT;
     let (q, mut u) = g::split(x);
     for i in dep {
         u[i] = 0.0;
@@ -213,7 +213,7 @@ impl Unknown {
     /// throw the patella off its groove or the tibia off its plateau.
     fn limit(self) -> f64 {
         match self {
-            Unknown::Coordinate(i) if TRANSLATIONS.contains(&g::COORDINATES[i]) => 0.002,
+            Unknown::Coordinate(i) if TRANSLATIONS.contains(&i) => 0.002,
             Unknown::Coordinate(_) => 0.02,
             Unknown::Qt => 50.0,
         }
@@ -273,7 +273,7 @@ fn iterate(
         .iter()
         .map(|u| match u {
             Unknown::Coordinate(i) => *i,
-            Unknown::Qt => index("flexion"),
+            Unknown::Qt => c::flexion,
         })
         .collect();
     let n = unknowns.len();
@@ -364,7 +364,7 @@ fn iterate(
         z += step;
     }
     Err(PoseError::NoEquilibrium {
-        flexion_deg: x[index("flexion")].to_degrees(),
+        flexion_deg: x[c::flexion].to_degrees(),
         residual,
         iterations,
     })
@@ -400,8 +400,8 @@ fn patella_at_rest(
     relaxed: bool,
 ) -> Result<usize, PoseError> {
     x[NQ..].fill(0.0);
-    let patella = PATELLA.map(|n| Unknown::Coordinate(index(n)));
-    let damped = if relaxed { PATELLA.map(index).to_vec() } else { vec![] };
+    let patella = PATELLA.map(Unknown::Coordinate);
+    let damped = if relaxed { PATELLA.to_vec() } else { vec![] };
     let (_, iterations) = settle(knee, x, &mut drive.clone(), &patella, tol, &damped)?;
     Ok(iterations)
 }
@@ -430,16 +430,12 @@ fn rest(knee: &Knee, guess: &[f64; NX], drive: &[f64; ND], tol: f64, relaxed: bo
     let mut x = *guess;
     x[NQ..].fill(0.0);
     let mut drive = *drive;
-    let all: Vec<Unknown> = FREE
-        .iter()
-        .map(|n| Unknown::Coordinate(index(n)))
-        .chain([Unknown::Qt])
-        .collect();
-    let damped = if relaxed { TIBIA.map(index).to_vec() } else { vec![] };
+    let all: Vec<Unknown> = FREE.map(Unknown::Coordinate).into_iter().chain([Unknown::Qt]).collect();
+    let damped = if relaxed { TIBIA.to_vec() } else { vec![] };
     let (residual, iterations) = settle(knee, &mut x, &mut drive, &all, tol, &damped)?;
     if drive[0] < 0.0 {
         return Err(PoseError::NeedsPush {
-            flexion_deg: x[index("flexion")].to_degrees(),
+            flexion_deg: x[c::flexion].to_degrees(),
             qt: drive[0],
         });
     }
@@ -577,7 +573,7 @@ fn guess_turned(knee: &Knee, flexion: f64, turn: f64, placement: Placement) -> R
     match placement {
         Placement::Dependent => assemble(knee, 0.0, &mut x)?,
         Placement::LeastChange => {
-            let moved: Vec<usize> = (0..NQ).filter(|i| *i != index("flexion")).collect();
+            let moved: Vec<usize> = (0..NQ).filter(|i| *i != c::flexion).collect();
             close(knee, 0.0, &mut x, &moved)?;
         }
     }

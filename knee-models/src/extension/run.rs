@@ -15,6 +15,7 @@ use super::pose::{
 use super::setup::{Knee, SetupError};
 use super::stepper::Stepper;
 use crate::interrupt;
+use crate::model::extension::coordinate::flexion as FLEXION;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, NX, split};
 use crate::params::simulation::Activity;
 
@@ -130,10 +131,10 @@ fn search_rest(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
             // the contacts' Newton solve converges only from nearby; relaxed
             // only where Newton's method fails from there.
             let mut x = s.x;
-            let steps = ((flexion - x[0]).abs() / CONTINUATION_STEP).ceil().max(1.0);
-            let from = x[0];
+            let steps = ((flexion - x[FLEXION]).abs() / CONTINUATION_STEP).ceil().max(1.0);
+            let from = x[FLEXION];
             for k in 1..=steps as usize {
-                x[0] = from + (flexion - from) * k as f64 / steps;
+                x[FLEXION] = from + (flexion - from) * k as f64 / steps;
                 assemble(knee, 0.0, &mut x)?;
             }
             settle_from(knee, flexion, x, s.drive, true)
@@ -148,7 +149,7 @@ fn search_rest(knee: &Knee, flexion: f64, from: Option<&Start>) -> Result<Start,
             // The first error is reported, the one from the most faithful
             // guess.
             let guesses = || {
-                let in_vivo = knee.start_pose.filter(|x| (x[0] - flexion).abs() < 1e-12).map(Ok);
+                let in_vivo = knee.start_pose.filter(|x| (x[FLEXION] - flexion).abs() < 1e-12).map(Ok);
                 in_vivo
                     .into_iter()
                     .chain(Placement::ALL.into_iter().map(|p| starting_guess(knee, flexion, p)))
@@ -197,7 +198,7 @@ fn settle_from(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND], relaxe
     };
     // The controller holds the flexion only to within its error; the
     // equilibrium is wanted at the flexion asked for.
-    x[0] = flexion;
+    x[FLEXION] = flexion;
     assemble(knee, 0.0, &mut x)?;
     let e = if relaxed {
         equilibrium_relaxed(knee, &x, &drive, EQUILIBRIUM_TOL)?
@@ -278,7 +279,7 @@ fn relax(knee: &Knee, flexion: f64, x: [f64; NX], drive: [f64; ND]) -> Result<([
 fn failed(during: &str, e: &SimError) -> RunError {
     RunError::Failed {
         t: e.t,
-        flexion_deg: e.state.first().copied().unwrap_or(f64::NAN).to_degrees(),
+        flexion_deg: e.state.get(FLEXION).copied().unwrap_or(f64::NAN).to_degrees(),
         cause: format!("{during}: {}", e.cause),
         stats: None,
         state: e.state.clone(),
@@ -323,7 +324,7 @@ fn drive(
         .project(settings.integrator.project_tol)
         .max_residual(settings.integrator.max_residual)
         .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
-        .stop_when(END, move |s| direction * (s.x[0] - end))
+        .stop_when(END, move |s| direction * (s.x[FLEXION] - end))
         .stop_when(TENSILE, |s| {
             let c = contacts(knee, s);
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
@@ -333,7 +334,7 @@ fn drive(
     let mut last = (f64::NAN, [f64::NAN; NX]);
     let summary = sim
         .run(&leg, integrator, 0.0, x0, start.drive, |s| {
-            last = (s.x[0].to_degrees(), s.x);
+            last = (s.x[FLEXION].to_degrees(), s.x);
             observe(s);
         })
         .map_err(|e| {

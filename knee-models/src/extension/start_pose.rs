@@ -12,9 +12,10 @@ use kane_runtime::nalgebra::{DMatrix, DVector, Vector2};
 
 use super::budget;
 use super::contact::Contacts;
-use super::pose::{Placement, PoseError, assemble, index, starting_guess};
+use super::pose::{Placement, PoseError, assemble, starting_guess};
 use super::setup::Knee;
 use crate::geometry::design::StartPose;
+use crate::model::extension::coordinate as c;
 use crate::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NU, NX, split};
 
 /// How closely the contacts are put at their AP positions, m.
@@ -46,10 +47,10 @@ pub fn place(knee: &Knee, pose: &StartPose) -> Result<[f64; NX], PoseError> {
     // contact, the rotation (when free) against the lateral one.
     let (unknowns, limits): (Vec<usize>, Vec<f64>) = match pose.rotation_deg {
         Some(r) => {
-            x[index("rotation")] = r.to_radians();
-            (vec![index("tibia_x")], vec![AP_STEP])
+            x[c::rotation] = r.to_radians();
+            (vec![c::tibia_x], vec![AP_STEP])
         }
-        None => (vec![index("tibia_x"), index("rotation")], vec![AP_STEP, ROTATION_STEP]),
+        None => (vec![c::tibia_x, c::rotation], vec![AP_STEP, ROTATION_STEP]),
     };
     assemble(knee, 0.0, &mut x)?;
     let target = [Some(pose.medial_ap_mm), pose.lateral_ap_mm].map(|v| v.map(|mm| mm * 1e-3));

@@ -137,7 +137,7 @@ fn the_representative_designs_stand_with_the_patella_seated() {
     // pseudo-transient continuation it seats, and the leg stands with the
     // other leg pushing on nothing (2026-12-24: tilt 4.9-5.8°, ML within
     // 0.3 mm of the groove, Q_T 12-15 N).
-    use knee_models::extension::pose::index;
+    use knee_models::model::extension::coordinate;
     for design in [
         "nkii_cpe",
         "nkii_ucpe",
@@ -158,7 +158,7 @@ fn the_representative_designs_stand_with_the_patella_seated() {
         // Seated: tilted no more than the seed's designs tilt in the bend
         // (-2..5°, seed L1076) give or take 5°, and in its groove; the
         // quadriceps pull.
-        let tilt = s.x[index("patella_tilt")].to_degrees();
+        let tilt = s.x[coordinate::patella_tilt].to_degrees();
         assert!((-7.0..10.0).contains(&tilt), "{design}: patella tilt {tilt}°");
         let shift = (knee
             .body_states(&s.x)
@@ -191,7 +191,7 @@ fn the_hips_rotational_stiffness_restores_the_femurs_turn() {
         panic!("the bend's equations")
     };
     let host = BendHost::new(&knee.host, pre);
-    let rotation = knee_models::extension::pose::index("rotation");
+    let rotation = knee_models::model::extension::coordinate::rotation;
     let pat = knee.tissues.reference[Body::Pat.index()].translation.vector;
     for theta in [-0.2f64, 0.05, 0.3] {
         let mut q = [0.0; NQ];
