@@ -248,6 +248,13 @@ impl Lowering {
         let mut den = Vec::new();
         if !c.is_one() {
             match c {
+                // A decimal such as 9.81 is one literal, as the model wrote
+                // it, rather than `* 981.0 / 100.0`: `981.0 / 100.0` rounds
+                // to the literal 9.81 anyway. A fraction with a power of two
+                // below (`/ 2.0`) divides exactly and stays a division.
+                Number::Rational(_, d) if !(d as u64).is_power_of_two() && c.as_decimal().is_some() => {
+                    num.push(Operand::Num(c))
+                }
                 Number::Rational(n, d) if d != 1 => {
                     if n != 1 {
                         num.push(Operand::Num(Number::int(n)));
