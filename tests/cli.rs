@@ -201,12 +201,18 @@ fn eom_listing() {
 }
 
 /// The largest gallery model is left out of `build.rs` (its generated code
-/// takes 20 s to compile in release), so its listing is taken from `kane eom`.
+/// takes 20 s to compile in release): `kane eom` prints the listing a
+/// build would write, and its summary is the snapshot (the listing is
+/// 440 KB).
 #[test]
 fn eom_listing_of_the_32_link_chain() {
-    let out = kane(&["eom", &model("n_link_pendulum_32")]);
+    let path = model("n_link_pendulum_32");
+    let out = kane(&["eom", &path]);
     assert_eq!(out.0, 0, "{}", out.2);
-    insta::assert_snapshot!(out.1);
+    let compiled =
+        kane::codegen::scoped(|| kane::codegen::compile::model(std::path::Path::new(&path))).expect("compiles");
+    assert_eq!(out.1, compiled.listing);
+    insta::assert_snapshot!("n_link_pendulum_32_summary", compiled.summary);
 }
 
 #[test]

@@ -256,6 +256,10 @@ fn generated_code_snapshots() {
     }
 }
 
+/// Every gallery model's equations as a reviewer reads them: a listing
+/// short enough to read as a diff whole, a longer one by its summary
+/// (`kane_codegen::summary`: sizes, operations, a hash of the whole
+/// listing and a sample of entries).
 #[test]
 fn equation_listings_are_snapshots() {
     let out = env!("OUT_DIR");
@@ -264,6 +268,7 @@ fn equation_listings_are_snapshots() {
         "double_pendulum",
         "spherical_pendulum",
         "rolling_disk",
+        "free_body",
         "n_link_pendulum_2",
         "n_link_pendulum_4",
         "n_link_pendulum_8",
@@ -271,7 +276,12 @@ fn equation_listings_are_snapshots() {
         "whipple_bicycle",
         "planar_knee",
     ] {
-        let listing = std::fs::read_to_string(format!("{out}/{name}.eom.txt")).expect("written by build.rs");
-        insta::assert_snapshot!(format!("{name}_eom"), listing);
+        let read = |ext: &str| std::fs::read_to_string(format!("{out}/{name}.{ext}")).expect("written by build.rs");
+        let listing = read("eom.txt");
+        if listing.len() <= kane::codegen::summary::WHOLE_LISTING {
+            insta::assert_snapshot!(format!("{name}_eom"), listing);
+        } else {
+            insta::assert_snapshot!(format!("{name}_summary"), read("summary.txt"));
+        }
     }
 }

@@ -9,7 +9,7 @@
 //! and in the crate, `pub mod pendulum { include!(concat!(env!("OUT_DIR"),
 //! "/pendulum.rs")); }`; the generated code depends on `kane-runtime`.
 
-use crate::emit::emit;
+use crate::emit::emit_counted;
 use crate::model::build;
 use std::path::{Path, PathBuf};
 
@@ -21,6 +21,8 @@ pub struct Compiled {
     pub code: String,
     /// The equations as `kane eom` prints them.
     pub listing: String,
+    /// The summary of the listing for review ([`crate::summary`]).
+    pub summary: String,
     /// The model file and every file it includes.
     pub files: Vec<PathBuf>,
     /// The warnings, each as `kane check` renders it.
@@ -38,18 +40,21 @@ pub fn model(path: &Path) -> Result<Compiled, String> {
     let warnings = checked.diagnostics.iter().map(|d| d.render(&checked.sources)).collect();
     let m = checked.model.as_ref().expect("no errors");
     let built = build(m).map_err(|d| kane_dsl::render_all(&[*d], &checked.sources))?;
-    let code = emit(&built, &checked.sources).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (code, operations) = emit_counted(&built, &checked.sources).map_err(|e| format!("{}: {e}", path.display()))?;
+    let listing = built.listing();
     Ok(Compiled {
         code,
-        listing: format!("model {}\n\n{}", built.name, built.equations),
+        summary: crate::summary::summary(&listing, &operations),
+        listing,
         files,
         warnings,
     })
 }
 
 /// For `build.rs`, where the build script decides what a failure does:
-/// compiles each model to `OUT_DIR/NAME.rs` (and its listing to
-/// `OUT_DIR/NAME.eom.txt`), asks Cargo to rerun when any file read
+/// compiles each model to `OUT_DIR/NAME.rs` (its listing to
+/// `OUT_DIR/NAME.eom.txt` and the listing's summary to
+/// `OUT_DIR/NAME.summary.txt`, for snapshots), asks Cargo to rerun when any file read
 /// changes, hands Cargo each warning (`cargo:warning=`), and returns every
 /// model's diagnostics if any failed. Each model is derived in its own
 /// [`crate::scoped`] arena, so that one model's expressions do not stay in
@@ -89,14 +94,29 @@ fn compile_into<P: AsRef<Path>>(paths: &[P], out: &Path, mut cargo: impl FnMut(&
                 for (name, text) in [
                     (format!("{stem}.rs"), &compiled.code),
                     (format!("{stem}.eom.txt"), &compiled.listing),
+                    (format!("{stem}.summary.txt"), &compiled.summary),
                 ] {
-                    std::fs::write(out.join(&name), text).map_err(|e| format!("cannot write {name}: {e}"))?;
+                    write_atomically(&out.join(&name), text).map_err(|e| format!("cannot write {name}: {e}"))?;
                 }
             }
             Err(diagnostics) => failures.push_str(&diagnostics),
         }
     }
     if failures.is_empty() { Ok(()) } else { Err(failures) }
+}
+
+/// Writes `text` to `path` by way of a temporary file beside it, renamed
+/// into place: a build interrupted while writing leaves the old file or
+/// the new one, never half of one that a later build would compile.
+fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map_or("model".into(), |n| n.to_string_lossy().into_owned());
+    let temporary = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    std::fs::write(&temporary, text)?;
+    std::fs::rename(&temporary, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&temporary);
+    })
 }
 
 #[cfg(test)]
@@ -137,6 +157,14 @@ mod tests {
                 .unwrap()
                 .starts_with("model pendulum")
         );
+        let summary = std::fs::read_to_string(d.join("pendulum.summary.txt")).unwrap();
+        assert!(summary.contains("  mass_forcing: "), "{summary}");
+        // Nothing is left behind but the files themselves.
+        let partial = std::fs::read_dir(&d)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".partial"))
+            .count();
+        assert_eq!(partial, 0);
     }
 
     #[test]

@@ -22,6 +22,7 @@ pub mod mech;
 pub mod model;
 mod nested_sums;
 pub mod subs;
+pub mod summary;
 pub mod tape;
 
 pub use expr::{Expr, ExtFn, Func, Number, SymKind, Symbol, scoped};

@@ -20,7 +20,7 @@ fn emit(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
 
 /// `kane eom`: the equations, readably.
 pub fn eom(b: &Built, out: &mut dyn Write) -> Result<(), Failure> {
-    emit(out, &format!("model {}\n\n{}", b.name, b.equations))
+    emit(out, &b.listing())
 }
 
 /// `kane gen`: the Rust module, to a file or `out`.

@@ -10,15 +10,17 @@
 //! model always gives the same bytes.
 
 mod cite;
+mod comment;
 mod dynamics;
+mod fill;
 mod host;
 mod location;
+mod matrices;
 mod program;
 mod regularity;
 
 use crate::Error;
 use crate::cse::Program;
-use crate::diff::diff;
 use crate::expr::{Expr, Symbol};
 use crate::mech::ConstraintKind;
 use crate::model::Built;
@@ -82,6 +84,8 @@ struct Functions<'a> {
     labels: &'a [(Expr, String)],
     used: host::Used,
     map: &'a SourceMap,
+    /// Each function's name and operations, in order.
+    operations: Vec<(String, usize)>,
 }
 
 impl Functions<'_> {
@@ -101,6 +105,7 @@ impl Functions<'_> {
     ) -> Result<TokenStream, Error> {
         let prog = Program::labelled(exprs, self.labels);
         self.used.record(&prog);
+        self.operations.push((name.to_owned(), prog.op_count()));
         let spans: Vec<kane_dsl::Span> = spans.into_iter().collect();
         // A coefficient that overflowed while the equations were formed has
         // no declaration of its own: the function's sources are the place.
@@ -127,7 +132,7 @@ impl Functions<'_> {
         );
         Ok(quote! {
             #[doc = #doc]
-            #[allow(unused_variables, non_snake_case, clippy::all)]
+            #[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
             pub fn #name(p: &Params, h: &(impl Host + ?Sized), t: f64, #args) -> #ret {
                 #(#stmts)*
                 #body
@@ -140,82 +145,20 @@ fn names(syms: impl IntoIterator<Item = String>) -> Vec<TokenStream> {
     syms.into_iter().map(|s| quote!(#s)).collect()
 }
 
-/// `SMatrix::<f64, R, C>::from_row_slice(&[...])` of row-major entries.
-fn matrix(rows: TokenStream, cols: TokenStream, entries: &[TokenStream]) -> TokenStream {
-    quote!(::kane_runtime::nalgebra::SMatrix::<f64, #rows, #cols>::from_row_slice(&[#(#entries),*]))
-}
-
-/// `SVector::<f64, N>::from_column_slice(&[...])`.
-fn vector(n: TokenStream, entries: &[TokenStream]) -> TokenStream {
-    quote!(::kane_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#entries),*]))
-}
-
-/// The `(R, C)` shape of a matrix in generated code: the size constants'
-/// names and the number of rows and columns.
-struct Shape {
-    rows: TokenStream,
-    cols: TokenStream,
-    nr: usize,
-    nc: usize,
-}
-
-impl Shape {
-    /// `rows × cols`, each a size constant's name and its value.
-    fn new((rows, nr): (&str, usize), (cols, nc): (&str, usize)) -> Shape {
-        let (rows, cols) = (format_ident!("{rows}"), format_ident!("{cols}"));
-        Shape {
-            rows: quote!(#rows),
-            cols: quote!(#cols),
-            nr,
-            nc,
-        }
-    }
-}
-
-impl Functions<'_> {
-    /// A function returning a matrix of shape `shape` (row-major `entries`)
-    /// and column vectors of its row count, one per slice of `vectors`.
-    fn matrix_and_vectors(
-        &mut self,
-        name: &str,
-        doc: &str,
-        spans: impl IntoIterator<Item = kane_dsl::Span>,
-        shape: &Shape,
-        entries: &[Expr],
-        vectors: &[&[Expr]],
-    ) -> Result<TokenStream, Error> {
-        let (rows, cols) = (&shape.rows, &shape.cols);
-        let mut exprs = entries.to_vec();
-        for v in vectors {
-            exprs.extend(*v);
-        }
-        let types = vectors
-            .iter()
-            .map(|_| quote!(::kane_runtime::nalgebra::SVector<f64, #rows>));
-        let ret = quote!((::kane_runtime::nalgebra::SMatrix<f64, #rows, #cols>, #(#types),*));
-        self.function(name, doc, spans, Args::State, ret, &exprs, |o| {
-            let (m, mut rest) = o.split_at(shape.nr * shape.nc);
-            let m = matrix(rows.clone(), cols.clone(), m);
-            let vs: Vec<TokenStream> = vectors
-                .iter()
-                .map(|_| {
-                    let (v, tail) = rest.split_at(shape.nr);
-                    rest = tail;
-                    vector(rows.clone(), v)
-                })
-                .collect();
-            quote!((#m, #(#vs),*))
-        })
-    }
-}
-
 /// The generated module for `b` as formatted Rust source; `sources` (the
 /// files the model was read from) give the documentation's citations.
 pub fn emit(b: &Built, sources: &SourceMap) -> Result<String, Error> {
-    let tokens = module(b, sources)?;
+    emit_counted(b, sources).map(|(code, _)| code)
+}
+
+/// [`emit`], and each generated function's name and its operations after
+/// common-subexpression elimination, in the module's order.
+pub fn emit_counted(b: &Built, sources: &SourceMap) -> Result<(String, Vec<(String, usize)>), Error> {
+    let (tokens, operations) = module(b, sources)?;
     let file: syn::File =
         syn::parse2(tokens).map_err(|e| Error::Model(format!("internal: the generated code does not parse: {e}")))?;
-    Ok(prettyplease::unparse(&file))
+    let code = comment::expand(&prettyplease::unparse(&file)).map_err(Error::Model)?;
+    Ok((code, operations))
 }
 
 /// The `Params` struct and its `Default`, with defaults computed in
@@ -243,25 +186,15 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
     let field_docs: Vec<String> = b
         .constants
         .iter()
-        .zip(&b.defaults)
         .zip(&b.declared.constants)
-        .map(|((c, d), decl)| {
+        .enumerate()
+        .map(|(k, (c, decl))| {
             let unit = decl.unit.as_ref().map_or(String::new(), |u| format!(" `[{u}]`"));
             let at = cite::from(map, [decl.span]);
             // The value is in SI, whatever unit the model wrote it in.
-            let converted = decl
-                .unit
-                .as_ref()
-                .is_some_and(|u| kane_dsl::units::Unit::parse(u).is_ok_and(|u| !u.is_si()));
-            let si = if converted { " in SI" } else { "" };
-            match d {
-                Some(e) => {
-                    let value = e
-                        .as_number()
-                        .and_then(|n| n.as_decimal())
-                        .unwrap_or_else(|| e.to_string());
-                    format!("`{c}`{unit}, by default `{value}`{si}.{at}")
-                }
+            let si = if b.converted(k) { " in SI" } else { "" };
+            match b.default_text(k) {
+                Some(value) => format!("`{c}`{unit}, by default `{value}`{si}.{at}"),
                 None => format!("`{c}`{unit} (no default: it must be set).{at}"),
             }
         })
@@ -453,9 +386,8 @@ pub(crate) fn holonomic(b: &Built) -> Vec<Expr> {
         .collect()
 }
 
-fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
+fn module(b: &Built, map: &SourceMap) -> Result<(TokenStream, Vec<(String, usize)>), Error> {
     let eq = &b.equations;
-    let (nu, nc) = (eq.speeds.len(), eq.constraints.len());
     let source = map.files().next().map_or(String::new(), |(_, f)| f.name.clone());
     let d = &b.declared;
     let mut fns = Functions {
@@ -463,6 +395,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         labels: &eq.labels,
         used: host::Used::default(),
         map,
+        operations: Vec::new(),
     };
     let params = params(b, map, &source)?;
     let layout = layout(b, map);
@@ -483,75 +416,29 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         |o| quote!([#(#o),*]),
     )?;
 
-    let mass: Vec<Expr> = eq.mass_matrix.iter().flatten().copied().collect();
-    let load_spans = d.loads.iter().map(|l| match l {
-        m::Load::Force { value, .. } | m::Load::Torque { value, .. } => value.span,
-        m::Load::Spring { stiffness, .. } => stiffness.span,
-        m::Load::Damper { coefficient, .. } => coefficient.span,
-    });
     let body_spans = d
         .bodies
         .iter()
         .map(|b| b.span)
         .chain(d.particles.iter().map(|p| p.span));
     let gravity_span = d.gravity.iter().map(|g| g.span);
-    let by_speeds = Shape::new(("NU", nu), ("NU", nu));
-    let mass_forcing = fns.matrix_and_vectors(
-        "mass_forcing",
-        "The mass matrix `M` and forcing `f` of `M u' = f + Aᵀ λ`.",
-        body_spans.clone().chain(gravity_span.clone()).chain(load_spans),
-        &by_speeds,
-        &mass,
-        &[&eq.forcing],
+    let mass_forcing = matrices::mass_forcing(
+        &mut fns,
+        b,
+        body_spans
+            .clone()
+            .chain(gravity_span.clone())
+            .chain(d.loads.iter().map(matrices::load_span)),
     )?;
-
     let constraint_spans: Vec<_> = d
         .constraints
         .iter()
         .map(|c| c.span)
         .chain(d.prescribed.iter().map(|p| p.span))
         .collect();
-    let a: Vec<Expr> = eq.constraint_matrix.iter().flatten().copied().collect();
-    let by_constraints = Shape::new(("NC", nc), ("NU", nu));
-    let constraints = fns.matrix_and_vectors(
-        "constraints",
-        "The constraints at velocity and acceleration level: `A` and `b` of `A u + b = 0`, and `c` of \
-         `A u' = c`, one row per multiplier.",
-        constraint_spans.clone(),
-        &by_constraints,
-        &a,
-        &[&eq.constraint_bias, &eq.constraint_rhs],
-    )?;
-    let acceleration_constraints = fns.matrix_and_vectors(
-        "acceleration_constraints",
-        "The constraints at acceleration level alone, `A` and `c` of `A u' = c`: what `rhs` needs, without \
-         the velocity-level `b` that `constraints` also forms.",
-        constraint_spans.clone(),
-        &by_constraints,
-        &a,
-        &[&eq.constraint_rhs],
-    )?;
-
-    let g = holonomic(b);
-    let nh = g.len();
-    let mut pos: Vec<Expr> = g.clone();
-    for gi in &g {
-        pos.extend(eq.coordinates.iter().map(|&qj| diff(*gi, qj)));
-    }
-    let position_constraints = fns.function(
-        "position_constraints",
-        "The position-level constraints (configuration constraints and prescribed motions) `g(q, t) = 0`: \
-         the residuals `g` and their Jacobian `∂g/∂q`, for projecting a drifted state back.",
-        constraint_spans,
-        Args::Coordinates,
-        quote!(([f64; NH], ::kane_runtime::nalgebra::SMatrix<f64, NH, NQ>)),
-        &pos,
-        |o| {
-            let (g, jac) = o.split_at(nh);
-            let jac = matrix(quote!(NH), quote!(NQ), jac);
-            quote!(([#(#g),*], #jac))
-        },
-    )?;
+    let constraints = matrices::constraints(&mut fns, b, &constraint_spans, true)?;
+    let acceleration_constraints = matrices::constraints(&mut fns, b, &constraint_spans, false)?;
+    let position_constraints = matrices::position_constraints(&mut fns, b, &constraint_spans)?;
 
     let out_exprs: Vec<Expr> = b.outputs.iter().flat_map(|o| o.values.iter().copied()).collect();
     let outputs = fns.function(
@@ -583,7 +470,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
     let host = host::host_trait(b, &fns.used, map)?;
     let state = dynamics::state(b, map)?;
     let dynamics = dynamics::dynamics(regularity::guard(b));
-    Ok(quote! {
+    let tokens = quote! {
         #params
         #layout
         #indices
@@ -598,5 +485,6 @@ fn module(b: &Built, map: &SourceMap) -> Result<TokenStream, Error> {
         #outputs
         #energy
         #dynamics
-    })
+    };
+    Ok((tokens, fns.operations))
 }

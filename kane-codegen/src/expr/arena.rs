@@ -244,6 +244,13 @@ impl Expr {
         with_arena(|a| a.keys[self.id as usize])
     }
 
+    /// A hash of the expression's structure alone, as its sort key has it:
+    /// the same expression hashes the same in every process, whatever else
+    /// was built before it or beside it.
+    pub fn structural_hash(self) -> u64 {
+        self.sort_key().hash
+    }
+
     /// A bloom mask of the symbols this expression contains: if the bit of
     /// symbol `s` is clear, the expression does not depend on `s`.
     pub(crate) fn symbol_mask(self) -> u64 {

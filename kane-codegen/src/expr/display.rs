@@ -14,6 +14,9 @@ struct Shared {
     defining: Option<Expr>,
     /// The shared terms the current text refers to.
     used: FxHashSet<Expr>,
+    /// The numbers the model wrote as decimals, printed so (`9.81`, not
+    /// `981/100`).
+    decimals: FxHashSet<Number>,
 }
 
 thread_local! {
@@ -33,25 +36,42 @@ fn shared_name(e: Expr) -> Option<String> {
     })
 }
 
+/// `n` as the decimal the model wrote it as, if it wrote it so (either
+/// sign); `None` outside a listing.
+fn written_decimal(n: Number) -> Option<String> {
+    let magnitude = if n.is_negative() { -n } else { n };
+    let written = SHARED.with_borrow(|s| s.as_ref().is_some_and(|s| s.decimals.contains(&magnitude)));
+    if written { n.as_decimal() } else { None }
+}
+
 /// Expressions printed with their shared subterms named once, so that the
 /// text grows with the DAG and not with the expanded tree.
 #[derive(Clone, Debug, Default)]
 pub struct SharedListing {
-    /// `(name, definition)` in dependency order.
+    /// `(name, definition)`, each after the terms it refers to.
     pub terms: Vec<(String, String)>,
     /// The expressions, in terms of the names.
     pub roots: Vec<String>,
 }
 
-/// Prints `roots`, naming `$1, $2, ...` (names no model can use) every
-/// compound subterm used more than once: sums, products and powers that
-/// contain more than symbols and numbers (`sin(q)` stays inline).
+/// Prints `roots`, naming every compound subterm used more than once:
+/// sums, products and powers that contain more than symbols and numbers
+/// (`sin(q)` stays inline).
+///
+/// A shared term is named `$` and five hex digits of its structural hash
+/// (a name no model can use), so its name depends on the term alone: an
+/// edit to the model renames only the terms it changes, where numbering
+/// them in order of use renamed every term after the first one changed.
+/// Terms whose digits collide take `_2`, `_3`, ... in the order of their
+/// full hashes. The terms are listed after the terms they refer to and
+/// otherwise in order of name, which an edit does not reorder either.
 ///
 /// `labels` are subterms named by the model (its intermediate variables):
 /// each is a term under its own name, used or not, compound or not (a
 /// label of a bare symbol or number, or of a node labelled before, is
-/// listed after the others, by its value).
-pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)]) -> SharedListing {
+/// listed after the others, by its value). `decimals` are the numbers the
+/// model wrote as decimals, printed as such.
+pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)], decimals: &[Number]) -> SharedListing {
     let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
     let mut order = Vec::new();
     let mut seen = FxHashSet::default();
@@ -91,22 +111,12 @@ pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)]) -> SharedListin
         .into_iter()
         .filter(|&e| label_of.contains_key(&e) || (uses.get(&e).copied().unwrap_or(0) >= 2 && worth_naming(e)))
         .collect();
-    let numbered = |named: &[Expr]| -> Vec<(Expr, String)> {
-        let mut k = 0;
-        let mut name = |e: &Expr| match label_of.get(e) {
-            Some(l) => l.to_string(),
-            None => {
-                k += 1;
-                format!("${k}")
-            }
-        };
-        named.iter().map(|&e| (e, name(&e))).collect()
-    };
+    let decimals: FxHashSet<Number> = decimals.iter().map(|&n| if n.is_negative() { -n } else { n }).collect();
     // The printer rewrites some nodes (negations, reciprocals) as it goes,
     // so a term used twice in the DAG may never be printed by name. A first
     // pass finds the terms the text really refers to; the second names only
     // those, and the labels.
-    let (_, refs) = print_shared(roots, &numbered(&candidates), &[]);
+    let (_, refs) = print_shared(roots, &stable_names(&candidates, &label_of), &[], &decimals);
     let index: FxHashMap<Expr, usize> = candidates.iter().enumerate().map(|(k, &c)| (c, k)).collect();
     let mut keep: FxHashSet<Expr> = FxHashSet::default();
     let mut todo: Vec<Expr> = refs.last().map(|r| r.iter().copied().collect()).unwrap_or_default();
@@ -117,7 +127,80 @@ pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)]) -> SharedListin
         }
     }
     let named: Vec<Expr> = candidates.into_iter().filter(|e| keep.contains(e)).collect();
-    print_shared(roots, &numbered(&named), &plain).0
+    let names = stable_names(&named, &label_of);
+    let (mut listing, refs) = print_shared(roots, &names, &plain, &decimals);
+    let plain_terms = listing.terms.split_off(names.len());
+    let mut terms = in_dependency_order(listing.terms, &names, &refs);
+    terms.extend(plain_terms);
+    listing.terms = terms;
+    listing
+}
+
+/// Each term's name: its label, or `$` and the top five hex digits of its
+/// structural hash, with `_2`, `_3`, ... for the terms that share the
+/// digits (in the order of their full hashes, then of `named`).
+fn stable_names(named: &[Expr], label_of: &FxHashMap<Expr, &str>) -> Vec<(Expr, String)> {
+    // SplitMix64's finaliser, so that the leading digits mix every bit.
+    let mix = |mut z: u64| {
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    let hashes: Vec<u64> = named.iter().map(|e| mix(e.structural_hash())).collect();
+    let mut by_digits: FxHashMap<u64, Vec<usize>> = FxHashMap::default();
+    for (k, (e, h)) in named.iter().zip(&hashes).enumerate() {
+        if !label_of.contains_key(e) {
+            by_digits.entry(h >> 44).or_default().push(k);
+        }
+    }
+    let mut names: Vec<String> = named
+        .iter()
+        .map(|e| label_of.get(e).map_or_else(String::new, |l| l.to_string()))
+        .collect();
+    for (digits, mut group) in by_digits {
+        group.sort_by_key(|&k| (hashes[k], k));
+        for (n, k) in group.into_iter().enumerate() {
+            names[k] = if n == 0 {
+                format!("${digits:05x}")
+            } else {
+                format!("${digits:05x}_{}", n + 1)
+            };
+        }
+    }
+    named.iter().copied().zip(names).collect()
+}
+
+/// `terms` (one per `named`, `refs[k]` the named terms the k-th refers to)
+/// with every term after those it refers to, and otherwise by name.
+fn in_dependency_order(
+    terms: Vec<(String, String)>,
+    named: &[(Expr, String)],
+    refs: &[FxHashSet<Expr>],
+) -> Vec<(String, String)> {
+    let index: FxHashMap<Expr, usize> = named.iter().enumerate().map(|(k, (e, _))| (*e, k)).collect();
+    let mut waiting: Vec<usize> = refs[..named.len()].iter().map(FxHashSet::len).collect();
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); named.len()];
+    for (k, r) in refs[..named.len()].iter().enumerate() {
+        for e in r {
+            users[index[e]].push(k);
+        }
+    }
+    let mut ready: std::collections::BTreeSet<(&str, usize)> = (0..named.len())
+        .filter(|&k| waiting[k] == 0)
+        .map(|k| (named[k].1.as_str(), k))
+        .collect();
+    let mut slots: Vec<Option<(String, String)>> = terms.into_iter().map(Some).collect();
+    let mut out = Vec::with_capacity(slots.len());
+    while let Some((_, k)) = ready.pop_first() {
+        out.push(slots[k].take().expect("each term is ready once"));
+        for &u in &users[k] {
+            waiting[u] -= 1;
+            if waiting[u] == 0 {
+                ready.insert((named[u].1.as_str(), u));
+            }
+        }
+    }
+    out
 }
 
 /// Prints the terms `named`, then the `plain` labels and then `roots`;
@@ -127,6 +210,7 @@ fn print_shared(
     roots: &[Expr],
     named: &[(Expr, String)],
     plain: &[(Expr, &str)],
+    decimals: &FxHashSet<Number>,
 ) -> (SharedListing, Vec<FxHashSet<Expr>>) {
     let names: FxHashMap<Expr, String> = named.iter().cloned().collect();
     SHARED.with_borrow_mut(|s| {
@@ -134,6 +218,7 @@ fn print_shared(
             names,
             defining: None,
             used: FxHashSet::default(),
+            decimals: decimals.clone(),
         })
     });
     let take_used = || SHARED.with_borrow_mut(|s| std::mem::take(&mut s.as_mut().expect("set above").used));
@@ -168,6 +253,13 @@ fn prec(e: Expr) -> Prec {
     match &*e.node() {
         Node::Add(_) => Prec::Sum,
         Node::Mul(_) => Prec::Product,
+        Node::Num(n) if written_decimal(*n).is_some() => {
+            if n.is_negative() {
+                Prec::Sum
+            } else {
+                Prec::Atom
+            }
+        }
         Node::Num(Number::Rational(_, d)) if *d != 1 => Prec::Product,
         Node::Num(n) if n.is_negative() => Prec::Sum,
         Node::Pow(_) => Prec::Power,
@@ -197,13 +289,14 @@ fn product(coeff: Number, factors: &[Expr]) -> Vec<Piece> {
             _ => num.push(x),
         }
     }
+    let written = written_decimal(coeff);
     let (n, d) = match coeff {
-        Number::Rational(n, d) => (Number::int(n), d),
-        real => (real, 1),
+        Number::Rational(n, d) if written.is_none() => (Number::int(n), d),
+        other => (other, 1),
     };
     let mut out = Vec::new();
     if !n.is_one() || num.is_empty() {
-        out.push(text(n.to_string()));
+        out.push(text(written.unwrap_or_else(|| n.to_string())));
     }
     for x in num {
         if !out.is_empty() {
@@ -240,7 +333,7 @@ fn pieces(e: Expr) -> Vec<Piece> {
         return vec![text(name)];
     }
     match &*e.node() {
-        Node::Num(n) => vec![text(n.to_string())],
+        Node::Num(n) => vec![text(written_decimal(*n).unwrap_or_else(|| n.to_string()))],
         Node::Sym(s) => vec![text(s.to_string())],
         Node::Add(xs) => {
             let mut out = vec![Piece::Show(xs[0])];

@@ -18,12 +18,13 @@
 use super::body::{Load, Particle, RigidBody};
 use super::composite;
 use super::linsolve::Check;
+use super::sources::{Moving, Source, Sources};
 use super::system::System;
 use super::vector::{Components, Vector, add3, cross3, dot3};
 use crate::Error;
 use crate::diff::diff;
 use crate::eval::{Env, eval_many};
-use crate::expr::{Expr, Symbol};
+use crate::expr::{Expr, Number, Symbol};
 use crate::subs::Substitution;
 use nalgebra::{DMatrix, DVector};
 
@@ -112,6 +113,11 @@ pub struct Equations {
     /// Subexpressions named by the model (its intermediate variables), for
     /// the listing and generated code: the first name of a node wins.
     pub labels: Vec<(Expr, String)>,
+    /// The numbers the model wrote as decimals, which the listing prints
+    /// as written (`9.81`) rather than as the exact fractions they are.
+    pub decimals: Vec<Number>,
+    /// What each entry of `M` and `f` is formed from.
+    pub sources: Sources,
 }
 
 /// The equations evaluated at one state.
@@ -317,14 +323,22 @@ impl<'s> KanesMethod<'s> {
         let mut summed = MassForcing::zero(n);
         let mut fr_weights = vec![Expr::zero(); n];
         let mut kinetic = Vec::new();
+        let nonzero = |c: &Components| c.iter().any(|e| !e.is_zero());
+        let mut moving = Vec::new();
 
         // Translational inertia of bodies and particles.
         let masses = self
             .bodies
             .iter()
-            .map(|b| (b.mass, b.mass_center, Some(b.frame)))
-            .chain(self.particles.iter().map(|p| (p.mass, p.point, None)));
-        for (m, p, frame) in masses {
+            .enumerate()
+            .map(|(k, b)| (b.mass, b.mass_center, Some(b.frame), Source::Body(k)))
+            .chain(
+                self.particles
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| (p.mass, p.point, None, Source::Particle(k))),
+            );
+        for (m, p, frame, source) in masses {
             let sums = if frame.is_none() {
                 Some(&mut shared)
             } else {
@@ -344,6 +358,12 @@ impl<'s> KanesMethod<'s> {
                 fr_star[r] -= m * dot3(&a, &vr[r]);
                 fr_weights[r] += weights[r];
             }
+            moving.push(Moving {
+                source,
+                linear: vr.iter().map(nonzero).collect(),
+                angular: Vec::new(),
+                weighed: weights.iter().map(|w| !w.is_zero()).collect(),
+            });
             if let Some(sums) = sums {
                 for r in 0..n {
                     sums.forcing[r] += weights[r] - m * dot3(&a_bias, &vr[r]);
@@ -355,7 +375,7 @@ impl<'s> KanesMethod<'s> {
             kinetic.push(m * dot3(&v, &v) / 2);
         }
         // Rotational inertia of bodies, in the frame their inertia is given in.
-        for b in &self.bodies {
+        for (k, b) in self.bodies.iter().enumerate() {
             let f = b.inertia.frame;
             let w = sys.express(&sys.omega(b.frame)?, f);
             let alpha = sys.rate_in(&w, f)?;
@@ -366,6 +386,7 @@ impl<'s> KanesMethod<'s> {
             let torque_bias = add3(&ia.map(|e| no_udot.apply(e)), &gyro);
             let wr = partials(&w);
             let iwr: Vec<Components> = wr.iter().map(|x| b.inertia.dot_components(x)).collect();
+            moving[k].angular = wr.iter().map(nonzero).collect();
             for r in 0..n {
                 fr_star[r] -= dot3(&torque, &wr[r]);
                 if textbook {
@@ -380,8 +401,11 @@ impl<'s> KanesMethod<'s> {
         // Generalized active forces of the applied loads, each in the frame
         // of its last term.
         let mut fr = fr_weights;
+        let mut loaded = Vec::with_capacity(self.loads.len());
         for load in &self.loads {
-            for (r, x) in active(load)?.into_iter().enumerate() {
+            let xs = active(load)?;
+            loaded.push(xs.iter().map(|x| !x.is_zero()).collect());
+            for (r, x) in xs.into_iter().enumerate() {
                 fr[r] += x;
                 shared.forcing[r] += x;
             }
@@ -425,6 +449,8 @@ impl<'s> KanesMethod<'s> {
             kinetic_energy: kinetic.into_iter().sum(),
             potential_energy: potential,
             labels: Vec::new(),
+            decimals: Vec::new(),
+            sources: Sources::new(n, &moving, &loaded),
         })
     }
 

@@ -1,9 +1,11 @@
 //! The readable equations listing (`kane eom`).
 //!
-//! Subterms used more than once are printed once, as `$1 = ...`, and by
-//! name afterwards (the model's intermediate variables by their own names,
-//! `let z = ...`): printed as trees, the equations of a 16-link chain run
-//! to gigabytes, while the DAG they share is small.
+//! Subterms used more than once are printed once, as `$3fa2c = ...`, and
+//! by name afterwards (the model's intermediate variables by their own
+//! names, `let z = ...`): printed as trees, the equations of a 16-link
+//! chain run to gigabytes, while the DAG they share is small. Entries are
+//! indexed from 0, as the generated code indexes them (`M[2,1]` is
+//! `m[(2, 1)]`).
 
 use super::kane::{ConstraintKind, Equations};
 use crate::expr::{Expr, shared_listing};
@@ -25,7 +27,7 @@ impl fmt::Display for Equations {
             roots.push(self.constraint_bias[k]);
             roots.push(self.constraint_rhs[k]);
         }
-        let listing = shared_listing(&roots, &self.labels);
+        let listing = shared_listing(&roots, &self.labels, &self.decimals);
         let mut text = listing.roots.iter();
         let mut next = || text.next().expect("one string per root").as_str();
 
@@ -48,7 +50,7 @@ impl fmt::Display for Equations {
         let fr: Vec<&str> = (0..n).map(|_| next()).collect();
         let fr_star: Vec<&str> = (0..n).map(|_| next()).collect();
         for r in 0..n {
-            writeln!(f, "  F{0} = {1}\n  F{0}* = {2}", r + 1, fr[r], fr_star[r])?;
+            writeln!(f, "  F[{r}] = {}\n  F*[{r}] = {}", fr[r], fr_star[r])?;
         }
         writeln!(f, "\nmass matrix M (M u' = f + A^T lambda), upper triangle:")?;
         let mut any = false;
@@ -56,7 +58,7 @@ impl fmt::Display for Equations {
             for (s, e) in row.iter().enumerate().skip(r) {
                 let t = next();
                 if !e.is_zero() {
-                    writeln!(f, "  M[{},{}] = {t}", r + 1, s + 1)?;
+                    writeln!(f, "  M[{r},{s}] = {t}")?;
                     any = true;
                 }
             }
@@ -66,7 +68,7 @@ impl fmt::Display for Equations {
         }
         writeln!(f, "\nforcing f:")?;
         for r in 0..n {
-            writeln!(f, "  f[{}] = {}", r + 1, next())?;
+            writeln!(f, "  f[{r}] = {}", next())?;
         }
         if !self.constraints.is_empty() {
             writeln!(f, "\nconstraints (A u + b = 0, A u' = c), multiplier per row:")?;
@@ -79,11 +81,11 @@ impl fmt::Display for Equations {
                 for (s, e) in self.constraint_matrix[k].iter().enumerate() {
                     let t = next();
                     if !e.is_zero() {
-                        writeln!(f, "    A[{},{}] = {t}", k + 1, s + 1)?;
+                        writeln!(f, "    A[{k},{s}] = {t}")?;
                     }
                 }
-                writeln!(f, "    b[{}] = {}", k + 1, next())?;
-                writeln!(f, "    c[{}] = {}", k + 1, next())?;
+                writeln!(f, "    b[{k}] = {}", next())?;
+                writeln!(f, "    c[{k}] = {}", next())?;
             }
         }
         Ok(())

@@ -76,9 +76,13 @@ impl Builder {
         let sys = &self.system;
         let err = |x: crate::Error| self.fail(e, x);
         Ok(match &e.kind {
-            ExprKind::Num(s) => S(Expr::num(
-                Number::parse_decimal(s).ok_or_else(|| self.fail(e, format!("`{s}` is not a number")))?,
-            )),
+            ExprKind::Num(s) => {
+                let n = Number::parse_decimal(s).ok_or_else(|| self.fail(e, format!("`{s}` is not a number")))?;
+                if s.contains(['.', 'e', 'E']) {
+                    self.decimals.borrow_mut().insert(n);
+                }
+                S(Expr::num(n))
+            }
             ExprKind::Pi => S(Expr::real(std::f64::consts::PI)),
             ExprKind::Time => S(Expr::sym(self.time)),
             ExprKind::Quantity(q) => S(Expr::sym(match *q {

@@ -6,13 +6,16 @@
 //! anything; [`crate::model::operating`] finds consistent states.
 
 mod lets;
+mod listing;
 mod lower;
 pub mod operating;
 mod whole;
 
 use crate::expr::{Expr, ExtFn, SymKind, Symbol};
 use crate::linearize::Partition;
-use crate::mech::{Dyadic, Equations, FrameId, KanesMethod, Load, Particle, PointId, RigidBody, System, Vector};
+use crate::mech::{
+    Dyadic, Equations, FrameId, KanesMethod, Load, Particle, PointId, RigidBody, Source, System, Vector,
+};
 use kane_dsl::Diagnostic;
 use kane_dsl::model::{self as m, Kinematic, Orientation, State};
 
@@ -76,6 +79,8 @@ struct Builder {
     points: Vec<PointId>,
     lets: lets::Lets,
     sums: whole::Sums,
+    /// The numbers written as decimals, for the listing to print so.
+    decimals: std::cell::RefCell<std::collections::BTreeSet<crate::expr::Number>>,
 }
 
 fn symbols(named: &[m::Named], kind: SymKind) -> Vec<Symbol> {
@@ -108,6 +113,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         points: Vec::new(),
         lets: lets::Lets::new(model),
         sums: whole::Sums::new(model),
+        decimals: Default::default(),
     };
     b.frames.push(b.system.newtonian());
     b.points.push(b.system.origin());
@@ -186,6 +192,7 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
         .collect::<Result<Vec<_>, _>>()?;
     let potential_energy = b.potential_energy()?;
     equations.labels = b.let_labels(model)?;
+    equations.decimals = b.decimals.take().into_iter().collect();
     Ok(Built {
         name: model.name.clone(),
         system: b.system,
@@ -347,9 +354,13 @@ impl Builder {
                 mass: self.scalar(&p.mass)?,
             });
         }
-        for load in &model.loads {
+        // Which of the model's loads each of Kane's loads is (a spring is
+        // two forces, one on each end).
+        let mut load_of = Vec::new();
+        for (k, load) in model.loads.iter().enumerate() {
             for l in self.load(load)? {
                 km.load(l);
+                load_of.push(k);
             }
         }
         if let Some(g) = &model.gravity {
@@ -368,13 +379,23 @@ impl Builder {
         }
         // The Newtonian frame's declaration stands for the whole model.
         let span = model.frames[0].span;
-        km.equations().map_err(|e| {
+        let mut eq = km.equations().map_err(|e| {
             Box::new(
                 Diagnostic::error("model", span, e.to_string())
                     .label("while forming the equations of motion")
                     .help("check the kinematical equations and the constraints"),
             )
-        })
+        })?;
+        let entries = eq.sources.mass.iter_mut().flatten().chain(&mut eq.sources.forcing);
+        for sources in entries {
+            for s in sources.iter_mut() {
+                if let Source::Load(k) = s {
+                    *k = load_of[*k];
+                }
+            }
+            sources.dedup();
+        }
+        Ok(eq)
     }
 
     fn rigid_body(&self, body: &m::Body) -> Result<RigidBody, Box<Diagnostic>> {
