@@ -88,3 +88,30 @@ fn a_scoped_arena_is_freed_and_the_outer_one_restored() {
     assert!(unwound.is_err());
     assert_eq!(outer, (y + x).sin(), "restored after a panic too");
 }
+
+#[test]
+fn shared_terms_have_unique_names_that_do_not_depend_on_the_order() {
+    // 6000 terms used twice each: five hex digits are bound to collide
+    // for some (about 17 pairs are expected), which take `_2`.
+    let x = s("x");
+    let terms: Vec<Expr> = (0..6000).map(|k| (x + Expr::int(k + 2)) * x).collect();
+    let roots: Vec<Expr> = terms.iter().flat_map(|&t| [t.sin(), t.cos()]).collect();
+    let listing = shared_listing(&roots, &[], &[]);
+    assert_eq!(listing.terms.len(), terms.len());
+    let names: std::collections::HashSet<&str> = listing.terms.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names.len(), terms.len(), "every name is unique");
+    assert!(
+        listing.terms.iter().any(|(n, _)| n.ends_with("_2")),
+        "colliding digits take suffixes"
+    );
+    assert!(
+        listing
+            .terms
+            .iter()
+            .all(|(n, _)| n.starts_with('$') && n[1..6].chars().all(|c| c.is_ascii_hexdigit()))
+    );
+    // The same terms asked for in the opposite order have the same names,
+    // listed in the same order.
+    let reversed: Vec<Expr> = roots.iter().rev().copied().collect();
+    assert_eq!(shared_listing(&reversed, &[], &[]).terms, listing.terms);
+}
