@@ -26,7 +26,7 @@ pub use simulate::{
     Cause, Driver, DynSample, DynSimulation, INTERRUPTED, Sample, SimError, Simulation, Snapshot, Summary,
 };
 pub use solve::{SolveError, solve};
-pub use state::State;
+pub use state::{SizedState, State};
 
 /// The sign of `x`: -1, 0 or 1 (unlike `f64::signum`, 0 at 0).
 #[inline]

@@ -1,33 +1,43 @@
-//! LU factorisation with partial pivoting, written out for fixed sizes: the
-//! implicit integrator solves with its two Newton matrices several times a
-//! step, and nalgebra's triangular solves go through dynamically sized views
-//! (see `solve.rs` for the same finding on the Cholesky factor).
+//! LU factorisation with partial pivoting, written out: the implicit
+//! integrator solves with its two Newton matrices several times a step, and
+//! nalgebra's triangular solves go through dynamically sized views (see
+//! `solve.rs` for the same finding on the Cholesky factor). Generic over
+//! nalgebra's dimension, so that a size fixed at compile time keeps its
+//! storage on the stack and its loops' bounds constant.
 
-use nalgebra::{ComplexField, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{ComplexField, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// `P A = L U` of a square matrix, real or complex: of the leading `n × n`
-/// block of its `N × N` storage, so that a system reduced to fewer
+/// block of its `D × D` storage, so that a system reduced to fewer
 /// unknowns than the integrator's states (see `radau.rs`) keeps the same
-/// fixed-size storage.
+/// storage.
 #[derive(Clone, Debug)]
-pub(crate) struct Lu<T: ComplexField<RealField = f64> + Copy, const N: usize> {
+pub(crate) struct Lu<T: ComplexField<RealField = f64> + Copy, D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     /// `L` strictly below the diagonal (its diagonal is ones), `U` on and
     /// above it.
-    lu: SMatrix<T, N, N>,
+    lu: OMatrix<T, D, D>,
     /// Row `k` of `P A` is row `rows[k]` of `A`.
-    rows: [usize; N],
+    rows: OVector<usize, D>,
     /// The size of the factorised block.
     n: usize,
 }
 
-impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
+impl<T: ComplexField<RealField = f64> + Copy, D: Dim> Lu<T, D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     /// The factors of `a`'s leading `n × n` block (the rest of `a` is
     /// ignored), pivoting on the entry of largest |re| + |im| in each
     /// column, as LAPACK and nalgebra do. A singular block still has
     /// factors, with a zero on `U`'s diagonal that [`Lu::solve`] refuses.
-    pub(crate) fn new(mut a: SMatrix<T, N, N>, n: usize) -> Self {
-        assert!(n <= N, "a block of {n} rows in a matrix of {N}");
-        let mut rows = std::array::from_fn(|i| i);
+    pub(crate) fn new(mut a: OMatrix<T, D, D>, n: usize) -> Self {
+        let (size, _) = a.shape_generic();
+        assert!(n <= size.value(), "a block of {n} rows in a matrix of {}", size.value());
+        let mut rows = OVector::<usize, D>::from_fn_generic(size, U1, |i, _| i);
         for k in 0..n {
             let mut p = k;
             for i in k + 1..n {
@@ -37,7 +47,7 @@ impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
             }
             if p != k {
                 a.swap_rows(k, p);
-                rows.swap(k, p);
+                rows.swap_rows(k, p);
             }
             let pivot = a[(k, k)];
             if pivot == T::zero() {
@@ -61,9 +71,16 @@ impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
 
     /// `x` with `A x = b`, or `None` if `A` is singular (for a leading
     /// block, `b`'s and `x`'s first `n` entries; `x`'s others are zero).
-    pub(crate) fn solve(&self, b: &SVector<T, N>) -> Option<SVector<T, N>> {
+    pub(crate) fn solve(&self, b: &OVector<T, D>) -> Option<OVector<T, D>> {
         let (lu, n) = (&self.lu, self.n);
-        let mut x = SVector::<T, N>::from_fn(|i, _| if i < n { b[self.rows[i]] } else { T::zero() });
+        let mut x =
+            OVector::<T, D>::from_fn_generic(
+                b.shape_generic().0,
+                U1,
+                |i, _| {
+                    if i < n { b[self.rows[i]] } else { T::zero() }
+                },
+            );
         for j in 0..n {
             let xj = x[j];
             for i in j + 1..n {
@@ -89,7 +106,7 @@ impl<T: ComplexField<RealField = f64> + Copy, const N: usize> Lu<T, N> {
 mod tests {
     use super::*;
     use crate::test_random::uniform as entries;
-    use nalgebra::Complex;
+    use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 
     #[test]
     fn a_real_solve_matches_nalgebras_and_its_residual_is_rounding() {
@@ -144,5 +161,21 @@ mod tests {
     fn a_singular_matrix_has_no_solution() {
         let a = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
         assert!(Lu::new(a, 3).solve(&SVector::<f64, 3>::new(1.0, 2.0, 3.0)).is_none());
+    }
+
+    #[test]
+    fn a_run_time_size_factorises_as_the_fixed_one_does() {
+        // The same arithmetic in the same order: equal to the last bit.
+        let mut next = entries(17);
+        let a = SMatrix::<f64, 12, 12>::from_fn(|_, _| next());
+        let b = SVector::<f64, 12>::from_fn(|_, _| next());
+        let fixed = Lu::new(a, 9).solve(&b).expect("regular");
+        let dynamic = Lu::new(DMatrix::from_column_slice(12, 12, a.as_slice()), 9)
+            .solve(&DVector::from_column_slice(b.as_slice()))
+            .expect("regular");
+        assert_eq!(fixed.as_slice(), dynamic.as_slice());
+        let block = a.fixed_view::<9, 9>(0, 0).into_owned();
+        let reference = block.lu().solve(&b.fixed_rows::<9>(0).into_owned()).expect("regular");
+        assert!((dynamic.rows(0, 9) - reference).amax() <= 1e-12 * reference.amax());
     }
 }

@@ -5,8 +5,9 @@
 //! A [`Method`] steps any [`State`]: the arrays of generated models, whose
 //! sizes are constants, and the vectors of a model interpreted from its
 //! file, whose sizes are known only at run time. RK4 and Dormand-Prince are
-//! written once for both; Radau's matrices are sized at compile time, so it
-//! steps arrays only. [`Integrator`] is a method on arrays of one size.
+//! written once for both; Radau, whose matrices take nalgebra's dimension,
+//! once for both as well ([`Radau5`] on arrays, [`DynRadau5`] on vectors).
+//! [`Integrator`] is a method on arrays of one size.
 
 use crate::State;
 use std::fmt;
@@ -14,7 +15,7 @@ use std::fmt;
 mod lu;
 mod radau;
 
-pub use radau::Radau5;
+pub use radau::{DynRadau5, Radau, Radau5};
 
 /// Why an integration stopped early. Each carries the time and the state
 /// where the failed step started, the last good one (a trial state inside

@@ -28,12 +28,20 @@
 //! an eighth per factorisation. The solution is the same up to the Newton
 //! tolerance: the reduced solve takes the `q` rows exactly, where the full
 //! one takes them from finite differences, a few parts in 10⁸ off.
+//!
+//! One implementation serves both kinds of state: [`Radau`] is generic
+//! over nalgebra's dimension, [`Radau5`] is it on a size fixed at compile
+//! time (`Const<N>`: its matrices on the stack, for generated models'
+//! arrays) and [`DynRadau5`] on a size known at run time (`Dyn`: for a
+//! model read from its file).
 
-use nalgebra::{Complex, ComplexField, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Complex, ComplexField, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use super::lu::Lu;
 
 use super::{Method, Rejection, StepError, Tolerance, checked, first_step};
+use crate::{SizedState, State};
 
 /// The collocation nodes `c₁`, `c₂` (`c₃ = 1`): `(4 ∓ √6)/10`.
 const C1: f64 = 0.155_051_025_721_682_2;
@@ -86,9 +94,13 @@ const SHRINK_MAX: f64 = 0.2;
 /// it the factorisations.
 const KEEP_STEP: f64 = 1.2;
 
-/// The Radau IIA method of order 5 with error control on `N` states.
+/// The Radau IIA method of order 5 with error control, on states of
+/// nalgebra's dimension `D`: see [`Radau5`] and [`DynRadau5`].
 #[derive(Clone, Debug)]
-pub struct Radau5<const N: usize> {
+pub struct Radau<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     /// The tolerances, as for [`super::Dopri5`] (converted internally, as
     /// RADAU5 does, so that they mean about the same accuracy).
     pub tol: Tolerance,
@@ -98,12 +110,14 @@ pub struct Radau5<const N: usize> {
     pub keep_jacobian: f64,
     /// The next step to try (chosen from the first derivative if `None`).
     pub h: Option<f64>,
+    /// The number of states.
+    size: D,
     /// The number `m` of leading states whose rates are the `m` states after
     /// them (`q' = u`); zero when the system has no such structure.
     second_order: usize,
-    jacobian: Option<SMatrix<f64, N, N>>,
-    factors: Option<Factors<N>>,
-    last: Option<Accepted<N>>,
+    jacobian: Option<OMatrix<f64, D, D>>,
+    factors: Option<Factors<D>>,
+    last: Option<Accepted<D>>,
     /// `θ / (1 - θ)` of the last Newton iteration's contraction `θ`, which
     /// bounds the error the iteration leaves (RADAU5's `faccon`).
     convergence: f64,
@@ -112,29 +126,44 @@ pub struct Radau5<const N: usize> {
     iterations: usize,
 }
 
+/// Radau IIA of order 5 on `N` states, a size fixed at compile time.
+pub type Radau5<const N: usize> = Radau<Const<N>>;
+
+/// Radau IIA of order 5 on a number of states known only at run time.
+pub type DynRadau5 = Radau<Dyn>;
+
+/// Three stage vectors (or the collocation polynomial's coefficients).
+type Stages<D> = [OVector<f64, D>; 3];
+
 /// The Newton matrices' LU factorisations for step `h`: of the whole
 /// matrices, or, for a second-order system, of the reduced ones (module
 /// docs).
 #[derive(Clone, Debug)]
-struct Factors<const N: usize> {
+struct Factors<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     h: f64,
-    real: Lu<f64, N>,
-    complex: Lu<Complex<f64>, N>,
+    real: Lu<f64, D>,
+    complex: Lu<Complex<f64>, D>,
     /// The leading states whose rates are the next ones (none: zero).
     m: usize,
     /// The Jacobian, whose columns of those states couple them into the
     /// other rows.
-    jacobian: SMatrix<f64, N, N>,
+    jacobian: OMatrix<f64, D, D>,
 }
 
-impl<const N: usize> Factors<N> {
+impl<D: Dim> Factors<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     /// `d` with `(γ/h - J) d = r`.
-    fn solve_real(&self, r: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+    fn solve_real(&self, r: &OVector<f64, D>) -> Option<OVector<f64, D>> {
         self.solve(&self.real, GAMMA / self.h, r)
     }
 
     /// `d` with `((α + iβ)/h - J) d = r`.
-    fn solve_complex(&self, r: &SVector<Complex<f64>, N>) -> Option<SVector<Complex<f64>, N>> {
+    fn solve_complex(&self, r: &OVector<Complex<f64>, D>) -> Option<OVector<Complex<f64>, D>> {
         self.solve(&self.complex, Complex::new(ALPHA / self.h, BETA / self.h), r)
     }
 
@@ -142,31 +171,35 @@ impl<const N: usize> Factors<N> {
     /// reduction for a second-order system.
     fn solve<T: ComplexField<RealField = f64> + Copy>(
         &self,
-        lu: &Lu<T, N>,
+        lu: &Lu<T, D>,
         s: T,
-        r: &SVector<T, N>,
-    ) -> Option<SVector<T, N>> {
+        r: &OVector<T, D>,
+    ) -> Option<OVector<T, D>> {
         let m = self.m;
         if m == 0 {
             return lu.solve(r);
         }
-        let (n, inverse) = (N - m, T::one() / s);
+        let size = r.shape_generic().0;
+        let (all, inverse) = (size.value(), T::one() / s);
+        let n = all - m;
         // `J_oq r_q`, a column of J at a time (nalgebra stores columns).
-        let mut coupled = [T::zero(); N];
+        let mut coupled = OVector::<T, D>::zeros_generic(size, U1);
         let columns = self.jacobian.as_slice();
+        // Through slices: nalgebra's element iterators are generic over
+        // strides, and three times slower here.
         for k in 0..m {
             let rk = r[k];
-            let column = &columns[k * N + m..(k + 1) * N];
-            for (c, j) in coupled.iter_mut().zip(column) {
+            let column = &columns[k * all + m..(k + 1) * all];
+            for (c, j) in coupled.as_mut_slice().iter_mut().zip(column) {
                 *c += rk.scale(*j);
             }
         }
-        let mut reduced = SVector::<T, N>::zeros();
+        let mut reduced = OVector::<T, D>::zeros_generic(size, U1);
         for i in 0..n {
             reduced[i] = r[m + i] + coupled[i] * inverse;
         }
         let y = lu.solve(&reduced)?;
-        Some(SVector::<T, N>::from_fn(|i, _| {
+        Some(OVector::<T, D>::from_fn_generic(size, U1, |i, _| {
             if i < m { (r[i] + y[i]) * inverse } else { y[i - m] }
         }))
     }
@@ -174,14 +207,19 @@ impl<const N: usize> Factors<N> {
 
 /// `s - J` for the shift `s`, or its reduction to the states after the
 /// first `m` (in the leading `N - m` rows and columns).
-fn newton_matrix<T: ComplexField<RealField = f64> + Copy, const N: usize>(
-    jacobian: &SMatrix<f64, N, N>,
+fn newton_matrix<T: ComplexField<RealField = f64> + Copy, D: Dim>(
+    jacobian: &OMatrix<f64, D, D>,
     s: T,
     m: usize,
-) -> SMatrix<T, N, N> {
+) -> OMatrix<T, D, D>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let (size, _) = jacobian.shape_generic();
+    let n = size.value() - m;
     let inverse = T::one() / s;
-    SMatrix::<T, N, N>::from_fn(|r, c| {
-        if r >= N - m || c >= N - m {
+    OMatrix::<T, D, D>::from_fn_generic(size, size, |r, c| {
+        if r >= n || c >= n {
             return T::zero();
         }
         let diagonal = if r == c { s } else { T::zero() };
@@ -198,17 +236,23 @@ fn newton_matrix<T: ComplexField<RealField = f64> + Copy, const N: usize>(
 /// collocation polynomial's coefficients (for the next Newton iteration's
 /// starting values), and its error (for the predictive step control).
 #[derive(Clone, Debug)]
-struct Accepted<const N: usize> {
+struct Accepted<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     h: f64,
-    polynomial: [[f64; N]; 3],
+    polynomial: Stages<D>,
     error: f64,
 }
 
 /// How a Newton iteration ended.
-enum Newton<const N: usize> {
+enum Newton<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The stages, the iterations taken and the last contraction factor.
     Converged {
-        z: [[f64; N]; 3],
+        z: Stages<D>,
         iterations: usize,
         contraction: f64,
     },
@@ -221,25 +265,58 @@ enum Newton<const N: usize> {
 /// A step being tried: from `(t, x)`, where the derivative is `dx`, over
 /// `h`, with errors measured against `scale` and the Newton iteration
 /// stopped at `fnewt`.
-struct Try<'a, const N: usize> {
+struct Try<'a, S, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     t: f64,
-    x: &'a [f64; N],
-    dx: &'a [f64; N],
+    x: &'a S,
+    dx: &'a S,
     h: f64,
-    scale: [f64; N],
+    scale: OVector<f64, D>,
     fnewt: f64,
     /// Whether an earlier try of this step failed.
     retried: bool,
 }
 
+/// `x + z`, a state of `x`'s kind.
+fn shifted<S: State, D: Dim>(x: &S, z: &OVector<f64, D>) -> S
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut y = x.clone();
+    for (yi, zi) in y.as_mut().iter_mut().zip(z.as_slice()) {
+        *yi += zi;
+    }
+    y
+}
+
 impl<const N: usize> Radau5<N> {
-    /// The method with tolerances `tol`, keeping its Jacobian while the
-    /// Newton iteration contracts by `keep_jacobian` or better.
+    /// The method on `N` states with tolerances `tol`, keeping its Jacobian
+    /// while the Newton iteration contracts by `keep_jacobian` or better.
     pub fn new(tol: Tolerance, keep_jacobian: f64) -> Self {
-        Radau5 {
+        Radau::sized(Const::<N>, tol, keep_jacobian)
+    }
+}
+
+impl DynRadau5 {
+    /// The method on `n` states with tolerances `tol`, keeping its Jacobian
+    /// while the Newton iteration contracts by `keep_jacobian` or better.
+    pub fn new(n: usize, tol: Tolerance, keep_jacobian: f64) -> Self {
+        Radau::sized(Dyn(n), tol, keep_jacobian)
+    }
+}
+
+impl<D: Dim> Radau<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    fn sized(size: D, tol: Tolerance, keep_jacobian: f64) -> Self {
+        Radau {
             tol,
             keep_jacobian,
             h: None,
+            size,
             second_order: 0,
             jacobian: None,
             factors: None,
@@ -260,9 +337,16 @@ impl<const N: usize> Radau5<N> {
     ///
     /// If `2 m > N`.
     pub fn second_order(mut self, m: usize) -> Self {
-        assert!(2 * m <= N, "{m} coordinates and {m} speeds in {N} states");
+        let n = self.size.value();
+        assert!(2 * m <= n, "{m} coordinates and {m} speeds in {n} states");
         self.second_order = m;
         self
+    }
+
+    /// Steps rejected so far, as [`Method::rejected`] counts them (named
+    /// here too, for a method whose state type is not yet known).
+    pub fn rejected(&self) -> usize {
+        self.rejected
     }
 
     /// How many Jacobians have been evaluated (each costs `N` right-hand sides).
@@ -275,6 +359,12 @@ impl<const N: usize> Radau5<N> {
     /// of exact steps, which leave the method as it was.
     pub fn newton_iterations(&self) -> usize {
         self.iterations
+    }
+
+    /// A vector of the method's size from its entries.
+    fn vector<T: nalgebra::Scalar>(&self, entry: impl FnMut(usize) -> T) -> OVector<T, D> {
+        let mut entry = entry;
+        OVector::<T, D>::from_fn_generic(self.size, U1, |i, _| entry(i))
     }
 
     /// RADAU5's tolerances: the relative one `0.1 rtol^(2/3)`, the absolute
@@ -293,21 +383,23 @@ impl<const N: usize> Radau5<N> {
 
     /// The Jacobian at `(t, x)`, where `f` is `dx`, by forward differences
     /// (RADAU5's increments, `√(ε max(10⁻⁵, |x_j|))`).
-    fn evaluate<E>(
+    fn evaluate<S: State, E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
     ) -> Result<(), StepError<E>> {
-        let mut jacobian = SMatrix::<f64, N, N>::zeros();
-        for j in 0..N {
-            let d = (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
-            let mut y = *x;
-            y[j] += d;
+        let n = self.size.value();
+        let mut jacobian = OMatrix::<f64, D, D>::zeros_generic(self.size, self.size);
+        let rate = dx.as_ref();
+        for j in 0..n {
+            let d = (f64::EPSILON * x.as_ref()[j].abs().max(1e-5)).sqrt();
+            let mut y = x.clone();
+            y.as_mut()[j] += d;
             let fy = checked(f, t, &y)?;
-            for i in 0..N {
-                jacobian[(i, j)] = (fy[i] - dx[i]) / d;
+            for (i, fi) in fy.as_ref().iter().enumerate() {
+                jacobian[(i, j)] = (fi - rate[i]) / d;
             }
         }
         self.jacobian = Some(jacobian);
@@ -323,8 +415,8 @@ impl<const N: usize> Radau5<N> {
         if self.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-9 * h) {
             return;
         }
-        let j = self.jacobian.expect("a Jacobian before the factorisations");
-        let (m, n) = (self.second_order, N - self.second_order);
+        let j = self.jacobian.clone().expect("a Jacobian before the factorisations");
+        let (m, n) = (self.second_order, self.size.value() - self.second_order);
         let real = Lu::new(newton_matrix(&j, GAMMA / h, m), n);
         let complex = Lu::new(newton_matrix(&j, Complex::new(ALPHA / h, BETA / h), m), n);
         self.factors = Some(Factors {
@@ -337,15 +429,16 @@ impl<const N: usize> Radau5<N> {
     }
 
     /// The simplified Newton iteration for the stages of step `s`.
-    fn newton<E>(
+    fn newton<S: State, E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        s: &Try<'_, N>,
-    ) -> Result<Newton<N>, StepError<E>> {
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
+        s: &Try<'_, S, D>,
+    ) -> Result<Newton<D>, StepError<E>> {
         let (t, x, h) = (s.t, s.x, s.h);
+        let n = self.size.value();
         let factors = self.factors.as_ref().expect("factorised before the iteration");
         let (fac1, shift) = (GAMMA / h, Complex::new(ALPHA / h, BETA / h));
-        let Some(mut w) = self.starting_values(h, s.dx, factors) else {
+        let Some(mut w) = self.starting_values(h, s.dx.as_ref(), factors) else {
             return Ok(Newton::Diverged);
         };
         let mut z = transform(&T, &w);
@@ -354,23 +447,18 @@ impl<const N: usize> Radau5<N> {
         let (mut previous, mut previous_ratio) = (0.0, 0.0);
         for iteration in 1..=NEWTON_ITERATIONS {
             self.iterations += 1;
-            let mut stage_rates = [[0.0; N]; 3];
-            for (k, c) in [C1, C2, 1.0].into_iter().enumerate() {
-                let y: [f64; N] = std::array::from_fn(|i| x[i] + z[k][i]);
-                stage_rates[k] = checked(f, t + c * h, &y)?;
-            }
-            let g = transform(&TI, &stage_rates);
-            let real = SVector::<f64, N>::from_fn(|i, _| g[0][i] - fac1 * w[0][i]);
-            let complex = SVector::<Complex<f64>, N>::from_fn(|i, _| {
-                Complex::new(g[1][i], g[2][i]) - shift * Complex::new(w[1][i], w[2][i])
-            });
+            let mut rate = |k: usize, c: f64| checked(f, t + c * h, &shifted(x, &z[k]));
+            let stage_rates = [rate(0, C1)?, rate(1, C2)?, rate(2, 1.0)?];
+            let g = transform(&TI, &stage_rates.each_ref().map(|r| self.vector(|i| r.as_ref()[i])));
+            let real = self.vector(|i| g[0][i] - fac1 * w[0][i]);
+            let complex = self.vector(|i| Complex::new(g[1][i], g[2][i]) - shift * Complex::new(w[1][i], w[2][i]));
             let (Some(d_real), Some(d_complex)) = (factors.solve_real(&real), factors.solve_complex(&complex)) else {
                 return Ok(Newton::Diverged);
             };
-            let size = (0..N)
+            let size = (0..n)
                 .map(|i| (d_real[i].powi(2) + d_complex[i].re.powi(2) + d_complex[i].im.powi(2)) / s.scale[i].powi(2))
                 .sum::<f64>();
-            let size = (size / (3 * N) as f64).sqrt();
+            let size = (size / (3 * n) as f64).sqrt();
             if iteration > 1 && iteration < NEWTON_ITERATIONS {
                 let ratio = size / previous;
                 contraction = if iteration == 2 {
@@ -392,7 +480,7 @@ impl<const N: usize> Radau5<N> {
                 }
             }
             previous = size.max(f64::EPSILON);
-            for i in 0..N {
+            for i in 0..n {
                 w[0][i] += d_real[i];
                 w[1][i] += d_complex[i].re;
                 w[2][i] += d_complex[i].im;
@@ -424,23 +512,23 @@ impl<const N: usize> Radau5<N> {
     /// matrices already factorised, at no right-hand side: the stiff
     /// components settle towards their new rest, the others ramp. `None`
     /// when a solve fails.
-    fn starting_values(&self, h: f64, dx: &[f64; N], factors: &Factors<N>) -> Option<[[f64; N]; 3]> {
+    fn starting_values(&self, h: f64, dx: &[f64], factors: &Factors<D>) -> Option<Stages<D>> {
         let Some(last) = &self.last else {
-            return Some([[0.0; N]; 3]);
+            return Some(std::array::from_fn(|_| self.vector(|_| 0.0)));
         };
         let p = &last.polynomial;
         let q = h / last.h;
         let continued = |s: f64, i: usize| s * (p[0][i] + (s - (C2 - 1.0)) * (p[1][i] + (s - (C1 - 1.0)) * p[2][i]));
-        let z: [[f64; N]; 3] = [C1 * q, C2 * q, q].map(|s| std::array::from_fn(|i| continued(s, i)));
+        let z = [C1 * q, C2 * q, q].map(|s| self.vector(|i| continued(s, i)));
         let mut w = transform(&TI, &z);
-        let jump = SVector::<f64, N>::from_fn(|i, _| {
+        let jump = self.vector(|i| {
             let slope = (p[0][i] - (C2 - 1.0) * (p[1][i] - (C1 - 1.0) * p[2][i])) / last.h;
             dx[i] - slope
         });
         let weights = TI.map(|row| row.iter().sum::<f64>());
-        let real = factors.solve_real(&(jump * weights[0]))?;
+        let real = factors.solve_real(&(&jump * weights[0]))?;
         let complex = factors.solve_complex(&jump.map(|d| Complex::new(weights[1] * d, weights[2] * d)))?;
-        for i in 0..N {
+        for i in 0..self.size.value() {
             w[0][i] += real[i];
             w[1][i] += complex[i].re;
             w[2][i] += complex[i].im;
@@ -452,41 +540,53 @@ impl<const N: usize> Radau5<N> {
     /// through the real Newton matrix so that stiff components do not
     /// inflate it; estimated again through one more right-hand side when
     /// that fails on a first or a retried step.
-    fn error<E>(
+    fn error<S: State, E>(
         &self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
-        s: &Try<'_, N>,
-        z: &[[f64; N]; 3],
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
+        s: &Try<'_, S, D>,
+        z: &Stages<D>,
     ) -> Result<f64, StepError<E>> {
+        let n = self.size.value();
         let factors = self.factors.as_ref().expect("factorised before the estimate");
-        let weighted: [f64; N] = std::array::from_fn(|i| (DD[0] * z[0][i] + DD[1] * z[1][i] + DD[2] * z[2][i]) / s.h);
-        let filtered = |rate: &[f64; N]| factors.solve_real(&SVector::<f64, N>::from_fn(|i, _| rate[i] + weighted[i]));
-        let norm = |e: &SVector<f64, N>| {
-            let sum = (0..N).map(|i| (e[i] / s.scale[i]).powi(2)).sum::<f64>();
-            (sum / N.max(1) as f64).sqrt().max(1e-10)
+        let weighted = self.vector(|i| (DD[0] * z[0][i] + DD[1] * z[1][i] + DD[2] * z[2][i]) / s.h);
+        let filtered = |rate: &[f64]| factors.solve_real(&self.vector(|i| rate[i] + weighted[i]));
+        let norm = |e: &OVector<f64, D>| {
+            let sum = (0..n).map(|i| (e[i] / s.scale[i]).powi(2)).sum::<f64>();
+            (sum / n.max(1) as f64).sqrt().max(1e-10)
         };
-        let Some(e) = filtered(s.dx) else {
+        let Some(e) = filtered(s.dx.as_ref()) else {
             return Ok(f64::INFINITY);
         };
         let err = norm(&e);
         if err < 1.0 || !(s.retried || self.last.is_none()) {
             return Ok(err);
         }
-        let y: [f64; N] = std::array::from_fn(|i| s.x[i] + e[i]);
-        Ok(filtered(&checked(f, s.t, &y)?).map_or(f64::INFINITY, |e| norm(&e)))
+        let y = shifted(s.x, &e);
+        Ok(filtered(checked(f, s.t, &y)?.as_ref()).map_or(f64::INFINITY, |e| norm(&e)))
     }
 }
 
 /// `(M ⊗ I) v` for the three stage vectors `v`.
-fn transform<const N: usize>(m: &[[f64; 3]; 3], v: &[[f64; N]; 3]) -> [[f64; N]; 3] {
-    std::array::from_fn(|r| std::array::from_fn(|i| m[r][0] * v[0][i] + m[r][1] * v[1][i] + m[r][2] * v[2][i]))
+fn transform<D: Dim>(m: &[[f64; 3]; 3], v: &Stages<D>) -> Stages<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let size = v[0].shape_generic().0;
+    std::array::from_fn(|r| {
+        OVector::<f64, D>::from_fn_generic(size, U1, |i, _| {
+            m[r][0] * v[0][i] + m[r][1] * v[1][i] + m[r][2] * v[2][i]
+        })
+    })
 }
 
 /// The collocation polynomial's coefficients from accepted stages `z`
 /// (RADAU5's continuous output, used here for the next starting values).
-fn polynomial<const N: usize>(z: &[[f64; N]; 3]) -> [[f64; N]; 3] {
-    let mut p = [[0.0; N]; 3];
-    for i in 0..N {
+fn polynomial<D: Dim>(z: &Stages<D>) -> Stages<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut p = z.clone();
+    for i in 0..z[0].len() {
         p[0][i] = (z[1][i] - z[2][i]) / (C2 - 1.0);
         let ak = (z[0][i] - z[1][i]) / (C1 - C2);
         let third = (ak - z[0][i] / C1) / C2;
@@ -496,30 +596,40 @@ fn polynomial<const N: usize>(z: &[[f64; N]; 3]) -> [[f64; N]; 3] {
     p
 }
 
-impl<const N: usize> Method<[f64; N]> for Radau5<N> {
+/// On arrays for [`Radau5`], on vectors for [`DynRadau5`].
+///
+/// # Panics
+///
+/// If a vector's length is not the method's size.
+impl<D: Dim, S: SizedState<D>> Method<S> for Radau<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     fn step<E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
         t_max: f64,
-    ) -> Result<(f64, [f64; N]), StepError<E>> {
+    ) -> Result<(f64, S), StepError<E>> {
+        let n = self.size.value();
+        assert_eq!(x.as_ref().len(), n, "a state of {} for Radau5 on {n}", x.as_ref().len());
         debug_assert!(
-            self.tol.speeds_from == usize::MAX || self.tol.speeds_from <= N,
+            self.tol.speeds_from == usize::MAX || self.tol.speeds_from <= n,
             "the speeds start past the state"
         );
         let tol = self.tolerances();
         let fnewt = (10.0 * f64::EPSILON / tol.rtol).max(0.03f64.min(tol.rtol.sqrt()));
-        let scale: [f64; N] = std::array::from_fn(|i| tol.scale(i, x[i]));
-        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x, dx));
+        let scale = self.vector(|i| tol.scale(i, x.as_ref()[i]));
+        let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x.as_ref(), dx.as_ref()));
         let (mut fresh, mut retried) = (false, false);
         let mut why = None;
         loop {
             if proposal < self.tol.min_step {
                 return Err(StepError::StepUnderflow {
                     t,
-                    state: x.to_vec(),
+                    state: x.as_ref().to_vec(),
                     h: proposal,
                     last: why,
                 });
@@ -530,7 +640,7 @@ impl<const N: usize> Method<[f64; N]> for Radau5<N> {
             let cut = pieces == 1.0;
             let h = (t_max - t) / pieces;
             if self.jacobian.is_none() {
-                self.evaluate(f, t, x, dx).map_err(|e| e.at_start(t, x))?;
+                self.evaluate(f, t, x, dx).map_err(|e| e.at_start(t, x.as_ref()))?;
                 fresh = true;
             }
             self.factorise(h);
@@ -539,7 +649,7 @@ impl<const N: usize> Method<[f64; N]> for Radau5<N> {
                 x,
                 dx,
                 h,
-                scale,
+                scale: scale.clone(),
                 fnewt,
                 retried,
             };
@@ -570,7 +680,7 @@ impl<const N: usize> Method<[f64; N]> for Radau5<N> {
             let (z, iterations, contraction, err) = match tried {
                 Ok(tried) => tried,
                 Err((rejection, factor)) => {
-                    why = Some(rejection.map_err(|e| e.at_start(t, x))?);
+                    why = Some(rejection.map_err(|e| e.at_start(t, x.as_ref()))?);
                     proposal = retry(self, factor);
                     retried = true;
                     continue;
@@ -612,23 +722,23 @@ impl<const N: usize> Method<[f64; N]> for Radau5<N> {
                 polynomial: polynomial(&z),
                 error: err.max(1e-2),
             });
-            let y = std::array::from_fn(|i| x[i] + z[2][i]);
+            let y = shifted(x, &z[2]);
             return Ok((if cut { t_max } else { t + h }, y));
         }
     }
 
     fn step_exact<E>(
         &mut self,
-        f: &mut impl FnMut(f64, &[f64; N]) -> Result<[f64; N], E>,
+        f: &mut impl FnMut(f64, &S) -> Result<S, E>,
         t: f64,
-        x: &[f64; N],
-        dx: &[f64; N],
+        x: &S,
+        dx: &S,
         h: f64,
-    ) -> Result<[f64; N], StepError<E>> {
+    ) -> Result<S, StepError<E>> {
         // An implicit step is only as good as its Newton iteration, so the
         // span is covered by controlled steps, leaving the method as it was.
         let saved = self.clone();
-        let (mut s, mut y, mut dy) = (t, *x, *dx);
+        let (mut s, mut y, mut dy) = (t, x.clone(), dx.clone());
         let result = loop {
             match self.step(f, s, &y, &dy, t + h) {
                 Ok((next, z)) if next >= t + h => break Ok(z),
@@ -644,7 +754,7 @@ impl<const N: usize> Method<[f64; N]> for Radau5<N> {
     }
 
     fn rejected(&self) -> usize {
-        self.rejected
+        Radau::rejected(self)
     }
 }
 
@@ -717,7 +827,7 @@ mod tests {
         let one = |h: f64| {
             let mut f = |_: f64, y: &[f64; 2]| Ok::<_, ()>([y[1], -y[0]]);
             let (x, dx) = ([1.0, 0.0], [0.0, -1.0]);
-            let mut method = Radau5::new(tol(1e-13), 0.001);
+            let mut method = Radau5::<2>::new(tol(1e-13), 0.001);
             method.evaluate(&mut f, 0.0, &x, &dx).expect("finite");
             method.factorise(h);
             let attempt = Try {
@@ -725,7 +835,7 @@ mod tests {
                 x: &x,
                 dx: &dx,
                 h,
-                scale: [1e-15; 2],
+                scale: nalgebra::SVector::from_element(1e-15),
                 fnewt: 1e-3,
                 retried: false,
             };
@@ -885,6 +995,40 @@ mod tests {
         both(&mut ringing, 1, [1e-5, 0.0], 0.3);
         both(&mut lagged, 1, [1e-6, 0.0, 0.0], 0.5);
         both(&mut coupled, 2, [1e-6, -2e-6, 0.0, 0.0, 0.0], 0.5);
+    }
+
+    #[test]
+    fn a_run_time_size_takes_the_fixed_sizes_steps_to_the_last_bit() {
+        // The same arithmetic in the same order on vectors as on arrays:
+        // the same steps, iterations, Jacobians and states, bit for bit.
+        fn both<const N: usize>(f: fn(f64, &[f64; N]) -> Result<[f64; N], ()>, m: usize, y0: [f64; N], t_end: f64) {
+            let mut fixed = Radau5::new(tol(1e-6), 0.1).second_order(m);
+            let (y, steps) = integrate(&mut fixed, &mut { f }, y0, t_end);
+            let mut vector = |t: f64, x: &Vec<f64>| f(t, &x[..].try_into().expect("N states")).map(Vec::from);
+            let mut dynamic = DynRadau5::new(N, tol(1e-6), 0.1).second_order(m);
+            let (mut t, mut z, mut dynamic_steps) = (0.0, y0.to_vec(), 0);
+            while t < t_end {
+                let dz = vector(t, &z).expect("finite");
+                (t, z) = dynamic.step(&mut vector, t, &z, &dz, t_end).expect("steps");
+                dynamic_steps += 1;
+            }
+            assert_eq!(steps, dynamic_steps);
+            assert_eq!(fixed.newton_iterations(), dynamic.newton_iterations());
+            assert_eq!(fixed.jacobians(), dynamic.jacobians());
+            assert_eq!(fixed.rejected(), dynamic.rejected());
+            assert_eq!(y.to_vec(), z);
+        }
+        both(van_der_pol, 0, [2.0, -0.66], 0.5);
+        both(coupled, 2, [1e-6, -2e-6, 0.0, 0.0, 0.0], 0.5);
+        both(forced, 0, [1.0, 0.0], 3.0);
+    }
+
+    #[test]
+    #[should_panic(expected = "a state of 3 for Radau5 on 2")]
+    fn a_vector_of_another_size_is_refused() {
+        let mut f = |_: f64, x: &Vec<f64>| Ok::<_, ()>(x.clone());
+        let x = vec![1.0, 2.0, 3.0];
+        let _ = DynRadau5::new(2, tol(1e-6), 0.1).step(&mut f, 0.0, &x, &x, 1.0);
     }
 
     #[test]
