@@ -84,10 +84,10 @@ pub struct Simulate {
     /// RK4's step, s (default: the sampling interval, at most `T`/1000).
     #[arg(long, value_name = "H")]
     pub step: Option<f64>,
-    /// Dormand-Prince's relative tolerance.
+    /// The relative tolerance of Dormand-Prince and Radau.
     #[arg(long, default_value_t = 1e-8)]
     pub rtol: f64,
-    /// Dormand-Prince's absolute tolerance.
+    /// The absolute tolerance of Dormand-Prince and Radau.
     #[arg(long, default_value_t = 1e-10)]
     pub atol: f64,
     /// Write a row every DT seconds (default `T`/500), not at every step.
@@ -119,6 +119,8 @@ pub struct Simulate {
 pub enum Method {
     /// Dormand-Prince 5(4), adaptive.
     Dopri5,
+    /// Radau IIA of order 5, implicit and adaptive: for stiff models.
+    Radau5,
     /// Classical Runge-Kutta of order 4, fixed step.
     Rk4,
 }
@@ -128,6 +130,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Dopri5 => "dopri5",
+            Method::Radau5 => "radau5",
             Method::Rk4 => "rk4",
         }
     }

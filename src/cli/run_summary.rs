@@ -41,7 +41,7 @@ pub struct Outcome<'a> {
     pub file: &'a Path,
     /// The integrator.
     pub method: Method,
-    /// `rtol`, `atol` (Dormand-Prince) and the step (RK4).
+    /// `rtol`, `atol` (Dormand-Prince, Radau) and the step (RK4).
     pub tolerances: (f64, f64, f64),
     /// The end time asked for.
     pub until: f64,
@@ -69,7 +69,7 @@ pub fn summary(o: &Outcome) -> Map<String, Value> {
     summary.insert("completed".into(), json!(o.result.is_ok()));
     summary.insert("method".into(), json!(o.method.name()));
     match o.method {
-        Method::Dopri5 => {
+        Method::Dopri5 | Method::Radau5 => {
             summary.insert("rtol".into(), json!(o.tolerances.0));
             summary.insert("atol".into(), json!(o.tolerances.1));
         }

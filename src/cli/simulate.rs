@@ -14,7 +14,7 @@ use super::{Failure, report};
 use crate::interpreted::Interpreted;
 use kane_codegen::model::Built;
 use kane_dsl::{Diagnostic, SourceMap, render_all};
-use kane_runtime::integrate::{Dopri5, Method as Stepping, Rk4, StepError, Tolerance};
+use kane_runtime::integrate::{Dopri5, DynRadau5, Method as Stepping, Rk4, StepError, Tolerance};
 use kane_runtime::{
     DynSample, DynSimulation, INTERRUPTED, ProjectError, Residuals, SimError, SolveError, Summary, System,
 };
@@ -23,6 +23,12 @@ use std::cell::Cell;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// Radau keeps its Jacobian while the Newton iteration contracts by this
+/// or better: a Jacobian costs a right-hand side per state, and knee-models
+/// measured 0.1 cheapest on its leg (RADAU5's default, 0.001, renews it
+/// far more often).
+const KEEP_JACOBIAN: f64 = 0.1;
 
 /// A model whose right-hand sides are counted, so that a failed run still
 /// reports its cost.
@@ -257,11 +263,15 @@ pub fn simulate(
             progress.at(x.t);
             watch.last.clone_from(&x.x);
         };
+        let tol = Tolerance::uniform(s.rtol, s.atol, 1e-12 * set.until.max(1.0));
         match set.method {
-            Method::Dopri5 => run(
+            Method::Dopri5 => run(&mut driver, &tally, Dopri5::new(tol), &steps_taken, (x0, r0), observe),
+            // The kinematical equations need not be `q' = u`, so the Newton
+            // systems are solved on every state (no `second_order`).
+            Method::Radau5 => run(
                 &mut driver,
                 &tally,
-                Dopri5::new(Tolerance::uniform(s.rtol, s.atol, 1e-12 * set.until.max(1.0))),
+                DynRadau5::new(model.nx(), tol, KEEP_JACOBIAN),
                 &steps_taken,
                 (x0, r0),
                 observe,
