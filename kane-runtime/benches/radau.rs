@@ -3,14 +3,16 @@
 //! rad/s) and light dampers, driven at the first, 24 states, solved on its
 //! speeds (`second_order(12)`) as knee-models does. One iteration
 //! integrates 0.2 s from rest with the same tolerances, so it takes the
-//! same steps every time, and its time is the cost of those steps.
+//! same steps every time, and its time is the cost of those steps. The same
+//! run on vectors (`DynRadau5`, as `kane simulate` steps a model read from
+//! its file) takes the same steps and shows what the run-time size costs.
 //!
 //! Time is the benchmark thread's CPU time, not wall time, as in the root
 //! crate's benches: the machines are shared.
 
 use cpu_time::ThreadTime;
 use criterion::Criterion;
-use kane_runtime::integrate::{Method, Radau5, Tolerance};
+use kane_runtime::integrate::{DynRadau5, Method, Radau5, Tolerance};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -39,31 +41,60 @@ fn chain(t: f64, x: &[f64; N]) -> Result<[f64; N], ()> {
     Ok(rate)
 }
 
-/// Integrates the chain over 0.2 s; the steps taken.
-fn run() -> usize {
-    let tol = Tolerance::uniform(1e-6, 1e-9, 1e-14).with_speeds(MASSES, 1e-6);
-    let mut method = Radau5::new(tol, 0.1).second_order(MASSES);
-    let (mut t, mut x, mut steps) = (0.0, [0.0; N], 0);
+/// The tolerances of both runs.
+fn tolerance() -> Tolerance {
+    Tolerance::uniform(1e-6, 1e-9, 1e-14).with_speeds(MASSES, 1e-6)
+}
+
+/// Integrates the chain over 0.2 s with `method` from rest; the steps taken.
+fn run<S: Clone>(method: &mut impl Method<S>, f: &mut impl FnMut(f64, &S) -> Result<S, ()>, mut x: S) -> usize {
+    let (mut t, mut steps) = (0.0, 0);
     while t < 0.2 {
-        let dx = chain(t, &x).expect("finite");
-        (t, x) = method.step(&mut chain, t, &x, &dx, 0.2).expect("steps");
+        let dx = f(t, &x).expect("finite");
+        (t, x) = method.step(f, t, &x, &dx, 0.2).expect("steps");
         steps += 1;
     }
     black_box(x);
     steps
 }
 
+fn fixed() -> usize {
+    run(
+        &mut Radau5::new(tolerance(), 0.1).second_order(MASSES),
+        &mut chain,
+        [0.0; N],
+    )
+}
+
+fn dynamic() -> usize {
+    let mut f = |t: f64, x: &Vec<f64>| chain(t, &x[..].try_into().expect("N states")).map(Vec::from);
+    run(
+        &mut DynRadau5::new(N, tolerance(), 0.1).second_order(MASSES),
+        &mut f,
+        vec![0.0; N],
+    )
+}
+
 fn bench(c: &mut Criterion) {
-    println!("radau5 chain of {MASSES}: {} steps per run", run());
-    c.bench_function("radau5_fixed_chain_24", |b| {
-        b.iter_custom(|iters| {
-            let start = ThreadTime::now();
-            for _ in 0..iters {
-                black_box(run());
-            }
-            start.elapsed()
-        })
-    });
+    println!(
+        "radau5 chain of {MASSES}: {} steps per run, {} on vectors",
+        fixed(),
+        dynamic()
+    );
+    for (name, run) in [
+        ("radau5_fixed_chain_24", fixed as fn() -> usize),
+        ("radau5_dyn_chain_24", dynamic),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let start = ThreadTime::now();
+                for _ in 0..iters {
+                    black_box(run());
+                }
+                start.elapsed()
+            })
+        });
+    }
 }
 
 fn main() {
