@@ -362,8 +362,7 @@ where
     }
 
     /// A vector of the method's size from its entries.
-    fn vector<T: nalgebra::Scalar>(&self, entry: impl FnMut(usize) -> T) -> OVector<T, D> {
-        let mut entry = entry;
+    fn vector<T: nalgebra::Scalar>(&self, mut entry: impl FnMut(usize) -> T) -> OVector<T, D> {
         OVector::<T, D>::from_fn_generic(self.size, U1, |i, _| entry(i))
     }
 
