@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::kane;
+use common::{kane, states};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -14,26 +14,12 @@ fn model(name: &str) -> String {
 
 /// A fresh scratch folder for one test.
 fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kane-simulate-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    common::scratch("simulate", test)
 }
 
 fn summary(run: &Path) -> Value {
     let text = std::fs::read_to_string(run.join("summary.json")).expect("summary.json");
     serde_json::from_str(&text).expect("JSON")
-}
-
-/// `states.csv` as its header and rows of numbers.
-fn states(run: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let mut r = csv::Reader::from_path(run.join("states.csv")).expect("states.csv");
-    let header = r.headers().expect("header").iter().map(str::to_owned).collect();
-    let rows = r
-        .records()
-        .map(|rec| rec.expect("row").iter().map(|v| v.parse().expect("a number")).collect())
-        .collect();
-    (header, rows)
 }
 
 #[test]

@@ -4,20 +4,12 @@
 
 mod common;
 
-use common::kane;
+use common::{kane, states};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 fn stiff_model() -> String {
     format!("{}/tests/fixtures/stiff_spring_damper.kane", env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kane-radau-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
 }
 
 /// `kane simulate` with `args`, into `run`: its summary and the rows of
@@ -30,12 +22,7 @@ fn simulate(args: &[&str], run: &Path) -> (Value, Vec<Vec<f64>>) {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(run.join("summary.json")).expect("summary.json");
     let summary = serde_json::from_str(&text).expect("JSON");
-    let mut r = csv::Reader::from_path(run.join("states.csv")).expect("states.csv");
-    let rows = r
-        .records()
-        .map(|rec| rec.expect("row").iter().map(|v| v.parse().expect("a number")).collect())
-        .collect();
-    (summary, rows)
+    (summary, states(run).1)
 }
 
 /// The deflection `x - L` and its rate from 0.1 m at rest, with the roots
@@ -58,7 +45,7 @@ fn a_stiff_spring_damper_takes_few_radau_steps_and_follows_its_solution() {
     common::close(eig(1, 0), -1.0, 1e-9, "the slow mode");
     assert_eq!((eig(0, 1), eig(1, 1)), (0.0, 0.0), "overdamped");
 
-    let dir = scratch("stiff");
+    let dir = common::scratch("radau", "stiff");
     let common_args = ["--until", "2", "--sample-every", "0.25"];
     let (radau, rows) = simulate(
         &[&[stiff_model().as_str(), "--method", "radau5"][..], &common_args].concat(),
@@ -112,7 +99,7 @@ fn a_stiff_spring_damper_takes_few_radau_steps_and_follows_its_solution() {
 
 #[test]
 fn radau_agrees_with_dormand_prince_on_the_double_pendulum_at_tight_tolerances() {
-    let dir = scratch("pendulum");
+    let dir = common::scratch("radau", "pendulum");
     let model = format!("{}/models/double_pendulum.kane", env!("CARGO_MANIFEST_DIR"));
     let run = |method: &str| {
         let args = [

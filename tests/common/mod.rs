@@ -110,3 +110,22 @@ pub fn kane(args: &[&str]) -> (i32, String, String) {
         String::from_utf8(err).expect("utf-8"),
     )
 }
+
+/// A fresh scratch folder for one test of the binary `suite`.
+pub fn scratch(suite: &str, test: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("kane-{suite}-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A `kane simulate` run folder's `states.csv` as its header and rows of numbers.
+pub fn states(run: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut r = csv::Reader::from_path(run.join("states.csv")).expect("states.csv");
+    let header = r.headers().expect("header").iter().map(str::to_owned).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.expect("row").iter().map(|v| v.parse().expect("a number")).collect())
+        .collect();
+    (header, rows)
+}
