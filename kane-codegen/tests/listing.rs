@@ -159,3 +159,30 @@ fn a_listing_does_not_depend_on_what_the_process_built_before() {
     let _ = compiled(&DOUBLE_PENDULUM.replace("gravity = -g*N.y", "gravity = -g*N.x"));
     assert_eq!(compiled(DOUBLE_PENDULUM).0, alone);
 }
+
+#[test]
+fn a_vector_lets_plain_component_does_not_rename_that_expression_elsewhere() {
+    // A damper torque written with a vector let whose A.x component is
+    // just `cos(q1)`: the constraint-free pendulum's other entries keep
+    // printing `cos(q1)`, not the let's label.
+    let (old, _) = compiled(DOUBLE_PENDULUM);
+    let with_let = DOUBLE_PENDULUM.replace(
+        "gravity = -g*N.y",
+        "gravity = -g*N.y\nconstant c = 0.4 [N*m*s]\nlet axis = cos(q1)*N.x + (1 + q1^2)*N.y\ntorque on A = -c*u1*dot(axis, N.y)*N.z",
+    );
+    let (new, _) = compiled(&with_let);
+    // Listed by its value, and printed as itself where it appears.
+    assert!(new.contains("  let axis[N.x] = cos(q1)\n"), "{new}");
+    let in_use = new.lines().filter(|l| !l.starts_with("  let "));
+    assert!(in_use.clone().all(|l| !l.contains("axis[N.x]")), "{new}");
+    // The compound component is named, and used by its name.
+    assert!(in_use.clone().any(|l| l.contains("axis[N.y]")), "{new}");
+    // Only the forcing of q1's speed, the new constant and terms change.
+    let (removed, _) = diff(&old, &new);
+    assert!(
+        removed
+            .iter()
+            .all(|l| l.starts_with("  F[0]") || l.starts_with("  f[0]") || l.starts_with("  $")),
+        "{removed:#?}"
+    );
+}

@@ -68,8 +68,9 @@ pub struct SharedListing {
 ///
 /// `labels` are subterms named by the model (its intermediate variables):
 /// each is a term under its own name, used or not, compound or not (a
-/// label of a bare symbol or number, or of a node labelled before, is
-/// listed after the others, by its value). `decimals` are the numbers the
+/// label of a term as plain as [`plain_label`] says, or of a node labelled
+/// before, is listed after the others, by its value, and not printed in
+/// its place). `decimals` are the numbers the
 /// model wrote as decimals, printed as such.
 pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)], decimals: &[Number]) -> SharedListing {
     let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
@@ -79,7 +80,7 @@ pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)], decimals: &[Num
     let mut label_of: FxHashMap<Expr, &str> = FxHashMap::default();
     let mut plain = Vec::new();
     for (e, name) in labels {
-        if atomic(*e) || label_of.contains_key(e) {
+        if plain_label(*e) || label_of.contains_key(e) {
             plain.push((*e, name.as_str()));
         } else {
             label_of.insert(*e, name);
@@ -134,6 +135,25 @@ pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)], decimals: &[Num
     terms.extend(plain_terms);
     listing.terms = terms;
     listing
+}
+
+/// Whether a labelled term is too plain to print by its label: a number, a
+/// symbol, a function of one, or a number times one of those. A label
+/// stands for its term wherever the term appears, and such a term is
+/// often incidental: the knee's damper axis has the component
+/// `sin(rotation)`, whose label once stood in the mediolateral constraint.
+fn plain_label(e: Expr) -> bool {
+    let leaf = |x: &Expr| matches!(&*x.node(), Node::Num(_) | Node::Sym(_));
+    let plain = |x: &Expr| match &*x.node() {
+        Node::Num(_) | Node::Sym(_) => true,
+        Node::Func(_, [a]) => leaf(a),
+        Node::Atan2(args) => args.iter().all(leaf),
+        _ => false,
+    };
+    match &*e.node() {
+        Node::Mul(f) => matches!(&f[..], [n, x] if matches!(&*n.node(), Node::Num(_)) && plain(x)),
+        _ => plain(&e),
+    }
 }
 
 /// Each term's name: its label, or `$` and the top five hex digits of its
