@@ -68,9 +68,9 @@ pub struct SharedListing {
 ///
 /// `labels` are subterms named by the model (its intermediate variables):
 /// each is a term under its own name, used or not, compound or not (a
-/// label of a term as plain as [`plain_label`] says, or of a node labelled
-/// before, is listed after the others, by its value, and not printed in
-/// its place). `decimals` are the numbers the
+/// label of a term as plain as a number, a symbol or a function of one,
+/// or of a node labelled before, is listed after the others, by its value,
+/// and not printed in its place). `decimals` are the numbers the
 /// model wrote as decimals, printed as such.
 pub fn shared_listing(roots: &[Expr], labels: &[(Expr, String)], decimals: &[Number]) -> SharedListing {
     let mut uses: FxHashMap<Expr, u32> = FxHashMap::default();
