@@ -25,6 +25,9 @@ fn cpu_time(iters: u64, mut f: impl FnMut()) -> Duration {
     start.elapsed()
 }
 
+#[path = "../tests/support/splitmix.rs"]
+mod splitmix;
+
 #[macro_use]
 #[path = "../tests/support/generated.rs"]
 mod generated_modules;
@@ -40,14 +43,7 @@ generated!(
 
 /// States in [-1, 1) from a fixed SplitMix64 sequence.
 fn states<const N: usize>() -> Vec<[f64; N]> {
-    let mut s: u64 = 0x5eed;
-    let mut next = || {
-        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = splitmix::uniform(0x5eed);
     (0..256).map(|_| std::array::from_fn(|_| next())).collect()
 }
 

@@ -13,6 +13,9 @@ use kane::interpreted::Interpreted;
 use kane_runtime::integrate::{Dopri5, Rk4, Tolerance};
 use kane_runtime::{DynSimulation, Dynamics, System};
 
+#[path = "support/splitmix.rs"]
+mod splitmix;
+
 #[macro_use]
 #[path = "support/generated.rs"]
 mod generated_modules;
@@ -37,14 +40,7 @@ fn interpreted(name: &str) -> (Built, Interpreted) {
 
 /// 20 states in [-1, 1) from a fixed SplitMix64 sequence.
 fn states(n: usize) -> Vec<Vec<f64>> {
-    let mut s: u64 = 0x1234_5678;
-    let mut next = || {
-        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = splitmix::uniform(0x1234_5678);
     (0..20).map(|_| (0..n).map(|_| next()).collect()).collect()
 }
 
