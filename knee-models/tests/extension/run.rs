@@ -196,7 +196,7 @@ fn the_quadriceps_force_rises_smoothly_to_its_greatest_at_full_extension() {
 }
 
 #[test]
-#[ignore = "issue 21 item 6, not met: 0.45 BW at 0 deg with the in vivo patella (the seed 1.00); \
+#[ignore = "issue 21 item 6, not met: 0.52 BW at 0 deg (the seed 1.00, the band 0.8-1.2); \
             docs/validation.md's moment budget says what sets it"]
 fn the_quadriceps_at_full_extension_is_in_the_seeds_band() {
     let run = normal_run();
