@@ -4,6 +4,7 @@
 
 use super::setup::{Files, Knee, SetupError};
 use super::start_pose::place;
+use crate::geometry::GeometryFile;
 use crate::params::shipped;
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
@@ -13,7 +14,14 @@ impl Knee {
     /// `strain_pose = "start"` the slack lengths are set at the design's in
     /// vivo start pose (placed by the geometry alone).
     pub fn load(files: &Files) -> Result<Knee, SetupError> {
-        let mut knee = Knee::read(files)?;
+        Knee::load_with(files, GeometryFile::load(&files.implant)?)
+    }
+
+    /// [`Knee::load`] with the geometry `implant` in place of the file
+    /// `files.implant` names: a design built in memory, as `knee implant
+    /// balance` tries its placements.
+    pub fn load_with(files: &Files, implant: GeometryFile) -> Result<Knee, SetupError> {
+        let mut knee = Knee::read(files, implant)?;
         let fail = |message: String| SetupError::StartPose {
             file: shipped::shown(&files.implant),
             message,

@@ -165,12 +165,13 @@ impl Knee {
     /// slack lengths set at the subject's reference pose whatever the tissue
     /// file's `strain_pose`, and without its start pose: the parts
     /// [`Knee::load`] needs to place the start pose and finish the knee.
-    pub(super) fn read(files: &Files) -> Result<Knee, SetupError> {
+    /// `implant` is the geometry, read from `files.implant` or built in memory
+    /// (`files.implant` then names it in messages).
+    pub(super) fn read(files: &Files, implant: GeometryFile) -> Result<Knee, SetupError> {
         let mut subject = Subject::load(&files.subject)?;
         let mut tissue_file = TissueFile::load(&files.tissues)?;
         let mut controller = ControllerFile::load(&files.controller)?;
         let simulation = SimulationFile::load(&files.simulation)?;
-        let implant = GeometryFile::load(&files.implant)?;
         if let Some(design) = &implant.raw.design {
             apply_design_settings(design, simulation.activity.model, &mut subject, &mut controller);
         }
