@@ -14,6 +14,7 @@ pub mod contact;
 pub mod drift;
 pub mod figures;
 pub mod flexion_control;
+pub mod gap_balance;
 pub mod leg;
 mod load;
 pub mod moments;

@@ -79,6 +79,7 @@ mod frame;
 mod gap;
 mod height;
 mod path;
+pub mod placement;
 mod polar;
 pub mod poly;
 pub mod representative;

@@ -20,6 +20,7 @@ use serde::Deserialize;
 
 use super::design::DesignDef;
 use super::file::{GridDef, RawGeometry, RawPath, RawSurface};
+use super::placement::PlacementDims;
 use crate::params::{Invalid, KeyPath};
 
 /// One tibial compartment of a representative insert.
@@ -428,6 +429,9 @@ pub struct Description {
     /// The patellar button, if the design resurfaces the patella.
     #[serde(default)]
     pub button: Option<ButtonDims>,
+    /// Where the component sits on the bones, if moved from its drawing.
+    #[serde(default)]
+    pub placement: Option<PlacementDims>,
 }
 
 /// A [`Compartment`] in mm.
@@ -531,8 +535,13 @@ impl Description {
 
     /// The design in metres, as [`Representative::to_raw`] takes it.
     pub fn to_representative(&self) -> Representative {
-        let compartment = |c: &CompartmentDims| Compartment {
-            reference: c.reference_mm.map(m),
+        let p = self.placement.as_ref();
+        let moved = |p: [f64; 3], d: Option<[f64; 2]>| {
+            let [dx, dy] = d.unwrap_or([0.0; 2]);
+            [p[0] + dx, p[1] + dy, p[2]]
+        };
+        let compartment = |c: &CompartmentDims, dy: Option<f64>| Compartment {
+            reference: moved(c.reference_mm, dy.map(|dy| [0.0, dy])).map(m),
             dwell: m(c.dwell_mm),
             posterior_radius: m(c.posterior_radius_mm),
             anterior_radius: m(c.anterior_radius_mm),
@@ -540,8 +549,8 @@ impl Description {
             u_range: c.u_range_mm.map(m),
             w_range: c.w_range_mm.map(m),
         };
-        let condyle = |c: &CondyleDims| Condyle {
-            start: c.start_mm.map(m),
+        let condyle = |c: &CondyleDims, d: Option<[f64; 2]>| Condyle {
+            start: moved(c.start_mm, d).map(m),
             distal_radius: m(c.distal_radius_mm),
             posterior_radius: m(c.posterior_radius_mm),
             transition_deg: c.transition_deg,
@@ -549,10 +558,10 @@ impl Description {
         };
         Representative {
             design: self.design.clone(),
-            tibia_medial: compartment(&self.tibia_medial),
-            tibia_lateral: compartment(&self.tibia_lateral),
-            femur_medial: condyle(&self.femur_medial),
-            femur_lateral: condyle(&self.femur_lateral),
+            tibia_medial: compartment(&self.tibia_medial, p.map(|p| p.tibia_medial_mm)),
+            tibia_lateral: compartment(&self.tibia_lateral, p.map(|p| p.tibia_lateral_mm)),
+            femur_medial: condyle(&self.femur_medial, p.map(|p| p.femur_medial_mm)),
+            femur_lateral: condyle(&self.femur_lateral, p.map(|p| p.femur_lateral_mm)),
             trochlea: self.trochlea.as_ref().map(|t| {
                 let centre = t.centre_mm.map(m);
                 let floor = m(t.floor_x_mm);
@@ -755,6 +764,9 @@ impl crate::params::Validate for Description {
                     ),
                 );
             }
+        }
+        if let Some(p) = &self.placement {
+            errors.extend(p.check(&root.key("placement")));
         }
         errors
     }
