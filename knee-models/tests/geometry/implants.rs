@@ -7,10 +7,11 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 use knee_models::geometry::design::DesignDef;
-use knee_models::geometry::representative::{Compartment, Condyle, TROCHLEA_PHI, Trochlea};
+use knee_models::geometry::placement::PlacementDims;
+use knee_models::geometry::representative::{Compartment, Condyle, Description, TROCHLEA_PHI, Trochlea};
 use knee_models::geometry::{Axis, GeometryFile, Path, Surface, SurfaceDef};
 use knee_models::params::{TissueFile, data_dir};
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
 fn library() -> PathBuf {
     data_dir().join("implants")
@@ -18,6 +19,19 @@ fn library() -> PathBuf {
 
 fn load(name: &str) -> GeometryFile {
     GeometryFile::load(library().join(name)).unwrap()
+}
+
+/// A generated design as its description draws it, before its `[placement]`.
+fn drawn(name: &str) -> GeometryFile {
+    let d = Description::load(library().join("designs").join(name)).unwrap();
+    let raw = Description { placement: None, ..d }.to_representative().to_raw();
+    GeometryFile::from_raw(raw, name).unwrap()
+}
+
+/// A generated design's `[placement]`, if it has one (`None` for a fitted file).
+fn placement(name: &str) -> Option<PlacementDims> {
+    let path = library().join("designs").join(name);
+    path.exists().then(|| Description::load(path).unwrap().placement)?
 }
 
 /// Every design the seed simulates, by file.
@@ -262,7 +276,8 @@ fn each_condyle_meets_its_compartment_at_full_extension() {
     // 0.35 mm, the UCPE's 4 mm offset); for the fitted normal knee within the
     // cartilage estimate's error. The Medial Pivot's insert stands 2 mm proud of the
     // joint line its femur is placed on (a thicker insert), so its condyles sink 2 mm
-    // into it there and the tibia settles that much lower.
+    // into it there and the tibia settles that much lower. A design placed on the
+    // bones (`[placement]`) is checked as drawn; its placement is checked below.
     for (name, tol) in FILES
         .iter()
         .map(|&n| (n, if n == "normal.toml" { 1.5e-3 } else { 3.5e-4 }))
@@ -271,7 +286,11 @@ fn each_condyle_meets_its_compartment_at_full_extension() {
         if name == "teletibia.toml" {
             continue; // DM's components settle at nonzero knee coordinates; see the next test.
         }
-        let g = load(name);
+        let g = if placement(name).is_some() {
+            drawn(name)
+        } else {
+            load(name)
+        };
         for side in ["medial", "lateral"] {
             let s = g.surface(&format!("tibia_{side}")).unwrap();
             let p = g.path(&format!("femur_{side}")).unwrap().path.point(&[], 0.0);
@@ -280,6 +299,41 @@ fn each_condyle_meets_its_compartment_at_full_extension() {
             assert!((gap + proud).abs() < tol, "{name} {side}: gap {:.3} mm", gap * 1e3);
         }
     }
+}
+
+#[test]
+fn a_placed_design_is_its_drawing_moved_by_its_placement() {
+    // Each condyle's path is the drawn one moved by `[anterior, proximal]`, each
+    // compartment's surface the drawn one raised, everything else as drawn.
+    let mut placed = 0;
+    for name in generated() {
+        let Some(p) = placement(name) else { continue };
+        placed += 1;
+        let (g, d) = (load(name), drawn(name));
+        for (side, [dx, dy], raise) in [
+            ("medial", p.femur_medial_mm, p.tibia_medial_mm),
+            ("lateral", p.femur_lateral_mm, p.tibia_lateral_mm),
+        ] {
+            let f = format!("femur_{side}");
+            for deg in [0.0f64, 45.0, 90.0, 135.0] {
+                let (a, b) = (
+                    g.path(&f).unwrap().path.point(&[], deg.to_radians()),
+                    d.path(&f).unwrap().path.point(&[], deg.to_radians()),
+                );
+                let moved = [a[0] - b[0] - dx * 1e-3, a[1] - b[1] - dy * 1e-3, a[2] - b[2]];
+                assert!(moved.iter().all(|v| v.abs() < 1e-6), "{name} {f} at {deg}°: {moved:?}");
+            }
+            let t = format!("tibia_{side}");
+            let (a, b) = (g.surface(&t).unwrap(), d.surface(&t).unwrap());
+            let shift = a.frame().reference - b.frame().reference;
+            assert!(
+                (shift - Vector3::new(0.0, raise * 1e-3, 0.0)).norm() < 1e-9,
+                "{name} {t}: {shift:?}"
+            );
+            assert_eq!(a.height(&[], 0.004, 0.003), b.height(&[], 0.004, 0.003), "{name} {t}");
+        }
+    }
+    assert_eq!(placed, 5, "the J-curve designs are placed");
 }
 
 #[test]
@@ -384,9 +438,15 @@ fn ucpe_dwells_more_posterior_and_has_the_steeper_anterior_lip() {
         let lift = |s: &SurfaceDef, d: f64| s.height(&[], 0.015, 0.0) - s.height(&[], d, 0.0);
         assert!(lift(su, du) > 1.8 * lift(sc, dc));
     }
-    // The same femur under both inserts.
+    // The same femoral component under both inserts, placed on the bones by each
+    // knee's own balancing: the two paths differ by a constant shift.
     for p in ["femur_medial", "femur_lateral"] {
-        assert_eq!(c.raw.paths[p], u.raw.paths[p]);
+        let (pc, pu) = (&c.path(p).unwrap().path, &u.path(p).unwrap().path);
+        let d0 = Vector3::from(pc.point(&[], 0.0)) - Vector3::from(pu.point(&[], 0.0));
+        for deg in [30.0f64, 60.0, 90.0, 120.0] {
+            let d = Vector3::from(pc.point(&[], deg.to_radians())) - Vector3::from(pu.point(&[], deg.to_radians()));
+            assert!((d - d0).norm() < 1e-6, "{p} at {deg}°: {d:?} against {d0:?}");
+        }
     }
 }
 
@@ -540,10 +600,11 @@ fn generated() -> impl Iterator<Item = &'static str> {
 
 /// The representative trochlea of `data/implants/designs/` (the Medial Pivot's aside).
 fn representative_trochlea() -> Trochlea {
+    // About the normal knee's trochlear axis, through the Lenhart floor at y = 0.
     Trochlea {
         groove_z: 0.003,
-        centre: [0.0, 0.012],
-        radius: 0.0363f64.hypot(0.012),
+        centre: [0.0152, 0.0087],
+        radius: (0.0363f64 - 0.0152).hypot(0.0087),
         medial_deg: 18.0,
         lateral_deg: 24.0,
         facet_offset: 0.012,
@@ -568,33 +629,24 @@ fn radial(s: &SurfaceDef, phi: f64) -> Vector3<f64> {
 #[test]
 fn patella_rides_on_the_trochlea_of_the_generated_designs() {
     // At the reference pose the patellar frame's origin is at (53, 5, 4) mm in K
-    // (knee-data.md §0) with parallel axes. In flexion θ the extension model turns the
-    // patella by 0.65 θ; here it is carried round the groove's axis by that turn, as
-    // a patella gliding in its groove is, and a dome's contact points stay where they
-    // are on the button. Each must then lie on its facet from extension to 120° (within
-    // 1 mm; 0.65-0.67 mm off on the representative trochlea, the same at every flexion:
-    // the button's contacts are not placed at the facets' angles), and
-    // the facet must push the button back along about the dome's normal there (12.5°
-    // and 17.6° apart: the dome leans 33° off the sagittal plane at its contacts, the
-    // facets 18° and 24°, and the contacts sit 10° below the groove's centre).
+    // (knee-data.md §0) with parallel axes. At full extension each button contact must lie on its facet
+    // (within 1 mm: the button's contacts are not placed at the facets' angles), and
+    // the facet must push the button back along about the dome's normal there (the
+    // dome leans 33° off the sagittal plane at its contacts, the facets 18° and 24°).
     //
-    // The Medial Pivot's trochlea turns about the normal knee's axis instead, and its
-    // contacts climb the button by 10 mm per radian of flexion, as the normal
-    // patella's do. That is not this rigid glide round the axis (carried so, a
-    // climbing contact moves about 2 mm off the facet by 90°), and past about 25° it
-    // is not where a dome's normal meets the facet either, so the Medial Pivot is
-    // checked here at full extension only, and its migration exactly.
+    // Every generated design's trochlea turns about the normal knee's axis, and
+    // its contacts climb the button by 10 mm per radian of flexion, as the normal
+    // patella's do: not a rigid glide round the axis (carried so, a climbing contact
+    // moves about 2 mm off the facet by 90°), and past about 25° not where a dome's
+    // normal meets the facet either, so they are checked at full extension only, and
+    // their migration exactly.
     let t = representative_trochlea();
     // The button of `data/implants/designs/`: apex at x = -14.4 mm, a 20 mm dome
     // whose axis is at z = -1 mm.
     let dome_centre = Vector3::new(-0.0144 + 0.020, 0.0, -0.001);
     for name in generated() {
         let g = load(name);
-        let (axis, migration) = if name == "medial_pivot.toml" {
-            (Vector3::new(0.0152, 0.0087, 0.0), 0.010)
-        } else {
-            (Vector3::new(t.centre[0], t.centre[1], 0.0), 0.0)
-        };
+        let (axis, migration) = (Vector3::new(t.centre[0], t.centre[1], 0.0), 0.010);
         for side in ["medial", "lateral"] {
             let s = facet(&g, &format!("trochlea_{side}"));
             assert!(
@@ -606,27 +658,17 @@ fn patella_rides_on_the_trochlea_of_the_generated_designs() {
             let climbed = Vector3::from(contact.point(&[], FRAC_PI_2)) - q0 - Vector3::y() * migration * FRAC_PI_2;
             assert!(climbed.norm() < 1e-9, "{name} {side}: contact moved {climbed:?} by 90°");
             // A climbing contact does not glide round the axis as the patella
-            // turns, so the Medial Pivot is checked at full extension only; its
-            // runs from 90° (tests/extension/run.rs) hold its contacts closed.
-            let flexions: &[f64] = if migration == 0.0 {
-                &[0.0, 30.0, 60.0, 90.0, 120.0]
-            } else {
-                &[0.0]
-            };
-            for &knee_deg in flexions {
-                let q = Vector3::from(contact.point(&[], knee_deg.to_radians()));
-                // Flexion turns the patella about -z (its distal end posteriorly).
-                let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), -(0.65 * knee_deg).to_radians());
-                let p = axis + turn * (Vector3::new(0.053, 0.005, 0.004) + q - axis);
-                let gap = s.gap(&p).unwrap();
-                let at = format!("{name} {side} at {knee_deg}°");
-                assert!(gap.v.abs() < 1e-3, "{at}: gap {:.2} mm", gap.v * 1e3);
-                let (push, dome) = (gap.d.normalize(), turn * (q - dome_centre).normalize());
-                assert!(
-                    push.dot(&-dome) > 20f64.to_radians().cos(),
-                    "{at}: facet {push:?}, dome {dome:?}"
-                );
-            }
+            // turns, so each is checked at full extension only; the runs from
+            // 90° (tests/extension/run.rs, designs.rs) hold the contacts closed.
+            // The patella at its reference pose, q0 its contact there.
+            let gap = s.gap(&(Vector3::new(0.053, 0.005, 0.004) + q0)).unwrap();
+            let at = format!("{name} {side} at full extension");
+            assert!(gap.v.abs() < 1e-3, "{at}: gap {:.2} mm", gap.v * 1e3);
+            let (push, dome) = (gap.d.normalize(), (q0 - dome_centre).normalize());
+            assert!(
+                push.dot(&-dome) > 20f64.to_radians().cos(),
+                "{at}: facet {push:?}, dome {dome:?}"
+            );
         }
         let d = design(&g);
         assert_eq!(d.patella_button_thickness, Some(0.010));
@@ -686,8 +728,10 @@ fn the_generator_is_what_the_files_hold() {
     // the natural end condition (no curvature at the edge) costs 13 µm. Both are far
     // below the fitted surfaces' residuals (10-50 µm rms).
     let g = load("nkii_ucpe.toml");
+    // Placed on the bones: the description's mm, shifted, then in metres.
+    let p = placement("nkii_ucpe.toml").expect("placed");
     let exact = Compartment {
-        reference: [0.0, -0.022, -0.021],
+        reference: [0.0, (-22.0 + p.tibia_medial_mm) / 1000.0, -0.021],
         dwell: -0.004,
         posterior_radius: 0.044,
         anterior_radius: 0.042,
@@ -715,8 +759,9 @@ fn the_generator_is_what_the_files_hold() {
         inner * 1e6,
         outer * 1e6
     );
+    let [dx, dy] = p.femur_medial_mm;
     let c = Condyle {
-        start: [0.0, -0.022, -0.021],
+        start: [dx / 1000.0, (-22.0 + dy) / 1000.0, -0.021],
         distal_radius: 0.040,
         posterior_radius: 0.021,
         transition_deg: 30.0,
