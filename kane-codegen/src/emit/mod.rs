@@ -3,7 +3,7 @@
 //! The module holds a `Params` struct (every constant, serde-loadable, with
 //! the file's defaults), the sizes and names of the state, and functions for
 //! the kinematical equations, the mass matrix and forcing together, the
-//! constraint matrices and the outputs. Each function is a straight-line
+//! constraint matrices, the outputs and each frame's and point's motion. Each function is a straight-line
 //! program after common-subexpression elimination: no allocation and no
 //! symbolic work at run time. Tokens are built with `quote`, checked by
 //! parsing them with `syn` and formatted with `prettyplease`, so the same
@@ -16,6 +16,7 @@ mod fill;
 mod host;
 mod location;
 mod matrices;
+mod motion;
 mod program;
 mod regularity;
 
@@ -76,6 +77,17 @@ enum Args {
     StateAndRates,
 }
 
+impl Args {
+    /// The parameters.
+    fn tokens(self) -> TokenStream {
+        match self {
+            Args::Coordinates => quote!(q: &[f64; NQ]),
+            Args::State => quote!(q: &[f64; NQ], u: &[f64; NU], r: &[f64; NR]),
+            Args::StateAndRates => quote!(q: &[f64; NQ], u: &[f64; NU], udot: &[f64; NU], r: &[f64; NR]),
+        }
+    }
+}
+
 /// Builds the generated functions, recording which derivatives of the
 /// external functions they call.
 struct Functions<'a> {
@@ -89,6 +101,31 @@ struct Functions<'a> {
 }
 
 impl Functions<'_> {
+    /// The CSE'd statements computing `exprs`, an expression per output,
+    /// and the operations, for the part of the generated function `name`
+    /// that `spans` declare.
+    fn program(
+        &mut self,
+        name: &str,
+        spans: &[kane_dsl::Span],
+        exprs: &[Expr],
+    ) -> Result<(Vec<TokenStream>, Vec<TokenStream>, usize), Error> {
+        let prog = Program::labelled(exprs, self.labels);
+        self.used.record(&prog);
+        // A coefficient that overflowed while the equations were formed has
+        // no declaration of its own: the function's sources are the place.
+        let (stmts, outs) = lower(&prog, &self.access).map_err(|e| {
+            let at = spans
+                .first()
+                .map_or(String::new(), |&s| format!("{}: ", location::location(self.map, s)));
+            Error::Model(format!(
+                "{at}{e}, in `{name}` (from {})",
+                cite::cite(self.map, spans.iter().copied())
+            ))
+        })?;
+        Ok((stmts, outs, prog.op_count()))
+    }
+
     /// One function: a CSE'd body, and `wrap` turning the output
     /// expressions into the return value. `spans` are the declarations it
     /// comes from, cited in its documentation.
@@ -103,32 +140,15 @@ impl Functions<'_> {
         exprs: &[Expr],
         wrap: impl FnOnce(Vec<TokenStream>) -> TokenStream,
     ) -> Result<TokenStream, Error> {
-        let prog = Program::labelled(exprs, self.labels);
-        self.used.record(&prog);
-        self.operations.push((name.to_owned(), prog.op_count()));
         let spans: Vec<kane_dsl::Span> = spans.into_iter().collect();
-        // A coefficient that overflowed while the equations were formed has
-        // no declaration of its own: the function's sources are the place.
-        let (stmts, outs) = lower(&prog, &self.access).map_err(|e| {
-            let at = spans
-                .first()
-                .map_or(String::new(), |&s| format!("{}: ", location::location(self.map, s)));
-            Error::Model(format!(
-                "{at}{e}, in `{name}` (from {})",
-                cite::cite(self.map, spans.iter().copied())
-            ))
-        })?;
+        let (stmts, outs, ops) = self.program(name, &spans, exprs)?;
+        self.operations.push((name.to_owned(), ops));
         let name = format_ident!("{}", name);
         let body = wrap(outs);
-        let args = match args {
-            Args::Coordinates => quote!(q: &[f64; NQ]),
-            Args::State => quote!(q: &[f64; NQ], u: &[f64; NU], r: &[f64; NR]),
-            Args::StateAndRates => quote!(q: &[f64; NQ], u: &[f64; NU], udot: &[f64; NU], r: &[f64; NR]),
-        };
+        let args = args.tokens();
         let doc = format!(
-            "{doc}{} ({} operations after common-subexpression elimination.)",
+            "{doc}{} ({ops} operations after common-subexpression elimination.)",
             cite::from(self.map, spans.iter().copied()),
-            prog.op_count()
         );
         Ok(quote! {
             #[doc = #doc]
@@ -467,6 +487,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<(TokenStream, Vec<(String, usize
     )?;
 
     let checks = regularity::checks(b, &mut fns)?;
+    let motion = motion::accessors(b, &mut fns)?;
     let host = host::host_trait(b, &fns.used, map)?;
     let state = dynamics::state(b, map)?;
     let dynamics = dynamics::dynamics(regularity::guard(b));
@@ -484,6 +505,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<(TokenStream, Vec<(String, usize
         #position_constraints
         #outputs
         #energy
+        #motion
         #dynamics
     };
     Ok((tokens, fns.operations))

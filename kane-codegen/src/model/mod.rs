@@ -37,6 +37,12 @@ pub struct Built {
     pub name: String,
     /// The frames and points.
     pub system: System,
+    /// Each declared frame's id in `system`, in declaration order (the
+    /// Newtonian frame first).
+    pub frames: Vec<FrameId>,
+    /// Each declared point's id in `system`, in declaration order (the
+    /// origin first).
+    pub points: Vec<PointId>,
     /// Constants, in declaration order.
     pub constants: Vec<Symbol>,
     /// Each constant's default, an expression of earlier constants.
@@ -196,6 +202,8 @@ pub fn build(model: &m::Model) -> Result<Built, Box<Diagnostic>> {
     Ok(Built {
         name: model.name.clone(),
         system: b.system,
+        frames: b.frames,
+        points: b.points,
         constants: b.constants,
         defaults,
         inputs: b.inputs,
