@@ -1,7 +1,8 @@
 //! The leg's right-hand side and its parts, at the static starts of the
 //! extension's Medial Pivot at 30° flexion (point contacts) and normal knee
 //! at 90° (condyle spheres), and of the normal knee standing in the deep
-//! knee bend: the tissue loads and their resultants, the
+//! knee bend: the bodies' states relative to the femur (from the generated
+//! frame and point motions), the tissue loads and their resultants, the
 //! generated equations' constrained solve, and the whole `Leg::rhs` the
 //! integrator calls; one tibial contact's gap, point and sphere; and the
 //! normal knee's whole extension, its start and its motion (the run
@@ -88,6 +89,9 @@ fn bench_leg(c: &mut Criterion, label: &str, files: &Files, flexion: Option<f64>
     let xs = [s.x, nudged];
     let w = leg.wrenches(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("leg, {label}"));
+    group.bench_function("body states", |b| {
+        b.iter_custom(|n| alternating(n, &xs, |x| drop(black_box(knee.body_states(x)))))
+    });
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| {
             alternating(n, &xs, |x| {

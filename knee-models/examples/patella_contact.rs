@@ -49,7 +49,6 @@ use knee_models::extension::statics::{flexions, sweep};
 use knee_models::extension::{Contacts, Files, Knee};
 use knee_models::geometry::{GeometryFile, SurfaceDef, polar_coordinates};
 use knee_models::mesh::{Mesh, read_stl};
-use knee_models::model::body_states;
 use knee_models::model::extension::NX;
 use knee_models::params::Body;
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -199,7 +198,7 @@ fn measure(knee: &Knee, patella: &Patella, work: &Path) -> Vec<(f64, [f64; 2])> 
         "  flexion | side    | model contact (P, mm)  | mesh contact (P, mm)   | least gap (mm) | PF (N) | trochlea φ, w (mm)"
     );
     let mut at = |theta: f64, x: &[f64; NX], c: &Contacts| {
-        let pat = body_states(x, &knee.tissues.reference).get(Body::Pat).pose;
+        let pat = knee.body_states(x).get(Body::Pat).pose;
         // Femur-frame (scaled) position of a patella-frame (unscaled) point.
         let place = |v: &Vector3<f64>| pat.transform_point(&(v * scale).into()).coords;
         let mut ys = [f64::NAN; 2];

@@ -12,13 +12,13 @@ use std::sync::LazyLock;
 
 use kane_runtime::nalgebra::{SMatrix, SVector};
 use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 
 use super::bend_host::{BendHost, Prescribed};
-use super::tissue_inputs::{Wrenches, body_states};
+use super::tissue_inputs::{Wrenches, relative_to};
 use super::{ImplantHost, dkb, extension};
 use crate::params::Body;
-use crate::tissue::BodyStates;
+use crate::tissue::{BodyState, BodyStates};
 
 pub use extension::{NC, NH, NQ, NU, NX, State, split};
 
@@ -238,36 +238,51 @@ impl Equations {
     }
 
     /// The bodies' poses and velocities relative to the femur (components
-    /// in its frame) at `x`, each body placed from its `reference` pose.
+    /// in its frame) at `x`, from the generated models' frame and point
+    /// motions: the tibia and the patella where the coordinates put them,
+    /// the femur at its `reference` pose, and the pelvis at its `reference`
+    /// pose, or in the deep knee bend turned with the trunk.
     pub fn body_states(&self, host: &ImplantHost, x: &[f64; NX], reference: &[Isometry3<f64>; 4]) -> BodyStates {
-        let mut states = body_states(x, reference);
-        if let Equations::Bend(p, pre) = self {
-            // The trunk turns relative to the femur with the femur's flexion
-            // and its own lean; the outputs give its pose there.
-            let (q, u) = extension::split(x);
-            let out = dkb::outputs(p, &BendHost::new(host, pre), 0.0, &q, &u, &[0.0; NU], &[0.0; dkb::NR]);
-            let v = |k: usize| Vector3::new(out[k], out[k + 1], out[k + 2]);
-            let (ex, ey) = (v(PELVIS_X_AXIS), v(PELVIS_Y_AXIS));
-            let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[ex, ey, ex.cross(&ey)]));
-            let origin = v(PELVIS_ORIGIN);
-            let omega = v(PELVIS_OMEGA);
-            let hip = Vector3::new(p.hip_x, p.hip_y, p.hip_z);
-            let pelvis = states.get_mut(Body::Pelvis);
-            pelvis.pose = Isometry3::from_parts(
-                Translation3::from(origin),
-                UnitQuaternion::from_rotation_matrix(&rotation) * reference[Body::Pelvis.index()].rotation,
-            );
-            pelvis.angular_velocity = omega;
-            pelvis.velocity = omega.cross(&(origin - hip));
+        let (q, u) = split(x);
+        let mut states = BodyStates::at_rest(*reference, q[extension::coordinate::flexion]);
+        let mut place = |body: Body, state: BodyState| *states.get_mut(body) = state;
+        match self {
+            Equations::Extension(p) => {
+                use extension::{Frame, NR, Point, frame_motion, point_motion};
+                let at = |f, o| {
+                    let r = &[0.0; NR];
+                    (
+                        frame_motion(p, host, 0.0, &q, &u, r, f),
+                        point_motion(p, host, 0.0, &q, &u, r, o),
+                    )
+                };
+                let femur = at(Frame::F, Point::FO);
+                place(Body::Tibia, relative_to(&femur, &at(Frame::T, Point::TO)));
+                place(Body::Pat, relative_to(&femur, &at(Frame::P, Point::PO)));
+            }
+            Equations::Bend(p, pre) => {
+                use dkb::{Frame, NR, Point, frame_motion, point_motion};
+                let host = &BendHost::new(host, pre);
+                let at = |f, o| {
+                    let r = &[0.0; NR];
+                    (
+                        frame_motion(p, host, 0.0, &q, &u, r, f),
+                        point_motion(p, host, 0.0, &q, &u, r, o),
+                    )
+                };
+                let femur = at(Frame::F, Point::FO);
+                place(Body::Tibia, relative_to(&femur, &at(Frame::T, Point::TO)));
+                place(Body::Pat, relative_to(&femur, &at(Frame::P, Point::PO)));
+                // The trunk's frame is the pelvis's reference orientation
+                // turned by the trunk's motion relative to the femur.
+                let mut pelvis = relative_to(&femur, &at(Frame::PV, Point::PVO));
+                pelvis.pose.rotation *= reference[Body::Pelvis.index()].rotation;
+                place(Body::Pelvis, pelvis);
+            }
         }
         states
     }
 }
-
-use dkb::output::{
-    pelvis_omega as PELVIS_OMEGA, pelvis_origin as PELVIS_ORIGIN, pelvis_x_axis as PELVIS_X_AXIS,
-    pelvis_y_axis as PELVIS_Y_AXIS,
-};
 
 /// Where a model takes each body's resultant: per body (in the order of
 /// [`Body::ALL`]), the force's then the torque's three input slots, or
@@ -342,7 +357,7 @@ mod tests {
         assert_eq!(dkb::SPEEDS[dkb::speed::rotation_rate], "rotation_rate");
         assert_eq!(dkb::INPUTS[dkb::input::M_pelvis_z], "M_pelvis_z");
         assert_eq!(dkb::OUTPUTS[dkb::output::hip + 2], "hip.z in N");
-        assert_eq!(dkb::OUTPUTS[PELVIS_OMEGA], "pelvis_omega.x in F");
+        assert_eq!(dkb::OUTPUTS[dkb::output::pelvis_omega], "pelvis_omega.x in F");
     }
 
     #[test]

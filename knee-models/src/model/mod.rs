@@ -35,4 +35,4 @@ pub use equations::{
     CONTACT_OUTPUTS, Equations, InputSlots, KneeConstants, NC, NH, NO_LOADS, NQ, NU, NX, State, index_of, split,
 };
 pub use implant_host::ImplantHost;
-pub use tissue_inputs::{Resultants, Wrenches, body_states, resultant_wrenches};
+pub use tissue_inputs::{Resultants, Wrenches, resultant_wrenches};

@@ -11,7 +11,6 @@ use nalgebra::Vector3;
 
 use knee_models::extension::run::{LegSample, contacts, run, start};
 use knee_models::extension::{Files, Knee, Leg};
-use knee_models::model::body_states;
 use knee_models::model::extension::{Host, MULTIPLIERS, NX};
 use knee_models::params::Body;
 use knee_models::tissue::ElementKind;
@@ -37,7 +36,7 @@ fn contact_force(lambda: f64, gap: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64
 fn patella_acceleration(knee: &Knee, s: &LegSample) -> Vector3<f64> {
     let velocity = |k: f64| {
         let x: [f64; NX] = std::array::from_fn(|i| s.x[i] + k * s.dx[i]);
-        body_states(&x, &knee.tissues.reference).get(Body::Pat).velocity
+        knee.body_states(&x).get(Body::Pat).velocity
     };
     let step = 1e-6;
     (velocity(step) - velocity(-step)) / (2.0 * step)
@@ -88,7 +87,7 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     // is not negligible.
     let inertia = p.m_patella * patella_acceleration(&knee, &s);
     // As `knee_dampers.kane` has it: -c times the origin's velocity in the femur.
-    let velocity = body_states(&s.x, &knee.tissues.reference).get(Body::Pat).velocity;
+    let velocity = knee.body_states(&s.x).get(Body::Pat).velocity;
     let damper = -p.c_patellofemoral_translation * velocity;
     let residual = (on_patella + tissues + weight + damper - inertia).norm();
     assert!(

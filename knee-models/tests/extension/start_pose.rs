@@ -3,7 +3,6 @@
 
 use knee_models::extension::run::{contacts, start};
 use knee_models::extension::{Files, Knee, SetupError};
-use knee_models::model::body_states;
 use knee_models::model::extension::State;
 use knee_models::params::shipped;
 use knee_models::params::tissues::StrainPose;
@@ -71,7 +70,7 @@ fn strains_measured_at_the_start_pose_hold_there() {
     let path = start_tissues("hold");
     let knee = Knee::load(&files("normal", Some(&path))).expect("loads");
     assert_eq!(knee.tissue_file.strain_pose, StrainPose::Start);
-    let states = body_states(&knee.start_pose.unwrap(), &knee.tissues.reference);
+    let states = knee.body_states(&knee.start_pose.unwrap());
     let mut checked = 0;
     for b in &knee.tissue_file.ligament {
         let elements = knee

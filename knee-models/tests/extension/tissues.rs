@@ -6,27 +6,35 @@
 //! differences of the body poses, since `q' = u`).
 
 use knee_models::model::extension as g;
-use knee_models::model::{ImplantHost, InputSlots, Resultants, body_states, resultant_wrenches};
+use knee_models::model::{Equations, ImplantHost, InputSlots, Resultants, resultant_wrenches};
 use knee_models::params::{Muscle, Subject, TissueFile, data_dir};
 use knee_models::tissue::{Drive, QuadDrive, TissueSet};
 use nalgebra::Point3;
+
+/// The medial-pivot implant as the extension's host, the patella flexing
+/// at 0.7 of the knee's flexion.
+fn implant_host(p: &g::Params) -> ImplantHost {
+    let file = knee_models::geometry::GeometryFile::load(data_dir().join("implants/medial_pivot.toml")).expect("file");
+    ImplantHost::new(
+        &file,
+        1.0,
+        &p.into(),
+        knee_models::geometry::poly::Poly1 {
+            coefficients: vec![0.0, 0.7],
+        },
+    )
+    .expect("host")
+}
 
 #[test]
 fn resultant_inputs_do_the_work_of_the_point_loads() {
     let subject = Subject::load(data_dir().join("subjects/normal.toml")).expect("subject");
     let tissues = TissueFile::load(data_dir().join("tissues/normal.toml")).expect("tissues");
     let set = TissueSet::build(&tissues, &subject).expect("builds");
-    let file = knee_models::geometry::GeometryFile::load(data_dir().join("implants/medial_pivot.toml")).expect("file");
     let p = g::Params::default();
-    let host = ImplantHost::new(
-        &file,
-        1.0,
-        &(&p).into(),
-        knee_models::geometry::poly::Poly1 {
-            coefficients: vec![0.0, 0.7],
-        },
-    )
-    .expect("host");
+    let host = implant_host(&p);
+    let equations = Equations::Extension(p.clone());
+    let body_states = |x: &[f64; g::NX], reference| equations.body_states(&host, x, reference);
     let drive = Drive {
         quadriceps: QuadDrive::new(
             120.0,
@@ -116,6 +124,9 @@ fn body_angular_velocities_are_the_rates_of_their_orientations() {
     let subject = Subject::load(data_dir().join("subjects/normal.toml")).expect("subject");
     let tissues = TissueFile::load(data_dir().join("tissues/normal.toml")).expect("tissues");
     let set = TissueSet::build(&tissues, &subject).expect("builds");
+    let p = g::Params::default();
+    let (host, equations) = (implant_host(&p), Equations::Extension(p.clone()));
+    let body_states = |x: &[f64; g::NX], reference| equations.body_states(&host, x, reference);
     let s = g::State {
         flexion: 0.8,
         adduction: 0.05,
