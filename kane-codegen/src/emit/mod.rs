@@ -340,6 +340,8 @@ fn layout(b: &Built, map: &SourceMap) -> TokenStream {
 /// reads `coordinate::flexion` rather than a number or a search by name: a
 /// renamed or removed coordinate, speed, input, multiplier or output is a
 /// compile error there. A vector output's constant is its first component.
+/// A constraint's row is its `multiplier` constant (in `A`, `b`, `c` and
+/// `λ`) and, at position level, its `position_constraint` constant (in `g`).
 fn indices(b: &Built) -> Result<TokenStream, Error> {
     let eq = &b.equations;
     let module = |name: &str, doc: &str, entries: Vec<(String, usize)>| -> Result<TokenStream, Error> {
@@ -385,6 +387,18 @@ fn indices(b: &Built) -> Result<TokenStream, Error> {
             "multiplier",
             "Each multiplier's row, by its constraint's name.",
             enumerate(eq.constraints.iter().map(|c| c.multiplier.clone()).collect()),
+        )?,
+        module(
+            "position_constraint",
+            "Each configuration constraint's and prescribed motion's row in `position_constraints` (of `g` and \
+             its Jacobian), by its name: the rows of `multiplier` less the motion constraints.",
+            enumerate(
+                eq.constraints
+                    .iter()
+                    .filter(|c| c.kind == ConstraintKind::Configuration)
+                    .map(|c| c.multiplier.clone())
+                    .collect(),
+            ),
         )?,
         module(
             "output",
