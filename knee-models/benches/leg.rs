@@ -90,7 +90,11 @@ fn bench_leg(c: &mut Criterion, label: &str, files: &Files, flexion: Option<f64>
     let w = leg.wrenches(&s.x, &s.drive);
     let mut group = c.benchmark_group(format!("leg, {label}"));
     group.bench_function("body states", |b| {
-        b.iter_custom(|n| alternating(n, &xs, |x| drop(black_box(knee.body_states(x)))))
+        b.iter_custom(|n| {
+            alternating(n, &xs, |x| {
+                black_box(knee.body_states(x));
+            })
+        })
     });
     group.bench_function("tissues and resultants", |b| {
         b.iter_custom(|n| {
