@@ -39,9 +39,10 @@ pub fn resultant_wrenches(loads: &[PointLoad], states: &BodyStates) -> Wrenches 
     resultants.wrenches
 }
 
-/// Per body (indexed by [`Body::index`]), the resultant force of its loads
-/// and their torque about its origin, components in the femur frame: what
-/// the models take as inputs, each for the bodies it lets move.
+/// Per body (indexed by [`Body::index`](crate::params::Body::index)), the
+/// resultant force of its loads and their torque about its origin,
+/// components in the femur frame: what the models take as inputs, each for
+/// the bodies it lets move.
 pub type Wrenches = [[Vector3<f64>; 2]; 4];
 
 /// [`resultant_wrenches`] gathered one load at a time, for loads that are
