@@ -1,7 +1,8 @@
 //! Compiles the example gallery to Rust, so that the end-to-end tests run
 //! the generated code against the interpreter and the benchmarks time it.
 //! (The 32-link chain is left out to keep the build short; `kane gen`
-//! emits it.)
+//! emits it.) `tests/fixtures/surface_bead.kane` is the host-jet tests'
+//! model.
 
 fn main() {
     kane_codegen::compile::models(&[
@@ -16,5 +17,6 @@ fn main() {
         "models/n_link_pendulum_16.kane",
         "models/whipple_bicycle.kane",
         "models/planar_knee.kane",
+        "tests/fixtures/surface_bead.kane",
     ]);
 }

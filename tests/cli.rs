@@ -272,14 +272,16 @@ fn gen_emits_a_module_with_host_functions() {
     assert_eq!(code, 0);
     assert_eq!(std::fs::read_to_string(&held).expect("kept"), "// the old module\n");
     assert_eq!(std::fs::read_to_string(&path).expect("written"), out);
-    // External functions become methods of a `Host` trait.
+    // External functions become methods of a `Host` trait, each returning
+    // its jet.
     let (code, out, err) = kane(&["gen", &model("planar_knee")]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("pub trait Host {"), "{out}");
     assert!(
-        out.contains("fn medial_point(&self, partials: &[u8], phi: f64) -> [f64; 3];"),
+        out.contains("fn medial_point(&self, phi: f64) -> MedialPointJet;"),
         "{out}"
     );
+    assert!(out.contains("pub hessian: [[[f64; 3]; 1]; 1],"), "{out}");
 }
 
 /// General speeds: `eval` prints the rates solved from them, and `eval` and
@@ -405,6 +407,14 @@ fn gen_errors_say_where() {
     let cases = [
         // A name Rust cannot take, even raw: its declaration.
         ("self.kane", format!("{chain}constant self = 1\n"), ":5:10\n"),
+        // Two externals whose jet structs would share a name: the second.
+        (
+            "jets.kane",
+            format!(
+                "{chain}external a_b(x)\nexternal aB(x)\npoint P = No + a_b(q)*A.x + aB(q)*A.y\nparticle P mass 1\n"
+            ),
+            ":6:10: external functions `a_b` and `aB` would share the jet struct `ABJet`; rename one",
+        ),
         // A literal folded out of f64: the expression (for every command).
         ("folded.kane", format!("{chain}constant a = 1e308*10\n"), ":5:14\n"),
         // A coefficient that overflows as the equations are formed: the

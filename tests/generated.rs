@@ -30,19 +30,40 @@ generated!(
     planar_knee
 );
 
-/// The condyles as the generated planar knee's host.
+/// The condyles as the generated planar knee's host: each function's value
+/// and first two derivatives in flexion.
 impl planar_knee::Host for condyles::Host {
-    fn medial_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
-        self.vector("medial_point", partials.len(), phi)
+    fn medial_point(&self, phi: f64) -> planar_knee::MedialPointJet {
+        let [value, d1, d2] = self.jet("medial_point", phi);
+        planar_knee::MedialPointJet {
+            value,
+            gradient: [d1],
+            hessian: [[d2]],
+        }
     }
-    fn medial_normal(&self, partials: &[u8], phi: f64) -> [f64; 3] {
-        self.vector("medial_normal", partials.len(), phi)
+    fn medial_normal(&self, phi: f64) -> planar_knee::MedialNormalJet {
+        let [value, d1, d2] = self.jet("medial_normal", phi);
+        planar_knee::MedialNormalJet {
+            value,
+            gradient: [d1],
+            hessian: [[d2]],
+        }
     }
-    fn lateral_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
-        self.vector("lateral_point", partials.len(), phi)
+    fn lateral_point(&self, phi: f64) -> planar_knee::LateralPointJet {
+        let [value, d1, d2] = self.jet("lateral_point", phi);
+        planar_knee::LateralPointJet {
+            value,
+            gradient: [d1],
+            hessian: [[d2]],
+        }
     }
-    fn lateral_normal(&self, partials: &[u8], phi: f64) -> [f64; 3] {
-        self.vector("lateral_normal", partials.len(), phi)
+    fn lateral_normal(&self, phi: f64) -> planar_knee::LateralNormalJet {
+        let [value, d1, d2] = self.jet("lateral_normal", phi);
+        planar_knee::LateralNormalJet {
+            value,
+            gradient: [d1],
+            hessian: [[d2]],
+        }
     }
 }
 

@@ -67,9 +67,11 @@ impl Host {
         })
     }
 
-    /// The `d`-th derivative of the vector function `name`.
-    pub fn vector(&self, name: &str, d: usize, phi: f64) -> [f64; 3] {
-        std::array::from_fn(|axis| self.component(name, axis, d, phi).expect("a condyle function"))
+    /// The vector function `name` and its first two derivatives in φ.
+    pub fn jet(&self, name: &str, phi: f64) -> [[f64; 3]; 3] {
+        std::array::from_fn(|d| {
+            std::array::from_fn(|axis| self.component(name, axis, d, phi).expect("a condyle function"))
+        })
     }
 }
 

@@ -41,7 +41,7 @@ fn ident(name: &str) -> Result<Ident, Error> {
 
 /// Where each symbol lives in a generated function's arguments, and each
 /// external function's `Host` method.
-fn access(b: &Built) -> Result<Access, Error> {
+fn access(b: &Built, map: &SourceMap) -> Result<Access, Error> {
     let mut a = Access::default();
     for &c in &b.constants {
         let id = ident(&c.name())?;
@@ -61,7 +61,7 @@ fn access(b: &Built) -> Result<Access, Error> {
     let rates: Vec<Symbol> = eq.speeds.iter().map(|u| u.rate().expect("speeds have rates")).collect();
     indexed(&mut a, &rates, "udot");
     a.symbols.insert(b.time, quote!(t));
-    a.externals.extend(host::methods(b)?);
+    a.externals.extend(host::methods(b, map)?);
     Ok(a)
 }
 
@@ -391,7 +391,7 @@ fn module(b: &Built, map: &SourceMap) -> Result<(TokenStream, Vec<(String, usize
     let source = map.files().next().map_or(String::new(), |(_, f)| f.name.clone());
     let d = &b.declared;
     let mut fns = Functions {
-        access: access(b)?,
+        access: access(b, map)?,
         labels: &eq.labels,
         used: host::Used::default(),
         map,

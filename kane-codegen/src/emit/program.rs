@@ -13,8 +13,7 @@ use rustc_hash::FxHashMap;
 pub(super) struct Access {
     /// Each symbol's place.
     pub symbols: FxHashMap<Symbol, TokenStream>,
-    /// Each external function's `Host` method, and for a component of a
-    /// vector function, which component.
+    /// Each external function's `Host` method.
     pub externals: FxHashMap<ExtFn, super::host::Method>,
 }
 
@@ -75,11 +74,14 @@ fn func(f: Func, a: TokenStream) -> TokenStream {
 }
 
 /// The statements computing a program's temporaries, and one expression
-/// per output. A vector external function is called once per distinct
-/// derivative and argument list, and its components read from the result.
+/// per output. An external function is called once per distinct argument
+/// list, where the program first reads it (its arguments are computed by
+/// then), and every derivative and component is read from that jet.
 pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>, Vec<TokenStream>), Error> {
     let mut stmts = Vec::with_capacity(prog.instrs.len());
-    let mut calls: FxHashMap<String, Ident> = FxHashMap::default();
+    // Each (declaration, arguments)'s jet: the CSE'd program gives equal
+    // arguments the same operands, so equal keys are equal calls.
+    let mut calls: FxHashMap<(usize, Vec<Operand>), Ident> = FxHashMap::default();
     for (i, op) in prog.instrs.iter().enumerate() {
         let o = |x: &Operand| operand(x, prog, access);
         let value = match op {
@@ -121,29 +123,23 @@ pub(super) fn lower(prog: &Program, access: &Access) -> Result<(Vec<TokenStream>
                 quote!(f64::atan2(#y, #x))
             }
             Op::Ext { f, partials, args } => {
-                let (method, component) = access
+                let m = access
                     .externals
                     .get(f)
                     .ok_or_else(|| Error::Model(format!("external function `{}` has no host method", f.name())))?;
-                let args = args.iter().map(o).collect::<Result<Vec<_>, _>>()?;
-                let call = quote!(h.#method(&[#(#partials),*], #(#args),*));
-                match component {
-                    None => call,
-                    Some(c) => {
-                        let key = call.to_string();
-                        let result = match calls.get(&key) {
-                            Some(id) => id.clone(),
-                            None => {
-                                let id = format_ident!("e{}", calls.len());
-                                stmts.push(quote!(let #id: [f64; 3] = #call;));
-                                calls.insert(key, id.clone());
-                                id
-                            }
-                        };
-                        let c = Literal::usize_unsuffixed(*c);
-                        quote!(#result[#c])
+                let key = (m.decl, args.clone());
+                let jet = match calls.get(&key) {
+                    Some(id) => id.clone(),
+                    None => {
+                        let id = format_ident!("j{}", calls.len());
+                        let args = args.iter().map(o).collect::<Result<Vec<_>, _>>()?;
+                        let (method, ty) = (&m.name, &m.jet);
+                        stmts.push(quote!(let #id: #ty = h.#method(#(#args),*);));
+                        calls.insert(key, id.clone());
+                        id
                     }
-                }
+                };
+                super::host::read(&jet, partials, m.component)
             }
         };
         let id = temporary(prog, i as u32);

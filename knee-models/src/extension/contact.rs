@@ -37,10 +37,10 @@ pub(super) const PF_MEDIAL: usize = multiplier::pf_medial;
 pub(super) const PF_LATERAL: usize = multiplier::pf_lateral;
 pub(super) const PATELLA_DRIVE: usize = multiplier::patella_drive;
 
-/// The normal force of a contact whose multiplier is `lambda`, on the
-/// surface whose gap is `g` at `d`, `λ |∇g(d)|`, and the gradient's direction.
-fn normal_force(lambda: f64, g: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3]) -> (f64, [f64; 3]) {
-    let grad = [&[0u8][..], &[1], &[2]].map(|k| g(k, d[0], d[1], d[2]));
+/// The normal force of a contact whose multiplier is `lambda`, on a
+/// surface whose gap has the gradient `grad` at the contact, `λ |∇g|`, and
+/// the gradient's direction.
+fn normal_force(lambda: f64, grad: [f64; 3]) -> (f64, [f64; 3]) {
     let norm = grad.iter().map(|c| c * c).sum::<f64>().sqrt();
     (lambda * norm, grad.map(|c| c / norm))
 }
@@ -54,18 +54,13 @@ impl Contacts {
         let tf_points = [host.tibia_touch(0, m), host.tibia_touch(1, l)];
         let pf_points = [point(2), point(3)];
         let (tf_medial, medial_normal) =
-            normal_force(lambda[TF_MEDIAL], |k, x, y, z| host.tibia_medial_gap(k, x, y, z), m);
+            normal_force(lambda[TF_MEDIAL], host.tibia_medial_gap(m[0], m[1], m[2]).gradient);
         let (tf_lateral, lateral_normal) =
-            normal_force(lambda[TF_LATERAL], |k, x, y, z| host.tibia_lateral_gap(k, x, y, z), l);
+            normal_force(lambda[TF_LATERAL], host.tibia_lateral_gap(l[0], l[1], l[2]).gradient);
         let [m, l] = pf_points;
         let pf = [
-            normal_force(lambda[PF_MEDIAL], |k, x, y, z| host.trochlea_medial_gap(k, x, y, z), m).0,
-            normal_force(
-                lambda[PF_LATERAL],
-                |k, x, y, z| host.trochlea_lateral_gap(k, x, y, z),
-                l,
-            )
-            .0,
+            normal_force(lambda[PF_MEDIAL], host.trochlea_medial_gap(m[0], m[1], m[2]).gradient).0,
+            normal_force(lambda[PF_LATERAL], host.trochlea_lateral_gap(l[0], l[1], l[2]).gradient).0,
         ];
         Contacts {
             tf: [tf_medial, tf_lateral],

@@ -10,9 +10,9 @@
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
+use super::SurfaceFrame;
 use super::polar::PolarSurface;
 use super::poly::Jet2;
-use super::{Order, SurfaceFrame};
 
 /// A scalar field of a body-frame point with its gradient and Hessian.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,17 +26,6 @@ pub struct Jet3 {
 }
 
 impl Jet3 {
-    /// The value or partial that `partials` asks for (argument indices 0-2 are
-    /// the body-frame x, y, z), NaN for an order above two or a bad index.
-    pub fn select(&self, partials: &[u8]) -> f64 {
-        match Order::parse(partials, 3) {
-            Some(Order::Value) => self.v,
-            Some(Order::First(a)) => self.d[a],
-            Some(Order::Second(a, b)) => self.dd[(a, b)],
-            None => f64::NAN,
-        }
-    }
-
     /// The same field with the derivatives taken in local `(u, w, n)` axes turned into
     /// body-frame ones.
     fn to_body(self, frame: &SurfaceFrame) -> Jet3 {

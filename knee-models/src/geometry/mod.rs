@@ -1,10 +1,12 @@
 //! Contact geometry as the external functions the generated equations call.
 //!
-//! The generated `Host` trait has methods such as
-//! `fn tibial_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3]`, where
-//! `partials` lists the argument indices to differentiate by (`&[]` the value,
-//! `&[0]` `∂/∂a`, `&[0, 1]` `∂²/∂a∂b`). Two traits answer those calls whatever the
-//! representation behind them:
+//! The generated `Host` trait has one method per external function, such as
+//! `fn tibial_normal(&self, a: f64, b: f64) -> TibialNormalJet`, returning the
+//! function's jet: its value and the partial derivatives the equations read
+//! (`value`, `gradient[0]` `∂/∂a`, `hessian[0][1]` `∂²/∂a∂b`). Two traits
+//! answer for each partial derivative, named by `partials` (`&[]` the value,
+//! `&[0]` `∂/∂a`, `&[0, 1]` `∂²/∂a∂b`), whatever the representation behind
+//! them:
 //!
 //! * [`Surface`]: a tibial or trochlear surface, evaluated at a point's two
 //!   in-plane coordinates relative to the surface's reference point (TIBREF,
@@ -22,9 +24,9 @@
 //! a derivative of order above two, or an argument index out of range, gives
 //! NaN, which the runtime reports as a failed step instead of a panic.
 //!
-//! A host implements the generated trait by forwarding, so that changing the
-//! geometry file (another implant, or angles instead of a height field) changes
-//! no equation:
+//! A host implements the generated trait by filling each jet from them, so
+//! that changing the geometry file (another implant, or angles instead of a
+//! height field) changes no equation:
 //!
 //! ```
 //! use knee_models::geometry::{GeometryFile, Path, Surface, SurfaceDef, PathDef};
@@ -32,18 +34,23 @@
 //! struct Knee { tibia_medial: SurfaceDef, femur_medial: PathDef }
 //!
 //! // What `kane gen` emits for `external tib_med_normal(a, b) vector in T` and
-//! // `external fem_med_point(phi) vector in F`.
+//! // `external fem_med_point(phi) vector in F` in a model whose equations
+//! // read their values and first derivatives.
+//! struct TibMedNormalJet { value: [f64; 3], gradient: [[f64; 3]; 2] }
+//! struct FemMedPointJet { value: [f64; 3], gradient: [[f64; 3]; 1] }
 //! trait Host {
-//!     fn tib_med_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3];
-//!     fn fem_med_point(&self, partials: &[u8], phi: f64) -> [f64; 3];
+//!     fn tib_med_normal(&self, a: f64, b: f64) -> TibMedNormalJet;
+//!     fn fem_med_point(&self, phi: f64) -> FemMedPointJet;
 //! }
 //!
 //! impl Host for Knee {
-//!     fn tib_med_normal(&self, partials: &[u8], a: f64, b: f64) -> [f64; 3] {
-//!         self.tibia_medial.normal(partials, a, b)
+//!     fn tib_med_normal(&self, a: f64, b: f64) -> TibMedNormalJet {
+//!         let n = |partials: &[u8]| self.tibia_medial.normal(partials, a, b);
+//!         TibMedNormalJet { value: n(&[]), gradient: [n(&[0]), n(&[1])] }
 //!     }
-//!     fn fem_med_point(&self, partials: &[u8], phi: f64) -> [f64; 3] {
-//!         self.femur_medial.point(partials, phi)
+//!     fn fem_med_point(&self, phi: f64) -> FemMedPointJet {
+//!         let p = |partials: &[u8]| self.femur_medial.point(partials, phi);
+//!         FemMedPointJet { value: p(&[]), gradient: [p(&[0])] }
 //!     }
 //! }
 //!
@@ -67,9 +74,9 @@
 //!     tibia_medial: file.surface("tibia_medial").unwrap().clone(),
 //!     femur_medial: file.path("femur_medial").unwrap().path.clone(),
 //! };
-//! let n = knee.tib_med_normal(&[], 0.0, 0.0);
+//! let n = knee.tib_med_normal(0.0, 0.0).value;
 //! assert!((n[1] - 1.0 / (1.0f64 + 0.126 * 0.126 + 0.189 * 0.189).sqrt()).abs() < 1e-12);
-//! assert_eq!(knee.fem_med_point(&[0], 0.5), [-0.02, 0.0, 0.0]);
+//! assert_eq!(knee.fem_med_point(0.5).gradient[0], [-0.02, 0.0, 0.0]);
 //! ```
 
 mod angles;

@@ -1,6 +1,7 @@
 //! The deep knee bend's host: the implant's surfaces and paths, and the
 //! bend's prescribed motions.
 
+use super::implant_host::poly_jet;
 use super::{ImplantHost, dkb, extension};
 use crate::geometry::poly::Poly1;
 
@@ -37,45 +38,44 @@ impl<'a> BendHost<'a> {
 
 /// Forwards each of the bend's surface and path functions to the
 /// extension's answer from the same implant: the two models ask the same
-/// question of them.
+/// question of them, and their jets differ in name only.
 macro_rules! forward {
-    ($($f:ident($($a:ident),*) -> $out:ty;)*) => {
-        $(fn $f(&self, partials: &[u8], $($a: f64),*) -> $out {
-            extension::Host::$f(self.implant, partials, $($a),*)
+    ($($f:ident($($a:ident),*) -> $jet:ident;)*) => {
+        $(fn $f(&self, $($a: f64),*) -> dkb::$jet {
+            let j = extension::Host::$f(self.implant, $($a),*);
+            dkb::$jet { value: j.value, gradient: j.gradient, hessian: j.hessian }
+        })*
+    };
+}
+
+/// Each prescribed motion's jet, from its polynomial in flexion.
+macro_rules! prescribed {
+    ($($f:ident -> $jet:ident = $motion:ident;)*) => {
+        $(fn $f(&self, flexion: f64) -> dkb::$jet {
+            let (value, gradient, hessian) = poly_jet(&self.prescribed.$motion, flexion);
+            dkb::$jet { value, gradient, hessian }
         })*
     };
 }
 
 impl dkb::Host for BendHost<'_> {
     forward! {
-        femur_medial_path(flexion) -> [f64; 3];
-        femur_lateral_path(flexion) -> [f64; 3];
-        patella_medial_path(flexion) -> [f64; 3];
-        patella_lateral_path(flexion) -> [f64; 3];
-        patella_flexion_of(flexion) -> f64;
-        tibia_medial_gap(x, y, z) -> f64;
-        tibia_lateral_gap(x, y, z) -> f64;
-        trochlea_medial_gap(x, y, z) -> f64;
-        trochlea_lateral_gap(x, y, z) -> f64;
+        femur_medial_path(flexion) -> FemurMedialPathJet;
+        femur_lateral_path(flexion) -> FemurLateralPathJet;
+        patella_medial_path(flexion) -> PatellaMedialPathJet;
+        patella_lateral_path(flexion) -> PatellaLateralPathJet;
+        patella_flexion_of(flexion) -> PatellaFlexionOfJet;
+        tibia_medial_gap(x, y, z) -> TibiaMedialGapJet;
+        tibia_lateral_gap(x, y, z) -> TibiaLateralGapJet;
+        trochlea_medial_gap(x, y, z) -> TrochleaMedialGapJet;
+        trochlea_lateral_gap(x, y, z) -> TrochleaLateralGapJet;
     }
 
-    fn tibia_lean_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.prescribed.tibia_lean.eval(flexion, partials.len())
-    }
-
-    fn tibia_adduction_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.prescribed.tibia_adduction.eval(flexion, partials.len())
-    }
-
-    fn tibia_rotation_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.prescribed.tibia_rotation.eval(flexion, partials.len())
-    }
-
-    fn trunk_lean_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.prescribed.trunk_lean.eval(flexion, partials.len())
-    }
-
-    fn hip_ml_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.prescribed.hip_ml.eval(flexion, partials.len())
+    prescribed! {
+        tibia_lean_of -> TibiaLeanOfJet = tibia_lean;
+        tibia_adduction_of -> TibiaAdductionOfJet = tibia_adduction;
+        tibia_rotation_of -> TibiaRotationOfJet = tibia_rotation;
+        trunk_lean_of -> TrunkLeanOfJet = trunk_lean;
+        hip_ml_of -> HipMlOfJet = hip_ml;
     }
 }

@@ -14,7 +14,7 @@ use super::{extension, extension_normal_angle};
 use crate::geometry::poly::Poly1;
 use std::cell::Cell;
 
-use crate::geometry::{Foot, GeometryError, GeometryFile, Jet3, Order, PathEntry, Surface, SurfaceDef, surface_key};
+use crate::geometry::{Foot, GeometryError, GeometryFile, Jet3, PathEntry, Surface, SurfaceDef, surface_key};
 use nalgebra::Vector3;
 
 /// A surface as the model sees it: its gap at a point given relative to
@@ -28,10 +28,6 @@ struct Placed {
     /// The radius of the condyle whose centre the model places on the
     /// surface (m, the model's lengths), zero for a point contact.
     sphere: f64,
-    /// The last point asked for and its gap: the equations ask for the value
-    /// and up to nine partials at one point in a row, and one evaluation
-    /// gives them all.
-    last: Cell<Option<([f64; 3], Jet3)>>,
     /// The last foot a condyle's sphere found, where the next search starts.
     foot: Cell<Option<Foot>>,
 }
@@ -60,7 +56,6 @@ impl Placed {
             reference,
             scale,
             sphere: sphere * scale,
-            last: Cell::new(None),
             foot: Cell::new(None),
         })
     }
@@ -70,33 +65,26 @@ impl Placed {
     /// the file's surface scaled by `s` has the gap `s g(p / s)`, so a `k`-th
     /// derivative carries `s^(1-k)`. `None` where the surface has no gap.
     fn jet(&self, d: [f64; 3]) -> Option<Jet3> {
-        match self.last.get() {
-            Some((at, jet)) if at == d => Some(jet),
-            _ => {
-                let s = self.scale;
-                let p = (Vector3::from(d) + self.reference) / s;
-                let jet = if self.sphere > 0.0 {
-                    let found = self
-                        .surface
-                        .sphere_gap_near(&p, self.sphere / s, self.foot.get().as_ref());
-                    // A failed search keeps the last foot: the next point
-                    // may be back near it.
-                    if let Some((_, foot)) = found {
-                        self.foot.set(Some(foot));
-                    }
-                    found.map(|(jet, _)| jet)
-                } else {
-                    self.surface.gap(&p)
-                };
-                let jet = jet.map(|j| Jet3 {
-                    v: j.v * s,
-                    d: j.d,
-                    dd: j.dd / s,
-                });
-                self.last.set(jet.map(|j| (d, j)));
-                jet
+        let s = self.scale;
+        let p = (Vector3::from(d) + self.reference) / s;
+        let jet = if self.sphere > 0.0 {
+            let found = self
+                .surface
+                .sphere_gap_near(&p, self.sphere / s, self.foot.get().as_ref());
+            // A failed search keeps the last foot: the next point may be
+            // back near it.
+            if let Some((_, foot)) = found {
+                self.foot.set(Some(foot));
             }
-        }
+            found.map(|(jet, _)| jet)
+        } else {
+            self.surface.gap(&p)
+        };
+        jet.map(|j| Jet3 {
+            v: j.v * s,
+            d: j.d,
+            dd: j.dd / s,
+        })
     }
 
     /// Where the contact at `d` touches the surface: `d` itself for a point
@@ -114,43 +102,46 @@ impl Placed {
         (Vector3::from(d) - up * jet.v - jet.d.normalize() * self.sphere).into()
     }
 
-    /// The gap at `d`, or a partial derivative (see [`Jet3::select`]).
-    fn gap(&self, partials: &[u8], d: [f64; 3]) -> f64 {
-        self.jet(d).map_or(f64::NAN, |jet| jet.select(partials))
+    /// The gap at `d` with its gradient and Hessian, as the generated jets
+    /// hold them; NaN where there is no gap.
+    fn gap(&self, d: [f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+        match self.jet(d) {
+            // Row-major, `hessian[i][j]` the matrix's `(i, j)`: an array from
+            // a matrix is its columns, and the Hessian is symmetric only to
+            // rounding.
+            Some(jet) => (jet.v, jet.d.into(), jet.dd.transpose().into()),
+            None => (f64::NAN, [f64::NAN; 3], [[f64::NAN; 3]; 3]),
+        }
     }
 
     /// The unit normal at `d`, the gap's normalised gradient `n = ∇g / |∇g|`
-    /// (on the surface, its outward normal), body-frame components, or a
-    /// first partial, `∂n/∂x_j = (H_j - n (n·H_j)) / |∇g|` with `H_j` the
-    /// Hessian's column `j`. NaN for a higher order: the gap has no third
-    /// derivatives.
-    fn normal(&self, partials: &[u8], d: [f64; 3]) -> [f64; 3] {
+    /// (on the surface, its outward normal), body-frame components, and its
+    /// derivatives `∂n/∂x_j = (H_j - n (n·H_j)) / |∇g|`, `H_j` the Hessian's
+    /// column `j`. NaN where there is no gap.
+    fn normal(&self, d: [f64; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
         let Some(jet) = self.jet(d) else {
-            return [f64::NAN; 3];
+            return ([f64::NAN; 3], [[f64::NAN; 3]; 3]);
         };
         let length = jet.d.norm();
         let n = jet.d / length;
-        match Order::parse(partials, 3) {
-            Some(Order::Value) => n.into(),
-            Some(Order::First(j)) => {
-                let h = jet.dd.column(j);
-                ((h - n * n.dot(&h)) / length).into()
-            }
-            _ => [f64::NAN; 3],
-        }
+        let column = |j: usize| {
+            let h = jet.dd.column(j);
+            ((h - n * n.dot(&h)) / length).into()
+        };
+        (n.into(), [column(0), column(1), column(2)])
     }
 }
 
+/// A path's point and its first two derivatives in flexion, shaped as the
+/// generated jets' `value`, `gradient` and `hessian`.
+type PathJet = ([f64; 3], [[f64; 3]; 1], [[[f64; 3]; 1]; 1]);
+
 /// A contact path scaled by `scale`: for a femoral condyle with a radius,
 /// the path of its sphere's centre.
-///
-/// The equations ask for the point and its two derivatives at the same
-/// flexion one after another, so the last flexion's three are kept.
 #[derive(Debug, Clone)]
 struct Scaled {
     path: PathEntry,
     scale: f64,
-    last: Cell<Option<(f64, [[f64; 3]; 3])>>,
 }
 
 impl Scaled {
@@ -158,29 +149,25 @@ impl Scaled {
         Ok(Scaled {
             path: file.path(name)?.clone(),
             scale,
-            last: Cell::new(None),
         })
     }
 
-    fn point(&self, partials: &[u8], theta: f64) -> [f64; 3] {
-        let Some(order) = Order::parse(partials, 1) else {
-            return [f64::NAN; 3];
-        };
-        let jet = match self.last.get() {
-            Some((at, jet)) if at == theta => jet,
-            _ => {
-                let jet = self.path.centre_jet(theta).map(|p| p.map(|c| c * self.scale));
-                self.last.set(Some((theta, jet)));
-                jet
-            }
-        };
-        jet[order.count()]
+    /// The point at `theta` and its first two derivatives.
+    fn jet(&self, theta: f64) -> PathJet {
+        let [p, d1, d2] = self.path.centre_jet(theta).map(|p| p.map(|c| c * self.scale));
+        (p, [d1], [[d2]])
     }
 
     /// The condyle's radius in the file's lengths.
     fn radius(&self) -> f64 {
         self.path.condyle_radius
     }
+}
+
+/// A polynomial in one argument and its first two derivatives, as the
+/// generated jets hold them.
+pub(super) fn poly_jet(p: &Poly1, x: f64) -> (f64, [f64; 1], [[f64; 1]; 1]) {
+    (p.eval(x, 0), [p.eval(x, 1)], [[p.eval(x, 2)]])
 }
 
 /// Both extension models' host functions from an implant geometry file
@@ -266,50 +253,48 @@ impl ImplantHost {
     }
 }
 
-/// Both models' `Host` traits from the same surfaces and paths. They differ
-/// only in what a surface answers, its gap (`extension`) or its unit normal
-/// (`extension_normal_angle`), so one body serves both.
-macro_rules! host {
-    ($host:path, $answer:ident -> $out:ty, [$tm:ident, $tl:ident, $pm:ident, $pl:ident]) => {
-        impl $host for ImplantHost {
-            fn femur_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-                self.femur[0].point(partials, flexion)
-            }
-            fn femur_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-                self.femur[1].point(partials, flexion)
-            }
-            fn patella_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-                self.patella[0].point(partials, flexion)
-            }
-            fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-                self.patella[1].point(partials, flexion)
-            }
-            fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
-                self.patella_flexion.eval(flexion, partials.len())
-            }
-            fn $tm(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
-                self.tibia[0].$answer(partials, [x, y, z])
-            }
-            fn $tl(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
-                self.tibia[1].$answer(partials, [x, y, z])
-            }
-            fn $pm(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
-                self.trochlea[0].$answer(partials, [x, y, z])
-            }
-            fn $pl(&self, partials: &[u8], x: f64, y: f64, z: f64) -> $out {
-                self.trochlea[1].$answer(partials, [x, y, z])
-            }
+/// `impl $m::Host for $host`: each method builds its jet struct from an
+/// expression giving its fields (`$s` is the receiver, `self`, named at
+/// the call so that the expressions can use it). The models' jet structs
+/// differ in name only, so one expression answers every model that asks.
+macro_rules! host_jets {
+    ($m:ident for $host:ty, |$s:ident| {
+        $($f:ident($($a:ident),*) -> $jet:ident { $($field:ident),* } = $answer:expr;)*
+    }) => {
+        impl $m::Host for $host {
+            $(fn $f(&$s, $($a: f64),*) -> $m::$jet {
+                let ($($field),*) = $answer;
+                $m::$jet { $($field),* }
+            })*
         }
     };
 }
 
-host!(
-    extension::Host,
-    gap -> f64,
-    [tibia_medial_gap, tibia_lateral_gap, trochlea_medial_gap, trochlea_lateral_gap]
-);
-host!(
-    extension_normal_angle::Host,
-    normal -> [f64; 3],
-    [tibia_medial_normal, tibia_lateral_normal, trochlea_medial_normal, trochlea_lateral_normal]
-);
+/// The paths and the patella's flexion, which both extension models and
+/// the deep knee bend ask for alike, then each model's surfaces.
+macro_rules! implant_host {
+    ($m:ident, |$s:ident| { $($surfaces:tt)* }) => {
+        host_jets!($m for ImplantHost, |$s| {
+            femur_medial_path(flexion) -> FemurMedialPathJet { value, gradient, hessian } = $s.femur[0].jet(flexion);
+            femur_lateral_path(flexion) -> FemurLateralPathJet { value, gradient, hessian } = $s.femur[1].jet(flexion);
+            patella_medial_path(flexion) -> PatellaMedialPathJet { value, gradient, hessian } = $s.patella[0].jet(flexion);
+            patella_lateral_path(flexion) -> PatellaLateralPathJet { value, gradient, hessian } = $s.patella[1].jet(flexion);
+            patella_flexion_of(flexion) -> PatellaFlexionOfJet { value, gradient, hessian } = poly_jet(&$s.patella_flexion, flexion);
+            $($surfaces)*
+        });
+    };
+}
+
+implant_host!(extension, |self| {
+    tibia_medial_gap(x, y, z) -> TibiaMedialGapJet { value, gradient, hessian } = self.tibia[0].gap([x, y, z]);
+    tibia_lateral_gap(x, y, z) -> TibiaLateralGapJet { value, gradient, hessian } = self.tibia[1].gap([x, y, z]);
+    trochlea_medial_gap(x, y, z) -> TrochleaMedialGapJet { value, gradient, hessian } = self.trochlea[0].gap([x, y, z]);
+    trochlea_lateral_gap(x, y, z) -> TrochleaLateralGapJet { value, gradient, hessian } = self.trochlea[1].gap([x, y, z]);
+});
+
+implant_host!(extension_normal_angle, |self| {
+    tibia_medial_normal(x, y, z) -> TibiaMedialNormalJet { value, gradient } = self.tibia[0].normal([x, y, z]);
+    tibia_lateral_normal(x, y, z) -> TibiaLateralNormalJet { value, gradient } = self.tibia[1].normal([x, y, z]);
+    trochlea_medial_normal(x, y, z) -> TrochleaMedialNormalJet { value, gradient } = self.trochlea[0].normal([x, y, z]);
+    trochlea_lateral_normal(x, y, z) -> TrochleaLateralNormalJet { value, gradient } = self.trochlea[1].normal([x, y, z]);
+});

@@ -27,9 +27,9 @@ fn row(name: &str) -> usize {
 /// The constraint force on a patellar contact point at `d` (femur frame,
 /// from the trochlea's reference point): the multiplier times the gap's
 /// gradient, `gap(partials, x, y, z)` being the surface's gap.
-fn contact_force(lambda: f64, gap: impl Fn(&[u8], f64, f64, f64) -> f64, d: [f64; 3]) -> Vector3<f64> {
+fn contact_force(lambda: f64, gap: impl Fn(f64, f64, f64) -> [f64; 3], d: [f64; 3]) -> Vector3<f64> {
     let [x, y, z] = d;
-    lambda * Vector3::new(gap(&[0], x, y, z), gap(&[1], x, y, z), gap(&[2], x, y, z))
+    lambda * Vector3::from(gap(x, y, z))
 }
 
 /// The patella's acceleration in sample `s`: its velocity's derivative
@@ -58,11 +58,11 @@ fn the_patellofemoral_contacts_balance_the_tissues_on_the_patella_at_full_extens
     let [medial, lateral] = c.pf_points;
     let on_patella = contact_force(
         s.lambda[row("pf_medial")],
-        |k, x, y, z| host.trochlea_medial_gap(k, x, y, z),
+        |x, y, z| host.trochlea_medial_gap(x, y, z).gradient,
         medial,
     ) + contact_force(
         s.lambda[row("pf_lateral")],
-        |k, x, y, z| host.trochlea_lateral_gap(k, x, y, z),
+        |x, y, z| host.trochlea_lateral_gap(x, y, z).gradient,
         lateral,
     );
 

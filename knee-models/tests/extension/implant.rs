@@ -52,26 +52,28 @@ fn the_adapted_surface_is_the_files_surface_moved_and_scaled() {
         // gap is zero, and a millimetre above it the gap is the scaled lift.
         let on_file = frame.point_to_body(&Vector3::new(a, b, surface.height(&[], a, b)));
         let d = on_file * scale - tibref;
-        let gap = |partials: &[u8], d: Vector3<f64>| host.tibia_medial_gap(partials, d.x, d.y, d.z);
-        assert!(gap(&[], d).abs() < 1e-15, "{}", gap(&[], d));
+        let gap = |d: Vector3<f64>| host.tibia_medial_gap(d.x, d.y, d.z);
+        assert!(gap(d).value.abs() < 1e-15, "{}", gap(d).value);
         let up = Vector3::new(0.0, 1e-3, 0.0);
-        assert_relative_eq!(gap(&[], d + up), 1e-3, epsilon = 1e-15);
+        assert_relative_eq!(gap(d + up).value, 1e-3, epsilon = 1e-15);
         // Derivatives through the adapter, against central differences.
         let e = 1e-6;
+        let jet = gap(d);
         for i in 0..3 {
             let step = Vector3::ith(i, e);
-            let diff = (gap(&[], d + step) - gap(&[], d - step)) / (2.0 * e);
-            assert_relative_eq!(gap(&[i as u8], d), diff, epsilon = 1e-7);
+            let (ahead, behind) = (gap(d + step), gap(d - step));
+            let diff = (ahead.value - behind.value) / (2.0 * e);
+            assert_relative_eq!(jet.gradient[i], diff, epsilon = 1e-7);
             for j in 0..3 {
-                let diff = (gap(&[j as u8], d + step) - gap(&[j as u8], d - step)) / (2.0 * e);
-                assert_relative_eq!(gap(&[i as u8, j as u8], d), diff, epsilon = 1e-4 * diff.abs().max(1.0));
+                let diff = (ahead.gradient[j] - behind.gradient[j]) / (2.0 * e);
+                assert_relative_eq!(jet.hessian[i][j], diff, epsilon = 1e-4 * diff.abs().max(1.0));
             }
         }
     }
     // Paths scale with the subject.
     let path = file.path("femur_medial").expect("a path");
     let raw = knee_models::geometry::Path::point(&path.path, &[], 0.5);
-    let scaled = host.femur_medial_path(&[], 0.5);
+    let scaled = host.femur_medial_path(0.5).value;
     for k in 0..3 {
         assert_relative_eq!(scaled[k], scale * raw[k], epsilon = 1e-15);
     }
@@ -246,7 +248,7 @@ fn a_condyle_with_a_radius_meets_the_plateau_as_a_sphere() {
         let on = frame.point_to_body(&Vector3::new(a, b, surface.height(&[], a, b))) * scale - tibref;
         let n = Vector3::from(surface.normal(&[], a, b));
         let centre = on + n * r * scale;
-        let gap = |d: Vector3<f64>| host.tibia_lateral_gap(&[], d.x, d.y, d.z);
+        let gap = |d: Vector3<f64>| host.tibia_lateral_gap(d.x, d.y, d.z).value;
         assert!(gap(centre).abs() < 1e-12, "gap {}", gap(centre));
         let touch = Vector3::from(host.tibia_touch(1, centre.into()));
         assert!((touch - on).norm() < 1e-12, "touches {touch} not {on}");
@@ -261,7 +263,7 @@ fn a_condyle_with_a_radius_meets_the_plateau_as_a_sphere() {
     // radius along the tibia's up direction at that flexion, scaled.
     let theta: f64 = 0.9;
     let point = knee_models::geometry::Path::point(&file.path("femur_lateral").unwrap().path, &[], theta);
-    let centre = host.femur_lateral_path(&[], theta);
+    let centre = host.femur_lateral_path(theta).value;
     let up = [theta.sin(), theta.cos(), 0.0];
     for k in 0..3 {
         assert_relative_eq!(centre[k], scale * (point[k] + r * up[k]), epsilon = 1e-15);

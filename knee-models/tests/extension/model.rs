@@ -93,34 +93,56 @@ impl Env for Synthetic {
     }
 }
 
-impl g::Host for Synthetic {
-    fn femur_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.path_point("femur_medial_path", partials, flexion)
+/// A path's point and its first two derivatives, shaped as the jets'
+/// `value`, `gradient` and `hessian`.
+type PathJet = ([f64; 3], [[f64; 3]; 1], [[[f64; 3]; 1]; 1]);
+
+impl Synthetic {
+    /// A path's jet: the point and its first two derivatives.
+    fn path_jet(&self, name: &str, theta: f64) -> PathJet {
+        let d = |partials: &[u8]| self.path_point(name, partials, theta);
+        (d(&[]), [d(&[0])], [[d(&[0, 0])]])
     }
-    fn femur_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.path_point("femur_lateral_path", partials, flexion)
+
+    /// A surface's jet: the gap, its gradient and its Hessian, each entry
+    /// the partial the interpreter asks for.
+    fn gap_jet(&self, name: &str, p: [f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+        let d = |partials: &[u8]| self.gap(name, partials, p);
+        let i = |i: usize| i as u8;
+        (
+            d(&[]),
+            std::array::from_fn(|a| d(&[i(a)])),
+            std::array::from_fn(|a| std::array::from_fn(|b| d(&[i(a), i(b)]))),
+        )
     }
-    fn patella_medial_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.path_point("patella_medial_path", partials, flexion)
-    }
-    fn patella_lateral_path(&self, partials: &[u8], flexion: f64) -> [f64; 3] {
-        self.path_point("patella_lateral_path", partials, flexion)
-    }
-    fn tibia_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.gap("tibia_medial_gap", partials, [x, y, z])
-    }
-    fn tibia_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.gap("tibia_lateral_gap", partials, [x, y, z])
-    }
-    fn trochlea_medial_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.gap("trochlea_medial_gap", partials, [x, y, z])
-    }
-    fn trochlea_lateral_gap(&self, partials: &[u8], x: f64, y: f64, z: f64) -> f64 {
-        self.gap("trochlea_lateral_gap", partials, [x, y, z])
-    }
-    fn patella_flexion_of(&self, partials: &[u8], flexion: f64) -> f64 {
-        self.patella_flexion(partials, flexion)
-    }
+}
+
+/// The generated `Host` method `$f` returning `$jet` from `Synthetic`'s
+/// `$answer` of the function's name and arguments.
+macro_rules! jets {
+    ($($f:ident($($a:ident),*) -> $jet:ident = $answer:ident($arg:expr);)*) => {
+        impl g::Host for Synthetic {
+            $(fn $f(&self, $($a: f64),*) -> g::$jet {
+                let (value, gradient, hessian) = self.$answer(stringify!($f), $arg);
+                g::$jet { value, gradient, hessian }
+            })*
+            fn patella_flexion_of(&self, flexion: f64) -> g::PatellaFlexionOfJet {
+                let d = |partials: &[u8]| self.patella_flexion(partials, flexion);
+                g::PatellaFlexionOfJet { value: d(&[]), gradient: [d(&[0])], hessian: [[d(&[0, 0])]] }
+            }
+        }
+    };
+}
+
+jets! {
+    femur_medial_path(flexion) -> FemurMedialPathJet = path_jet(flexion);
+    femur_lateral_path(flexion) -> FemurLateralPathJet = path_jet(flexion);
+    patella_medial_path(flexion) -> PatellaMedialPathJet = path_jet(flexion);
+    patella_lateral_path(flexion) -> PatellaLateralPathJet = path_jet(flexion);
+    tibia_medial_gap(x, y, z) -> TibiaMedialGapJet = gap_jet([x, y, z]);
+    tibia_lateral_gap(x, y, z) -> TibiaLateralGapJet = gap_jet([x, y, z]);
+    trochlea_medial_gap(x, y, z) -> TrochleaMedialGapJet = gap_jet([x, y, z]);
+    trochlea_lateral_gap(x, y, z) -> TrochleaLateralGapJet = gap_jet([x, y, z]);
 }
 
 /// A pose near contact at 60° of flexion, with speeds.

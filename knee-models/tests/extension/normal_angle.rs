@@ -15,23 +15,28 @@ fn normal_knee() -> Knee {
     Knee::load(&Files::extension_defaults()).expect("the shipped files load")
 }
 
-/// Checks that `normal` at `p` is the unit gradient of `gap` and that its
-/// first partials are its central differences.
-fn check_normal(normal: impl Fn(&[u8], [f64; 3]) -> [f64; 3], gap: impl Fn(&[u8], [f64; 3]) -> f64, p: [f64; 3]) {
-    let n = normal(&[], p);
-    let grad = [0u8, 1, 2].map(|j| gap(&[j], p));
+/// Checks that `normal` at `p` (its value and gradient) is the unit
+/// gradient of the gap whose gradient is `gap` and that its first partials
+/// are its central differences.
+fn check_normal(
+    normal: impl Fn([f64; 3]) -> ([f64; 3], [[f64; 3]; 3]),
+    gap: impl Fn([f64; 3]) -> [f64; 3],
+    p: [f64; 3],
+) {
+    let (n, partials) = normal(p);
+    let grad = gap(p);
     let length = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
     for i in 0..3 {
         assert!((n[i] - grad[i] / length).abs() < 1e-14, "{n:?} against {grad:?}");
     }
     let e = 1e-6;
-    for j in 0..3 {
+    for (j, d) in partials.iter().enumerate() {
         let shifted = |s: f64| {
             let mut q = p;
             q[j] += s;
-            normal(&[], q)
+            normal(q).0
         };
-        let (plus, minus, d) = (shifted(e), shifted(-e), normal(&[j as u8], p));
+        let (plus, minus) = (shifted(e), shifted(-e));
         for i in 0..3 {
             let fd = (plus[i] - minus[i]) / (2.0 * e);
             assert!(
@@ -41,10 +46,6 @@ fn check_normal(normal: impl Fn(&[u8], [f64; 3]) -> [f64; 3], gap: impl Fn(&[u8]
             );
         }
     }
-    assert!(
-        normal(&[0, 1], p).iter().all(|c| c.is_nan()),
-        "the gap has no third derivatives"
-    );
 }
 
 #[test]
@@ -53,13 +54,19 @@ fn the_normals_are_the_unit_gap_gradients_and_their_partials_are_theirs() {
     // Where a medial condyle's centre stands (a sphere's radius above the
     // plateau, scaled), and near the medial facet at mid-flexion.
     check_normal(
-        |k, p| h.tibia_medial_normal(k, p[0], p[1], p[2]),
-        |k, p| h.tibia_medial_gap(k, p[0], p[1], p[2]),
+        |p| {
+            let j = h.tibia_medial_normal(p[0], p[1], p[2]);
+            (j.value, j.gradient)
+        },
+        |p| h.tibia_medial_gap(p[0], p[1], p[2]).gradient,
         [-0.004, -0.004, -0.0213],
     );
     check_normal(
-        |k, p| h.trochlea_medial_normal(k, p[0], p[1], p[2]),
-        |k, p| h.trochlea_medial_gap(k, p[0], p[1], p[2]),
+        |p| {
+            let j = h.trochlea_medial_normal(p[0], p[1], p[2]);
+            (j.value, j.gradient)
+        },
+        |p| h.trochlea_medial_gap(p[0], p[1], p[2]).gradient,
         [0.03, 0.0, -0.015],
     );
 }

@@ -402,13 +402,10 @@ fn check_gap(s: &SurfaceDef, points: &[Vector3<f64>]) {
             let e = Vector3::ith(k, H);
             let (gp, gm) = (s.gap(&(p + e)).unwrap(), s.gap(&(p - e)).unwrap());
             close(&format!("∂g/∂{k}"), g.d[k], (gp.v - gm.v) / (2.0 * H));
-            close(&format!("∂g/∂{k} (select)"), g.select(&[k as u8]), g.d[k]);
             for j in 0..3 {
                 close(&format!("∂²g/∂{k}∂{j}"), g.dd[(k, j)], (gp.d[j] - gm.d[j]) / (2.0 * H));
-                close("select", g.select(&[k as u8, j as u8]), g.dd[(k, j)]);
             }
         }
-        assert!(g.select(&[3]).is_nan() && g.select(&[0, 1, 2]).is_nan());
     }
 }
 
