@@ -51,12 +51,12 @@ impl Contacts {
     pub fn new(host: &ImplantHost, outputs: &[f64], lambda: &[f64; NC]) -> Contacts {
         let point = |k: usize| [outputs[3 * k], outputs[3 * k + 1], outputs[3 * k + 2]];
         let [m, l] = [point(0), point(1)];
-        let tf_points = [host.tibia_touch(0, m), host.tibia_touch(1, l)];
+        let [(medial_touch, medial_gradient), (lateral_touch, lateral_gradient)] =
+            [host.tibia_contact(0, m), host.tibia_contact(1, l)];
+        let tf_points = [medial_touch, lateral_touch];
         let pf_points = [point(2), point(3)];
-        let (tf_medial, medial_normal) =
-            normal_force(lambda[TF_MEDIAL], host.tibia_medial_gap(m[0], m[1], m[2]).gradient);
-        let (tf_lateral, lateral_normal) =
-            normal_force(lambda[TF_LATERAL], host.tibia_lateral_gap(l[0], l[1], l[2]).gradient);
+        let (tf_medial, medial_normal) = normal_force(lambda[TF_MEDIAL], medial_gradient);
+        let (tf_lateral, lateral_normal) = normal_force(lambda[TF_LATERAL], lateral_gradient);
         let [m, l] = pf_points;
         let pf = [
             normal_force(lambda[PF_MEDIAL], host.trochlea_medial_gap(m[0], m[1], m[2]).gradient).0,

@@ -87,19 +87,23 @@ impl Placed {
         })
     }
 
-    /// Where the contact at `d` touches the surface: `d` itself for a point
-    /// contact, otherwise the foot of the sphere centred at `d`: down by the
-    /// gap onto the offset surface, then the radius along its normal (the
-    /// gap's gradient). NaN where there is no gap.
-    fn touch(&self, d: [f64; 3]) -> [f64; 3] {
-        if self.sphere == 0.0 {
-            return d;
-        }
-        let Some(jet) = self.jet(d) else {
-            return [f64::NAN; 3];
+    /// Where the contact at `d` touches the surface, and the gap's gradient
+    /// there (the contact force's direction), from one evaluation: `d`
+    /// itself for a point contact, otherwise the foot of the sphere centred
+    /// at `d`: down by the gap onto the offset surface, then the radius
+    /// along its normal (the gap's gradient). NaN where there is no gap.
+    fn contact(&self, d: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        let jet = self.jet(d);
+        let gradient = jet.map_or([f64::NAN; 3], |j| j.d.into());
+        let touch = match jet {
+            _ if self.sphere == 0.0 => d,
+            Some(jet) => {
+                let up = self.surface.frame().n.vector();
+                (Vector3::from(d) - up * jet.v - jet.d.normalize() * self.sphere).into()
+            }
+            None => [f64::NAN; 3],
         };
-        let up = self.surface.frame().n.vector();
-        (Vector3::from(d) - up * jet.v - jet.d.normalize() * self.sphere).into()
+        (touch, gradient)
     }
 
     /// The gap at `d` with its gradient and Hessian, as the generated jets
@@ -236,7 +240,13 @@ impl ImplantHost {
     /// point contact, the foot of the condyle's sphere centred at `d`
     /// otherwise.
     pub fn tibia_touch(&self, k: usize, d: [f64; 3]) -> [f64; 3] {
-        self.tibia[k].touch(d)
+        self.tibia[k].contact(d).0
+    }
+
+    /// [`ImplantHost::tibia_touch`], and the plateau's gap gradient at `d`
+    /// (relative to TIBREF, tibia frame), from one evaluation of the gap.
+    pub fn tibia_contact(&self, k: usize, d: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        self.tibia[k].contact(d)
     }
 
     /// For tibiofemoral contact `k` (0 medial, 1 lateral) met by a condyle's
