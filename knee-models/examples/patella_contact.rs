@@ -47,7 +47,7 @@ use std::path::{Path, PathBuf};
 use knee_models::extension::run::{contacts, rest_at, run};
 use knee_models::extension::statics::{flexions, sweep};
 use knee_models::extension::{Contacts, Files, Knee};
-use knee_models::geometry::{GeometryFile, SurfaceDef, polar_coordinates};
+use knee_models::geometry::{GeometryFile, Surface, SurfaceDef, polar_coordinates};
 use knee_models::mesh::{Mesh, read_stl};
 use knee_models::model::extension::NX;
 use knee_models::params::Body;

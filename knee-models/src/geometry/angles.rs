@@ -2,6 +2,7 @@
 
 use nalgebra::Vector3;
 
+use super::gap::Jet3;
 use super::poly::{Jet2, Poly2};
 use super::{Surface, SurfaceFrame, VecJet, normal_call};
 
@@ -71,6 +72,11 @@ impl NormalAngles {
 impl Surface for NormalAngles {
     fn frame(&self) -> &SurfaceFrame {
         &self.frame
+    }
+
+    /// None: the angles give a normal, not a position.
+    fn gap(&self, _: &Vector3<f64>) -> Option<Jet3> {
+        None
     }
 
     fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {

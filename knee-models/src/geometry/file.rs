@@ -44,7 +44,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::design::DesignDef;
-use super::gap::{Foot, Jet3, height_gap, polar_gap, sphere_height_gap};
+use super::gap::{Foot, Jet3};
 use super::poly::{Poly1, Poly2, terms2};
 use super::{
     Axis, BicubicHeight, Edge, NormalAngles, Order, Path, PolarSurface, PolyHeight, PolyPath, Radius, Span, SplinePath,
@@ -259,42 +259,17 @@ impl SurfaceDef {
             SurfaceDef::Polar(s) => s,
         }
     }
-
-    /// The contact gap at body-frame point `p` (see [`Jet3`]): positive outside the
-    /// surface, zero on it. `None` for the angles representation, which has no
-    /// position.
-    pub fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
-        match self {
-            SurfaceDef::Angles(_) => None,
-            SurfaceDef::Height(s) => Some(height_gap(&s.frame, p, |u, w| s.height.jet(u, w))),
-            SurfaceDef::Grid(s) => Some(height_gap(&s.frame, p, |u, w| s.jet(u, w))),
-            SurfaceDef::Polar(s) => Some(polar_gap(s, p)),
-        }
-    }
-
-    /// The gap of a sphere of radius `r` (m) centred at body-frame point `p`
-    /// (see [`Jet3`]): the height of `p` above the surface offset by `r`, zero
-    /// where the sphere touches. Only height fields have it (`None` for the
-    /// other representations, and where the offset surface folds under `p`).
-    pub fn sphere_gap(&self, p: &Vector3<f64>, r: f64) -> Option<Jet3> {
-        self.sphere_gap_near(p, r, None).map(|(jet, _)| jet)
-    }
-
-    /// [`Self::sphere_gap`], its search for the sphere's foot started from
-    /// `hint`, the foot of an earlier call nearby, and the foot found
-    /// returned for the next.
-    pub fn sphere_gap_near(&self, p: &Vector3<f64>, r: f64, hint: Option<&Foot>) -> Option<(Jet3, Foot)> {
-        match self {
-            SurfaceDef::Height(s) => sphere_height_gap(&s.frame, p, r, |u, w| s.height.jet(u, w), hint),
-            SurfaceDef::Grid(s) => sphere_height_gap(&s.frame, p, r, |u, w| s.jet(u, w), hint),
-            SurfaceDef::Angles(_) | SurfaceDef::Polar(_) => None,
-        }
-    }
 }
 
 impl Surface for SurfaceDef {
     fn frame(&self) -> &SurfaceFrame {
         self.inner().frame()
+    }
+    fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
+        self.inner().gap(p)
+    }
+    fn sphere_gap_near(&self, p: &Vector3<f64>, r: f64, hint: Option<&Foot>) -> Option<(Jet3, Foot)> {
+        self.inner().sphere_gap_near(p, r, hint)
     }
     fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
         self.inner().normal(partials, u, w)

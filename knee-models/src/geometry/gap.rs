@@ -11,7 +11,6 @@
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use super::SurfaceFrame;
-use super::polar::PolarSurface;
 use super::poly::Jet2;
 
 /// A scalar field of a body-frame point with its gradient and Hessian.
@@ -57,13 +56,14 @@ pub(crate) fn height_gap(frame: &SurfaceFrame, p: &Vector3<f64>, h: impl Fn(f64,
 }
 
 /// The gap `r - R(φ, w)` of a polar surface at body-frame point `p`, by the
-/// chain rule through `r(u, n)` and `φ(u, n)`.
-pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
-    let l = s.frame.to_local(p);
+/// chain rule through `r(u, n)` and `φ(u, n)`; `radius` gives `R` and its
+/// partials at `(φ, w)`.
+pub(crate) fn polar_gap(frame: &SurfaceFrame, p: &Vector3<f64>, radius: impl Fn(f64, f64) -> Jet2) -> Jet3 {
+    let l = frame.to_local(p);
     let (x, w, y) = (l.x, l.y, l.z);
     let r2 = x * x + y * y;
     let r = r2.sqrt();
-    let big_r = s.radius_jet(y.atan2(x), w);
+    let big_r = radius(y.atan2(x), w);
     // Local order (u, w, n) = (x, w, y); r and φ depend on x and y only.
     let r_d = Vector3::new(x / r, 0.0, y / r);
     let p_d = Vector3::new(-y / r2, 0.0, x / r2);
@@ -102,7 +102,7 @@ pub(crate) fn polar_gap(s: &PolarSurface, p: &Vector3<f64>) -> Jet3 {
             - cross * big_r.uw
             - w_d * w_d.transpose() * big_r.ww,
     }
-    .to_body(&s.frame)
+    .to_body(frame)
 }
 
 /// The gap of a sphere of radius `r` centred at body-frame point `p` against
@@ -195,7 +195,7 @@ fn foot_search(
 }
 
 /// Where a sphere's centre found its foot on a height field, for the next
-/// search nearby (see [`SurfaceDef::sphere_gap_near`](super::SurfaceDef::sphere_gap_near)).
+/// search nearby (see [`Surface::sphere_gap_near`](super::Surface::sphere_gap_near)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Foot {
     /// The foot, local `(u, w)`.

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::gap::{Foot, Jet3, height_gap, sphere_height_gap};
 use super::poly::{Jet2, Poly2};
 use super::{Order, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 
@@ -50,6 +51,14 @@ pub struct PolyHeight {
 impl Surface for PolyHeight {
     fn frame(&self) -> &SurfaceFrame {
         &self.frame
+    }
+
+    fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
+        Some(height_gap(&self.frame, p, |u, w| self.height.jet(u, w)))
+    }
+
+    fn sphere_gap_near(&self, p: &Vector3<f64>, r: f64, hint: Option<&Foot>) -> Option<(Jet3, Foot)> {
+        sphere_height_gap(&self.frame, p, r, |u, w| self.height.jet(u, w), hint)
     }
 
     fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {
@@ -158,6 +167,14 @@ impl Knots {
 impl Surface for BicubicHeight {
     fn frame(&self) -> &SurfaceFrame {
         &self.frame
+    }
+
+    fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
+        Some(height_gap(&self.frame, p, |u, w| self.jet(u, w)))
+    }
+
+    fn sphere_gap_near(&self, p: &Vector3<f64>, r: f64, hint: Option<&Foot>) -> Option<(Jet3, Foot)> {
+        sphere_height_gap(&self.frame, p, r, |u, w| self.jet(u, w), hint)
     }
 
     fn normal(&self, partials: &[u8], u: f64, w: f64) -> [f64; 3] {

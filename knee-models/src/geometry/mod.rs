@@ -13,7 +13,10 @@
 //!   FEMREF). It gives the unit outward normal and,
 //!   where the representation has one, the height of the surface, so that a
 //!   model can use either the seed's velocity-level contact (the normal alone)
-//!   or a position-level one (`dot(pos(P, REF), e_n) = height(u, w)`).
+//!   or a position-level one (`dot(pos(P, REF), e_n) = height(u, w)`); and the
+//!   contact gap of a point, or of a sphere about it, with its gradient and
+//!   Hessian from one evaluation ([`Surface::gap`], [`Surface::sphere_gap_near`]),
+//!   which every design's host answers its contact jets from.
 //! * [`Path`]: a femoral or patellar contact point as a function of flexion.
 //!
 //! The representations are [`NormalAngles`] (the seed's two sequential normal
@@ -163,6 +166,28 @@ pub trait Surface {
 
     /// Whether [`Surface::height`] gives numbers (a position-level contact is possible).
     fn has_height(&self) -> bool;
+
+    /// The contact gap at body-frame point `p` with its gradient and Hessian,
+    /// from one evaluation (see [`Jet3`]): positive outside the surface, zero
+    /// on it. `None` for a representation with no position (the normal
+    /// angles).
+    fn gap(&self, p: &Vector3<f64>) -> Option<Jet3>;
+
+    /// The gap of a sphere of radius `r` (m) centred at body-frame point `p`
+    /// (see [`Jet3`]), its search for the sphere's foot started from `hint`,
+    /// the foot of an earlier call nearby, with the foot found: the height of
+    /// `p` above the surface offset by `r`, zero where the sphere touches.
+    /// `None` where the representation has none (only height fields have
+    /// it) and where the offset surface folds under `p`.
+    fn sphere_gap_near(&self, p: &Vector3<f64>, r: f64, hint: Option<&Foot>) -> Option<(Jet3, Foot)> {
+        let _ = (p, r, hint);
+        None
+    }
+
+    /// [`Surface::sphere_gap_near`] searched from cold, the gap alone.
+    fn sphere_gap(&self, p: &Vector3<f64>, r: f64) -> Option<Jet3> {
+        self.sphere_gap_near(p, r, None).map(|(jet, _)| jet)
+    }
 }
 
 /// A contact point fixed in a body as a function of flexion `θ` (rad), components

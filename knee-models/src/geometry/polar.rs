@@ -24,6 +24,7 @@
 
 use nalgebra::Vector3;
 
+use super::gap::{Jet3, polar_gap};
 use super::poly::{Jet2, Poly2};
 use super::{BicubicHeight, Surface, SurfaceFrame, VecJet, normal_call, normalize};
 
@@ -181,6 +182,10 @@ impl PolarSurface {
 impl Surface for PolarSurface {
     fn frame(&self) -> &SurfaceFrame {
         &self.frame
+    }
+
+    fn gap(&self, p: &Vector3<f64>) -> Option<Jet3> {
+        Some(polar_gap(&self.frame, p, |phi, w| self.radius_jet(phi, w)))
     }
 
     /// The outward normal at `(φ, w)`, along `∂s/∂φ × ∂s/∂w = R e_r - R_φ e_φ - R R_w e_w`.
