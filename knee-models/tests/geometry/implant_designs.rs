@@ -1,6 +1,7 @@
 //! The representative designs' descriptions, `data/implants/designs/*.toml`: each
 //! builds its shipped geometry file byte for byte (so the two cannot drift apart),
-//! every representative file has one, and a bad description names file, key and line.
+//! every representative file has one, a bad description names file, key and line,
+//! and `knee implant balance` places a new design as the shipped ones were placed.
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -157,4 +158,68 @@ fn a_reader_that_stops_early_ends_the_command_quietly() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.status.success(), "{:?}: {stderr}", out.status);
+}
+
+/// A scratch folder holding a copy of the Axiom's description without its
+/// `[placement]`, as a user's new design would be, in a `designs` folder.
+fn scratch_design(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = std::env::temp_dir().join(format!("knee-balance-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("designs")).unwrap();
+    let src = std::fs::read_to_string(library().join("designs/axiom_aclr.toml")).unwrap();
+    let drawn = &src[..src.find("\n[placement]").expect("the shipped Axiom is placed")];
+    let description = dir.join("designs/my_knee.toml");
+    std::fs::write(&description, format!("{drawn}\n")).unwrap();
+    (dir, description)
+}
+
+#[test]
+fn the_balance_command_places_a_new_design_and_builds_it() {
+    // What a user adding a design runs: the description gains its placement,
+    // its comments kept, and the geometry file beside the designs folder is
+    // the one the shipped Axiom's description builds.
+    let (dir, description) = scratch_design("new");
+    let o = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(["implant", "balance", description.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("balanced after") && out.contains("MCL strain"), "{out}");
+    let written = std::fs::read_to_string(&description).unwrap();
+    assert!(written.contains("# restores the Lenhart patella's articular ridge"));
+    let placed = Description::load(&description).unwrap().placement.expect("a placement");
+    let shipped = Description::load(library().join("designs/axiom_aclr.toml"))
+        .unwrap()
+        .placement
+        .unwrap();
+    for (a, b) in [
+        (placed.femur_medial_mm[0], shipped.femur_medial_mm[0]),
+        (placed.femur_lateral_mm[0], shipped.femur_lateral_mm[0]),
+        (placed.tibia_medial_mm, shipped.tibia_medial_mm),
+        (placed.tibia_lateral_mm, shipped.tibia_lateral_mm),
+    ] {
+        assert!((a - b).abs() < 0.01, "{a} mm against the shipped {b} mm");
+    }
+    GeometryFile::load(dir.join("my_knee.toml")).expect("the built geometry loads");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn balancing_on_a_ligament_the_design_removes_is_refused_by_name() {
+    // The NKII UCPE removes both cruciates; the description is left as it was.
+    let dir = std::env::temp_dir().join(format!("knee-balance-pcl-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("designs")).unwrap();
+    let description = dir.join("designs/ucpe.toml");
+    std::fs::copy(library().join("designs/nkii_ucpe.toml"), &description).unwrap();
+    let before = std::fs::read_to_string(&description).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_knee"))
+        .args(["implant", "balance", description.to_str().unwrap(), "--ligament", "PCL"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("`PCL`") && err.contains("keeps"), "{err}");
+    assert_eq!(std::fs::read_to_string(&description).unwrap(), before);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
