@@ -136,8 +136,7 @@ impl<'a> Balance<'a> {
     pub fn new(files: &'a Files, description: &Description, name: &str, ligament: &str) -> Result<Self, BalanceError> {
         let native_file = shipped::shown(&files.implant);
         let native = Knee::load(files)?;
-        let design = description.design.clone();
-        if !(design.keeps(ligament) && native.tissue_file.ligament.iter().any(|b| b.group == ligament)) {
+        if !(description.design.keeps(ligament) && native.tissue_file.ligament.iter().any(|b| b.group == ligament)) {
             return Err(BalanceError::Ligament {
                 group: ligament.into(),
                 tissues: shipped::shown(&files.tissues),

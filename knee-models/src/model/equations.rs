@@ -15,7 +15,7 @@ use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
 use nalgebra::{Isometry3, Vector3};
 
 use super::bend_host::{BendHost, Prescribed};
-use super::tissue_inputs::{Wrenches, relative_to};
+use super::tissue_inputs::{Placed, Wrenches, relative_to};
 use super::{ImplantHost, dkb, extension};
 use crate::params::Body;
 use crate::tissue::{BodyState, BodyStates};
@@ -246,33 +246,35 @@ impl Equations {
         let (q, u) = split(x);
         let mut states = BodyStates::at_rest(*reference, q[extension::coordinate::flexion]);
         let mut place = |body: Body, state: BodyState| *states.get_mut(body) = state;
+        // A frame's and a point's motion from generated module `$m`, at rest
+        // inputs: the modules' types differ, their calls do not.
+        macro_rules! placed {
+            ($m:ident, $p:expr, $host:expr) => {
+                |f, o| -> Placed {
+                    let r = &[0.0; $m::NR];
+                    (
+                        $m::frame_motion($p, $host, 0.0, &q, &u, r, f),
+                        $m::point_motion($p, $host, 0.0, &q, &u, r, o),
+                    )
+                }
+            };
+        }
         match self {
             Equations::Extension(p) => {
-                use extension::{Frame, NR, Point, frame_motion, point_motion};
-                let at = |f, o| {
-                    let r = &[0.0; NR];
-                    (
-                        frame_motion(p, host, 0.0, &q, &u, r, f),
-                        point_motion(p, host, 0.0, &q, &u, r, o),
-                    )
-                };
-                let femur = at(Frame::F, Point::FO);
-                place(Body::Tibia, relative_to(&femur, &at(Frame::T, Point::TO)));
-                place(Body::Pat, relative_to(&femur, &at(Frame::P, Point::PO)));
+                use extension::{Frame, Point};
+                let at = placed!(extension, p, host);
+                place_knee(
+                    &mut place,
+                    &at(Frame::F, Point::FO),
+                    [at(Frame::T, Point::TO), at(Frame::P, Point::PO)],
+                );
             }
             Equations::Bend(p, pre) => {
-                use dkb::{Frame, NR, Point, frame_motion, point_motion};
+                use dkb::{Frame, Point};
                 let host = &BendHost::new(host, pre);
-                let at = |f, o| {
-                    let r = &[0.0; NR];
-                    (
-                        frame_motion(p, host, 0.0, &q, &u, r, f),
-                        point_motion(p, host, 0.0, &q, &u, r, o),
-                    )
-                };
+                let at = placed!(dkb, p, host);
                 let femur = at(Frame::F, Point::FO);
-                place(Body::Tibia, relative_to(&femur, &at(Frame::T, Point::TO)));
-                place(Body::Pat, relative_to(&femur, &at(Frame::P, Point::PO)));
+                place_knee(&mut place, &femur, [at(Frame::T, Point::TO), at(Frame::P, Point::PO)]);
                 // The trunk's frame is the pelvis's reference orientation
                 // turned by the trunk's motion relative to the femur.
                 let mut pelvis = relative_to(&femur, &at(Frame::PV, Point::PVO));
@@ -282,6 +284,13 @@ impl Equations {
         }
         states
     }
+}
+
+/// Places the tibia and the patella, whose frames and origins are
+/// `[tibia, patella]`, relative to the femur placed at `femur`.
+fn place_knee(place: &mut impl FnMut(Body, BodyState), femur: &Placed, [tibia, patella]: [Placed; 2]) {
+    place(Body::Tibia, relative_to(femur, &tibia));
+    place(Body::Pat, relative_to(femur, &patella));
 }
 
 /// Where a model takes each body's resultant: per body (in the order of

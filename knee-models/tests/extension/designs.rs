@@ -1,6 +1,8 @@
 //! The representative designs placed by `knee implant balance`, through the
 //! seated extension from 90° to 0° with the shipped files (issue 21, item 8).
 
+use std::sync::OnceLock;
+
 use knee_models::extension::Files;
 
 use super::run::{Run, assert_whole_extension, run_of};
@@ -11,6 +13,12 @@ fn run(name: &str) -> Run {
         ..Files::extension_defaults()
     };
     run_of(&files, name)
+}
+
+/// The Axiom's run, shared by the tests that read it.
+fn axiom() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| run("axiom_aclr"))
 }
 
 /// The least value of `column` over `run`.
@@ -41,16 +49,16 @@ fn assert_item_8(name: &str, run: &Run) {
 
 #[test]
 fn the_balanced_acl_retaining_designs_extend_from_90_degrees() {
-    for name in ["axiom_aclr", "hermes_aclr", "preproduction_aclr"] {
+    assert_item_8("axiom_aclr", axiom());
+    for name in ["hermes_aclr", "preproduction_aclr"] {
         assert_item_8(name, &run(name));
     }
 }
 
 #[test]
 fn the_axioms_patella_presses_on_both_facets_throughout() {
-    let r = run("axiom_aclr");
     for c in ["pf_medial_bw", "pf_lateral_bw"] {
-        assert!(least(&r, c) > 0.0, "{c} down to {} BW", least(&r, c));
+        assert!(least(axiom(), c) > 0.0, "{c} down to {} BW", least(axiom(), c));
     }
 }
 
