@@ -234,11 +234,16 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
             #(#[doc = #field_docs] pub #fields: f64,)*
         }
 
-        impl Default for Params {
-            #[allow(non_snake_case)]
-            fn default() -> Params {
-                #(#defaults)*
-                Params { #(#fields),* }
+        // In a module of its own, so in a codegen unit of its own when
+        // built incrementally: an edited default recompiles this alone.
+        mod defaults {
+            use super::Params;
+            impl Default for Params {
+                #[allow(non_snake_case)]
+                fn default() -> Params {
+                    #(#defaults)*
+                    Params { #(#fields),* }
+                }
             }
         }
     })
