@@ -117,6 +117,7 @@ fn assemble_fitted(out: &Path, fits: &Path) {
                 .into(),
         }),
         patella: None,
+        bend: None,
     });
     // The natural patella's two contact points: the facet centroids.
     for (name, p) in [
@@ -183,6 +184,7 @@ fn assemble_fitted(out: &Path, fits: &Path) {
             stabiliser_gain: Some(0.0),
             stabiliser_step: Some(0.0),
         }),
+        bend: None,
     });
     write(
         out,

@@ -1,6 +1,7 @@
 //! The seed's Model 2, the weight-bearing deep knee bend: what it needs
 //! beyond the run machinery it shares with the extension
 //! ([`crate::extension`]): where the other leg holds the femoral head
-//! ([`stance`]).
+//! ([`stance`]) and the slack lengths set at that standing start ([`slack`]).
 
+pub mod slack;
 pub mod stance;

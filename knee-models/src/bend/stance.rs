@@ -47,12 +47,19 @@ const HIP_STEP: f64 = 2e-3;
 /// first if the simulation file asks, and returns that rest; a knee that is
 /// not the bend's is left as it is (`None`).
 pub fn place_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
-    // One allowance for the whole search, not one per trial's rest.
-    let limits = knee.simulation.start.clone();
-    budget::within(&limits, || search_hip(knee))
+    place_hip_from(knee, None)
 }
 
-fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
+/// [`place_hip`], the search begun from `from`, an earlier rest of a
+/// nearly equal knee, and its hip (Newton's method converges from a close
+/// pose where the first guess may not).
+pub fn place_hip_from(knee: &mut Knee, from: Option<&Start>) -> Result<Option<Start>, SetupError> {
+    // One allowance for the whole search, not one per trial's rest.
+    let limits = knee.simulation.start.clone();
+    budget::within(&limits, || search_hip(knee, from))
+}
+
+fn search_hip(knee: &mut Knee, from: Option<&Start>) -> Result<Option<Start>, SetupError> {
     let Some(foot_turn) = knee.simulation.prescribed.as_ref().map(|p| p.foot_turn) else {
         return Ok(None);
     };
@@ -65,19 +72,30 @@ fn search_hip(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
         flexion_deg: flexion.to_degrees(),
         message,
     };
-    let first = first_hip_ml(knee, flexion).map_err(&fail)?;
+    let first = match (from, &knee.equations) {
+        (Some(_), Equations::Bend(p, _)) => p.hip_ml,
+        _ => first_hip_ml(knee, flexion).map_err(&fail)?,
+    };
     // One copy of the knee serves every trial, its hip and foot moved each time.
     let mut trial = knee.clone();
-    let (mut rest, mut h) = hold_hip(&mut trial, flexion, first, None).map_err(&fail)?;
+    let (mut rest, mut h) = hold_hip(&mut trial, flexion, first, from).map_err(&fail)?;
     if foot_turn == FootTurn::HipNeutral {
         let f0 = hip_rotation(&trial, &rest);
         // Turning the foot turns the whole leg with it, so turning it back
         // by the hip's turn is nearly the answer.
-        let turned = secant(0.0, f0, (rest, h), -f0, TURN_TOL, |turn, (from, h): &(Start, f64)| {
-            set_turn(&mut trial, turn);
-            let (rest, h) = hold_hip(&mut trial, flexion, *h, Some(from))?;
-            Ok((hip_rotation(&trial, &rest), (rest, h)))
-        })
+        let t0 = turn(&trial);
+        let turned = secant(
+            t0,
+            f0,
+            (rest, h),
+            t0 - f0,
+            TURN_TOL,
+            |turn, (from, h): &(Start, f64)| {
+                set_turn(&mut trial, turn);
+                let (rest, h) = hold_hip(&mut trial, flexion, *h, Some(from))?;
+                Ok((hip_rotation(&trial, &rest), (rest, h)))
+            },
+        )
         .map_err(&fail)?;
         let Some((_, found)) = turned else {
             return Err(fail(format!(
@@ -171,15 +189,30 @@ fn secant<T>(
     Ok(None)
 }
 
-/// Turns the foot of `knee` by `turn` from the simulation file's
-/// `tibia_rotation`.
-fn set_turn(knee: &mut Knee, turn: f64) {
-    let given = knee
-        .simulation
+/// The simulation file's constant `tibia_rotation`.
+fn given_turn(knee: &Knee) -> f64 {
+    knee.simulation
         .prescribed
         .as_ref()
         .and_then(|p| p.tibia_rotation.first().copied())
-        .unwrap_or(0.0);
+        .unwrap_or(0.0)
+}
+
+/// How far the foot of `knee` is turned from the simulation file's
+/// `tibia_rotation` (a knee that stood before keeps its turn).
+fn turn(knee: &Knee) -> f64 {
+    match &knee.equations {
+        Equations::Bend(_, prescribed) => {
+            prescribed.tibia_rotation.coefficients.first().copied().unwrap_or(0.0) - given_turn(knee)
+        }
+        _ => 0.0,
+    }
+}
+
+/// Turns the foot of `knee` by `turn` from the simulation file's
+/// `tibia_rotation`.
+fn set_turn(knee: &mut Knee, turn: f64) {
+    let given = given_turn(knee);
     if let Equations::Bend(_, prescribed) = &mut knee.equations
         && let Some(c) = prescribed.tibia_rotation.coefficients.first_mut()
     {

@@ -11,8 +11,12 @@ use crate::params::tissues::StrainPose;
 
 impl Knee {
     /// Loads and checks every file of `files` and assembles the knee. With
-    /// `strain_pose = "start"` the slack lengths are set at the design's in
-    /// vivo start pose (placed by the geometry alone).
+    /// `strain_pose = "start"` (in the bend the design's `[design.bend]`,
+    /// else the tissue file's) the slack lengths are set where the activity
+    /// starts: the
+    /// extension's at the design's in vivo start pose (placed by the
+    /// geometry alone), the bend's at its standing rest
+    /// ([`crate::bend::slack`]).
     pub fn load(files: &Files) -> Result<Knee, SetupError> {
         Knee::load_with(files, GeometryFile::load(&files.implant)?)
     }
@@ -22,6 +26,10 @@ impl Knee {
     /// balance` tries its placements.
     pub fn load_with(files: &Files, implant: GeometryFile) -> Result<Knee, SetupError> {
         let mut knee = Knee::read(files, implant)?;
+        let design = knee.implant.raw.design.as_ref();
+        if let (Activity::DeepKneeBend, Some(bend)) = (knee.activity(), design.and_then(|d| d.bend.as_ref())) {
+            knee.tissue_file.strain_pose = bend.strain_pose;
+        }
         let fail = |message: String| SetupError::StartPose {
             file: shipped::shown(&files.implant),
             message,
@@ -36,8 +44,10 @@ impl Knee {
             None => None,
         };
         knee.start_pose = x;
-        if let Some(rest) = crate::bend::stance::place_hip(&mut knee)? {
+        if let Some(rest) = crate::bend::slack::stand(&mut knee)? {
+            // Its slack lengths are set there already when it measures its strains at the start.
             knee.start_pose = Some(rest.x);
+            return Ok(knee);
         }
         if knee.tissue_file.strain_pose == StrainPose::Start {
             if knee.start_pose.is_none() {

@@ -25,6 +25,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::params::tissues::StrainPose;
 use crate::params::{Invalid, KeyPath};
 
 /// What a geometry file's design is, as written under `[design]`.
@@ -60,6 +61,23 @@ pub struct DesignDef {
     /// the controller's (`[design.patella]`, see [`PatellaSettings`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub patella: Option<PatellaSettings>,
+    /// The deep knee bend's settings for this design (`[design.bend]`, see
+    /// [`BendSettings`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bend: Option<BendSettings>,
+}
+
+/// A design's own settings for the deep knee bend.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BendSettings {
+    /// Why the design does not take the tissue file's.
+    pub source: String,
+    /// Where the bend measures the tissue file's reference strains of the
+    /// ligaments between femur and tibia, in place of the tissue file's
+    /// `strain_pose`: `"start"` is the leg's standing rest
+    /// ([`crate::bend::slack`]).
+    pub strain_pose: StrainPose,
 }
 
 /// A design's own patellar settings: each given key replaces the subject's
