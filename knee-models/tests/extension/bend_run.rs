@@ -1,5 +1,5 @@
 //! The deep knee bend in motion (`knee simulate dkb`): what holds along a
-//! run however far it gets, on a design that bends well past 60°.
+//! run however far it gets, on the designs that bend well past 60°.
 
 use knee_models::extension::run::{contacts, run, start};
 use knee_models::extension::{Files, Knee};
@@ -7,11 +7,19 @@ use knee_models::model::{NO_LOADS, NQ, NU, dkb, index_of, split};
 
 #[test]
 fn along_the_bend_the_mass_centre_stays_over_the_foot_and_the_flexion_on_course() {
+    // The ACL-R designs, their tibiofemoral slack lengths set at the
+    // standing rest (`bend::slack`), which before ended two of them by 8.5°.
+    for design in ["axiom_aclr", "hermes_aclr", "preproduction_aclr"] {
+        along_the_bend(design);
+    }
+}
+
+fn along_the_bend(design: &str) {
     let files = Files {
-        implant: Files::implant_path("hermes_aclr"),
+        implant: Files::implant_path(design),
         ..Files::bend_defaults()
     };
-    let knee = Knee::load(&files).expect("the Hermes stands");
+    let knee = Knee::load(&files).unwrap_or_else(|e| panic!("{design} stands: {e}"));
     let s = start(&knee).expect("a rest");
     let motion = knee_models::extension::run::motion(&knee);
     let centre = index_of(&dkb::OUTPUTS, "mass_centre.x in N");
@@ -34,12 +42,62 @@ fn along_the_bend_the_mass_centre_stays_over_the_foot_and_the_flexion_on_course(
         worst_error = worst_error.max((sample.x[0] - desired).abs().to_degrees());
         reached = reached.max(sample.x[0].to_degrees());
     });
-    assert!(seated > 100 && reached > 30.0, "{seated} samples, to {reached}°");
+    assert!(
+        seated > 100 && reached > 30.0,
+        "{design}: {seated} samples, to {reached}°"
+    );
     assert!(
         behind.is_empty(),
-        "the mass centre leaves the foot: {:?}",
+        "{design}: the mass centre leaves the foot: {:?}",
         &behind[..behind.len().min(5)]
     );
     // The issue's bound on the flexion error (the seed's worst was 0.77°, L993).
-    assert!(worst_error < 1.0, "flexion error {worst_error}° by {reached}°");
+    assert!(
+        worst_error < 1.0,
+        "{design}: flexion error {worst_error}° by {reached}°"
+    );
+}
+
+#[test]
+#[ignore = "issue 22, item 1: no design reaches 140 deg yet. The ACL-R designs stop at 77-81 deg, \
+            where the femur slides forward on the insert as the patellar ligament's pull on the \
+            tibia turns posterior, the Medial Pivot at 80 deg the same way, the normal knee at \
+            11 deg where its medial sphere conforms to the plateau, the NKII UCPE at its start \
+            and the NKII CPE and Teletibia cannot stand at 5 deg (docs/validation.md)"]
+fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
+    let designs = [
+        "normal",
+        "medial_pivot",
+        "nkii_cpe",
+        "nkii_ucpe",
+        "axiom_aclr",
+        "hermes_aclr",
+        "preproduction_aclr",
+        "teletibia",
+    ];
+    for design in designs {
+        let files = Files {
+            implant: Files::implant_path(design),
+            ..Files::bend_defaults()
+        };
+        let knee = Knee::load(&files).unwrap_or_else(|e| panic!("{design} stands: {e}"));
+        let s = start(&knee).expect("a rest");
+        let motion = knee_models::extension::run::motion(&knee);
+        let (mut errors, mut least) = (Vec::new(), f64::INFINITY);
+        let result = run(&knee, &s, |sample| {
+            let c = contacts(&knee, sample);
+            least = c.tf.iter().fold(least, |m, f| m.min(*f));
+            errors.push((sample.x[0] - motion.at(sample.t).0).abs().to_degrees());
+        });
+        assert!(result.is_ok(), "{design}: {:?}", result.err());
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        let max = errors.iter().fold(0.0f64, |m, e| m.max(*e));
+        // The issue's bounds: every tibiofemoral contact compressive, the
+        // flexion error's mean within 0.2°, its largest within 1°.
+        assert!(least > 0.0, "{design}: least tibiofemoral force {least} N");
+        assert!(
+            mean <= 0.2 && max <= 1.0,
+            "{design}: flexion error mean {mean}°, max {max}°"
+        );
+    }
 }

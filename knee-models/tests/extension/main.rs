@@ -4,6 +4,7 @@
 
 mod balance;
 mod bend_run;
+mod bend_slack;
 mod bend_stance;
 mod calibrate;
 mod control;
