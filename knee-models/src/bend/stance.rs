@@ -39,6 +39,10 @@ const TURN_TOL: f64 = 1e-9;
 /// The secant iterations allowed in each search.
 const ITERATIONS: usize = 30;
 
+/// How far below the first flexion a stand that finds no rest there from
+/// the first guess begins, rad.
+const WALK_STEP: f64 = 1.0 * std::f64::consts::PI / 180.0;
+
 /// The first step of the hip's secant search, m.
 const HIP_STEP: f64 = 2e-3;
 
@@ -138,7 +142,17 @@ fn hold_hip(trial: &mut Knee, flexion: f64, h0: f64, from: Option<&Start>) -> Re
         if let Equations::Bend(p, _) = &mut trial.equations {
             p.hip_ml = h;
         }
-        let rest = rest_at(trial, flexion, from)?;
+        let rest = match (rest_at(trial, flexion, from), from) {
+            (Ok(rest), _) => rest,
+            // No first guess converges at this flexion (the Hermes' at 5°
+            // with the in vivo patellar flexion, 2026-12-25, though it rests
+            // at 4° and walks on to 7°): stand a step lower and walk up.
+            (Err(e), None) => {
+                let below = rest_at(trial, flexion - WALK_STEP, None).map_err(|_| e)?;
+                rest_at(trial, flexion, Some(&below))?
+            }
+            (Err(e), Some(_)) => return Err(e),
+        };
         let sample = rest.sample(trial).map_err(|e| RunError::Failed {
             t: 0.0,
             flexion_deg: flexion.to_degrees(),
