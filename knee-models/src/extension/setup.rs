@@ -269,22 +269,21 @@ impl Knee {
 
 /// A design's own patellar settings (`[design.patella]`) in place of the
 /// subject's and controller's: the one place a run takes them, so that the
-/// host, the start and the controller all see the same. The patella's
-/// flexion is the design's in every activity; its stabiliser settings were
-/// tuned on the extension and apply there only, the bend's controller file
-/// keeping its own.
+/// host, the start and the controller all see the same. They were tuned
+/// on the extension and apply there only: the bend keeps the subject's in
+/// vivo patellar flexion and its controller file's stabiliser.
 pub fn apply_design_settings(
     design: &DesignDef,
     activity: Activity,
     subject: &mut Subject,
     controller: &mut ControllerFile,
 ) {
+    if activity != Activity::Extension {
+        return;
+    }
     if let Some(p) = &design.patella {
         if let Some(f) = &p.flexion {
             subject.kinematics.patella_flexion = f.clone();
-        }
-        if activity != Activity::Extension {
-            return;
         }
         if let Some(g) = p.stabiliser_gain {
             controller.patella.gain = g;

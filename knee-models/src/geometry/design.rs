@@ -82,7 +82,8 @@ pub struct BendSettings {
 
 /// A design's own patellar settings: each given key replaces the subject's
 /// (`kinematics.patella_flexion`) or the controller file's (`patella.gain`,
-/// `patella.step`) for runs of this design.
+/// `patella.step`) for this design's extension, where they were tuned; its
+/// bend keeps the subject's in vivo patellar flexion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PatellaSettings {

@@ -1,6 +1,6 @@
 //! A design's own patellar settings (`[design.patella]`): where a design file
-//! gives them, its knee runs with them; where it does not, with the subject's
-//! and the controller's.
+//! gives them, its extension runs with them; where it does not, and in the
+//! bend, with the subject's and the controller's.
 
 use knee_models::extension::{Files, apply_design_settings};
 use knee_models::geometry::GeometryFile;
@@ -44,15 +44,17 @@ fn a_design_with_settings_replaces_only_what_it_gives() {
         ..DesignDef::default()
     };
     let (mut bend_subject, mut bend_controller) = (subject.clone(), controller.clone());
+    let s0 = subject.clone();
     apply_design_settings(&design, Activity::Extension, &mut subject, &mut controller);
     assert_eq!(subject.kinematics.patella_flexion, vec![0.0, 0.8]);
     assert_eq!(controller.patella.gain, 0.0);
     assert_eq!(controller.patella.step, c0.patella.step);
     assert_eq!(controller.flexion, c0.flexion);
     assert_eq!(controller.quadriceps, c0.quadriceps);
-    // The stabiliser was tuned on the extension; the bend keeps its own.
+    // Both were tuned on the extension; the bend keeps the subject's in
+    // vivo patellar flexion and its own stabiliser.
     apply_design_settings(&design, Activity::DeepKneeBend, &mut bend_subject, &mut bend_controller);
-    assert_eq!(bend_subject.kinematics.patella_flexion, vec![0.0, 0.8]);
+    assert_eq!(bend_subject, s0);
     assert_eq!(bend_controller, c0);
 }
 
