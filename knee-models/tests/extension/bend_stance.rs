@@ -180,9 +180,9 @@ fn the_acl_retaining_designs_stand_with_the_patella_seated() {
 }
 
 #[test]
-#[ignore = "issue 22: placed by `knee implant balance`, the NKII CPE finds no standing rest at 5 deg \
-            (the contacts cannot be closed while it settles) and the UCPE stands with a tensile \
-            contact; drawn on the joint line they stood"]
+#[ignore = "issue 22: placed by `knee implant balance`, the NKII designs stand with a tensile \
+            patellofemoral contact (CPE medial -0.005 BW, since the stand walks up from 4 deg; \
+            UCPE -0.037 BW); drawn on the joint line they stood"]
 fn the_natural_knee_ii_designs_stand_with_the_patella_seated() {
     assert_stands_seated(&["nkii_cpe", "nkii_ucpe"]);
 }
