@@ -6,7 +6,10 @@
 //! generated equations' constrained solve, and the whole `Leg::rhs` the
 //! integrator calls; one tibial contact's gap, point and sphere; and the
 //! normal knee's whole extension, its start and its motion (the run
-//! `knee simulate extension` times, less writing the record). Time is the
+//! `knee simulate extension` times, less writing the record); and each
+//! shipped design's deep knee bend, its standing start and its motion as
+//! far as it goes (`knee simulate dkb --implant NAME`), with the run's
+//! steps and right-hand sides printed beside it. Time is the
 //! benchmark thread's CPU time (the machines are shared; see the root
 //! crate's `benches/rhs.rs`). The leg's rows alternate between the start and
 //! the start a nanoradian further flexed: the leg and its contacts keep
@@ -16,7 +19,7 @@
 use cpu_time::ThreadTime;
 use criterion::Criterion;
 use kane_runtime::Dynamics;
-use knee_models::extension::run::{run, start};
+use knee_models::extension::run::{RunError, run, start};
 use knee_models::extension::{Files, Knee, Leg};
 use knee_models::geometry::{GeometryFile, Surface};
 use knee_models::model::extension as g;
@@ -56,6 +59,7 @@ fn main() {
     }
     bench_gaps(&mut c);
     bench_run(&mut c);
+    bench_bends(&mut c);
     c.final_summary();
 }
 
@@ -72,6 +76,50 @@ fn bench_run(c: &mut Criterion) {
     group.bench_function("motion", |b| {
         b.iter_custom(|n| cpu_time(n, || drop(black_box(run(&knee, black_box(&s), |_| ())))))
     });
+    group.finish();
+}
+
+/// Each shipped design's deep knee bend from its standing start, start and
+/// motion together; a design that does not stand is reported and skipped.
+/// A bend that stops early is timed to where it stops, and says so.
+fn bench_bends(c: &mut Criterion) {
+    let mut group = c.benchmark_group("deep knee bend, start and motion");
+    group.sample_size(10);
+    for name in Files::shipped_designs() {
+        let files = Files {
+            implant: Files::implant_path(&name),
+            ..Files::bend_defaults()
+        };
+        let knee = match Knee::load(&files).map_err(|e| e.to_string()).and_then(|k| {
+            start(&k).map_err(|e| e.to_string())?;
+            Ok(k)
+        }) {
+            Ok(knee) => knee,
+            Err(e) => {
+                eprintln!("deep knee bend, {name}: not timed, it does not stand: {e}");
+                continue;
+            }
+        };
+        let bend = || start(&knee).ok().map(|s| run(&knee, &s, |_| ()));
+        let (flexion, stats) = match bend().expect("it stood above") {
+            Ok(summary) => (knee.simulation.activity.end_flexion_deg, Some(summary)),
+            Err(RunError::Failed { flexion_deg, stats, .. }) => (flexion_deg, stats.map(|s| *s)),
+            Err(e) => panic!("deep knee bend, {name}: {e}"),
+        };
+        match stats {
+            Some(s) => eprintln!(
+                "deep knee bend, {name}: to {flexion:.1}°, {} steps ({} rejected), {} right-hand sides, {:.1} us each",
+                s.steps,
+                s.rejected,
+                s.rhs_evaluations,
+                1e6 * s.rhs_seconds / s.rhs_evaluations.max(1) as f64
+            ),
+            None => eprintln!("deep knee bend, {name}: to {flexion:.1}° (a failed step: no counts)"),
+        }
+        group.bench_function(name.as_str(), |b| {
+            b.iter_custom(|n| cpu_time(n, || drop(black_box(bend()))))
+        });
+    }
     group.finish();
 }
 
