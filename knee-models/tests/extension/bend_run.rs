@@ -59,11 +59,41 @@ fn along_the_bend(design: &str) {
 }
 
 #[test]
-#[ignore = "issue 22, item 1: no design reaches 140 deg yet. The ACL-R designs stop at 77-81 deg, \
-            where the femur slides forward on the insert as the patellar ligament's pull on the \
-            tibia turns posterior, the Medial Pivot at 80 deg the same way, the normal knee at \
-            11 deg where its medial sphere conforms to the plateau, the NKII UCPE at its start \
-            and the NKII CPE and Teletibia cannot stand at 5 deg (docs/validation.md)"]
+fn the_normal_knee_bends_past_where_its_medial_sphere_conformed_to_the_plateau() {
+    // With a 20 mm medial sphere the bend stopped at 11°, where the plateau's
+    // rise by the spine is about as concave as the sphere and the offset
+    // surface folds (implants/normal.toml). The 18 mm sphere, the condyle's
+    // own least radius, keeps clear of that: its offset area ratio stays above
+    // the 0.05 at which a failed run reports conformity (extension::run).
+    let knee = Knee::load(&Files {
+        implant: Files::implant_path("normal"),
+        ..Files::bend_defaults()
+    })
+    .expect("the normal knee stands");
+    let s = start(&knee).expect("a rest");
+    let (mut least, mut reached) = (f64::INFINITY, 0.0f64);
+    let _ = run(&knee, &s, |sample| {
+        if contacts(&knee, sample).tf.iter().any(|f| *f <= 0.0) {
+            return;
+        }
+        let (q, _) = split(&sample.x);
+        // Evaluating the constraints leaves each sphere's foot at this state.
+        knee.equations.position_constraints(&knee.host, sample.t, &q);
+        if let Some(ratio) = knee.host.tibia_offset_area_ratio(0) {
+            least = least.min(ratio);
+        }
+        reached = reached.max(sample.x[0].to_degrees());
+    });
+    assert!(reached > 30.0, "the normal knee bends to {reached}° only");
+    assert!(least > 0.05, "the medial sphere's offset area ratio falls to {least}");
+}
+
+#[test]
+#[ignore = "issue 22, item 1: no design reaches 140 deg yet. The Medial Pivot and Hermes stop at \
+            136 and 128 deg, the femur sliding forward as the patellar ligament's force runs away; \
+            the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away; \
+            the normal knee at 126 deg, its quadriceps saturated as the patellar ligament slackens; \
+            the NKII UCPE at its start and the Teletibia cannot stand at 5 deg (docs/validation.md)"]
 fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
     let designs = [
         "normal",
