@@ -5,12 +5,14 @@
 use super::setup::{Files, Knee, SetupError};
 use super::start_pose::place;
 use crate::geometry::GeometryFile;
-use crate::params::shipped;
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
+use crate::params::{KeyPath, shipped};
 
 impl Knee {
-    /// Loads and checks every file of `files` and assembles the knee. With
+    /// Loads and checks every file of `files` and assembles the knee. A
+    /// bend starts from the design's `[design.bend] start_flexion_deg` if it
+    /// gives one. With
     /// `strain_pose = "start"` (in the bend the design's `[design.bend]`,
     /// else the tissue file's) the slack lengths are set where the activity
     /// starts: the
@@ -27,8 +29,21 @@ impl Knee {
     pub fn load_with(files: &Files, implant: GeometryFile) -> Result<Knee, SetupError> {
         let mut knee = Knee::read(files, implant)?;
         let design = knee.implant.raw.design.as_ref();
-        if let (Activity::DeepKneeBend, Some(bend)) = (knee.activity(), design.and_then(|d| d.bend.as_ref())) {
-            knee.tissue_file.strain_pose = bend.strain_pose;
+        if let (Activity::DeepKneeBend, Some(bend)) = (knee.activity(), design.and_then(|d| d.bend.clone())) {
+            if let Some(pose) = bend.strain_pose {
+                knee.tissue_file.strain_pose = pose;
+            }
+            if let Some(start) = bend.start_flexion_deg {
+                let end = knee.simulation.activity.end_flexion_deg;
+                if start >= end {
+                    let key = KeyPath::root().key("design").key("bend").key("start_flexion_deg");
+                    return Err(knee
+                        .implant
+                        .invalid(key, format!("{start}° is not below the bend's end, {end}°"))
+                        .into());
+                }
+                knee.simulation.activity.start_flexion_deg = start;
+            }
         }
         let fail = |message: String| SetupError::StartPose {
             file: shipped::shown(&files.implant),

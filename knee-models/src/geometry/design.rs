@@ -77,7 +77,13 @@ pub struct BendSettings {
     /// ligaments between femur and tibia, in place of the tissue file's
     /// `strain_pose`: `"start"` is the leg's standing rest
     /// ([`crate::bend::slack`]).
-    pub strain_pose: StrainPose,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strain_pose: Option<StrainPose>,
+    /// The flexion the bend starts from, degrees, in place of the
+    /// simulation file's `start_flexion_deg`: for a design whose leg has no
+    /// standing rest there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_flexion_deg: Option<f64>,
 }
 
 /// A design's own patellar settings: each given key replaces the subject's
@@ -202,6 +208,17 @@ impl DesignDef {
                 {
                     return fail(at.key(key), format!("{v} must not be negative"));
                 }
+            }
+        }
+        if let Some(b) = &self.bend {
+            let at = at.key("bend");
+            if b.source.trim().is_empty() {
+                return fail(at.key("source"), "is empty: say why the design has its own".into());
+            }
+            if let Some(v) = b.start_flexion_deg
+                && !(0.0..=150.0).contains(&v)
+            {
+                return fail(at.key("start_flexion_deg"), format!("{v} is outside 0-150 degrees"));
             }
         }
         Ok(())

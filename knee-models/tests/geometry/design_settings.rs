@@ -87,3 +87,17 @@ fn a_negative_stabiliser_gain_is_refused_with_its_key() {
     let e = GeometryFile::parse(&bad, "bad.toml").unwrap_err().to_string();
     assert!(e.contains("design.patella.stabiliser_gain"), "{e}");
 }
+
+#[test]
+fn a_bend_start_outside_0_to_150_degrees_is_refused_with_its_key_and_line() {
+    let path = Files::implant_path("teletibia");
+    let text = shipped::read_to_string(&path).unwrap();
+    let bad = text.replacen("start_flexion_deg = 10.0", "start_flexion_deg = -10.0", 1);
+    assert_ne!(bad, text);
+    let e = GeometryFile::parse(&bad, "bad.toml").unwrap_err().to_string();
+    assert!(e.contains("design.bend.start_flexion_deg"), "{e}");
+    let line = 1 + bad[..bad.find("start_flexion_deg = -10.0").unwrap()]
+        .matches('\n')
+        .count();
+    assert!(e.contains(&format!(":{line}")), "{e}");
+}
