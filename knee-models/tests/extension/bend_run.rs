@@ -93,7 +93,8 @@ fn the_normal_knee_bends_past_where_its_medial_sphere_conformed_to_the_plateau()
             136 and 128 deg, the femur sliding forward as the patellar ligament's force runs away; \
             the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away; \
             the normal knee at 126 deg, its quadriceps saturated as the patellar ligament slackens; \
-            the NKII UCPE at its start and the Teletibia cannot stand at 5 deg (docs/validation.md)"]
+            the Teletibia, from 10 deg, at 126.5 deg, its tilt running away; the NKII UCPE at its \
+            start (docs/validation.md)"]
 fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
     let designs = [
         "normal",

@@ -180,6 +180,24 @@ fn the_acl_retaining_designs_stand_with_the_patella_seated() {
 }
 
 #[test]
+fn the_teletibia_stands_seated_at_its_designs_first_flexion() {
+    // Without its cruciates it has no standing rest below about 7.1°; its
+    // `[design.bend]` starts the bend at 10° instead of the simulation's 5°.
+    assert_stands_seated(&["teletibia"]);
+    let knee = Knee::load(&Files {
+        implant: Files::implant_path("teletibia"),
+        ..Files::bend_defaults()
+    })
+    .expect("the Teletibia stands");
+    let s = start(&knee).expect("rests");
+    assert!(
+        (s.x[0].to_degrees() - 10.0).abs() < 1e-9,
+        "starts at {}°",
+        s.x[0].to_degrees()
+    );
+}
+
+#[test]
 #[ignore = "issue 22: placed by `knee implant balance`, the NKII designs stand with a tensile \
             patellofemoral contact (CPE medial -0.005 BW, since the stand walks up from 4 deg; \
             UCPE -0.037 BW); drawn on the joint line they stood"]
