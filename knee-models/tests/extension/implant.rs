@@ -136,9 +136,12 @@ fn the_normal_knee_projects_from_extension_to_90_degrees_with_the_patella_on_the
     // projection from this rough guess swings the tibia off the plateaus,
     // where a condyle's sphere has no foot point; the patella is what is
     // tested here.
-    let text = std::fs::read_to_string(format!("{}/data/implants/normal.toml", env!("CARGO_MANIFEST_DIR")))
+    let text: String = std::fs::read_to_string(format!("{}/data/implants/normal.toml", env!("CARGO_MANIFEST_DIR")))
         .expect("reads")
-        .replace("condyle_radius = 0.02\n", "");
+        .lines()
+        .filter(|line| !line.starts_with("condyle_radius"))
+        .map(|line| format!("{line}\n"))
+        .collect();
     let file = GeometryFile::parse(&text, "normal.toml").expect("parses");
     let host = ImplantHost::new(&file, scale, &(&p).into(), pf).expect("a complete geometry");
     let model = g::Model {
