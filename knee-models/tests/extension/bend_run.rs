@@ -1,7 +1,7 @@
 //! The deep knee bend in motion (`knee simulate dkb`): what holds along a
 //! run however far it gets, on the designs that bend well past 60°.
 
-use knee_models::extension::run::{contacts, run, start};
+use knee_models::extension::run::{Start, contacts, run, start};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::{NO_LOADS, NQ, NU, dkb, index_of, split};
 
@@ -14,13 +14,20 @@ fn along_the_bend_the_mass_centre_stays_over_the_foot_and_the_flexion_on_course(
     }
 }
 
-fn along_the_bend(design: &str) {
+/// `design`'s knee in the bend with the shipped files, and its standing
+/// start.
+fn standing(design: &str) -> (Knee, Start) {
     let files = Files {
         implant: Files::implant_path(design),
         ..Files::bend_defaults()
     };
     let knee = Knee::load(&files).unwrap_or_else(|e| panic!("{design} stands: {e}"));
-    let s = start(&knee).expect("a rest");
+    let s = start(&knee).unwrap_or_else(|e| panic!("{design} rests: {e}"));
+    (knee, s)
+}
+
+fn along_the_bend(design: &str) {
+    let (knee, s) = standing(design);
     let motion = knee_models::extension::run::motion(&knee);
     let centre = index_of(&dkb::OUTPUTS, "mass_centre.x in N");
     let (mut seated, mut worst_error, mut reached) = (0usize, 0.0f64, 0.0f64);
@@ -65,12 +72,7 @@ fn the_normal_knee_bends_past_where_its_medial_sphere_conformed_to_the_plateau()
     // surface folds (implants/normal.toml). The 18 mm sphere, the condyle's
     // own least radius, keeps clear of that: its offset area ratio stays above
     // the 0.05 at which a failed run reports conformity (extension::run).
-    let knee = Knee::load(&Files {
-        implant: Files::implant_path("normal"),
-        ..Files::bend_defaults()
-    })
-    .expect("the normal knee stands");
-    let s = start(&knee).expect("a rest");
+    let (knee, s) = standing("normal");
     let (mut least, mut reached) = (f64::INFINITY, 0.0f64);
     let _ = run(&knee, &s, |sample| {
         if contacts(&knee, sample).tf.iter().any(|f| *f <= 0.0) {
@@ -107,12 +109,7 @@ fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
         "teletibia",
     ];
     for design in designs {
-        let files = Files {
-            implant: Files::implant_path(design),
-            ..Files::bend_defaults()
-        };
-        let knee = Knee::load(&files).unwrap_or_else(|e| panic!("{design} stands: {e}"));
-        let s = start(&knee).expect("a rest");
+        let (knee, s) = standing(design);
         let motion = knee_models::extension::run::motion(&knee);
         let (mut errors, mut least) = (Vec::new(), f64::INFINITY);
         let result = run(&knee, &s, |sample| {
