@@ -64,9 +64,9 @@ fn the_axioms_patella_presses_on_both_facets_throughout() {
 
 #[test]
 #[ignore = "issue 21 item 8: the Hermes and pre-production ACL-R's medial patellofemoral contact \
-            turns tensile (-0.0013 and -0.0010 BW) over the last 0.3 deg, the NKII CPE's stops the \
-            run at 5.4 deg and the UCPE's at 37.9 deg (the patella tilted -44 deg), and the \
-            Teletibia has no rest at 90 deg"]
+            turns tensile (-0.0018 and -0.0017 BW) over the last 0.3 deg, the NKII CPE's stops the \
+            run at 5.6 deg and the UCPE's at 41.3 deg (the patella tilted), and the Teletibia has \
+            no rest at 90 deg"]
 fn every_design_extends_from_90_degrees_with_every_contact_compressive() {
     for name in Files::shipped_designs() {
         let r = run(&name);

@@ -74,9 +74,9 @@ fn the_forces_at_60_30_and_0_degrees_do_not_depend_on_the_rate() {
 }
 
 #[test]
-#[ignore = "issue 21 item 2, not met at 0 deg: the tibiofemoral force is 0.99 BW at 15 deg/s and \
-            1.07 at 45, the screw-home 0.9 deg behind at speed against the joint's rotational damper \
-            (docs/validation.md, Slower extensions)"]
+#[ignore = "issue 21 item 2, not met at 0 deg: the tibiofemoral force is 0.98 BW at 15 deg/s and \
+            1.06 at 45 (0.078 apart), the screw-home 0.9 deg behind at speed against the joint's \
+            rotational damper (docs/validation.md, Slower extensions)"]
 fn the_tibiofemoral_force_at_full_extension_does_not_depend_on_the_rate() {
     let d = rate_difference("tf_total_bw", 0.0);
     assert!(d <= 0.05, "15 and 45°/s differ by {d:.3} BW at 0°");
