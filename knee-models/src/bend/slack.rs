@@ -24,7 +24,7 @@ use crate::extension::setup::{Knee, SetupError};
 use crate::params::Body;
 use crate::params::shipped;
 use crate::params::tissues::StrainPose;
-use crate::tissue::{ElementKind, TissueSet};
+use crate::tissue::ElementKind;
 
 /// Stands the bend's leg at its first flexion ([`stance::place_hip`]) and,
 /// when its strains are measured at the start (the design's
@@ -38,12 +38,12 @@ pub fn stand(knee: &mut Knee) -> Result<Option<Start>, SetupError> {
     if knee.tissue_file.strain_pose != StrainPose::Start {
         return Ok(Some(rest));
     }
-    let at_rest =
-        TissueSet::build_at(&knee.tissue_file, &knee.subject, &knee.body_states(&rest.x)).map_err(|error| {
-            SetupError::Tissues {
-                file: shipped::shown(&knee.files.tissues),
-                error,
-            }
+    knee.start_pose = Some(rest.x);
+    let at_rest = knee
+        .build_tissues(&knee.tissue_file)
+        .map_err(|error| SetupError::Tissues {
+            file: shipped::shown(&knee.files.tissues),
+            error,
         })?;
     for (element, set_at_rest) in knee.tissues.elements.iter_mut().zip(at_rest.elements) {
         let bodies = [element.path.origin.body, element.path.insertion.body];
