@@ -37,6 +37,18 @@ pub(super) const PF_MEDIAL: usize = multiplier::pf_medial;
 pub(super) const PF_LATERAL: usize = multiplier::pf_lateral;
 pub(super) const PATELLA_DRIVE: usize = multiplier::patella_drive;
 
+/// The four contacts' multiplier rows: tibiofemoral medial and lateral,
+/// then patellofemoral medial and lateral.
+pub(super) const FORCE_ROWS: [usize; 4] = [TF_MEDIAL, TF_LATERAL, PF_MEDIAL, PF_LATERAL];
+
+/// Whether every contact force in multipliers `lambda` is compressive or
+/// zero: a normal force is its multiplier times a gradient's norm
+/// ([`normal_force`]), so its sign is the multiplier's, known without the
+/// contact points.
+pub fn none_tensile(lambda: &[f64; NC]) -> bool {
+    FORCE_ROWS.iter().all(|&k| lambda[k] >= 0.0)
+}
+
 /// The normal force of a contact whose multiplier is `lambda`, on a
 /// surface whose gap has the gradient `grad` at the contact, `λ |∇g|`, and
 /// the gradient's direction.

@@ -18,7 +18,7 @@ use kane_runtime::integrate::{Integrator, Rk4};
 use kane_runtime::{Dynamics, ProjectError, Residuals, Sample, Simulation, SolveError};
 use serde::Serialize;
 
-use super::contact::{ML, PF_LATERAL, PF_MEDIAL, TF_LATERAL, TF_MEDIAL};
+use super::contact::{FORCE_ROWS, ML};
 use super::flexion_control::FlexionController;
 use super::leg::{Leg, ND};
 use super::pose::constrain_speeds;
@@ -161,7 +161,7 @@ impl Drift {
     fn observe(&mut self, knee: &Knee, residuals: Residuals, s: &Sample<NX, NC, ND>) {
         let (q, _) = split(&s.x);
         let (rows, _) = knee.equations.position_constraints(&knee.host, s.t, &q);
-        for (m, row) in self.gap.iter_mut().zip([TF_MEDIAL, TF_LATERAL, PF_MEDIAL, PF_LATERAL]) {
+        for (m, row) in self.gap.iter_mut().zip(FORCE_ROWS) {
             *m = m.max(rows[row].abs());
         }
         self.ml = self.ml.max(rows[ML].abs());

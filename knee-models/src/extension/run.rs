@@ -5,7 +5,7 @@ use kane_runtime::integrate::Integrator;
 use kane_runtime::{Dynamics, INTERRUPTED, Sample, SimError, Simulation, SolveError, Summary};
 
 use super::budget;
-use super::contact::Contacts;
+use super::contact::{Contacts, none_tensile};
 use super::flexion_control::{FlexionController, Motion};
 use super::leg::{Leg, ND, drive_array};
 use super::pose::{
@@ -326,6 +326,12 @@ fn drive(
         .control(knee.controller.flexion.period, |s| controller.update(s.t, &s.x, &s.dx))
         .stop_when(END, move |s| direction * (s.x[FLEXION] - end))
         .stop_when(TENSILE, |s| {
+            // The driver reads an event's sign alone, and that is negative
+            // while no force is tensile: the contact points, which cost
+            // about two right-hand sides, are then not needed.
+            if none_tensile(&s.lambda) {
+                return -tensile;
+            }
             let c = contacts(knee, s);
             let least = c.tf.iter().chain(&c.pf).fold(f64::INFINITY, |m, f| m.min(*f));
             -(least + tensile)

@@ -6,8 +6,10 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use knee_models::extension::contact::none_tensile;
 use knee_models::extension::output::{RunSummary, simulate};
-use knee_models::extension::{Files, Knee};
+use knee_models::extension::{Contacts, Files, Knee, run};
+use knee_models::model::{CONTACT_OUTPUTS, NC, NO_LOADS, NQ, NU, split};
 use knee_models::report::TIMESERIES_FILE;
 
 pub(crate) struct Run {
@@ -101,6 +103,35 @@ fn every_contact_pushes_throughout() {
     for (name, least) in least_contacts(normal_run()) {
         assert!(least > 0.0, "{name} down to {least} BW");
     }
+}
+
+#[test]
+fn a_tensile_contact_is_known_from_the_multipliers_signs() {
+    // The run's tensile check reads the multipliers' signs alone while none
+    // is negative: with any one multiplier turned round, a contact force is
+    // tensile exactly when `none_tensile` says so.
+    let mut knee = Knee::load(&Files::extension_defaults()).expect("the shipped files load");
+    knee.simulation.activity.end_flexion_deg = 88.0;
+    let start = run::start(&knee).expect("a static start");
+    let mut checked = 0;
+    run::run(&knee, &start, |s| {
+        let (q, u) = split(&s.x);
+        let ud: [f64; NU] = std::array::from_fn(|i| s.dx[NQ + i]);
+        let out = knee.equations.outputs(&knee.host, s.t, &q, &u, &ud, &NO_LOADS);
+        let pressing = |lambda: &[f64; NC]| {
+            let c = Contacts::new(&knee.host, &out[..CONTACT_OUTPUTS], lambda);
+            c.tf.iter().chain(&c.pf).all(|f| *f >= 0.0)
+        };
+        assert!(none_tensile(&s.lambda) && pressing(&s.lambda));
+        for row in 0..NC {
+            let mut lambda = s.lambda;
+            lambda[row] = -lambda[row];
+            assert_eq!(none_tensile(&lambda), pressing(&lambda), "row {row}");
+        }
+        checked += 1;
+    })
+    .expect("the first 2 degrees run");
+    assert!(checked > 40, "{checked} samples");
 }
 
 fn medial_pivot_run() -> &'static Run {
