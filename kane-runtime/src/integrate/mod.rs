@@ -11,6 +11,7 @@
 
 use crate::State;
 use std::fmt;
+use std::sync::Arc;
 
 mod lu;
 mod radau;
@@ -236,7 +237,7 @@ impl<S: State> Method<S> for Rk4 {
 }
 
 /// Tolerances of the adaptive integrator.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Tolerance {
     /// Relative tolerance per component.
     pub rtol: f64,
@@ -250,6 +251,9 @@ pub struct Tolerance {
     /// move, and one absolute tolerance in metres and metres per second
     /// alike holds its steps to resolving the speeds' ringing.
     pub speeds_from: usize,
+    /// Components held to absolute tolerances of their own, `(index,
+    /// atol)`, in place of `atol` or `speed_atol`.
+    pub own: Arc<[(usize, f64)]>,
     /// The smallest step allowed before giving up.
     pub min_step: f64,
 }
@@ -262,6 +266,7 @@ impl Tolerance {
             atol,
             speed_atol: atol,
             speeds_from: usize::MAX,
+            own: Arc::new([]),
             min_step,
         }
     }
@@ -275,9 +280,20 @@ impl Tolerance {
         }
     }
 
+    /// The same, with each component `i` of `own`'s `(i, atol)` held to
+    /// its own absolute tolerance (the last given, if one is given twice).
+    pub fn with_own(self, own: impl IntoIterator<Item = (usize, f64)>) -> Tolerance {
+        Tolerance {
+            own: own.into_iter().collect(),
+            ..self
+        }
+    }
+
     /// The absolute tolerance of component `i`.
     pub fn atol_of(&self, i: usize) -> f64 {
-        if i < self.speeds_from {
+        if let Some((_, atol)) = self.own.iter().rev().find(|(k, _)| *k == i) {
+            *atol
+        } else if i < self.speeds_from {
             self.atol
         } else {
             self.speed_atol
@@ -529,12 +545,12 @@ mod tests {
     #[test]
     fn dopri5_meets_its_tolerance_and_has_fifth_order_steps() {
         let tol = Tolerance::uniform(1e-10, 1e-12, 1e-12);
-        let x = run(&mut Dopri5::new(tol), 10.0).expect("runs");
+        let x = run(&mut Dopri5::new(tol.clone()), 10.0).expect("runs");
         assert!((x[0] - 10f64.cos()).abs() < 1e-8 && (x[1] + 10f64.sin()).abs() < 1e-8);
         let one = |h: f64| {
             let x = [1.0, 0.0];
             let dx = oscillator(0.0, &x).expect("finite");
-            let y = Dopri5::new(tol)
+            let y = Dopri5::new(tol.clone())
                 .step_exact(&mut oscillator, 0.0, &x, &dx, h)
                 .expect("steps");
             (y[0] - h.cos()).abs()
@@ -613,7 +629,7 @@ mod tests {
     fn a_failing_trial_state_shrinks_the_step_and_the_collapse_is_reported_before_it() {
         let tol = Tolerance::uniform(1e-6, 1e-8, 1e-10);
         for (name, err) in [
-            ("dopri5", until_the_wall(&mut Dopri5::new(tol))),
+            ("dopri5", until_the_wall(&mut Dopri5::new(tol.clone()))),
             ("radau5", until_the_wall(&mut Radau5::new(tol, 0.001))),
         ] {
             // Dopri5's steps shrink until the step size collapses; Radau's

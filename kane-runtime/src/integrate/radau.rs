@@ -366,18 +366,12 @@ where
         OVector::<T, D>::from_fn_generic(self.size, U1, |i, _| entry(i))
     }
 
-    /// RADAU5's tolerances: the relative one `0.1 rtol^(2/3)`, the absolute
-    /// ones in the same ratio to it, since its error estimate is of a
-    /// lower order than the solution.
-    fn tolerances(&self) -> Tolerance {
+    /// RADAU5's relative tolerance `0.1 rtol^(2/3)`, and the ratio to it
+    /// of the given one, in which the absolute ones are scaled too: its
+    /// error estimate is of a lower order than the solution.
+    fn converted(&self) -> (f64, f64) {
         let rtol = 0.1 * self.tol.rtol.powf(2.0 / 3.0);
-        let ratio = rtol / self.tol.rtol;
-        Tolerance {
-            rtol,
-            atol: self.tol.atol * ratio,
-            speed_atol: self.tol.speed_atol * ratio,
-            ..self.tol
-        }
+        (rtol, rtol / self.tol.rtol)
     }
 
     /// The Jacobian at `(t, x)`, where `f` is `dx`, by forward differences
@@ -618,9 +612,9 @@ where
             self.tol.speeds_from == usize::MAX || self.tol.speeds_from <= n,
             "the speeds start past the state"
         );
-        let tol = self.tolerances();
-        let fnewt = (10.0 * f64::EPSILON / tol.rtol).max(0.03f64.min(tol.rtol.sqrt()));
-        let scale = self.vector(|i| tol.scale(i, x.as_ref()[i]));
+        let (rtol, ratio) = self.converted();
+        let fnewt = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
+        let scale = self.vector(|i| self.tol.atol_of(i) * ratio + rtol * x.as_ref()[i].abs());
         let mut proposal = self.h.unwrap_or_else(|| first_step(&self.tol, x.as_ref(), dx.as_ref()));
         let (mut fresh, mut retried) = (false, false);
         let mut why = None;
@@ -897,12 +891,12 @@ mod tests {
         let y0 = [1e-5, 0.0];
         let (reference, _) = integrate(&mut Radau5::new(tol(1e-11), 0.001), &mut ringing, y0, 0.3);
         let uniform = Tolerance::uniform(1e-6, 1e-8, 1e-12);
-        let (y, steps) = integrate(&mut Radau5::new(uniform, 0.001), &mut ringing, y0, 0.3);
+        let (y, steps) = integrate(&mut Radau5::new(uniform.clone(), 0.001), &mut ringing, y0, 0.3);
         // The speed held to ω times the coordinate's tolerance: the same
         // accuracy in the spring's force as in its damper's.
-        let split = uniform.with_speeds(1, 1e-5);
+        let split = uniform.clone().with_speeds(1, 1e-5);
         assert_eq!((split.atol_of(0), split.atol_of(1)), (1e-8, 1e-5));
-        let (z, fewer) = integrate(&mut Radau5::new(split, 0.001), &mut ringing, y0, 0.3);
+        let (z, fewer) = integrate(&mut Radau5::new(split.clone(), 0.001), &mut ringing, y0, 0.3);
         for (name, v) in [("uniform", y[0]), ("split", z[0])] {
             // Both within 1.4e-12 of it; the tolerance is 1e-8.
             assert!((v - reference[0]).abs() < 1e-10, "{name}: {v} against {}", reference[0]);
@@ -915,6 +909,25 @@ mod tests {
         let (z, fewer) = integrate(&mut Dopri5::new(split), &mut ringing, y0, 0.3);
         assert!((z[0] - reference[0]).abs() < 1e-7, "{} against {}", z[0], reference[0]);
         assert!(2 * fewer < steps, "Dormand-Prince: {fewer} steps against {steps}");
+    }
+
+    #[test]
+    fn a_components_own_tolerance_takes_the_place_of_the_shared_one() {
+        let y0 = [1e-5, 0.0];
+        let uniform = Tolerance::uniform(1e-6, 1e-8, 1e-12);
+        let split = uniform.clone().with_speeds(1, 1e-5);
+        let own = uniform.clone().with_own([(1, 1e-5)]);
+        // An own tolerance outranks the speeds' one.
+        let undone = split.clone().with_own([(1, 1e-8)]);
+        assert_eq!([own.atol_of(0), own.atol_of(1), undone.atol_of(1)], [1e-8, 1e-5, 1e-8]);
+        let run = |t: &Tolerance| {
+            let radau = integrate(&mut Radau5::new(t.clone(), 0.001), &mut ringing, y0, 0.3);
+            let dopri = integrate(&mut Dopri5::new(t.clone()), &mut ringing, y0, 0.3);
+            (radau, dopri)
+        };
+        assert_eq!(run(&own), run(&split));
+        assert_eq!(run(&undone), run(&uniform));
+        assert_ne!(run(&own), run(&uniform));
     }
 
     #[test]
