@@ -5,13 +5,14 @@
 
 use std::path::{Path, PathBuf};
 
+use super::stepper::check_tolerances;
 use crate::geometry::design::DesignDef;
 use crate::geometry::poly::Poly1;
 use crate::geometry::{GeometryError, GeometryFile};
 use crate::model::{Equations, ImplantHost, NX, Prescribed, constants, dkb, extension};
 use crate::params::simulation::Activity;
 use crate::params::tissues::StrainPose;
-use crate::params::{ControllerFile, ParamError, SimulationFile, Subject, TissueFile, shipped};
+use crate::params::{ControllerFile, ParamError, SimulationFile, Subject, TissueFile, invalid_in, shipped};
 use crate::tissue::{BodyStates, BuildError, TissueSet};
 
 /// The parameter files of a run.
@@ -172,6 +173,7 @@ impl Knee {
         let mut tissue_file = TissueFile::load(&files.tissues)?;
         let mut controller = ControllerFile::load(&files.controller)?;
         let simulation = SimulationFile::load(&files.simulation)?;
+        check_tolerances(&simulation.integrator).map_err(|e| invalid_in(&files.simulation, e))?;
         if let Some(design) = &implant.raw.design {
             apply_design_settings(design, simulation.activity.model, &mut subject, &mut controller);
         }

@@ -4,8 +4,9 @@
 use kane_runtime::integrate::Method as Stepping;
 use kane_runtime::integrate::{Dopri5, Radau5, Rk4, StepError, Tolerance};
 
-use crate::model::extension::{NQ, NX, SECOND_ORDER};
+use crate::model::extension::{COORDINATES, NQ, NX, SECOND_ORDER, SPEEDS};
 use crate::params::simulation::{IntegratorSettings, Method};
+use crate::params::{Invalid, KeyPath};
 
 /// Radau IIA keeps its finite-difference Jacobian (24 right-hand sides)
 /// while its Newton iteration contracts by this or better (RADAU5's advice
@@ -64,9 +65,43 @@ pub fn adaptive_method(i: &IntegratorSettings) -> Method {
 }
 
 /// The settings' tolerances, the speeds' (the state's second half) their own
-/// when the settings give them one.
+/// when the settings give them one, and each state named in `atol_of` its
+/// own.
 fn tolerance(i: &IntegratorSettings) -> Tolerance {
-    Tolerance::uniform(i.rtol, i.atol, i.min_step).with_speeds(NQ, i.speed_atol.unwrap_or(i.atol))
+    Tolerance::uniform(i.rtol, i.atol, i.min_step)
+        .with_speeds(NQ, i.speed_atol.unwrap_or(i.atol))
+        .with_own(
+            i.atol_of
+                .iter()
+                .filter_map(|(name, atol)| Some((state_index(name)?, *atol))),
+        )
+}
+
+/// The position in the knee's state of its coordinate or speed `name`
+/// (every knee model has the same: `crate::model::Equations`).
+fn state_index(name: &str) -> Option<usize> {
+    let at = |names: &[&str]| names.iter().position(|n| *n == name);
+    at(&COORDINATES).or_else(|| at(&SPEEDS).map(|i| NQ + i))
+}
+
+/// The first name in the settings' `atol_of` that is not a coordinate or
+/// speed of the knee, as a broken rule of the simulation file.
+pub fn check_tolerances(i: &IntegratorSettings) -> Result<(), Invalid> {
+    match i.atol_of.keys().find(|name| state_index(name).is_none()) {
+        Some(name) => Err(Invalid::new(
+            KeyPath::root().key("integrator").key("atol_of").key(name),
+            format!(
+                "is not a coordinate or speed of the knee; they are {}",
+                COORDINATES
+                    .iter()
+                    .chain(&SPEEDS)
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Dormand-Prince with the settings' tolerances.

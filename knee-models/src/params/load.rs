@@ -28,6 +28,14 @@ pub fn parse<T: DeserializeOwned + Validate>(file: impl AsRef<Path>, src: &str) 
     }
 }
 
+/// A rule that the file at `path` breaks, found after it loaded (against
+/// what the rest of the program knows), located in its text as a load's is.
+pub fn invalid_in(path: impl AsRef<Path>, invalid: Invalid) -> ParamError {
+    let path = super::shipped::resolve(path.as_ref());
+    let src = read(&path).ok();
+    locate(&path, src.as_deref(), invalid)
+}
+
 /// The text of the file at `path` (a shipped one or one on disk), or an
 /// error naming it.
 pub(crate) fn read(path: &Path) -> Result<String, ParamError> {

@@ -39,7 +39,7 @@ pub mod write;
 pub use body::Body;
 pub use controller::ControllerFile;
 pub use error::{Invalid, KeyPath, ParamError, ParamErrorKind, Seg};
-pub use load::{Validate, load, parse};
+pub use load::{Validate, invalid_in, load, parse};
 pub use simulation::SimulationFile;
 pub use subject::{Kinematics, Segment, Subject};
 pub use tissues::{Muscle, TissueFile};

@@ -1,5 +1,6 @@
 //! The simulation file: which activity, its flexion range and rate, and the integrator settings.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -176,6 +177,10 @@ pub struct IntegratorSettings {
     /// Absolute tolerance on the speeds (m/s, rad/s); `atol` when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_atol: Option<f64>,
+    /// Absolute tolerances of the adaptive methods on single coordinates or
+    /// speeds, by the model's names, in place of `atol` or `speed_atol`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub atol_of: BTreeMap<String, f64>,
     /// Smallest step of the adaptive methods, s.
     pub min_step: f64,
     /// Sampling interval of the output, s.
@@ -226,6 +231,9 @@ impl Validate for SimulationFile {
         }
         if let Some(v) = s.speed_atol {
             c.positive(i.key("speed_atol"), v);
+        }
+        for (name, v) in &s.atol_of {
+            c.positive(i.key("atol_of").key(name), *v);
         }
         let start = KeyPath::root().key("start");
         if self.start.max_iterations == 0 {

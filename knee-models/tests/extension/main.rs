@@ -26,3 +26,4 @@ mod start_budget;
 mod start_pose;
 mod statics;
 mod tissues;
+mod tolerance;
