@@ -1,7 +1,9 @@
 //! The seed's Model 2, the weight-bearing deep knee bend: what it needs
 //! beyond the run machinery it shares with the extension
 //! ([`crate::extension`]): where the other leg holds the femoral head
-//! ([`stance`]) and the slack lengths set at that standing start ([`slack`]).
+//! ([`stance`]), the slack lengths set at that standing start ([`slack`]),
+//! and the patella's tilt-moment budget along the bend ([`tilt`]).
 
 pub mod slack;
 pub mod stance;
+pub mod tilt;

@@ -24,6 +24,7 @@ mod moments;
 mod preload;
 mod simulate;
 mod statics;
+mod tilt;
 
 /// Tools for the knee models.
 #[derive(Debug, Parser)]
@@ -60,6 +61,8 @@ enum Command {
     Simulate(simulate::SimulateCommand),
     /// The leg's rest states across flexion (the quasi-static path a slow run follows), as a table.
     Statics(statics::StaticsArgs),
+    /// The patella's tilt-moment budget along the deep knee bend: what the stabiliser answers.
+    Tilt(tilt::TiltArgs),
 }
 
 /// Set once standard output's reader has gone.
@@ -114,6 +117,7 @@ pub fn main() -> ExitCode {
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
         Command::Statics(args) => statics::run(args),
+        Command::Tilt(args) => tilt::run_tilt(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -26,6 +26,9 @@ pub struct Contacts {
     pub tf_points: [[f64; 3]; 2],
     /// Patellofemoral contact points in the femur frame, m: medial, lateral.
     pub pf_points: [[f64; 3]; 2],
+    /// Each trochlear facet's gap gradient at its contact, a unit vector in
+    /// the femur frame: the femur pushes the patella along it. Medial, lateral.
+    pub pf_normals: [[f64; 3]; 2],
 }
 
 /// Multiplier rows, by the constraints' names (every knee model orders them
@@ -58,17 +61,18 @@ impl Contacts {
         let (tf_medial, medial_normal) = normal_force(lambda[TF_MEDIAL], medial_gradient);
         let (tf_lateral, lateral_normal) = normal_force(lambda[TF_LATERAL], lateral_gradient);
         let [m, l] = pf_points;
-        let pf = [
-            normal_force(lambda[PF_MEDIAL], host.trochlea_medial_gap(m[0], m[1], m[2]).gradient).0,
-            normal_force(lambda[PF_LATERAL], host.trochlea_lateral_gap(l[0], l[1], l[2]).gradient).0,
-        ];
+        let (pf_medial, pf_medial_normal) =
+            normal_force(lambda[PF_MEDIAL], host.trochlea_medial_gap(m[0], m[1], m[2]).gradient);
+        let (pf_lateral, pf_lateral_normal) =
+            normal_force(lambda[PF_LATERAL], host.trochlea_lateral_gap(l[0], l[1], l[2]).gradient);
         Contacts {
             tf: [tf_medial, tf_lateral],
             tf_normals: [medial_normal, lateral_normal],
-            pf,
+            pf: [pf_medial, pf_lateral],
             ml: lambda[ML],
             tf_points,
             pf_points,
+            pf_normals: [pf_medial_normal, pf_lateral_normal],
         }
     }
 

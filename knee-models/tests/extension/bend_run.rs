@@ -1,6 +1,7 @@
 //! The deep knee bend in motion (`knee simulate dkb`): what holds along a
 //! run however far it gets, on the designs that bend well past 60°.
 
+use knee_models::bend::tilt::tilt_budget;
 use knee_models::extension::run::{Start, contacts, run, start};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::{NO_LOADS, NQ, NU, dkb, index_of, split};
@@ -88,6 +89,33 @@ fn the_normal_knee_bends_past_where_its_medial_sphere_conformed_to_the_plateau()
     });
     assert!(reached > 30.0, "the normal knee bends to {reached}° only");
     assert!(least > 0.05, "the medial sphere's offset area ratio falls to {least}");
+}
+
+#[test]
+fn the_patellas_tilt_moments_balance_and_its_two_facets_hold_it_between_them() {
+    // The patella is light (0.1 kg): once the start's transient is over its
+    // tilt moments sum to what the prescribed flexion, the dampers and its
+    // inertia carry, a small part of any one of them. The two facets'
+    // contacts push on either side of its ridge, so their moments oppose.
+    let (knee, s) = standing("axiom_aclr");
+    let (mut checked, mut worst) = (0usize, 0.0f64);
+    let _ = run(&knee, &s, |sample| {
+        let deg = sample.x[0].to_degrees();
+        if !(20.0..100.0).contains(&deg) {
+            return;
+        }
+        let b = tilt_budget(&knee, sample);
+        let largest = b.moments.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        worst = worst.max(b.sum().abs() / largest);
+        let (medial, lateral) = (b.get("PFmed").unwrap(), b.get("PFlat").unwrap());
+        assert!(
+            medial * lateral < 0.0,
+            "at {deg}°: the facets' moments {medial} and {lateral} N m turn the same way"
+        );
+        checked += 1;
+    });
+    assert!(checked > 100, "{checked} samples between 20° and 100°");
+    assert!(worst < 0.01, "the tilt moments leave {worst} of the largest unbalanced");
 }
 
 #[test]
