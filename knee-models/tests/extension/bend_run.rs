@@ -121,7 +121,8 @@ fn the_patellas_tilt_moments_balance_and_its_two_facets_hold_it_between_them() {
 #[test]
 #[ignore = "issue 22, item 1: no design reaches 140 deg yet. The Medial Pivot and Hermes stop at \
             136 and 127 deg, the femur sliding forward as the patellar ligament's force runs away; \
-            the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away; \
+            the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away \
+            as the LPFL stretches; \
             the normal knee at 126 deg, its quadriceps saturated as the patellar ligament slackens; \
             the Teletibia, from 10 deg, at 126.5 deg, its tilt running away; the NKII UCPE at its \
             start (docs/validation.md)"]
