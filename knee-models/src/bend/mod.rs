@@ -2,8 +2,10 @@
 //! beyond the run machinery it shares with the extension
 //! ([`crate::extension`]): where the other leg holds the femoral head
 //! ([`stance`]), the slack lengths set at that standing start ([`slack`]),
-//! and the patella's tilt-moment budget along the bend ([`tilt`]).
+//! the patella's tilt-moment budget along the bend ([`tilt`]), and the
+//! stabiliser gain set by a sweep ([`tune`]).
 
 pub mod slack;
 pub mod stance;
 pub mod tilt;
+pub mod tune;

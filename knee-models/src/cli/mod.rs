@@ -25,6 +25,7 @@ mod preload;
 mod simulate;
 mod statics;
 mod tilt;
+mod tune;
 
 /// Tools for the knee models.
 #[derive(Debug, Parser)]
@@ -63,6 +64,8 @@ enum Command {
     Statics(statics::StaticsArgs),
     /// The patella's tilt-moment budget along the deep knee bend: what the stabiliser answers.
     Tilt(tilt::TiltArgs),
+    /// Set a design's bend stabiliser gain by a sweep against issue 22's criteria.
+    Tune(tune::TuneArgs),
 }
 
 /// Set once standard output's reader has gone.
@@ -117,7 +120,8 @@ pub fn main() -> ExitCode {
         Command::Preload(args) => preload::run(args),
         Command::Simulate(cmd) => simulate::run(cmd),
         Command::Statics(args) => statics::run(args),
-        Command::Tilt(args) => tilt::run_tilt(args),
+        Command::Tilt(args) => tilt::run(args),
+        Command::Tune(args) => tune::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

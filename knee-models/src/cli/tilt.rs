@@ -3,7 +3,7 @@
 
 use clap::Args;
 use knee_models::bend::tilt::{ENTRIES, tilt_budget};
-use knee_models::extension::run::{run, start};
+use knee_models::extension::run::{run as bend, start};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::State;
 use knee_models::params::simulation::Activity;
@@ -23,7 +23,7 @@ pub struct TiltArgs {
 
 /// Runs the bend and prints the budget in N mm per body weight, with the
 /// patella's tilt and the VL and VM factors the stabiliser has set.
-pub fn run_tilt(a: TiltArgs) -> Result<(), CliError> {
+pub fn run(a: TiltArgs) -> Result<(), CliError> {
     let knee = Knee::load(&a.files.files_of(Files::bend_defaults())?)?;
     knee.require(Activity::DeepKneeBend)?;
     let rest = start(&knee)?;
@@ -35,7 +35,7 @@ pub fn run_tilt(a: TiltArgs) -> Result<(), CliError> {
         "sum"
     );
     let mut next = f64::NEG_INFINITY;
-    let ran = run(&knee, &rest, |s| {
+    let ran = bend(&knee, &rest, |s| {
         let st = State::from_array(&s.x);
         let deg = st.flexion.to_degrees();
         if deg < next {

@@ -44,6 +44,14 @@ fn statics_refuses_flexions_and_steps_out_of_range() {
 }
 
 #[test]
+fn tune_refuses_a_gain_that_is_not_positive_and_writing_into_the_program() {
+    refused(&["tune", "--gains", "300,0"], "--gains");
+    refused(&["tune", "--gains=-5"], "--gains");
+    // Before any run: the carried controller file cannot be rewritten.
+    refused(&["tune", "--write"], "deep_knee_bend.toml");
+}
+
+#[test]
 fn drift_refuses_a_step_that_would_never_end() {
     refused(&["drift", "--step", "1e-12"], "--step");
     refused(&["drift", "--until", "1e300"], "--until");

@@ -1,0 +1,200 @@
+//! Setting a design's bend stabiliser gain by a sweep (`knee tune`): the
+//! bend is run from one standing rest with each gain, each run is measured
+//! against issue 22's criteria, and one gain is picked by a stated rule.
+//!
+//! The criteria: the run completes, every tibiofemoral contact stays
+//! compressive, and the flexion error's mean is within 0.2° and its largest
+//! within 1°. The rule: among the gains whose runs meet them all, the middle
+//! one by gain; if none does, among those that reach within the largest
+//! error allowed (1°) of the furthest reach, the middle one. Reaches that
+//! differ by less than the error allowed along the way cannot be told
+//! apart, and the middle of a band keeps the most margin on either side (a
+//! sweep's neighbours at 1000 and 10 each lost 30-40° in the shipped
+//! controller file's sweep).
+
+use std::path::Path;
+
+use crate::extension::run::{Start, contacts, motion, run};
+use crate::extension::setup::Knee;
+use crate::params::write::{edit_toml, set_number};
+
+/// The issue's bound on the flexion error's mean, degrees.
+pub const MEAN_ERROR_DEG: f64 = 0.2;
+
+/// The issue's bound on the flexion error's largest value, degrees.
+pub const MAX_ERROR_DEG: f64 = 1.0;
+
+/// Above this flexion the vasti's shares are watched, degrees: below it
+/// the stabiliser is still moving them from their equal start.
+const SHARE_FROM_DEG: f64 = 20.0;
+
+/// One gain's run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trial {
+    /// The stabiliser gain, factor per rad of tilt change.
+    pub gain: f64,
+    /// The furthest flexion reached, degrees.
+    pub reached_deg: f64,
+    /// Whether the run reached the bend's end.
+    pub completed: bool,
+    /// The flexion error's mean and largest magnitude over the run, degrees.
+    pub mean_error_deg: f64,
+    /// See [`Trial::mean_error_deg`].
+    pub max_error_deg: f64,
+    /// The least tibiofemoral contact force over the run, body weights.
+    pub least_tf_bw: f64,
+    /// VM's largest share of the four quadriceps factors past 20°.
+    pub vm_share: f64,
+}
+
+impl Trial {
+    /// Whether the run meets every criterion of the module's.
+    pub fn meets(&self) -> bool {
+        self.completed
+            && self.least_tf_bw > 0.0
+            && self.mean_error_deg <= MEAN_ERROR_DEG
+            && self.max_error_deg <= MAX_ERROR_DEG
+    }
+}
+
+/// The bend of `knee` from its standing rest `rest`, with the stabiliser
+/// at `gain`.
+pub fn trial(knee: &Knee, rest: &Start, gain: f64) -> Trial {
+    let mut k = knee.clone();
+    k.controller.patella.gain = gain;
+    let followed = motion(&k);
+    let bw = k.body_weight();
+    let (mut sum, mut count, mut max) = (0.0, 0usize, 0.0f64);
+    let (mut reached, mut least, mut vm_share) = (f64::NEG_INFINITY, f64::INFINITY, 0.0f64);
+    let result = run(&k, rest, |s| {
+        let error = (s.x[0] - followed.at(s.t).0).abs().to_degrees();
+        (sum, count, max) = (sum + error, count + 1, max.max(error));
+        let deg = s.x[0].to_degrees();
+        reached = reached.max(deg);
+        least = contacts(&k, s).tf.iter().fold(least, |m, f| m.min(*f / bw));
+        // The drive holds Q_T, then the factors VL, VI, RF, VM.
+        if deg > SHARE_FROM_DEG {
+            vm_share = vm_share.max(s.r[4] / s.r[1..5].iter().sum::<f64>());
+        }
+    });
+    Trial {
+        gain,
+        reached_deg: reached,
+        completed: result.is_ok(),
+        mean_error_deg: if count > 0 { sum / count as f64 } else { f64::NAN },
+        max_error_deg: max,
+        least_tf_bw: least,
+        vm_share,
+    }
+}
+
+/// The index of the trial the module's rule picks from `trials`, taken in
+/// order of gain; `None` for no trials.
+pub fn pick(trials: &[Trial]) -> Option<usize> {
+    let mut order: Vec<usize> = (0..trials.len()).collect();
+    order.sort_by(|a, b| trials[*a].gain.total_cmp(&trials[*b].gain));
+    let meeting: Vec<usize> = order.iter().copied().filter(|k| trials[*k].meets()).collect();
+    let band = if meeting.is_empty() {
+        let furthest = trials.iter().map(|t| t.reached_deg).fold(f64::NEG_INFINITY, f64::max);
+        order
+            .into_iter()
+            .filter(|k| trials[*k].reached_deg >= furthest - MAX_ERROR_DEG)
+            .collect()
+    } else {
+        meeting
+    };
+    band.get(band.len().saturating_sub(1) / 2).copied()
+}
+
+/// Sets `[patella] gain` in the controller file at `path` to `gain`, its
+/// comments and layout kept.
+pub fn write_gain(path: &Path, gain: f64) -> Result<(), String> {
+    edit_toml(path, |doc| {
+        let slot = doc
+            .get_mut("patella")
+            .and_then(|p| p.get_mut("gain"))
+            .and_then(|g| g.as_value_mut())
+            .ok_or("has no `gain` in a [patella] table")?;
+        set_number(slot, gain);
+        Ok(())
+    })
+    .map_err(|e| {
+        // A file built into the program is refused already by name.
+        let shown = path.display().to_string();
+        if e.starts_with(&shown) {
+            e
+        } else {
+            format!("{shown}: {e}")
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trial(gain: f64, reached_deg: f64, completed: bool, max_error_deg: f64) -> Trial {
+        Trial {
+            gain,
+            reached_deg,
+            completed,
+            mean_error_deg: 0.1,
+            max_error_deg,
+            least_tf_bw: 0.2,
+            vm_share: 0.5,
+        }
+    }
+
+    #[test]
+    fn the_middle_of_the_gains_that_meet_the_criteria_is_picked() {
+        let trials = [
+            trial(500.0, 140.0, true, 0.3),
+            trial(10.0, 90.0, false, 0.3),
+            trial(200.0, 140.0, true, 0.3),
+            trial(300.0, 140.0, true, 1.5),
+            trial(1000.0, 95.0, false, 0.3),
+        ];
+        // 300 misses the error bound, so 200 and 500 meet: the lower middle.
+        assert_eq!(pick(&trials).map(|k| trials[k].gain), Some(200.0));
+    }
+
+    #[test]
+    fn without_a_run_that_meets_them_the_middle_of_the_furthest_band_is_picked() {
+        let trials = [
+            trial(120.0, 133.6, false, 0.3),
+            trial(200.0, 134.8, false, 0.3),
+            trial(300.0, 135.5, false, 0.3),
+            trial(500.0, 136.0, false, 0.3),
+            trial(1000.0, 105.9, false, 0.3),
+        ];
+        // Within 1° of 136.0: 200, 300 and 500.
+        assert_eq!(pick(&trials).map(|k| trials[k].gain), Some(300.0));
+        assert_eq!(pick(&[]), None);
+    }
+
+    #[test]
+    fn the_gain_is_written_with_the_files_comments_kept() {
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/controller/deep_knee_bend.toml");
+        let text = std::fs::read_to_string(&shipped).unwrap();
+        let path = std::env::temp_dir().join(format!("knee-tune-{}.toml", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        write_gain(&path, 250.0).unwrap();
+        let written = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let doc: toml_edit::DocumentMut = written.parse().unwrap();
+        assert_eq!(doc["patella"]["gain"].as_float(), Some(250.0));
+        // Only the one number changed: every comment line is still there.
+        let comments = |t: &str| t.lines().filter(|l| l.trim_start().starts_with('#')).count();
+        assert_eq!(comments(&written), comments(&text));
+        assert_eq!(written.lines().count(), text.lines().count());
+    }
+
+    #[test]
+    fn a_file_without_the_gain_is_refused_by_name() {
+        let path = std::env::temp_dir().join(format!("knee-tune-bad-{}.toml", std::process::id()));
+        std::fs::write(&path, "[flexion]\nkp = 1.0\n").unwrap();
+        let e = write_gain(&path, 250.0).unwrap_err();
+        std::fs::remove_file(&path).unwrap();
+        assert!(e.contains("knee-tune-bad") && e.contains("[patella]"), "{e}");
+    }
+}
