@@ -1,7 +1,11 @@
 //! The seed's Model 2, the weight-bearing deep knee bend: what it needs
 //! beyond the run machinery it shares with the extension
 //! ([`crate::extension`]): where the other leg holds the femoral head
-//! ([`stance`]) and the slack lengths set at that standing start ([`slack`]).
+//! ([`stance`]), the slack lengths set at that standing start ([`slack`]),
+//! the patella's tilt-moment budget along the bend ([`tilt`]), and the
+//! stabiliser gain set by a sweep ([`tune`]).
 
 pub mod slack;
 pub mod stance;
+pub mod tilt;
+pub mod tune;
