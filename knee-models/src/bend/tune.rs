@@ -14,8 +14,10 @@
 
 use std::path::Path;
 
+use crate::extension::flexion_control::{VL, VM};
 use crate::extension::run::{Start, contacts, motion, run};
 use crate::extension::setup::Knee;
+use crate::model::extension::coordinate::flexion as FLEXION;
 use crate::params::write::{edit_toml, set_number};
 
 /// The bound on the flexion error's mean, degrees.
@@ -67,14 +69,13 @@ pub fn trial(knee: &Knee, rest: &Start, gain: f64) -> Trial {
     let (mut sum, mut count, mut max) = (0.0, 0usize, 0.0f64);
     let (mut reached, mut least, mut vm_share) = (f64::NEG_INFINITY, f64::INFINITY, 0.0f64);
     let result = run(&k, rest, |s| {
-        let error = (s.x[0] - followed.at(s.t).0).abs().to_degrees();
+        let error = (s.x[FLEXION] - followed.at(s.t).0).abs().to_degrees();
         (sum, count, max) = (sum + error, count + 1, max.max(error));
-        let deg = s.x[0].to_degrees();
+        let deg = s.x[FLEXION].to_degrees();
         reached = reached.max(deg);
         least = contacts(&k, s).tf.iter().fold(least, |m, f| m.min(*f / bw));
-        // The drive holds Q_T, then the factors VL, VI, RF, VM.
         if deg > SHARE_FROM_DEG {
-            vm_share = vm_share.max(s.r[4] / s.r[1..5].iter().sum::<f64>());
+            vm_share = vm_share.max(s.r[VM] / s.r[VL..=VM].iter().sum::<f64>());
         }
     });
     Trial {

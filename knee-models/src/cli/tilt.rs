@@ -3,6 +3,7 @@
 
 use clap::Args;
 use knee_models::bend::tilt::{ENTRIES, tilt_budget};
+use knee_models::extension::flexion_control::{VL, VM};
 use knee_models::extension::run::{run as bend, start};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::State;
@@ -44,12 +45,11 @@ pub fn run(a: TiltArgs) -> Result<(), CliError> {
         next = deg + a.every;
         let b = tilt_budget(&knee, s);
         let cells: Vec<String> = b.moments.iter().map(|m| format!("{:6.2}", m * scale)).collect();
-        // The drive holds Q_T, then the factors VL, VI, RF, VM.
         say!(
             "{deg:15.1}° {:5.2}° {:5.2} {:5.2} {} {:6.2}",
             st.patella_tilt.to_degrees(),
-            s.r[1],
-            s.r[4],
+            s.r[VL],
+            s.r[VM],
             cells.join(" "),
             b.sum() * scale
         );

@@ -63,9 +63,11 @@ pub struct FlexionController {
     acceleration: Option<f64>,
 }
 
-/// Where VL and VM are in the drive array.
-const VL: usize = 1;
-const VM: usize = 4;
+/// Where VL and VM are in the drive array (Q_T, then the factors VL, VI,
+/// RF, VM).
+pub const VL: usize = 1;
+/// See [`VL`].
+pub const VM: usize = 4;
 
 impl FlexionController {
     /// A controller following `motion` from `drive`, with the gains of
