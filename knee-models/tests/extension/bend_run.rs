@@ -119,6 +119,31 @@ fn the_patellas_tilt_moments_balance_and_its_two_facets_hold_it_between_them() {
 }
 
 #[test]
+fn every_bend_keeps_its_contacts_closed_within_a_nanometre() {
+    // Issue 22, item 5, over each design's bend as far as it goes; the
+    // NKII UCPE does not stand (the ignored test below).
+    for design in [
+        "normal",
+        "medial_pivot",
+        "nkii_cpe",
+        "axiom_aclr",
+        "hermes_aclr",
+        "preproduction_aclr",
+        "teletibia",
+    ] {
+        let (knee, s) = standing(design);
+        let (mut worst, mut samples) = (0.0f64, 0usize);
+        let _ = run(&knee, &s, |sample| {
+            let r = knee.equations.residuals(&knee.host, sample.t, &sample.x);
+            worst = worst.max(r.position);
+            samples += 1;
+        });
+        assert!(samples > 1000, "{design}: {samples} samples");
+        assert!(worst < 1e-9, "{design}: a constraint {worst:e} m open");
+    }
+}
+
+#[test]
 #[ignore = "issue 22, item 1: no design reaches 140 deg yet. The Medial Pivot and Hermes stop at \
             136 and 127 deg, the femur sliding forward as the patellar ligament's force runs away; \
             the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away \
