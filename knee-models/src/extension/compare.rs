@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::figures::{FIGURES, design_name, ligament_group, markers, reference_file};
+use super::figures::{
+    BEND_FIGURES, FIGURES, derive_bend_columns, design_name, ligament_group, markers, reference_file,
+};
 use super::output::SUMMARY_FILE;
 use crate::params::reference::ReferenceFile;
 use crate::params::simulation::Activity;
@@ -56,6 +58,9 @@ struct SummaryHead {
     #[serde(default = "extension")]
     activity: Activity,
     files: std::collections::BTreeMap<String, String>,
+    /// Absent from the summaries of runs written before it was recorded.
+    #[serde(default)]
+    body_weight_n: Option<f64>,
 }
 
 fn extension() -> Activity {
@@ -88,11 +93,15 @@ pub fn read_run(dir: &Path) -> Result<RunRecord, CompareError> {
         .files
         .get("implant")
         .ok_or_else(|| fail("names no implant file".into()))?;
+    let mut table = Table::read(&dir.join(TIMESERIES_FILE))?;
+    if head.activity == Activity::DeepKneeBend {
+        derive_bend_columns(&mut table, head.body_weight_n);
+    }
     Ok(RunRecord {
         label: head.design,
         design: design_name(Path::new(implant)),
         activity: head.activity,
-        table: Table::read(&dir.join(TIMESERIES_FILE))?,
+        table,
     })
 }
 
@@ -117,8 +126,10 @@ pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Vec<String>, CompareError
         });
     }
     let references: ReferenceFile = load(reference_file(runs[0].activity))?;
+    // A quantity no run has (the bend's, in a comparison of extensions) draws nothing.
     let mut quantities: Vec<(String, String, String)> = FIGURES
         .iter()
+        .chain(&BEND_FIGURES)
         .flat_map(|f| {
             f.series.iter().map(|s| {
                 (

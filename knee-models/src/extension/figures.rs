@@ -77,7 +77,11 @@ pub const LIGAMENTS_STEM: &str = "ligaments";
 
 /// The file stems of every figure a run draws, each written as `.png` and `.svg`.
 pub fn figure_stems() -> impl Iterator<Item = &'static str> {
-    FIGURES.iter().map(|f| f.file_stem).chain([LIGAMENTS_STEM])
+    FIGURES
+        .iter()
+        .chain(&BEND_FIGURES)
+        .map(|f| f.file_stem)
+        .chain([LIGAMENTS_STEM])
 }
 
 /// The figures every run draws (the ligaments' is drawn from its table's columns).
@@ -143,6 +147,90 @@ pub const FIGURES: [Figure<'static>; 8] = [
     ),
 ];
 
+/// The figures of the bend's reactions and balance, drawn for a run with a
+/// ground reaction (`ground_y_bw`); their columns are the bend's own or
+/// [`derive_bend_columns`]'s. The seed draws the medial to lateral ratio
+/// (its Figure 88) and names the ground reaction, the hip force and the
+/// torque holding the trunk's lean among its model's forces (Figure 13).
+pub const BEND_FIGURES: [Figure<'static>; 4] = [
+    against_flexion(
+        "tf_ratio",
+        "Medial to lateral tibiofemoral force",
+        "medial / lateral",
+        &[series(TF_RATIO, "medial / lateral")],
+    ),
+    against_flexion(
+        "reactions",
+        "Ground reaction on the foot and hip force on the trunk",
+        "force (BW)",
+        &[
+            series("ground_x_bw", "ground, anterior"),
+            series("ground_y_bw", "ground, superior"),
+            series("ground_z_bw", "ground, lateral"),
+            series("hip_force_x_bw", "hip, anterior"),
+            series("hip_force_y_bw", "hip, superior"),
+            series("hip_force_z_bw", "hip, lateral"),
+        ],
+    ),
+    against_flexion(
+        "trunk_torque",
+        "Torque holding the trunk's lean",
+        "torque about the ground's lateral axis (N m, + backward)",
+        &[series("trunk_torque_z_in_N", "trunk")],
+    ),
+    against_flexion(
+        "balance",
+        "Over the foot",
+        "anterior of the ankle centre (mm)",
+        &[
+            series("mass_centre_ap_mm", "mass centre of leg and trunk"),
+            series("hip_ap_mm", "femoral head"),
+        ],
+    ),
+];
+
+/// The derived column of the medial to lateral tibiofemoral force.
+const TF_RATIO: &str = "tf_medial_lateral_ratio";
+
+/// Adds to a bend's `table` the columns [`BEND_FIGURES`] draw that a run does
+/// not record: the medial to lateral force ratio (none while the lateral
+/// contact carries nothing), the hip force in body weights when
+/// `body_weight_n` is known, and the mass centre's and the femoral head's
+/// anteroposterior positions in mm. A column whose source is absent is not
+/// added.
+pub fn derive_bend_columns(table: &mut Table, body_weight_n: Option<f64>) {
+    if let Some(medial) = table.index("tf_medial_bw") {
+        derive_from(table, TF_RATIO, "tf_lateral_bw", |row, lateral| {
+            if row[lateral] > 0.0 {
+                row[medial] / row[lateral]
+            } else {
+                f64::NAN
+            }
+        });
+    }
+    if let Some(bw) = body_weight_n {
+        for axis in ["x", "y", "z"] {
+            let (name, from) = (format!("hip_force_{axis}_bw"), format!("hip_force_{axis}_in_N"));
+            derive_from(table, &name, &from, |row, k| row[k] / bw);
+        }
+    }
+    derive_from(table, "mass_centre_ap_mm", "mass_centre_x_in_N", |row, k| row[k] * 1e3);
+    derive_from(table, "hip_ap_mm", "hip_x_in_N", |row, k| row[k] * 1e3);
+}
+
+/// Adds the column `name`, `value` of each row and the index of the column
+/// `from`, if `table` has `from`.
+fn derive_from(table: &mut Table, name: &str, from: &str, value: impl Fn(&[f64], usize) -> f64) {
+    if let Some(k) = table.index(from) {
+        table.derive(name, |row| value(row, k));
+    }
+}
+
+/// Whether `table` is a bend's: it has the ground reaction.
+fn is_bend(table: &Table) -> bool {
+    table.index("ground_y_bw").is_some()
+}
+
 /// The prefix of the ligament groups' force columns.
 const LIGAMENT_PREFIX: &str = "lig_";
 
@@ -152,10 +240,23 @@ pub fn ligament_group(column: &str) -> Option<&str> {
 }
 
 /// Draws every figure of `table` into `dir`, each with the markers of
-/// `references` for its columns.
-pub fn write_figures(table: &Table, dir: &Path, references: &[ReferenceValue]) -> Result<(), ReportError> {
+/// `references` for its columns; a bend's also [`BEND_FIGURES`], its hip
+/// force in units of `body_weight_n`.
+pub fn write_figures(
+    table: &Table,
+    dir: &Path,
+    references: &[ReferenceValue],
+    body_weight_n: f64,
+) -> Result<(), ReportError> {
     for figure in &FIGURES {
         write_one(figure, table, dir, references)?;
+    }
+    if is_bend(table) {
+        let mut derived = table.clone();
+        derive_bend_columns(&mut derived, Some(body_weight_n));
+        for figure in &BEND_FIGURES {
+            write_one(figure, &derived, dir, references)?;
+        }
     }
     let ligaments: Vec<(&str, &str)> = table
         .columns()

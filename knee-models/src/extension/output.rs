@@ -52,6 +52,8 @@ pub struct RunSummary {
     pub activity: Activity,
     /// The parameter files used.
     pub files: BTreeMap<String, String>,
+    /// The body weight forces are given in units of, N.
+    pub body_weight_n: f64,
     /// Whether the flexion reached the activity's end.
     pub completed: bool,
     /// Whether a stop was asked for (Ctrl-C) before it did.
@@ -220,7 +222,7 @@ fn write_run(knee: &Knee, dir: &Path, mut progress: impl FnMut(f64)) -> Result<R
     }
     flushed?;
     if series.table().len() > 1 {
-        write_figures(series.table(), dir, &references(knee)?)?;
+        write_figures(series.table(), dir, &references(knee)?, knee.body_weight())?;
     }
     let summary = summarise(knee, series.table(), outcome, wall_time_s, start_wall_time_s);
     let path = dir.join(SUMMARY_FILE);
@@ -399,6 +401,7 @@ fn summarise(
             .as_ref()
             .map_or_else(|| shipped::shown(&knee.files.implant), |d| d.name.clone()),
         files,
+        body_weight_n: knee.body_weight(),
         completed,
         interrupted,
         failure,

@@ -75,6 +75,28 @@ impl Table {
         self.values.extend_from_slice(row);
     }
 
+    /// Appends the column `name`, each row's value `value` of the row as it
+    /// was; a column of that name already there is replaced instead. For
+    /// quantities a figure draws that the run does not record (a ratio of
+    /// two columns, a force in body weights).
+    pub fn derive(&mut self, name: &str, value: impl Fn(&[f64]) -> f64) {
+        let width = self.columns.len();
+        let values: Vec<f64> = self.rows().map(&value).collect();
+        if let Some(k) = self.index(name) {
+            for (row, v) in self.values.chunks_exact_mut(width).zip(values) {
+                row[k] = v;
+            }
+            return;
+        }
+        let mut widened = Vec::with_capacity(self.values.len() + values.len());
+        for (row, v) in self.values.chunks_exact(width).zip(values) {
+            widened.extend_from_slice(row);
+            widened.push(v);
+        }
+        self.values = widened;
+        self.columns.push(name.to_owned());
+    }
+
     /// The column names, in order.
     pub fn columns(&self) -> &[String] {
         &self.columns
@@ -104,5 +126,23 @@ impl Table {
     /// such column.
     pub fn column(&self, name: &str) -> Option<impl ExactSizeIterator<Item = f64> + '_> {
         self.index(name).map(|i| self.rows().map(move |row| row[i]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Table;
+
+    #[test]
+    fn a_derived_column_is_appended_or_replaces_its_namesake() {
+        let mut t = Table::new(vec!["a".into(), "b".into()]);
+        t.push(&[1.0, 2.0]);
+        t.push(&[3.0, 4.0]);
+        t.derive("ratio", |row| row[0] / row[1]);
+        assert_eq!(t.columns(), ["a", "b", "ratio"]);
+        assert_eq!(t.rows().collect::<Vec<_>>(), [[1.0, 2.0, 0.5], [3.0, 4.0, 0.75]]);
+        t.derive("a", |row| -row[0]);
+        assert_eq!(t.column("a").map(|c| c.collect::<Vec<_>>()), Some(vec![-1.0, -3.0]));
+        assert_eq!(t.columns().len(), 3);
     }
 }
