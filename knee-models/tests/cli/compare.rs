@@ -84,10 +84,11 @@ fn a_folder_without_a_run_is_named() {
 
 #[test]
 fn every_shipped_reference_value_is_of_a_design_and_a_column_a_run_has() {
-    let file: ReferenceFile = load(reference_file(Activity::Extension)).unwrap();
-    assert!(file.value.len() >= 30);
+    let extension: ReferenceFile = load(reference_file(Activity::Extension)).unwrap();
+    let bend: ReferenceFile = load(reference_file(Activity::DeepKneeBend)).unwrap();
+    assert!(extension.value.len() >= 30 && bend.value.len() >= 100);
     let groups = ["PT_lateral", "PT_medial", "MCL", "LCL", "ACL", "PCL", "MPFL", "LPFL"];
-    for v in &file.value {
+    for v in extension.value.iter().chain(&bend.value) {
         let implant = knee_models::extension::Files::implant_path(&v.design);
         assert!(shipped::exists(&implant), "{}: no design {}", v.source, v.design);
         assert_eq!(design_name(&implant), v.design);
