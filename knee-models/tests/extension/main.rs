@@ -6,6 +6,7 @@ mod balance;
 mod bend_run;
 mod bend_slack;
 mod bend_stance;
+mod bend_validation;
 mod calibrate;
 mod control;
 mod designs;
