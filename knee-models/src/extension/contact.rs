@@ -46,7 +46,7 @@ pub(super) const FORCE_ROWS: [usize; 4] = [TF_MEDIAL, TF_LATERAL, PF_MEDIAL, PF_
 
 /// Whether every contact force in multipliers `lambda` is compressive or
 /// zero: a normal force is its multiplier times a gradient's norm
-/// ([`normal_force`]), so its sign is the multiplier's, known without the
+/// ([`Contacts::new`]), so its sign is the multiplier's, known without the
 /// contact points.
 pub fn none_tensile(lambda: &[f64; NC]) -> bool {
     FORCE_ROWS.iter().all(|&k| lambda[k] >= 0.0)
