@@ -563,6 +563,19 @@ fn value(k: &K) -> f64 {
     }
 }
 
+/// The largest magnitude of any subtree's value: a sine of a large
+/// argument turns the argument's last-bit rounding (which the engine's
+/// algebra may order differently) into an absolute error of its size.
+fn largest(k: &K) -> f64 {
+    let here = value(k).abs();
+    match k {
+        K::Neg(a) => here.max(largest(a)),
+        K::Call(_, args) => args.iter().map(largest).fold(here, f64::max),
+        K::Bin(_, a, b) => here.max(largest(a)).max(largest(b)),
+        _ => here,
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -572,7 +585,7 @@ proptest! {
     #[test]
     fn printed_expressions_read_back_as_built(k in expression()) {
         let want = value(&k);
-        prop_assume!(want.is_finite() && want.abs() < 1e6);
+        prop_assume!(want.is_finite() && largest(&k) < 1e4);
         let text = format!(
             "constant a = 0.7, b = -1.3, c = 2.1\ncoordinate q\nspeed u\nnewtonian N\n\
              point P = No + q*N.x\nparticle P mass 1\noutput o = {k}\n"
