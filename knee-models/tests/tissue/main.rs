@@ -4,5 +4,6 @@
 
 mod ligament;
 mod muscle;
+mod passive;
 mod path;
 mod preload;
