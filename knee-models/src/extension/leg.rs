@@ -15,7 +15,7 @@ use kane_runtime::{Dynamics, ProjectError, Residuals, SolveError};
 use super::setup::Knee;
 use crate::model::{NC, NX, Resultants, Wrenches};
 use crate::params::{Body, Muscle};
-use crate::tissue::{BodyStates, Drive, ElementKind, QuadDrive, TissueLoads};
+use crate::tissue::{BodyStates, Drive, QuadDrive, TissueLoads};
 
 /// The held drive: Q_T (N), then the factors of VL, VI, RF and VM.
 pub const ND: usize = 5;
@@ -42,8 +42,9 @@ pub fn drive_of(d: &[f64; ND]) -> Drive {
 /// The knee's leg: `Dynamics` over the knee model's state, driven by the
 /// muscle drive.
 ///
-/// The inputs are linear in the drive: the ligaments and hamstrings do not
-/// depend on it, and each quadriceps muscle pulls with Q_T times its factor.
+/// The inputs are linear in the drive: the ligaments, the hamstrings and
+/// the quadriceps' passive fibres do not depend on it, and each quadriceps
+/// muscle's drive pulls with Q_T times its factor.
 /// So the leg keeps the last state's tissue resultants split that way, and
 /// the right-hand side after a control update, at the same state under the
 /// new drive, needs no tissue evaluation (nor, with the contacts' own
@@ -62,7 +63,7 @@ pub struct Leg<'a> {
 /// The tissue resultants at one state, split by what the drive scales.
 #[derive(Debug, Clone, Copy)]
 struct TissueParts {
-    /// Of the ligaments and hamstrings, less any settling damping.
+    /// Of the ligaments, hamstrings and passive fibres, less any settling damping.
     passive: Wrenches,
     /// Of each quadriceps muscle (in the order of `Muscle::ALL`) per newton
     /// of Q_T times its factor.
@@ -138,9 +139,9 @@ impl Leg<'_> {
         };
         let mut passive = Resultants::new(&states);
         let mut muscles = [passive; 4];
-        tissues.each_load(&states, &unit, |l| match tissues.elements[l.element].kind {
-            ElementKind::Quadriceps { muscle, .. } => muscles[muscle.index()].add(&l),
-            _ => passive.add(&l),
+        tissues.each_load(&states, &unit, |l, driven| match driven {
+            Some(muscle) => muscles[muscle.index()].add(&l),
+            None => passive.add(&l),
         });
         let mut w = passive.wrenches;
         if let Some(tau) = self.settling {

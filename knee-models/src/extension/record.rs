@@ -133,8 +133,13 @@ impl<'a> Recorder<'a> {
         let (states, loads) = Leg::new(knee).tissue_loads(&s.x, &s.r);
         let c: Contacts = contacts(knee, s);
         let (desired, _) = self.motion.at(s.t);
-        // The drive holds the factors in the order of `Muscle::ALL`: VL, VI, RF, VM.
-        let quads: [f64; 4] = std::array::from_fn(|k| s.r[0] * s.r[1 + k] / bw);
+        // Each muscle's drive and passive fibre tension, in the order of `Muscle::ALL`.
+        let mut quads = [0.0; 4];
+        for (e, r) in knee.tissues.elements.iter().zip(&loads.reports) {
+            if let ElementKind::Quadriceps { muscle, .. } = e.kind {
+                quads[muscle.index()] += r.tension / bw;
+            }
+        }
         let quad_total: f64 = quads.iter().sum();
         let mut force = vec![0.0; self.groups.len()];
         let mut strain = vec![f64::NEG_INFINITY; self.groups.len()];

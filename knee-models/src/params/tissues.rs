@@ -12,6 +12,7 @@ use super::check::Checker;
 use super::error::{Invalid, KeyPath, ParamError};
 use super::load::{Validate, load};
 use super::units::{FRAME_CONVENTION, LengthUnit};
+use crate::tissue::fibre_curve::FibreForceLength;
 
 /// A tissue parameter file (`data/tissues/*.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -34,6 +35,10 @@ pub struct TissueFile {
     pub preload: BTreeMap<String, f64>,
     /// Ligament bundles.
     pub ligament: Vec<LigamentBundle>,
+    /// Whether the quadriceps' passive fibre tension (each muscle's
+    /// `passive`) acts; off, their force is the controller's drive alone.
+    #[serde(default)]
+    pub quadriceps_passive: bool,
     /// Quadriceps muscles.
     pub quadriceps: Vec<QuadMuscle>,
     /// Hamstring co-contraction.
@@ -236,6 +241,36 @@ pub struct QuadMuscle {
     /// Wrapping over the femur.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub via: Option<ViaSpec>,
+    /// The source model's musculotendon parameters, for the passive fibre tension.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passive: Option<PassiveFibreSpec>,
+}
+
+/// A muscle's parameters in the source model (OpenSim's
+/// `Millard2012EquilibriumMuscle` and its `FiberForceLengthCurve`), before
+/// scaling, and the source's musculotendon length at the reference pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PassiveFibreSpec {
+    /// N; scaled as the ligaments' stiffness, by the muscle's `scale` factor
+    /// to `stiffness_scale_exponent`.
+    pub max_isometric_force: f64,
+    /// m (source), scaled by `length_scale`.
+    pub optimal_fiber_length: f64,
+    /// m (source), scaled by `length_scale`.
+    pub tendon_slack_length: f64,
+    /// rad.
+    pub pennation_angle_at_optimal: f64,
+    /// Fibre strain where the passive force begins.
+    pub strain_at_zero_force: f64,
+    /// Fibre strain at one maximum isometric force.
+    pub strain_at_one_norm_force: f64,
+    /// The source's whole musculotendon path length at the reference pose,
+    /// m (source), scaled by `length_scale`: the fibre's length is referred
+    /// to it, since the element's path may leave out fixed parts of the source's.
+    pub reference_length: f64,
+    /// The `source_scale` factor of the lengths.
+    pub length_scale: String,
 }
 
 /// Which side a hamstring element is on.
@@ -333,6 +368,35 @@ fn check_via(c: &mut Checker, f: &TissueFile, key: KeyPath, v: &ViaSpec) {
     if let Some(a) = v.axis {
         c.unit3(key.key("axis"), a);
     }
+}
+
+fn check_passive(c: &mut Checker, f: &TissueFile, key: KeyPath, p: &PassiveFibreSpec) {
+    c.non_negative(key.key("max_isometric_force"), p.max_isometric_force);
+    c.positive(key.key("optimal_fiber_length"), p.optimal_fiber_length);
+    c.non_negative(key.key("tendon_slack_length"), p.tendon_slack_length);
+    // At 90 degrees the fibres would lie across the tendon and pull nothing along it.
+    c.within(
+        key.key("pennation_angle_at_optimal"),
+        p.pennation_angle_at_optimal,
+        0.0,
+        1.5,
+    );
+    c.within(key.key("strain_at_zero_force"), p.strain_at_zero_force, -0.5, 1.0);
+    if c.finite(key.key("strain_at_one_norm_force"), p.strain_at_one_norm_force)
+        && let Err(e) = FibreForceLength::new(p.strain_at_zero_force, p.strain_at_one_norm_force)
+    {
+        c.fail(key.key("strain_at_one_norm_force"), e.to_string());
+    }
+    if c.finite(key.key("reference_length"), p.reference_length) && p.reference_length <= p.tendon_slack_length {
+        c.fail(
+            key.key("reference_length"),
+            format!(
+                "must exceed tendon_slack_length = {}: the fibre needs a length at the reference pose",
+                p.tendon_slack_length
+            ),
+        );
+    }
+    check_scale(c, &f.source_scale, key.key("length_scale"), &p.length_scale);
 }
 
 impl Validate for TissueFile {
@@ -433,6 +497,11 @@ impl Validate for TissueFile {
             c.finite3(k.key("fan"), q.fan);
             if let Some(v) = &q.via {
                 check_via(&mut c, self, k.key("via"), v);
+            }
+            if let Some(p) = &q.passive {
+                check_passive(&mut c, self, k.key("passive"), p);
+            } else if self.quadriceps_passive {
+                c.fail(k.key("passive"), "needed with quadriceps_passive = true");
             }
         }
         let h = &self.hamstrings;

@@ -6,11 +6,13 @@ use std::f64::consts::PI;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+use super::fibre_curve::FibreForceLength;
 use super::kinematics::{Anchor, BodyStates, Frames};
 use super::ligament::{LigamentForce, LigamentLaw};
 use super::muscle::{CoContraction, QuadDrive};
+use super::passive::PassiveFibre;
 use super::path::{Path, PathState, Role, Via, WrapRule};
-use crate::params::tissues::{Attachment, Engage, Side, StrainPose, TissueFile, ViaSpec};
+use crate::params::tissues::{Attachment, Engage, PassiveFibreSpec, Side, StrainPose, TissueFile, ViaSpec};
 use crate::params::{Body, ControllerFile, Muscle, Subject};
 
 /// What kind of element, and what sets its tension.
@@ -31,6 +33,9 @@ pub enum ElementKind {
         muscle: Muscle,
         /// How many elements share the muscle's force.
         of: usize,
+        /// The muscle's passive fibre at this element's path, when on; the
+        /// element carries its share of the tension.
+        passive: Option<PassiveFibre>,
     },
     /// A hamstring element.
     Hamstring {
@@ -145,6 +150,9 @@ pub enum BuildError {
     /// The subject lacks a body the tissues need for the reference pose.
     #[error("the subject has no body {0}")]
     MissingBody(Body),
+    /// A muscle's passive fibre curve cannot be built.
+    #[error("muscle {0}'s passive fibre: {1}")]
+    Curve(Muscle, super::fibre_curve::CurveError),
 }
 
 fn anchor(t: &TissueFile, a: &Attachment, set_scale: &str, units: f64) -> Anchor {
@@ -170,6 +178,31 @@ fn via(t: &TissueFile, v: &ViaSpec, set_scale: &str, units: f64, offset: Vector3
         rule,
         axis: v.axis.map(Vector3::from),
     }
+}
+
+/// The passive fibre of `spec` for an element of path length `reference`
+/// (m) at the subject's reference pose, in a muscle of scale `set_scale`.
+/// The source's musculotendon length there, scaled, is the element's: so
+/// the fibre lengthens with the element's path from the source's fibre
+/// length at that pose, whatever fixed part of the source's path the
+/// element leaves out.
+fn passive_fibre(
+    t: &TissueFile,
+    spec: &PassiveFibreSpec,
+    set_scale: &str,
+    reference: f64,
+) -> Result<PassiveFibre, super::fibre_curve::CurveError> {
+    let s = t.factor(Some(&spec.length_scale), set_scale);
+    let force_scale = t.factor(None, set_scale).powf(t.stiffness_scale_exponent);
+    let optimal_length = spec.optimal_fiber_length * s;
+    let fibre_along_at_reference = (spec.reference_length - spec.tendon_slack_length) * s;
+    Ok(PassiveFibre {
+        max_force: spec.max_isometric_force * force_scale,
+        optimal_length,
+        height: optimal_length * spec.pennation_angle_at_optimal.sin(),
+        tendon_path: reference - fibre_along_at_reference,
+        curve: FibreForceLength::new(spec.strain_at_zero_force, spec.strain_at_one_norm_force)?,
+    })
 }
 
 impl TissueSet {
@@ -256,6 +289,7 @@ impl TissueSet {
                 });
             }
         }
+        let at_reference = BodyStates::at_rest(reference, 0.0);
         for q in &tissues.quadriceps {
             let u = q.units.to_metres();
             let fan_scale = tissues.factor(q.insertion.scale.as_deref(), &q.scale) * u;
@@ -268,12 +302,20 @@ impl TissueSet {
                     insertion,
                     via: q.via.as_ref().map(|v| via(tissues, v, &q.scale, u, offset)),
                 };
+                let passive = match (&q.passive, tissues.quadriceps_passive) {
+                    (Some(spec), true) => Some(
+                        passive_fibre(tissues, spec, &q.scale, path.state(&at_reference).length)
+                            .map_err(|err| BuildError::Curve(q.muscle, err))?,
+                    ),
+                    _ => None,
+                };
                 elements.push(Element {
                     name: format!("{}.{}", q.muscle, e + 1),
                     path,
                     kind: ElementKind::Quadriceps {
                         muscle: q.muscle,
                         of: q.elements,
+                        passive,
                     },
                 });
             }
@@ -319,7 +361,8 @@ impl TissueSet {
             // At most three loads per element: never a reallocation.
             loads: Vec::with_capacity(3 * n),
         };
-        self.each_element(states, drive, Slack::Visited, |idx, e, p, tension, ligament| {
+        self.each_element(states, drive, Slack::Visited, |idx, e, p, t, ligament| {
+            let tension = t.total();
             out.reports.push(ElementReport {
                 tension,
                 length: p.length,
@@ -337,11 +380,15 @@ impl TissueSet {
 
     /// The loads of [`evaluate`](Self::evaluate) alone, without its reports
     /// or its vectors: what the equations of motion need at every
-    /// right-hand side.
-    pub fn each_load(&self, states: &BodyStates, drive: &Drive, mut sink: impl FnMut(PointLoad)) {
-        self.each_element(states, drive, Slack::Skipped, |idx, e, p, tension, _| {
-            if tension != 0.0 {
-                unit_loads(idx, &e.path, p, |l| sink(l.scaled(tension)));
+    /// right-hand side. Each goes with the muscle whose drive it is in
+    /// proportion to, or `None` for a tension the state alone sets (a
+    /// quadriceps element's passive tension comes apart from its drive).
+    pub fn each_load(&self, states: &BodyStates, drive: &Drive, mut sink: impl FnMut(PointLoad, Option<Muscle>)) {
+        self.each_element(states, drive, Slack::Skipped, |idx, e, p, t, _| {
+            for (tension, muscle) in [(t.state, None), (t.driven, t.muscle)] {
+                if tension != 0.0 {
+                    unit_loads(idx, &e.path, p, |l| sink(l.scaled(tension), muscle));
+                }
             }
         });
     }
@@ -354,7 +401,7 @@ impl TissueSet {
         states: &BodyStates,
         drive: &Drive,
         slack: Slack,
-        mut visit: impl FnMut(usize, &Element, &PathState, f64, Option<LigamentForce>),
+        mut visit: impl FnMut(usize, &Element, &PathState, Tension, Option<LigamentForce>),
     ) {
         let frames = Frames::new(states);
         let hamstring = self.hamstring_tension(states.flexion);
@@ -369,10 +416,17 @@ impl TissueSet {
             let (tension, ligament) = match &e.kind {
                 ElementKind::Ligament { law, .. } => {
                     let f = law.force(p.length, p.rate);
-                    (f.force, Some(f))
+                    (Tension::of_state(f.force), Some(f))
                 }
-                ElementKind::Quadriceps { muscle, of } => (drive.quadriceps.element_force(*muscle, *of), None),
-                ElementKind::Hamstring { .. } => (hamstring, None),
+                ElementKind::Quadriceps { muscle, of, passive } => (
+                    Tension {
+                        state: passive.map_or(0.0, |f| f.tension(p.length) / *of as f64),
+                        driven: drive.quadriceps.element_force(*muscle, *of),
+                        muscle: Some(*muscle),
+                    },
+                    None,
+                ),
+                ElementKind::Hamstring { .. } => (Tension::of_state(hamstring), None),
             };
             visit(idx, e, &p, tension, ligament);
         }
@@ -387,6 +441,32 @@ impl TissueSet {
             .filter(|e| matches!(e.kind, ElementKind::Hamstring { .. }))
             .count();
         self.hamstrings.total(flexion) / n as f64
+    }
+}
+
+/// An element's tension at an instant, N, in its two parts.
+#[derive(Debug, Clone, Copy)]
+struct Tension {
+    /// What the state sets (a ligament's, the hamstrings', a quadriceps
+    /// element's passive fibre).
+    state: f64,
+    /// What the muscle's drive sets.
+    driven: f64,
+    /// The muscle whose drive `driven` is.
+    muscle: Option<Muscle>,
+}
+
+impl Tension {
+    fn of_state(state: f64) -> Self {
+        Tension {
+            state,
+            driven: 0.0,
+            muscle: None,
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.state + self.driven
     }
 }
 

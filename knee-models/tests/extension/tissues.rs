@@ -83,7 +83,7 @@ fn resultant_inputs_do_the_work_of_the_point_loads() {
             "{degrees}°: a ligament is slack"
         );
         let mut gathered = Vec::new();
-        set.each_load(&states, &drive, |l| gathered.push(l));
+        set.each_load(&states, &drive, |l, _| gathered.push(l));
         assert_eq!(gathered, loads.loads, "{degrees}°");
         let mut resultants = Resultants::new(&states);
         gathered.iter().for_each(|l| resultants.add(l));

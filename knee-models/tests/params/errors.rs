@@ -431,3 +431,32 @@ fn an_element_count_or_a_design_span_past_its_limit_is_refused() {
         assert_eq!(e.line_col.unwrap().0, line_of(&src, to), "{e}");
     }
 }
+
+#[test]
+fn a_passive_fibre_curve_opensim_refuses_is_refused_where_it_is_written() {
+    // ε1 − ε0 = 6: OpenSim's low-force stiffness 0.2 would exceed the mean slope 1/6.
+    let src = tissues_with("strain_at_one_norm_force = 2.0", "strain_at_one_norm_force = 6.0");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "quadriceps[0].passive.strain_at_one_norm_force");
+    let (line, _) = e.line_col.unwrap();
+    assert_eq!(line, line_of(&src, "strain_at_one_norm_force = 6.0"));
+    assert!(e.to_string().starts_with(&format!("{FILE}:{line}:")), "{e}");
+    assert!(e.to_string().contains("below 1 / 0.2 = 5"), "{e}");
+
+    let src = tissues_with("reference_length = 0.19058", "reference_length = 0.1");
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "quadriceps[0].passive.reference_length");
+    assert_eq!(e.line_col.unwrap().0, line_of(&src, "reference_length = 0.1"));
+}
+
+#[test]
+fn passive_tension_on_needs_every_muscle_s_parameters() {
+    let src = tissues_with("quadriceps_passive = false", "quadriceps_passive = true");
+    let vi = "[quadriceps.passive]   # vasint_r";
+    let start = src.find(vi).unwrap();
+    let end = start + src[start..].find("length_scale = \"femur\"\n").unwrap() + "length_scale = \"femur\"\n".len();
+    let src = format!("{}{}", &src[..start], &src[end..]);
+    let e = parse::<TissueFile>(FILE, &src).unwrap_err();
+    assert_eq!(e.key.to_string(), "quadriceps[1].passive");
+    assert!(e.to_string().contains("needed with quadriceps_passive = true"), "{e}");
+}

@@ -1,9 +1,11 @@
 //! The quadriceps' passive fibre tension: Millard's curve as OpenSim builds
-//! it, and the rigid-tendon fibre along a path.
+//! it, the rigid-tendon fibre along a path, and the tissue set's use of it.
 
 use approx::assert_relative_eq;
+use knee_models::params::{Body, Muscle, Subject, TissueFile, data_dir};
 use knee_models::tissue::fibre_curve::{CurveError, STIFFNESS_AT_LOW_FORCE};
-use knee_models::tissue::{FibreForceLength, PassiveFibre};
+use knee_models::tissue::{BodyStates, Drive, ElementKind, FibreForceLength, PassiveFibre, QuadDrive, TissueSet};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// Lenhart's (ε1 = 2, lenhart2015.osim) and OpenSim's default (ε1 = 0.7).
 const STRAINS: [(f64, f64); 3] = [(0.0, 2.0), (0.0, 0.7), (-0.1, 0.5)];
@@ -119,4 +121,108 @@ fn the_tension_along_the_path_is_the_derivative_of_the_fibre_s_energy() {
         assert!(f.tension(l) > 0.0);
         assert_relative_eq!(f.tension(l), de, max_relative = 1e-5);
     }
+}
+
+fn set(passive: bool) -> (TissueSet, TissueFile) {
+    let subject = Subject::load(data_dir().join("subjects/normal.toml")).unwrap();
+    let mut tissues = TissueFile::load(data_dir().join("tissues/normal.toml")).unwrap();
+    tissues.quadriceps_passive = passive;
+    (TissueSet::build(&tissues, &subject).unwrap(), tissues)
+}
+
+#[test]
+fn at_the_reference_pose_each_fibre_is_as_long_as_in_lenhart_s_model() {
+    // The element's path leaves out a fixed part of Lenhart's; referred to
+    // Lenhart's whole path there, every element's fibre has Lenhart's
+    // normalised length at the reference pose.
+    let (set, tissues) = set(true);
+    let at = BodyStates::at_rest(set.reference, 0.0);
+    let mut seen = 0;
+    for e in &set.elements {
+        let ElementKind::Quadriceps {
+            muscle,
+            passive: Some(p),
+            ..
+        } = &e.kind
+        else {
+            continue;
+        };
+        let spec = tissues.quadriceps.iter().find(|q| q.muscle == *muscle).unwrap();
+        let s = spec.passive.as_ref().unwrap();
+        let along = s.reference_length - s.tendon_slack_length;
+        let height = s.optimal_fiber_length * s.pennation_angle_at_optimal.sin();
+        let lenhart = along.hypot(height) / s.optimal_fiber_length;
+        let ours = p.at(e.path.state(&at).length).normalised_length;
+        assert_relative_eq!(ours, lenhart, epsilon = 1e-12);
+        // Lenhart's vasti are short of optimal there, its rectus nearer it.
+        assert!(
+            lenhart < if *muscle == Muscle::RF { 0.9 } else { 0.75 },
+            "{muscle}: {lenhart}"
+        );
+        seen += 1;
+    }
+    assert_eq!(seen, 16);
+}
+
+/// The tibia and patella turned about FEMUR z by `deg`, the patella kept
+/// on a circle about the femur's origin.
+fn flexed(set: &TissueSet, deg: f64) -> BodyStates {
+    let q = UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, -deg.to_radians()));
+    let mut s = BodyStates::at_rest(set.reference, deg.to_radians());
+    s.get_mut(Body::Tibia).pose = Isometry3::from_parts(Translation3::identity(), q);
+    let pat_origin = set.reference[Body::Pat.index()].translation.vector;
+    s.get_mut(Body::Pat).pose = Isometry3::from_parts(Translation3::from(q * pat_origin), q);
+    s
+}
+
+#[test]
+fn passive_tension_adds_to_the_drive_and_the_loads_split_by_what_sets_them() {
+    let (on, _) = set(true);
+    let (off, _) = set(false);
+    let drive = Drive {
+        quadriceps: QuadDrive {
+            qt: 40.0,
+            factors: [1.0, 2.0, 0.5, 1.5],
+        },
+    };
+    let s = flexed(&on, 100.0);
+    let (with, without) = (on.evaluate(&s, &drive), off.evaluate(&s, &drive));
+    let mut passive_total = 0.0;
+    for (k, e) in on.elements.iter().enumerate() {
+        if let ElementKind::Quadriceps {
+            passive: Some(p), of, ..
+        } = &e.kind
+        {
+            let share = p.tension(with.reports[k].length) / *of as f64;
+            assert_relative_eq!(
+                with.reports[k].tension,
+                without.reports[k].tension + share,
+                epsilon = 1e-9
+            );
+            passive_total += share;
+        }
+    }
+    assert!(passive_total > 0.0, "the fibres are stretched at 100 degrees");
+    // The loads the equations take: the drive's part goes with its muscle,
+    // the passive part with the state's; together they are the evaluation's.
+    let mut driven = Vector3::zeros();
+    let mut state = Vector3::zeros();
+    on.each_load(&s, &drive, |l, muscle| {
+        if l.body == Body::Pat {
+            match muscle {
+                Some(_) => driven += l.force,
+                None => state += l.force,
+            }
+        }
+    });
+    let (total, _) = with.resultant(Body::Pat, &s);
+    assert_relative_eq!(driven + state, total, epsilon = 1e-9);
+    let (drive_only, _) = without.resultant(Body::Pat, &s);
+    let mut off_state = Vector3::zeros();
+    off.each_load(&s, &drive, |l, muscle| {
+        if l.body == Body::Pat && muscle.is_none() {
+            off_state += l.force;
+        }
+    });
+    assert_relative_eq!(driven, drive_only - off_state, epsilon = 1e-9);
 }
