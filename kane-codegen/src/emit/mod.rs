@@ -235,11 +235,13 @@ fn params(b: &Built, map: &SourceMap, source: &str) -> Result<TokenStream, Error
         }
 
         // In a module of its own, so in a codegen unit of its own when
-        // built incrementally: an edited default recompiles this alone.
+        // built incrementally, and never inlined, so that its callers'
+        // units keep their code: an edited default recompiles this alone.
         mod defaults {
             use super::Params;
             impl Default for Params {
                 #[allow(non_snake_case)]
+                #[inline(never)]
                 fn default() -> Params {
                     #(#defaults)*
                     Params { #(#fields),* }
