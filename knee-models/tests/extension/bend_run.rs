@@ -122,15 +122,7 @@ fn the_patellas_tilt_moments_balance_and_its_two_facets_hold_it_between_them() {
 fn every_bend_keeps_its_contacts_closed_within_a_nanometre() {
     // Issue 22, item 5, over each design's bend as far as it goes; the
     // NKII UCPE does not stand (the ignored test below).
-    for design in [
-        "normal",
-        "medial_pivot",
-        "nkii_cpe",
-        "axiom_aclr",
-        "hermes_aclr",
-        "preproduction_aclr",
-        "teletibia",
-    ] {
+    for design in Files::shipped_designs().iter().filter(|d| *d != "nkii_ucpe") {
         let (knee, s) = standing(design);
         let (mut worst, mut samples) = (0.0f64, 0usize);
         let _ = run(&knee, &s, |sample| {
@@ -152,17 +144,8 @@ fn every_bend_keeps_its_contacts_closed_within_a_nanometre() {
             the Teletibia, from 10 deg, at 126.5 deg, its tilt running away; the NKII UCPE at its \
             start (docs/validation.md)"]
 fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
-    let designs = [
-        "normal",
-        "medial_pivot",
-        "nkii_cpe",
-        "nkii_ucpe",
-        "axiom_aclr",
-        "hermes_aclr",
-        "preproduction_aclr",
-        "teletibia",
-    ];
-    for design in designs {
+    for design in Files::shipped_designs() {
+        let design = design.as_str();
         let (knee, s) = standing(design);
         let motion = knee_models::extension::run::motion(&knee);
         let (mut errors, mut least) = (Vec::new(), f64::INFINITY);
