@@ -17,7 +17,9 @@ pub fn edit_toml(
             path.display()
         ));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    // A shipped file's name under `--data` is that folder's copy.
+    let path = &super::shipped::resolve(path);
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| e.to_string())?;
     edit(&mut doc)?;
     replace_file(path, &doc.to_string()).map_err(|e| e.to_string())
