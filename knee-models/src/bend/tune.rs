@@ -10,14 +10,18 @@
 //! differ by less than the error allowed along the way cannot be told
 //! apart, and the middle of a band keeps the most margin on either side (a
 //! sweep's neighbours at 1000 and 10 each lost 30-40° in the shipped
-//! controller file's sweep).
+//! controller file's sweep). Before the middle is taken, the band keeps
+//! only the gains whose patellar tilt strays least, within the same 1°,
+//! outside the seed's -2…5° past 30° of flexion (L1076): a lower gain can
+//! reach a little further by letting the patella tilt (the Teletibia's 120
+//! against 300: 3.3° further, the tilt up to 12.5° against 5.9°).
 
 use std::path::Path;
 
 use crate::extension::flexion_control::{VL, VM};
 use crate::extension::run::{Start, contacts, motion, run};
 use crate::extension::setup::Knee;
-use crate::model::extension::coordinate::flexion as FLEXION;
+use crate::model::extension::coordinate::{flexion as FLEXION, patella_tilt as TILT};
 use crate::params::write::{edit_toml, set_number};
 
 /// The bound on the flexion error's mean, degrees.
@@ -29,6 +33,16 @@ pub const MAX_ERROR_DEG: f64 = 1.0;
 /// Above this flexion the vasti's shares are watched, degrees: below it
 /// the stabiliser is still moving them from their equal start.
 const SHARE_FROM_DEG: f64 = 20.0;
+
+/// The seed's patellar tilt once stabilised, degrees (L1076), and the
+/// flexion from which it holds.
+const TILT_BAND_DEG: (f64, f64) = (-2.0, 5.0);
+/// See [`TILT_BAND_DEG`].
+const TILT_FROM_DEG: f64 = 30.0;
+
+/// The last degrees of a run that stops, left out of its tilt: the
+/// runaway that stops it (the tilt's, or the patellar ligament's).
+const RUNAWAY_DEG: f64 = 2.0;
 
 /// One gain's run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,6 +61,9 @@ pub struct Trial {
     pub least_tf_bw: f64,
     /// VM's largest share of the four quadriceps factors past 20°.
     pub vm_share: f64,
+    /// How far the patellar tilt strays outside the seed's band past 30°
+    /// at most, degrees (zero inside it), short of a stopped run's last 2°.
+    pub tilt_excess_deg: f64,
 }
 
 impl Trial {
@@ -68,6 +85,7 @@ pub fn trial(knee: &Knee, rest: &Start, gain: f64) -> Trial {
     let bw = k.body_weight();
     let (mut sum, mut count, mut max) = (0.0, 0usize, 0.0f64);
     let (mut reached, mut least, mut vm_share) = (f64::NEG_INFINITY, f64::INFINITY, 0.0f64);
+    let mut tilts = Vec::new();
     let result = run(&k, rest, |s| {
         let error = (s.x[FLEXION] - followed.at(s.t).0).abs().to_degrees();
         (sum, count, max) = (sum + error, count + 1, max.max(error));
@@ -77,7 +95,18 @@ pub fn trial(knee: &Knee, rest: &Start, gain: f64) -> Trial {
         if deg > SHARE_FROM_DEG {
             vm_share = vm_share.max(s.r[VM] / s.r[VL..=VM].iter().sum::<f64>());
         }
+        if deg > TILT_FROM_DEG {
+            tilts.push((deg, s.x[TILT].to_degrees()));
+        }
     });
+    // A run that stops is judged short of its last degrees, where the
+    // runaway that stops it is under way.
+    let judged_to = if result.is_ok() { reached } else { reached - RUNAWAY_DEG };
+    let (lo, hi) = TILT_BAND_DEG;
+    let tilt_excess = tilts
+        .iter()
+        .filter(|(deg, _)| *deg <= judged_to)
+        .fold(0.0f64, |m, (_, tilt)| m.max(lo - tilt).max(tilt - hi));
     Trial {
         gain,
         reached_deg: reached,
@@ -86,6 +115,7 @@ pub fn trial(knee: &Knee, rest: &Start, gain: f64) -> Trial {
         max_error_deg: max,
         least_tf_bw: least,
         vm_share,
+        tilt_excess_deg: tilt_excess,
     }
 }
 
@@ -95,7 +125,7 @@ pub fn pick(trials: &[Trial]) -> Option<usize> {
     let mut order: Vec<usize> = (0..trials.len()).collect();
     order.sort_by(|a, b| trials[*a].gain.total_cmp(&trials[*b].gain));
     let meeting: Vec<usize> = order.iter().copied().filter(|k| trials[*k].meets()).collect();
-    let band = if meeting.is_empty() {
+    let mut band: Vec<usize> = if meeting.is_empty() {
         let furthest = trials.iter().map(|t| t.reached_deg).fold(f64::NEG_INFINITY, f64::max);
         order
             .into_iter()
@@ -104,19 +134,34 @@ pub fn pick(trials: &[Trial]) -> Option<usize> {
     } else {
         meeting
     };
+    let steadiest = band
+        .iter()
+        .map(|k| trials[*k].tilt_excess_deg)
+        .fold(f64::INFINITY, f64::min);
+    band.retain(|k| trials[*k].tilt_excess_deg <= steadiest + MAX_ERROR_DEG);
     band.get(band.len().saturating_sub(1) / 2).copied()
 }
 
-/// Sets `[patella] gain` in the controller file at `path` to `gain`, its
-/// comments and layout kept.
-pub fn write_gain(path: &Path, gain: f64) -> Result<(), String> {
+/// Sets design `design`'s gain in the controller file at `path` to `gain`
+/// (`[patella.gain_of]`, made if the file has none), its comments and
+/// layout kept.
+pub fn write_gain(path: &Path, design: &str, gain: f64) -> Result<(), String> {
     edit_toml(path, |doc| {
-        let slot = doc
+        let patella = doc
             .get_mut("patella")
-            .and_then(|p| p.get_mut("gain"))
-            .and_then(|g| g.as_value_mut())
-            .ok_or("has no `gain` in a [patella] table")?;
-        set_number(slot, gain);
+            .and_then(|p| p.as_table_mut())
+            .ok_or("has no [patella] table")?;
+        let table = patella
+            .entry("gain_of")
+            .or_insert_with(toml_edit::table)
+            .as_table_mut()
+            .ok_or("has a `gain_of` in [patella] that is not a table")?;
+        match table.get_mut(design).and_then(|g| g.as_value_mut()) {
+            Some(slot) => set_number(slot, gain),
+            None => {
+                table.insert(design, toml_edit::value(gain));
+            }
+        }
         Ok(())
     })
     .map_err(|e| {
@@ -143,6 +188,7 @@ mod tests {
             max_error_deg,
             least_tf_bw: 0.2,
             vm_share: 0.5,
+            tilt_excess_deg: 0.0,
         }
     }
 
@@ -174,27 +220,56 @@ mod tests {
     }
 
     #[test]
-    fn the_gain_is_written_with_the_files_comments_kept() {
+    fn of_the_furthest_band_the_gains_whose_patella_strays_least_are_kept() {
+        let tilted = |gain, reached, excess| Trial {
+            tilt_excess_deg: excess,
+            ..trial(gain, reached, false, 0.3)
+        };
+        let trials = [
+            tilted(60.0, 129.7, 9.0),
+            tilted(120.0, 129.8, 7.5),
+            tilted(200.0, 129.6, 2.0),
+            tilted(300.0, 129.4, 0.9),
+            tilted(500.0, 129.0, 1.2),
+            tilted(1000.0, 110.0, 0.0),
+        ];
+        // Within 1° of 129.8: 60 to 500; within 1° of the least tilt (0.9):
+        // 200, 300 and 500.
+        assert_eq!(pick(&trials).map(|k| trials[k].gain), Some(300.0));
+    }
+
+    #[test]
+    fn a_designs_gain_is_written_with_the_files_comments_kept() {
         let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/controller/deep_knee_bend.toml");
         let text = std::fs::read_to_string(&shipped).unwrap();
         let path = std::env::temp_dir().join(format!("knee-tune-{}.toml", std::process::id()));
         std::fs::write(&path, &text).unwrap();
-        write_gain(&path, 250.0).unwrap();
+        write_gain(&path, "axiom_aclr", 250.0).unwrap();
+        write_gain(&path, "my_design", 40.0).unwrap();
         let written = std::fs::read_to_string(&path).unwrap();
         std::fs::remove_file(&path).unwrap();
         let doc: toml_edit::DocumentMut = written.parse().unwrap();
-        assert_eq!(doc["patella"]["gain"].as_float(), Some(250.0));
-        // Only the one number changed: every comment line is still there.
+        assert_eq!(doc["patella"]["gain_of"]["axiom_aclr"].as_float(), Some(250.0));
+        assert_eq!(doc["patella"]["gain_of"]["my_design"].as_float(), Some(40.0));
+        // The default and every comment line are still there.
+        let before: toml_edit::DocumentMut = text.parse().unwrap();
+        assert_eq!(doc["patella"]["gain"].as_float(), before["patella"]["gain"].as_float());
         let comments = |t: &str| t.lines().filter(|l| l.trim_start().starts_with('#')).count();
         assert_eq!(comments(&written), comments(&text));
-        assert_eq!(written.lines().count(), text.lines().count());
+        // Written back, a design that had one keeps its line.
+        let again = std::env::temp_dir().join(format!("knee-tune-again-{}.toml", std::process::id()));
+        std::fs::write(&again, &written).unwrap();
+        write_gain(&again, "axiom_aclr", 300.0).unwrap();
+        let rewritten = std::fs::read_to_string(&again).unwrap();
+        std::fs::remove_file(&again).unwrap();
+        assert_eq!(rewritten.lines().count(), written.lines().count());
     }
 
     #[test]
-    fn a_file_without_the_gain_is_refused_by_name() {
+    fn a_file_without_the_patella_table_is_refused_by_name() {
         let path = std::env::temp_dir().join(format!("knee-tune-bad-{}.toml", std::process::id()));
         std::fs::write(&path, "[flexion]\nkp = 1.0\n").unwrap();
-        let e = write_gain(&path, 250.0).unwrap_err();
+        let e = write_gain(&path, "axiom_aclr", 250.0).unwrap_err();
         std::fs::remove_file(&path).unwrap();
         assert!(e.contains("knee-tune-bad") && e.contains("[patella]"), "{e}");
     }

@@ -1,7 +1,7 @@
 //! `knee tune`: sweeps the bend's patella stabiliser gain for one design,
 //! prints each run against issue 22's criteria and the gain `bend::tune`'s
 //! rule picks, and with `--write` writes it into the controller file named
-//! (comments kept).
+//! as the design's (`[patella.gain_of]`, comments kept).
 
 use clap::Args;
 use knee_models::bend::tune::{pick, trial, write_gain};
@@ -22,7 +22,8 @@ pub struct TuneArgs {
     #[arg(long, value_delimiter = ',', value_parser = positive,
           default_value = "10,20,30,60,120,200,300,500,1000")]
     gains: Vec<f64>,
-    /// Write the gain picked into the controller file (`--controller`).
+    /// Write the gain picked into the controller file (`--controller`) as
+    /// the design's.
     #[arg(long)]
     write: bool,
 }
@@ -40,12 +41,12 @@ pub fn run(a: TuneArgs) -> Result<(), CliError> {
     let knee = Knee::load(&files)?;
     knee.require(Activity::DeepKneeBend)?;
     let rest = start(&knee)?;
-    say!("  gain  reached  done  mean |e|  max |e|  least TF  VM share  meets");
+    say!("  gain  reached  done  mean |e|  max |e|  least TF  VM share  tilt out  meets");
     let mut trials = Vec::with_capacity(a.gains.len());
     for gain in &a.gains {
         let t = trial(&knee, &rest, *gain);
         say!(
-            "{:6.1} {:7.1}°  {:>4} {:8.3}° {:7.3}° {:6.3} BW {:8.2} {:>6}",
+            "{:6.1} {:7.1}°  {:>4} {:8.3}° {:7.3}° {:6.3} BW {:8.2} {:7.1}° {:>6}",
             t.gain,
             t.reached_deg,
             if t.completed { "yes" } else { "no" },
@@ -53,6 +54,7 @@ pub fn run(a: TuneArgs) -> Result<(), CliError> {
             t.max_error_deg,
             t.least_tf_bw,
             t.vm_share,
+            t.tilt_excess_deg,
             if t.meets() { "yes" } else { "no" }
         );
         trials.push(t);
@@ -61,14 +63,19 @@ pub fn run(a: TuneArgs) -> Result<(), CliError> {
         .map(|k| trials[k])
         .ok_or_else(|| CliError("no gains to try".into()))?;
     let why = if picked.meets() {
-        "the middle of those that meet every criterion"
+        "the middle of those that meet every criterion and keep the steadiest tilt"
     } else {
-        "none meets every criterion: the middle of those within 1° of the furthest reach"
+        "none meets every criterion: the middle of those within 1° of the furthest reach and of the steadiest tilt"
     };
     say!("picked gain {} ({why})", picked.gain);
     if a.write {
-        write_gain(&files.controller, picked.gain).map_err(CliError)?;
-        say!("wrote it into {}", files.controller.display());
+        let design = files
+            .implant
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .ok_or_else(|| CliError(format!("{}: a design file needs a name", files.implant.display())))?;
+        write_gain(&files.controller, design, picked.gain).map_err(CliError)?;
+        say!("wrote it into {} as {design}'s", shipped::shown(&files.controller));
     }
     Ok(())
 }

@@ -174,6 +174,11 @@ impl Knee {
         let mut controller = ControllerFile::load(&files.controller)?;
         let simulation = SimulationFile::load(&files.simulation)?;
         check_tolerances(&simulation.integrator).map_err(|e| invalid_in(&files.simulation, e))?;
+        // The controller file's gain for this design, then the design
+        // file's own extension settings over it.
+        if let Some(stem) = files.implant.file_stem().and_then(|s| s.to_str()) {
+            controller.patella.gain = controller.patella.gain_for(stem);
+        }
         if let Some(design) = &implant.raw.design {
             apply_design_settings(design, simulation.activity.model, &mut subject, &mut controller);
         }

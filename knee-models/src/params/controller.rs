@@ -80,8 +80,20 @@ pub struct QuadFactors {
 pub struct PatellaStabiliser {
     /// Factor change per rad of tilt change between control steps.
     pub gain: f64,
+    /// The gain of a design, by its geometry file's stem (`medial_pivot`),
+    /// in place of `gain`: the seed tuned each design's by hand, and
+    /// `knee tune --write` sets one by a sweep.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub gain_of: BTreeMap<String, f64>,
     /// Constant factor change while the tilt keeps growing in one direction.
     pub step: f64,
+}
+
+impl PatellaStabiliser {
+    /// The gain for the design whose geometry file's stem is `design`.
+    pub fn gain_for(&self, design: &str) -> f64 {
+        self.gain_of.get(design).copied().unwrap_or(self.gain)
+    }
 }
 
 impl ControllerFile {
@@ -130,6 +142,9 @@ impl Validate for ControllerFile {
         }
         let p = KeyPath::root().key("patella");
         c.non_negative(p.key("gain"), self.patella.gain);
+        for (design, gain) in &self.patella.gain_of {
+            c.non_negative(p.key("gain_of").key(design), *gain);
+        }
         c.non_negative(p.key("step"), self.patella.step);
         if let Some(r) = &self.relaxation {
             let k = KeyPath::root().key("relaxation");

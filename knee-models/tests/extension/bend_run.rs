@@ -5,6 +5,7 @@ use knee_models::bend::tilt::tilt_budget;
 use knee_models::extension::run::{Start, contacts, run, start};
 use knee_models::extension::{Files, Knee};
 use knee_models::model::{NO_LOADS, NQ, NU, dkb, index_of, split};
+use knee_models::params::{ControllerFile, parse, shipped};
 
 #[test]
 fn along_the_bend_the_mass_centre_stays_over_the_foot_and_the_flexion_on_course() {
@@ -119,6 +120,36 @@ fn the_patellas_tilt_moments_balance_and_its_two_facets_hold_it_between_them() {
 }
 
 #[test]
+fn a_design_takes_its_own_stabiliser_gain_and_the_others_the_files() {
+    let gain = |design: &str| {
+        let files = Files {
+            implant: Files::implant_path(design),
+            ..Files::bend_defaults()
+        };
+        Knee::load(&files).expect("it loads").controller.patella.gain
+    };
+    let path = Files::bend_defaults().controller;
+    let file = ControllerFile::load(&path).expect("the shipped controller loads");
+    let own = file.patella.gain_of["teletibia"];
+    assert_ne!(own, file.patella.gain);
+    assert_eq!(gain("teletibia"), own);
+    // The Axiom's geometry under a name the file does not list.
+    let dir = std::env::temp_dir().join(format!("knee-gain-of-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let renamed = dir.join("my_design.toml");
+    std::fs::write(
+        &renamed,
+        shipped::read_to_string(Files::implant_path("axiom_aclr")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(gain(renamed.to_str().unwrap()), file.patella.gain);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let src = shipped::read_to_string(&path).expect("its text");
+    let e = parse::<ControllerFile>("c.toml", &src.replace("teletibia = 1000.0", "teletibia = -1.0")).unwrap_err();
+    assert_eq!(e.key.to_string(), "patella.gain_of.teletibia", "{e}");
+}
+
+#[test]
 fn every_bend_keeps_its_contacts_closed_within_a_nanometre() {
     // Issue 22, item 5, over each design's bend as far as it goes; the
     // NKII UCPE does not stand (the ignored test below).
@@ -141,7 +172,7 @@ fn every_bend_keeps_its_contacts_closed_within_a_nanometre() {
             the NKII CPE, Axiom and pre-production at 130-136 deg, the patella's tilt running away \
             as the LPFL stretches; \
             the normal knee at 126 deg, its quadriceps saturated as the patellar ligament slackens; \
-            the Teletibia, from 10 deg, at 126.5 deg, its tilt running away; the NKII UCPE at its \
+            the Teletibia, from 10 deg, at 129.2 deg, its tilt running away; the NKII UCPE at its \
             start (docs/validation.md)"]
 fn every_design_bends_to_140_degrees_on_course_with_its_contacts_pressing() {
     for design in Files::shipped_designs() {

@@ -147,8 +147,8 @@ fn within_fraction(value: f64, target: f64, fraction: f64) -> bool {
 // Item 2: the Teletibia against the instrumented tibia (seed L756-L770).
 
 #[test]
-#[ignore = "issue 22 item 2: measured the Teletibia's TF maximum 3.78 BW (in 3.84 BW +/- 10 %) at \
-            118.1 deg against 103 +/- 15 deg"]
+#[ignore = "issue 22 item 2: measured the Teletibia's TF maximum 3.76 BW (in 3.84 BW +/- 10 %) at \
+            118.4 deg against 103 +/- 15 deg"]
 fn the_teletibias_tibiofemoral_maximum_is_the_instrumented_tibias() {
     let b = bend("teletibia").expect("the Teletibia stands");
     // The in vivo maximum, 3.84 BW at 103° (seed L756); its flexion must be reached.
@@ -176,8 +176,8 @@ fn the_teletibias_compartment_maxima_are_the_instrumented_tibias() {
 }
 
 #[test]
-#[ignore = "issue 22 item 2: measured the Teletibia's lateral contact 2.9-7.8 mm anterior of the \
-            medial from 10 to 124 deg against slightly posterior in vivo (Figure 49)"]
+#[ignore = "issue 22 item 2: measured the Teletibia's lateral contact 2.9-8.4 mm anterior of the \
+            medial from 10 to 127 deg against slightly posterior in vivo (Figure 49)"]
 fn the_teletibias_lateral_contact_follows_the_medial_slightly_posterior() {
     let b = bend("teletibia").expect("the Teletibia stands");
     let (medial, lateral) = (b.column("ap_medial_mm"), b.column("ap_lateral_mm"));
@@ -275,7 +275,7 @@ fn the_normal_knees_tibia_turns_internally_more_than_10_degrees() {
 // Item 4: the patterns across the designs (seed L1005-L1120).
 
 #[test]
-#[ignore = "issue 22 item 4: measured the quadriceps maxima at 63.1-78.5 deg (the normal knee's at \
+#[ignore = "issue 22 item 4: measured the quadriceps maxima at 63.1-79.2 deg (the normal knee's at \
             124.0) against 80-100 deg"]
 fn every_quadriceps_force_peaks_between_80_and_100_degrees() {
     let late: Vec<String> = bent_to(100.0)
@@ -330,8 +330,8 @@ fn the_patellar_ligament_ratio_falls_into_the_seeds_range() {
 }
 
 #[test]
-#[ignore = "issue 22 item 4: measured TF maxima 3.78-6.33 BW but the Medial Pivot's 7.32 and the \
-            Hermes' 7.45 BW (as their patellar ligaments run away) against 3.32-6.77 BW"]
+#[ignore = "issue 22 item 4: measured TF maxima 3.76-6.33 BW but the Medial Pivot's 7.34 and the \
+            Hermes' 7.46 BW (as their patellar ligaments run away) against 3.32-6.77 BW"]
 fn every_tibiofemoral_maximum_is_inside_the_seeds_range() {
     // 3.32-6.77 BW (L1044-L1045), the maxima at 81-120°.
     let out: Vec<String> = bent_to(120.0)
@@ -345,8 +345,8 @@ fn every_tibiofemoral_maximum_is_inside_the_seeds_range() {
 
 #[test]
 #[ignore = "issue 22 item 4: measured the tilt past 30 deg at -2.0...-1.2 deg (normal, just below -2), \
-            5.8...6.3 (Medial Pivot), -15.0...6.2 (NKII CPE), -6.9...6.9 (Axiom), -3.2...6.8 \
-            (pre-production), -1.4...5.9 (Teletibia) against the seed's -2...5 deg"]
+            5.6...6.3 (Medial Pivot), -11.4...6.2 (NKII CPE), -6.9...6.9 (Axiom), -3.2...6.8 \
+            (pre-production), -2.3...8.3 (Teletibia) against the seed's -2...5 deg"]
 fn every_patellar_tilt_settles_within_the_seeds_band() {
     // Typically -2 to 5° once stabilised (L1076), the Hermes' about 13°
     // (its own value, not the band); stabilised from 30° on.
