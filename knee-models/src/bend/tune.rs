@@ -233,8 +233,8 @@ mod tests {
             tilted(500.0, 129.0, 1.2),
             tilted(1000.0, 110.0, 0.0),
         ];
-        // Within 1° of 129.8: 60 to 500; within 1° of the least tilt (0.9):
-        // 200, 300 and 500.
+        // Within 1° of 129.8: 60 to 500; within 1° of their least tilt
+        // (0.9): 300 and 500, of which the lower middle.
         assert_eq!(pick(&trials).map(|k| trials[k].gain), Some(300.0));
     }
 
